@@ -1,0 +1,91 @@
+# hexkit - all-hexahedral mesh adaptation tools over one format.
+# Targets: all check bench install clean (plus interop, study, lint).
+# Variables: CC, CFLAGS, PREFIX (/usr/local), DESTDIR, SANITIZE=1 (ASan + UBSan).
+
+PREFIX  ?= /usr/local
+DESTDIR ?=
+CFLAGS  ?= -O2 -g
+WARN     = -std=c11 -Wall -Wextra -Wpedantic -Werror
+# No FMA contraction: quality metrics must match Verdict to the last bit.
+FPFLAGS  = -ffp-contract=off
+CPPFLAGS += -D_POSIX_C_SOURCE=200809L -Ilibhex
+LDLIBS   = -lm -lpthread
+ifeq ($(SANITIZE),1)
+CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+LDFLAGS += -fsanitize=address,undefined
+endif
+ALLFLAGS = $(WARN) $(FPFLAGS) $(CPPFLAGS) $(CFLAGS)
+
+# Objects are rebuilt whenever the compiler or flags change (gcc vs clang, sanitizers).
+STAMP := build/.flags-$(shell printf '%s' '$(CC) $(ALLFLAGS) $(LDFLAGS)' | cksum | cut -d' ' -f1)
+
+LIBSRC  = $(sort $(wildcard libhex/*.c formats/*.c))
+LIBOBJ  = $(LIBSRC:%.c=build/%.o)
+CMDSRC  = $(sort $(filter-out cmd/common.c,$(wildcard cmd/*.c)))
+TOOLS   = $(CMDSRC:cmd/%.c=bin/%)
+SCRIPTS = $(sort $(wildcard cmd/*.sh))
+SCRIPTBIN = $(SCRIPTS:cmd/%.sh=bin/%)
+UNITSRC = $(sort $(wildcard tests/unit/test_*.c))
+UNITBIN = $(UNITSRC:tests/unit/%.c=build/tests/%)
+MAN1    = $(sort $(wildcard man/*.1))
+MAN5    = $(sort $(wildcard man/*.5))
+
+.SECONDARY:
+.PHONY: all check unit bats bench install clean interop study lint
+all: $(TOOLS) $(SCRIPTBIN) build/libhex.a build/hexkit.pc
+
+$(STAMP):
+	@mkdir -p build && rm -f build/.flags-* && touch $@
+
+build/%.o: %.c libhex/hex.h $(wildcard libhex/*_impl.h) $(wildcard cmd/common.h) $(wildcard tests/unit/unit.h) $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALLFLAGS) -c $< -o $@
+
+build/libhex.a: $(LIBOBJ)
+	rm -f $@ && ar rcs $@ $^
+
+bin/%: build/cmd/%.o build/cmd/common.o build/libhex.a
+	@mkdir -p bin
+	$(CC) $(CFLAGS) $(LDFLAGS) $< build/cmd/common.o build/libhex.a $(LDLIBS) -o $@
+
+bin/%: cmd/%.sh
+	@mkdir -p bin
+	cp $< $@ && chmod +x $@
+
+build/tests/%: build/tests/unit/%.o build/libhex.a
+	@mkdir -p build/tests
+	$(CC) $(CFLAGS) $(LDFLAGS) $< build/libhex.a $(LDLIBS) -o $@
+
+build/hexkit.pc: Makefile
+	@mkdir -p build
+	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: hexkit\nDescription: all-hexahedral mesh adaptation library\nVersion: %s\nLibs: -L$${libdir} -lhex -lm -lpthread\nCflags: -I$${includedir}\n' \
+		'$(PREFIX)' "$$(sed -n 's/^#define HEX_VERSION "\(.*\)"/\1/p' libhex/hex.h)" > $@
+
+# The test command: unit tests and bats tests, one closing line "N passed, N failed".
+check: all $(UNITBIN)
+	@sh tests/run $(UNITBIN)
+
+bench: all
+	@sh tests/bench/run
+
+interop: all
+	@sh tests/interop/run
+
+study: all
+	@sh study/run
+
+lint:
+	@for m in $(MAN1) $(MAN5); do groff -mandoc -ww -z $$m || exit 1; done; echo "man pages clean"
+
+install: all
+	mkdir -p $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include \
+		$(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man5
+	cp $(TOOLS) $(SCRIPTBIN) $(DESTDIR)$(PREFIX)/bin/
+	cp build/libhex.a $(DESTDIR)$(PREFIX)/lib/
+	cp libhex/hex.h $(DESTDIR)$(PREFIX)/include/
+	cp build/hexkit.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+	cp $(MAN1) $(DESTDIR)$(PREFIX)/share/man/man1/
+	cp $(MAN5) $(DESTDIR)$(PREFIX)/share/man/man5/
+
+clean:
+	rm -rf build bin

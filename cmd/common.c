@@ -1,0 +1,206 @@
+/* Front-end helpers shared by the hexkit commands. */
+#include <errno.h>
+#include <limits.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "common.h"
+
+const char *progname = "hexkit";
+
+void tool_init(const char *name) { progname = name; }
+
+static void vmsg(const char *fmt, va_list ap)
+{
+	fprintf(stderr, "%s: ", progname);
+	vfprintf(stderr, fmt, ap);
+	fputc('\n', stderr);
+}
+
+void die(int code, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vmsg(fmt, ap);
+	va_end(ap);
+	exit(code);
+}
+
+void warnx(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vmsg(fmt, ap);
+	va_end(ap);
+}
+
+void die_err(const struct hex_err *err)
+{
+	die(err->status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s", err->msg[0] ? err->msg : "failed");
+}
+
+int opt_next(struct optstate *st, const struct opt *opts, void (*usage)(FILE *))
+{
+	if (st->ind == 0)
+		st->ind = 1;
+	if (st->ind >= st->argc)
+		return 0;
+	const char *a = st->argv[st->ind];
+	if (strcmp(a, "--") == 0) {
+		st->ind++;
+		return 0;
+	}
+	if (a[0] != '-' || a[1] == 0)
+		return 0;
+	st->ind++;
+	const struct opt *o = NULL;
+	const char *inline_arg = NULL;
+	if (a[1] == '-') {
+		const char *name = a + 2, *eq = strchr(name, '=');
+		size_t len = eq ? (size_t)(eq - name) : strlen(name);
+		for (const struct opt *p = opts; p->key; p++)
+			if (p->name && strlen(p->name) == len && strncmp(p->name, name, len) == 0)
+				o = p;
+		if (!o) {
+			usage(stderr);
+			die(EXIT_USAGE, "unknown option '%s'", a);
+		}
+		if (eq) {
+			if (!o->has_arg)
+				die(EXIT_USAGE, "option '--%s' takes no argument", o->name);
+			inline_arg = eq + 1;
+		}
+	} else {
+		for (const struct opt *p = opts; p->key; p++)
+			if (p->short_name && p->short_name == a[1])
+				o = p;
+		if (!o || (a[2] && !o->has_arg)) {
+			usage(stderr);
+			die(EXIT_USAGE, "unknown option '%s'", a);
+		}
+		if (a[2])
+			inline_arg = a + 2;
+	}
+	st->arg = NULL;
+	if (o->has_arg) {
+		if (inline_arg)
+			st->arg = inline_arg;
+		else if (st->ind < st->argc)
+			st->arg = st->argv[st->ind++];
+		else
+			die(EXIT_USAGE, "option '%s' needs an argument", a);
+	}
+	return o->key;
+}
+
+double parse_double(const char *s, const char *what)
+{
+	char *end;
+	errno = 0;
+	double v = strtod(s, &end);
+	if (!*s || *end || errno == ERANGE || v != v)
+		die(EXIT_USAGE, "bad %s '%s' (want a number)", what, s);
+	return v;
+}
+
+long parse_long(const char *s, const char *what, long lo, long hi)
+{
+	char *end;
+	errno = 0;
+	long v = strtol(s, &end, 10);
+	if (!*s || *end || errno || v < lo || v > hi)
+		die(EXIT_USAGE, "bad %s '%s' (want a whole number from %ld to %ld)", what, s, lo, hi);
+	return v;
+}
+
+void parse_doubles(const char *s, double *out, int n, const char *what)
+{
+	const char *p = s;
+	for (int i = 0; i < n; i++) {
+		char *end;
+		errno = 0;
+		out[i] = strtod(p, &end);
+		if (end == p || errno == ERANGE || out[i] != out[i] || (i < n - 1 ? *end != ',' : *end != 0))
+			die(EXIT_USAGE, "bad %s '%s' (want %d comma-separated numbers)", what, s, n);
+		p = end + 1;
+	}
+}
+
+void parse_ids(const char *s, int32_t *out, int n, const char *what)
+{
+	const char *p = s;
+	for (int i = 0; i < n; i++) {
+		char *end;
+		errno = 0;
+		long v = strtol(p, &end, 10);
+		if (end == p || errno || v < 1 || v > INT32_MAX || (i < n - 1 ? *end != ',' : *end != 0))
+			die(EXIT_USAGE, "bad %s '%s' (want %d comma-separated 1-based ids)", what, s, n);
+		out[i] = (int32_t)(v - 1);
+		p = end + 1;
+	}
+}
+
+struct hex_mesh *read_input(const char *path)
+{
+	struct hex_err err = {0};
+	FILE *f = stdin;
+	const char *name = "<stdin>";
+	if (path && strcmp(path, "-") != 0) {
+		f = fopen(path, "rb");
+		if (!f)
+			die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+		name = path;
+	}
+	struct hex_mesh *m = hex_read(f, name, &err);
+	if (f != stdin)
+		fclose(f);
+	if (!m)
+		die(EXIT_FAIL, "%s", err.msg);
+	return m;
+}
+
+int output_variant(int forced, const struct hex_mesh *in)
+{
+	if (forced >= 0)
+		return forced;
+	return in ? in->variant : HEX_TEXT_VARIANT;
+}
+
+void write_output(const struct hex_mesh *m, int variant, const char *path)
+{
+	struct hex_err err = {0};
+	if (!path || strcmp(path, "-") == 0) {
+		if (variant == HEX_BINARY_VARIANT && isatty(fileno(stdout)))
+			die(EXIT_USAGE, "refusing to write a binary stream to a terminal (redirect it, or use -a)");
+		if (hex_write(stdout, m, variant, &err))
+			die(EXIT_FAIL, "<stdout>: %s", err.msg);
+		finish_stdout();
+		return;
+	}
+	/* Write beside the target, then rename: a failure never leaves a half-written file. */
+	size_t len = strlen(path) + 32;
+	char *tmp = malloc(len);
+	if (!tmp)
+		die(EXIT_FAIL, "out of memory");
+	snprintf(tmp, len, "%s.tmp%ld", path, (long)getpid());
+	FILE *f = fopen(tmp, "wb");
+	if (!f)
+		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+	int rc = hex_write(f, m, variant, &err);
+	if (fclose(f) != 0 && !rc)
+		rc = hex_err_set(&err, HEX_EIO, "write error: %s", strerror(errno));
+	if (rc || rename(tmp, path) != 0) {
+		remove(tmp);
+		die(EXIT_FAIL, "%s: %s", path, rc ? err.msg : strerror(errno));
+	}
+	free(tmp);
+}
+
+void finish_stdout(void)
+{
+	if (fflush(stdout) != 0 || ferror(stdout))
+		die(EXIT_FAIL, "<stdout>: write error: %s", strerror(errno));
+}

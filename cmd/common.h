@@ -1,0 +1,61 @@
+/* Front-end helpers shared by the hexkit commands: messages, options, numbers, I/O. */
+#ifndef HEXKIT_COMMON_H
+#define HEXKIT_COMMON_H
+
+#include "hex.h"
+
+/* Exit codes, the same for every tool. */
+enum { EXIT_OK = 0, EXIT_FAIL = 1, EXIT_USAGE = 2 };
+
+extern const char *progname;
+
+void tool_init(const char *name);
+/* "prog: message" on stderr, then exit with code. */
+_Noreturn void die(int code, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 2, 3)))
+#endif
+	;
+void warnx(const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 1, 2)))
+#endif
+	;
+/* die(EXIT_FAIL) with a library error message (exit 2 for argument errors). */
+_Noreturn void die_err(const struct hex_err *err);
+
+/* A small long/short option parser (no GNU extensions needed).  Options end at "--" or at
+ * the first operand; operands may not be interleaved. */
+struct opt {
+	const char *name; /* long name without "--", or NULL */
+	char short_name;  /* 0 when none */
+	int has_arg;
+	int key;
+};
+struct optstate {
+	int argc;
+	char **argv;
+	int ind;         /* next argv index */
+	const char *arg; /* argument of the last option */
+};
+/* Returns the key of the next option, 0 at the end (st->ind is then the first operand), or
+ * dies with a usage message on an unknown option or a missing argument. */
+int opt_next(struct optstate *st, const struct opt *opts, void (*usage)(FILE *));
+
+/* Numbers: the whole string must parse; die with "bad NAME 'text'" otherwise. */
+double parse_double(const char *s, const char *what);
+long parse_long(const char *s, const char *what, long lo, long hi);
+/* Exactly n comma-separated numbers. */
+void parse_doubles(const char *s, double *out, int n, const char *what);
+void parse_ids(const char *s, int32_t *out, int n, const char *what); /* 1-based in, 0-based out */
+
+/* Read the input mesh from path (NULL or "-" = stdin); dies with a located message. */
+struct hex_mesh *read_input(const char *path);
+/* Output variant: -a / -b choose, else the input's variant. */
+int output_variant(int forced, const struct hex_mesh *in);
+/* Write the mesh to path (NULL = stdout) atomically; refuses binary to a terminal. */
+void write_output(const struct hex_mesh *m, int variant, const char *path);
+/* Open a report destination: stdout; checked at exit. */
+void finish_stdout(void);
+
+#endif

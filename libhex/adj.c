@@ -1,0 +1,137 @@
+/* Node-to-hex adjacency (CSR) and the local queries built on it. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+
+int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *err)
+{
+	memset(a, 0, sizeof *a);
+	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
+	if (m->nhexes > (size_t)INT32_MAX / 8)
+		return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
+	a->off = calloc(m->nnodes + 1, sizeof *a->off);
+	a->list = malloc((8 * m->nhexes + 1) * sizeof *a->list);
+	if (!a->off || !a->list) {
+		hex_adj_free(a);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory building node-to-hex adjacency");
+	}
+	/* Counting sort: count, prefix sum, fill.  Filling in hex order keeps lists ascending;
+	 * a node repeated inside one hex is listed once. */
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int k = 0; k < 8; k++) {
+			int32_t n = m->hex[8 * h + k];
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= m->hex[8 * h + j] == n;
+			if (!dup)
+				a->off[n + 1]++;
+		}
+	for (size_t n = 0; n < m->nnodes; n++)
+		a->off[n + 1] += a->off[n];
+	int32_t *pos = malloc((m->nnodes + 1) * sizeof *pos);
+	if (!pos) {
+		hex_adj_free(a);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory building node-to-hex adjacency");
+	}
+	memcpy(pos, a->off, (m->nnodes + 1) * sizeof *pos);
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int k = 0; k < 8; k++) {
+			int32_t n = m->hex[8 * h + k];
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= m->hex[8 * h + j] == n;
+			if (!dup)
+				a->list[pos[n]++] = (int32_t)h;
+		}
+	free(pos);
+	return HEX_OK;
+}
+
+void hex_adj_free(struct hex_adj *a)
+{
+	free(a->off);
+	free(a->list);
+	a->off = a->list = NULL;
+}
+
+int hex_adj_edge_hexes(const struct hex_adj *a, int32_t n0, int32_t n1, int32_t *out, int max)
+{
+	/* Merge-intersect two ascending lists. */
+	const int32_t *p = a->list + a->off[n0], *pe = a->list + a->off[n0 + 1];
+	const int32_t *q = a->list + a->off[n1], *qe = a->list + a->off[n1 + 1];
+	int n = 0;
+	while (p < pe && q < qe) {
+		if (*p < *q)
+			p++;
+		else if (*q < *p)
+			q++;
+		else {
+			if (hex_local_edge(a->hex + 8 * (size_t)*p, n0, n1) >= 0) {
+				if (n < max)
+					out[n] = *p;
+				n++;
+			}
+			p++, q++;
+		}
+	}
+	return n;
+}
+
+int hex_adj_face_hexes(const struct hex_adj *a, const int32_t q[4], int32_t *out, int max)
+{
+	const int32_t *p = a->list + a->off[q[0]], *pe = a->list + a->off[q[0] + 1];
+	int n = 0;
+	for (; p < pe; p++)
+		if (hex_local_face(a->hex + 8 * (size_t)*p, q) >= 0) {
+			if (n < max)
+				out[n] = *p;
+			n++;
+		}
+	return n;
+}
+
+int32_t hex_adj_neighbor(const struct hex_adj *a, int32_t h, int f)
+{
+	const int32_t *hn = a->hex + 8 * (size_t)h;
+	int32_t q[4], got[3];
+	for (int i = 0; i < 4; i++)
+		q[i] = hn[hex_face_nodes[f][i]];
+	int n = hex_adj_face_hexes(a, q, got, 3);
+	if (n == 1)
+		return -1;
+	if (n != 2)
+		return -2;
+	return got[0] == h ? got[1] : got[0];
+}
+
+int hex_local_node(const int32_t *hn, int32_t n)
+{
+	for (int i = 0; i < 8; i++)
+		if (hn[i] == n)
+			return i;
+	return -1;
+}
+
+int hex_local_edge(const int32_t *hn, int32_t a, int32_t b)
+{
+	for (int e = 0; e < 12; e++) {
+		int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
+		if ((x == a && y == b) || (x == b && y == a))
+			return e;
+	}
+	return -1;
+}
+
+int hex_local_face(const int32_t *hn, const int32_t q[4])
+{
+	for (int f = 0; f < 6; f++) {
+		int hit = 0;
+		for (int i = 0; i < 4; i++)
+			for (int j = 0; j < 4; j++)
+				hit += hn[hex_face_nodes[f][i]] == q[j];
+		if (hit == 4)
+			return f;
+	}
+	return -1;
+}

@@ -1,0 +1,335 @@
+/*
+ * hex.h - the one public header of libhex, the all-hexahedral mesh library of hexkit.
+ *
+ * Conventions
+ *  - In memory every id is a 0-based int32_t index; in files and on command lines ids are
+ *    1-based (formats convert on the way in and out).
+ *  - Hex corners follow Exodus/VTK order: 0-3 the bottom quad counter-clockwise seen from +z,
+ *    corner i+4 above corner i.  A right-handed hex has a positive Jacobian.
+ *  - The library never prints and never exits: a function returns a status and, on failure,
+ *    writes one located message ("where: what") into a struct hex_err.
+ *  - Valence means the number of quad faces around an edge (the thesis convention); hex
+ *    counts are stored beside it where both matter.
+ */
+#ifndef HEX_H
+#define HEX_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define HEX_VERSION "0.1.0"
+const char *hex_version(void);
+
+/* ------------------------------------------------------------------ status and errors */
+
+enum hex_status {
+	HEX_OK = 0,
+	HEX_EDATA = 1,    /* malformed or invalid input data */
+	HEX_EREFUSED = 2, /* a topology operation refused: it would make an invalid mesh */
+	HEX_ENOMEM = 3,
+	HEX_EIO = 4,
+	HEX_EARG = 5      /* bad argument from the caller */
+};
+
+struct hex_err {
+	int status;
+	char msg[1024]; /* "where: what", no program name, no newline */
+};
+
+/* Records a message (printf format) and returns status; a later call overwrites. */
+int hex_err_set(struct hex_err *err, int status, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 3, 4)))
+#endif
+	;
+
+/* ------------------------------------------------------------------ the mesh */
+
+/* Local structure of a hex in Exodus order. */
+extern const int hex_edge_nodes[12][2];   /* corner pairs of the 12 edges */
+extern const int hex_face_nodes[6][4];    /* corners of the 6 faces, outward normal by RH rule */
+extern const int hex_edge_class[12];      /* 0,1,2: which of the 3 parallel edge classes */
+extern const int hex_face_opposite[6];    /* face opposite to each face */
+
+/* What a section's records attach to; this is what lets any tool remap a section it does
+ * not understand when it renumbers nodes or hexes. */
+enum hex_attach {
+	HEX_ATTACH_GLOBAL = 0, /* carried unchanged */
+	HEX_ATTACH_NODE = 1,   /* one record per node, in node order */
+	HEX_ATTACH_HEX = 2,    /* one record per hex, in hex order */
+	HEX_ATTACH_NODEID = 3, /* every value is a node id (i32) */
+	HEX_ATTACH_HEXID = 4   /* every value is a hex id (i32) */
+};
+
+enum hex_type { HEX_F64 = 0, HEX_I32 = 1, HEX_TEXT = 2 };
+
+/* A section other than nodes and hexes: sets, fields, geometry, history, layouts and any
+ * section a tool does not know.  Records are ncomp values of one type; text records are
+ * one string each. */
+struct hex_section {
+	char *keyword;   /* e.g. "set", "field", "geometry", "history", or unknown */
+	char *name;      /* "-" when unnamed */
+	int attach;      /* enum hex_attach */
+	int type;        /* enum hex_type */
+	int ncomp;       /* values per record (1 for text) */
+	size_t count;    /* number of records */
+	double *f64;     /* count*ncomp values when type == HEX_F64 */
+	int32_t *i32;    /* count*ncomp values when type == HEX_I32; ids are 0-based */
+	char **text;     /* count strings when type == HEX_TEXT */
+};
+
+struct hex_mesh {
+	size_t nnodes;
+	size_t nhexes;
+	double *xyz;     /* 3*nnodes */
+	int32_t *hex;    /* 8*nhexes, 0-based node ids */
+	size_t nsections;
+	size_t capsections;
+	struct hex_section *sections; /* in stream order; the writer keeps that order */
+	size_t capnodes, caphexes;    /* allocated capacities of xyz and hex */
+	int variant;                  /* enum hex_variant the stream was read in (text when built) */
+};
+
+/* Well-known section keywords. */
+#define HEX_SEC_GEOMETRY "geometry" /* node, i32x2: dimension 0..3, entity id (1-based) */
+#define HEX_SEC_SET "set"           /* hexid or nodeid, i32x1: a named set */
+#define HEX_SEC_FIELD "field"       /* node or hex, f64xK: a named field */
+#define HEX_SEC_HISTORY "history"   /* global text: "tool version arguments" */
+
+struct hex_mesh *hex_mesh_new(void);
+void hex_mesh_free(struct hex_mesh *m);
+/* Reserve room; new storage is uninitialised. */
+int hex_mesh_reserve(struct hex_mesh *m, size_t nnodes, size_t nhexes);
+/* Append a node or a hex; return the new 0-based id or -1 when out of memory. */
+int32_t hex_mesh_add_node(struct hex_mesh *m, double x, double y, double z);
+int32_t hex_mesh_add_hex(struct hex_mesh *m, const int32_t nodes[8]);
+/* Deep copy. */
+struct hex_mesh *hex_mesh_clone(const struct hex_mesh *m);
+
+/* Sections.  find returns the first match (name NULL matches any) or NULL. */
+struct hex_section *hex_mesh_find(const struct hex_mesh *m, const char *keyword, const char *name);
+/* Append an empty section with storage for count records (zeroed); NULL when out of memory. */
+struct hex_section *hex_mesh_add_section(struct hex_mesh *m, const char *keyword, const char *name,
+                                         int attach, int type, int ncomp, size_t count);
+void hex_mesh_remove_section(struct hex_mesh *m, struct hex_section *s);
+void hex_section_clear(struct hex_section *s);
+/* Resize the record storage of a section (new records zeroed / NULL strings). */
+int hex_section_resize(struct hex_section *s, size_t count);
+
+/* Convenience: a hex set (HEX_SEC_SET, attach hexid) as a membership mask of nhexes bytes;
+ * returns NULL (and sets err) when the set is missing. Caller frees. */
+uint8_t *hex_mesh_set_mask(const struct hex_mesh *m, const char *name, struct hex_err *err);
+/* Replace or create hex set NAME from a membership mask. */
+int hex_mesh_set_from_mask(struct hex_mesh *m, const char *name, const uint8_t *mask);
+/* Geometry classification of node n: dimension (0..3; 3 when unclassified) and entity id. */
+int hex_mesh_node_dim(const struct hex_mesh *m, int32_t n, int32_t *entity);
+/* Append a history record "tool version args..." built from argv. */
+int hex_mesh_add_history(struct hex_mesh *m, const char *tool, int argc, char **argv);
+
+/* Renumbering.  node_map[i] = new id of old node i, or -1 to delete it (its records in
+ * node-attached sections are dropped; merged nodes share a new id: node records take the
+ * value of the lowest old id unless the caller has combined them first).  hex_map likewise.
+ * new counts are given.  Id-valued sections are remapped; ids mapped to -1 are dropped from
+ * them; duplicates created by merging are removed from sets. */
+int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nnodes,
+                      const int32_t *hex_map, size_t new_nhexes, struct hex_err *err);
+
+/* ------------------------------------------------------------------ the native format */
+
+enum hex_variant { HEX_TEXT_VARIANT = 0, HEX_BINARY_VARIANT = 1 };
+
+/* Read one hexmesh stream (either variant, detected from the magic line).  name is used in
+ * messages ("name:line: what").  Returns NULL and fills err on failure. */
+struct hex_mesh *hex_read(FILE *f, const char *name, struct hex_err *err);
+/* Read from a memory buffer (used by tests and the fuzz target). */
+struct hex_mesh *hex_read_buffer(const char *buf, size_t len, const char *name, struct hex_err *err);
+int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *err);
+
+/* ------------------------------------------------------------------ validation */
+
+struct hex_validity {
+	size_t bad_ids;        /* hexes with a node id out of range */
+	size_t repeated_nodes; /* hexes with fewer than 8 distinct nodes */
+	size_t nonfinite;      /* nodes with a NaN or infinite coordinate */
+	size_t left_handed;    /* hexes whose 8 corner Jacobians are all negative */
+	size_t inverted;       /* hexes with some corner Jacobian <= 0 (includes left-handed) */
+	size_t duplicates;     /* hexes with the node set of an earlier hex */
+	size_t nonmanifold_faces, nonmanifold_edges;
+	size_t face_doublets, edge_doublets;
+	int32_t first_bad;     /* first offending hex (or node for nonfinite), -1 if none */
+};
+
+/* Structural checks needed before topology can be built: ids in range, 8 distinct nodes,
+ * finite coordinates.  Returns HEX_EDATA with a message naming the first offender. */
+int hex_mesh_check_basic(const struct hex_mesh *m, const char *name, struct hex_err *err);
+/* Sign of a hex: +1 all corner Jacobians > 0, -1 all < 0 (left-handed), 0 mixed/degenerate. */
+int hex_orientation(const struct hex_mesh *m, int32_t h);
+/* Reorder left-handed hexes (swap top and bottom quads); returns how many were fixed. */
+size_t hex_mesh_fix_orientation(struct hex_mesh *m);
+
+/* ------------------------------------------------------------------ topology */
+
+/* Node-to-hex adjacency in CSR form: the one whole-mesh structure every local query uses.
+ * Built by counting sort in O(nodes + hexes); hexes of a node are in increasing order. */
+struct hex_adj {
+	size_t nnodes, nhexes;
+	const int32_t *hex; /* the mesh's connectivity (not owned) */
+	int32_t *off;       /* nnodes+1 offsets */
+	int32_t *list;      /* 8*nhexes hex ids */
+};
+
+int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *err);
+void hex_adj_free(struct hex_adj *a);
+/* Hexes containing both nodes a and b (an edge), ascending; returns the count (<= max are
+ * stored). */
+int hex_adj_edge_hexes(const struct hex_adj *a, int32_t n0, int32_t n1, int32_t *out, int max);
+/* Hexes containing the 4 nodes of a quad; returns the count. */
+int hex_adj_face_hexes(const struct hex_adj *a, const int32_t q[4], int32_t *out, int max);
+/* Hex across local face f of hex h, -1 on the boundary, -2 when the face is non-manifold. */
+int32_t hex_adj_neighbor(const struct hex_adj *a, int32_t h, int f);
+/* Local index (0..7) of node n in hex h, -1 if absent. */
+int hex_local_node(const int32_t *hexnodes, int32_t n);
+/* Local edge (0..11) of hex h joining nodes a and b, -1 if not an edge of h. */
+int hex_local_edge(const int32_t *hexnodes, int32_t a, int32_t b);
+/* Local face (0..5) of hex h with the 4 given nodes (any order), -1 if not a face of h. */
+int hex_local_face(const int32_t *hexnodes, const int32_t q[4]);
+
+/* Whole-mesh derived topology: unique edges and faces with their incidences, flat arrays. */
+struct hex_topo {
+	size_t nedges, nfaces;
+	int32_t *edge;       /* 2*nedges, node ids, edge[2i] < edge[2i+1] */
+	int32_t *edge_nhex;  /* hexes around each edge */
+	int32_t *edge_nface; /* quad faces around each edge: the valence */
+	uint8_t *edge_flag;  /* HEX_BOUNDARY | HEX_NONMANIFOLD */
+	int32_t *hex_edge;   /* 12*nhexes: unique edge of each local edge */
+	int32_t *face;       /* 4*nfaces, nodes as in the first hex that has the face */
+	int32_t *face_hex;   /* 2*nfaces: the hexes on the face (-1 when boundary) */
+	int32_t *face_nhex;  /* hexes on each face (1 boundary, 2 interior, >2 non-manifold) */
+	int32_t *hex_face;   /* 6*nhexes: unique face of each local face */
+	uint8_t *node_flag;  /* HEX_BOUNDARY for nodes on a boundary face */
+};
+#define HEX_BOUNDARY 1u
+#define HEX_NONMANIFOLD 2u
+
+int hex_topo_build(struct hex_topo *t, const struct hex_mesh *m, const struct hex_adj *a,
+                   struct hex_err *err);
+void hex_topo_free(struct hex_topo *t);
+/* Fill v (struct hex_validity) with the topological checks (non-manifold, doublets,
+ * duplicates) plus the geometric ones. */
+int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err);
+
+/* Edge valence histogram without storing edges (lean: only the node-to-hex adjacency).
+ * interior[k] / boundary[k] count edges with k quad faces, k < HEX_VALENCE_MAX (the last bin
+ * holds k >= HEX_VALENCE_MAX-1).  mask, when not NULL, restricts to edges of hexes with
+ * mask[h] != 0.  nonmanifold counts edges whose faces-hexes is not 0 or 1. */
+#define HEX_VALENCE_MAX 16
+struct hex_valence {
+	size_t interior[HEX_VALENCE_MAX];
+	size_t boundary[HEX_VALENCE_MAX];
+	size_t nonmanifold;
+	size_t interior_edges, boundary_edges;
+};
+int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
+                      struct hex_valence *v, struct hex_err *err);
+/* Valence (quad faces) and hex count of one edge; boundary set to 1 when on the boundary. */
+int hex_edge_valence(const struct hex_adj *a, int32_t n0, int32_t n1, int *nhex, int *boundary);
+
+/* Boundary feature classification from dihedral angles when the stream has none: surface
+ * nodes 2, curve nodes 1 (on a boundary edge whose dihedral angle differs from 180 degrees by
+ * more than angle_deg), vertices 0 (on 3 or more feature edges, or a feature-curve end),
+ * interior 3.  Entity ids number connected surface patches and curves.  Adds or replaces the
+ * geometry section. */
+#define HEX_FEATURE_ANGLE_DEFAULT 30.0
+int hex_classify_features(struct hex_mesh *m, double angle_deg, struct hex_err *err);
+
+/* ------------------------------------------------------------------ sheets and columns */
+
+/* The sheet (dual surface) through an edge: every edge reached by stepping to topologically
+ * parallel edges inside hexes.  Flags describe its shape. */
+struct hex_sheet {
+	size_t nhexes, nedges;
+	int32_t *hexes;     /* ascending hex ids */
+	int32_t *edges;     /* 2*nedges node pairs (a < b), in discovery order */
+	int self_intersecting; /* some hex has two edge classes in the sheet */
+	int self_touching;     /* some node lies on more than one sheet edge */
+	int closed;            /* no sheet edge lies on the boundary */
+};
+int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0, int32_t n1,
+                   struct hex_sheet *s, struct hex_err *err);
+void hex_sheet_free(struct hex_sheet *s);
+
+/* The column (dual chord) through a quad: ordered hexes and the cross-section quads between
+ * them, with consistent node labels: section k is quad[4k..4k+3] and label j of section k+1
+ * is the neighbour of label j of section k along the column.  nsections = nhexes + 1 for an
+ * open column (first and last are boundary quads), nhexes for a ring. */
+struct hex_column {
+	size_t nhexes, nsections;
+	int32_t *hexes;
+	int32_t *quad;
+	int ring;
+	int self_intersecting; /* a hex visited twice */
+	int self_touching;     /* a node in more than one section */
+};
+int hex_column_find(const struct hex_mesh *m, const struct hex_adj *a, const int32_t q[4],
+                    struct hex_column *c, struct hex_err *err);
+void hex_column_free(struct hex_column *c);
+
+/* ------------------------------------------------------------------ quality */
+
+/* Per-hex metrics.  Default ("honest") semantics equal Verdict on well-shaped hexes and give
+ * 0 for degenerate ones; HEX_QUALITY_VERDICT reproduces VTK 9.1's Verdict numbers exactly,
+ * 1e30 sentinels included. */
+struct hex_metrics {
+	double scaled_jacobian;
+	double jacobian;
+	double shape;
+	double condition;
+	double volume;
+	double knupp_shape; /* Knupp f_shape, thesis eq. 2-2 */
+};
+#define HEX_QUALITY_VERDICT 1u
+void hex_metrics_compute(const double p[24], unsigned flags, struct hex_metrics *out);
+/* Corner coordinates are passed flat: p[3*k + c] is coordinate c of corner k.
+ * Gather the 8 corner coordinates of hex h. */
+void hex_corners(const struct hex_mesh *m, int32_t h, double p[24]);
+/* A hex is degenerate when an edge or frame vector vanishes relative to its size. */
+int hex_is_degenerate(const double p[24]);
+
+/* Metrics of every hex, computed with all cores; out has nhexes entries. Deterministic. */
+int hex_quality_all(const struct hex_mesh *m, unsigned flags, struct hex_metrics *out,
+                    struct hex_err *err);
+
+/* ------------------------------------------------------------------ generators */
+
+/* NX x NY x NZ box of size sx x sy x sz at the origin, classified (8 vertices, 12 curves, 6
+ * surfaces, volume 1).  jitter in [0, 0.5): random node displacement as a fraction of the cell
+ * size, from a deterministic generator seeded by seed; boundary nodes stay on their faces,
+ * curve nodes on their edges, corners fixed. */
+struct hex_mesh *hex_gen_box(int nx, int ny, int nz, const double size[3], double jitter,
+                             uint64_t seed, struct hex_err *err);
+/* A deterministic 64-bit generator (splitmix64) for generators and tests. */
+uint64_t hex_random(uint64_t *state);
+double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
+
+/* ------------------------------------------------------------------ pillowing (hexpillow) */
+
+/* ------------------------------------------------------------------ collapse and extraction */
+
+/* ------------------------------------------------------------------ prediction and layout */
+
+/* ------------------------------------------------------------------ foreign formats */
+
+/* ------------------------------------------------------------------ smoothing */
+
+/* ------------------------------------------------------------------ threads */
+
+/* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hex_threads() threads. The
+ * split does not depend on the thread count, so reductions over chunks are deterministic. */
+typedef void (*hex_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk);
+#define HEX_CHUNK 65536
+size_t hex_nchunks(size_t n);
+int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
+int hex_threads(void); /* HEXKIT_THREADS or the number of online cores */
+
+#endif

@@ -1,0 +1,600 @@
+/* Derived topology (unique edges and faces), validation and edge valence counting.
+ * Everything is built from the node-to-hex adjacency with node-local work, so cost is linear
+ * in the mesh and the edge and face numbering is deterministic. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+
+/* Local edge joining corners i and j, -1 when they are not an edge. */
+static int8_t corner_edge[8][8];
+/* The two local faces containing each local edge. */
+static int8_t edge_faces[12][2];
+static int tables_ready;
+
+static void init_tables(void)
+{
+	if (tables_ready)
+		return;
+	memset(corner_edge, -1, sizeof corner_edge);
+	for (int e = 0; e < 12; e++) {
+		int i = hex_edge_nodes[e][0], j = hex_edge_nodes[e][1];
+		corner_edge[i][j] = corner_edge[j][i] = (int8_t)e;
+		int k = 0;
+		for (int f = 0; f < 6; f++) {
+			int hit = 0;
+			for (int c = 0; c < 4; c++)
+				hit += hex_face_nodes[f][c] == i || hex_face_nodes[f][c] == j;
+			if (hit == 2)
+				edge_faces[e][k++] = (int8_t)f;
+		}
+	}
+	tables_ready = 1;
+}
+
+/* ---------------------------------------------------------------- geometry checks */
+
+static void corner_dets(const double p[24], double det[8])
+{
+	static const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+	for (int k = 0; k < 8; k++) {
+		double u[3], v[3], w[3];
+		for (int c = 0; c < 3; c++) {
+			u[c] = p[3 * nb[k][0] + c] - p[3 * k + c];
+			v[c] = p[3 * nb[k][1] + c] - p[3 * k + c];
+			w[c] = p[3 * nb[k][2] + c] - p[3 * k + c];
+		}
+		det[k] = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+		         u[2] * (v[0] * w[1] - v[1] * w[0]);
+	}
+}
+
+void hex_corners(const struct hex_mesh *m, int32_t h, double p[24])
+{
+	for (int k = 0; k < 8; k++)
+		memcpy(p + 3 * k, m->xyz + 3 * (size_t)m->hex[8 * (size_t)h + k], 3 * sizeof(double));
+}
+
+int hex_orientation(const struct hex_mesh *m, int32_t h)
+{
+	double p[24], d[8];
+	hex_corners(m, h, p);
+	corner_dets(p, d);
+	int pos = 0, neg = 0;
+	for (int k = 0; k < 8; k++)
+		pos += d[k] > 0, neg += d[k] < 0;
+	return pos == 8 ? 1 : neg == 8 ? -1 : 0;
+}
+
+size_t hex_mesh_fix_orientation(struct hex_mesh *m)
+{
+	size_t fixed = 0;
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (hex_orientation(m, (int32_t)h) < 0) {
+			int32_t *n = m->hex + 8 * h, t[4];
+			memcpy(t, n, sizeof t);
+			memcpy(n, n + 4, sizeof t);
+			memcpy(n + 4, t, sizeof t);
+			fixed++;
+		}
+	return fixed;
+}
+
+int hex_mesh_check_basic(const struct hex_mesh *m, const char *name, struct hex_err *err)
+{
+	for (size_t n = 0; n < m->nnodes; n++)
+		for (int c = 0; c < 3; c++)
+			if (!isfinite(m->xyz[3 * n + c]))
+				return hex_err_set(err, HEX_EDATA, "%s: node %zu has a non-finite coordinate", name, n + 1);
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		for (int k = 0; k < 8; k++) {
+			if (hn[k] < 0 || (size_t)hn[k] >= m->nnodes)
+				return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node id %ld out of range 1..%zu", name,
+				                   h + 1, (long)hn[k] + 1, m->nnodes);
+			for (int j = 0; j < k; j++)
+				if (hn[j] == hn[k])
+					return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node %ld appears twice", name, h + 1,
+					                   (long)hn[k] + 1);
+		}
+	}
+	return HEX_OK;
+}
+
+/* ---------------------------------------------------------------- faces */
+
+/* Hexes containing local face f of hex h: intersect the lists of two diagonal corners, then
+ * check the other two corners.  Returns the count; out gets up to max. */
+static int face_hexes(const struct hex_adj *a, int32_t h, int f, int32_t *out, int max)
+{
+	const int32_t *hn = a->hex + 8 * (size_t)h;
+	int32_t q0 = hn[hex_face_nodes[f][0]], q1 = hn[hex_face_nodes[f][1]];
+	int32_t q2 = hn[hex_face_nodes[f][2]], q3 = hn[hex_face_nodes[f][3]];
+	const int32_t *p = a->list + a->off[q0], *pe = a->list + a->off[q0 + 1];
+	const int32_t *q = a->list + a->off[q2], *qe = a->list + a->off[q2 + 1];
+	int n = 0;
+	while (p < pe && q < qe) {
+		if (*p < *q)
+			p++;
+		else if (*q < *p)
+			q++;
+		else {
+			const int32_t *g = a->hex + 8 * (size_t)*p;
+			if (hex_local_node(g, q1) >= 0 && hex_local_node(g, q3) >= 0) {
+				int32_t qq[4] = {q0, q1, q2, q3};
+				if (*p == h || hex_local_face(g, qq) >= 0) {
+					if (n < max)
+						out[n] = *p;
+					n++;
+				}
+			}
+			p++, q++;
+		}
+	}
+	return n;
+}
+
+/* Bit f of bits[h] set when local face f of hex h is on the boundary (one hex); bit 6 set
+ * when some face of h is non-manifold (more than two hexes). */
+struct facebits_ctx {
+	const struct hex_adj *a;
+	uint8_t *bits;
+};
+
+static void facebits_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	(void)chunk;
+	struct facebits_ctx *c = vc;
+	for (size_t h = b; h < e; h++) {
+		uint8_t bits = 0;
+		for (int f = 0; f < 6; f++) {
+			int32_t tmp[3];
+			int n = face_hexes(c->a, (int32_t)h, f, tmp, 3);
+			if (n == 1)
+				bits |= (uint8_t)(1u << f);
+			else if (n > 2)
+				bits |= 64u;
+		}
+		c->bits[h] = bits;
+	}
+}
+
+static uint8_t *boundary_face_bits(const struct hex_adj *a)
+{
+	uint8_t *bits = malloc(a->nhexes ? a->nhexes : 1);
+	if (!bits)
+		return NULL;
+	struct facebits_ctx c = {a, bits};
+	hex_parallel_for(a->nhexes, facebits_range, &c);
+	return bits;
+}
+
+/* ---------------------------------------------------------------- edges, node-local */
+
+/* Edges (n, b) with b > n: from every hex around n, the 3 edge-neighbours of n.  For each
+ * distinct b: hexes around the edge and boundary faces around it. */
+struct nbr {
+	int32_t b;
+	int32_t nhex;
+	int32_t nbnd;  /* boundary faces containing the edge */
+	int32_t inmask; /* some hex around the edge is in the mask */
+};
+
+static int cmp_nbr(const void *x, const void *y)
+{
+	const struct nbr *p = x, *q = y;
+	return (p->b > q->b) - (p->b < q->b);
+}
+
+/* Fills out (capacity cap) with the distinct higher neighbours of node n; returns the count or
+ * -1 when cap is too small. */
+static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_t *mask, int32_t n,
+                      struct nbr *out, int cap)
+{
+	int k = 0;
+	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
+		int32_t h = a->list[i];
+		const int32_t *hn = a->hex + 8 * (size_t)h;
+		int l = hex_local_node(hn, n);
+		for (int e = 0; e < 12; e++) {
+			int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
+			if (c0 != l && c1 != l)
+				continue;
+			int32_t b = hn[c0 == l ? c1 : c0];
+			if (b <= n)
+				continue;
+			if (k == cap)
+				return -1;
+			out[k].b = b;
+			out[k].nhex = 1;
+			out[k].nbnd = bits ? ((bits[h] >> edge_faces[e][0]) & 1) + ((bits[h] >> edge_faces[e][1]) & 1) : 0;
+			out[k].inmask = mask ? mask[h] != 0 : 1;
+			k++;
+		}
+	}
+	if (k > 1)
+		qsort(out, (size_t)k, sizeof *out, cmp_nbr);
+	int u = 0;
+	for (int i = 0; i < k; i++) {
+		if (u && out[u - 1].b == out[i].b) {
+			out[u - 1].nhex += out[i].nhex;
+			out[u - 1].nbnd += out[i].nbnd;
+			out[u - 1].inmask |= out[i].inmask;
+		} else
+			out[u++] = out[i];
+	}
+	return u;
+}
+
+static int node_cap(const struct hex_adj *a, int32_t n) { return 3 * (a->off[n + 1] - a->off[n]) + 1; }
+
+struct valence_ctx {
+	const struct hex_adj *a;
+	const uint8_t *bits, *mask;
+	struct hex_valence *part; /* one per chunk */
+	int failed;
+};
+
+static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	struct valence_ctx *c = vc;
+	struct hex_valence *v = &c->part[chunk];
+	memset(v, 0, sizeof *v);
+	int cap = 0;
+	struct nbr *buf = NULL;
+	for (size_t n = b; n < e; n++) {
+		int need = node_cap(c->a, (int32_t)n);
+		if (need > cap) {
+			struct nbr *p = realloc(buf, (size_t)need * sizeof *p);
+			if (!p) {
+				c->failed = 1;
+				break;
+			}
+			buf = p, cap = need;
+		}
+		int k = node_edges(c->a, c->bits, c->mask, (int32_t)n, buf, cap);
+		for (int i = 0; i < k; i++) {
+			if (!buf[i].inmask)
+				continue;
+			int m = buf[i].nhex, nb = buf[i].nbnd;
+			if (nb == 0) {
+				v->interior[m < HEX_VALENCE_MAX ? m : HEX_VALENCE_MAX - 1]++;
+				v->interior_edges++;
+			} else {
+				int f = m + 1;
+				v->boundary[f < HEX_VALENCE_MAX ? f : HEX_VALENCE_MAX - 1]++;
+				v->boundary_edges++;
+				if (nb != 2)
+					v->nonmanifold++;
+			}
+		}
+	}
+	free(buf);
+}
+
+int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
+                      struct hex_valence *v, struct hex_err *err)
+{
+	init_tables();
+	memset(v, 0, sizeof *v);
+	uint8_t *bits = boundary_face_bits(a);
+	size_t nch = hex_nchunks(m->nnodes);
+	struct valence_ctx c = {a, bits, mask, calloc(nch + 1, sizeof *c.part), 0};
+	if (!bits || !c.part) {
+		free(bits);
+		free(c.part);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
+	}
+	hex_parallel_for(m->nnodes, valence_range, &c);
+	for (size_t i = 0; i < nch; i++) {
+		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
+			v->interior[k] += c.part[i].interior[k];
+			v->boundary[k] += c.part[i].boundary[k];
+		}
+		v->nonmanifold += c.part[i].nonmanifold;
+		v->interior_edges += c.part[i].interior_edges;
+		v->boundary_edges += c.part[i].boundary_edges;
+	}
+	free(bits);
+	free(c.part);
+	if (c.failed)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
+	return HEX_OK;
+}
+
+int hex_edge_valence(const struct hex_adj *a, int32_t n0, int32_t n1, int *nhex, int *boundary)
+{
+	init_tables();
+	int32_t hs[64];
+	int m = hex_adj_edge_hexes(a, n0, n1, hs, 64);
+	if (m > 64)
+		m = 64;
+	int nbnd = 0, nonman = 0;
+	for (int i = 0; i < m; i++) {
+		const int32_t *hn = a->hex + 8 * (size_t)hs[i];
+		int le = hex_local_edge(hn, n0, n1);
+		for (int j = 0; j < 2; j++) {
+			int32_t tmp[3];
+			int k = face_hexes(a, hs[i], edge_faces[le][j], tmp, 3);
+			nbnd += k == 1;
+			nonman |= k > 2;
+		}
+	}
+	if (nhex)
+		*nhex = m;
+	if (boundary)
+		*boundary = (nonman || (nbnd != 0 && nbnd != 2)) ? 2 : nbnd ? 1 : 0;
+	return nbnd ? m + 1 : m;
+}
+
+/* ---------------------------------------------------------------- whole-mesh topology */
+
+void hex_topo_free(struct hex_topo *t)
+{
+	free(t->edge);
+	free(t->edge_nhex);
+	free(t->edge_nface);
+	free(t->edge_flag);
+	free(t->hex_edge);
+	free(t->face);
+	free(t->face_hex);
+	free(t->face_nhex);
+	free(t->hex_face);
+	free(t->node_flag);
+	memset(t, 0, sizeof *t);
+}
+
+int hex_topo_build(struct hex_topo *t, const struct hex_mesh *m, const struct hex_adj *a,
+                   struct hex_err *err)
+{
+	init_tables();
+	memset(t, 0, sizeof *t);
+	size_t nh = m->nhexes, nn = m->nnodes;
+	uint8_t *bits = boundary_face_bits(a);
+	int32_t *eoff = calloc(nn + 1, sizeof *eoff);
+	t->hex_edge = malloc((12 * nh + 1) * sizeof *t->hex_edge);
+	t->hex_face = malloc((6 * nh + 1) * sizeof *t->hex_face);
+	t->node_flag = calloc(nn + 1, 1);
+	if (!bits || !eoff || !t->hex_edge || !t->hex_face || !t->node_flag)
+		goto nomem;
+	/* Edges: node-local enumeration, numbered by (lower node, higher node). */
+	struct nbr *buf = NULL;
+	int cap = 0;
+	size_t ne = 0, ecap = 0;
+	for (size_t pass = 0; pass < 2; pass++) {
+		ne = 0;
+		for (size_t n = 0; n < nn; n++) {
+			int need = node_cap(a, (int32_t)n);
+			if (need > cap) {
+				struct nbr *p = realloc(buf, (size_t)need * sizeof *p);
+				if (!p) {
+					free(buf);
+					goto nomem;
+				}
+				buf = p, cap = need;
+			}
+			int k = node_edges(a, bits, NULL, (int32_t)n, buf, cap);
+			if (pass == 1)
+				for (int i = 0; i < k; i++) {
+					t->edge[2 * (ne + i)] = (int32_t)n;
+					t->edge[2 * (ne + i) + 1] = buf[i].b;
+					t->edge_nhex[ne + i] = buf[i].nhex;
+					t->edge_flag[ne + i] = buf[i].nbnd ? HEX_BOUNDARY : 0;
+					if (buf[i].nbnd != 0 && buf[i].nbnd != 2)
+						t->edge_flag[ne + i] |= HEX_NONMANIFOLD;
+				}
+			else
+				eoff[n] = (int32_t)ne;
+			ne += (size_t)k;
+		}
+		if (pass == 0) {
+			eoff[nn] = (int32_t)ne;
+			ecap = ne;
+			t->edge = malloc((2 * ecap + 1) * sizeof *t->edge);
+			t->edge_nhex = malloc((ecap + 1) * sizeof *t->edge_nhex);
+			t->edge_nface = calloc(ecap + 1, sizeof *t->edge_nface);
+			t->edge_flag = calloc(ecap + 1, 1);
+			if (!t->edge || !t->edge_nhex || !t->edge_nface || !t->edge_flag) {
+				free(buf);
+				goto nomem;
+			}
+		}
+	}
+	free(buf);
+	t->nedges = ne;
+	for (size_t h = 0; h < nh; h++)
+		for (int e = 0; e < 12; e++) {
+			int32_t x = m->hex[8 * h + hex_edge_nodes[e][0]], y = m->hex[8 * h + hex_edge_nodes[e][1]];
+			if (x > y) {
+				int32_t s = x;
+				x = y, y = s;
+			}
+			int32_t lo = eoff[x], hi = eoff[x + 1] - 1;
+			while (lo < hi) { /* binary search among x's edges, sorted by higher node */
+				int32_t mid = (lo + hi) / 2;
+				if (t->edge[2 * mid + 1] < y)
+					lo = mid + 1;
+				else
+					hi = mid;
+			}
+			t->hex_edge[12 * h + e] = lo;
+		}
+	/* Faces: owned by the lowest hex that has them. */
+	size_t nf = 0, fcap = 3 * nh + 16;
+	t->face = malloc(4 * fcap * sizeof *t->face);
+	t->face_hex = malloc(2 * fcap * sizeof *t->face_hex);
+	t->face_nhex = malloc(fcap * sizeof *t->face_nhex);
+	if (!t->face || !t->face_hex || !t->face_nhex)
+		goto nomem;
+	for (size_t h = 0; h < nh; h++)
+		for (int f = 0; f < 6; f++) {
+			int32_t hs[8];
+			int k = face_hexes(a, (int32_t)h, f, hs, 8);
+			if (k > 8)
+				k = 8;
+			if (hs[0] == (int32_t)h) {
+				if (nf == fcap) {
+					fcap *= 2;
+					int32_t *p1 = realloc(t->face, 4 * fcap * sizeof *p1);
+					if (p1)
+						t->face = p1;
+					int32_t *p2 = realloc(t->face_hex, 2 * fcap * sizeof *p2);
+					if (p2)
+						t->face_hex = p2;
+					int32_t *p3 = realloc(t->face_nhex, fcap * sizeof *p3);
+					if (p3)
+						t->face_nhex = p3;
+					if (!p1 || !p2 || !p3)
+						goto nomem;
+				}
+				for (int c = 0; c < 4; c++)
+					t->face[4 * nf + c] = m->hex[8 * h + hex_face_nodes[f][c]];
+				t->face_hex[2 * nf] = (int32_t)h;
+				t->face_hex[2 * nf + 1] = k >= 2 ? hs[1] : -1;
+				t->face_nhex[nf] = k;
+				t->hex_face[6 * h + f] = (int32_t)nf;
+				if (k == 1)
+					for (int c = 0; c < 4; c++)
+						t->node_flag[t->face[4 * nf + c]] |= HEX_BOUNDARY;
+				if (k > 2)
+					for (int c = 0; c < 4; c++)
+						t->node_flag[t->face[4 * nf + c]] |= HEX_NONMANIFOLD;
+				/* Every face counts once around each of its 4 edges. */
+				static const int fe[4][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+				for (int c = 0; c < 4; c++) {
+					int le = corner_edge[hex_face_nodes[f][fe[c][0]]][hex_face_nodes[f][fe[c][1]]];
+					t->edge_nface[t->hex_edge[12 * h + le]]++;
+				}
+				nf++;
+			} else {
+				int32_t q[4];
+				for (int c = 0; c < 4; c++)
+					q[c] = m->hex[8 * h + hex_face_nodes[f][c]];
+				int of = hex_local_face(m->hex + 8 * (size_t)hs[0], q);
+				t->hex_face[6 * h + f] = t->hex_face[6 * (size_t)hs[0] + of];
+			}
+		}
+	t->nfaces = nf;
+	for (size_t e = 0; e < ne; e++) {
+		int d = t->edge_nface[e] - t->edge_nhex[e];
+		if (d != ((t->edge_flag[e] & HEX_BOUNDARY) ? 1 : 0))
+			t->edge_flag[e] |= HEX_NONMANIFOLD;
+	}
+	free(bits);
+	free(eoff);
+	return HEX_OK;
+nomem:
+	free(bits);
+	free(eoff);
+	hex_topo_free(t);
+	return hex_err_set(err, HEX_ENOMEM, "out of memory building topology");
+}
+
+/* ---------------------------------------------------------------- validation */
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* Pairs of hexes sharing 3 or more nodes: duplicates and doublets. */
+static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
+{
+	int32_t cand[8 * 64];
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		int k = 0;
+		for (int c = 0; c < 8; c++)
+			for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < 8 * 64; i++)
+				if (a->list[i] > (int32_t)h)
+					cand[k++] = a->list[i];
+		qsort(cand, (size_t)k, sizeof *cand, cmp_i32);
+		for (int i = 0; i < k;) {
+			int j = i;
+			while (j < k && cand[j] == cand[i])
+				j++;
+			int shared = j - i;
+			if (shared >= 3) {
+				const int32_t *g = m->hex + 8 * (size_t)cand[i];
+				int faces = 0, edges = 0;
+				for (int f = 0; f < 6; f++) {
+					int32_t q[4];
+					for (int c = 0; c < 4; c++)
+						q[c] = hn[hex_face_nodes[f][c]];
+					faces += hex_local_face(g, q) >= 0;
+				}
+				for (int e = 0; e < 12; e++)
+					edges += hex_local_edge(g, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]]) >= 0;
+				int bad = 0;
+				if (shared == 8)
+					v->duplicates++, bad = 1;
+				else if (faces >= 2)
+					v->face_doublets++, bad = 1;
+				else if (faces == 0 && edges >= 2)
+					v->edge_doublets++, bad = 1;
+				if (bad && v->first_bad < 0)
+					v->first_bad = (int32_t)h;
+			}
+			i = j;
+		}
+	}
+}
+
+int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err)
+{
+	memset(v, 0, sizeof *v);
+	v->first_bad = -1;
+	for (size_t n = 0; n < m->nnodes; n++)
+		if (!isfinite(m->xyz[3 * n]) || !isfinite(m->xyz[3 * n + 1]) || !isfinite(m->xyz[3 * n + 2]))
+			v->nonfinite++;
+	int structural = 0;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		int bad = 0, rep = 0;
+		for (int k = 0; k < 8; k++) {
+			if (hn[k] < 0 || (size_t)hn[k] >= m->nnodes)
+				bad = 1;
+			for (int j = 0; j < k; j++)
+				rep |= hn[j] == hn[k];
+		}
+		v->bad_ids += bad;
+		v->repeated_nodes += rep && !bad;
+		if ((bad || rep) && v->first_bad < 0)
+			v->first_bad = (int32_t)h;
+		structural |= bad;
+	}
+	if (structural)
+		return HEX_OK; /* topology needs ids in range */
+	for (size_t h = 0; h < m->nhexes; h++) {
+		int o = hex_orientation(m, (int32_t)h);
+		if (o <= 0) {
+			v->inverted++;
+			v->left_handed += o < 0;
+			if (v->first_bad < 0)
+				v->first_bad = (int32_t)h;
+		}
+	}
+	struct hex_adj a;
+	struct hex_topo t;
+	if (hex_adj_build(&a, m, err))
+		return err ? err->status : HEX_ENOMEM;
+	if (hex_topo_build(&t, m, &a, err)) {
+		hex_adj_free(&a);
+		return err ? err->status : HEX_ENOMEM;
+	}
+	for (size_t f = 0; f < t.nfaces; f++)
+		if (t.face_nhex[f] > 2) {
+			v->nonmanifold_faces++;
+			if (v->first_bad < 0)
+				v->first_bad = t.face_hex[2 * f];
+		}
+	for (size_t e = 0; e < t.nedges; e++)
+		v->nonmanifold_edges += (t.edge_flag[e] & HEX_NONMANIFOLD) != 0;
+	check_pairs(m, &a, v);
+	hex_topo_free(&t);
+	hex_adj_free(&a);
+	return HEX_OK;
+}

@@ -1,0 +1,16 @@
+# Shared setup for the bats tests: the freshly built tools come first on PATH.
+HEXKIT_ROOT="$(cd "$BATS_TEST_DIRNAME/.." && pwd)"
+PATH="$HEXKIT_ROOT/bin:$PATH"
+DATA="${HEXKIT_DATA:-$HEXKIT_ROOT/../shared/data}"
+FIXTURES="$HEXKIT_ROOT/tests/fixtures"
+export PATH DATA FIXTURES HEXKIT_ROOT
+
+# A failing command must leave stdout empty and print exactly one line on stderr that
+# starts with the program name.  Use after: run --separate-stderr ...
+assert_clean_failure() {
+	local prog="$1"
+	[ "$status" -ne 0 ] || { echo "expected failure, got status 0"; return 1; }
+	[ -z "$output" ] || { echo "stdout not empty: $output"; return 1; }
+	[ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || { echo "want one stderr line, got: $stderr"; return 1; }
+	case "$stderr" in "$prog: "*) ;; *) echo "stderr does not start with '$prog: ': $stderr"; return 1 ;; esac
+}
