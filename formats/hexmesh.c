@@ -143,11 +143,11 @@ static void swap_bytes(void *p, size_t size, size_t n)
 		}
 }
 
-static const char *const attach_names[] = {"global", "node", "hex", "nodeid", "hexid"};
+static const char *const attach_names[] = {"global", "node", "hex", "nodeid", "hexid", "edge"};
 
 static int parse_attach(const char *s)
 {
-	for (int i = 0; i < 5; i++)
+	for (int i = 0; i < 6; i++)
 		if (strcmp(s, attach_names[i]) == 0)
 			return i;
 	return -1;
@@ -310,10 +310,10 @@ static void record_where(struct reader *rd, const char *kw, const char *name, si
 		snprintf(buf, n, "%s:%ld", rd->in.name, rd->in.line);
 }
 
-/* Read the payload of count records into f64/i32/text storage. ids: values are 1-based ids
- * below limit (0 = no check), converted to 0-based. */
+/* Read the payload of count records into f64/i32/text storage.  The first nids values of
+ * each record are 1-based ids up to limit, converted to 0-based. */
 static int read_payload(struct reader *rd, const char *kw, const char *name, int type, int ncomp,
-                        size_t count, double *f64, int32_t *i32, char **text, size_t limit)
+                        size_t count, double *f64, int32_t *i32, char **text, size_t limit, int nids)
 {
 	char where[600];
 	size_t per = (size_t)ncomp;
@@ -346,8 +346,10 @@ static int read_payload(struct reader *rd, const char *kw, const char *name, int
 				goto truncated;
 			if (rd->swap)
 				swap_bytes(dst, sz, count * per);
-			if (type == HEX_I32 && limit) {
+			if (type == HEX_I32 && nids) {
 				for (size_t i = 0; i < count * per; i++) {
+					if (i % per >= (size_t)nids)
+						continue;
 					if (i32[i] < 1 || (size_t)i32[i] > limit) {
 						record_where(rd, kw, name, i / per, where, sizeof where);
 						return FAIL("%s: id %ld out of range 1..%zu", where, (long)i32[i], limit);
@@ -384,7 +386,7 @@ static int read_payload(struct reader *rd, const char *kw, const char *name, int
 				return FAIL("%s: expected %zu %s values in record %zu of @%s", where, per,
 				            type == HEX_F64 ? "real" : "integer", r + 1, kw);
 			}
-			if (type == HEX_I32 && limit) {
+			if (type == HEX_I32 && c < (size_t)nids) {
 				int32_t *v = &i32[r * per + c];
 				if (*v < 1 || (size_t)*v > limit) {
 					record_where(rd, kw, name, r, where, sizeof where);
@@ -524,7 +526,7 @@ static struct hex_mesh *read_stream(struct reader *rd)
 				hex_err_set(rd->err, HEX_ENOMEM, "out of memory");
 				goto fail;
 			}
-			if (read_payload(rd, "nodes", "-", HEX_F64, 3, count, m->xyz, NULL, NULL, 0))
+			if (read_payload(rd, "nodes", "-", HEX_F64, 3, count, m->xyz, NULL, NULL, 0, 0))
 				goto fail;
 			m->nnodes = count;
 			continue;
@@ -542,7 +544,7 @@ static struct hex_mesh *read_stream(struct reader *rd)
 				fail_here(rd, "hexes but no nodes");
 				goto fail;
 			}
-			if (read_payload(rd, "hexes", "-", HEX_I32, 8, count, NULL, m->hex, NULL, m->nnodes))
+			if (read_payload(rd, "hexes", "-", HEX_I32, 8, count, NULL, m->hex, NULL, m->nnodes, 8))
 				goto fail;
 			m->nhexes = count;
 			continue;
@@ -570,16 +572,22 @@ static struct hex_mesh *read_stream(struct reader *rd)
 			hex_err_set(rd->err, HEX_ENOMEM, "out of memory");
 			goto fail;
 		}
-		size_t limit = attach == HEX_ATTACH_NODEID ? m->nnodes : attach == HEX_ATTACH_HEXID ? m->nhexes : 0;
-		if ((attach == HEX_ATTACH_NODEID || attach == HEX_ATTACH_HEXID) && type != HEX_I32) {
-			fail_here(rd, "id sections must have layout i32xK");
+		int ids = attach == HEX_ATTACH_NODEID || attach == HEX_ATTACH_HEXID || attach == HEX_ATTACH_EDGE;
+		size_t limit = attach == HEX_ATTACH_HEXID ? m->nhexes : m->nnodes;
+		int nids = !ids ? 0 : attach == HEX_ATTACH_EDGE ? 2 : ncomp;
+		if (ids && type != HEX_I32) {
+			fail_here(rd, "id sections (nodeid, hexid, edge) must have layout i32xK");
 			goto fail;
 		}
-		if ((attach == HEX_ATTACH_NODEID || attach == HEX_ATTACH_HEXID) && count && !limit) {
+		if (attach == HEX_ATTACH_EDGE && ncomp < 2) {
+			fail_here(rd, "an edge section needs at least 2 values per record (i32x2 or more)");
+			goto fail;
+		}
+		if (ids && count && !limit) {
 			fail_here(rd, "id section refers to an empty mesh");
 			goto fail;
 		}
-		if (read_payload(rd, h.kw, h.name, type, ncomp, count, sec->f64, sec->i32, sec->text, limit))
+		if (read_payload(rd, h.kw, h.name, type, ncomp, count, sec->f64, sec->i32, sec->text, limit, nids))
 			goto fail;
 	}
 	if (seen_end) {
@@ -696,8 +704,9 @@ static void write_header(struct out *o, const char *kw, const char *name, int at
 	out_str(o, line);
 }
 
+/* The first nids values of each record are ids: written 1-based. */
 static void write_payload(struct out *o, int binary, int type, int ncomp, size_t count,
-                          const double *f64, const int32_t *i32, char *const *text, int ids)
+                          const double *f64, const int32_t *i32, char *const *text, int nids)
 {
 	size_t per = (size_t)ncomp;
 	if (binary) {
@@ -729,7 +738,7 @@ static void write_payload(struct out *o, int binary, int type, int ncomp, size_t
 			else {
 				int32_t *t = (int32_t *)(void *)tmp;
 				for (size_t j = 0; j < k; j++)
-					t[j] = i32[i + j] + (ids ? 1 : 0);
+					t[j] = i32[i + j] + ((i + j) % per < (size_t)nids ? 1 : 0);
 			}
 			if (!little_endian())
 				swap_bytes(tmp, sz, k);
@@ -751,7 +760,7 @@ static void write_payload(struct out *o, int binary, int type, int ncomp, size_t
 			if (type == HEX_F64)
 				len += (size_t)format_f64(line + len, f64[r * per + c]);
 			else
-				len += (size_t)sprintf(line + len, "%ld", (long)i32[r * per + c] + (ids ? 1 : 0));
+				len += (size_t)sprintf(line + len, "%ld", (long)i32[r * per + c] + (c < (size_t)nids ? 1 : 0));
 		}
 		line[len++] = '\n';
 		out_bytes(o, line, len);
@@ -769,12 +778,14 @@ int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *er
 	write_header(o, "nodes", "-", HEX_ATTACH_NODE, m->nnodes, HEX_F64, 3);
 	write_payload(o, binary, HEX_F64, 3, m->nnodes, m->xyz, NULL, NULL, 0);
 	write_header(o, "hexes", "-", HEX_ATTACH_NODEID, m->nhexes, HEX_I32, 8);
-	write_payload(o, binary, HEX_I32, 8, m->nhexes, NULL, m->hex, NULL, 1);
+	write_payload(o, binary, HEX_I32, 8, m->nhexes, NULL, m->hex, NULL, 8);
 	for (size_t i = 0; i < m->nsections; i++) {
 		const struct hex_section *s = &m->sections[i];
 		write_header(o, s->keyword, s->name, s->attach, s->count, s->type, s->ncomp);
-		write_payload(o, binary, s->type, s->ncomp, s->count, s->f64, s->i32, s->text,
-		              s->attach == HEX_ATTACH_NODEID || s->attach == HEX_ATTACH_HEXID);
+		int nids = s->attach == HEX_ATTACH_NODEID || s->attach == HEX_ATTACH_HEXID ? s->ncomp
+		           : s->attach == HEX_ATTACH_EDGE                                 ? 2
+		                                                                          : 0;
+		write_payload(o, binary, s->type, s->ncomp, s->count, s->f64, s->i32, s->text, nids);
 	}
 	out_str(o, "@end\n");
 	out_flush(o);

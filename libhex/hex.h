@@ -59,7 +59,9 @@ enum hex_attach {
 	HEX_ATTACH_NODE = 1,   /* one record per node, in node order */
 	HEX_ATTACH_HEX = 2,    /* one record per hex, in hex order */
 	HEX_ATTACH_NODEID = 3, /* every value is a node id (i32) */
-	HEX_ATTACH_HEXID = 4   /* every value is a hex id (i32) */
+	HEX_ATTACH_HEXID = 4,  /* every value is a hex id (i32) */
+	HEX_ATTACH_EDGE = 5    /* i32xK, K >= 2: values 0 and 1 are node ids naming an edge, the
+	                          rest plain values; a record whose edge collapses is dropped */
 };
 
 enum hex_type { HEX_F64 = 0, HEX_I32 = 1, HEX_TEXT = 2 };
@@ -314,7 +316,45 @@ double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
 
 /* ------------------------------------------------------------------ pillowing (hexpillow) */
 
+struct hex_pillow_opts {
+	int along_boundary;      /* 0 (default): the pillow passes through the mesh boundary */
+	double offset;           /* how far shrink-side nodes move, as a fraction of the local
+	                            edge length (default documented in hexpillow.1) */
+	const char *region_name; /* hex set naming the shrink set afterwards, default "region" */
+	const char *pillow_name; /* hex set naming the new layer, default "pillow" */
+};
+void hex_pillow_defaults(struct hex_pillow_opts *o);
+/* Pillow the shrink set (mask of nhexes bytes).  Adds one hex per interface quad, names the
+ * sets, records the pre-pillow counts in the "coarsening" section (global i32x2: region hexes,
+ * mesh hexes) unless it is already there.  Refuses (HEX_EREFUSED, message naming the faces)
+ * an interface that is not a manifold surface. */
+int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
+               struct hex_err *err);
+#define HEX_SEC_COARSENING "coarsening"
+
 /* ------------------------------------------------------------------ collapse and extraction */
+
+/* A coarsening layout as it travels in the stream: column collapses ("collapse", nodeid
+ * i32x4: a quad a,b,c,d of the column, merging a with c), then sheet extractions ("extract",
+ * nodeid i32x2: a seed edge).  Node ids are remapped by every tool that renumbers, so the
+ * steps stay valid as earlier steps merge nodes. */
+#define HEX_SEC_COLLAPSE "collapse"
+#define HEX_SEC_EXTRACT "extract"
+struct hex_layout {
+	size_t ncollapse, nextract;
+	int32_t *collapse; /* 4 per step */
+	int32_t *extract;  /* 2 per step */
+};
+int hex_layout_from_mesh(const struct hex_mesh *m, struct hex_layout *l, struct hex_err *err);
+/* Replace the layout sections of m with l (an empty part removes its section). */
+int hex_layout_to_mesh(struct hex_mesh *m, const struct hex_layout *l, struct hex_err *err);
+void hex_layout_free(struct hex_layout *l);
+
+/* Collapse the column through quad q merging q[0] with q[2]; extract the sheet through edge
+ * (n0, n1).  Both check the result before changing m and refuse (HEX_EREFUSED, naming the
+ * elements) an operation that would make an invalid mesh; m is then unchanged. */
+int hex_collapse_column(struct hex_mesh *m, const int32_t q[4], struct hex_err *err);
+int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err *err);
 
 /* ------------------------------------------------------------------ prediction and layout */
 

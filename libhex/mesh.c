@@ -350,23 +350,26 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 		s->count = newn;
 		return HEX_OK;
 	}
-	if (s->attach == HEX_ATTACH_NODEID || s->attach == HEX_ATTACH_HEXID) {
-		const int32_t *map = s->attach == HEX_ATTACH_NODEID ? node_map : hex_map;
-		size_t oldn = s->attach == HEX_ATTACH_NODEID ? old_nn : old_nh;
+	if (s->attach == HEX_ATTACH_NODEID || s->attach == HEX_ATTACH_HEXID || s->attach == HEX_ATTACH_EDGE) {
+		const int32_t *map = s->attach == HEX_ATTACH_HEXID ? hex_map : node_map;
+		size_t oldn = s->attach == HEX_ATTACH_HEXID ? old_nh : old_nn;
+		size_t nids = s->attach == HEX_ATTACH_EDGE ? 2 : per;
 		if (!map || s->type != HEX_I32)
 			return HEX_OK;
-		/* A record survives when all its ids survive. */
+		/* A record survives when all its ids survive (and an edge keeps two ends). */
 		size_t out = 0;
 		for (size_t r = 0; r < s->count; r++) {
 			int keep = 1;
-			int32_t tmp[64];
+			int32_t tmp[64] = {0};
 			for (size_t c = 0; c < per && c < 64; c++) {
 				int32_t v = s->i32[r * per + c];
-				int32_t w = (v >= 0 && (size_t)v < oldn) ? map[v] : -1;
-				if (w < 0)
+				int32_t w = c >= nids ? v : (v >= 0 && (size_t)v < oldn) ? map[v] : -1;
+				if (w < 0 && c < nids)
 					keep = 0;
 				tmp[c] = w;
 			}
+			if (s->attach == HEX_ATTACH_EDGE && tmp[0] == tmp[1])
+				keep = 0;
 			if (keep) {
 				memcpy(s->i32 + out * per, tmp, per * sizeof *tmp);
 				out++;
