@@ -169,14 +169,31 @@ int output_variant(int forced, const struct hex_mesh *in)
 	return in ? in->variant : HEX_TEXT_VARIANT;
 }
 
+struct native_ctx {
+	const struct hex_mesh *m;
+	int variant;
+};
+
+static int write_native(FILE *f, void *ctx, struct hex_err *err)
+{
+	const struct native_ctx *c = ctx;
+	return hex_write(f, c->m, c->variant, err);
+}
+
 void write_output(const struct hex_mesh *m, int variant, const char *path)
+{
+	struct native_ctx c = {m, variant};
+	write_output_with(write_native, &c, variant == HEX_BINARY_VARIANT, path);
+}
+
+void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, int binary, const char *path)
 {
 	struct hex_err err = {0};
 	if (!path || strcmp(path, "-") == 0) {
-		if (variant == HEX_BINARY_VARIANT && isatty(fileno(stdout)))
+		if (binary && isatty(fileno(stdout)))
 			die(EXIT_USAGE, "refusing to write a binary stream to a terminal (redirect it, or use -a)");
-		if (hex_write(stdout, m, variant, &err))
-			die(EXIT_FAIL, "<stdout>: %s", err.msg);
+		if (fn(stdout, ctx, &err))
+			die(EXIT_FAIL, "%s%s", err.status == HEX_EIO ? "<stdout>: " : "", err.msg);
 		finish_stdout();
 		return;
 	}
@@ -189,11 +206,13 @@ void write_output(const struct hex_mesh *m, int variant, const char *path)
 	FILE *f = fopen(tmp, "wb");
 	if (!f)
 		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
-	int rc = hex_write(f, m, variant, &err);
+	int rc = fn(f, ctx, &err);
 	if (fclose(f) != 0 && !rc)
 		rc = hex_err_set(&err, HEX_EIO, "write error: %s", strerror(errno));
 	if (rc || rename(tmp, path) != 0) {
 		remove(tmp);
+		if (rc && err.status != HEX_EIO)
+			die(EXIT_FAIL, "%s", err.msg);
 		die(EXIT_FAIL, "%s: %s", path, rc ? err.msg : strerror(errno));
 	}
 	free(tmp);

@@ -55,6 +55,9 @@ struct hex_mesh *read_input(const char *path);
 int output_variant(int forced, const struct hex_mesh *in);
 /* Write the mesh to path (NULL = stdout) atomically; refuses binary to a terminal. */
 void write_output(const struct hex_mesh *m, int variant, const char *path);
+/* The same for any writer fn(f, ctx, err) (a foreign format): atomic -o FILE, stdout checked;
+ * binary refuses a terminal.  A refusal (non-I/O error) is reported without the path. */
+void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, int binary, const char *path);
 /* Open a report destination: stdout; checked at exit. */
 void finish_stdout(void);
 

@@ -360,6 +360,64 @@ int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err
 
 /* ------------------------------------------------------------------ foreign formats */
 
+/* Foreign mesh formats (formats/vtk.c, medit.c, gmsh.c, abaqus.c, mfem.c, ovm.c, ucd.c).  Import
+ * maps file order to stream order: the i-th node (point, vertex) becomes node i+1 and the j-th
+ * hex cell becomes hex j+1.  What maps to what, and what each format loses, is documented in
+ * hexconvert(1). */
+enum hex_format {
+	HEX_FORMAT_AUTO = 0,  /* import: detect by content */
+	HEX_FORMAT_NATIVE,    /* hexmesh text or binary */
+	HEX_FORMAT_VTK,       /* VTK legacy UNSTRUCTURED_GRID, ASCII or binary */
+	HEX_FORMAT_VTU,       /* VTK XML UnstructuredGrid, ascii or inline base64 binary */
+	HEX_FORMAT_MEDIT,     /* MEDIT / libMeshb ASCII .mesh */
+	HEX_FORMAT_MSH22,     /* Gmsh MSH 2.2 ASCII */
+	HEX_FORMAT_MSH41,     /* Gmsh MSH 4.1 ASCII */
+	HEX_FORMAT_ABAQUS,    /* Abaqus .inp (C3D8 family) */
+	HEX_FORMAT_MFEM,      /* MFEM mesh v1.0 */
+	HEX_FORMAT_OVM,       /* OpenVolumeMesh ASCII .ovm */
+	HEX_FORMAT_UCD,       /* AVS UCD ASCII (the other kind of .inp) */
+	HEX_FORMAT_COUNT
+};
+
+struct hex_io_opts {
+	int binary;           /* export: binary payload where the format has one (native, VTK) */
+	int keep_orientation; /* import: leave left-handed hexes as they are (default: reorder) */
+	int drop_nonhex;      /* import: drop non-hex cells (default: refuse, HEX_EREFUSED) */
+	int strict;           /* export: refuse (HEX_EREFUSED) data the target cannot hold
+	                         (default: drop it with a warning naming it) */
+	double merge_tol;     /* import: merge nodes closer than this (max-norm); < 0 = off */
+	/* Warnings and reports (one line each, "where: what"); NULL ignores them. */
+	void (*warn)(void *ctx, const char *msg);
+	void *warn_ctx;
+};
+void hex_io_defaults(struct hex_io_opts *o);
+
+/* Format by name ("vtk", "vtu", "medit", "msh", "msh22", "msh41", "abaqus", "mfem", "ovm",
+ * "ucd", "native"); -1 when unknown. */
+int hex_format_parse(const char *name);
+/* Output format from a file name's extension (.vtk .vtu .mesh .msh .inp .ovm); native otherwise. */
+int hex_format_from_path(const char *path);
+const char *hex_format_name(int format);
+/* Input format from the first bytes of a file; -1 when not recognised. */
+int hex_format_detect(const char *buf, size_t len);
+
+/* Read a mesh in the given format (HEX_FORMAT_AUTO: detect).  Then, unless opts say otherwise:
+ * non-hex cells refuse the import, left-handed hexes are reordered, nodes are merged when
+ * merge_tol >= 0; each is reported through opts->warn.  NULL and err on failure. */
+struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
+                            struct hex_err *err);
+/* Write m in a format; data the format cannot hold is named through opts->warn, or refused
+ * under opts->strict before anything is written. */
+int hex_export(FILE *f, const struct hex_mesh *m, int format, const struct hex_io_opts *opts,
+               struct hex_err *err);
+
+/* Merge nodes whose coordinates differ by at most tol in every axis (deterministic: the lowest
+ * id survives, the others map to it, transitively), with a grid hash over sorted cells.
+ * *merged gets the number of nodes removed.  Refuses (HEX_EREFUSED) a merge that would give a
+ * hex two equal corners, naming it. */
+int hex_mesh_merge_nodes(struct hex_mesh *m, double tol, size_t *merged, struct hex_err *err);
+
+
 /* ------------------------------------------------------------------ smoothing */
 
 /* ------------------------------------------------------------------ threads */

@@ -1,0 +1,1111 @@
+/*
+ * Foreign formats: detection, import/export dispatch, and what every reader and writer shares:
+ * a streaming lexer with exact fast number parsing (no per-token allocation), a buffered writer,
+ * label maps, the post-import pipeline (non-hex cells, boundary classification, orientation,
+ * node merging) and loss reporting on export.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmt_impl.h"
+
+/* ---------------------------------------------------------------- lexer */
+
+int hexfmt_lex_init(struct hexfmt_lex *l, FILE *f, const char *name, struct hex_err *err)
+{
+	memset(l, 0, sizeof *l);
+	l->f = f;
+	l->name = name;
+	l->err = err;
+	l->line = 1;
+	l->cap = 1 << 20;
+	l->buf = malloc(l->cap + 1);
+	if (!l->buf)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	l->buf[0] = 0;
+	return HEX_OK;
+}
+
+void hexfmt_lex_free(struct hexfmt_lex *l)
+{
+	free(l->buf);
+	free(l->linebuf);
+	l->buf = l->linebuf = NULL;
+}
+
+size_t hexfmt_avail(struct hexfmt_lex *l, size_t n)
+{
+	if (l->len - l->pos >= n || l->eof)
+		return l->len - l->pos;
+	if (l->pos) {
+		memmove(l->buf, l->buf + l->pos, l->len - l->pos);
+		l->len -= l->pos;
+		l->pos = 0;
+	}
+	if (n > l->cap) {
+		char *b = realloc(l->buf, n + 1);
+		if (!b)
+			return l->len - l->pos;
+		l->buf = b, l->cap = n;
+	}
+	while (l->len < n && !l->eof) {
+		size_t got = fread(l->buf + l->len, 1, l->cap - l->len, l->f);
+		if (got == 0)
+			l->eof = 1;
+		l->len += got;
+	}
+	l->buf[l->len] = 0;
+	return l->len - l->pos;
+}
+
+int hexfmt_skip(struct hexfmt_lex *l)
+{
+	for (;;) {
+		if (hexfmt_avail(l, HEXFMT_TOKEN_MAX) == 0)
+			return -1;
+		const char *p = l->buf + l->pos, *e = l->buf + l->len;
+		while (p < e) {
+			char c = *p;
+			if (c == '\n')
+				l->line++;
+			else if (!(c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v' || (l->comma && c == ',')))
+				break;
+			p++;
+		}
+		l->pos = (size_t)(p - l->buf);
+		if (p < e) {
+			hexfmt_avail(l, HEXFMT_TOKEN_MAX);
+			return (unsigned char)l->buf[l->pos];
+		}
+	}
+}
+
+int hexfmt_skip_blank(struct hexfmt_lex *l)
+{
+	for (;;) {
+		if (hexfmt_avail(l, HEXFMT_TOKEN_MAX) == 0)
+			return -1;
+		const char *p = l->buf + l->pos, *e = l->buf + l->len;
+		while (p < e && (*p == ' ' || *p == '\t' || *p == '\r' || (l->comma && *p == ',')))
+			p++;
+		l->pos = (size_t)(p - l->buf);
+		if (p < e) {
+			hexfmt_avail(l, HEXFMT_TOKEN_MAX);
+			return (unsigned char)l->buf[l->pos];
+		}
+	}
+}
+
+static int is_delim(const struct hexfmt_lex *l, char c)
+{
+	return c == 0 || c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v' || c == '<' ||
+	       (l->comma && c == ',');
+}
+
+int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap)
+{
+	if (hexfmt_skip(l) < 0)
+		return -1;
+	const char *p = l->buf + l->pos;
+	size_t n = 0;
+	while (!is_delim(l, p[n]) || (p[n] == '<' && n == 0)) {
+		if (n + 1 >= cap)
+			return hexfmt_fail(l, "word too long: '%.40s...'", p);
+		out[n] = p[n];
+		n++;
+	}
+	out[n] = 0;
+	l->pos += n;
+	return 0;
+}
+
+int hexfmt_fail(struct hexfmt_lex *l, const char *fmt, ...)
+{
+	char msg[900];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	va_end(ap);
+	hex_err_set(l->err, HEX_EDATA, "%s:%ld: %s", l->name, l->line, msg);
+	return -1;
+}
+
+void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
+{
+	if (!l->opts || !l->opts->warn)
+		return;
+	char msg[900], line[1024];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	va_end(ap);
+	snprintf(line, sizeof line, "%s: warning: %s", l->name, msg);
+	l->opts->warn(l->opts->warn_ctx, line);
+}
+
+void hexfmt_unique_name(const struct hex_mesh *m, const char *keyword, const char *in, char *out, size_t cap)
+{
+	char base[200];
+	size_t n = 0;
+	for (const char *p = in; *p && n + 1 < sizeof base && n + 12 < cap; p++)
+		base[n++] = (unsigned char)*p <= ' ' || *p == 127 ? '_' : *p;
+	if (!n)
+		base[n++] = '_';
+	base[n] = 0;
+	snprintf(out, cap, "%s", base);
+	for (int k = 2; hex_mesh_find(m, keyword, out); k++)
+		snprintf(out, cap, "%s-%d", base, k);
+}
+
+int hexfmt_nomem(struct hexfmt_lex *l)
+{
+	hex_err_set(l->err, HEX_ENOMEM, "%s: out of memory", l->name);
+	return -1;
+}
+
+/* Token text for messages: up to 24 printable bytes. */
+static const char *excerpt(const struct hexfmt_lex *l, char *buf)
+{
+	const char *p = l->buf + l->pos;
+	int n = 0;
+	while (n < 24 && p[n] && !is_delim(l, p[n])) {
+		buf[n] = (unsigned char)p[n] >= ' ' && (unsigned char)p[n] < 127 ? p[n] : '?';
+		n++;
+	}
+	buf[n] = 0;
+	return buf;
+}
+
+static const double pow10_exact[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                       1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                       1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+const char *hexfmt_parse_f64(const char *p, double *v)
+{
+	const char *s = p;
+	int neg = 0, nd = 0, exp = 0, any = 0, inexact = 0;
+	uint64_t mant = 0;
+	if (*p == '-' || *p == '+')
+		neg = *p++ == '-';
+	for (; *p >= '0' && *p <= '9'; p++, any = 1) {
+		if (nd < 19) {
+			mant = mant * 10 + (uint64_t)(*p - '0');
+			nd += mant != 0;
+		} else {
+			exp++;
+			inexact |= *p != '0';
+		}
+	}
+	if (*p == '.') {
+		for (p++; *p >= '0' && *p <= '9'; p++, any = 1) {
+			if (nd < 19) {
+				mant = mant * 10 + (uint64_t)(*p - '0');
+				nd += mant != 0;
+				exp--;
+			} else
+				inexact |= *p != '0';
+		}
+	}
+	if (!any)
+		goto slow;
+	if (*p == 'e' || *p == 'E') {
+		const char *q = p + 1;
+		int eneg = 0, e = 0, ed = 0;
+		if (*q == '-' || *q == '+')
+			eneg = *q++ == '-';
+		for (; *q >= '0' && *q <= '9'; q++, ed++)
+			if (e < 10000)
+				e = e * 10 + (*q - '0');
+		if (!ed)
+			goto slow;
+		exp += eneg ? -e : e;
+		p = q;
+	}
+	if (inexact || mant > (1ull << 53) || exp < -22 || exp > 22)
+		goto slow;
+	double d = (double)mant;
+	d = exp < 0 ? d / pow10_exact[-exp] : d * pow10_exact[exp];
+	*v = neg ? -d : d;
+	return p;
+slow:;
+	char *e;
+	*v = strtod(s, &e);
+	return e == s ? NULL : e;
+}
+
+int hexfmt_f64(struct hexfmt_lex *l, double *v, const char *what)
+{
+	char ex[32];
+	if (hexfmt_skip(l) < 0)
+		return hexfmt_fail(l, "expected %s, found the end of the input", what);
+	const char *p = l->buf + l->pos, *e = hexfmt_parse_f64(p, v);
+	if (!e || !is_delim(l, *e))
+		return hexfmt_fail(l, "expected %s, found '%s'", what, excerpt(l, ex));
+	l->pos = (size_t)(e - l->buf);
+	return 0;
+}
+
+int hexfmt_i64(struct hexfmt_lex *l, long long *v, const char *what)
+{
+	char ex[32];
+	if (hexfmt_skip(l) < 0)
+		return hexfmt_fail(l, "expected %s, found the end of the input", what);
+	const char *p = l->buf + l->pos;
+	int neg = 0;
+	if (*p == '-' || *p == '+')
+		neg = *p++ == '-';
+	long long x = 0;
+	const char *d = p;
+	for (; *p >= '0' && *p <= '9'; p++) {
+		if (x > (1ll << 53))
+			return hexfmt_fail(l, "%s too large: '%s'", what, excerpt(l, ex));
+		x = x * 10 + (*p - '0');
+	}
+	if (p == d || !is_delim(l, *p))
+		return hexfmt_fail(l, "expected %s (a whole number), found '%s'", what, excerpt(l, ex));
+	*v = neg ? -x : x;
+	l->pos = (size_t)(p - l->buf);
+	return 0;
+}
+
+char *hexfmt_line(struct hexfmt_lex *l, size_t *len)
+{
+	size_t n = 0;
+	if (hexfmt_avail(l, 1) == 0)
+		return NULL;
+	for (;;) {
+		size_t have = hexfmt_avail(l, HEXFMT_TOKEN_MAX);
+		const char *p = l->buf + l->pos;
+		const char *nl = have ? memchr(p, '\n', have) : NULL;
+		size_t take = nl ? (size_t)(nl - p) : have;
+		if (n + take + 1 > l->linecap) {
+			size_t cap = (n + take + 1) * 2;
+			char *b = realloc(l->linebuf, cap);
+			if (!b) {
+				hexfmt_nomem(l);
+				return NULL;
+			}
+			l->linebuf = b, l->linecap = cap;
+		}
+		memcpy(l->linebuf + n, p, take);
+		n += take;
+		l->pos += take;
+		if (nl) {
+			l->pos++;
+			l->line++;
+			break;
+		}
+		if (have == 0)
+			break;
+	}
+	if (n && l->linebuf[n - 1] == '\r')
+		n--;
+	l->linebuf[n] = 0;
+	if (len)
+		*len = n;
+	return l->linebuf;
+}
+
+size_t hexfmt_bytes(struct hexfmt_lex *l, void *dst, size_t n)
+{
+	size_t have = l->len - l->pos, got = have < n ? have : n;
+	memcpy(dst, l->buf + l->pos, got);
+	l->pos += got;
+	if (got < n && !l->eof) {
+		size_t more = fread((char *)dst + got, 1, n - got, l->f);
+		if (more < n - got)
+			l->eof = 1;
+		got += more;
+	}
+	return got;
+}
+
+/* ---------------------------------------------------------------- output */
+
+int hexfmt_out_init(struct hexfmt_out *o, FILE *f)
+{
+	o->f = f;
+	o->len = 0;
+	o->cap = 1 << 18;
+	o->failed = 0;
+	o->buf = malloc(o->cap);
+	return o->buf ? HEX_OK : HEX_ENOMEM;
+}
+
+static void out_flush(struct hexfmt_out *o)
+{
+	if (o->len && fwrite(o->buf, 1, o->len, o->f) != o->len)
+		o->failed = 1;
+	o->len = 0;
+}
+
+void hexfmt_out_bytes(struct hexfmt_out *o, const void *p, size_t n)
+{
+	if (o->len + n > o->cap)
+		out_flush(o);
+	if (n > o->cap / 2) {
+		if (fwrite(p, 1, n, o->f) != n)
+			o->failed = 1;
+		return;
+	}
+	memcpy(o->buf + o->len, p, n);
+	o->len += n;
+}
+
+void hexfmt_out_str(struct hexfmt_out *o, const char *s) { hexfmt_out_bytes(o, s, strlen(s)); }
+
+void hexfmt_out_char(struct hexfmt_out *o, char c)
+{
+	if (o->len + 1 > o->cap)
+		out_flush(o);
+	o->buf[o->len++] = c;
+}
+
+void hexfmt_out_printf(struct hexfmt_out *o, const char *fmt, ...)
+{
+	char line[1024];
+	va_list ap;
+	va_start(ap, fmt);
+	int n = vsnprintf(line, sizeof line, fmt, ap);
+	va_end(ap);
+	if (n < 0)
+		return;
+	hexfmt_out_bytes(o, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
+}
+
+void hexfmt_out_f64(struct hexfmt_out *o, double v)
+{
+	char b[40];
+	int n;
+	if (v == 0) {
+		n = snprintf(b, sizeof b, signbit(v) ? "-0" : "0");
+	} else {
+		n = snprintf(b, sizeof b, "%.15g", v);
+		if (strtod(b, NULL) != v)
+			n = snprintf(b, sizeof b, "%.17g", v);
+	}
+	hexfmt_out_bytes(o, b, (size_t)n);
+}
+
+void hexfmt_out_i64(struct hexfmt_out *o, long long v)
+{
+	char b[24], *p = b + sizeof b;
+	unsigned long long u = v < 0 ? 0ull - (unsigned long long)v : (unsigned long long)v;
+	do {
+		*--p = (char)('0' + u % 10);
+		u /= 10;
+	} while (u);
+	if (v < 0)
+		*--p = '-';
+	hexfmt_out_bytes(o, p, (size_t)(b + sizeof b - p));
+}
+
+int hexfmt_out_close(struct hexfmt_out *o, struct hex_err *err)
+{
+	out_flush(o);
+	free(o->buf);
+	o->buf = NULL;
+	if (o->failed || fflush(o->f) != 0 || ferror(o->f))
+		return hex_err_set(err, HEX_EIO, "write error: %s", strerror(errno));
+	return HEX_OK;
+}
+
+/* ---------------------------------------------------------------- reader results */
+
+void hexfmt_extra_free(struct hexfmt_extra *x)
+{
+	free(x->low);
+	memset(x, 0, sizeof *x);
+}
+
+void hexfmt_nonhex(struct hexfmt_extra *x, const char *type)
+{
+	x->nonhex++;
+	for (int i = 0; i < x->ntypes; i++)
+		if (strcmp(x->types[i].name, type) == 0) {
+			x->types[i].count++;
+			return;
+		}
+	int i = x->ntypes < 32 ? x->ntypes++ : 31;
+	snprintf(x->types[i].name, sizeof x->types[i].name, "%s", i == 31 ? "other" : type);
+	x->types[i].count++;
+}
+
+int hexfmt_low(struct hexfmt_extra *x, int dim, int32_t ref, const int32_t *nodes, int nn)
+{
+	if (x->nlow == x->caplow) {
+		size_t cap = x->caplow ? 2 * x->caplow : 1024;
+		int32_t *p = realloc(x->low, cap * 6 * sizeof *p);
+		if (!p)
+			return HEX_ENOMEM;
+		x->low = p, x->caplow = cap;
+	}
+	int32_t *r = x->low + 6 * x->nlow++;
+	r[0] = dim, r[1] = ref;
+	for (int i = 0; i < 4; i++)
+		r[2 + i] = i < nn ? nodes[i] : -1;
+	return HEX_OK;
+}
+
+/* ---------------------------------------------------------------- label maps */
+
+struct pair {
+	long long key;
+	int32_t val;
+};
+
+static int cmp_pair(const void *a, const void *b)
+{
+	const struct pair *x = a, *y = b;
+	return (x->key > y->key) - (x->key < y->key);
+}
+
+int hexfmt_idmap_build(struct hexfmt_idmap *m, const long long *labels, size_t n, long long *dup)
+{
+	memset(m, 0, sizeof *m);
+	m->n = n;
+	long long lo = n ? labels[0] : 0, hi = lo;
+	for (size_t i = 1; i < n; i++) {
+		if (labels[i] < lo)
+			lo = labels[i];
+		if (labels[i] > hi)
+			hi = labels[i];
+	}
+	if (n && (unsigned long long)(hi - lo) < 4ull * n + 1024) {
+		m->dense = 1;
+		m->base = lo;
+		m->span = hi - lo + 1;
+		m->index = malloc((size_t)m->span * sizeof *m->index);
+		if (!m->index)
+			return -2;
+		memset(m->index, 0xff, (size_t)m->span * sizeof *m->index);
+		for (size_t i = 0; i < n; i++) {
+			int32_t *slot = &m->index[labels[i] - lo];
+			if (*slot >= 0) {
+				*dup = labels[i];
+				return -1;
+			}
+			*slot = (int32_t)i;
+		}
+		return 0;
+	}
+	struct pair *p = malloc((n ? n : 1) * sizeof *p);
+	m->keys = malloc((n ? n : 1) * sizeof *m->keys);
+	m->vals = malloc((n ? n : 1) * sizeof *m->vals);
+	if (!p || !m->keys || !m->vals) {
+		free(p);
+		return -2;
+	}
+	for (size_t i = 0; i < n; i++)
+		p[i].key = labels[i], p[i].val = (int32_t)i;
+	qsort(p, n, sizeof *p, cmp_pair);
+	for (size_t i = 0; i < n; i++) {
+		if (i && p[i].key == p[i - 1].key) {
+			*dup = p[i].key;
+			free(p);
+			return -1;
+		}
+		m->keys[i] = p[i].key, m->vals[i] = p[i].val;
+	}
+	free(p);
+	return 0;
+}
+
+int32_t hexfmt_idmap_get(const struct hexfmt_idmap *m, long long label)
+{
+	if (m->dense)
+		return label >= m->base && label - m->base < m->span ? m->index[label - m->base] : -1;
+	size_t lo = 0, hi = m->n;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (m->keys[mid] < label)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo < m->n && m->keys[lo] == label ? m->vals[lo] : -1;
+}
+
+void hexfmt_idmap_free(struct hexfmt_idmap *m)
+{
+	free(m->index);
+	free(m->keys);
+	free(m->vals);
+	memset(m, 0, sizeof *m);
+}
+
+/* ---------------------------------------------------------------- export helpers */
+
+void hexfmt_lose(struct hexfmt_loss *l, const char *what)
+{
+	size_t len = strlen(l->list);
+	if (len + strlen(what) + 8 < sizeof l->list)
+		snprintf(l->list + len, sizeof l->list - len, "%s%s", l->n ? ", " : "", what);
+	else if (len + 6 < sizeof l->list && !strstr(l->list, "..."))
+		strcat(l->list, ", ...");
+	l->n++;
+}
+
+int hexfmt_loss_finish(struct hexfmt_loss *l, struct hex_err *err)
+{
+	if (!l->n)
+		return HEX_OK;
+	if (l->opts && l->opts->strict)
+		return hex_err_set(err, HEX_EREFUSED, "%s cannot hold %s (refused: strict)", l->format, l->list);
+	if (l->opts && l->opts->warn) {
+		char msg[1024];
+		snprintf(msg, sizeof msg, "warning: %s cannot hold %s; not written", l->format, l->list);
+		l->opts->warn(l->opts->warn_ctx, msg);
+	}
+	return HEX_OK;
+}
+
+int hexfmt_is_set(const struct hex_section *s, int attach)
+{
+	return strcmp(s->keyword, HEX_SEC_SET) == 0 && s->attach == attach && s->type == HEX_I32 && s->ncomp == 1;
+}
+
+int hexfmt_is_field(const struct hex_section *s, int attach)
+{
+	return strcmp(s->keyword, HEX_SEC_FIELD) == 0 && s->attach == attach && s->type == HEX_F64;
+}
+
+int hexfmt_is_geometry(const struct hex_section *s)
+{
+	return strcmp(s->keyword, HEX_SEC_GEOMETRY) == 0 && s->attach == HEX_ATTACH_NODE && s->type == HEX_I32 &&
+	       s->ncomp == 2;
+}
+
+size_t hexfmt_sets(const struct hex_mesh *m, int attach, size_t *idx, size_t max)
+{
+	size_t n = 0;
+	for (size_t i = 0; i < m->nsections; i++)
+		if (hexfmt_is_set(&m->sections[i], attach)) {
+			if (n < max)
+				idx[n] = i;
+			n++;
+		}
+	return n;
+}
+
+int hexfmt_geometry_has_curves(const struct hex_mesh *m)
+{
+	for (size_t i = 0; i < m->nsections; i++)
+		if (hexfmt_is_geometry(&m->sections[i])) {
+			const struct hex_section *g = &m->sections[i];
+			for (size_t n = 0; n < g->count; n++)
+				if (g->i32[2 * n] < 2)
+					return 1;
+		}
+	return 0;
+}
+
+int hexfmt_boundary_quads(const struct hex_mesh *m, int32_t **quads, int32_t **refs, size_t *n,
+                          struct hex_err *err)
+{
+	*quads = NULL, *refs = NULL, *n = 0;
+	const struct hex_section *g = NULL;
+	for (size_t i = 0; i < m->nsections && !g; i++)
+		if (hexfmt_is_geometry(&m->sections[i]) && m->sections[i].count == m->nnodes)
+			g = &m->sections[i];
+	struct hex_adj a;
+	if (hex_adj_build(&a, m, err))
+		return err ? err->status : HEX_ENOMEM;
+	size_t cap = 1024, cnt = 0;
+	int32_t *q = malloc(cap * 4 * sizeof *q), *r = malloc(cap * sizeof *r);
+	if (!q || !r)
+		goto nomem;
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int f = 0; f < 6; f++) {
+			if (hex_adj_neighbor(&a, (int32_t)h, f) != -1)
+				continue;
+			if (cnt == cap) {
+				cap *= 2;
+				int32_t *q2 = realloc(q, cap * 4 * sizeof *q), *r2;
+				if (!q2)
+					goto nomem;
+				q = q2;
+				if (!(r2 = realloc(r, cap * sizeof *r)))
+					goto nomem;
+				r = r2;
+			}
+			int32_t ref = 0;
+			int found = 0;
+			for (int k = 0; k < 4; k++) {
+				int32_t v = m->hex[8 * h + (size_t)hex_face_nodes[f][k]];
+				q[4 * cnt + (size_t)k] = v;
+				if (g && !found && g->i32[2 * (size_t)v] == 2)
+					ref = g->i32[2 * (size_t)v + 1], found = 1;
+			}
+			if (g && !found) /* a quad of curve and vertex nodes only: take any surface-free ref */
+				ref = g->i32[2 * (size_t)q[4 * cnt] + 1];
+			r[cnt++] = ref;
+		}
+	hex_adj_free(&a);
+	*quads = q, *refs = r, *n = cnt;
+	return HEX_OK;
+nomem:
+	free(q);
+	free(r);
+	hex_adj_free(&a);
+	return hex_err_set(err, HEX_ENOMEM, "out of memory");
+}
+
+/* ---------------------------------------------------------------- names and detection */
+
+static const char *const format_names[HEX_FORMAT_COUNT] = {
+	"auto", "native", "vtk", "vtu", "medit", "msh22", "msh41", "abaqus", "mfem", "ovm", "ucd"};
+
+const char *hex_format_name(int format)
+{
+	return format >= 0 && format < HEX_FORMAT_COUNT ? format_names[format] : "unknown";
+}
+
+int hex_format_parse(const char *name)
+{
+	static const struct {
+		const char *name;
+		int format;
+	} aliases[] = {{"hexmesh", HEX_FORMAT_NATIVE}, {"mesh", HEX_FORMAT_MEDIT}, {"msh", HEX_FORMAT_MSH41},
+	               {"gmsh", HEX_FORMAT_MSH41},     {"inp", HEX_FORMAT_ABAQUS}, {"avs", HEX_FORMAT_UCD}};
+	for (int i = 1; i < HEX_FORMAT_COUNT; i++)
+		if (strcmp(name, format_names[i]) == 0)
+			return i;
+	for (size_t i = 0; i < sizeof aliases / sizeof *aliases; i++)
+		if (strcmp(name, aliases[i].name) == 0)
+			return aliases[i].format;
+	return -1;
+}
+
+int hex_format_from_path(const char *path)
+{
+	const char *dot = path ? strrchr(path, '.') : NULL;
+	if (!dot || strchr(dot, '/'))
+		return HEX_FORMAT_NATIVE;
+	static const struct {
+		const char *ext;
+		int format;
+	} ext[] = {{".vtk", HEX_FORMAT_VTK},     {".vtu", HEX_FORMAT_VTU},   {".mesh", HEX_FORMAT_MEDIT},
+	           {".msh", HEX_FORMAT_MSH41},   {".inp", HEX_FORMAT_ABAQUS}, {".ovm", HEX_FORMAT_OVM},
+	           {".ucd", HEX_FORMAT_UCD}};
+	for (size_t i = 0; i < sizeof ext / sizeof *ext; i++)
+		if (strcmp(dot, ext[i].ext) == 0)
+			return ext[i].format;
+	return HEX_FORMAT_NATIVE;
+}
+
+static int starts(const char *p, const char *e, const char *word)
+{
+	size_t n = strlen(word);
+	return (size_t)(e - p) >= n && memcmp(p, word, n) == 0;
+}
+
+int hex_format_detect(const char *buf, size_t len)
+{
+	const char *p = buf, *e = buf + len;
+	if (starts(p, e, "hexmesh "))
+		return HEX_FORMAT_NATIVE;
+	if (starts(p, e, "\xef\xbb\xbf"))
+		p += 3;
+	/* Skip white space and '#' comment lines (MEDIT, UCD and MFEM allow them). */
+	const char *first = p;
+	for (;;) {
+		while (p < e && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
+			p++;
+		if (p < e && *p == '#' && !starts(p, e, "# vtk DataFile")) {
+			while (p < e && *p != '\n')
+				p++;
+			continue;
+		}
+		break;
+	}
+	if (starts(first, e, "# vtk DataFile") || starts(p, e, "# vtk DataFile"))
+		return HEX_FORMAT_VTK;
+	if (starts(p, e, "<?xml") || starts(p, e, "<VTKFile")) {
+		const char *q = p;
+		size_t rest = (size_t)(e - q);
+		for (size_t i = 0; i + 16 <= rest; i++)
+			if (memcmp(q + i, "UnstructuredGrid", 16) == 0)
+				return HEX_FORMAT_VTU;
+		return -1;
+	}
+	if (starts(p, e, "$MeshFormat")) {
+		const char *q = p + 11;
+		while (q < e && (*q == ' ' || *q == '\r' || *q == '\n'))
+			q++;
+		if (starts(q, e, "4"))
+			return HEX_FORMAT_MSH41;
+		return HEX_FORMAT_MSH22;
+	}
+	if (starts(p, e, "MeshVersionFormatted") || starts(p, e, "Dimension") || starts(p, e, "Vertices"))
+		return HEX_FORMAT_MEDIT;
+	if (starts(p, e, "MFEM mesh"))
+		return HEX_FORMAT_MFEM;
+	if (starts(p, e, "OVM ASCII") || starts(p, e, "OVM BIN"))
+		return HEX_FORMAT_OVM;
+	if (p < e && *p == '*')
+		return HEX_FORMAT_ABAQUS;
+	/* AVS UCD: a first line of exactly five whole numbers. */
+	int words = 0;
+	const char *q = p;
+	while (q < e && *q != '\n') {
+		while (q < e && (*q == ' ' || *q == '\t' || *q == '\r'))
+			q++;
+		if (q >= e || *q == '\n')
+			break;
+		const char *w = q;
+		while (q < e && *q >= '0' && *q <= '9')
+			q++;
+		if (q == w || (q < e && *q != ' ' && *q != '\t' && *q != '\r' && *q != '\n'))
+			return -1;
+		words++;
+	}
+	return words == 5 ? HEX_FORMAT_UCD : -1;
+}
+
+/* ---------------------------------------------------------------- import */
+
+void hex_io_defaults(struct hex_io_opts *o)
+{
+	memset(o, 0, sizeof *o);
+	o->merge_tol = -1;
+}
+
+static void warnf(const struct hex_io_opts *o, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 2, 3)))
+#endif
+	;
+static void warnf(const struct hex_io_opts *o, const char *fmt, ...)
+{
+	if (!o || !o->warn)
+		return;
+	char msg[1024];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	va_end(ap);
+	o->warn(o->warn_ctx, msg);
+}
+
+/* Lower-dimensional elements become the geometry section: a node takes the lowest dimension
+ * it is found on; among equal dimensions the first element wins. */
+static int apply_low(struct hex_mesh *m, const struct hexfmt_extra *x)
+{
+	if (!x->nlow)
+		return HEX_OK;
+	struct hex_section *g = NULL;
+	for (size_t i = 0; i < m->nsections && !g; i++)
+		if (hexfmt_is_geometry(&m->sections[i]))
+			g = &m->sections[i];
+	if (g)
+		return HEX_OK; /* the file carried an explicit classification: keep it */
+	g = hex_mesh_add_section(m, HEX_SEC_GEOMETRY, "-", HEX_ATTACH_NODE, HEX_I32, 2, m->nnodes);
+	if (!g)
+		return HEX_ENOMEM;
+	for (size_t n = 0; n < m->nnodes; n++)
+		g->i32[2 * n] = 3, g->i32[2 * n + 1] = 0;
+	for (size_t i = 0; i < x->nlow; i++) {
+		const int32_t *r = x->low + 6 * i;
+		for (int k = 0; k < 4; k++) {
+			int32_t v = r[2 + k];
+			if (v < 0 || (size_t)v >= m->nnodes)
+				continue;
+			if (r[0] < g->i32[2 * (size_t)v])
+				g->i32[2 * (size_t)v] = r[0], g->i32[2 * (size_t)v + 1] = r[1];
+		}
+	}
+	return HEX_OK;
+}
+
+static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char *name,
+                         const struct hex_io_opts *o, struct hex_err *err)
+{
+	if (x->nonhex) {
+		char desc[600] = "";
+		for (int i = 0; i < x->ntypes; i++) {
+			size_t len = strlen(desc);
+			snprintf(desc + len, sizeof desc - len, "%s%zu %s", i ? ", " : "", x->types[i].count,
+			         x->types[i].name);
+		}
+		if (!o->drop_nonhex)
+			return hex_err_set(err, HEX_EREFUSED, "%s: mixed mesh: %zu non-hex cells (%s); use --drop-nonhex to drop them",
+			                   name, x->nonhex, desc);
+		warnf(o, "%s: dropped %zu non-hex cells (%s)", name, x->nonhex, desc);
+	}
+	if (m->nhexes == 0)
+		return hex_err_set(err, HEX_EDATA, "%s: no hex cells in the mesh", name);
+	if (apply_low(m, x))
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	if (hex_mesh_check_basic(m, name, err))
+		return err->status;
+	if (o->merge_tol >= 0) {
+		size_t merged = 0;
+		if (hex_mesh_merge_nodes(m, o->merge_tol, &merged, err))
+			return err->status;
+		warnf(o, "%s: merged %zu coincident nodes (tolerance %g)", name, merged, o->merge_tol);
+	}
+	size_t left = 0, mixed = 0;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		int s = hex_orientation(m, (int32_t)h);
+		left += s < 0, mixed += s == 0;
+	}
+	if (left && !o->keep_orientation) {
+		size_t fixed = hex_mesh_fix_orientation(m);
+		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation", name, fixed);
+	} else if (left)
+		warnf(o, "%s: %zu left-handed hexes kept as they are", name, left);
+	if (mixed)
+		warnf(o, "%s: warning: %zu hexes are inverted or degenerate (corner Jacobians of mixed sign)", name, mixed);
+	return HEX_OK;
+}
+
+/* The native format through hex_read: rewind a file, or replay a pipe from memory. */
+static struct hex_mesh *import_native(FILE *f, struct hexfmt_lex *l, const char *name, struct hex_err *err)
+{
+	if (l->pos == 0 && fseek(f, 0, SEEK_SET) == 0)
+		return hex_read(f, name, err);
+	size_t cap = l->len + (1 << 20), len = l->len;
+	char *buf = malloc(cap);
+	if (!buf) {
+		hex_err_set(err, HEX_ENOMEM, "out of memory");
+		return NULL;
+	}
+	memcpy(buf, l->buf, l->len);
+	for (;;) {
+		if (len == cap) {
+			char *b = realloc(buf, cap * 2);
+			if (!b) {
+				free(buf);
+				hex_err_set(err, HEX_ENOMEM, "out of memory");
+				return NULL;
+			}
+			buf = b, cap *= 2;
+		}
+		size_t got = fread(buf + len, 1, cap - len, f);
+		if (!got)
+			break;
+		len += got;
+	}
+	struct hex_mesh *m = hex_read_buffer(buf, len, name, err);
+	free(buf);
+	return m;
+}
+
+struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
+                            struct hex_err *err)
+{
+	struct hex_io_opts defaults;
+	if (!opts) {
+		hex_io_defaults(&defaults);
+		opts = &defaults;
+	}
+	name = name ? name : "<stdin>";
+	struct hexfmt_lex l;
+	if (hexfmt_lex_init(&l, f, name, err))
+		return NULL;
+	l.opts = opts;
+	size_t have = hexfmt_avail(&l, 1 << 16);
+	if (format == HEX_FORMAT_AUTO) {
+		if (have == 0) {
+			hex_err_set(err, HEX_EDATA, "%s: empty input", name);
+			hexfmt_lex_free(&l);
+			return NULL;
+		}
+		format = hex_format_detect(l.buf, have);
+		if (format < 0) {
+			hex_err_set(err, HEX_EDATA,
+			            "%s:1: unrecognised mesh format (want hexmesh, VTK, VTU, MEDIT, Gmsh, Abaqus, MFEM, OVM or UCD)",
+			            name);
+			hexfmt_lex_free(&l);
+			return NULL;
+		}
+	}
+	struct hexfmt_extra x;
+	memset(&x, 0, sizeof x);
+	struct hex_mesh *m = NULL;
+	switch (format) {
+	case HEX_FORMAT_NATIVE: m = import_native(f, &l, name, err); break;
+	case HEX_FORMAT_VTK: m = hexfmt_read_vtk(&l, &x); break;
+	case HEX_FORMAT_VTU: m = hexfmt_read_vtu(&l, &x); break;
+	case HEX_FORMAT_MEDIT: m = hexfmt_read_medit(&l, &x); break;
+	case HEX_FORMAT_MSH22:
+	case HEX_FORMAT_MSH41: m = hexfmt_read_msh(&l, &x); break;
+	case HEX_FORMAT_ABAQUS: m = hexfmt_read_abaqus(&l, &x); break;
+	case HEX_FORMAT_MFEM: m = hexfmt_read_mfem(&l, &x); break;
+	case HEX_FORMAT_OVM: m = hexfmt_read_ovm(&l, &x); break;
+	case HEX_FORMAT_UCD: m = hexfmt_read_ucd(&l, &x); break;
+	default: hex_err_set(err, HEX_EARG, "unknown input format %d", format);
+	}
+	if (m && format != HEX_FORMAT_NATIVE && ferror(f)) {
+		hex_err_set(err, HEX_EIO, "%s: read error: %s", name, strerror(errno));
+		hex_mesh_free(m);
+		m = NULL;
+	}
+	hexfmt_lex_free(&l);
+	if (m && format != HEX_FORMAT_NATIVE) {
+		m->variant = HEX_TEXT_VARIANT;
+		if (finish_import(m, &x, name, opts, err)) {
+			hex_mesh_free(m);
+			m = NULL;
+		}
+	} else if (m && opts->merge_tol >= 0) {
+		size_t merged = 0;
+		if (hex_mesh_merge_nodes(m, opts->merge_tol, &merged, err)) {
+			hex_mesh_free(m);
+			m = NULL;
+		} else
+			warnf(opts, "%s: merged %zu coincident nodes (tolerance %g)", name, merged, opts->merge_tol);
+	}
+	hexfmt_extra_free(&x);
+	return m;
+}
+
+int hex_export(FILE *f, const struct hex_mesh *m, int format, const struct hex_io_opts *opts,
+               struct hex_err *err)
+{
+	struct hex_io_opts defaults;
+	if (!opts) {
+		hex_io_defaults(&defaults);
+		opts = &defaults;
+	}
+	switch (format) {
+	case HEX_FORMAT_NATIVE: return hex_write(f, m, opts->binary ? HEX_BINARY_VARIANT : HEX_TEXT_VARIANT, err);
+	case HEX_FORMAT_VTK: return hexfmt_write_vtk(f, m, opts, err);
+	case HEX_FORMAT_VTU: return hexfmt_write_vtu(f, m, opts, err);
+	case HEX_FORMAT_MEDIT: return hexfmt_write_medit(f, m, opts, err);
+	case HEX_FORMAT_MSH22: return hexfmt_write_msh(f, m, 0, opts, err);
+	case HEX_FORMAT_MSH41: return hexfmt_write_msh(f, m, 1, opts, err);
+	case HEX_FORMAT_ABAQUS: return hexfmt_write_abaqus(f, m, opts, err);
+	case HEX_FORMAT_MFEM: return hexfmt_write_mfem(f, m, opts, err);
+	case HEX_FORMAT_OVM: return hexfmt_write_ovm(f, m, opts, err);
+	case HEX_FORMAT_UCD: return hexfmt_write_ucd(f, m, opts, err);
+	}
+	return hex_err_set(err, HEX_EARG, "unknown output format %d", format);
+}
+
+/* ---------------------------------------------------------------- node merging */
+
+struct cellkey {
+	long long k[3];
+	int32_t id;
+};
+
+static int cmp_cellkey(const void *a, const void *b)
+{
+	const struct cellkey *x = a, *y = b;
+	for (int c = 0; c < 3; c++)
+		if (x->k[c] != y->k[c])
+			return x->k[c] < y->k[c] ? -1 : 1;
+	return (x->id > y->id) - (x->id < y->id);
+}
+
+static int32_t uf_find(int32_t *parent, int32_t i)
+{
+	while (parent[i] != i) {
+		parent[i] = parent[parent[i]];
+		i = parent[i];
+	}
+	return i;
+}
+
+/* First index in keys[0..n) whose cell is not below k. */
+static size_t cell_lower(const struct cellkey *keys, size_t n, const long long k[3])
+{
+	size_t lo = 0, hi = n;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		int less = 0;
+		for (int c = 0; c < 3; c++)
+			if (keys[mid].k[c] != k[c]) {
+				less = keys[mid].k[c] < k[c];
+				goto decided;
+			}
+	decided:
+		if (less)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+int hex_mesh_merge_nodes(struct hex_mesh *m, double tol, size_t *merged, struct hex_err *err)
+{
+	*merged = 0;
+	if (!(tol >= 0) || !isfinite(tol))
+		return hex_err_set(err, HEX_EARG, "bad merge tolerance %g", tol);
+	size_t n = m->nnodes;
+	if (n < 2)
+		return HEX_OK;
+	double cell = tol > 0 ? tol : 1.0;
+	struct cellkey *keys = malloc(n * sizeof *keys);
+	int32_t *parent = malloc(n * sizeof *parent), *map = malloc(n * sizeof *map);
+	if (!keys || !parent || !map) {
+		free(keys), free(parent), free(map);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	const double lim = 4e15;
+	for (size_t i = 0; i < n; i++) {
+		for (int c = 0; c < 3; c++) {
+			double q = floor(m->xyz[3 * i + (size_t)c] / cell);
+			keys[i].k[c] = (long long)(q > lim ? lim : q < -lim ? -lim : q);
+		}
+		keys[i].id = (int32_t)i;
+		parent[i] = (int32_t)i;
+	}
+	qsort(keys, n, sizeof *keys, cmp_cellkey);
+	/* Each unordered pair of neighbouring cells is visited once: the cell itself (later
+	 * entries only) and the 13 neighbours with a lexicographically larger offset. */
+	for (size_t s = 0; s < n; s++) {
+		const double *p = m->xyz + 3 * (size_t)keys[s].id;
+		for (int dx = 0; dx <= 1; dx++)
+			for (int dy = dx ? -1 : 0; dy <= 1; dy++)
+				for (int dz = (dx || dy) ? -1 : 0; dz <= 1; dz++) {
+					long long k[3] = {keys[s].k[0] + dx, keys[s].k[1] + dy, keys[s].k[2] + dz};
+					size_t t = (dx || dy || dz) ? cell_lower(keys, n, k) : s + 1;
+					for (; t < n && keys[t].k[0] == k[0] && keys[t].k[1] == k[1] && keys[t].k[2] == k[2]; t++) {
+						const double *q = m->xyz + 3 * (size_t)keys[t].id;
+						if (fabs(p[0] - q[0]) <= tol && fabs(p[1] - q[1]) <= tol && fabs(p[2] - q[2]) <= tol) {
+							int32_t a = uf_find(parent, keys[s].id), b = uf_find(parent, keys[t].id);
+							if (a != b) {
+								if (a < b)
+									parent[b] = a;
+								else
+									parent[a] = b;
+							}
+						}
+					}
+				}
+	}
+	free(keys);
+	size_t next = 0;
+	for (size_t i = 0; i < n; i++) {
+		int32_t r = uf_find(parent, (int32_t)i);
+		map[i] = r == (int32_t)i ? (int32_t)next++ : map[r];
+	}
+	free(parent);
+	if (next == n) {
+		free(map);
+		return HEX_OK;
+	}
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *v = m->hex + 8 * h;
+		for (int a = 0; a < 8; a++)
+			for (int b = 0; b < a; b++)
+				if (map[v[a]] == map[v[b]]) {
+					free(map);
+					return hex_err_set(err, HEX_EREFUSED,
+					                   "merging nodes within %g would collapse hex %zu (nodes %ld and %ld coincide)", tol,
+					                   h + 1, (long)v[b] + 1, (long)v[a] + 1);
+				}
+	}
+	int rc = hex_mesh_renumber(m, map, next, NULL, m->nhexes, err);
+	free(map);
+	if (rc == HEX_OK)
+		*merged = n - next;
+	return rc;
+}

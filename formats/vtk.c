@@ -1,0 +1,1270 @@
+/*
+ * VTK: legacy UNSTRUCTURED_GRID (ASCII and big-endian binary, versions 2.0 to 5.1) and XML
+ * UnstructuredGrid .vtu (ascii and inline base64 binary, uncompressed).
+ *
+ * Point i -> node i+1, cell j -> hex j+1 among the hex cells (VTK_HEXAHEDRON 12, VTK_VOXEL 11
+ * reordered).  Quads, lines and vertices become classification (reference 0); other cells are
+ * non-hex.  Data arrays: "geometry" (point, 2 int components) is the geometry section,
+ * "set:NAME" (0/1) a node or hex set, anything else a field.  The writers produce the same.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmt_impl.h"
+
+/* ---------------------------------------------------------------- shared */
+
+struct array {
+	char name[256];
+	int ncomp;
+	size_t n;     /* tuples */
+	double *v;    /* n*ncomp */
+	int point;    /* 1 point data, 0 cell data */
+	int integer;
+};
+
+struct arrays {
+	struct array *a;
+	size_t n, cap;
+};
+
+static void arrays_free(struct arrays *s)
+{
+	for (size_t i = 0; i < s->n; i++)
+		free(s->a[i].v);
+	free(s->a);
+	memset(s, 0, sizeof *s);
+}
+
+static struct array *arrays_add(struct arrays *s)
+{
+	if (s->n == s->cap) {
+		size_t cap = s->cap ? 2 * s->cap : 8;
+		struct array *p = realloc(s->a, cap * sizeof *p);
+		if (!p)
+			return NULL;
+		s->a = p, s->cap = cap;
+	}
+	struct array *a = &s->a[s->n++];
+	memset(a, 0, sizeof *a);
+	return a;
+}
+
+static const char *cell_name(int type)
+{
+	switch (type) {
+	case 1: return "vertex";
+	case 3: return "line";
+	case 5: return "triangle";
+	case 7: return "polygon";
+	case 8: return "pixel";
+	case 9: return "quad";
+	case 10: return "tetra";
+	case 13: return "wedge";
+	case 14: return "pyramid";
+	case 24: return "quadratic_tetra";
+	case 25: return "quadratic_hexahedron";
+	case 29: return "triquadratic_hexahedron";
+	case 42: return "polyhedron";
+	}
+	return "other";
+}
+
+/* Turn cells into hexes and classification; hexof[j] = hex index of cell j or -1. */
+static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x, double *xyz, size_t np,
+                                   const int64_t *conn, size_t nconn, const int64_t *off, const int64_t *types,
+                                   size_t nc, int32_t **hexof_out)
+{
+	struct hex_mesh *m = hex_mesh_new();
+	int32_t *hexof = malloc((nc ? nc : 1) * sizeof *hexof);
+	size_t nh = 0;
+	if (!m || !hexof)
+		goto nomem;
+	for (size_t j = 0; j < nc; j++)
+		nh += (types[j] == 12 || types[j] == 11) && off[j + 1] - off[j] == 8;
+	if (hex_mesh_reserve(m, np, nh))
+		goto nomem;
+	memcpy(m->xyz, xyz, 3 * np * sizeof *xyz);
+	m->nnodes = np;
+	for (size_t j = 0; j < nc; j++) {
+		int64_t a = off[j], b = off[j + 1];
+		hexof[j] = -1;
+		if (a < 0 || b < a || (size_t)b > nconn) {
+			hexfmt_fail(l, "cell %zu: bad connectivity offsets", j + 1);
+			goto fail;
+		}
+		for (int64_t k = a; k < b; k++)
+			if (conn[k] < 0 || (size_t)conn[k] >= np) {
+				hexfmt_fail(l, "cell %zu: point id %lld out of range 0..%zu", j + 1, (long long)conn[k],
+				            np ? np - 1 : 0);
+				goto fail;
+			}
+		int t = (int)types[j], k = (int)(b - a);
+		int32_t v[8];
+		if ((t == 12 || t == 11) && k == 8) {
+			static const int voxel[8] = {0, 1, 3, 2, 4, 5, 7, 6};
+			for (int i = 0; i < 8; i++)
+				v[i] = (int32_t)conn[a + (t == 11 ? voxel[i] : i)];
+			hexof[j] = (int32_t)m->nhexes;
+			memcpy(m->hex + 8 * m->nhexes++, v, sizeof v);
+		} else if ((t == 9 || t == 8) && k == 4) {
+			static const int pixel[4] = {0, 1, 3, 2};
+			for (int i = 0; i < 4; i++)
+				v[i] = (int32_t)conn[a + (t == 8 ? pixel[i] : i)];
+			if (hexfmt_low(x, 2, 0, v, 4))
+				goto nomem;
+		} else if ((t == 3 && k == 2) || (t == 1 && k == 1)) {
+			for (int i = 0; i < k; i++)
+				v[i] = (int32_t)conn[a + i];
+			if (hexfmt_low(x, t == 3 ? 1 : 0, 0, v, k))
+				goto nomem;
+		} else if (t == 12 || t == 11) {
+			hexfmt_fail(l, "cell %zu: a hexahedron with %d points (want 8)", j + 1, k);
+			goto fail;
+		} else
+			hexfmt_nonhex(x, cell_name(t));
+	}
+	*hexof_out = hexof;
+	return m;
+nomem:
+	hexfmt_nomem(l);
+fail:
+	free(hexof);
+	hex_mesh_free(m);
+	return NULL;
+}
+
+/* Data arrays to sections. */
+static int attach_arrays(struct hexfmt_lex *l, struct hex_mesh *m, struct arrays *as, const int32_t *hexof,
+                         size_t ncells)
+{
+	char name[300];
+	for (size_t i = 0; i < as->n; i++) {
+		struct array *a = &as->a[i];
+		size_t want = a->point ? m->nnodes : ncells;
+		if (a->n != want)
+			return hexfmt_fail(l, "%s data array '%s' has %zu tuples, expected %zu", a->point ? "point" : "cell",
+			                   a->name, a->n, want);
+		if (a->point && a->ncomp == 2 && strcmp(a->name, "geometry") == 0 && !hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL)) {
+			struct hex_section *g = hex_mesh_add_section(m, HEX_SEC_GEOMETRY, "-", HEX_ATTACH_NODE, HEX_I32, 2, m->nnodes);
+			if (!g)
+				return hexfmt_nomem(l);
+			for (size_t k = 0; k < 2 * m->nnodes; k++) {
+				double v = a->v[k];
+				if (v != floor(v) || v < (k % 2 ? 0 : 0) || v > (k % 2 ? 2147483647.0 : 3))
+					return hexfmt_fail(l, "array 'geometry' value %g is not a dimension 0..3 / entity id", v);
+				g->i32[k] = (int32_t)v;
+			}
+			continue;
+		}
+		if (a->ncomp == 1 && strncmp(a->name, "set:", 4) == 0 && a->name[4]) {
+			int attach = a->point ? HEX_ATTACH_NODEID : HEX_ATTACH_HEXID;
+			size_t cnt = 0;
+			for (size_t k = 0; k < a->n; k++)
+				cnt += a->v[k] != 0 && (a->point || hexof[k] >= 0);
+			hexfmt_unique_name(m, HEX_SEC_SET, a->name + 4, name, sizeof name);
+			struct hex_section *s = hex_mesh_add_section(m, HEX_SEC_SET, name, attach, HEX_I32, 1, cnt);
+			if (!s)
+				return hexfmt_nomem(l);
+			cnt = 0;
+			for (size_t k = 0; k < a->n; k++)
+				if (a->v[k] != 0 && (a->point || hexof[k] >= 0))
+					s->i32[cnt++] = a->point ? (int32_t)k : hexof[k];
+			continue;
+		}
+		hexfmt_unique_name(m, HEX_SEC_FIELD, a->name, name, sizeof name);
+		size_t count = a->point ? m->nnodes : m->nhexes, per = (size_t)a->ncomp;
+		struct hex_section *s =
+			hex_mesh_add_section(m, HEX_SEC_FIELD, name, a->point ? HEX_ATTACH_NODE : HEX_ATTACH_HEX, HEX_F64, a->ncomp, count);
+		if (!s)
+			return hexfmt_nomem(l);
+		if (a->point)
+			memcpy(s->f64, a->v, count * per * sizeof *s->f64);
+		else
+			for (size_t k = 0; k < a->n; k++)
+				if (hexof[k] >= 0)
+					memcpy(s->f64 + (size_t)hexof[k] * per, a->v + k * per, per * sizeof *s->f64);
+	}
+	return 0;
+}
+
+/* ---------------------------------------------------------------- legacy reader */
+
+enum { T_F32, T_F64, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_I64, T_U64, T_BIT };
+
+static int legacy_type(const char *s)
+{
+	static const struct {
+		const char *name;
+		int t;
+	} types[] = {{"float", T_F32},         {"double", T_F64},          {"char", T_I8},
+	             {"unsigned_char", T_U8},  {"short", T_I16},           {"unsigned_short", T_U16},
+	             {"int", T_I32},           {"unsigned_int", T_U32},    {"long", T_I64},
+	             {"unsigned_long", T_U64}, {"vtktypeint64", T_I64},    {"vtktypeuint64", T_U64},
+	             {"vtkIdType", T_I32},     {"vtktypeint32", T_I32},    {"bit", T_BIT}};
+	for (size_t i = 0; i < sizeof types / sizeof *types; i++)
+		if (strcmp(s, types[i].name) == 0)
+			return types[i].t;
+	return -1;
+}
+
+static size_t type_size(int t)
+{
+	static const size_t sz[] = {4, 8, 1, 1, 2, 2, 4, 4, 8, 8, 1};
+	return sz[t];
+}
+
+static uint64_t load_be(const unsigned char *p, size_t n)
+{
+	uint64_t v = 0;
+	for (size_t i = 0; i < n; i++)
+		v = v << 8 | p[i];
+	return v;
+}
+
+static double decode(const unsigned char *p, int t, int big)
+{
+	size_t n = type_size(t);
+	unsigned char b[8];
+	for (size_t i = 0; i < n; i++)
+		b[i] = big ? p[i] : p[n - 1 - i];
+	uint64_t u = load_be(b, n);
+	switch (t) {
+	case T_F32: {
+		uint32_t w = (uint32_t)u;
+		float f;
+		memcpy(&f, &w, 4);
+		return f;
+	}
+	case T_F64: {
+		double d;
+		memcpy(&d, &u, 8);
+		return d;
+	}
+	case T_I8: return (int8_t)u;
+	case T_I16: return (int16_t)u;
+	case T_I32: return (int32_t)u;
+	case T_I64: return (double)(int64_t)u;
+	default: return (double)u;
+	}
+}
+
+/* n values of type t into d (doubles) or i (integers), whichever is non-NULL. */
+static int read_values(struct hexfmt_lex *l, int binary, int t, size_t n, double *d, int64_t *iv, const char *what)
+{
+	if (t == T_BIT)
+		return hexfmt_fail(l, "bit arrays are not supported (%s)", what);
+	if (!binary) {
+		for (size_t k = 0; k < n; k++) {
+			if (t == T_F32 || t == T_F64 || d) {
+				double v;
+				if (hexfmt_f64(l, &v, what))
+					return -1;
+				if (iv) {
+					if (v != floor(v) || fabs(v) > 9e15)
+						return hexfmt_fail(l, "expected a whole number in %s, found %g", what, v);
+					iv[k] = (int64_t)v;
+				} else
+					d[k] = v;
+			} else {
+				long long v;
+				if (hexfmt_i64(l, &v, what))
+					return -1;
+				iv[k] = v;
+			}
+		}
+		return 0;
+	}
+	size_t sz = type_size(t);
+	unsigned char chunk[8192];
+	size_t per = sizeof chunk / sz;
+	for (size_t k = 0; k < n; k += per) {
+		size_t c = n - k < per ? n - k : per;
+		if (hexfmt_bytes(l, chunk, c * sz) != c * sz)
+			return hexfmt_fail(l, "binary %s truncated (expected %zu values)", what, n);
+		for (size_t j = 0; j < c; j++) {
+			double v = decode(chunk + j * sz, t, 1);
+			if (d)
+				d[k + j] = v;
+			else
+				iv[k + j] = (int64_t)v;
+		}
+	}
+	return 0;
+}
+
+static int expect_word(struct hexfmt_lex *l, char *w, size_t cap, const char *what)
+{
+	if (hexfmt_word(l, w, cap))
+		return l->err->status ? -1 : hexfmt_fail(l, "expected %s, found the end of the input", what);
+	return 0;
+}
+
+static int read_count(struct hexfmt_lex *l, size_t *n, const char *what)
+{
+	long long v;
+	if (hexfmt_i64(l, &v, what))
+		return -1;
+	if (v < 0 || v > 2000000000)
+		return hexfmt_fail(l, "bad %s %lld", what, v);
+	*n = (size_t)v;
+	return 0;
+}
+
+/* One attribute (SCALARS, VECTORS, NORMALS, TENSORS, FIELD array) into as. */
+static int read_attribute(struct hexfmt_lex *l, int binary, const char *kind, int point, size_t ntuples,
+                          struct arrays *as)
+{
+	char name[256], type[64];
+	int ncomp = 1;
+	if (expect_word(l, name, sizeof name, "an array name") || expect_word(l, type, sizeof type, "a data type"))
+		return -1;
+	if (strcmp(kind, "SCALARS") == 0) {
+		int c = hexfmt_skip_blank(l);
+		if (c >= '1' && c <= '9') {
+			long long k;
+			if (hexfmt_i64(l, &k, "a component count"))
+				return -1;
+			if (k < 1 || k > 4)
+				return hexfmt_fail(l, "SCALARS %s: %lld components (want 1..4)", name, k);
+			ncomp = (int)k;
+		}
+		hexfmt_line(l, NULL);
+		/* An optional LOOKUP_TABLE line. */
+		if (hexfmt_skip(l) == 'L' && strncmp(l->buf + l->pos, "LOOKUP_TABLE", 12) == 0)
+			hexfmt_line(l, NULL);
+	} else {
+		ncomp = strcmp(kind, "TENSORS") == 0 ? 9 : 3;
+		hexfmt_line(l, NULL);
+	}
+	int t = legacy_type(type);
+	if (t < 0)
+		return hexfmt_fail(l, "unknown data type '%s'", type);
+	struct array *a = arrays_add(as);
+	if (!a || !(a->v = malloc((ntuples * (size_t)ncomp + 1) * sizeof *a->v)))
+		return hexfmt_nomem(l);
+	snprintf(a->name, sizeof a->name, "%s", name);
+	a->ncomp = ncomp, a->n = ntuples, a->point = point, a->integer = t != T_F32 && t != T_F64;
+	return read_values(l, binary, t, ntuples * (size_t)ncomp, a->v, NULL, name);
+}
+
+static int read_field(struct hexfmt_lex *l, int binary, int point, size_t want, struct arrays *as, int keep)
+{
+	char name[256], type[64];
+	size_t narrays = 0;
+	if (expect_word(l, name, sizeof name, "a field name") || read_count(l, &narrays, "array count"))
+		return -1;
+	hexfmt_line(l, NULL);
+	for (size_t i = 0; i < narrays; i++) {
+		size_t ncomp = 0, ntup = 0;
+		if (expect_word(l, name, sizeof name, "an array name") || read_count(l, &ncomp, "component count") ||
+		    read_count(l, &ntup, "tuple count") || expect_word(l, type, sizeof type, "a data type"))
+			return -1;
+		hexfmt_line(l, NULL);
+		int t = legacy_type(type);
+		if (t < 0)
+			return hexfmt_fail(l, "unknown data type '%s'", type);
+		if (ncomp < 1 || ncomp > 64)
+			return hexfmt_fail(l, "field array %s: %zu components (want 1..64)", name, ncomp);
+		if (keep && ntup != want)
+			return hexfmt_fail(l, "field array %s has %zu tuples, expected %zu", name, ntup, want);
+		struct array *a = arrays_add(as);
+		if (!a || !(a->v = malloc((ntup * ncomp + 1) * sizeof *a->v)))
+			return hexfmt_nomem(l);
+		snprintf(a->name, sizeof a->name, "%s", name);
+		a->ncomp = (int)ncomp, a->n = ntup, a->point = point, a->integer = t != T_F32 && t != T_F64;
+		if (read_values(l, binary, t, ntup * ncomp, a->v, NULL, name))
+			return -1;
+		if (!keep) {
+			hexfmt_warn(l, "dataset field array '%s' ignored", name);
+			free(a->v);
+			as->n--;
+		}
+	}
+	return 0;
+}
+
+struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
+{
+	struct hex_mesh *m = NULL;
+	double *xyz = NULL;
+	int64_t *conn = NULL, *off = NULL, *types = NULL;
+	int32_t *hexof = NULL;
+	struct arrays as = {0};
+	size_t np = 0, nc = 0, nconn = 0, ntypes = 0;
+	int have_points = 0, have_cells = 0, have_types = 0;
+	char *s = hexfmt_line(l, NULL);
+	int major = 0, minor = 0;
+	if (!s || sscanf(s, "# vtk DataFile Version %d.%d", &major, &minor) != 2) {
+		hexfmt_fail(l, "not a VTK legacy file");
+		return NULL;
+	}
+	hexfmt_line(l, NULL); /* title */
+	char w[256];
+	if (expect_word(l, w, sizeof w, "ASCII or BINARY"))
+		return NULL;
+	int binary;
+	if (strcmp(w, "ASCII") == 0 || strcmp(w, "ascii") == 0)
+		binary = 0;
+	else if (strcmp(w, "BINARY") == 0 || strcmp(w, "binary") == 0)
+		binary = 1;
+	else {
+		hexfmt_fail(l, "expected ASCII or BINARY, found '%.40s'", w);
+		return NULL;
+	}
+	if (expect_word(l, w, sizeof w, "DATASET") || strcmp(w, "DATASET") != 0) {
+		if (!l->err->status || l->err->status == HEX_OK)
+			hexfmt_fail(l, "expected DATASET UNSTRUCTURED_GRID");
+		return NULL;
+	}
+	if (expect_word(l, w, sizeof w, "a dataset type"))
+		return NULL;
+	if (strcmp(w, "UNSTRUCTURED_GRID") != 0) {
+		hexfmt_fail(l, "dataset %s is not supported (want UNSTRUCTURED_GRID)", w);
+		return NULL;
+	}
+	int point = -1; /* attribute context: 1 point data, 0 cell data */
+	size_t want = 0;
+	while (hexfmt_word(l, w, sizeof w) == 0) {
+		if (strcmp(w, "POINTS") == 0) {
+			char type[64];
+			if (read_count(l, &np, "point count") || expect_word(l, type, sizeof type, "a data type"))
+				goto fail;
+			hexfmt_line(l, NULL);
+			int t = legacy_type(type);
+			if (t < 0) {
+				hexfmt_fail(l, "unknown point type '%s'", type);
+				goto fail;
+			}
+			if (!(xyz = malloc((3 * np + 1) * sizeof *xyz))) {
+				hexfmt_nomem(l);
+				goto fail;
+			}
+			if (read_values(l, binary, t, 3 * np, xyz, NULL, "point coordinates"))
+				goto fail;
+			for (size_t i = 0; i < 3 * np; i++)
+				if (!isfinite(xyz[i])) {
+					hexfmt_fail(l, "point %zu has a non-finite coordinate", i / 3);
+					goto fail;
+				}
+			have_points = 1;
+		} else if (strcmp(w, "CELLS") == 0) {
+			size_t a = 0, b = 0;
+			if (read_count(l, &a, "cell count") || read_count(l, &b, "cell list size"))
+				goto fail;
+			hexfmt_line(l, NULL);
+			if (major >= 5) {
+				/* CELLS noffsets nconn, then OFFSETS type and CONNECTIVITY type arrays. */
+				char type[64];
+				nc = a ? a - 1 : 0, nconn = b;
+				if (!(off = malloc((nc + 1) * sizeof *off)) || !(conn = malloc((nconn + 1) * sizeof *conn))) {
+					hexfmt_nomem(l);
+					goto fail;
+				}
+				if (expect_word(l, w, sizeof w, "OFFSETS") || strcmp(w, "OFFSETS") ||
+				    expect_word(l, type, sizeof type, "a data type")) {
+					if (!l->err->status)
+						hexfmt_fail(l, "expected OFFSETS");
+					goto fail;
+				}
+				hexfmt_line(l, NULL);
+				int t = legacy_type(type);
+				if (t < 0 || read_values(l, binary, t, a, NULL, off, "cell offsets"))
+					goto fail;
+				if (expect_word(l, w, sizeof w, "CONNECTIVITY") || strcmp(w, "CONNECTIVITY") ||
+				    expect_word(l, type, sizeof type, "a data type")) {
+					if (!l->err->status)
+						hexfmt_fail(l, "expected CONNECTIVITY");
+					goto fail;
+				}
+				hexfmt_line(l, NULL);
+				t = legacy_type(type);
+				if (t < 0 || read_values(l, binary, t, nconn, NULL, conn, "cell connectivity"))
+					goto fail;
+				if (a == 0)
+					off[0] = 0;
+			} else {
+				/* n records "k id ... id" in b integers. */
+				nc = a;
+				if (!(off = malloc((nc + 1) * sizeof *off)) || !(conn = malloc((b + 1) * sizeof *conn))) {
+					hexfmt_nomem(l);
+					goto fail;
+				}
+				if (read_values(l, binary, T_I32, b, NULL, conn, "cell list"))
+					goto fail;
+				/* Compact in place: drop the counts. */
+				size_t r = 0, o = 0;
+				for (size_t j = 0; j < nc; j++) {
+					if (r >= b || conn[r] < 0 || conn[r] > 1000 || r + 1 + (size_t)conn[r] > b) {
+						hexfmt_fail(l, "CELLS: cell %zu overruns the declared list size %zu", j + 1, b);
+						goto fail;
+					}
+					size_t k = (size_t)conn[r++];
+					off[j] = (int64_t)o;
+					memmove(conn + o, conn + r, k * sizeof *conn);
+					o += k, r += k;
+				}
+				if (r != b) {
+					hexfmt_fail(l, "CELLS: the list has %zu integers, the cells use %zu", b, r);
+					goto fail;
+				}
+				off[nc] = (int64_t)o;
+				nconn = o;
+			}
+			have_cells = 1;
+		} else if (strcmp(w, "CELL_TYPES") == 0) {
+			if (read_count(l, &ntypes, "cell count"))
+				goto fail;
+			hexfmt_line(l, NULL);
+			if (!(types = malloc((ntypes + 1) * sizeof *types)) ||
+			    read_values(l, binary, T_I32, ntypes, NULL, types, "cell types")) {
+				if (!types)
+					hexfmt_nomem(l);
+				goto fail;
+			}
+			have_types = 1;
+		} else if (strcmp(w, "POINT_DATA") == 0 || strcmp(w, "CELL_DATA") == 0) {
+			point = w[0] == 'P';
+			if (read_count(l, &want, "tuple count"))
+				goto fail;
+			if (want != (point ? np : nc)) {
+				hexfmt_fail(l, "%s %zu does not match the %zu %s", w, want, point ? np : nc, point ? "points" : "cells");
+				goto fail;
+			}
+			hexfmt_line(l, NULL);
+		} else if (strcmp(w, "SCALARS") == 0 || strcmp(w, "VECTORS") == 0 || strcmp(w, "NORMALS") == 0 ||
+		           strcmp(w, "TENSORS") == 0) {
+			if (point < 0) {
+				hexfmt_fail(l, "%s outside POINT_DATA or CELL_DATA", w);
+				goto fail;
+			}
+			if (read_attribute(l, binary, w, point, want, &as))
+				goto fail;
+		} else if (strcmp(w, "FIELD") == 0) {
+			if (read_field(l, binary, point, want, &as, point >= 0))
+				goto fail;
+		} else if (strcmp(w, "METADATA") == 0) {
+			/* Skip to the blank line that ends the block. */
+			for (;;) {
+				size_t len;
+				char *t = hexfmt_line(l, &len);
+				if (!t || (len == 0 && l->line > 1))
+					break;
+			}
+		} else if (strcmp(w, "LOOKUP_TABLE") == 0 || strcmp(w, "COLOR_SCALARS") == 0 ||
+		           strcmp(w, "TEXTURE_COORDINATES") == 0 || strcmp(w, "GLOBAL_IDS") == 0 ||
+		           strcmp(w, "PEDIGREE_IDS") == 0) {
+			hexfmt_fail(l, "%s data is not supported", w);
+			goto fail;
+		} else {
+			hexfmt_fail(l, "unexpected keyword '%.40s'", w);
+			goto fail;
+		}
+	}
+	if (l->err->status)
+		goto fail;
+	if (!have_points || !have_cells || !have_types) {
+		hexfmt_fail(l, "truncated: missing %s", !have_points ? "POINTS" : !have_cells ? "CELLS" : "CELL_TYPES");
+		goto fail;
+	}
+	if (ntypes != nc) {
+		hexfmt_fail(l, "CELL_TYPES has %zu entries for %zu cells", ntypes, nc);
+		goto fail;
+	}
+	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof)))
+		goto fail;
+	if (attach_arrays(l, m, &as, hexof, nc))
+		goto fail;
+	free(xyz), free(conn), free(off), free(types), free(hexof);
+	arrays_free(&as);
+	return m;
+fail:
+	hex_mesh_free(m);
+	free(xyz), free(conn), free(off), free(types), free(hexof);
+	arrays_free(&as);
+	return NULL;
+}
+
+/* ---------------------------------------------------------------- what the writers carry */
+
+/* Point and cell arrays of m in writing order; the rest is announced as lost. */
+struct outarray {
+	const struct hex_section *s;
+	int point;
+	int kind; /* 0 field, 1 set, 2 geometry */
+};
+
+static size_t plan_arrays(const struct hex_mesh *m, struct outarray *out, struct hexfmt_loss *loss)
+{
+	size_t n = 0;
+	for (size_t i = 0; i < m->nsections; i++) {
+		const struct hex_section *s = &m->sections[i];
+		char what[300];
+		if (hexfmt_is_geometry(s) && s->count == m->nnodes)
+			out[n++] = (struct outarray){s, 1, 2};
+		else if (hexfmt_is_set(s, HEX_ATTACH_NODEID) || hexfmt_is_set(s, HEX_ATTACH_HEXID))
+			out[n++] = (struct outarray){s, s->attach == HEX_ATTACH_NODEID, 1};
+		else if (hexfmt_is_field(s, HEX_ATTACH_NODE) || hexfmt_is_field(s, HEX_ATTACH_HEX))
+			out[n++] = (struct outarray){s, s->attach == HEX_ATTACH_NODE, 0};
+		else {
+			snprintf(what, sizeof what, "%s%s%s", s->keyword, strcmp(s->name, "-") ? " " : "",
+			         strcmp(s->name, "-") ? s->name : "");
+			hexfmt_lose(loss, what);
+		}
+	}
+	return n;
+}
+
+/* Value k of array a for entity e (set membership computed from a mask). */
+static double array_value(const struct outarray *a, const uint8_t *mask, size_t e, int c)
+{
+	if (a->kind == 1)
+		return mask[e];
+	if (a->kind == 2)
+		return a->s->i32[2 * e + (size_t)c];
+	return a->s->f64[e * (size_t)a->s->ncomp + (size_t)c];
+}
+
+static uint8_t *set_mask(const struct hex_section *s, size_t n)
+{
+	uint8_t *mask = calloc(n + 1, 1);
+	if (mask)
+		for (size_t i = 0; i < s->count; i++)
+			if (s->i32[i] >= 0 && (size_t)s->i32[i] < n)
+				mask[s->i32[i]] = 1;
+	return mask;
+}
+
+static void array_name(const struct outarray *a, char *buf, size_t n)
+{
+	if (a->kind == 1)
+		snprintf(buf, n, "set:%s", a->s->name);
+	else if (a->kind == 2)
+		snprintf(buf, n, "geometry");
+	else
+		snprintf(buf, n, "%s", a->s->name);
+}
+
+static int array_ncomp(const struct outarray *a) { return a->kind == 1 ? 1 : a->kind == 2 ? 2 : a->s->ncomp; }
+
+/* ---------------------------------------------------------------- legacy writer */
+
+static void put_be(struct hexfmt_out *o, uint64_t v, size_t n)
+{
+	unsigned char b[8];
+	for (size_t i = 0; i < n; i++)
+		b[i] = (unsigned char)(v >> (8 * (n - 1 - i)));
+	hexfmt_out_bytes(o, b, n);
+}
+
+static void put_f64(struct hexfmt_out *o, int binary, double v)
+{
+	if (binary) {
+		uint64_t u;
+		memcpy(&u, &v, 8);
+		put_be(o, u, 8);
+	} else
+		hexfmt_out_f64(o, v);
+}
+
+static void put_i32(struct hexfmt_out *o, int binary, long long v)
+{
+	if (binary)
+		put_be(o, (uint32_t)(int32_t)v, 4);
+	else
+		hexfmt_out_i64(o, v);
+}
+
+int hexfmt_write_vtk(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *opts, struct hex_err *err)
+{
+	struct hexfmt_loss loss = {opts, "VTK", "", 0};
+	struct outarray *arr = malloc((m->nsections + 1) * sizeof *arr);
+	if (!arr)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	size_t na = plan_arrays(m, arr, &loss);
+	int rc = hexfmt_loss_finish(&loss, err);
+	struct hexfmt_out o;
+	if (rc || hexfmt_out_init(&o, f)) {
+		free(arr);
+		return rc ? rc : hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	int bin = opts->binary;
+	hexfmt_out_printf(&o, "# vtk DataFile Version 3.0\nhexkit %s\n%s\nDATASET UNSTRUCTURED_GRID\nPOINTS %zu double\n",
+	                  HEX_VERSION, bin ? "BINARY" : "ASCII", m->nnodes);
+	for (size_t i = 0; i < m->nnodes; i++)
+		for (int c = 0; c < 3; c++) {
+			put_f64(&o, bin, m->xyz[3 * i + (size_t)c]);
+			if (!bin)
+				hexfmt_out_char(&o, c == 2 ? '\n' : ' ');
+		}
+	hexfmt_out_printf(&o, "%sCELLS %zu %zu\n", bin ? "\n" : "", m->nhexes, 9 * m->nhexes);
+	for (size_t h = 0; h < m->nhexes; h++) {
+		put_i32(&o, bin, 8);
+		for (int k = 0; k < 8; k++) {
+			if (!bin)
+				hexfmt_out_char(&o, ' ');
+			put_i32(&o, bin, m->hex[8 * h + (size_t)k]);
+		}
+		if (!bin)
+			hexfmt_out_char(&o, '\n');
+	}
+	hexfmt_out_printf(&o, "%sCELL_TYPES %zu\n", bin ? "\n" : "", m->nhexes);
+	for (size_t h = 0; h < m->nhexes; h++) {
+		put_i32(&o, bin, 12);
+		if (!bin)
+			hexfmt_out_char(&o, '\n');
+	}
+	if (bin)
+		hexfmt_out_char(&o, '\n');
+	for (int pass = 1; pass >= 0; pass--) {
+		int started = 0;
+		for (size_t i = 0; i < na; i++) {
+			const struct outarray *a = &arr[i];
+			if (a->point != pass)
+				continue;
+			size_t n = pass ? m->nnodes : m->nhexes;
+			if (!started)
+				hexfmt_out_printf(&o, "%s %zu\n", pass ? "POINT_DATA" : "CELL_DATA", n);
+			started = 1;
+			char name[300];
+			array_name(a, name, sizeof name);
+			int nc = array_ncomp(a), integer = a->kind != 0;
+			if (nc <= 4)
+				hexfmt_out_printf(&o, "SCALARS %s %s %d\nLOOKUP_TABLE default\n", name, integer ? "int" : "double", nc);
+			else
+				hexfmt_out_printf(&o, "FIELD FieldData 1\n%s %d %zu double\n", name, nc, n);
+			uint8_t *mask = a->kind == 1 ? set_mask(a->s, n) : NULL;
+			if (a->kind == 1 && !mask) {
+				free(arr);
+				hexfmt_out_close(&o, err);
+				return hex_err_set(err, HEX_ENOMEM, "out of memory");
+			}
+			for (size_t e = 0; e < n; e++) {
+				for (int c = 0; c < nc; c++) {
+					double v = array_value(a, mask, e, c);
+					if (integer)
+						put_i32(&o, bin, (long long)v);
+					else
+						put_f64(&o, bin, v);
+					if (!bin)
+						hexfmt_out_char(&o, c == nc - 1 ? '\n' : ' ');
+				}
+			}
+			if (bin)
+				hexfmt_out_char(&o, '\n');
+			free(mask);
+		}
+	}
+	free(arr);
+	return hexfmt_out_close(&o, err);
+}
+
+/* ---------------------------------------------------------------- VTU writer */
+
+static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/* Base64 of a block with its UInt64 byte-count header, as VTK's "binary" format wants. */
+static void put_base64(struct hexfmt_out *o, const unsigned char *p, size_t n)
+{
+	unsigned char *blk = malloc(n + 8);
+	if (!blk) {
+		o->failed = 1;
+		return;
+	}
+	uint64_t len = n;
+	for (int i = 0; i < 8; i++)
+		blk[i] = (unsigned char)(len >> (8 * i));
+	memcpy(blk + 8, p, n);
+	size_t total = n + 8;
+	char q[4];
+	for (size_t i = 0; i < total; i += 3) {
+		uint32_t v = (uint32_t)blk[i] << 16 | (i + 1 < total ? (uint32_t)blk[i + 1] << 8 : 0) |
+		             (i + 2 < total ? blk[i + 2] : 0);
+		q[0] = b64[v >> 18 & 63], q[1] = b64[v >> 12 & 63];
+		q[2] = i + 1 < total ? b64[v >> 6 & 63] : '=';
+		q[3] = i + 2 < total ? b64[v & 63] : '=';
+		hexfmt_out_bytes(o, q, 4);
+	}
+	free(blk);
+}
+
+static void put_xml_name(struct hexfmt_out *o, const char *s)
+{
+	for (; *s; s++) {
+		if (*s == '&')
+			hexfmt_out_str(o, "&amp;");
+		else if (*s == '<')
+			hexfmt_out_str(o, "&lt;");
+		else if (*s == '>')
+			hexfmt_out_str(o, "&gt;");
+		else if (*s == '"')
+			hexfmt_out_str(o, "&quot;");
+		else
+			hexfmt_out_char(o, *s);
+	}
+}
+
+/* One DataArray of n values produced by get(ctx, i); little-endian binary when bin. */
+struct vtu_src {
+	const struct hex_mesh *m;
+	const struct outarray *a;
+	const uint8_t *mask;
+	int what; /* 0 points, 1 connectivity, 2 offsets, 3 types, 4 array */
+};
+
+static double vtu_get(const struct vtu_src *s, size_t i)
+{
+	switch (s->what) {
+	case 0: return s->m->xyz[i];
+	case 1: return s->m->hex[i];
+	case 2: return (double)(8 * (i + 1));
+	case 3: return 12;
+	}
+	int nc = array_ncomp(s->a);
+	return array_value(s->a, s->mask, i / (size_t)nc, (int)(i % (size_t)nc));
+}
+
+static void put_dataarray(struct hexfmt_out *o, int bin, const char *type, const char *name, int ncomp,
+                          size_t n, const struct vtu_src *src)
+{
+	hexfmt_out_printf(o, "        <DataArray type=\"%s\"", type);
+	if (name) {
+		hexfmt_out_str(o, " Name=\"");
+		put_xml_name(o, name);
+		hexfmt_out_char(o, '"');
+	}
+	if (ncomp > 1)
+		hexfmt_out_printf(o, " NumberOfComponents=\"%d\"", ncomp);
+	hexfmt_out_printf(o, " format=\"%s\">\n", bin ? "binary" : "ascii");
+	int size = strcmp(type, "Float64") == 0 || strcmp(type, "Int64") == 0 ? 8 : strcmp(type, "Int32") == 0 ? 4 : 1;
+	int isf = type[0] == 'F';
+	if (bin) {
+		unsigned char *buf = malloc(n * (size_t)size + 1);
+		if (!buf) {
+			o->failed = 1;
+			return;
+		}
+		for (size_t i = 0; i < n; i++) {
+			double v = vtu_get(src, i);
+			uint64_t u;
+			if (isf)
+				memcpy(&u, &v, 8);
+			else
+				u = (uint64_t)(int64_t)v;
+			for (int b = 0; b < size; b++)
+				buf[i * (size_t)size + (size_t)b] = (unsigned char)(u >> (8 * b));
+		}
+		hexfmt_out_str(o, "          ");
+		put_base64(o, buf, n * (size_t)size);
+		hexfmt_out_char(o, '\n');
+		free(buf);
+	} else {
+		size_t per = src->what == 1 ? 8 : ncomp > 1 ? (size_t)ncomp : 1;
+		for (size_t i = 0; i < n; i++) {
+			double v = vtu_get(src, i);
+			if (i % per == 0)
+				hexfmt_out_str(o, "          ");
+			if (isf)
+				hexfmt_out_f64(o, v);
+			else
+				hexfmt_out_i64(o, (long long)v);
+			hexfmt_out_char(o, i % per == per - 1 ? '\n' : ' ');
+		}
+	}
+	hexfmt_out_str(o, "        </DataArray>\n");
+}
+
+int hexfmt_write_vtu(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *opts, struct hex_err *err)
+{
+	struct hexfmt_loss loss = {opts, "VTU", "", 0};
+	struct outarray *arr = malloc((m->nsections + 1) * sizeof *arr);
+	if (!arr)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	size_t na = plan_arrays(m, arr, &loss);
+	int rc = hexfmt_loss_finish(&loss, err);
+	struct hexfmt_out o;
+	if (rc || hexfmt_out_init(&o, f)) {
+		free(arr);
+		return rc ? rc : hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	int bin = opts->binary;
+	hexfmt_out_printf(&o, "<?xml version=\"1.0\"?>\n<!-- hexkit %s -->\n"
+	                      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+	                      "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n",
+	                  HEX_VERSION, m->nnodes, m->nhexes);
+	for (int pass = 1; pass >= 0; pass--) {
+		hexfmt_out_str(&o, pass ? "      <PointData>\n" : "      <CellData>\n");
+		for (size_t i = 0; i < na; i++) {
+			if (arr[i].point != pass)
+				continue;
+			size_t n = pass ? m->nnodes : m->nhexes;
+			uint8_t *mask = arr[i].kind == 1 ? set_mask(arr[i].s, n) : NULL;
+			char name[300];
+			array_name(&arr[i], name, sizeof name);
+			struct vtu_src src = {m, &arr[i], mask, 4};
+			int nc = array_ncomp(&arr[i]);
+			put_dataarray(&o, bin, arr[i].kind ? "Int32" : "Float64", name, nc, n * (size_t)nc, &src);
+			free(mask);
+		}
+		hexfmt_out_str(&o, pass ? "      </PointData>\n" : "      </CellData>\n");
+	}
+	struct vtu_src src = {m, NULL, NULL, 0};
+	hexfmt_out_str(&o, "      <Points>\n");
+	put_dataarray(&o, bin, "Float64", "Points", 3, 3 * m->nnodes, &src);
+	hexfmt_out_str(&o, "      </Points>\n      <Cells>\n");
+	src.what = 1;
+	put_dataarray(&o, bin, "Int64", "connectivity", 1, 8 * m->nhexes, &src);
+	src.what = 2;
+	put_dataarray(&o, bin, "Int64", "offsets", 1, m->nhexes, &src);
+	src.what = 3;
+	put_dataarray(&o, bin, "UInt8", "types", 1, m->nhexes, &src);
+	hexfmt_out_str(&o, "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+	free(arr);
+	return hexfmt_out_close(&o, err);
+}
+
+/* ---------------------------------------------------------------- VTU reader */
+
+/* Next tag into buf (without '<' and '>'); comments and declarations skipped; -1 at end. */
+static int next_tag(struct hexfmt_lex *l, char *buf, size_t cap)
+{
+	for (;;) {
+		int c;
+		while ((c = hexfmt_skip(l)) >= 0 && c != '<')
+			l->pos++; /* character data between tags (outside DataArray) is ignored */
+		if (c < 0)
+			return -1;
+		l->pos++;
+		size_t n = 0;
+		for (;;) {
+			if (hexfmt_avail(l, 1) == 0)
+				return hexfmt_fail(l, "truncated XML tag");
+			char ch = l->buf[l->pos++];
+			if (ch == '\n')
+				l->line++;
+			if (ch == '>')
+				break;
+			if (n + 1 >= cap)
+				return hexfmt_fail(l, "XML tag too long");
+			buf[n++] = ch;
+		}
+		buf[n] = 0;
+		if (buf[0] == '?' || buf[0] == '!')
+			continue;
+		return 0;
+	}
+}
+
+/* Attribute value of key in a tag, or NULL. */
+static const char *attr(const char *tag, const char *key, char *out, size_t cap)
+{
+	size_t k = strlen(key);
+	for (const char *p = tag; (p = strstr(p, key)); p++) {
+		if ((p == tag || p[-1] == ' ' || p[-1] == '\t' || p[-1] == '\n' || p[-1] == '\r') && p[k] == '=' &&
+		    (p[k + 1] == '"' || p[k + 1] == '\'')) {
+			char q = p[k + 1];
+			const char *v = p + k + 2, *e = strchr(v, q);
+			if (!e)
+				return NULL;
+			size_t n = (size_t)(e - v) < cap - 1 ? (size_t)(e - v) : cap - 1;
+			/* Undo the five XML escapes. */
+			size_t j = 0;
+			for (size_t i = 0; i < n; i++) {
+				static const char *const ent[][2] = {{"&amp;", "&"}, {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&apos;", "'"}};
+				int done = 0;
+				for (int t = 0; t < 5 && !done; t++)
+					if (strncmp(v + i, ent[t][0], strlen(ent[t][0])) == 0) {
+						out[j++] = ent[t][1][0];
+						i += strlen(ent[t][0]) - 1;
+						done = 1;
+					}
+				if (!done)
+					out[j++] = v[i];
+			}
+			out[j] = 0;
+			return out;
+		}
+	}
+	return NULL;
+}
+
+static int vtu_type(const char *s)
+{
+	static const struct {
+		const char *name;
+		int t;
+	} types[] = {{"Float32", T_F32}, {"Float64", T_F64}, {"Int8", T_I8},   {"UInt8", T_U8},
+	             {"Int16", T_I16},   {"UInt16", T_U16},  {"Int32", T_I32}, {"UInt32", T_U32},
+	             {"Int64", T_I64},   {"UInt64", T_U64}};
+	for (size_t i = 0; i < sizeof types / sizeof *types; i++)
+		if (strcmp(s, types[i].name) == 0)
+			return types[i].t;
+	return -1;
+}
+
+static int b64val(int c)
+{
+	const char *p = c ? strchr(b64, c) : NULL;
+	return p ? (int)(p - b64) : -1;
+}
+
+/* The content of a DataArray: n values into d. */
+static int vtu_values(struct hexfmt_lex *l, const char *format, int t, int header64, size_t n, double *d,
+                      const char *name)
+{
+	if (strcmp(format, "ascii") == 0) {
+		for (size_t i = 0; i < n; i++)
+			if (hexfmt_f64(l, &d[i], name))
+				return -1;
+		return 0;
+	}
+	if (strcmp(format, "binary") != 0)
+		return hexfmt_fail(l, "DataArray %s: format '%s' is not supported (want ascii or binary)", name, format);
+	/* Decode base64 up to '<' into a growing byte buffer. */
+	size_t cap = 1024, len = 0;
+	unsigned char *buf = malloc(cap);
+	uint32_t acc = 0;
+	int bits = 0;
+	if (!buf)
+		return hexfmt_nomem(l);
+	for (;;) {
+		int c = hexfmt_skip(l);
+		if (c < 0 || c == '<')
+			break;
+		l->pos++;
+		if (c == '=')
+			continue;
+		int v = b64val(c);
+		if (v < 0) {
+			free(buf);
+			return hexfmt_fail(l, "DataArray %s: bad base64 character", name);
+		}
+		acc = acc << 6 | (uint32_t)v, bits += 6;
+		if (bits >= 8) {
+			bits -= 8;
+			if (len == cap) {
+				unsigned char *b = realloc(buf, cap *= 2);
+				if (!b) {
+					free(buf);
+					return hexfmt_nomem(l);
+				}
+				buf = b;
+			}
+			buf[len++] = (unsigned char)(acc >> bits);
+		}
+	}
+	size_t hs = header64 ? 8 : 4, sz = type_size(t);
+	if (len < hs || len - hs < n * sz) {
+		free(buf);
+		return hexfmt_fail(l, "DataArray %s: binary block holds fewer than %zu values", name, n);
+	}
+	for (size_t i = 0; i < n; i++)
+		d[i] = decode(buf + hs + i * sz, t, 0);
+	free(buf);
+	return 0;
+}
+
+struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
+{
+	char *tag = malloc(1 << 16), val[512], name[256], fmt[32], type[32];
+	struct arrays as = {0};
+	double *xyz = NULL, *dconn = NULL, *doff = NULL, *dtypes = NULL;
+	int64_t *conn = NULL, *off = NULL, *types = NULL;
+	int32_t *hexof = NULL;
+	struct hex_mesh *m = NULL;
+	size_t np = 0, nc = 0, nconn = 0;
+	int header64 = 0, ctx = 0, pieces = 0; /* ctx: 1 PointData 2 CellData 3 Points 4 Cells */
+	if (!tag) {
+		hexfmt_nomem(l);
+		return NULL;
+	}
+	while (next_tag(l, tag, 1 << 16) == 0) {
+		if (strncmp(tag, "VTKFile", 7) == 0) {
+			if (!attr(tag, "type", val, sizeof val) || strcmp(val, "UnstructuredGrid")) {
+				hexfmt_fail(l, "not a VTK UnstructuredGrid file");
+				goto fail;
+			}
+			if (attr(tag, "compressor", val, sizeof val)) {
+				hexfmt_fail(l, "compressed VTU (%s) is not supported", val);
+				goto fail;
+			}
+			if (attr(tag, "byte_order", val, sizeof val) && strcmp(val, "LittleEndian")) {
+				hexfmt_fail(l, "big-endian VTU is not supported");
+				goto fail;
+			}
+			header64 = attr(tag, "header_type", val, sizeof val) && strcmp(val, "UInt64") == 0;
+		} else if (strncmp(tag, "Piece", 5) == 0) {
+			if (++pieces > 1) {
+				hexfmt_fail(l, "VTU files with several pieces are not supported");
+				goto fail;
+			}
+			char *e;
+			if (!attr(tag, "NumberOfPoints", val, sizeof val) || (np = strtoull(val, &e, 10), *e) ||
+			    !attr(tag, "NumberOfCells", val, sizeof val) || (nc = strtoull(val, &e, 10), *e) ||
+			    np > 2000000000u || nc > 2000000000u) {
+				hexfmt_fail(l, "Piece without valid NumberOfPoints and NumberOfCells");
+				goto fail;
+			}
+		} else if (strcmp(tag, "PointData") == 0 || strncmp(tag, "PointData ", 10) == 0)
+			ctx = 1;
+		else if (strcmp(tag, "CellData") == 0 || strncmp(tag, "CellData ", 9) == 0)
+			ctx = 2;
+		else if (strcmp(tag, "Points") == 0)
+			ctx = 3;
+		else if (strcmp(tag, "Cells") == 0)
+			ctx = 4;
+		else if (tag[0] == '/' && strcmp(tag, "/DataArray"))
+			ctx = 0;
+		else if (strncmp(tag, "DataArray", 9) == 0) {
+			if (!pieces) {
+				hexfmt_fail(l, "DataArray outside a Piece");
+				goto fail;
+			}
+			if (!attr(tag, "type", type, sizeof type) || vtu_type(type) < 0) {
+				hexfmt_fail(l, "DataArray without a supported type");
+				goto fail;
+			}
+			if (!attr(tag, "format", fmt, sizeof fmt))
+				snprintf(fmt, sizeof fmt, "ascii");
+			if (!attr(tag, "Name", name, sizeof name))
+				snprintf(name, sizeof name, "%s", ctx == 3 ? "Points" : "unnamed");
+			int ncomp = 1;
+			if (attr(tag, "NumberOfComponents", val, sizeof val))
+				ncomp = atoi(val);
+			if (ncomp < 1 || ncomp > 64) {
+				hexfmt_fail(l, "DataArray %s: bad NumberOfComponents", name);
+				goto fail;
+			}
+			int t = vtu_type(type);
+			size_t n;
+			double **dst;
+			double *tmp = NULL;
+			struct array *a = NULL;
+			if (ctx == 3) {
+				if (ncomp != 3) {
+					hexfmt_fail(l, "Points must have 3 components");
+					goto fail;
+				}
+				n = 3 * np, dst = &xyz;
+			} else if (ctx == 4) {
+				if (strcmp(name, "connectivity") == 0) {
+					if (!attr(tag, "NumberOfTuples", val, sizeof val) && !off) {
+						/* The length is known from offsets, which may come later: count values. */
+						n = 0;
+					}
+					dst = &dconn, n = 0;
+				} else if (strcmp(name, "offsets") == 0)
+					dst = &doff, n = nc;
+				else if (strcmp(name, "types") == 0)
+					dst = &dtypes, n = nc;
+				else {
+					hexfmt_fail(l, "unexpected Cells array '%s'", name);
+					goto fail;
+				}
+			} else if (ctx == 1 || ctx == 2) {
+				if (!(a = arrays_add(&as))) {
+					hexfmt_nomem(l);
+					goto fail;
+				}
+				snprintf(a->name, sizeof a->name, "%s", name);
+				a->ncomp = ncomp, a->point = ctx == 1, a->n = ctx == 1 ? np : nc;
+				a->integer = t != T_F32 && t != T_F64;
+				n = a->n * (size_t)ncomp, dst = &a->v;
+			} else {
+				hexfmt_warn(l, "DataArray '%s' outside point and cell data ignored", name);
+				continue;
+			}
+			if (dst == &dconn && n == 0) {
+				/* Connectivity length: read into a growing array until the closing tag (ascii)
+				 * or the block length (binary). */
+				if (strcmp(fmt, "ascii") == 0) {
+					size_t cap = 8 * nc + 16, k = 0;
+					tmp = malloc(cap * sizeof *tmp);
+					if (!tmp) {
+						hexfmt_nomem(l);
+						goto fail;
+					}
+					while (hexfmt_skip(l) >= 0 && l->buf[l->pos] != '<') {
+						if (k == cap) {
+							double *b = realloc(tmp, (cap *= 2) * sizeof *b);
+							if (!b) {
+								free(tmp);
+								hexfmt_nomem(l);
+								goto fail;
+							}
+							tmp = b;
+						}
+						if (hexfmt_f64(l, &tmp[k++], "connectivity")) {
+							free(tmp);
+							goto fail;
+						}
+					}
+					dconn = tmp, nconn = k;
+					continue;
+				}
+				/* Binary: peek the header for the byte count. */
+				size_t save = l->pos;
+				long saveline = l->line;
+				hexfmt_skip(l);
+				hexfmt_avail(l, 16);
+				unsigned char hb[12];
+				int v[16], nv = 0;
+				for (size_t i = 0; i < 16 && nv < 16; i++) {
+					int b = b64val(l->buf[l->pos + i]);
+					if (b < 0)
+						break;
+					v[nv++] = b;
+				}
+				size_t nb = 0;
+				for (int i = 0; i + 3 < nv && nb < 12; i += 4) {
+					uint32_t w = (uint32_t)v[i] << 18 | (uint32_t)v[i + 1] << 12 | (uint32_t)v[i + 2] << 6 | (uint32_t)v[i + 3];
+					hb[nb++] = (unsigned char)(w >> 16), hb[nb++] = (unsigned char)(w >> 8), hb[nb++] = (unsigned char)w;
+				}
+				uint64_t bytes = 0;
+				for (int i = (header64 ? 8 : 4) - 1; i >= 0; i--)
+					bytes = bytes << 8 | hb[i];
+				l->pos = save, l->line = saveline;
+				n = (size_t)(bytes / type_size(t));
+				nconn = n;
+			}
+			if (!(*dst = malloc((n + 1) * sizeof **dst))) {
+				hexfmt_nomem(l);
+				goto fail;
+			}
+			if (vtu_values(l, fmt, t, header64, n, *dst, name))
+				goto fail;
+		}
+	}
+	if (l->err->status)
+		goto fail;
+	if (!pieces || (np && !xyz) || (nc && (!dconn || !doff || !dtypes))) {
+		hexfmt_fail(l, "truncated VTU: missing %s", !pieces ? "Piece" : !xyz ? "Points" : "Cells arrays");
+		goto fail;
+	}
+	for (size_t i = 0; i < 3 * np; i++)
+		if (!isfinite(xyz[i])) {
+			hexfmt_fail(l, "point %zu has a non-finite coordinate", i / 3);
+			goto fail;
+		}
+	conn = malloc((nconn + 1) * sizeof *conn), off = malloc((nc + 1) * sizeof *off), types = malloc((nc + 1) * sizeof *types);
+	if (!conn || !off || !types) {
+		hexfmt_nomem(l);
+		goto fail;
+	}
+	for (size_t i = 0; i < nconn; i++)
+		conn[i] = (int64_t)dconn[i];
+	off[0] = 0;
+	for (size_t j = 0; j < nc; j++)
+		off[j + 1] = (int64_t)doff[j], types[j] = (int64_t)dtypes[j];
+	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof)) || attach_arrays(l, m, &as, hexof, nc))
+		goto fail;
+	goto done;
+fail:
+	hex_mesh_free(m);
+	m = NULL;
+done:
+	free(tag), free(xyz), free(dconn), free(doff), free(dtypes), free(conn), free(off), free(types), free(hexof);
+	arrays_free(&as);
+	return m;
+}

@@ -1,0 +1,169 @@
+/* Private interface shared by the foreign-format readers and writers (the files in formats/).  Not part
+ * of the public API: never include it from cmd/. */
+#ifndef HEX_FMT_IMPL_H
+#define HEX_FMT_IMPL_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "hex.h"
+
+/* ---------------------------------------------------------------- streaming lexer */
+
+/* A refillable window over the input: tokens never straddle a refill because every scan
+ * first asks for HEXFMT_TOKEN_MAX bytes.  buf[len] is always 0 (a sentinel for strtod). */
+#define HEXFMT_TOKEN_MAX 512
+struct hexfmt_lex {
+	FILE *f;
+	const char *name;
+	struct hex_err *err;
+	char *buf;
+	size_t cap, pos, len;
+	int eof;
+	long line;      /* 1-based line of buf[pos] */
+	int comma;      /* treat ',' as white space (Abaqus) */
+	char *linebuf;  /* hexfmt_line copies here */
+	size_t linecap;
+	const struct hex_io_opts *opts; /* for warnings about what a reader skips */
+};
+/* A warning through opts->warn, prefixed "name: warning: ". */
+void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 2, 3)))
+#endif
+	;
+/* Make a section name a valid unique word: blanks become '_'; "-2", "-3" ... on collision. */
+void hexfmt_unique_name(const struct hex_mesh *m, const char *keyword, const char *in, char *out, size_t cap);
+
+int hexfmt_lex_init(struct hexfmt_lex *l, FILE *f, const char *name, struct hex_err *err);
+void hexfmt_lex_free(struct hexfmt_lex *l);
+/* Make at least n bytes from pos available unless the input ends; returns what is there. */
+size_t hexfmt_avail(struct hexfmt_lex *l, size_t n);
+/* Skip white space (and newlines); returns the next byte or -1 at the end. */
+int hexfmt_skip(struct hexfmt_lex *l);
+/* Skip spaces and tabs (and commas in comma mode) but not newlines; next byte, -1 at end. */
+int hexfmt_skip_blank(struct hexfmt_lex *l);
+/* Next white-space-delimited word into out (NUL-terminated); -1 at the end of input. */
+int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap);
+/* Numbers: 0 ok, -1 with a located message in err (what names the expected value). */
+int hexfmt_f64(struct hexfmt_lex *l, double *v, const char *what);
+int hexfmt_i64(struct hexfmt_lex *l, long long *v, const char *what);
+/* Rest of the current line without its newline (copied, NUL-terminated); NULL at the end. */
+char *hexfmt_line(struct hexfmt_lex *l, size_t *len);
+/* Raw bytes (binary payloads); returns the count copied. */
+size_t hexfmt_bytes(struct hexfmt_lex *l, void *dst, size_t n);
+/* "name:line: what" with HEX_EDATA (or status); returns -1. */
+int hexfmt_fail(struct hexfmt_lex *l, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 2, 3)))
+#endif
+	;
+int hexfmt_nomem(struct hexfmt_lex *l);
+
+/* Parse a number at p (fast exact path, strtod otherwise); returns the end or NULL. */
+const char *hexfmt_parse_f64(const char *p, double *v);
+
+/* ---------------------------------------------------------------- buffered output */
+
+struct hexfmt_out {
+	FILE *f;
+	char *buf;
+	size_t len, cap;
+	int failed;
+};
+int hexfmt_out_init(struct hexfmt_out *o, FILE *f);
+void hexfmt_out_bytes(struct hexfmt_out *o, const void *p, size_t n);
+void hexfmt_out_str(struct hexfmt_out *o, const char *s);
+void hexfmt_out_printf(struct hexfmt_out *o, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 2, 3)))
+#endif
+	;
+/* A double, shortest of %.15g/%.16g/%.17g that reads back exactly. */
+void hexfmt_out_f64(struct hexfmt_out *o, double v);
+void hexfmt_out_i64(struct hexfmt_out *o, long long v);
+void hexfmt_out_char(struct hexfmt_out *o, char c);
+/* Flush and free; returns HEX_OK or sets an I/O error. */
+int hexfmt_out_close(struct hexfmt_out *o, struct hex_err *err);
+
+/* ---------------------------------------------------------------- reader results */
+
+/* What a reader found beside the hexes: non-hex cells by type, and lower-dimensional
+ * elements with a reference (boundary quads, lines, points) that become classification. */
+struct hexfmt_extra {
+	size_t nonhex;
+	int ntypes;
+	struct {
+		char name[32];
+		size_t count;
+	} types[32];
+	int32_t *low;   /* 6 per element: dim, ref, n0..n3 (-1 unused), 0-based node ids */
+	size_t nlow, caplow;
+};
+void hexfmt_extra_free(struct hexfmt_extra *x);
+void hexfmt_nonhex(struct hexfmt_extra *x, const char *type);
+int hexfmt_low(struct hexfmt_extra *x, int dim, int32_t ref, const int32_t *nodes, int nn);
+
+/* Maps file labels (arbitrary positive integers) to 0-based indices: dense when the labels
+ * are compact, sorted pairs otherwise. */
+struct hexfmt_idmap {
+	int dense;
+	long long base, span; /* dense: index[label - base] */
+	int32_t *index;
+	long long *keys; /* sorted labels */
+	int32_t *vals;
+	size_t n;
+};
+/* Build from labels[i] -> i; returns -1 (and sets *dup to the repeated label) on duplicates,
+ * -2 when out of memory. */
+int hexfmt_idmap_build(struct hexfmt_idmap *m, const long long *labels, size_t n, long long *dup);
+int32_t hexfmt_idmap_get(const struct hexfmt_idmap *m, long long label); /* -1 when absent */
+void hexfmt_idmap_free(struct hexfmt_idmap *m);
+
+/* ---------------------------------------------------------------- export helpers */
+
+/* Exporters announce what they cannot carry: under strict the first call refuses. */
+struct hexfmt_loss {
+	const struct hex_io_opts *opts;
+	const char *format;
+	char list[768];
+	int n;
+};
+void hexfmt_lose(struct hexfmt_loss *l, const char *what);
+/* Returns HEX_EREFUSED under strict when something was lost, else warns once and returns 0. */
+int hexfmt_loss_finish(struct hexfmt_loss *l, struct hex_err *err);
+
+/* Boundary quads (4 per quad, outward order) and the classification entity of each (from the
+ * geometry section: entity of a dimension-2 node of the quad, else 0). */
+int hexfmt_boundary_quads(const struct hex_mesh *m, int32_t **quads, int32_t **refs, size_t *n,
+                          struct hex_err *err);
+/* Sets by attach (HEX_ATTACH_HEXID or NODEID), as section indices. */
+size_t hexfmt_sets(const struct hex_mesh *m, int attach, size_t *idx, size_t max);
+int hexfmt_is_set(const struct hex_section *s, int attach);
+int hexfmt_is_field(const struct hex_section *s, int attach);
+int hexfmt_is_geometry(const struct hex_section *s);
+/* Geometry section has nodes of dimension 0 or 1 (which surface-only formats lose). */
+int hexfmt_geometry_has_curves(const struct hex_mesh *m);
+
+/* ---------------------------------------------------------------- per-format entry points */
+
+struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_medit(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_msh(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_mfem(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_ovm(struct hexfmt_lex *l, struct hexfmt_extra *x);
+struct hex_mesh *hexfmt_read_ucd(struct hexfmt_lex *l, struct hexfmt_extra *x);
+
+int hexfmt_write_vtk(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+int hexfmt_write_vtu(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+int hexfmt_write_medit(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int version41, const struct hex_io_opts *o,
+                     struct hex_err *err);
+int hexfmt_write_abaqus(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+int hexfmt_write_mfem(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+int hexfmt_write_ovm(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+int hexfmt_write_ucd(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+
+#endif
