@@ -654,6 +654,172 @@ nomem:
 	return hex_err_set(err, HEX_ENOMEM, "out of memory");
 }
 
+/* ---------------------------------------------------------------- references and sets */
+
+int hexfmt_names_add(struct hexfmt_names *nm, int32_t ref, const char *name)
+{
+	if (nm->n == nm->cap) {
+		size_t cap = nm->cap ? 2 * nm->cap : 16;
+		int32_t *r = realloc(nm->ref, cap * sizeof *r);
+		if (!r)
+			return HEX_ENOMEM;
+		nm->ref = r;
+		char **s = realloc(nm->name, cap * sizeof *s);
+		if (!s)
+			return HEX_ENOMEM;
+		nm->name = s, nm->cap = cap;
+	}
+	size_t len = strlen(name) + 1;
+	if (!(nm->name[nm->n] = malloc(len)))
+		return HEX_ENOMEM;
+	memcpy(nm->name[nm->n], name, len);
+	nm->ref[nm->n++] = ref;
+	return HEX_OK;
+}
+
+const char *hexfmt_names_get(const struct hexfmt_names *nm, int32_t ref)
+{
+	for (size_t i = 0; nm && i < nm->n; i++)
+		if (nm->ref[i] == ref)
+			return nm->name[i];
+	return NULL;
+}
+
+void hexfmt_names_free(struct hexfmt_names *nm)
+{
+	for (size_t i = 0; i < nm->n; i++)
+		free(nm->name[i]);
+	free(nm->ref);
+	free(nm->name);
+	memset(nm, 0, sizeof *nm);
+}
+
+static int cmp_i32(const void *a, const void *b)
+{
+	int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+	return (x > y) - (x < y);
+}
+
+int hexfmt_sets_from_refs(struct hex_mesh *m, const int32_t *ref, int attach, const char *prefix,
+                          const struct hexfmt_names *nm, int skip_zero)
+{
+	size_t n = attach == HEX_ATTACH_HEXID ? m->nhexes : m->nnodes;
+	if (!n)
+		return HEX_OK;
+	int32_t *sorted = malloc(n * sizeof *sorted);
+	if (!sorted)
+		return HEX_ENOMEM;
+	memcpy(sorted, ref, n * sizeof *sorted);
+	qsort(sorted, n, sizeof *sorted, cmp_i32);
+	for (size_t i = 0; i < n;) {
+		size_t j = i;
+		while (j < n && sorted[j] == sorted[i])
+			j++;
+		int32_t r = sorted[i];
+		if (!(skip_zero && r == 0)) {
+			char name[300], want[300];
+			const char *given = hexfmt_names_get(nm, r);
+			if (given)
+				snprintf(want, sizeof want, "%s", given);
+			else
+				snprintf(want, sizeof want, "%s%ld", prefix, (long)r);
+			hexfmt_unique_name(m, HEX_SEC_SET, want, name, sizeof name);
+			struct hex_section *s = hex_mesh_add_section(m, HEX_SEC_SET, name, attach, HEX_I32, 1, j - i);
+			if (!s) {
+				free(sorted);
+				return HEX_ENOMEM;
+			}
+			size_t k = 0;
+			for (size_t e = 0; e < n; e++)
+				if (ref[e] == r)
+					s->i32[k++] = (int32_t)e;
+		}
+		i = j;
+	}
+	free(sorted);
+	return HEX_OK;
+}
+
+/* N when name is PREFIX<N> with N a positive whole number, else 0. */
+static long prefixed_number(const char *name, const char *prefix)
+{
+	size_t k = strlen(prefix);
+	if (strncmp(name, prefix, k) != 0 || !name[k])
+		return 0;
+	char *e;
+	long v = strtol(name + k, &e, 10);
+	return *e || v < 1 || v > 2000000000 || name[k] == '0' || name[k] == '+' ? 0 : v;
+}
+
+int hexfmt_hex_refs(const struct hex_mesh *m, const char *prefix, int32_t **refp, struct hexfmt_names *names,
+                    struct hexfmt_loss *loss, struct hex_err *err)
+{
+	int32_t *ref = calloc(m->nhexes + 1, sizeof *ref);
+	if (!ref)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	long next = 1;
+	for (size_t i = 0; i < m->nsections; i++)
+		if (hexfmt_is_set(&m->sections[i], HEX_ATTACH_HEXID)) {
+			long v = prefixed_number(m->sections[i].name, prefix);
+			if (v >= next)
+				next = v + 1;
+		}
+	for (size_t i = 0; i < m->nsections; i++) {
+		const struct hex_section *s = &m->sections[i];
+		if (!hexfmt_is_set(s, HEX_ATTACH_HEXID))
+			continue;
+		long v = prefixed_number(s->name, prefix);
+		for (size_t k = 0; k < i && v; k++) /* a second set with the same number */
+			if (hexfmt_is_set(&m->sections[k], HEX_ATTACH_HEXID) && prefixed_number(m->sections[k].name, prefix) == v)
+				v = 0;
+		if (!v)
+			v = next++;
+		int overlap = 0;
+		for (size_t k = 0; k < s->count; k++) {
+			int32_t h = s->i32[k];
+			if (h < 0 || (size_t)h >= m->nhexes)
+				continue;
+			if (ref[h])
+				overlap = 1;
+			else
+				ref[h] = (int32_t)v;
+		}
+		if (overlap) {
+			char what[300];
+			snprintf(what, sizeof what, "hex set %s (overlaps an earlier set)", s->name);
+			hexfmt_lose(loss, what);
+		}
+		if (names && hexfmt_names_add(names, (int32_t)v, s->name)) {
+			free(ref);
+			return hex_err_set(err, HEX_ENOMEM, "out of memory");
+		}
+	}
+	*refp = ref;
+	return HEX_OK;
+}
+
+void hexfmt_lose_others(const struct hex_mesh *m, struct hexfmt_loss *loss,
+                        int (*handled)(const struct hex_section *s))
+{
+	for (size_t i = 0; i < m->nsections; i++) {
+		const struct hex_section *s = &m->sections[i];
+		if (handled(s))
+			continue;
+		char what[300];
+		const char *kind = hexfmt_is_set(s, HEX_ATTACH_NODEID)  ? "node set "
+		                   : hexfmt_is_set(s, HEX_ATTACH_HEXID) ? "hex set "
+		                   : hexfmt_is_field(s, HEX_ATTACH_NODE) ? "node field "
+		                   : hexfmt_is_field(s, HEX_ATTACH_HEX)  ? "hex field "
+		                                                         : NULL;
+		if (kind)
+			snprintf(what, sizeof what, "%s%s", kind, s->name);
+		else
+			snprintf(what, sizeof what, "%s%s%s", s->keyword, strcmp(s->name, "-") ? " " : "",
+			         strcmp(s->name, "-") ? s->name : "");
+		hexfmt_lose(loss, what);
+	}
+}
+
 /* ---------------------------------------------------------------- names and detection */
 
 static const char *const format_names[HEX_FORMAT_COUNT] = {

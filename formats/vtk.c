@@ -1137,7 +1137,7 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				goto fail;
 			}
 			int t = vtu_type(type);
-			size_t n;
+			size_t n = 0;
 			double **dst;
 			double *tmp = NULL;
 			struct array *a = NULL;

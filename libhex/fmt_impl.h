@@ -145,6 +145,30 @@ int hexfmt_is_geometry(const struct hex_section *s);
 /* Geometry section has nodes of dimension 0 or 1 (which surface-only formats lose). */
 int hexfmt_geometry_has_curves(const struct hex_mesh *m);
 
+/* Named references (MEDIT refs, Gmsh physical tags, MFEM attributes). */
+struct hexfmt_names {
+	size_t n, cap;
+	int32_t *ref;
+	char **name;
+};
+int hexfmt_names_add(struct hexfmt_names *nm, int32_t ref, const char *name);
+const char *hexfmt_names_get(const struct hexfmt_names *nm, int32_t ref);
+void hexfmt_names_free(struct hexfmt_names *nm);
+
+/* Reader side: one hex set per distinct non-zero reference (ascending), named by nm or
+ * PREFIX<ref>; skip_zero leaves reference 0 out.  attach HEXID: ref has nhexes entries;
+ * NODEID: nnodes. */
+int hexfmt_sets_from_refs(struct hex_mesh *m, const int32_t *ref, int attach, const char *prefix,
+                          const struct hexfmt_names *nm, int skip_zero);
+/* Writer side: hex sets as a partition.  ref[h] = reference of the first set holding hex h,
+ * 0 when none; a set named PREFIX<N> gets N, others the next free numbers; names gets the
+ * (ref, set name) pairs.  A set overlapping an earlier one is reported to loss. */
+int hexfmt_hex_refs(const struct hex_mesh *m, const char *prefix, int32_t **ref, struct hexfmt_names *names,
+                    struct hexfmt_loss *loss, struct hex_err *err);
+/* Report every section the writer does not handle: handled(s) says which it does. */
+void hexfmt_lose_others(const struct hex_mesh *m, struct hexfmt_loss *loss,
+                        int (*handled)(const struct hex_section *s));
+
 /* ---------------------------------------------------------------- per-format entry points */
 
 struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x);
