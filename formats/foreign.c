@@ -1070,6 +1070,10 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
 		opts = &defaults;
 	}
 	name = name ? name : "<stdin>";
+	struct hex_err local;
+	err = err ? err : &local;
+	err->status = HEX_OK;
+	err->msg[0] = 0;
 	struct hexfmt_lex l;
 	if (hexfmt_lex_init(&l, f, name, err))
 		return NULL;
