@@ -5,6 +5,7 @@
  * node merging) and loss reporting on export.
  */
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -224,8 +225,39 @@ const char *hexfmt_parse_f64(const char *p, double *v)
 		exp += eneg ? -e : e;
 		p = q;
 	}
-	if (inexact || mant > (1ull << 53) || exp < -22 || exp > 22)
+	if (inexact || exp < -27 || exp > 27)
 		goto slow;
+	if (mant > (1ull << 53) || exp < -22 || exp > 22) {
+#if LDBL_MANT_DIG == 64
+		/* 17-19 digit mantissas: one correctly rounded 64-bit operation (mant and 10^|exp| are
+		 * exact in long double), then to double.  That second rounding is exact unless the
+		 * long double lies within one unit of a double midpoint: then strtod decides. */
+		static const long double p10l[28] = {
+			1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
+			1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
+			1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+		long double r = (long double)mant;
+		r = exp < 0 ? r / p10l[-exp] : r * p10l[exp];
+		if (r != 0) {
+			uint64_t bits;
+#if defined(__x86_64__) || defined(__i386__)
+			memcpy(&bits, &r, sizeof bits); /* the x87 format keeps the significand first */
+			uint16_t se;
+			memcpy(&se, (const char *)&r + 8, sizeof se);
+			int ex = (int)(se & 0x7fff) - 16382;
+#else
+			int ex;
+			bits = (uint64_t)ldexpl(frexpl(r, &ex), 64);
+#endif
+			uint64_t low = bits & 0x7ff;
+			if (ex > -1000 && ex < 1000 && (low < 0x3ff || low > 0x401)) {
+				*v = neg ? -(double)r : (double)r;
+				return p;
+			}
+		}
+#endif
+		goto slow;
+	}
 	double d = (double)mant;
 	d = exp < 0 ? d / pow10_exact[-exp] : d * pow10_exact[exp];
 	*v = neg ? -d : d;
@@ -987,6 +1019,19 @@ static int apply_low(struct hex_mesh *m, const struct hexfmt_extra *x)
 	return HEX_OK;
 }
 
+struct orient_ctx {
+	const struct hex_mesh *m;
+	int8_t *sign;
+};
+
+static void orient_chunk(void *ctx, size_t begin, size_t end, size_t chunk)
+{
+	struct orient_ctx *c = ctx;
+	(void)chunk;
+	for (size_t h = begin; h < end; h++)
+		c->sign[h] = (int8_t)hex_orientation(c->m, (int32_t)h);
+}
+
 static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char *name,
                          const struct hex_io_opts *o, struct hex_err *err)
 {
@@ -1014,15 +1059,26 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 			return err->status;
 		warnf(o, "%s: merged %zu coincident nodes (tolerance %g)", name, merged, o->merge_tol);
 	}
+	/* Orientation of every hex on all cores, then the left-handed ones reordered. */
+	struct orient_ctx c = {m, malloc(m->nhexes + 1)};
+	if (!c.sign || hex_parallel_for(m->nhexes, orient_chunk, &c)) {
+		free(c.sign);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
 	size_t left = 0, mixed = 0;
 	for (size_t h = 0; h < m->nhexes; h++) {
-		int s = hex_orientation(m, (int32_t)h);
-		left += s < 0, mixed += s == 0;
+		left += c.sign[h] < 0, mixed += c.sign[h] == 0;
+		if (c.sign[h] < 0 && !o->keep_orientation) {
+			int32_t *n = m->hex + 8 * h, t[4];
+			memcpy(t, n, sizeof t);
+			memcpy(n, n + 4, sizeof t);
+			memcpy(n + 4, t, sizeof t);
+		}
 	}
-	if (left && !o->keep_orientation) {
-		size_t fixed = hex_mesh_fix_orientation(m);
-		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation", name, fixed);
-	} else if (left)
+	free(c.sign);
+	if (left && !o->keep_orientation)
+		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation", name, left);
+	else if (left)
 		warnf(o, "%s: %zu left-handed hexes kept as they are", name, left);
 	if (mixed)
 		warnf(o, "%s: warning: %zu hexes are inverted or degenerate (corner Jacobians of mixed sign)", name, mixed);

@@ -67,7 +67,7 @@ TEST(number_parser_is_exact)
 {
 	uint64_t st = 5;
 	char buf[64];
-	for (int i = 0; i < 20000; i++) {
+	for (int i = 0; i < 300000; i++) {
 		double v = (hex_random_unit(&st) - 0.5) * pow(10, (int)(hex_random_unit(&st) * 40) - 20);
 		const char *fmt = i % 3 == 0 ? "%.17g" : i % 3 == 1 ? "%.15g" : "%.6e";
 		snprintf(buf, sizeof buf, fmt, v);
