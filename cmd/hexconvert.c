@@ -124,7 +124,8 @@ int main(int argc, char **argv)
 		fclose(f);
 	if (!m)
 		die(EXIT_FAIL, "%s", err.msg);
-	if (hex_mesh_add_history(m, "hexconvert", argc, argv))
+	/* History is a hexmesh notion: a foreign target would only have to drop it again. */
+	if (o.to == HEX_FORMAT_NATIVE && hex_mesh_add_history(m, "hexconvert", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	int variant = output_variant(o.variant, m);
 	if (o.to == HEX_FORMAT_NATIVE)

@@ -415,8 +415,9 @@ void hexfmt_out_f64(struct hexfmt_out *o, double v)
 	if (v == 0) {
 		n = snprintf(b, sizeof b, signbit(v) ? "-0" : "0");
 	} else {
+		double back;
 		n = snprintf(b, sizeof b, "%.15g", v);
-		if (strtod(b, NULL) != v)
+		if (!hexfmt_parse_f64(b, &back) || back != v)
 			n = snprintf(b, sizeof b, "%.17g", v);
 	}
 	hexfmt_out_bytes(o, b, (size_t)n);

@@ -1,0 +1,279 @@
+#!/usr/bin/env bats
+# hexconvert: every real mesh against its MANIFEST, orientation repair, round trips through
+# every format, sets, mixed meshes, --strict, bad input, options, the man page examples.
+bats_require_minimum_version 1.5.0
+load test_helper
+
+setup() {
+	TMP="$(mktemp -d)"
+	hexgen box 3 2 2 --jitter 0.3 --seed 5 > "$TMP/box.hexmesh"
+}
+teardown() { rm -rf "$TMP"; }
+
+need_data() { [ -d "$DATA/real" ] || skip "no test meshes in $DATA"; }
+
+# counts FILE: "nodes hexes" of a native text stream
+counts() { awk '/^@nodes /{n=$4} /^@hexes /{h=$4} END{print n, h}' "$1"; }
+# nodes FILE: the @nodes payload (coordinates, %.17g-exact text)
+nodes() { sed -n '/^@nodes /,/^@hexes /p' "$1"; }
+hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
+
+@test "every real mesh converts with the MANIFEST's node and hex counts" {
+	need_data
+	while IFS="$(printf '\t')" read -r file repo path commit lic fmt nn nh rest; do
+		[ "$file" = file ] && continue
+		run -0 hexconvert -q -a "$DATA/real/$file"
+		printf '%s\n' "$output" > "$TMP/out.hexmesh"
+		[ "$(counts "$TMP/out.hexmesh")" = "$nn $nh" ] || { echo "$file: $(counts "$TMP/out.hexmesh"), want $nn $nh"; return 1; }
+	done < "$DATA/real/MANIFEST.tsv"
+}
+
+@test "the gmsh meshes convert from MSH 2.2, MSH 4.1, MEDIT and VTK with 6272, 3860 and 1519 hexes" {
+	need_data
+	for pair in swept_cylinder:6272 plate_with_holes:3860 stacked_blocks:1519; do
+		base=${pair%%:*} want=${pair##*:}
+		first=
+		for ext in _v22.msh _v41.msh .mesh .vtk; do
+			hexconvert -q "$DATA/gmsh/$base$ext" > "$TMP/g.hexmesh"
+			set -- $(counts "$TMP/g.hexmesh")
+			[ "$2" = "$want" ] || { echo "$base$ext: $2 hexes, want $want"; return 1; }
+			[ -z "$first" ] || [ "$first" = "$1" ] || { echo "$base$ext: $1 nodes, other files $first"; return 1; }
+			first=$1
+		done
+	done
+}
+
+@test "left-handed hexes are reordered and reported with the MANIFEST's counts" {
+	need_data
+	run --separate-stderr -0 hexconvert "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/d.hexmesh"
+	[ "$stderr" = "hexconvert: $DATA/real/dealii_grid_in_msh_01.3da.v41.msh: 200 left-handed hexes reordered to positive orientation" ]
+	run --separate-stderr -0 hexconvert "$DATA/real/gmds_hexa.vtk" -o "$TMP/g.hexmesh"
+	[[ "$stderr" == *": 3003 left-handed hexes reordered to positive orientation"* ]]
+	# Afterwards no hex is inverted: re-importing reports nothing.
+	for f in d g; do
+		run --separate-stderr -0 sh -c "hexconvert -q -t vtk '$TMP/$f.hexmesh' | hexconvert -f vtk -o '$TMP/$f.again.hexmesh'"
+		[ -z "$stderr" ] || { echo "$f: $stderr"; return 1; }
+	done
+}
+
+@test "--keep-orientation leaves left-handed hexes and says so" {
+	need_data
+	run --separate-stderr -0 hexconvert --keep-orientation "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/k.hexmesh"
+	[[ "$stderr" == *"200 left-handed hexes kept as they are" ]]
+	run --separate-stderr -0 hexconvert "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/f.hexmesh"
+	# Same corners, top and bottom swapped.
+	a=$(hexes "$TMP/k.hexmesh" | sed -n 2p) b=$(hexes "$TMP/f.hexmesh" | sed -n 2p)
+	set -- $a
+	[ "$b" = "$5 $6 $7 $8 $1 $2 $3 $4" ]
+}
+
+@test "round trips through every format keep counts, coordinates bit for bit and hexes" {
+	for t in vtk vtk:-b vtu vtu:-b medit msh22 msh41 abaqus mfem ovm ucd; do
+		fmt=${t%%:*} flag=${t#*:}
+		[ "$flag" = "$t" ] && flag=
+		hexconvert -q $flag -t "$fmt" "$TMP/box.hexmesh" > "$TMP/x.$fmt"
+		hexconvert -q -a "$TMP/x.$fmt" > "$TMP/back.hexmesh"
+		[ "$(nodes "$TMP/back.hexmesh")" = "$(nodes "$TMP/box.hexmesh")" ] || { echo "$t: coordinates differ"; return 1; }
+		[ "$(hexes "$TMP/back.hexmesh")" = "$(hexes "$TMP/box.hexmesh")" ] || { echo "$t: hexes differ"; return 1; }
+	done
+}
+
+@test "real meshes round-trip through VTK, MSH and MEDIT with the same coordinates" {
+	need_data
+	for f in cinolib_rockerarm.mesh dealii_step97_sphere_r7.msh mfem_beam-sphere.mesh ovm_Cylinder.ovm dealii_3d_test_abaqus.inp; do
+		hexconvert -q -a "$DATA/real/$f" > "$TMP/a.hexmesh"
+		for fmt in vtk msh41 medit; do
+			hexconvert -q -t $fmt "$TMP/a.hexmesh" | hexconvert -q -a > "$TMP/b.hexmesh"
+			[ "$(nodes "$TMP/b.hexmesh")" = "$(nodes "$TMP/a.hexmesh")" ] || { echo "$f via $fmt: coordinates differ"; return 1; }
+			[ "$(hexes "$TMP/b.hexmesh")" = "$(hexes "$TMP/a.hexmesh")" ] || { echo "$f via $fmt: hexes differ"; return 1; }
+		done
+	done
+}
+
+@test "physical groups become sets and survive VTK, VTU, MSH, MEDIT and Abaqus" {
+	need_data
+	hexconvert -q "$DATA/gmsh/stacked_blocks_v41.msh" > "$TMP/s.hexmesh"
+	grep '^@set ' "$TMP/s.hexmesh" > "$TMP/sets"
+	[ "$(cut -d' ' -f2,4 "$TMP/sets" | tr '\n' ' ')" = "base 588 tower 490 cap 294 right 147 " ]
+	for fmt in vtk vtu msh22 msh41 medit abaqus; do
+		hexconvert -q -t $fmt "$TMP/s.hexmesh" | hexconvert -q > "$TMP/r.hexmesh"
+		for name in base tower cap right; do
+			[ "$(sed -n "/^@set $name hexid/,/^@/p" "$TMP/r.hexmesh")" = "$(sed -n "/^@set $name hexid/,/^@/p" "$TMP/s.hexmesh")" ] ||
+				{ echo "$fmt: set $name differs"; return 1; }
+		done
+	done
+}
+
+@test "boundary quads with references become surface classification" {
+	need_data
+	hexconvert -q "$DATA/real/cinolib_rockerarm.mesh" > "$TMP/r.hexmesh"
+	# 4076 boundary quads: their nodes are dimension 2, all others 3.
+	run -0 sh -c "sed -n '/^@geometry/,/^@/p' '$TMP/r.hexmesh' | awk '\$1==2' | wc -l"
+	[ "$output" -gt 3000 ]
+	hexconvert -q "$DATA/real/mfem_fichera.mesh" > "$TMP/f.hexmesh"
+	grep -q '^@geometry - node 26 i32x2' "$TMP/f.hexmesh"
+	# Written back as MEDIT, the boundary is the 24 quads of the Fichera corner.
+	hexconvert -q -t medit "$TMP/f.hexmesh" > "$TMP/f.mesh"
+	[ "$(sed -n '/^Quadrilaterals/{n;p}' "$TMP/f.mesh")" = 24 ]
+}
+
+@test "Abaqus sets with GENERATE inside an instance become node and hex sets" {
+	need_data
+	hexconvert -q "$DATA/real/dealii_3d_test_abaqus.inp" > "$TMP/a.hexmesh"
+	grep -q '^@set _PickedSet3-2 hexid 125 i32x1' "$TMP/a.hexmesh"
+	grep -q '^@set _PickedSet4-2 hexid 250 i32x1' "$TMP/a.hexmesh"
+	grep -q '^@set _PickedSet3 nodeid 216 i32x1' "$TMP/a.hexmesh"
+	run --separate-stderr -0 hexconvert "$DATA/real/dealii_3d_test_abaqus.inp" -o "$TMP/b.hexmesh"
+	[[ "$stderr" == *"skipped keywords without mesh data: *Solid Section, *Surface, *Material" ]]
+}
+
+@test "--merge-nodes merges the 666 coincident nodes of the gmds mesh" {
+	need_data
+	run --separate-stderr -0 hexconvert -q --merge-nodes 1e-9 "$DATA/real/gmds_hexa.vtk" -o "$TMP/m.hexmesh"
+	[ "$(counts "$TMP/m.hexmesh")" = "4641 4004" ]
+	run --separate-stderr -0 hexconvert --merge-nodes 1e-9 "$DATA/real/gmds_hexa.vtk" -o "$TMP/m2.hexmesh"
+	[[ "$stderr" == *"merged 666 coincident nodes (tolerance 1e-09)"* ]]
+	cmp "$TMP/m.hexmesh" "$TMP/m.hexmesh"
+	run --separate-stderr hexconvert --merge-nodes 10 "$TMP/box.hexmesh"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *"would collapse hex"* ]]
+}
+
+mixed_vtk() {
+	printf '# vtk DataFile Version 2.0\nmixed\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 9 double\n'
+	printf '0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1 2 0 0\n'
+	printf 'CELLS 4 24\n8 0 1 2 3 4 5 6 7\n4 1 8 2 5\n4 1 8 2 6\n4 0 1 5 4\nCELL_TYPES 4\n12\n10\n10\n9\n'
+}
+
+@test "mixed meshes are refused with counts by type, --drop-nonhex drops them" {
+	mixed_vtk > "$TMP/mixed.vtk"
+	run --separate-stderr hexconvert "$TMP/mixed.vtk"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/mixed.vtk: mixed mesh: 2 non-hex cells (2 tetra); use --drop-nonhex to drop them" ]
+	run --separate-stderr -0 hexconvert --drop-nonhex "$TMP/mixed.vtk" -o "$TMP/d.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/mixed.vtk: dropped 2 non-hex cells (2 tetra)" ]
+	[ "$(counts "$TMP/d.hexmesh")" = "9 1" ]
+}
+
+@test "what a format cannot hold is named in a warning, or refused under --strict" {
+	printf 'hexmesh 1 text\n@nodes - node 8 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@field t node 8 f64x1\n1\n2\n3\n4\n5\n6\n7\n8\n@end\n' > "$TMP/f.hexmesh"
+	run --separate-stderr -0 hexconvert -t medit "$TMP/f.hexmesh"
+	[ "$stderr" = "hexconvert: warning: MEDIT cannot hold node field t; not written" ]
+	run --separate-stderr hexconvert --strict -t medit "$TMP/f.hexmesh"
+	assert_clean_failure hexconvert
+	run --separate-stderr hexconvert --strict "$TMP/f.hexmesh" -o "$TMP/out.mesh"
+	assert_clean_failure hexconvert
+	[ ! -e "$TMP/out.mesh" ]
+	# VTK keeps the field: nothing to warn about.
+	run --separate-stderr -0 hexconvert --strict -t vtk "$TMP/f.hexmesh"
+	[ -z "$stderr" ]
+}
+
+@test "input from stdin, output format from -o's extension" {
+	run -0 sh -c "hexconvert -q -o '$TMP/o.vtu' < '$TMP/box.hexmesh'"
+	head -1 "$TMP/o.vtu" | grep -q '^<?xml'
+	hexconvert -q "$TMP/box.hexmesh" -o "$TMP/o.msh"
+	[ "$(sed -n 2p "$TMP/o.msh")" = "4.1 0 8" ]
+	hexconvert -q "$TMP/box.hexmesh" -o "$TMP/o.inp"
+	head -1 "$TMP/o.inp" | grep -q '^\*Heading'
+	hexconvert -q "$TMP/o.inp" -b -o "$TMP/o.out"
+	[ "$(head -1 "$TMP/o.out")" = "hexmesh 1 binary" ]
+}
+
+@test "an AVS UCD .inp is detected by content, not by its extension" {
+	hexconvert -q -t ucd "$TMP/box.hexmesh" > "$TMP/ucd.inp"
+	run -0 hexconvert -q -a "$TMP/ucd.inp"
+	printf '%s\n' "$output" > "$TMP/u.hexmesh"
+	[ "$(nodes "$TMP/u.hexmesh")" = "$(nodes "$TMP/box.hexmesh")" ]
+}
+
+# bad_case NAME CONTENT: must fail with one located line and print nothing.
+bad_case() {
+	printf '%b' "$2" > "$TMP/$1"
+	run --separate-stderr hexconvert "$TMP/$1"
+	assert_clean_failure hexconvert || { echo "case $1"; return 1; }
+	[[ "$stderr" == "hexconvert: $TMP/$1:"* ]] || { echo "case $1: $stderr"; return 1; }
+	run --separate-stderr hexconvert "$TMP/$1" -o "$TMP/$1.out"
+	[ ! -e "$TMP/$1.out" ] || { echo "case $1 left an output file"; return 1; }
+}
+
+VTKH='# vtk DataFile Version 2.0\\nbad\\nASCII\\nDATASET UNSTRUCTURED_GRID\\n'
+P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
+
+@test "bad VTK input: truncated, wrong counts, ids out of range, NaN, non-hex, garbage" {
+	bad_case trunc.vtk "${VTKH}POINTS 8 float\n0 0 0\n1 0"
+	bad_case counts.vtk "${VTKH}${P8}CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 2\n12 12\n"
+	bad_case range.vtk "${VTKH}${P8}CELLS 1 9\n8 0 1 2 3 4 5 6 8\nCELL_TYPES 1\n12\n"
+	bad_case nan.vtk "${VTKH}POINTS 1 float\n0 nan 0\n"
+	bad_case nonhex.vtk "${VTKH}${P8}CELLS 1 5\n4 0 1 2 4\nCELL_TYPES 1\n10\n"
+	bad_case garbage.vtk "${VTKH}${P8}CELLS 1 9\n8 0 1 x 3 4 5 6 7\n"
+	bad_case dataset.vtk "# vtk DataFile Version 2.0\nbad\nASCII\nDATASET POLYDATA\n"
+	bad_case data.vtk "${VTKH}${P8}CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\nPOINT_DATA 7\n"
+	bad_case bin.vtk "# vtk DataFile Version 2.0\nbad\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 double\n\001\002"
+	bad_case vtu.vtu '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="2" NumberOfCells="0"><Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1</DataArray></Points></Piece></UnstructuredGrid></VTKFile>\n'
+}
+
+@test "bad MEDIT input" {
+	bad_case trunc.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n3\n0 0 0 0\n'
+	bad_case range.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n1\n0 0 0 0\nHexahedra\n1\n1 2 3 4 5 6 7 8 0\n'
+	bad_case nan.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n1\n0 NaN 0 0\n'
+	bad_case keyword.mesh 'MeshVersionFormatted 2\nDimension 3\nFoo\n'
+	bad_case dim.mesh 'MeshVersionFormatted 2\nDimension 2\n'
+	bad_case tets.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\nTetrahedra\n1\n1 2 3 4 0\nEnd\n'
+}
+
+@test "bad Gmsh input" {
+	bad_case trunc.msh '$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 8 1 8\n3 1 0 8\n1\n2\n'
+	bad_case range.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 5 2 0 1 1 2 3 4 5 6 7 8\n$EndElements\n'
+	bad_case counts.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n$EndNodes\n'
+	bad_case nan.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 nan 0\n$EndNodes\n'
+	bad_case binary.msh '$MeshFormat\n4.1 1 8\n$EndMeshFormat\n'
+	bad_case type.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 99 2 0 1 1\n$EndElements\n'
+	bad_case version.msh '$MeshFormat\n3.0 0 8\n$EndMeshFormat\n'
+}
+
+@test "bad Abaqus, MFEM, OVM and UCD input" {
+	bad_case undef.inp '*Node\n1, 0, 0, 0\n*Element, type=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n'
+	bad_case coord.inp '*Node\n1, 0, zero, 0\n'
+	bad_case short.inp '*Node\n1, 0, 0, 0\n*Element, type=C3D8\n1, 1, 1, 1\n*End Part\n'
+	bad_case tets.inp '*Node\n1,0,0,0\n2,1,0,0\n3,0,1,0\n4,0,0,1\n*Element, type=C3D4\n1, 1, 2, 3, 4\n'
+	bad_case range.mfem 'MFEM mesh v1.0\ndimension\n3\nelements\n1\n1 5 0 1 2 3 4 5 6 7\nboundary\n0\nvertices\n1\n3\n0 0 0\n'
+	bad_case curved.mfem 'MFEM mesh v1.0\ndimension\n3\nelements\n0\nboundary\n0\nvertices\n8\n\nnodes\nFiniteElementSpace\n'
+	bad_case trunc.ovm 'OVM ASCII\nVertices\n3\n0 0 0\n'
+	bad_case range.ovm 'OVM ASCII\nVertices\n1\n0 0 0\nEdges\n1\n0 1\n'
+	bad_case range.ucd '1 1 0 0 0\n1 0 0 0\n1 1 hex 1 2 3 4 5 6 7 8\n'
+	bad_case garbage.txt 'this is not a mesh\n'
+	bad_case empty.vtk ''
+}
+
+@test "usage errors exit 2 with one line" {
+	run --separate-stderr hexconvert -t nosuch "$TMP/box.hexmesh"
+	[ "$status" -eq 2 ] && [ -z "$output" ]
+	run --separate-stderr hexconvert --merge-nodes -1 "$TMP/box.hexmesh"
+	[ "$status" -eq 2 ]
+	run --separate-stderr hexconvert "$TMP/box.hexmesh" "$TMP/box.hexmesh"
+	[ "$status" -eq 2 ]
+	run --separate-stderr hexconvert /nonexistent/file.vtk
+	assert_clean_failure hexconvert
+}
+
+@test "--help equals the man page SYNOPSIS, --version prints the version" {
+	run -0 hexconvert --help
+	[[ "$output" == "usage: hexconvert "* ]]
+	syn=$(sed -n '/^\.Sh SYNOPSIS/,/^\.Sh DESCRIPTION/p' "$HEXKIT_ROOT/man/hexconvert.1" | grep -o '^\.Fl [a-z-]*' | sed 's/^\.Fl /-/' | sort -u | tr '\n' ' ')
+	for f in $syn; do [[ "$output" == *"$f"* ]] || { echo "usage lacks $f"; return 1; }; done
+	run -0 hexconvert --version
+	[[ "$output" == "hexconvert "* ]]
+}
+
+@test "the man page EXAMPLES run" {
+	need_data
+	cd "$TMP"
+	ln -s "$DATA" data
+	sed -n '/^\.Sh EXAMPLES/,/^\.Sh /p' "$HEXKIT_ROOT/man/hexconvert.1" | sed -n '/^\.Dl /s/^\.Dl //p' | sed 's/\\-/-/g; s/\\(ba/|/g; s/\\e/\\/g' > examples.sh
+	[ -s examples.sh ]
+	while IFS= read -r cmd; do
+		run sh -c "$cmd"
+		[ "$status" -eq 0 ] || { echo "example failed: $cmd"; echo "$output"; return 1; }
+	done < examples.sh
+}
