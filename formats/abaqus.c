@@ -41,6 +41,7 @@ struct node {
 
 struct elem {
 	long long label;
+	long line;
 	int scope;
 	int hex;
 	long long v[8];
@@ -516,7 +517,7 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 					goto nomem;
 				a.elems = p;
 				struct elem *e = &a.elems[a.nelems++];
-				e->label = rec[0], e->scope = cur, e->hex = 1;
+				e->label = rec[0], e->scope = cur, e->hex = 1, e->line = rec_line;
 				memcpy(e->v, rec + 1, 8 * sizeof *rec);
 				if (eset && set_label(eset, rec[0]))
 					goto nomem;
@@ -651,6 +652,7 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 		for (int k = 0; k < 8; k++) {
 			int32_t j = hexfmt_idmap_get(&a.sc[e->scope].nodes, e->v[k]);
 			if (j < 0 || node_index[j] < 0) {
+				l->line = e->line;
 				hexfmt_fail(l, "element %lld%s%s refers to node %lld, which is not defined", e->label,
 				            a.sc[e->scope].name[0] ? " of " : "", a.sc[e->scope].name, e->v[k]);
 				goto fail;

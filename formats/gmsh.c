@@ -521,12 +521,6 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 		if (ref[h] > maxr)
 			maxr = ref[h];
 	hexfmt_out_printf(&o, "$MeshFormat\n%s 0 8\n$EndMeshFormat\n", v41 ? "4.1" : "2.2");
-	if (names.n) {
-		hexfmt_out_printf(&o, "$PhysicalNames\n%zu\n", names.n);
-		for (size_t i = 0; i < names.n; i++)
-			hexfmt_out_printf(&o, "3 %ld \"%s\"\n", (long)names.ref[i], names.name[i]);
-		hexfmt_out_str(&o, "$EndPhysicalNames\n");
-	}
 	/* Which volume (ref + 1) and surface entities are used. */
 	uint8_t *vol = calloc((size_t)maxr + 2, 1), *surf = calloc((size_t)maxq + 3, 1);
 	if (!vol || !surf) {
@@ -539,6 +533,21 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 		vol[ref[h]] = 1;
 	for (size_t q = 0; q < nq; q++)
 		surf[qref[q]] = 1;
+	/* With physical volumes, every block needs a physical group (meshio insists): surfaces get
+	 * "boundary<N>", which reads back as a node set. */
+	int tag_surfaces = names.n > 0;
+	size_t nsurf_names = 0;
+	for (int32_t i = 0; tag_surfaces && i <= maxq + 1; i++)
+		nsurf_names += surf[i];
+	if (names.n) {
+		hexfmt_out_printf(&o, "$PhysicalNames\n%zu\n", names.n + nsurf_names);
+		for (int32_t i = 0; tag_surfaces && i <= maxq + 1; i++)
+			if (surf[i])
+				hexfmt_out_printf(&o, "2 %ld \"boundary%ld\"\n", (long)i, (long)i);
+		for (size_t i = 0; i < names.n; i++)
+			hexfmt_out_printf(&o, "3 %ld \"%s\"\n", (long)names.ref[i], names.name[i]);
+		hexfmt_out_str(&o, "$EndPhysicalNames\n");
+	}
 	size_t nvol = 0, nsurf = 0, nblocks = 0;
 	for (int32_t i = 0; i <= maxr; i++)
 		nvol += vol[i];
@@ -570,6 +579,8 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 					hexfmt_out_f64(&o, c < 3 ? lo[c] : hi[c - 3]);
 				}
 				if (pass && i > 0)
+					hexfmt_out_printf(&o, " 1 %ld 0\n", (long)i);
+				else if (!pass && tag_surfaces)
 					hexfmt_out_printf(&o, " 1 %ld 0\n", (long)i);
 				else
 					hexfmt_out_str(&o, " 0 0\n");
@@ -622,7 +633,7 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 			}
 			hexfmt_out_i64(&o, (long long)id);
 		} else
-			hexfmt_out_printf(&o, "%zu 3 2 0 %ld", id, (long)qref[q]);
+			hexfmt_out_printf(&o, "%zu 3 2 %ld %ld", id, tag_surfaces ? (long)qref[q] : 0L, (long)qref[q]);
 		put_ids(&o, quads + 4 * q, 4);
 	}
 	hexfmt_out_str(&o, "$EndElements\n");

@@ -74,7 +74,7 @@ static const char *cell_name(int type)
 /* Turn cells into hexes and classification; hexof[j] = hex index of cell j or -1. */
 static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x, double *xyz, size_t np,
                                    const int64_t *conn, size_t nconn, const int64_t *off, const int64_t *types,
-                                   size_t nc, int32_t **hexof_out)
+                                   size_t nc, int32_t **hexof_out, long cells_line)
 {
 	struct hex_mesh *m = hex_mesh_new();
 	int32_t *hexof = malloc((nc ? nc : 1) * sizeof *hexof);
@@ -87,6 +87,8 @@ static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x,
 		goto nomem;
 	memcpy(m->xyz, xyz, 3 * np * sizeof *xyz);
 	m->nnodes = np;
+	if (cells_line > 0)
+		l->line = cells_line; /* messages about cells point at the cell list */
 	for (size_t j = 0; j < nc; j++) {
 		int64_t a = off[j], b = off[j + 1];
 		hexof[j] = -1;
@@ -394,6 +396,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	struct arrays as = {0};
 	size_t np = 0, nc = 0, nconn = 0, ntypes = 0;
 	int have_points = 0, have_cells = 0, have_types = 0;
+	long cells_line = 0;
 	char *s = hexfmt_line(l, NULL);
 	int major = 0, minor = 0;
 	if (!s || sscanf(s, "# vtk DataFile Version %d.%d", &major, &minor) != 2) {
@@ -451,6 +454,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 			have_points = 1;
 		} else if (strcmp(w, "CELLS") == 0) {
 			size_t a = 0, b = 0;
+			cells_line = l->line;
 			if (read_count(l, &a, "cell count") || read_count(l, &b, "cell list size"))
 				goto fail;
 			hexfmt_line(l, NULL);
@@ -572,7 +576,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		hexfmt_fail(l, "CELL_TYPES has %zu entries for %zu cells", ntypes, nc);
 		goto fail;
 	}
-	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof)))
+	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof, cells_line)))
 		goto fail;
 	if (attach_arrays(l, m, &as, hexof, nc))
 		goto fail;
@@ -1257,7 +1261,7 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	off[0] = 0;
 	for (size_t j = 0; j < nc; j++)
 		off[j + 1] = (int64_t)doff[j], types[j] = (int64_t)dtypes[j];
-	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof)) || attach_arrays(l, m, &as, hexof, nc))
+	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof, 0)) || attach_arrays(l, m, &as, hexof, nc))
 		goto fail;
 	goto done;
 fail:
