@@ -303,6 +303,62 @@ int hexfmt_i64(struct hexfmt_lex *l, long long *v, const char *what)
 	return 0;
 }
 
+/* Bulk number reading: one pointer walks the window; a refill happens only when fewer than
+ * HEXFMT_TOKEN_MAX bytes are left, so no token straddles it. */
+static int bulk(struct hexfmt_lex *l, double *d, long long *iv, size_t n, const char *what)
+{
+	size_t i = 0;
+	while (i < n) {
+		hexfmt_avail(l, 2 * HEXFMT_TOKEN_MAX); /* so that pos < safe unless the input ends */
+		const char *p = l->buf + l->pos, *end = l->buf + l->len;
+		const char *safe = l->eof ? end : end - HEXFMT_TOKEN_MAX;
+		long line = l->line;
+		int comma = l->comma;
+		while (i < n && p < safe) {
+			char c = *p;
+			if (c == ' ' || c == '\t' || c == '\r' || (comma && c == ',')) {
+				p++;
+				continue;
+			}
+			if (c == '\n') {
+				line++, p++;
+				continue;
+			}
+			if (p == end)
+				break;
+			const char *e;
+			if (d)
+				e = hexfmt_parse_f64(p, &d[i]);
+			else {
+				const char *q = p;
+				int neg = 0;
+				if (*q == '-' || *q == '+')
+					neg = *q++ == '-';
+				long long x = 0;
+				const char *s = q;
+				while (*q >= '0' && *q <= '9' && x <= (1ll << 53))
+					x = x * 10 + (*q++ - '0');
+				e = q == s || x > (1ll << 53) ? NULL : q;
+				iv[i] = neg ? -x : x;
+			}
+			if (!e || !is_delim(l, *e)) {
+				l->pos = (size_t)(p - l->buf), l->line = line;
+				char ex[32];
+				return hexfmt_fail(l, "expected %s%s, found '%s'", what, d ? "" : " (a whole number)", excerpt(l, ex));
+			}
+			p = e;
+			i++;
+		}
+		l->pos = (size_t)(p - l->buf), l->line = line;
+		if (i < n && l->eof && l->pos >= l->len)
+			return hexfmt_fail(l, "expected %s, found the end of the input", what);
+	}
+	return 0;
+}
+
+int hexfmt_f64s(struct hexfmt_lex *l, double *v, size_t n, const char *what) { return bulk(l, v, NULL, n, what); }
+int hexfmt_i64s(struct hexfmt_lex *l, long long *v, size_t n, const char *what) { return bulk(l, NULL, v, n, what); }
+
 char *hexfmt_line(struct hexfmt_lex *l, size_t *len)
 {
 	size_t n = 0;

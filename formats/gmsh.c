@@ -195,17 +195,26 @@ static int read_nodes(struct reader *r, int v41)
 			hexfmt_fail(l, "node blocks hold more than the %zu nodes declared", n);
 			goto fail;
 		}
-		if (v41)
-			for (size_t i = 0; i < nb; i++)
-				if (get_int(l, &tags[done + i], "a node tag"))
+		if (v41 && hexfmt_i64s(l, &tags[done], nb, "a node tag"))
+			goto fail;
+		if (v41 && !param) {
+			/* The common case in one sweep. */
+			if (hexfmt_f64s(l, m->xyz + 3 * done, 3 * nb, "a coordinate"))
+				goto fail;
+			for (size_t i = 0; i < 3 * nb; i++)
+				if (!isfinite(m->xyz[3 * done + i])) {
+					hexfmt_fail(l, "node %lld has a non-finite coordinate", tags[done + i / 3]);
 					goto fail;
+				}
+			done += nb;
+			continue;
+		}
 		for (size_t i = 0; i < nb; i++) {
 			if (!v41 && get_int(l, &tags[done + i], "a node tag"))
 				goto fail;
 			double *p = m->xyz + 3 * (done + i), u;
-			for (int c = 0; c < 3; c++)
-				if (hexfmt_f64(l, &p[c], "a coordinate"))
-					goto fail;
+			if (hexfmt_f64s(l, p, 3, "a coordinate"))
+				goto fail;
 			if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
 				hexfmt_fail(l, "node %lld has a non-finite coordinate", tags[done + i]);
 				goto fail;
@@ -303,6 +312,14 @@ static int read_elements(struct reader *r, int v41)
 		if (done + nb > n)
 			return hexfmt_fail(l, "element blocks hold more than the %zu elements declared", n);
 		for (size_t i = 0; i < nb; i++) {
+			if (v41) {
+				/* Tag and nodes in one sweep. */
+				if (hexfmt_i64s(l, vt, (size_t)type_nodes(type) + 1, "an element tag or node tag"))
+					return -1;
+				if (add_element(r, (long)type, (int)edim, (int32_t)etag, phys, nphys, vt + 1, type_nodes(type)))
+					return -1;
+				continue;
+			}
 			if (get_int(l, &t, "an element tag"))
 				return -1;
 			if (!v41) {
@@ -324,9 +341,8 @@ static int read_elements(struct reader *r, int v41)
 				}
 			}
 			int nv = type_nodes(type);
-			for (int k = 0; k < nv; k++)
-				if (get_int(l, &vt[k], "a node tag"))
-					return -1;
+			if (hexfmt_i64s(l, vt, (size_t)nv, "a node tag"))
+				return -1;
 			if (add_element(r, (long)type, (int)edim, (int32_t)etag, phys, nphys, vt, nv))
 				return -1;
 		}

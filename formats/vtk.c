@@ -72,8 +72,8 @@ static const char *cell_name(int type)
 }
 
 /* Turn cells into hexes and classification; hexof[j] = hex index of cell j or -1. */
-static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x, double *xyz, size_t np,
-                                   const int64_t *conn, size_t nconn, const int64_t *off, const int64_t *types,
+static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x, double **xyzp, size_t np,
+                                   const long long *conn, size_t nconn, const long long *off, const long long *types,
                                    size_t nc, int32_t **hexof_out, long cells_line)
 {
 	struct hex_mesh *m = hex_mesh_new();
@@ -83,20 +83,23 @@ static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x,
 		goto nomem;
 	for (size_t j = 0; j < nc; j++)
 		nh += (types[j] == 12 || types[j] == 11) && off[j + 1] - off[j] == 8;
-	if (hex_mesh_reserve(m, np, nh))
+	/* The mesh takes the coordinate array over (the caller's pointer is cleared). */
+	if (hex_mesh_reserve(m, 0, nh))
 		goto nomem;
-	memcpy(m->xyz, xyz, 3 * np * sizeof *xyz);
-	m->nnodes = np;
+	free(m->xyz);
+	m->xyz = *xyzp;
+	*xyzp = NULL;
+	m->capnodes = m->nnodes = np;
 	if (cells_line > 0)
 		l->line = cells_line; /* messages about cells point at the cell list */
 	for (size_t j = 0; j < nc; j++) {
-		int64_t a = off[j], b = off[j + 1];
+		long long a = off[j], b = off[j + 1];
 		hexof[j] = -1;
 		if (a < 0 || b < a || (size_t)b > nconn) {
 			hexfmt_fail(l, "cell %zu: bad connectivity offsets", j + 1);
 			goto fail;
 		}
-		for (int64_t k = a; k < b; k++)
+		for (long long k = a; k < b; k++)
 			if (conn[k] < 0 || (size_t)conn[k] >= np) {
 				hexfmt_fail(l, "cell %zu: point id %lld out of range 0..%zu", j + 1, (long long)conn[k],
 				            np ? np - 1 : 0);
@@ -247,36 +250,31 @@ static double decode(const unsigned char *p, int t, int big)
 	case T_I8: return (int8_t)u;
 	case T_I16: return (int16_t)u;
 	case T_I32: return (int32_t)u;
-	case T_I64: return (double)(int64_t)u;
+	case T_I64: return (double)(long long)u;
 	default: return (double)u;
 	}
 }
 
 /* n values of type t into d (doubles) or i (integers), whichever is non-NULL. */
-static int read_values(struct hexfmt_lex *l, int binary, int t, size_t n, double *d, int64_t *iv, const char *what)
+static int read_values(struct hexfmt_lex *l, int binary, int t, size_t n, double *d, long long *iv, const char *what)
 {
 	if (t == T_BIT)
 		return hexfmt_fail(l, "bit arrays are not supported (%s)", what);
 	if (!binary) {
-		for (size_t k = 0; k < n; k++) {
-			if (t == T_F32 || t == T_F64 || d) {
-				double v;
-				if (hexfmt_f64(l, &v, what))
-					return -1;
-				if (iv) {
+		if (d || t == T_F32 || t == T_F64) {
+			double *dst = d ? d : (double *)(void *)iv; /* same size: convert in place below */
+			if (hexfmt_f64s(l, dst, n, what))
+				return -1;
+			if (!d)
+				for (size_t k = 0; k < n; k++) {
+					double v = dst[k];
 					if (v != floor(v) || fabs(v) > 9e15)
 						return hexfmt_fail(l, "expected a whole number in %s, found %g", what, v);
-					iv[k] = (int64_t)v;
-				} else
-					d[k] = v;
-			} else {
-				long long v;
-				if (hexfmt_i64(l, &v, what))
-					return -1;
-				iv[k] = v;
-			}
+					iv[k] = (long long)v;
+				}
+			return 0;
 		}
-		return 0;
+		return hexfmt_i64s(l, iv, n, what);
 	}
 	size_t sz = type_size(t);
 	unsigned char chunk[8192];
@@ -290,7 +288,7 @@ static int read_values(struct hexfmt_lex *l, int binary, int t, size_t n, double
 			if (d)
 				d[k + j] = v;
 			else
-				iv[k + j] = (int64_t)v;
+				iv[k + j] = (long long)v;
 		}
 	}
 	return 0;
@@ -391,7 +389,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 {
 	struct hex_mesh *m = NULL;
 	double *xyz = NULL;
-	int64_t *conn = NULL, *off = NULL, *types = NULL;
+	long long *conn = NULL, *off = NULL, *types = NULL;
 	int32_t *hexof = NULL;
 	struct arrays as = {0};
 	size_t np = 0, nc = 0, nconn = 0, ntypes = 0;
@@ -505,7 +503,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 						goto fail;
 					}
 					size_t k = (size_t)conn[r++];
-					off[j] = (int64_t)o;
+					off[j] = (long long)o;
 					memmove(conn + o, conn + r, k * sizeof *conn);
 					o += k, r += k;
 				}
@@ -513,7 +511,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 					hexfmt_fail(l, "CELLS: the list has %zu integers, the cells use %zu", b, r);
 					goto fail;
 				}
-				off[nc] = (int64_t)o;
+				off[nc] = (long long)o;
 				nconn = o;
 			}
 			have_cells = 1;
@@ -576,7 +574,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		hexfmt_fail(l, "CELL_TYPES has %zu entries for %zu cells", ntypes, nc);
 		goto fail;
 	}
-	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof, cells_line)))
+	if (!(m = build_mesh(l, x, &xyz, np, conn, nconn, off, types, nc, &hexof, cells_line)))
 		goto fail;
 	if (attach_arrays(l, m, &as, hexof, nc))
 		goto fail;
@@ -855,7 +853,7 @@ static void put_dataarray(struct hexfmt_out *o, int bin, const char *type, const
 			if (isf)
 				memcpy(&u, &v, 8);
 			else
-				u = (uint64_t)(int64_t)v;
+				u = (uint64_t)(long long)v;
 			for (int b = 0; b < size; b++)
 				buf[i * (size_t)size + (size_t)b] = (unsigned char)(u >> (8 * b));
 		}
@@ -1074,7 +1072,7 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	char *tag = malloc(1 << 16), val[512], name[256], fmt[32], type[32];
 	struct arrays as = {0};
 	double *xyz = NULL, *dconn = NULL, *doff = NULL, *dtypes = NULL;
-	int64_t *conn = NULL, *off = NULL, *types = NULL;
+	long long *conn = NULL, *off = NULL, *types = NULL;
 	int32_t *hexof = NULL;
 	struct hex_mesh *m = NULL;
 	size_t np = 0, nc = 0, nconn = 0;
@@ -1257,11 +1255,11 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		goto fail;
 	}
 	for (size_t i = 0; i < nconn; i++)
-		conn[i] = (int64_t)dconn[i];
+		conn[i] = (long long)dconn[i];
 	off[0] = 0;
 	for (size_t j = 0; j < nc; j++)
-		off[j + 1] = (int64_t)doff[j], types[j] = (int64_t)dtypes[j];
-	if (!(m = build_mesh(l, x, xyz, np, conn, nconn, off, types, nc, &hexof, 0)) || attach_arrays(l, m, &as, hexof, nc))
+		off[j + 1] = (long long)doff[j], types[j] = (long long)dtypes[j];
+	if (!(m = build_mesh(l, x, &xyz, np, conn, nconn, off, types, nc, &hexof, 0)) || attach_arrays(l, m, &as, hexof, nc))
 		goto fail;
 	goto done;
 fail:

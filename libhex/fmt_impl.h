@@ -48,6 +48,9 @@ int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap);
 /* Numbers: 0 ok, -1 with a located message in err (what names the expected value). */
 int hexfmt_f64(struct hexfmt_lex *l, double *v, const char *what);
 int hexfmt_i64(struct hexfmt_lex *l, long long *v, const char *what);
+/* n numbers in a row (any white space between them): the fast path for big payloads. */
+int hexfmt_f64s(struct hexfmt_lex *l, double *v, size_t n, const char *what);
+int hexfmt_i64s(struct hexfmt_lex *l, long long *v, size_t n, const char *what);
 /* Rest of the current line without its newline (copied, NUL-terminated); NULL at the end. */
 char *hexfmt_line(struct hexfmt_lex *l, size_t *len);
 /* Raw bytes (binary payloads); returns the count copied. */
