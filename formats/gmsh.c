@@ -365,7 +365,8 @@ static int cmp_member(const void *a, const void *b)
 
 static int make_sets(struct reader *r)
 {
-	qsort(r->mem, r->nmem, sizeof *r->mem, cmp_member);
+	if (r->nmem)
+		qsort(r->mem, r->nmem, sizeof *r->mem, cmp_member);
 	for (size_t i = 0; i < r->nmem;) {
 		size_t j = i, u = 0;
 		while (j < r->nmem && r->mem[j].dim == r->mem[i].dim && r->mem[j].phys == r->mem[i].phys)
