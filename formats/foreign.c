@@ -184,7 +184,39 @@ static const double pow10_exact[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
-const char *hexfmt_parse_f64(const char *p, double *v)
+/* Eight ASCII digits at p, little-endian SWAR (Lemire's trick); only where 8 bytes are known
+ * to be readable. */
+static int eight_digits(const char *p)
+{
+	uint64_t v;
+	memcpy(&v, p, 8);
+	return ((v & 0xF0F0F0F0F0F0F0F0ull) | (((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) >> 4)) ==
+	       0x3333333333333333ull;
+}
+
+static uint32_t parse_eight(const char *p)
+{
+	uint64_t v;
+	memcpy(&v, p, 8);
+	v = (v & 0x0F0F0F0F0F0F0F0Full) * 2561 >> 8;
+	v = (v & 0x00FF00FF00FF00FFull) * 6553601 >> 16;
+	return (uint32_t)((v & 0x0000FFFF0000FFFFull) * 42949672960001ull >> 32);
+}
+
+static int little_endian_host(void)
+{
+	const uint16_t one = 1;
+	uint8_t b;
+	memcpy(&b, &one, 1);
+	return b == 1;
+}
+
+static const char *parse_f64_until(const char *p, const char *limit, double *v);
+
+const char *hexfmt_parse_f64(const char *p, double *v) { return parse_f64_until(p, NULL, v); }
+
+/* limit: bytes before it are readable (enables the 8-digit steps), or NULL. */
+static const char *parse_f64_until(const char *p, const char *limit, double *v)
 {
 	const char *s = p;
 	int neg = 0, nd = 0, exp = 0, any = 0, inexact = 0;
@@ -201,7 +233,15 @@ const char *hexfmt_parse_f64(const char *p, double *v)
 		}
 	}
 	if (*p == '.') {
-		for (p++; *p >= '0' && *p <= '9'; p++, any = 1) {
+		p++;
+		if (limit && little_endian_host())
+			while (nd + 8 <= 19 && p + 8 <= limit && eight_digits(p)) {
+				mant = mant * 100000000u + parse_eight(p);
+				/* Leading zeros count as digits here: conservative for the 19-digit limit. */
+				nd = mant ? nd + 8 : 0;
+				exp -= 8, p += 8, any = 1;
+			}
+		for (; *p >= '0' && *p <= '9'; p++, any = 1) {
 			if (nd < 19) {
 				mant = mant * 10 + (uint64_t)(*p - '0');
 				nd += mant != 0;
@@ -328,7 +368,7 @@ static int bulk(struct hexfmt_lex *l, double *d, long long *iv, size_t n, const 
 				break;
 			const char *e;
 			if (d)
-				e = hexfmt_parse_f64(p, &d[i]);
+				e = parse_f64_until(p, end, &d[i]);
 			else {
 				const char *q = p;
 				int neg = 0;
@@ -1085,8 +1125,14 @@ static void orient_chunk(void *ctx, size_t begin, size_t end, size_t chunk)
 {
 	struct orient_ctx *c = ctx;
 	(void)chunk;
-	for (size_t h = begin; h < end; h++)
-		c->sign[h] = (int8_t)hex_orientation(c->m, (int32_t)h);
+	for (size_t h = begin; h < end; h++) {
+		const int32_t *v = c->m->hex + 8 * h;
+		int repeated = 0;
+		for (int a = 1; a < 8; a++)
+			for (int b = 0; b < a; b++)
+				repeated |= v[a] == v[b];
+		c->sign[h] = repeated ? 2 : (int8_t)hex_orientation(c->m, (int32_t)h);
+	}
 }
 
 static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char *name,
@@ -1108,19 +1154,31 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 		return hex_err_set(err, HEX_EDATA, "%s: no hex cells in the mesh", name);
 	if (apply_low(m, x))
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
-	if (hex_mesh_check_basic(m, name, err))
-		return err->status;
-	if (o->merge_tol >= 0) {
-		size_t merged = 0;
-		if (hex_mesh_merge_nodes(m, o->merge_tol, &merged, err))
-			return err->status;
-		warnf(o, "%s: merged %zu coincident nodes (tolerance %g)", name, merged, o->merge_tol);
-	}
-	/* Orientation of every hex on all cores, then the left-handed ones reordered. */
+	/* Readers have checked ids and coordinates; repeated corners and orientation are checked
+	 * here on all cores, after any merge. */
 	struct orient_ctx c = {m, malloc(m->nhexes + 1)};
-	if (!c.sign || hex_parallel_for(m->nhexes, orient_chunk, &c)) {
-		free(c.sign);
+	if (!c.sign)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	for (int pass = 0; pass < 2; pass++) {
+		if (hex_parallel_for(m->nhexes, orient_chunk, &c)) {
+			free(c.sign);
+			return hex_err_set(err, HEX_ENOMEM, "out of memory");
+		}
+		for (size_t h = 0; h < m->nhexes; h++)
+			if (c.sign[h] == 2) {
+				free(c.sign);
+				return hex_mesh_check_basic(m, name, err); /* names the hex and the node */
+			}
+		if (pass || o->merge_tol < 0)
+			break;
+		size_t merged = 0;
+		if (hex_mesh_merge_nodes(m, o->merge_tol, &merged, err)) {
+			free(c.sign);
+			return err->status;
+		}
+		warnf(o, "%s: merged %zu coincident nodes (tolerance %g)", name, merged, o->merge_tol);
+		if (!merged)
+			break;
 	}
 	size_t left = 0, mixed = 0;
 	for (size_t h = 0; h < m->nhexes; h++) {

@@ -86,6 +86,33 @@ TEST(number_parser_is_exact)
 	CHECK(hexfmt_parse_f64("abc", &v) == NULL);
 }
 
+/* The bulk reader (8-digit steps, refills of the window) against strtod on 200k numbers. */
+TEST(bulk_reader_is_exact)
+{
+	enum { N = 200000 };
+	char *text = malloc((size_t)N * 32), *p = text;
+	double *want = malloc(N * sizeof *want), *got = malloc(N * sizeof *got);
+	uint64_t st = 9;
+	for (int i = 0; i < N; i++) {
+		double v = (hex_random_unit(&st) - 0.3) * pow(10, (int)(hex_random_unit(&st) * 12) - 6);
+		p += sprintf(p, i % 4 == 3 ? "%.17g\n" : "%.17g ", v);
+	}
+	/* want from the text itself, token by token */
+	char *q = text;
+	for (int i = 0; i < N; i++)
+		want[i] = strtod(q, &q);
+	FILE *f = fmemopen(text, (size_t)(p - text), "rb");
+	struct hexfmt_lex l;
+	struct hex_err err = {0};
+	CHECK(hexfmt_lex_init(&l, f, "bulk", &err) == HEX_OK);
+	CHECK(hexfmt_f64s(&l, got, N, "a number") == 0);
+	CHECK(memcmp(got, want, N * sizeof *got) == 0);
+	CHECK_EQ(l.line, N / 4); /* the line of the last number: its newline is not consumed */
+	hexfmt_lex_free(&l);
+	fclose(f);
+	free(text), free(want), free(got);
+}
+
 TEST(detection_by_content)
 {
 	static const struct {
@@ -466,6 +493,7 @@ TEST(mixed_meshes_refused_or_dropped)
 int main(void)
 {
 	RUN(number_parser_is_exact);
+	RUN(bulk_reader_is_exact);
 	RUN(detection_by_content);
 	RUN(round_trip_vtk);
 	RUN(round_trip_vtk_binary);
