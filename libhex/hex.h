@@ -314,6 +314,35 @@ struct hex_mesh *hex_gen_box(int nx, int ny, int nz, const double size[3], doubl
 uint64_t hex_random(uint64_t *state);
 double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
 
+/* Swept families like the thesis's examples (section 4), built as a 2D quad section of
+ * structured patches swept along +z, every section quad with its own number of layers.  All
+ * are deterministic, conformal, right-handed, classified (vertices, curves, surfaces: the
+ * construction's right-angle edges are features, its circles are smooth), carry a hex set
+ * "region" for coarsening studies, and accept the jitter of hex_gen_box (nodes move only
+ * along their geometric entity; a jitter that would invert a hex is refused with HEX_EARG).
+ *
+ * Cylinder of radius and height: O-grid cross-section, a core square of half-size 0.45 R
+ * with na x na cells and 4 blocks of na (angular) x nr (radial) cells mapped to the circle,
+ * nz layers.  3 surfaces, 2 curves, no vertices.  "region": the middle half of the layers. */
+struct hex_mesh *hex_gen_cylinder(double radius, double height, int na, int nr, int nz, double jitter,
+                                  uint64_t seed, struct hex_err *err);
+/* Mechanical part: a plate of 7 x 3 square cells of width `width`, thickness 0.25 width,
+ * nz layers; cells (1,1), (3,1), (5,1) have a hole of radius 0.2 width meshed by an O-grid
+ * (na cells per side, nr radial cells: nr/2 up to radius 0.35 width, the rest to the cell
+ * border), the other cells are solid na x na grids; around the middle hole a round boss of
+ * radius 0.35 width rises 0.2 width in nb more layers.  11 surfaces, 20 curves, 8 vertices.
+ * "region": the left 3 columns of cells (x < 3 width), full thickness. */
+struct hex_mesh *hex_gen_part(double width, int na, int nr, int nz, int nb, double jitter, uint64_t seed,
+                              struct hex_err *err);
+/* Stacked blocks: `levels` blocks, block b (from 0 at the bottom) (levels-b) x (levels-b) x 1
+ * units of length `unit`, each sitting on the one below, inset by half a unit on every side
+ * (rounded to whole cells), `cells` cells per unit.  Merged volumes: hex sets "block1".. and
+ * volume entity ids per block (a node on a merged surface belongs to the lower block).
+ * 1+5*levels surfaces, 12*levels curves, 8*levels vertices.  "region": the top `depth`
+ * layers of the stack. */
+struct hex_mesh *hex_gen_blocks(int levels, int cells, double unit, int depth, double jitter, uint64_t seed,
+                                struct hex_err *err);
+
 /* ------------------------------------------------------------------ pillowing (hexpillow) */
 
 struct hex_pillow_opts {
