@@ -32,7 +32,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 
 .SECONDARY:
 .PHONY: all check unit bats bench install clean interop study lint
-all: $(TOOLS) $(SCRIPTBIN) build/libhex.a build/hexkit.pc
+all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
 	@mkdir -p build && rm -f build/.flags-* && touch $@
@@ -56,10 +56,9 @@ build/tests/%: build/tests/unit/%.o build/libhex.a
 	@mkdir -p build/tests
 	$(CC) $(CFLAGS) $(LDFLAGS) $< build/libhex.a $(LDLIBS) -o $@
 
-build/hexkit.pc: Makefile
-	@mkdir -p build
-	printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: hexkit\nDescription: all-hexahedral mesh adaptation library\nVersion: %s\nLibs: -L$${libdir} -lhex -lm -lpthread\nCflags: -I$${includedir}\n' \
-		'$(PREFIX)' "$$(sed -n 's/^#define HEX_VERSION "\(.*\)"/\1/p' libhex/hex.h)" > $@
+# The pkg-config file names the install prefix, so it is written at install time.
+PCFILE = printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: hexkit\nDescription: all-hexahedral mesh adaptation library\nVersion: %s\nLibs: -L$${libdir} -lhex -lm -lpthread\nCflags: -I$${includedir}\n' \
+	'$(PREFIX)' "$$(sed -n 's/^\#define HEX_VERSION "\(.*\)"/\1/p' libhex/hex.h)"
 
 # The test command: unit tests and bats tests, one closing line "N passed, N failed".
 check: all $(UNITBIN)
@@ -80,12 +79,12 @@ lint:
 install: all
 	mkdir -p $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include \
 		$(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man5
-	cp $(TOOLS) $(SCRIPTBIN) $(DESTDIR)$(PREFIX)/bin/
+	for f in $(TOOLS) $(SCRIPTBIN); do cp $$f $(DESTDIR)$(PREFIX)/bin/ || exit 1; done
 	cp build/libhex.a $(DESTDIR)$(PREFIX)/lib/
 	cp libhex/hex.h $(DESTDIR)$(PREFIX)/include/
-	cp build/hexkit.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
-	cp $(MAN1) $(DESTDIR)$(PREFIX)/share/man/man1/
-	cp $(MAN5) $(DESTDIR)$(PREFIX)/share/man/man5/
+	$(PCFILE) > $(DESTDIR)$(PREFIX)/lib/pkgconfig/hexkit.pc
+	for m in $(MAN1); do cp $$m $(DESTDIR)$(PREFIX)/share/man/man1/ || exit 1; done
+	for m in $(MAN5); do cp $$m $(DESTDIR)$(PREFIX)/share/man/man5/ || exit 1; done
 
 clean:
 	rm -rf build bin
