@@ -15,6 +15,7 @@ setup() {
 	[ -f "$DEST/opt/hexkit/include/hex.h" ]
 	grep -q '^prefix=/opt/hexkit$' "$DEST/opt/hexkit/lib/pkgconfig/hexkit.pc"
 	for m in "$HEXKIT_ROOT"/man/*.1; do
+		[ -e "$m" ] || continue
 		[ -f "$DEST/opt/hexkit/share/man/man1/$(basename "$m")" ]
 	done
 }
