@@ -290,12 +290,16 @@ static struct hex_mesh *sweep_build(const struct sweep *w, double thr, double ji
 					p[2] += jitter * r[2] * dz;
 				}
 			}
-		for (size_t h = 0; h < m->nhexes; h++)
-			if (hex_orientation(m, (int32_t)h) != 1) {
-				hex_err_set(err, HEX_EARG, "jitter %g would invert hex %zu (use a smaller jitter)", jitter, h + 1);
-				goto fail;
-			}
 	}
+	/* Every corner Jacobian positive, or no mesh at all. */
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (hex_orientation(m, (int32_t)h) != 1) {
+			if (jitter > 0)
+				hex_err_set(err, HEX_EARG, "jitter %g would invert hex %zu (use a smaller jitter)", jitter, h + 1);
+			else
+				hex_err_set(err, HEX_EARG, "these parameters give a hex %zu that is not right-handed", h + 1);
+			goto fail;
+		}
 	free(id), free(mintop), free(maxtop), free(hmin), free(onbnd), free(edges), free(qoff), free(qlist);
 	*hex_quad = hq, *hex_layer = hl;
 	return m;
@@ -323,11 +327,25 @@ static void place(double x, double y, int quarter, const double c[2], double xy[
 	xy[0] = c[0] + x, xy[1] = c[1] + y;
 }
 
+/* cos and sin for |a| <= pi/4 by their Taylor series (Horner, terms to a^22 and a^23, below
+ * 1e-19 there): plain IEEE arithmetic, so the samples are the same bits on every platform,
+ * whatever the C library's cos and sin round to. */
+static void sincos_quarter(double a, double *c, double *s)
+{
+	double x = a * a, cc = 0, ss = 0;
+	for (int k = 11; k >= 1; k--) {
+		cc = 1.0 - x * cc / ((2.0 * k - 1) * (2.0 * k));
+		ss = 1.0 - x * ss / ((2.0 * k) * (2.0 * k + 1));
+	}
+	*c = cc, *s = a * ss;
+}
+
 /* Point at parameter t in [0, 1] of the arc from -45 to +45 degrees, radius r. */
 static void arc(double r, double t, double p[2])
 {
-	double a = (-45.0 + 90.0 * t) * (3.14159265358979323846 / 180.0);
-	p[0] = r * cos(a), p[1] = r * sin(a);
+	double c, s;
+	sincos_quarter((-45.0 + 90.0 * t) * (3.14159265358979323846 / 180.0), &c, &s);
+	p[0] = r * c, p[1] = r * s;
 }
 
 /* Blend between the arc of radius r0 (s = 0) and either the arc of radius r1 or, when r1 is
