@@ -81,50 +81,82 @@ static int sec_patch(struct section *s, int nu, int nv, patch_map map, const voi
 	return HEX_OK;
 }
 
-static const double *sort_xy;
-static int cmp_by_x(const void *a, const void *b)
+/* Points are bucketed in square cells of side 2 tol: two points closer than tol are in the
+ * same or in neighbouring cells.  Sorted by (cell x, cell y), each point is compared only
+ * with the points of its own and the next column's three nearby cells: n log n overall. */
+struct bucket {
+	int64_t cx, cy;
+	int32_t i;
+};
+
+static int cmp_bucket(const void *a, const void *b)
 {
-	int32_t i = *(const int32_t *)a, j = *(const int32_t *)b;
-	double x = sort_xy[2 * i], y = sort_xy[2 * j];
-	if (x != y)
-		return x < y ? -1 : 1;
-	return (i > j) - (i < j);
+	const struct bucket *p = a, *q = b;
+	if (p->cx != q->cx)
+		return p->cx < q->cx ? -1 : 1;
+	if (p->cy != q->cy)
+		return p->cy < q->cy ? -1 : 1;
+	return (p->i > q->i) - (p->i < q->i);
+}
+
+static int32_t root(int32_t *rep, int32_t i)
+{
+	while (rep[i] != i)
+		i = rep[i] = rep[rep[i]];
+	return i;
 }
 
 /* Glue points closer than tol (the earliest point wins), renumber in order of first
- * appearance and make every quad counter-clockwise.  n log n. */
+ * appearance and make every quad counter-clockwise. */
 static int sec_merge(struct section *s, double tol)
 {
 	size_t n = s->nv;
 	int32_t *ord = malloc((n + 1) * sizeof *ord), *rep = malloc((n + 1) * sizeof *rep);
-	if (!ord || !rep) {
-		free(ord), free(rep);
+	struct bucket *b = malloc((n + 1) * sizeof *b);
+	if (!ord || !rep || !b) {
+		free(ord), free(rep), free(b);
 		return HEX_ENOMEM;
 	}
-	for (size_t i = 0; i < n; i++)
-		ord[i] = (int32_t)i, rep[i] = (int32_t)i;
-	sort_xy = s->xy;
-	qsort(ord, n, sizeof *ord, cmp_by_x);
-	for (size_t a = 0; a < n; a++)
-		for (size_t b = a + 1; b < n && s->xy[2 * ord[b]] - s->xy[2 * ord[a]] <= tol; b++) {
-			int32_t i = ord[a], j = ord[b];
-			if (fabs(s->xy[2 * i + 1] - s->xy[2 * j + 1]) > tol)
-				continue;
-			/* Union by smallest index. */
-			while (rep[i] != i)
-				i = rep[i];
-			while (rep[j] != j)
-				j = rep[j];
-			if (i < j)
-				rep[j] = i;
-			else if (j < i)
-				rep[i] = j;
+	double h = 2 * tol;
+	for (size_t i = 0; i < n; i++) {
+		rep[i] = (int32_t)i;
+		b[i].cx = (int64_t)floor(s->xy[2 * i] / h), b[i].cy = (int64_t)floor(s->xy[2 * i + 1] / h);
+		b[i].i = (int32_t)i;
+	}
+	qsort(b, n, sizeof *b, cmp_bucket);
+	for (size_t a = 0; a < n; a++) {
+		const double *p = s->xy + 2 * (size_t)b[a].i;
+		/* Own column, from a on, up to cy+1; then the next column from cy-1 to cy+1. */
+		for (int col = 0; col < 2; col++) {
+			size_t lo = a + 1;
+			if (col == 1) { /* binary search for (cx+1, cy-1) */
+				struct bucket key = {b[a].cx + 1, b[a].cy - 1, INT32_MIN};
+				size_t l = a + 1, r = n;
+				while (l < r) {
+					size_t mid = l + (r - l) / 2;
+					if (cmp_bucket(&b[mid], &key) < 0)
+						l = mid + 1;
+					else
+						r = mid;
+				}
+				lo = l;
+			}
+			for (size_t c = lo; c < n && b[c].cx == b[a].cx + col && b[c].cy <= b[a].cy + 1; c++) {
+				const double *q = s->xy + 2 * (size_t)b[c].i;
+				if (fabs(p[0] - q[0]) > tol || fabs(p[1] - q[1]) > tol)
+					continue;
+				int32_t i = root(rep, b[a].i), j = root(rep, b[c].i);
+				if (i < j)
+					rep[j] = i;
+				else if (j < i)
+					rep[i] = j;
+			}
 		}
+	}
+	free(b);
 	size_t nv = 0;
 	for (size_t i = 0; i < n; i++) {
-		int32_t r = (int32_t)i;
-		while (rep[r] != r)
-			r = rep[r];
+		int32_t r = root(rep, (int32_t)i);
 		if (r == (int32_t)i) {
 			s->xy[2 * nv] = s->xy[2 * i], s->xy[2 * nv + 1] = s->xy[2 * i + 1];
 			ord[i] = (int32_t)nv++;

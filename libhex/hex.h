@@ -239,9 +239,12 @@ int hex_edge_valence(const struct hex_adj *a, int32_t n0, int32_t n1, int *nhex,
 
 /* Boundary feature classification from dihedral angles when the stream has none: surface
  * nodes 2, curve nodes 1 (on a boundary edge whose dihedral angle differs from 180 degrees by
- * more than angle_deg), vertices 0 (on 3 or more feature edges, or a feature-curve end),
- * interior 3.  Entity ids number connected surface patches and curves.  Adds or replaces the
- * geometry section. */
+ * more than angle_deg, or on a boundary edge without exactly two boundary faces), vertices 0
+ * (on 3 or more feature edges, a feature-curve end, or where a curve turns by more than
+ * angle_deg), interior 3 (entity 1).  Entity ids number connected surface patches (split by
+ * feature edges) and curves (split at vertices; a closed loop without one is one curve), in
+ * order of first face / first edge; vertices in node order.  Linear.  Adds the geometry
+ * section or replaces it in place.  angle_deg must be in (0, 180). */
 #define HEX_FEATURE_ANGLE_DEFAULT 30.0
 int hex_classify_features(struct hex_mesh *m, double angle_deg, struct hex_err *err);
 

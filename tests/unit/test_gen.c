@@ -145,6 +145,30 @@ TEST(classify_threshold_and_replacement)
 	hex_mesh_free(m);
 }
 
+TEST(classify_nonmanifold_and_invalid)
+{
+	/* Two unit cubes sharing only the edge between nodes 3 and 7 (1-based): that edge has
+	 * four boundary faces, so it is a feature; every corner is a vertex. */
+	const char *txt = "hexmesh 1 text\n@nodes - node 14 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n"
+	                  "0 1 1\n2 1 0\n2 2 0\n1 2 0\n2 1 1\n2 2 1\n1 2 1\n@hexes - nodeid 2 i32x8\n"
+	                  "1 2 3 4 5 6 7 8\n3 9 10 11 7 12 13 14\n@end\n";
+	struct hex_err err;
+	struct hex_mesh *m = hex_read_buffer(txt, strlen(txt), "two", &err);
+	CHECK(m != NULL);
+	if (!m)
+		return;
+	CHECK(hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err) == HEX_OK);
+	for (int32_t n = 0; n < 14; n++) {
+		int32_t id;
+		CHECK_EQ(hex_mesh_node_dim(m, n, &id), 0);
+		CHECK_EQ(id, n + 1);
+	}
+	/* A hex with a repeated node is refused before any topology is built. */
+	m->hex[7] = m->hex[0];
+	CHECK(hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err) == HEX_EDATA);
+	hex_mesh_free(m);
+}
+
 /* The O-grid section: core na x na plus 4 blocks na x nr.  V = (na+1)^2 + 4 na nr nodes,
  * F = na^2 + 4 na nr quads, E = V + F - 1 edges (Euler, a disk), 4 na on the circle. */
 TEST(cylinder_counts_from_first_principles)
@@ -393,6 +417,7 @@ int main(void)
 {
 	RUN(box_counts_and_classification);
 	RUN(classify_threshold_and_replacement);
+	RUN(classify_nonmanifold_and_invalid);
 	RUN(cylinder_counts_from_first_principles);
 	RUN(part_counts_from_first_principles);
 	RUN(blocks_counts_from_first_principles);
