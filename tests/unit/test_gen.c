@@ -12,6 +12,7 @@ struct survey {
 	size_t not_positive;    /* hexes whose corner Jacobians are not all positive */
 	size_t entities[3];     /* distinct entity ids of dimension 0, 1, 2 */
 	size_t misclassified;   /* boundary node with dim 3 or interior node with dim < 3 */
+	size_t invalid;         /* hex_mesh_validate: non-manifold, doublets, duplicates, inverted */
 };
 
 static void survey(const struct hex_mesh *m, struct survey *s)
@@ -39,6 +40,10 @@ static void survey(const struct hex_mesh *m, struct survey *s)
 		}
 	}
 	free(seen);
+	struct hex_validity val;
+	CHECK(hex_mesh_validate(m, &val, &err) == HEX_OK);
+	s->invalid = val.bad_ids + val.repeated_nodes + val.nonfinite + val.inverted + val.duplicates +
+	             val.nonmanifold_faces + val.nonmanifold_edges + val.face_doublets + val.edge_doublets;
 	hex_topo_free(&t);
 	hex_adj_free(&a);
 }
@@ -113,6 +118,7 @@ TEST(box_counts_and_classification)
 		survey(m, &s);
 		CHECK_EQ(s.bfaces, 2 * (nx * ny + ny * nz + nx * nz));
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		CHECK_EQ(s.entities[0], 8);
 		CHECK_EQ(s.entities[1], 12);
@@ -196,6 +202,7 @@ TEST(cylinder_counts_from_first_principles)
 		CHECK_EQ(s.v.nonmanifold, 0);
 		CHECK_EQ(edge_hex_sum(&s.v), 12 * m->nhexes);
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		CHECK_EQ(s.entities[0], 0);
 		CHECK_EQ(s.entities[1], 2);
@@ -253,6 +260,7 @@ TEST(part_counts_from_first_principles)
 		CHECK_EQ(s.v.interior[4], (12 * m->nhexes - 5 * 12 * (size_t)nz - b2 - 2 * (2 * nbf - b2 - b4) - 3 * b4) / 4);
 		CHECK_EQ(s.v.interior_edges, s.v.interior[4] + s.v.interior[5]);
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		if (na >= 4 && nr1 >= 2) { /* every entity has a node of its own dimension */
 			CHECK_EQ(s.entities[0], 8);
@@ -304,6 +312,7 @@ TEST(blocks_counts_from_first_principles)
 		CHECK_EQ(s.v.interior[4], (12 * nh - b2 - 2 * (2 * nbf - b2 - b4) - 3 * b4) / 4);
 		CHECK_EQ(s.v.interior_edges, s.v.interior[4]);
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		CHECK_EQ(s.entities[0], 8 * (size_t)K);
 		CHECK_EQ(s.entities[1], 12 * (size_t)K);
@@ -360,6 +369,7 @@ static void check_jitter(struct hex_mesh *exact, struct hex_mesh *moved, double 
 	struct survey s;
 	survey(moved, &s);
 	CHECK_EQ(s.not_positive, 0);
+	CHECK_EQ(s.invalid, 0);
 	/* The moved mesh keeps the exact mesh's classification in its geometry section, and
 	 * reclassifying the moved mesh from its angles gives the same partition. */
 	check_reclassify(moved, thr);
