@@ -87,22 +87,24 @@ int hex_classify_features(struct hex_mesh *m, double angle_deg, struct hex_err *
 	int32_t *ebf = malloc((2 * ne + 1) * sizeof *ebf);     /* two boundary faces per edge */
 	uint8_t *enb = calloc(ne + 1, 1);                      /* boundary faces seen, capped */
 	uint8_t *feat = calloc(ne + 1, 1);                     /* feature edge */
-	double *fn = malloc((3 * nf + 1) * sizeof *fn);        /* unit normal of boundary faces */
-	int32_t *fpar = malloc((nf + 1) * sizeof *fpar), *fid = malloc((nf + 1) * sizeof *fid);
+	size_t nb = 0; /* boundary faces; the per-face arrays below are indexed by boundary face */
+	for (size_t f = 0; f < nf; f++)
+		nb += t.face_nhex[f] == 1;
+	int32_t *bface = malloc((nb + 1) * sizeof *bface);     /* face id of each boundary face */
+	double *fn = malloc((3 * nb + 1) * sizeof *fn);        /* its unit outward normal */
+	int32_t *fpar = malloc((nb + 1) * sizeof *fpar), *fid = malloc((nb + 1) * sizeof *fid);
 	int32_t *epar = malloc((ne + 1) * sizeof *epar), *eid = malloc((ne + 1) * sizeof *eid);
 	int32_t *nfe = calloc(nn + 1, sizeof *nfe);            /* feature edges at each node */
 	int32_t *nfe2 = malloc((2 * nn + 1) * sizeof *nfe2);   /* the first two of them */
-	uint8_t *bface = calloc(nf + 1, 1);
 	int32_t *dd = NULL; /* the classification: dimension, entity per node */
 	if (!ebf || !enb || !feat || !fn || !fpar || !fid || !epar || !eid || !nfe || !nfe2 || !bface) {
 		rc = hex_err_set(err, HEX_ENOMEM, "out of memory classifying features");
 		goto out;
 	}
-	for (size_t f = 0; f < nf; f++) {
-		fpar[f] = (int32_t)f;
+	for (size_t f = 0, b = 0; f < nf; f++) {
 		if (t.face_nhex[f] != 1)
 			continue;
-		bface[f] = 1;
+		bface[b] = (int32_t)f, fpar[b] = (int32_t)b;
 		int32_t h = t.face_hex[2 * f];
 		int lf = 0;
 		while (lf < 6 && t.hex_face[6 * (size_t)h + lf] != (int32_t)f)
@@ -111,15 +113,16 @@ int hex_classify_features(struct hex_mesh *m, double angle_deg, struct hex_err *
 		int32_t q[4];
 		for (int c = 0; c < 4; c++)
 			q[c] = m->hex[8 * (size_t)h + hex_face_nodes[lf][c]];
-		unit_normal(m, q, fn + 3 * f);
+		unit_normal(m, q, fn + 3 * b);
 		for (int c = 0; c < 4; c++) {
 			int le = corner_edge[hex_face_nodes[lf][c]][hex_face_nodes[lf][(c + 1) % 4]];
 			int32_t e = t.hex_edge[12 * (size_t)h + le];
 			if (enb[e] < 2)
-				ebf[2 * e + enb[e]] = (int32_t)f;
+				ebf[2 * e + enb[e]] = (int32_t)b;
 			if (enb[e] < 255)
 				enb[e]++;
 		}
+		b++;
 	}
 	for (size_t e = 0; e < ne; e++) {
 		epar[e] = (int32_t)e;
@@ -173,17 +176,16 @@ int hex_classify_features(struct hex_mesh *m, double angle_deg, struct hex_err *
 			d[0] = 0, d[1] = ++nvert;
 	}
 	uf_number(epar, feat, ne, eid);
-	uf_number(fpar, bface, nf, fid);
+	uf_number(fpar, NULL, nb, fid);
 	for (size_t n = 0; n < nn; n++)
 		if (dd[2 * n] == 3 && nfe[n] > 0)
 			dd[2 * n] = 1, dd[2 * n + 1] = eid[nfe2[2 * n]];
-	for (size_t f = 0; f < nf; f++)
-		if (bface[f])
-			for (int c = 0; c < 4; c++) {
-				int32_t *d = dd + 2 * (size_t)t.face[4 * f + c];
-				if (d[0] == 3)
-					d[0] = 2, d[1] = fid[f];
-			}
+	for (size_t b = 0; b < nb; b++)
+		for (int c = 0; c < 4; c++) {
+			int32_t *d = dd + 2 * (size_t)t.face[4 * (size_t)bface[b] + c];
+			if (d[0] == 3)
+				d[0] = 2, d[1] = fid[b];
+		}
 	/* Replace an earlier geometry section in place (keeping its stream position), else add. */
 	struct hex_section *old = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	if (!(old && old->attach == HEX_ATTACH_NODE && old->type == HEX_I32 && old->ncomp == 2 &&
