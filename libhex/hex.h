@@ -355,6 +355,17 @@ void hex_layout_free(struct hex_layout *l);
  * elements) an operation that would make an invalid mesh; m is then unchanged. */
 int hex_collapse_column(struct hex_mesh *m, const int32_t q[4], struct hex_err *err);
 int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err *err);
+/* Carry out the layout's column collapses (HEX_LAYOUT_COLLAPSE) and/or sheet extractions
+ * (HEX_LAYOUT_EXTRACT) in order: each step is found on the mesh as the earlier steps leave
+ * it, checked, and the whole result is written into m with one renumbering.  Merged node:
+ * position and classification by geometric ownership (lower dimension wins; same entity:
+ * midpoint), f64 node sections averaged over the merged nodes, other node sections take the
+ * lowest old id's record; removed hexes leave every hex-attached section and set.  Refuses
+ * (HEX_EREFUSED, "collapse record K: ...") at the first invalid step; m is then unchanged. */
+#define HEX_LAYOUT_COLLAPSE 1u
+#define HEX_LAYOUT_EXTRACT 2u
+int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned which,
+                     struct hex_err *err);
 
 /* ------------------------------------------------------------------ prediction and layout */
 

@@ -1,0 +1,1028 @@
+/* Column collapse and sheet extraction on a virtual mesh overlay (see ops_impl.h), the
+ * layout sections of the stream, and carrying a layout out.  Everything but the final
+ * renumbering costs time proportional to the touched region. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ops_impl.h"
+
+/* ---------------------------------------------------------------- small containers */
+
+static uint64_t mix(uint64_t x)
+{
+	x ^= x >> 33;
+	x *= 0xff51afd7ed558ccdULL;
+	x ^= x >> 33;
+	return x;
+}
+
+static int kmap_grow(struct hex_kmap *s)
+{
+	size_t cap = s->cap ? 2 * s->cap : 64;
+	uint64_t *k = malloc(cap * sizeof *k);
+	int32_t *v = malloc(cap * sizeof *v);
+	if (!k || !v) {
+		free(k);
+		free(v);
+		return -1;
+	}
+	memset(k, 0xff, cap * sizeof *k);
+	for (size_t i = 0; i < s->cap; i++)
+		if (s->key[i] != UINT64_MAX) {
+			size_t j = mix(s->key[i]) & (cap - 1);
+			while (k[j] != UINT64_MAX)
+				j = (j + 1) & (cap - 1);
+			k[j] = s->key[i], v[j] = s->val[i];
+		}
+	free(s->key);
+	free(s->val);
+	s->key = k, s->val = v, s->cap = cap;
+	return 0;
+}
+
+int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added)
+{
+	if (2 * (s->n + 1) > s->cap && kmap_grow(s))
+		return NULL;
+	size_t j = mix(key) & (s->cap - 1);
+	while (s->key[j] != UINT64_MAX && s->key[j] != key)
+		j = (j + 1) & (s->cap - 1);
+	*added = s->key[j] == UINT64_MAX;
+	if (*added) {
+		s->key[j] = key, s->val[j] = init;
+		s->n++;
+	}
+	return &s->val[j];
+}
+
+int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key)
+{
+	if (!s->cap)
+		return NULL;
+	size_t j = mix(key) & (s->cap - 1);
+	while (s->key[j] != UINT64_MAX) {
+		if (s->key[j] == key)
+			return &s->val[j];
+		j = (j + 1) & (s->cap - 1);
+	}
+	return NULL;
+}
+
+void hex_kmap_free(struct hex_kmap *s)
+{
+	free(s->key);
+	free(s->val);
+	memset(s, 0, sizeof *s);
+}
+
+uint64_t hex_edge_key(int32_t a, int32_t b)
+{
+	if (a > b) {
+		int32_t t = a;
+		a = b, b = t;
+	}
+	return (uint64_t)(uint32_t)a << 32 | (uint32_t)b;
+}
+
+int hex_vec_push(struct hex_vec *v, int32_t x)
+{
+	if (v->n == v->cap) {
+		size_t cap = v->cap ? 2 * v->cap : 32;
+		int32_t *p = realloc(v->v, cap * sizeof *p);
+		if (!p)
+			return -1;
+		v->v = p, v->cap = cap;
+	}
+	v->v[v->n++] = x;
+	return 0;
+}
+
+void hex_vec_free(struct hex_vec *v)
+{
+	free(v->v);
+	memset(v, 0, sizeof *v);
+}
+
+void hex_step_free(struct hex_step *s)
+{
+	hex_vec_free(&s->pair);
+	hex_vec_free(&s->remove);
+}
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* Local tables: the edge between two corners and the class of each face's edges. */
+static int8_t corner_edge[8][8];
+static int tables_ready;
+static void init_tables(void)
+{
+	if (tables_ready)
+		return;
+	memset(corner_edge, -1, sizeof corner_edge);
+	for (int e = 0; e < 12; e++) {
+		int i = hex_edge_nodes[e][0], j = hex_edge_nodes[e][1];
+		corner_edge[i][j] = corner_edge[j][i] = (int8_t)e;
+	}
+	tables_ready = 1;
+}
+
+/* Does local face f contain an edge of class cls? */
+static int face_has_class(int f, int cls)
+{
+	for (int i = 0; i < 4; i++) {
+		int e = corner_edge[hex_face_nodes[f][i]][hex_face_nodes[f][(i + 1) % 4]];
+		if (e >= 0 && hex_edge_class[e] == cls)
+			return 1;
+	}
+	return 0;
+}
+
+static void check_problem(struct hex_check *c, size_t *counter, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 3, 4)))
+#endif
+	;
+static void check_problem(struct hex_check *c, size_t *counter, const char *fmt, ...)
+{
+	(*counter)++;
+	if (!c->problem) {
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(c->msg, sizeof c->msg, fmt, ap);
+		va_end(ap);
+	}
+	c->problem = 1;
+}
+
+/* ---------------------------------------------------------------- the overlay */
+
+int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a)
+{
+	memset(vm, 0, sizeof *vm);
+	vm->m = m, vm->a = a;
+	init_tables();
+	return HEX_OK;
+}
+
+void hex_vm_free(struct hex_vmesh *vm)
+{
+	hex_kmap_free(&vm->rec);
+	hex_kmap_free(&vm->removed);
+	free(vm->id);
+	free(vm->parent);
+	free(vm->next);
+	free(vm->pos);
+	free(vm->dim);
+	free(vm->ent);
+	free(vm->size);
+	hex_vec_free(&vm->touched);
+	hex_vec_free(&vm->tmp);
+	memset(vm, 0, sizeof *vm);
+}
+
+static int32_t root_rec(struct hex_vmesh *vm, int32_t r)
+{
+	int32_t x = r;
+	while (vm->parent[x] != x)
+		x = vm->parent[x];
+	while (vm->parent[r] != x) { /* path compression */
+		int32_t p = vm->parent[r];
+		vm->parent[r] = x;
+		r = p;
+	}
+	return x;
+}
+
+int32_t hex_vm_find(struct hex_vmesh *vm, int32_t n)
+{
+	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
+	return r ? vm->id[root_rec(vm, *r)] : n;
+}
+
+int hex_vm_is_removed(const struct hex_vmesh *vm, int32_t h)
+{
+	return vm->removed.n && hex_kmap_get(&vm->removed, (uint64_t)h) != NULL;
+}
+
+int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent)
+{
+	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
+	if (r) {
+		int32_t x = root_rec(vm, *r);
+		*ent = vm->ent[x];
+		return vm->dim[x];
+	}
+	return hex_mesh_node_dim(vm->m, n, ent);
+}
+
+/* The record of node n, created (as its own class) when missing. */
+static int32_t get_rec(struct hex_vmesh *vm, int32_t n)
+{
+	int added;
+	int32_t *r = hex_kmap_put(&vm->rec, (uint64_t)n, (int32_t)vm->n, &added);
+	if (!r)
+		return -1;
+	if (!added)
+		return *r;
+	if (vm->n == vm->cap) {
+		size_t cap = vm->cap ? 2 * vm->cap : 64;
+		int32_t *id = realloc(vm->id, cap * sizeof *id);
+		if (id)
+			vm->id = id;
+		int32_t *pa = realloc(vm->parent, cap * sizeof *pa);
+		if (pa)
+			vm->parent = pa;
+		int32_t *nx = realloc(vm->next, cap * sizeof *nx);
+		if (nx)
+			vm->next = nx;
+		double *pos = realloc(vm->pos, 3 * cap * sizeof *pos);
+		if (pos)
+			vm->pos = pos;
+		int32_t *dim = realloc(vm->dim, cap * sizeof *dim);
+		if (dim)
+			vm->dim = dim;
+		int32_t *ent = realloc(vm->ent, cap * sizeof *ent);
+		if (ent)
+			vm->ent = ent;
+		int32_t *sz = realloc(vm->size, cap * sizeof *sz);
+		if (sz)
+			vm->size = sz;
+		if (!id || !pa || !nx || !pos || !dim || !ent || !sz)
+			return -1;
+		vm->cap = cap;
+	}
+	int32_t k = (int32_t)vm->n++;
+	vm->id[k] = n, vm->parent[k] = k, vm->next[k] = k, vm->size[k] = 1;
+	memcpy(vm->pos + 3 * (size_t)k, vm->m->xyz + 3 * (size_t)n, 3 * sizeof(double));
+	vm->dim[k] = hex_mesh_node_dim(vm->m, n, &vm->ent[k]);
+	if (hex_vec_push(&vm->touched, k))
+		return -1;
+	return k;
+}
+
+/* Merge the classes of image nodes x and y by the geometric-ownership rule. */
+static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y)
+{
+	int32_t rx = get_rec(vm, x), ry = get_rec(vm, y);
+	if (rx < 0 || ry < 0)
+		return -1;
+	rx = root_rec(vm, rx), ry = root_rec(vm, ry);
+	if (rx == ry)
+		return 0;
+	if (vm->id[ry] < vm->id[rx]) { /* the lowest original id represents the class */
+		int32_t t = rx;
+		rx = ry, ry = t;
+	}
+	double *p = vm->pos + 3 * (size_t)rx, *q = vm->pos + 3 * (size_t)ry;
+	if (vm->dim[ry] < vm->dim[rx]) {
+		memcpy(p, q, 3 * sizeof *p);
+		vm->dim[rx] = vm->dim[ry], vm->ent[rx] = vm->ent[ry];
+	} else if (vm->dim[ry] == vm->dim[rx]) {
+		for (int c = 0; c < 3; c++)
+			p[c] = 0.5 * (p[c] + q[c]);
+	}
+	vm->parent[ry] = rx;
+	int32_t t = vm->next[rx];
+	vm->next[rx] = vm->next[ry], vm->next[ry] = t;
+	vm->size[rx] += vm->size[ry];
+	return 0;
+}
+
+int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8])
+{
+	const int32_t *hn = vm->m->hex + 8 * (size_t)h;
+	int distinct = 0;
+	for (int i = 0; i < 8; i++) {
+		out[i] = vm->rec.n ? hex_vm_find(vm, hn[i]) : hn[i];
+		int dup = 0;
+		for (int j = 0; j < i; j++)
+			dup |= out[j] == out[i];
+		distinct += !dup;
+	}
+	return distinct;
+}
+
+static int push_node_list(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
+{
+	const struct hex_adj *a = vm->a;
+	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++)
+		if (!hex_vm_is_removed(vm, a->list[i]) && hex_vec_push(out, a->list[i]))
+			return -1;
+	return 0;
+}
+
+int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
+{
+	out->n = 0;
+	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
+	if (!r)
+		return push_node_list(vm, n, out);
+	int32_t k0 = root_rec(vm, *r), k = k0;
+	do {
+		if (push_node_list(vm, vm->id[k], out))
+			return -1;
+		k = vm->next[k];
+	} while (k != k0);
+	qsort(out->v, out->n, sizeof *out->v, cmp_i32);
+	size_t u = 0;
+	for (size_t i = 0; i < out->n; i++)
+		if (!u || out->v[i] != out->v[u - 1])
+			out->v[u++] = out->v[i];
+	out->n = u;
+	return 0;
+}
+
+int hex_vm_edge_hexes(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_vec *out)
+{
+	if (hex_vm_node_hexes(vm, x, out))
+		return -1;
+	size_t u = 0;
+	for (size_t i = 0; i < out->n; i++) {
+		int32_t hn[8];
+		hex_vm_hex(vm, out->v[i], hn);
+		if (hex_local_edge(hn, x, y) >= 0)
+			out->v[u++] = out->v[i];
+	}
+	out->n = u;
+	return 0;
+}
+
+int hex_vm_face_hexes(struct hex_vmesh *vm, const int32_t q[4], struct hex_vec *out)
+{
+	if (hex_vm_node_hexes(vm, q[0], out))
+		return -1;
+	size_t u = 0;
+	for (size_t i = 0; i < out->n; i++) {
+		int32_t hn[8];
+		hex_vm_hex(vm, out->v[i], hn);
+		if (hex_local_face(hn, q) >= 0)
+			out->v[u++] = out->v[i];
+	}
+	out->n = u;
+	return 0;
+}
+
+static void sort4(int32_t q[4])
+{
+	for (int i = 1; i < 4; i++)
+		for (int j = i; j > 0 && q[j - 1] > q[j]; j--) {
+			int32_t t = q[j];
+			q[j] = q[j - 1], q[j - 1] = t;
+		}
+}
+
+int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd)
+{
+	struct hex_vec hs = {0}, fh = {0};
+	int32_t faces[2 * 64][4];
+	int nf = 0, nb = 0;
+	if (hex_vm_edge_hexes(vm, x, y, &hs)) {
+		*nhex = 0, *bnd = 0;
+		return -1;
+	}
+	for (size_t i = 0; i < hs.n && i < 64; i++) {
+		int32_t hn[8];
+		hex_vm_hex(vm, hs.v[i], hn);
+		int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
+		for (int f = 0; f < 6; f++) {
+			int hit = 0;
+			for (int c = 0; c < 4; c++)
+				hit += hex_face_nodes[f][c] == lx || hex_face_nodes[f][c] == ly;
+			if (hit != 2)
+				continue;
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[f][c]];
+			int32_t s[4];
+			memcpy(s, q, sizeof s);
+			sort4(s);
+			int dup = 0;
+			for (int j = 0; j < nf && !dup; j++)
+				dup = memcmp(faces[j], s, sizeof s) == 0;
+			if (dup)
+				continue;
+			memcpy(faces[nf++], s, sizeof s);
+			if (hex_vm_face_hexes(vm, q, &fh) == 0 && fh.n == 1)
+				nb++;
+		}
+	}
+	*nhex = (int)hs.n, *bnd = nb;
+	hex_vec_free(&hs);
+	hex_vec_free(&fh);
+	return nf;
+}
+
+/* ---------------------------------------------------------------- steps */
+
+static int same_quad(const int32_t *p, const int32_t *q)
+{
+	int hit = 0;
+	for (int i = 0; i < 4; i++)
+		for (int j = 0; j < 4; j++)
+			hit += p[i] == q[j];
+	return hit == 4;
+}
+
+/* The section opposite image quad q in image hex hn, label for label. */
+static int opposite_section(const int32_t *hn, const int32_t q[4], int32_t out[4])
+{
+	for (int j = 0; j < 4; j++) {
+		int l = hex_local_node(hn, q[j]);
+		if (l < 0)
+			return -1;
+		out[j] = -1;
+		for (int e = 0; e < 12; e++) {
+			int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
+			if (c0 != l && c1 != l)
+				continue;
+			int32_t o = hn[c0 == l ? c1 : c0];
+			if (o != q[0] && o != q[1] && o != q[2] && o != q[3])
+				out[j] = o;
+		}
+		if (out[j] < 0)
+			return -1;
+	}
+	return 0;
+}
+
+#define ID(x) ((long)(x) + 1)
+
+int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step *st,
+                       struct hex_check *c, struct hex_err *err)
+{
+	memset(st, 0, sizeof *st);
+	st->kind = 'c';
+	const struct hex_mesh *m = vm->m;
+	for (int i = 0; i < 4; i++)
+		if (q[i] < 0 || (size_t)q[i] >= m->nnodes)
+			return hex_err_set(err, HEX_EARG, "quad node id %ld out of range", ID(q[i]));
+	struct hex_vec hs = {0}, sec = {0}, hex = {0};
+	struct hex_kmap seen = {0}, nodes = {0};
+	int rc = HEX_OK, added;
+	if (hex_vm_face_hexes(vm, q, &hs))
+		goto nomem;
+	if (hs.n == 0) {
+		rc = hex_err_set(err, HEX_EARG, "nodes %ld,%ld,%ld,%ld are not a quad of the mesh", ID(q[0]),
+		                 ID(q[1]), ID(q[2]), ID(q[3]));
+		goto done;
+	}
+	if (hs.n > 2) {
+		rc = hex_err_set(err, HEX_EARG, "quad %ld,%ld,%ld,%ld is non-manifold (%zu hexes)", ID(q[0]),
+		                 ID(q[1]), ID(q[2]), ID(q[3]), hs.n);
+		goto done;
+	}
+	int32_t h0[8];
+	hex_vm_hex(vm, hs.v[0], h0);
+	for (int i = 0; i < 4; i++)
+		if (hex_local_edge(h0, q[i], q[(i + 1) % 4]) < 0) {
+			rc = hex_err_set(err, HEX_EARG, "quad %ld,%ld,%ld,%ld: nodes are not in cyclic order",
+			                 ID(q[0]), ID(q[1]), ID(q[2]), ID(q[3]));
+			goto done;
+		}
+	int32_t start[2] = {hs.v[0], hs.n == 2 ? hs.v[1] : -1};
+	for (int i = 0; i < 4; i++)
+		if (hex_vec_push(&sec, q[i]))
+			goto nomem;
+	int ring = 0, selfx = 0;
+	for (int dir = 0; dir < 2 && !ring && !selfx && start[dir] >= 0; dir++) {
+		int32_t cur[4], nxt[4], h = start[dir];
+		memcpy(cur, q, sizeof cur);
+		for (;;) {
+			if (!hex_kmap_put(&seen, (uint64_t)h, 0, &added))
+				goto nomem;
+			if (!added) {
+				selfx = 1;
+				check_problem(c, &c->self, "column through quad %ld,%ld,%ld,%ld is self-intersecting (hex %ld visited twice)",
+				              ID(q[0]), ID(q[1]), ID(q[2]), ID(q[3]), ID(h));
+				break;
+			}
+			int32_t hn[8];
+			hex_vm_hex(vm, h, hn);
+			if (hex_vec_push(&hex, h) || opposite_section(hn, cur, nxt))
+				goto nomem;
+			if (same_quad(nxt, q)) {
+				ring = 1;
+				break;
+			}
+			for (int i = 0; i < 4; i++)
+				if (hex_vec_push(&sec, nxt[i]))
+					goto nomem;
+			if (hex_vm_face_hexes(vm, nxt, &hs))
+				goto nomem;
+			if (hs.n != 2)
+				break;
+			h = hs.v[0] == h ? hs.v[1] : hs.v[0];
+			memcpy(cur, nxt, sizeof cur);
+		}
+	}
+	/* Self-touching: a node in two sections. */
+	for (size_t i = 0; i < sec.n; i++) {
+		if (!hex_kmap_put(&nodes, (uint64_t)sec.v[i], 0, &added))
+			goto nomem;
+		if (!added && !selfx) {
+			check_problem(c, &c->self, "column through quad %ld,%ld,%ld,%ld is self-touching (node %ld in two cross-sections)",
+			              ID(q[0]), ID(q[1]), ID(q[2]), ID(q[3]), ID(sec.v[i]));
+			break;
+		}
+	}
+	for (size_t k = 0; k + 3 < sec.n; k += 4)
+		if (hex_vec_push(&st->pair, sec.v[k]) || hex_vec_push(&st->pair, sec.v[k + 2]))
+			goto nomem;
+	st->remove = hex, hex.v = NULL;
+	goto done;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a column");
+done:
+	hex_vec_free(&hs);
+	hex_vec_free(&sec);
+	hex_vec_free(&hex);
+	hex_kmap_free(&seen);
+	hex_kmap_free(&nodes);
+	if (rc)
+		hex_step_free(st);
+	return rc;
+}
+
+int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_step *st,
+                      struct hex_check *c, struct hex_err *err)
+{
+	memset(st, 0, sizeof *st);
+	st->kind = 'e';
+	const struct hex_mesh *m = vm->m;
+	if (x < 0 || y < 0 || (size_t)x >= m->nnodes || (size_t)y >= m->nnodes)
+		return hex_err_set(err, HEX_EARG, "edge %ld,%ld: node id out of range", ID(x), ID(y));
+	struct hex_vec hs = {0}, fh = {0}, cls = {0};
+	struct hex_kmap edges = {0}, hexes = {0}, nodes = {0};
+	int rc = HEX_OK, added, selfx = 0;
+	if (hex_vm_edge_hexes(vm, x, y, &hs))
+		goto nomem;
+	if (x == y || hs.n == 0) {
+		rc = hex_err_set(err, HEX_EARG, "nodes %ld and %ld are not joined by a hex edge", ID(x), ID(y));
+		goto done;
+	}
+	if (!hex_kmap_put(&edges, hex_edge_key(x, y), 0, &added) || hex_vec_push(&st->pair, x) ||
+	    hex_vec_push(&st->pair, y))
+		goto nomem;
+	for (size_t qi = 0; qi < st->pair.n / 2; qi++) {
+		int32_t u = st->pair.v[2 * qi], v = st->pair.v[2 * qi + 1];
+		if (hex_vm_edge_hexes(vm, u, v, &hs))
+			goto nomem;
+		for (size_t i = 0; i < hs.n; i++) {
+			int32_t hn[8];
+			hex_vm_hex(vm, hs.v[i], hn);
+			int k = hex_edge_class[hex_local_edge(hn, u, v)];
+			int32_t *hv = hex_kmap_put(&hexes, (uint64_t)hs.v[i], k, &added);
+			if (!hv)
+				goto nomem;
+			if (!added) {
+				if (*hv != k && !selfx) {
+					selfx = 1;
+					check_problem(c, &c->self, "sheet through edge %ld,%ld is self-intersecting (hex %ld crossed twice)",
+					              ID(x), ID(y), ID(hs.v[i]));
+				}
+				continue;
+			}
+			if (hex_vec_push(&st->remove, hs.v[i]) || hex_vec_push(&cls, k))
+				goto nomem;
+			for (int e = 0; e < 12; e++) {
+				if (hex_edge_class[e] != k)
+					continue;
+				int32_t p = hn[hex_edge_nodes[e][0]], r = hn[hex_edge_nodes[e][1]];
+				if (!hex_kmap_put(&edges, hex_edge_key(p, r), 0, &added))
+					goto nomem;
+				if (added && (hex_vec_push(&st->pair, p < r ? p : r) || hex_vec_push(&st->pair, p < r ? r : p)))
+					goto nomem;
+			}
+		}
+	}
+	for (size_t i = 0; i < st->pair.n && !selfx; i++) {
+		int32_t *cnt = hex_kmap_put(&nodes, (uint64_t)st->pair.v[i], 0, &added);
+		if (!cnt)
+			goto nomem;
+		if (++*cnt == 2)
+			check_problem(c, &c->self, "sheet through edge %ld,%ld is self-touching (node %ld on two sheet edges)",
+			              ID(x), ID(y), ID(st->pair.v[i]));
+	}
+	/* Pinch: a sheet hex whose two side faces (those without a sheet edge) are both on the
+	 * boundary would merge two boundary surfaces. */
+	for (size_t i = 0; i < st->remove.n; i++) {
+		int32_t hn[8];
+		hex_vm_hex(vm, st->remove.v[i], hn);
+		int nb = 0;
+		for (int f = 0; f < 6; f++) {
+			if (face_has_class(f, cls.v[i]))
+				continue;
+			int32_t q[4];
+			for (int j = 0; j < 4; j++)
+				q[j] = hn[hex_face_nodes[f][j]];
+			if (hex_vm_face_hexes(vm, q, &fh))
+				goto nomem;
+			nb += fh.n == 1;
+		}
+		if (nb == 2)
+			check_problem(c, &c->pinches, "sheet through edge %ld,%ld pinches: hex %ld has both side faces on the boundary",
+			              ID(x), ID(y), ID(st->remove.v[i]));
+	}
+	goto done;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a sheet");
+done:
+	hex_vec_free(&hs);
+	hex_vec_free(&fh);
+	hex_vec_free(&cls);
+	hex_kmap_free(&edges);
+	hex_kmap_free(&hexes);
+	hex_kmap_free(&nodes);
+	if (rc)
+		hex_step_free(st);
+	return rc;
+}
+
+static const char *dim_name(int d)
+{
+	return d == 0 ? "vertex" : d == 1 ? "curve" : d == 2 ? "surface" : "volume";
+}
+
+/* Hash of a sorted 8-tuple. */
+static uint64_t key8(const int32_t s[8])
+{
+	uint64_t h = 0x9e3779b97f4a7c15ULL;
+	for (int i = 0; i < 8; i++)
+		h = mix(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
+	return h;
+}
+
+static void sort8(int32_t s[8])
+{
+	for (int i = 1; i < 8; i++)
+		for (int j = i; j > 0 && s[j - 1] > s[j]; j--) {
+			int32_t t = s[j];
+			s[j] = s[j - 1], s[j - 1] = t;
+		}
+}
+
+int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_check *c,
+                 struct hex_err *err)
+{
+	struct hex_kmap cnt = {0}, thex = {0}, tedge = {0}, dup = {0};
+	struct hex_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
+	int added, rc = HEX_OK;
+	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
+	for (size_t i = 0; i < st->pair.n; i += 2) {
+		int32_t x = st->pair.v[i], y = st->pair.v[i + 1];
+		if (x == y) {
+			check_problem(c, &c->degenerate, "nodes of a merged pair are already the same node %ld", ID(x));
+			continue;
+		}
+		for (int j = 0; j < 2; j++) {
+			int32_t *k = hex_kmap_put(&cnt, (uint64_t)st->pair.v[i + j], 0, &added);
+			if (!k)
+				goto nomem;
+			if (++*k == 2)
+				check_problem(c, &c->groups, "node %ld would merge with more than one node", ID(st->pair.v[i + j]));
+		}
+		int32_t ex, ey;
+		int dx = hex_vm_dim(vm, x, &ex), dy = hex_vm_dim(vm, y, &ey);
+		if (dx == 0 && dy == 0)
+			check_problem(c, &c->geometry, "nodes %ld and %ld would merge two vertices", ID(x), ID(y));
+		else if (dx == dy && (dx == 1 || dx == 2) && ex != ey)
+			check_problem(c, &c->geometry, "nodes %ld and %ld would merge two different %ss (%ld and %ld)",
+			              ID(x), ID(y), dim_name(dx), (long)ex, (long)ey);
+	}
+	for (size_t i = 0; i < st->remove.n; i++)
+		if (!hex_kmap_put(&vm->removed, (uint64_t)st->remove.v[i], 0, &added))
+			goto nomem;
+	for (size_t i = 0; i < st->pair.n; i += 2)
+		if (st->pair.v[i] != st->pair.v[i + 1] && vm_union(vm, st->pair.v[i], st->pair.v[i + 1]))
+			goto nomem;
+	/* The touched region: surviving hexes on merged nodes; edges of those and of the
+	 * removed hexes. */
+	for (size_t i = 0; i < st->pair.n; i++)
+		if (hex_vec_push(&roots, hex_vm_find(vm, st->pair.v[i])))
+			goto nomem;
+	for (size_t i = 0; i < roots.n; i++) {
+		if (!hex_kmap_put(&cnt, (uint64_t)roots.v[i] | (1ULL << 40), 0, &added))
+			goto nomem;
+		if (!added)
+			continue;
+		if (hex_vm_node_hexes(vm, roots.v[i], &hs))
+			goto nomem;
+		for (size_t j = 0; j < hs.n; j++) {
+			if (!hex_kmap_put(&thex, (uint64_t)hs.v[j], 0, &added))
+				goto nomem;
+			if (added && hex_vec_push(&hl, hs.v[j]))
+				goto nomem;
+		}
+	}
+	qsort(hl.v, hl.n, sizeof *hl.v, cmp_i32);
+	size_t nsurv = hl.n;
+	for (size_t i = 0; i < st->remove.n; i++)
+		if (hex_vec_push(&hl, st->remove.v[i]))
+			goto nomem;
+	for (size_t i = 0; i < hl.n; i++) {
+		int32_t hn[8];
+		int nd = hex_vm_hex(vm, hl.v[i], hn);
+		for (int e = 0; e < 12; e++) {
+			int32_t p = hn[hex_edge_nodes[e][0]], r = hn[hex_edge_nodes[e][1]];
+			if (p == r)
+				continue;
+			if (!hex_kmap_put(&tedge, hex_edge_key(p, r), 0, &added))
+				goto nomem;
+			if (added && (hex_vec_push(&edges, p) || hex_vec_push(&edges, r)))
+				goto nomem;
+		}
+		if (i >= nsurv)
+			continue;
+		if (nd != 8) {
+			check_problem(c, &c->degenerate, "hex %ld would have only %d distinct nodes", ID(hl.v[i]), nd);
+			continue;
+		}
+		int32_t s[8];
+		memcpy(s, hn, sizeof s);
+		sort8(s);
+		int32_t *d = hex_kmap_put(&dup, key8(s), hl.v[i], &added);
+		if (!d)
+			goto nomem;
+		if (!added) {
+			int32_t o[8];
+			hex_vm_hex(vm, *d, o);
+			sort8(o);
+			if (memcmp(o, s, sizeof s) == 0)
+				check_problem(c, &c->duplicates, "hexes %ld and %ld would have the same nodes", ID(*d), ID(hl.v[i]));
+		}
+		int32_t nb[6];
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4];
+			for (int j = 0; j < 4; j++)
+				q[j] = hn[hex_face_nodes[f][j]];
+			if (hex_vm_face_hexes(vm, q, &fh))
+				goto nomem;
+			nb[f] = -1;
+			if (fh.n > 2)
+				check_problem(c, &c->nonmanifold_faces, "face %ld,%ld,%ld,%ld would be shared by %zu hexes",
+				              ID(q[0]), ID(q[1]), ID(q[2]), ID(q[3]), fh.n);
+			else if (fh.n == 2)
+				nb[f] = fh.v[0] == hl.v[i] ? fh.v[1] : fh.v[0];
+			for (int g = 0; g < f; g++)
+				if (nb[f] >= 0 && nb[g] == nb[f] && hl.v[i] < nb[f])
+					check_problem(c, &c->face_doublets, "hexes %ld and %ld would share two faces (face doublet)",
+					              ID(hl.v[i]), ID(nb[f]));
+		}
+	}
+	for (size_t i = 0; i < edges.n; i += 2) {
+		int nh, nb;
+		int nf = hex_vm_edge_valence(vm, edges.v[i], edges.v[i + 1], &nh, &nb);
+		if (nf < 0)
+			goto nomem;
+		if (nh == 0)
+			continue;
+		if (nb != 0 && nb != 2)
+			check_problem(c, &c->nonmanifold_edges, "edge %ld,%ld would be non-manifold (%d faces, %d hexes)",
+			              ID(edges.v[i]), ID(edges.v[i + 1]), nf, nh);
+		else if (nb == 0 && nh < 3)
+			check_problem(c, &c->edge_doublets, "interior edge %ld,%ld would have %d faces (doublet)",
+			              ID(edges.v[i]), ID(edges.v[i + 1]), nf);
+	}
+	goto done;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory applying a step");
+done:
+	hex_kmap_free(&cnt);
+	hex_kmap_free(&thex);
+	hex_kmap_free(&tedge);
+	hex_kmap_free(&dup);
+	hex_vec_free(&hl);
+	hex_vec_free(&hs);
+	hex_vec_free(&fh);
+	hex_vec_free(&roots);
+	hex_vec_free(&edges);
+	return rc;
+}
+
+int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_err *err)
+{
+	size_t nn = m->nnodes, nh = m->nhexes;
+	int32_t *nmap = malloc((nn + 1) * sizeof *nmap), *hmap = malloc((nh + 1) * sizeof *hmap);
+	struct hex_kmap orphan = {0};
+	struct hex_vec hs = {0};
+	int added, rc = HEX_OK;
+	if (!nmap || !hmap)
+		goto nomem;
+	/* Nodes left without any hex (every hex around them removed) are dropped. */
+	for (size_t i = 0; i < vm->removed.cap; i++) {
+		if (vm->removed.key[i] == UINT64_MAX)
+			continue;
+		int32_t hn[8];
+		hex_vm_hex(vm, (int32_t)vm->removed.key[i], hn);
+		for (int k = 0; k < 8; k++) {
+			if (hex_vm_node_hexes(vm, hn[k], &hs))
+				goto nomem;
+			if (hs.n == 0 && !hex_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
+				goto nomem;
+		}
+	}
+	/* Merged classes: position and classification of the root, node fields averaged. */
+	struct hex_section *geo = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+	for (size_t t = 0; t < vm->touched.n; t++) {
+		int32_t k = vm->touched.v[t];
+		if (vm->parent[k] != k || vm->size[k] < 2)
+			continue;
+		int32_t r = vm->id[k];
+		memcpy(m->xyz + 3 * (size_t)r, vm->pos + 3 * (size_t)k, 3 * sizeof(double));
+		if (geo && geo->attach == HEX_ATTACH_NODE && geo->type == HEX_I32 && geo->ncomp >= 2 &&
+		    geo->count == nn) {
+			geo->i32[(size_t)geo->ncomp * r] = vm->dim[k];
+			geo->i32[(size_t)geo->ncomp * r + 1] = vm->ent[k];
+		}
+		for (size_t s = 0; s < m->nsections; s++) {
+			struct hex_section *sec = &m->sections[s];
+			if (sec->attach != HEX_ATTACH_NODE || sec->type != HEX_F64 || sec->count != nn)
+				continue;
+			size_t nc = (size_t)sec->ncomp;
+			for (size_t cpt = 0; cpt < nc; cpt++) {
+				double sum = 0;
+				int32_t j = k;
+				do {
+					sum += sec->f64[nc * (size_t)vm->id[j] + cpt];
+					j = vm->next[j];
+				} while (j != k);
+				sec->f64[nc * (size_t)r + cpt] = sum / vm->size[k];
+			}
+		}
+	}
+	for (size_t i = 0; i < nn; i++)
+		nmap[i] = (int32_t)i;
+	for (size_t t = 0; t < vm->touched.n; t++) {
+		int32_t k = vm->touched.v[t];
+		nmap[vm->id[k]] = vm->id[root_rec(vm, k)];
+	}
+	int32_t cnt = 0;
+	for (size_t i = 0; i < nn; i++) {
+		if (nmap[i] == (int32_t)i)
+			nmap[i] = hex_kmap_get(&orphan, (uint64_t)i) ? -1 : cnt++;
+		else
+			nmap[i] = nmap[nmap[i]];
+	}
+	int32_t hc = 0;
+	for (size_t h = 0; h < nh; h++)
+		hmap[h] = hex_vm_is_removed(vm, (int32_t)h) ? -1 : hc++;
+	rc = hex_mesh_renumber(m, nmap, (size_t)cnt, hmap, (size_t)hc, err);
+	goto done;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
+done:
+	free(nmap);
+	free(hmap);
+	hex_kmap_free(&orphan);
+	hex_vec_free(&hs);
+	return rc;
+}
+
+/* ---------------------------------------------------------------- public operations */
+
+/* Run the requested steps on one overlay, refusing at the first problem, then commit. */
+static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
+                     struct hex_err *err)
+{
+	struct hex_adj a;
+	int rc = hex_mesh_check_basic(m, "input", err);
+	if (rc)
+		return rc;
+	if ((rc = hex_adj_build(&a, m, err)))
+		return rc;
+	struct hex_vmesh vm;
+	hex_vm_init(&vm, m, &a);
+	size_t nc = which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0;
+	size_t ne = which & HEX_LAYOUT_EXTRACT ? l->nextract : 0;
+	for (size_t i = 0; i < nc + ne && !rc; i++) {
+		struct hex_step st;
+		struct hex_check c = {0};
+		char where[64] = "";
+		if (i < nc) {
+			int32_t q[4];
+			for (int j = 0; j < 4; j++)
+				q[j] = hex_vm_find(&vm, l->collapse[4 * i + j]);
+			if (!single)
+				snprintf(where, sizeof where, "collapse record %zu: ", i + 1);
+			rc = hex_vm_column_step(&vm, q, &st, &c, err);
+		} else {
+			size_t k = i - nc;
+			if (!single)
+				snprintf(where, sizeof where, "extract record %zu: ", k + 1);
+			rc = hex_vm_sheet_step(&vm, hex_vm_find(&vm, l->extract[2 * k]),
+			                       hex_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, err);
+		}
+		if (rc) {
+			if (*where) {
+				char msg[sizeof err->msg];
+				snprintf(msg, sizeof msg, "%s", err->msg);
+				hex_err_set(err, rc, "%s%s", where, msg);
+			}
+			break;
+		}
+		if (!c.problem)
+			rc = hex_vm_apply(&vm, &st, &c, err);
+		hex_step_free(&st);
+		if (!rc && c.problem)
+			rc = hex_err_set(err, HEX_EREFUSED, "%s%s", where, c.msg);
+	}
+	if (!rc)
+		rc = hex_vm_commit(&vm, m, err);
+	hex_vm_free(&vm);
+	hex_adj_free(&a);
+	return rc;
+}
+
+int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned which,
+                     struct hex_err *err)
+{
+	return run_steps(m, l, which, 0, err);
+}
+
+int hex_collapse_column(struct hex_mesh *m, const int32_t q[4], struct hex_err *err)
+{
+	int32_t c[4] = {q[0], q[1], q[2], q[3]};
+	struct hex_layout l = {1, 0, c, NULL};
+	return run_steps(m, &l, HEX_LAYOUT_COLLAPSE, 1, err);
+}
+
+int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err *err)
+{
+	int32_t e[2] = {n0, n1};
+	struct hex_layout l = {0, 1, NULL, e};
+	return run_steps(m, &l, HEX_LAYOUT_EXTRACT, 1, err);
+}
+
+/* ---------------------------------------------------------------- layout sections */
+
+static int read_part(const struct hex_mesh *m, const char *kw, int ncomp, int32_t **out,
+                     size_t *n, struct hex_err *err)
+{
+	*out = NULL, *n = 0;
+	const struct hex_section *s = hex_mesh_find(m, kw, NULL);
+	if (!s)
+		return HEX_OK;
+	if (s->attach != HEX_ATTACH_NODEID || s->type != HEX_I32 || s->ncomp != ncomp)
+		return hex_err_set(err, HEX_EDATA, "section %s: want nodeid i32x%d records", kw, ncomp);
+	*out = malloc((s->count * (size_t)ncomp + 1) * sizeof **out);
+	if (!*out)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory reading the layout");
+	for (size_t i = 0; i < s->count * (size_t)ncomp; i++) {
+		if (s->i32[i] < 0 || (size_t)s->i32[i] >= m->nnodes) {
+			free(*out);
+			*out = NULL;
+			return hex_err_set(err, HEX_EDATA, "section %s record %zu: node id %ld out of range", kw,
+			                   i / (size_t)ncomp + 1, ID(s->i32[i]));
+		}
+		(*out)[i] = s->i32[i];
+	}
+	*n = s->count;
+	return HEX_OK;
+}
+
+int hex_layout_from_mesh(const struct hex_mesh *m, struct hex_layout *l, struct hex_err *err)
+{
+	memset(l, 0, sizeof *l);
+	int rc = read_part(m, HEX_SEC_COLLAPSE, 4, &l->collapse, &l->ncollapse, err);
+	if (!rc)
+		rc = read_part(m, HEX_SEC_EXTRACT, 2, &l->extract, &l->nextract, err);
+	if (rc)
+		hex_layout_free(l);
+	return rc;
+}
+
+static int write_part(struct hex_mesh *m, const char *kw, int ncomp, const int32_t *v, size_t n,
+                      struct hex_err *err)
+{
+	struct hex_section *s;
+	while ((s = hex_mesh_find(m, kw, NULL)))
+		hex_mesh_remove_section(m, s);
+	if (!n)
+		return HEX_OK;
+	s = hex_mesh_add_section(m, kw, "-", HEX_ATTACH_NODEID, HEX_I32, ncomp, n);
+	if (!s)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory writing the layout");
+	memcpy(s->i32, v, n * (size_t)ncomp * sizeof *v);
+	return HEX_OK;
+}
+
+int hex_layout_to_mesh(struct hex_mesh *m, const struct hex_layout *l, struct hex_err *err)
+{
+	int rc = write_part(m, HEX_SEC_COLLAPSE, 4, l->collapse, l->ncollapse, err);
+	if (!rc)
+		rc = write_part(m, HEX_SEC_EXTRACT, 2, l->extract, l->nextract, err);
+	return rc;
+}
+
+void hex_layout_free(struct hex_layout *l)
+{
+	free(l->collapse);
+	free(l->extract);
+	memset(l, 0, sizeof *l);
+}

@@ -1,0 +1,95 @@
+/* ops_impl.h - internal to libhex: the virtual mesh shared by column collapse, sheet
+ * extraction (ops.c) and edge-valence prediction (predict.c).
+ *
+ * A topology step is a node merge map plus a set of removed hexes.  Steps are applied to an
+ * overlay of the unchanged mesh: a union-find over the touched nodes only and a hash set of
+ * removed hexes.  The image mesh (every node replaced by its class representative, removed
+ * hexes skipped) is queried locally through the node-to-hex adjacency of the original mesh,
+ * so a whole layout can be found, checked and predicted step by step at a cost proportional
+ * to the touched region, and carried out with one renumbering at the end. */
+#ifndef HEX_OPS_IMPL_H
+#define HEX_OPS_IMPL_H
+
+#include "hex.h"
+
+/* Open-addressing map of 64-bit keys to int32 values. */
+struct hex_kmap {
+	uint64_t *key;
+	int32_t *val;
+	size_t cap, n;
+};
+int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added);
+int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key);
+void hex_kmap_free(struct hex_kmap *s);
+uint64_t hex_edge_key(int32_t a, int32_t b);
+
+/* Growable int32 vector. */
+struct hex_vec {
+	int32_t *v;
+	size_t n, cap;
+};
+int hex_vec_push(struct hex_vec *v, int32_t x);
+void hex_vec_free(struct hex_vec *v);
+
+/* One step: merged node pairs (image ids at the time of the step) and removed hexes. */
+struct hex_step {
+	struct hex_vec pair;   /* 2 per merged pair */
+	struct hex_vec remove; /* removed hex ids */
+	int kind;              /* 'c' column collapse, 'e' sheet extraction */
+};
+void hex_step_free(struct hex_step *s);
+
+/* What the local checks found (counts) and the first problem as a message. */
+struct hex_check {
+	size_t degenerate, duplicates, nonmanifold_faces, face_doublets, edge_doublets;
+	size_t nonmanifold_edges, pinches, groups, geometry, self;
+	int problem;   /* any of the above */
+	char msg[512]; /* first problem, 1-based ids of the input stream */
+};
+
+struct hex_vmesh {
+	const struct hex_mesh *m;
+	const struct hex_adj *a;
+	struct hex_kmap rec; /* touched original node -> record */
+	size_t n, cap;
+	int32_t *id, *parent, *next; /* per record: original id, parent record, circular members */
+	double *pos;                 /* per record, valid at roots: class position */
+	int32_t *dim, *ent;          /* per record, valid at roots: classification */
+	int32_t *size;               /* per record, valid at roots: members */
+	struct hex_kmap removed;     /* removed hex ids */
+	struct hex_vec touched;      /* records touched, in order (for commit) */
+	struct hex_vec tmp;          /* scratch */
+};
+
+int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a);
+void hex_vm_free(struct hex_vmesh *vm);
+int32_t hex_vm_find(struct hex_vmesh *vm, int32_t n);
+int hex_vm_is_removed(const struct hex_vmesh *vm, int32_t h);
+/* Image nodes of hex h; returns the number of distinct ones. */
+int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8]);
+/* Surviving hexes around image node n / edge (x,y) / quad q, ascending, into out (reset). */
+int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out);
+int hex_vm_edge_hexes(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_vec *out);
+int hex_vm_face_hexes(struct hex_vmesh *vm, const int32_t q[4], struct hex_vec *out);
+/* Valence of image edge (x,y): faces returned, *nhex hexes, *bnd boundary faces around it
+ * (0 interior, 2 manifold boundary, anything else non-manifold). */
+int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd);
+int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent);
+
+/* Build the step of a column collapse through image quad q (merging q[0] with q[2]) or of a
+ * sheet extraction through image edge (x,y).  Shape problems (self-intersecting,
+ * self-touching, pinch) are recorded in c; argument errors return a status. */
+int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step *st,
+                       struct hex_check *c, struct hex_err *err);
+int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_step *st,
+                      struct hex_check *c, struct hex_err *err);
+/* Apply the step to the overlay: geometric tests of every pair, merge groups of more than two
+ * nodes, the unions with the ownership rule for position and classification, the removals,
+ * then the local validity checks of the result.  Problems are counted in c. */
+int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_check *c,
+                 struct hex_err *err);
+/* Carry the overlay out on the mesh: merged positions and classification, node fields
+ * averaged over the merged nodes, removed hexes and orphan nodes dropped, one renumbering. */
+int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_err *err);
+
+#endif
