@@ -891,7 +891,7 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
                      struct hex_err *err)
 {
 	struct hex_adj a;
-	int rc = hex_mesh_check_basic(m, "input", err);
+	int rc = hex_mesh_check_basic(m, "mesh", err);
 	if (rc)
 		return rc;
 	if ((rc = hex_adj_build(&a, m, err)))
@@ -919,6 +919,8 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 			                       hex_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, err);
 		}
 		if (rc) {
+			if (rc == HEX_EARG && !single)
+				rc = HEX_EDATA; /* a stale record is bad data in the stream, not bad usage */
 			if (*where) {
 				char msg[sizeof err->msg];
 				snprintf(msg, sizeof msg, "%s", err->msg);

@@ -1,0 +1,82 @@
+/* hexcollapse - collapse hex columns (dual chords): one through a quad, or the layout's. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: hexcollapse [--quad A,B,C,D [--merge A,C | --merge B,D]] [-a | -b] [-o FILE] [FILE]\n");
+}
+
+static const struct opt opts[] = {
+	{"quad", 'q', 1, 'q'}, {"merge", 'm', 1, 'm'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'},
+	{"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
+
+int main(int argc, char **argv)
+{
+	tool_init("hexcollapse");
+	struct {
+		int32_t quad[4];   /* --quad A,B,C,D (1-based), default: the stream's collapse records */
+		int32_t merge[2];  /* --merge A,C or B,D: the diagonal merged, default A,C */
+		int have_quad, have_merge;
+		int variant;       /* -a text / -b binary, default the input's variant */
+		const char *out;   /* -o FILE, default stdout */
+		const char *in;    /* FILE operand, default stdin */
+	} o = {{0}, {0}, 0, 0, -1, NULL, NULL};
+	struct optstate st = {argc, argv, 0, NULL};
+	for (int c; (c = opt_next(&st, opts, usage));) {
+		switch (c) {
+		case 'q': parse_ids(st.arg, o.quad, 4, "quad"); o.have_quad = 1; break;
+		case 'm': parse_ids(st.arg, o.merge, 2, "merge"); o.have_merge = 1; break;
+		case 'a': o.variant = HEX_TEXT_VARIANT; break;
+		case 'b': o.variant = HEX_BINARY_VARIANT; break;
+		case 'o': o.out = st.arg; break;
+		case 'h': usage(stdout); return EXIT_OK;
+		case 'V': printf("hexcollapse %s\n", hex_version()); return EXIT_OK;
+		}
+	}
+	if (st.ind < argc)
+		o.in = argv[st.ind++];
+	if (st.ind < argc)
+		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind]);
+	if (o.have_merge && !o.have_quad)
+		die(EXIT_USAGE, "--merge needs --quad");
+	int32_t q[4];
+	memcpy(q, o.quad, sizeof q);
+	if (o.have_merge) {
+		int32_t x = o.merge[0], y = o.merge[1];
+		int ac = (x == q[0] && y == q[2]) || (x == q[2] && y == q[0]);
+		int bd = (x == q[1] && y == q[3]) || (x == q[3] && y == q[1]);
+		if (!ac && !bd)
+			die(EXIT_USAGE, "--merge %ld,%ld is not a diagonal of the quad (want A,C or B,D)",
+			    (long)x + 1, (long)y + 1);
+		if (bd) /* rotate so the merged diagonal is labels 0 and 2 */
+			q[0] = o.quad[1], q[1] = o.quad[2], q[2] = o.quad[3], q[3] = o.quad[0];
+	}
+	struct hex_mesh *m = read_input(o.in);
+	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
+	struct hex_err err = {0};
+	if (hex_mesh_check_basic(m, name, &err))
+		die(EXIT_FAIL, "%s", err.msg);
+	int rc;
+	if (o.have_quad) {
+		rc = hex_collapse_column(m, q, &err);
+	} else {
+		struct hex_layout l;
+		if ((rc = hex_layout_from_mesh(m, &l, &err)) == HEX_OK) {
+			rc = hex_layout_apply(m, &l, HEX_LAYOUT_COLLAPSE, &err);
+			hex_layout_free(&l);
+		}
+		struct hex_section *s;
+		while (!rc && (s = hex_mesh_find(m, HEX_SEC_COLLAPSE, NULL)))
+			hex_mesh_remove_section(m, s);
+	}
+	if (rc)
+		die(rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
+	if (hex_mesh_add_history(m, "hexcollapse", argc, argv))
+		die(EXIT_FAIL, "out of memory");
+	write_output(m, output_variant(o.variant, m), o.out);
+	hex_mesh_free(m);
+	return EXIT_OK;
+}
