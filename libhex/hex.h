@@ -369,6 +369,48 @@ int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 
 /* ------------------------------------------------------------------ prediction and layout */
 
+/* Edge-valence prediction of a layout without changing the mesh (hexpredict).  Every step is
+ * found on the image mesh of the earlier ones (a virtual node union-find plus removed hexes),
+ * so the cost is proportional to the touched edges plus one adjacency build. */
+#define HEX_SEC_PREDICTION "prediction"               /* edge i32x5: a, b, faces, hexes, boundary */
+#define HEX_SEC_PREDICTED_VALENCE "predicted_valence" /* global i32x3: class, valence, count */
+#define HEX_BAND_LO_DEFAULT 72.0   /* boundary edges: material angle per hex, degrees */
+#define HEX_BAND_HI_DEFAULT 120.0
+struct hex_predict_opts {
+	int interior_lo, interior_hi; /* accepted interior valence, default 3..5 */
+	double band_lo, band_hi;      /* accepted boundary angle per hex (dihedral / hexes) */
+};
+void hex_predict_defaults(struct hex_predict_opts *o);
+
+/* One edge the layout touches, named by the pre-layout ids of its merged end nodes (the
+ * lowest id of each merged group, which the renumbering tools map onto the surviving node). */
+struct hex_pred_edge {
+	int32_t a, b;
+	int faces, hexes, boundary; /* exact prediction (merge map, ALGORITHMS 3.5) */
+	int before_faces, before_hexes; /* of the original edge a-b, -1 when it is new */
+	int thesis_faces;           /* equations 3-1..3-3 in sequence, -1 where undefined */
+	int merged;                 /* results from merging two or more edges */
+	double angle;               /* boundary: material dihedral angle (degrees), else 0 */
+	int bad;                    /* fails the acceptance test */
+};
+struct hex_prediction {
+	size_t nedges;
+	struct hex_pred_edge *edges; /* ascending (a, b) */
+	struct hex_valence before, after; /* whole-mesh histograms, hex_valence_count binning */
+	size_t rejected;      /* edges failing the acceptance test */
+	size_t disagreements; /* thesis formula != exact, where the formula is defined */
+	size_t thesis_undefined;
+	size_t doublets, pinches, groups, invalid; /* predicted problems (invalid: everything else) */
+	int accepted;
+	char msg[512];        /* first problem or rejected edge, 1-based ids */
+};
+int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const struct hex_predict_opts *o,
+                struct hex_prediction *p, struct hex_err *err);
+void hex_prediction_free(struct hex_prediction *p);
+/* Replace the prediction sections: every edge whose valence changes or that results from a
+ * merge, and the predicted whole-mesh histogram. */
+int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, struct hex_err *err);
+
 /* ------------------------------------------------------------------ foreign formats */
 
 /* ------------------------------------------------------------------ smoothing */

@@ -1,0 +1,491 @@
+/* Edge-valence prediction of a coarsening layout: the thesis equations 3-1..3-3 applied in
+ * sequence, and the exact merge-map predictor of ALGORITHMS.md 3.5, both on the virtual
+ * overlay of ops_impl.h.  The mesh is never changed. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ops_impl.h"
+
+#define ID(x) ((long)(x) + 1)
+
+void hex_predict_defaults(struct hex_predict_opts *o)
+{
+	o->interior_lo = 3, o->interior_hi = 5;
+	o->band_lo = HEX_BAND_LO_DEFAULT, o->band_hi = HEX_BAND_HI_DEFAULT;
+}
+
+void hex_prediction_free(struct hex_prediction *p)
+{
+	free(p->edges);
+	p->edges = NULL, p->nedges = 0;
+}
+
+static void note(struct hex_prediction *p, const char *msg)
+{
+	if (!p->msg[0])
+		snprintf(p->msg, sizeof p->msg, "%s", msg);
+}
+
+static void vm_pos(struct hex_vmesh *vm, int32_t n, double out[3])
+{
+	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
+	if (r) {
+		int32_t k = *r;
+		while (vm->parent[k] != k)
+			k = vm->parent[k];
+		memcpy(out, vm->pos + 3 * (size_t)k, 3 * sizeof *out);
+	} else
+		memcpy(out, vm->m->xyz + 3 * (size_t)n, 3 * sizeof *out);
+}
+
+/* The material angle at image edge (x,y): the sum of the hexes' dihedral angles there. */
+static double edge_angle(struct hex_vmesh *vm, int32_t x, int32_t y, const struct hex_vec *hs)
+{
+	double px[3], py[3], t[3], len = 0, sum = 0;
+	vm_pos(vm, x, px);
+	vm_pos(vm, y, py);
+	for (int c = 0; c < 3; c++)
+		t[c] = py[c] - px[c], len += t[c] * t[c];
+	len = sqrt(len);
+	if (!(len > 0))
+		return 0;
+	for (int c = 0; c < 3; c++)
+		t[c] /= len;
+	for (size_t i = 0; i < hs->n; i++) {
+		int32_t hn[8];
+		hex_vm_hex(vm, hs->v[i], hn);
+		int lx = hex_local_node(hn, x);
+		double w[2][3];
+		int k = 0;
+		for (int e = 0; e < 12 && k < 2; e++) {
+			int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
+			if (c0 != lx && c1 != lx)
+				continue;
+			int32_t o = hn[c0 == lx ? c1 : c0];
+			if (o == y)
+				continue;
+			double po[3], d = 0;
+			vm_pos(vm, o, po);
+			for (int c = 0; c < 3; c++)
+				w[k][c] = po[c] - px[c], d += w[k][c] * t[c];
+			for (int c = 0; c < 3; c++)
+				w[k][c] -= d * t[c];
+			k++;
+		}
+		if (k < 2)
+			continue;
+		double dot = 0, n0 = 0, n1 = 0;
+		for (int c = 0; c < 3; c++)
+			dot += w[0][c] * w[1][c], n0 += w[0][c] * w[0][c], n1 += w[1][c] * w[1][c];
+		if (n0 > 0 && n1 > 0) {
+			double cs = dot / sqrt(n0 * n1);
+			sum += acos(cs > 1 ? 1 : cs < -1 ? -1 : cs) * (180.0 / 3.14159265358979323846);
+		}
+	}
+	return sum;
+}
+
+static void hist_add(struct hex_valence *v, int nhex, int bnd, int sign)
+{
+	size_t s = sign > 0 ? 1 : (size_t)-1;
+	if (bnd == 0) {
+		v->interior[nhex < HEX_VALENCE_MAX ? nhex : HEX_VALENCE_MAX - 1] += s;
+		v->interior_edges += s;
+	} else {
+		int f = nhex + 1;
+		v->boundary[f < HEX_VALENCE_MAX ? f : HEX_VALENCE_MAX - 1] += s;
+		v->boundary_edges += s;
+		if (bnd == 2) /* 0 interior, 1 manifold boundary, 2 non-manifold */
+			v->nonmanifold += s;
+	}
+}
+
+/* Thesis bookkeeping of one step: the image edges of the removed hexes before the step. */
+struct pre_edge {
+	int32_t x, y;
+	int m, bnd, defined;
+	int nrem;
+	int32_t rem[8];
+};
+
+struct thesis {
+	struct hex_kmap at; /* image edge key -> index */
+	int32_t *hexes;     /* carried hex count, -1 undefined */
+	uint8_t *bnd;
+	size_t n, cap;
+};
+
+static int thesis_set(struct thesis *t, uint64_t key, int32_t hexes, int bnd)
+{
+	int added;
+	int32_t *i = hex_kmap_put(&t->at, key, (int32_t)t->n, &added);
+	if (!i)
+		return -1;
+	if (added) {
+		if (t->n == t->cap) {
+			size_t cap = t->cap ? 2 * t->cap : 64;
+			int32_t *h = realloc(t->hexes, cap * sizeof *h);
+			if (h)
+				t->hexes = h;
+			uint8_t *b = realloc(t->bnd, cap);
+			if (b)
+				t->bnd = b;
+			if (!h || !b)
+				return -1;
+			t->cap = cap;
+		}
+		t->n++;
+	}
+	t->hexes[*i] = hexes, t->bnd[*i] = (uint8_t)bnd;
+	return 0;
+}
+
+/* Equations 3-1..3-3 for one step, carrying hex counts from earlier steps. */
+static int thesis_step(struct hex_vmesh *vm, struct thesis *t, const struct hex_step *st,
+                       struct pre_edge **pre, size_t *npre, struct hex_kmap *pk)
+{
+	struct pre_edge *pe = NULL;
+	size_t n = 0, cap = 0;
+	int added;
+	for (size_t i = 0; i < st->remove.n; i++) {
+		int32_t hn[8];
+		hex_vm_hex(vm, st->remove.v[i], hn);
+		for (int e = 0; e < 12; e++) {
+			int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
+			if (x == y)
+				continue;
+			int32_t *j = hex_kmap_put(pk, hex_edge_key(x, y), (int32_t)n, &added);
+			if (!j)
+				goto nomem;
+			if (added) {
+				if (n == cap) {
+					cap = cap ? 2 * cap : 64;
+					struct pre_edge *p = realloc(pe, cap * sizeof *p);
+					if (!p)
+						goto nomem;
+					pe = p;
+				}
+				struct pre_edge *q = &pe[n++];
+				memset(q, 0, sizeof *q);
+				q->x = x, q->y = y, q->defined = 1;
+				int32_t *c = hex_kmap_get(&t->at, hex_edge_key(x, y));
+				if (c) {
+					q->m = t->hexes[*c], q->bnd = t->bnd[*c];
+					q->defined = q->m >= 0;
+				} else {
+					int nb;
+					hex_vm_edge_valence(vm, x, y, &q->m, &nb);
+					q->bnd = nb != 0;
+				}
+			}
+			struct pre_edge *q = &pe[*j];
+			if (q->nrem < 8)
+				q->rem[q->nrem] = st->remove.v[i];
+			q->nrem++;
+		}
+	}
+	*pre = pe, *npre = n;
+	return 0;
+nomem:
+	free(pe);
+	return -1;
+}
+
+static int thesis_finish(struct hex_vmesh *vm, struct thesis *t, struct pre_edge *pe, size_t n)
+{
+	struct hex_kmap groups = {0};
+	struct hex_vec members = {0}; /* per group: up to 3 indices + count, 4 slots */
+	int added, rc = 0;
+	for (size_t i = 0; i < n; i++) {
+		int32_t X = hex_vm_find(vm, pe[i].x), Y = hex_vm_find(vm, pe[i].y);
+		if (X == Y)
+			continue;
+		int32_t *g = hex_kmap_put(&groups, hex_edge_key(X, Y), (int32_t)(members.n / 4), &added);
+		if (!g)
+			goto nomem;
+		if (added)
+			for (int k = 0; k < 4; k++)
+				if (hex_vec_push(&members, k == 3 ? 0 : -1))
+					goto nomem;
+		int32_t *slot = members.v + 4 * (size_t)*g;
+		if (slot[3] < 3)
+			slot[slot[3]] = (int32_t)i;
+		slot[3]++;
+	}
+	for (size_t i = 0; i < groups.cap; i++) {
+		if (groups.key[i] == UINT64_MAX)
+			continue;
+		int32_t *slot = members.v + 4 * (size_t)groups.val[i];
+		int32_t hexes = -1;
+		int bnd = 0;
+		if (slot[3] == 1) { /* eq. 3-2: m - 1 + beta (generally: minus the removed hexes) */
+			struct pre_edge *a = &pe[slot[0]];
+			if (a->defined)
+				hexes = a->m - a->nrem;
+			bnd = a->bnd;
+		} else if (slot[3] == 2) { /* eqs. 3-1, 3-3: m1 + m2 - 2 m3 + alpha */
+			struct pre_edge *a = &pe[slot[0]], *b = &pe[slot[1]];
+			int m3 = 0;
+			for (int p = 0; p < a->nrem && p < 8; p++)
+				for (int q = 0; q < b->nrem && q < 8; q++)
+					m3 += a->rem[p] == b->rem[q];
+			if (a->defined && b->defined)
+				hexes = a->m + b->m - 2 * m3;
+			bnd = a->bnd || b->bnd;
+		}
+		if (thesis_set(t, groups.key[i], hexes, bnd))
+			goto nomem;
+	}
+	goto done;
+nomem:
+	rc = -1;
+done:
+	hex_kmap_free(&groups);
+	hex_vec_free(&members);
+	return rc;
+}
+
+static int cmp_edge(const void *x, const void *y)
+{
+	const struct hex_pred_edge *p = x, *q = y;
+	if (p->a != q->a)
+		return (p->a > q->a) - (p->a < q->a);
+	return (p->b > q->b) - (p->b < q->b);
+}
+
+int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const struct hex_predict_opts *o,
+                struct hex_prediction *p, struct hex_err *err)
+{
+	memset(p, 0, sizeof *p);
+	struct hex_predict_opts def;
+	if (!o) {
+		hex_predict_defaults(&def);
+		o = &def;
+	}
+	int rc = hex_mesh_check_basic(m, "mesh", err);
+	if (rc)
+		return rc;
+	struct hex_adj a;
+	if ((rc = hex_adj_build(&a, m, err)))
+		return rc;
+	if ((rc = hex_valence_count(m, &a, NULL, &p->before, err))) {
+		hex_adj_free(&a);
+		return rc;
+	}
+	struct hex_vmesh vm;
+	hex_vm_init(&vm, m, &a);
+	struct thesis th = {0};
+	struct hex_kmap oe = {0}, ie = {0};
+	struct hex_vec hs = {0}, ikeys = {0};
+	size_t ecap = 0;
+	int added;
+	for (size_t i = 0; i < l->ncollapse + l->nextract; i++) {
+		struct hex_step st;
+		struct hex_check c = {0};
+		struct hex_err serr = {0};
+		char where[64];
+		int r;
+		if (i < l->ncollapse) {
+			int32_t q[4];
+			for (int j = 0; j < 4; j++)
+				q[j] = hex_vm_find(&vm, l->collapse[4 * i + j]);
+			snprintf(where, sizeof where, "collapse record %zu", i + 1);
+			r = hex_vm_column_step(&vm, q, &st, &c, &serr);
+		} else {
+			size_t k = i - l->ncollapse;
+			snprintf(where, sizeof where, "extract record %zu", k + 1);
+			r = hex_vm_sheet_step(&vm, hex_vm_find(&vm, l->extract[2 * k]),
+			                      hex_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, &serr);
+		}
+		if (r == HEX_ENOMEM)
+			goto nomem;
+		char msg[sizeof p->msg];
+		if (r) { /* the step does not exist on the image mesh: the layout is broken there */
+			p->invalid++;
+			snprintf(msg, sizeof msg, "%.60s: %.400s", where, serr.msg);
+			note(p, msg);
+			break;
+		}
+		struct pre_edge *pe = NULL;
+		size_t npre = 0;
+		struct hex_kmap pk = {0};
+		if (thesis_step(&vm, &th, &st, &pe, &npre, &pk)) {
+			hex_kmap_free(&pk);
+			hex_step_free(&st);
+			goto nomem;
+		}
+		r = hex_vm_apply(&vm, &st, &c, err);
+		if (!r && thesis_finish(&vm, &th, pe, npre))
+			r = HEX_ENOMEM;
+		free(pe);
+		hex_kmap_free(&pk);
+		hex_step_free(&st);
+		if (r)
+			goto fail;
+		p->doublets += c.face_doublets + c.edge_doublets;
+		p->pinches += c.pinches;
+		p->groups += c.groups;
+		p->invalid += c.degenerate + c.duplicates + c.nonmanifold_faces + c.nonmanifold_edges +
+		              c.geometry + c.self;
+		if (c.problem) {
+			snprintf(msg, sizeof msg, "%.60s: %.400s", where, c.msg);
+			note(p, msg);
+		}
+	}
+	/* Original edges of the touched region: hexes around every touched node. */
+	p->after = p->before;
+	for (size_t t = 0; t < vm.touched.n; t++) {
+		int32_t n = vm.id[vm.touched.v[t]];
+		for (int32_t j = a.off[n]; j < a.off[n + 1]; j++) {
+			const int32_t *hn = m->hex + 8 * (size_t)a.list[j];
+			for (int e = 0; e < 12; e++) {
+				int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
+				int32_t *v = hex_kmap_put(&oe, hex_edge_key(x, y), 0, &added);
+				if (!v)
+					goto nomem;
+				if (!added)
+					continue;
+				int nh, bnd, f = hex_edge_valence(&a, x, y, &nh, &bnd);
+				*v = f | nh << 8 | bnd << 16; /* faces and hexes stay well below 256 */
+				hist_add(&p->after, nh, bnd, -1);
+				int32_t X = hex_vm_find(&vm, x), Y = hex_vm_find(&vm, y);
+				if (X == Y)
+					continue;
+				int32_t *w = hex_kmap_put(&ie, hex_edge_key(X, Y), 0, &added);
+				if (!w || (added && hex_vec_push(&ikeys, (int32_t)(ie.n - 1))))
+					goto nomem;
+				++*w;
+			}
+		}
+	}
+	/* Image edges: the exact prediction. */
+	uint64_t *keys = malloc((ie.n + 1) * sizeof *keys);
+	if (!keys)
+		goto nomem;
+	size_t nk = 0;
+	for (size_t i = 0; i < ie.cap; i++)
+		if (ie.key[i] != UINT64_MAX)
+			keys[nk++] = ie.key[i];
+	for (size_t i = 0; i < nk; i++) {
+		int32_t x = (int32_t)(keys[i] >> 32), y = (int32_t)(keys[i] & 0xffffffffu);
+		int nh, nb;
+		int nf = hex_vm_edge_valence(&vm, x, y, &nh, &nb);
+		if (nf < 0) {
+			free(keys);
+			goto nomem;
+		}
+		if (nh == 0)
+			continue; /* the edge vanished with the removed hexes */
+		hist_add(&p->after, nh, nb == 0 ? 0 : nb == 2 ? 1 : 2, +1);
+		struct hex_pred_edge pe = {x, y, nf, nh, nb != 0, -1, -1, -1, *hex_kmap_get(&ie, keys[i]) > 1, 0, 0};
+		int32_t *ov = hex_kmap_get(&oe, keys[i]);
+		if (ov)
+			pe.before_faces = *ov & 0xff, pe.before_hexes = (*ov >> 8) & 0xff;
+		int32_t *tc = hex_kmap_get(&th.at, keys[i]);
+		if (tc) {
+			if (th.hexes[*tc] >= 0)
+				pe.thesis_faces = th.hexes[*tc] + th.bnd[*tc];
+		} else
+			pe.thesis_faces = pe.before_faces; /* the thesis leaves it unchanged */
+		if (pe.thesis_faces < 0)
+			p->thesis_undefined++;
+		else if (pe.thesis_faces != nf)
+			p->disagreements++;
+		char msg[160];
+		if (nb == 0) {
+			if (nf < o->interior_lo || nf > o->interior_hi) {
+				pe.bad = 1;
+				snprintf(msg, sizeof msg, "interior edge %ld,%ld: predicted valence %d (accepted %d..%d)",
+				         ID(x), ID(y), nf, o->interior_lo, o->interior_hi);
+				note(p, msg);
+			}
+		} else if (nb == 2) {
+			if (hex_vm_edge_hexes(&vm, x, y, &hs)) {
+				free(keys);
+				goto nomem;
+			}
+			pe.angle = edge_angle(&vm, x, y, &hs);
+			double per = pe.angle / nh;
+			if (!(per >= o->band_lo && per <= o->band_hi)) {
+				pe.bad = 1;
+				snprintf(msg, sizeof msg,
+				         "boundary edge %ld,%ld: %d hexes over %.0f degrees = %.0f per hex (accepted %g..%g)",
+				         ID(x), ID(y), nh, pe.angle, per, o->band_lo, o->band_hi);
+				note(p, msg);
+			}
+		} else {
+			pe.bad = 1;
+			snprintf(msg, sizeof msg, "edge %ld,%ld: predicted non-manifold (%d faces, %d hexes)", ID(x),
+			         ID(y), nf, nh);
+			note(p, msg);
+		}
+		p->rejected += pe.bad;
+		if (!(pe.merged || pe.before_faces != pe.faces || pe.before_hexes != pe.hexes))
+			continue;
+		if (p->nedges == ecap) {
+			ecap = ecap ? 2 * ecap : 64;
+			struct hex_pred_edge *ne = realloc(p->edges, ecap * sizeof *ne);
+			if (!ne) {
+				free(keys);
+				goto nomem;
+			}
+			p->edges = ne;
+		}
+		p->edges[p->nedges++] = pe;
+	}
+	free(keys);
+	qsort(p->edges, p->nedges, sizeof *p->edges, cmp_edge);
+	p->accepted = p->rejected == 0 && p->doublets + p->pinches + p->groups + p->invalid == 0;
+	rc = HEX_OK;
+	goto done;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory predicting edge valences");
+fail:
+	hex_prediction_free(p);
+done:
+	hex_vm_free(&vm);
+	hex_kmap_free(&th.at);
+	free(th.hexes);
+	free(th.bnd);
+	hex_kmap_free(&oe);
+	hex_kmap_free(&ie);
+	hex_vec_free(&hs);
+	hex_vec_free(&ikeys);
+	hex_adj_free(&a);
+	return rc;
+}
+
+int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, struct hex_err *err)
+{
+	struct hex_section *s;
+	while ((s = hex_mesh_find(m, HEX_SEC_PREDICTION, NULL)))
+		hex_mesh_remove_section(m, s);
+	while ((s = hex_mesh_find(m, HEX_SEC_PREDICTED_VALENCE, NULL)))
+		hex_mesh_remove_section(m, s);
+	s = hex_mesh_add_section(m, HEX_SEC_PREDICTION, "-", HEX_ATTACH_EDGE, HEX_I32, 5, p->nedges);
+	if (!s)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	for (size_t i = 0; i < p->nedges; i++) {
+		int32_t *v = s->i32 + 5 * i;
+		v[0] = p->edges[i].a, v[1] = p->edges[i].b, v[2] = p->edges[i].faces;
+		v[3] = p->edges[i].hexes, v[4] = p->edges[i].boundary;
+	}
+	size_t nbins = 0;
+	for (int k = 0; k < HEX_VALENCE_MAX; k++)
+		nbins += (p->after.interior[k] != 0) + (p->after.boundary[k] != 0);
+	s = hex_mesh_add_section(m, HEX_SEC_PREDICTED_VALENCE, "-", HEX_ATTACH_GLOBAL, HEX_I32, 3, nbins);
+	if (!s)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	size_t r = 0;
+	for (int c = 0; c < 2; c++)
+		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
+			size_t n = c ? p->after.boundary[k] : p->after.interior[k];
+			if (!n)
+				continue;
+			s->i32[3 * r] = c, s->i32[3 * r + 1] = k, s->i32[3 * r + 2] = (int32_t)n;
+			r++;
+		}
+	return HEX_OK;
+}
