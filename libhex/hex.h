@@ -387,7 +387,7 @@ void hex_predict_defaults(struct hex_predict_opts *o);
 struct hex_pred_edge {
 	int32_t a, b;
 	int faces, hexes, boundary; /* exact prediction (merge map, ALGORITHMS 3.5) */
-	int before_faces, before_hexes; /* of the original edge a-b, -1 when it is new */
+	int before_faces, before_hexes; /* of the one edge it comes from, -1 when merged */
 	int thesis_faces;           /* equations 3-1..3-3 in sequence, -1 where undefined */
 	int merged;                 /* results from merging two or more edges */
 	double angle;               /* boundary: material dihedral angle (degrees), else 0 */
@@ -408,7 +408,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
                 struct hex_prediction *p, struct hex_err *err);
 void hex_prediction_free(struct hex_prediction *p);
 /* Replace the prediction sections: every edge whose valence changes or that results from a
- * merge, and the predicted whole-mesh histogram. */
+ * merge or whose end nodes were renamed by a merge, and the predicted whole-mesh histogram. */
 int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, struct hex_err *err);
 
 /* ------------------------------------------------------------------ foreign formats */

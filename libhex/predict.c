@@ -278,7 +278,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 	hex_vm_init(&vm, m, &a);
 	struct thesis th = {0};
 	struct hex_kmap oe = {0}, ie = {0};
-	struct hex_vec hs = {0}, ikeys = {0};
+	struct hex_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
 	size_t ecap = 0;
 	int added;
 	for (size_t i = 0; i < l->ncollapse + l->nextract; i++) {
@@ -353,10 +353,13 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 				int32_t X = hex_vm_find(&vm, x), Y = hex_vm_find(&vm, y);
 				if (X == Y)
 					continue;
-				int32_t *w = hex_kmap_put(&ie, hex_edge_key(X, Y), 0, &added);
-				if (!w || (added && hex_vec_push(&ikeys, (int32_t)(ie.n - 1))))
+				int32_t *w = hex_kmap_put(&ie, hex_edge_key(X, Y), (int32_t)(src.n / 3), &added);
+				if (!w)
 					goto nomem;
-				++*w;
+				if (added && (hex_vec_push(&src, 0) || hex_vec_push(&src, *v) ||
+				              hex_vec_push(&src, (int32_t)(hex_edge_key(x, y) != hex_edge_key(X, Y)))))
+					goto nomem;
+				src.v[3 * (size_t)*w]++;
 			}
 		}
 	}
@@ -379,10 +382,10 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		if (nh == 0)
 			continue; /* the edge vanished with the removed hexes */
 		hist_add(&p->after, nh, nb == 0 ? 0 : nb == 2 ? 1 : 2, +1);
-		struct hex_pred_edge pe = {x, y, nf, nh, nb != 0, -1, -1, -1, *hex_kmap_get(&ie, keys[i]) > 1, 0, 0};
-		int32_t *ov = hex_kmap_get(&oe, keys[i]);
-		if (ov)
-			pe.before_faces = *ov & 0xff, pe.before_hexes = (*ov >> 8) & 0xff;
+		const int32_t *sv = src.v + 3 * (size_t)*hex_kmap_get(&ie, keys[i]);
+		struct hex_pred_edge pe = {x, y, nf, nh, nb != 0, -1, -1, -1, sv[0] > 1, 0, 0};
+		if (sv[0] == 1) /* one source edge: its valence before */
+			pe.before_faces = sv[1] & 0xff, pe.before_hexes = (sv[1] >> 8) & 0xff;
 		int32_t *tc = hex_kmap_get(&th.at, keys[i]);
 		if (tc) {
 			if (th.hexes[*tc] >= 0)
@@ -422,7 +425,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 			note(p, msg);
 		}
 		p->rejected += pe.bad;
-		if (!(pe.merged || pe.before_faces != pe.faces || pe.before_hexes != pe.hexes))
+		if (!(pe.merged || sv[2] || pe.before_faces != pe.faces || pe.before_hexes != pe.hexes))
 			continue;
 		if (p->nedges == ecap) {
 			ecap = ecap ? 2 * ecap : 64;
@@ -452,7 +455,7 @@ done:
 	hex_kmap_free(&oe);
 	hex_kmap_free(&ie);
 	hex_vec_free(&hs);
-	hex_vec_free(&ikeys);
+	hex_vec_free(&src);
 	hex_adj_free(&a);
 	return rc;
 }
