@@ -114,6 +114,7 @@ struct thesis {
 	struct hex_kmap at; /* image edge key -> index */
 	int32_t *hexes;     /* carried hex count, -1 undefined */
 	uint8_t *bnd;
+	uint64_t *keys;     /* the key of each entry */
 	size_t n, cap;
 };
 
@@ -132,11 +133,14 @@ static int thesis_set(struct thesis *t, uint64_t key, int32_t hexes, int bnd)
 			uint8_t *b = realloc(t->bnd, cap);
 			if (b)
 				t->bnd = b;
-			if (!h || !b)
+			uint64_t *k = realloc(t->keys, cap * sizeof *k);
+			if (k)
+				t->keys = k;
+			if (!h || !b || !k)
 				return -1;
 			t->cap = cap;
 		}
-		t->n++;
+		t->keys[t->n++] = key;
 	}
 	t->hexes[*i] = hexes, t->bnd[*i] = (uint8_t)bnd;
 	return 0;
@@ -236,6 +240,22 @@ static int thesis_finish(struct hex_vmesh *vm, struct thesis *t, struct pre_edge
 			bnd = a->bnd || b->bnd;
 		}
 		if (thesis_set(t, groups.key[i], hexes, bnd))
+			goto nomem;
+	}
+	/* Carried counts follow their edge when a merge renames its end nodes.
+	 * Newest entries first, so a count set by this step wins over an older one; a renamed
+	 * entry is stale from then on. */
+	for (size_t i = t->n; i-- > 0;) {
+		uint64_t k = t->keys[i];
+		if (k == UINT64_MAX)
+			continue;
+		int32_t X = hex_vm_find(vm, (int32_t)(k >> 32)), Y = hex_vm_find(vm, (int32_t)(k & 0xffffffffu));
+		if (hex_edge_key(X, Y) == k)
+			continue;
+		t->keys[i] = UINT64_MAX;
+		if (X == Y || hex_kmap_get(&t->at, hex_edge_key(X, Y)))
+			continue;
+		if (thesis_set(t, hex_edge_key(X, Y), t->hexes[i], t->bnd[i]))
 			goto nomem;
 	}
 	goto done;
@@ -452,6 +472,7 @@ done:
 	hex_kmap_free(&th.at);
 	free(th.hexes);
 	free(th.bnd);
+	free(th.keys);
 	hex_kmap_free(&oe);
 	hex_kmap_free(&ie);
 	hex_vec_free(&hs);

@@ -178,6 +178,16 @@ TEST(predicted_equals_actual_on_random_layouts)
 				printf("# trial %d: %zu edges differ\n", trial, bad);
 			CHECK_EQ(bad, 0);
 			CHECK(same_hist(&p.after, r));
+			if (p.disagreements) {
+				printf("# trial %d: n %d nc %d ne %d\n", trial, n, nc, ne);
+				for (int i = 0; i < nc; i++)
+					printf("#  q %d %d %d %d\n", q[4*i], q[4*i+1], q[4*i+2], q[4*i+3]);
+				for (int i = 0; i < ne; i++)
+					printf("#  e %d %d\n", e[2*i], e[2*i+1]);
+				for (size_t i = 0; i < p.nedges; i++)
+					if (p.edges[i].thesis_faces != p.edges[i].faces)
+						printf("#  edge %d-%d faces %d hexes %d bnd %d thesis %d before %d merged %d\n", p.edges[i].a, p.edges[i].b, p.edges[i].faces, p.edges[i].hexes, p.edges[i].boundary, p.edges[i].thesis_faces, p.edges[i].before_faces, p.edges[i].merged);
+			}
 			CHECK_EQ(p.disagreements, 0);
 			struct hex_validity v;
 			CHECK_EQ(hex_mesh_validate(r, &v, &err), HEX_OK);
