@@ -254,7 +254,7 @@ TEST(a_layout_runs_in_order_on_one_overlay)
 	m = boxn(n, n, n, 0);
 	int32_t e2[4] = {nid(n, n, 1, 0, 0), nid(n, n, 2, 0, 0), nid(n, n, 1, 0, 0), nid(n, n, 2, 0, 0)};
 	struct hex_layout l2 = {0, 2, NULL, e2};
-	CHECK_EQ(hex_layout_apply(m, &l2, HEX_LAYOUT_EXTRACT, &err), HEX_EARG);
+	CHECK_EQ(hex_layout_apply(m, &l2, HEX_LAYOUT_EXTRACT, &err), HEX_EDATA);
 	CHECK(strstr(err.msg, "extract record 2") != NULL);
 	CHECK_EQ(m->nhexes, 64);
 	hex_mesh_free(m);
