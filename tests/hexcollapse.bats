@@ -1,0 +1,84 @@
+#!/usr/bin/env bats
+# hexcollapse: exact counts, both diagonals, refusals, layout records, man page.
+bats_require_minimum_version 1.5.0
+load test_helper
+load ops_helper
+
+setup() { T="$BATS_TEST_TMPDIR"; }
+
+@test "a column collapse removes exactly the column's hexes and one node per section" {
+	# Box 5x5x5, column along z through the bottom quad (1,1)-(2,2): 5 hexes, 6 sections.
+	hexgen box 5 5 5 > "$T/b.hexmesh"
+	for merge in "" "--merge 8,15" "--merge 14,9"; do
+		hexcollapse --quad 8,9,15,14 $merge "$T/b.hexmesh" > "$T/o.hexmesh"
+		[ "$(count hexes < "$T/o.hexmesh")" -eq $((125 - 5)) ]
+		[ "$(count nodes < "$T/o.hexmesh")" -eq $((216 - 6)) ]
+	done
+}
+
+@test "the two diagonals give different meshes; the merged node sits at the midpoint" {
+	hexgen box 4 4 4 > "$T/b.hexmesh"
+	hexcollapse --quad 32,33,38,37 --merge 32,38 "$T/b.hexmesh" > "$T/a.hexmesh"
+	hexcollapse --quad 32,33,38,37 --merge 33,37 "$T/b.hexmesh" > "$T/c.hexmesh"
+	! cmp -s "$T/a.hexmesh" "$T/c.hexmesh"
+	# Node 32 = (1,1,1) merged with 38 = (2,2,1): (1.5,1.5,1), at id 31 since node 13 (2,2,0)
+	# merged into node 7 before it.
+	[ "$(sed -n '/^@nodes/,/^@/p' "$T/a.hexmesh" | sed -n 32p)" = "1.5 1.5 1" ]
+	# Node 8 = (2,1,0) is not touched by diagonal A: bit for bit.
+	[ "$(sed -n '/^@nodes/,/^@/p' "$T/a.hexmesh" | sed -n 9p)" = "2 1 0" ]
+}
+
+@test "merging two corner vertices is refused cleanly" {
+	run --separate-stderr sh -c 'hexgen box 1 1 1 | hexcollapse --quad 1,2,4,3'
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcollapse
+	[[ "$stderr" == *"nodes 1 and 4 would merge two vertices"* ]]
+}
+
+@test "merging two different surfaces is refused cleanly" {
+	# Corner column of a 2x2x2 box, the diagonal joining the x=0 and y=0 planes.
+	run --separate-stderr sh -c 'hexgen box 2 2 2 | hexcollapse --quad 11,14,13,10 --merge 11,13'
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcollapse
+	[[ "$stderr" == *"different"* ]]
+}
+
+@test "usage errors exit 2" {
+	for args in "--quad 1,2,3" "--merge 1,3" "--quad 1,2,5,4 --merge 1,2" "--quad 1,2,4,5"; do
+		run --separate-stderr sh -c "hexgen box 2 2 2 | hexcollapse $args"
+		[ "$status" -eq 2 ] || { echo "$args: $status $stderr"; false; }
+		assert_clean_failure hexcollapse
+	done
+}
+
+@test "layout: collapse records run in order; extract records pass on remapped" {
+	hexgen box 4 4 4 > "$T/b.hexmesh"
+	# Two columns in different rows, then the sheet through (1,0,0)-(2,0,0).
+	with_layout "$T/b.hexmesh" "collapse 4" "32 33 38 37" "34 35 40 39" "extract 2" "2 3" > "$T/l.hexmesh"
+	hexcollapse "$T/l.hexmesh" > "$T/c.hexmesh"
+	[ "$(count hexes < "$T/c.hexmesh")" -eq 56 ]
+	! grep -q '^@collapse' "$T/c.hexmesh"
+	grep -q '^@extract - nodeid 1 i32x2' "$T/c.hexmesh"
+	grep -q '^hexcollapse ' "$T/c.hexmesh"
+	hexextract "$T/c.hexmesh" > "$T/e.hexmesh"
+	! grep -q '^@extract' "$T/e.hexmesh"
+	[ "$(count hexes < "$T/e.hexmesh")" -lt 56 ]
+}
+
+@test "a stream without a layout passes through with a history record" {
+	hexgen box 2 2 2 > "$T/b.hexmesh"
+	hexcollapse "$T/b.hexmesh" > "$T/o.hexmesh"
+	diff <(grep -v '^hexcollapse' "$T/o.hexmesh" | sed 's/^@history - global 2/@history - global 1/') "$T/b.hexmesh"
+}
+
+@test "--help equals the man page synopsis; --version" {
+	run hexcollapse --help
+	[ "$status" -eq 0 ]
+	[ "$output" = "usage: $(synopsis_of hexcollapse)" ] || { echo "$output"; synopsis_of hexcollapse; false; }
+	run hexcollapse --version
+	[[ "$output" == "hexcollapse "* ]]
+}
+
+@test "the man page examples run" {
+	run_examples hexcollapse
+}
