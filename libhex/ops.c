@@ -162,18 +162,26 @@ static void check_problem(struct hex_check *c, size_t *counter, const char *fmt,
 
 /* ---------------------------------------------------------------- the overlay */
 
-int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a)
+int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
+                struct hex_err *err)
 {
 	memset(vm, 0, sizeof *vm);
 	vm->m = m, vm->a = a;
 	init_tables();
+	vm->recof = calloc(m->nnodes + 1, sizeof *vm->recof);
+	vm->rmask = calloc(m->nhexes + 1, 1);
+	if (!vm->recof || !vm->rmask) {
+		hex_vm_free(vm);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
 	return HEX_OK;
 }
 
 void hex_vm_free(struct hex_vmesh *vm)
 {
-	hex_kmap_free(&vm->rec);
-	hex_kmap_free(&vm->removed);
+	free(vm->recof);
+	free(vm->rmask);
+	hex_vec_free(&vm->removed);
 	free(vm->id);
 	free(vm->parent);
 	free(vm->next);
@@ -201,20 +209,19 @@ static int32_t root_rec(struct hex_vmesh *vm, int32_t r)
 
 int32_t hex_vm_find(struct hex_vmesh *vm, int32_t n)
 {
-	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
-	return r ? vm->id[root_rec(vm, *r)] : n;
+	int32_t r = vm->recof[n];
+	return r ? vm->id[root_rec(vm, r - 1)] : n;
 }
 
 int hex_vm_is_removed(const struct hex_vmesh *vm, int32_t h)
 {
-	return vm->removed.n && hex_kmap_get(&vm->removed, (uint64_t)h) != NULL;
+	return vm->rmask[h];
 }
 
 int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent)
 {
-	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
-	if (r) {
-		int32_t x = root_rec(vm, *r);
+	if (vm->recof[n]) {
+		int32_t x = root_rec(vm, vm->recof[n] - 1);
 		*ent = vm->ent[x];
 		return vm->dim[x];
 	}
@@ -224,12 +231,8 @@ int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent)
 /* The record of node n, created (as its own class) when missing. */
 static int32_t get_rec(struct hex_vmesh *vm, int32_t n)
 {
-	int added;
-	int32_t *r = hex_kmap_put(&vm->rec, (uint64_t)n, (int32_t)vm->n, &added);
-	if (!r)
-		return -1;
-	if (!added)
-		return *r;
+	if (vm->recof[n])
+		return vm->recof[n] - 1;
 	if (vm->n == vm->cap) {
 		size_t cap = vm->cap ? 2 * vm->cap : 64;
 		int32_t *id = realloc(vm->id, cap * sizeof *id);
@@ -258,6 +261,7 @@ static int32_t get_rec(struct hex_vmesh *vm, int32_t n)
 		vm->cap = cap;
 	}
 	int32_t k = (int32_t)vm->n++;
+	vm->recof[n] = k + 1;
 	vm->id[k] = n, vm->parent[k] = k, vm->next[k] = k, vm->size[k] = 1;
 	memcpy(vm->pos + 3 * (size_t)k, vm->m->xyz + 3 * (size_t)n, 3 * sizeof(double));
 	vm->dim[k] = hex_mesh_node_dim(vm->m, n, &vm->ent[k]);
@@ -299,7 +303,7 @@ int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8])
 	const int32_t *hn = vm->m->hex + 8 * (size_t)h;
 	int distinct = 0;
 	for (int i = 0; i < 8; i++) {
-		out[i] = vm->rec.n ? hex_vm_find(vm, hn[i]) : hn[i];
+		out[i] = vm->n ? hex_vm_find(vm, hn[i]) : hn[i];
 		int dup = 0;
 		for (int j = 0; j < i; j++)
 			dup |= out[j] == out[i];
@@ -320,10 +324,9 @@ static int push_node_list(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
 int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
 {
 	out->n = 0;
-	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
-	if (!r)
+	if (!vm->recof[n])
 		return push_node_list(vm, n, out);
-	int32_t k0 = root_rec(vm, *r), k = k0;
+	int32_t k0 = root_rec(vm, vm->recof[n] - 1), k = k0;
 	do {
 		if (push_node_list(vm, vm->id[k], out))
 			return -1;
@@ -379,8 +382,11 @@ static void sort4(int32_t q[4])
 
 int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd)
 {
-	struct hex_vec hs = {0}, fh = {0};
+	/* Every hex on a face through the edge contains the edge: among the hexes around it, a
+	 * face seen once is a boundary face, twice an interior one, more often non-manifold. */
+	struct hex_vec hs = {0};
 	int32_t faces[2 * 64][4];
+	int seen[2 * 64];
 	int nf = 0, nb = 0;
 	if (hex_vm_edge_hexes(vm, x, y, &hs)) {
 		*nhex = 0, *bnd = 0;
@@ -399,22 +405,21 @@ int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, i
 			int32_t q[4];
 			for (int c = 0; c < 4; c++)
 				q[c] = hn[hex_face_nodes[f][c]];
-			int32_t s[4];
-			memcpy(s, q, sizeof s);
-			sort4(s);
-			int dup = 0;
-			for (int j = 0; j < nf && !dup; j++)
-				dup = memcmp(faces[j], s, sizeof s) == 0;
-			if (dup)
-				continue;
-			memcpy(faces[nf++], s, sizeof s);
-			if (hex_vm_face_hexes(vm, q, &fh) == 0 && fh.n == 1)
-				nb++;
+			sort4(q);
+			int j = 0;
+			while (j < nf && memcmp(faces[j], q, sizeof q) != 0)
+				j++;
+			if (j == nf) {
+				memcpy(faces[nf], q, sizeof q);
+				seen[nf++] = 0;
+			}
+			seen[j]++;
 		}
 	}
+	for (int j = 0; j < nf; j++)
+		nb += seen[j] == 1 ? 1 : seen[j] > 2 ? 3 : 0; /* a non-manifold face makes nb odd or > 2 */
 	*nhex = (int)hs.n, *bnd = nb;
 	hex_vec_free(&hs);
-	hex_vec_free(&fh);
 	return nf;
 }
 
@@ -696,8 +701,11 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 			              ID(x), ID(y), dim_name(dx), (long)ex, (long)ey);
 	}
 	for (size_t i = 0; i < st->remove.n; i++)
-		if (!hex_kmap_put(&vm->removed, (uint64_t)st->remove.v[i], 0, &added))
-			goto nomem;
+		if (!vm->rmask[st->remove.v[i]]) {
+			vm->rmask[st->remove.v[i]] = 1;
+			if (hex_vec_push(&vm->removed, st->remove.v[i]))
+				goto nomem;
+		}
 	for (size_t i = 0; i < st->pair.n; i += 2)
 		if (st->pair.v[i] != st->pair.v[i + 1] && vm_union(vm, st->pair.v[i], st->pair.v[i + 1]))
 			goto nomem;
@@ -815,11 +823,9 @@ int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_err *err)
 	if (!nmap || !hmap)
 		goto nomem;
 	/* Nodes left without any hex (every hex around them removed) are dropped. */
-	for (size_t i = 0; i < vm->removed.cap; i++) {
-		if (vm->removed.key[i] == UINT64_MAX)
-			continue;
+	for (size_t i = 0; i < vm->removed.n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, (int32_t)vm->removed.key[i], hn);
+		hex_vm_hex(vm, vm->removed.v[i], hn);
 		for (int k = 0; k < 8; k++) {
 			if (hex_vm_node_hexes(vm, hn[k], &hs))
 				goto nomem;
@@ -897,7 +903,10 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 	if ((rc = hex_adj_build(&a, m, err)))
 		return rc;
 	struct hex_vmesh vm;
-	hex_vm_init(&vm, m, &a);
+	if ((rc = hex_vm_init(&vm, m, &a, err))) {
+		hex_adj_free(&a);
+		return rc;
+	}
 	size_t nc = which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0;
 	size_t ne = which & HEX_LAYOUT_EXTRACT ? l->nextract : 0;
 	for (size_t i = 0; i < nc + ne && !rc; i++) {

@@ -6,7 +6,7 @@
  * removed hexes.  The image mesh (every node replaced by its class representative, removed
  * hexes skipped) is queried locally through the node-to-hex adjacency of the original mesh,
  * so a whole layout can be found, checked and predicted step by step at a cost proportional
- * to the touched region, and carried out with one renumbering at the end. */
+ * to the touched region (two calloc'ed lookup arrays aside), and carried out with one renumbering at the end. */
 #ifndef HEX_OPS_IMPL_H
 #define HEX_OPS_IMPL_H
 
@@ -50,18 +50,22 @@ struct hex_check {
 struct hex_vmesh {
 	const struct hex_mesh *m;
 	const struct hex_adj *a;
-	struct hex_kmap rec; /* touched original node -> record */
+	int32_t *recof;      /* per node: its record + 1, 0 when untouched (calloc: lazy pages) */
 	size_t n, cap;
 	int32_t *id, *parent, *next; /* per record: original id, parent record, circular members */
 	double *pos;                 /* per record, valid at roots: class position */
 	int32_t *dim, *ent;          /* per record, valid at roots: classification */
 	int32_t *size;               /* per record, valid at roots: members */
-	struct hex_kmap removed;     /* removed hex ids */
+	uint8_t *rmask;              /* per hex: removed */
+	struct hex_vec removed;      /* removed hex ids, in order */
 	struct hex_vec touched;      /* records touched, in order (for commit) */
 	struct hex_vec tmp;          /* scratch */
 };
 
-int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a);
+/* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
+ * touched region. */
+int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
+                struct hex_err *err);
 void hex_vm_free(struct hex_vmesh *vm);
 int32_t hex_vm_find(struct hex_vmesh *vm, int32_t n);
 int hex_vm_is_removed(const struct hex_vmesh *vm, int32_t h);

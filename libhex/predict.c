@@ -30,9 +30,8 @@ static void note(struct hex_prediction *p, const char *msg)
 
 static void vm_pos(struct hex_vmesh *vm, int32_t n, double out[3])
 {
-	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
-	if (r) {
-		int32_t k = *r;
+	if (vm->recof[n]) {
+		int32_t k = vm->recof[n] - 1;
 		while (vm->parent[k] != k)
 			k = vm->parent[k];
 		memcpy(out, vm->pos + 3 * (size_t)k, 3 * sizeof *out);
@@ -295,7 +294,10 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		return rc;
 	}
 	struct hex_vmesh vm;
-	hex_vm_init(&vm, m, &a);
+	if ((rc = hex_vm_init(&vm, m, &a, err))) {
+		hex_adj_free(&a);
+		return rc;
+	}
 	struct thesis th = {0};
 	struct hex_kmap oe = {0}, ie = {0};
 	struct hex_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
