@@ -9,6 +9,15 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexcollapse [--quad A,B,C,D [--merge A,C | --merge B,D]] [-a | -b] [-o FILE] [FILE]\n");
 }
 
+/* A failure after reading: free the mesh (no leak under the sanitizers), then one line. */
+static _Noreturn void fail(struct hex_mesh *m, int code, const char *fmt, const char *a, const char *b)
+{
+	char msg[1400];
+	snprintf(msg, sizeof msg, fmt, a, b);
+	hex_mesh_free(m);
+	die(code, "%s", msg);
+}
+
 static const struct opt opts[] = {
 	{"quad", 'q', 1, 'q'}, {"merge", 'm', 1, 'm'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'},
 	{"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
@@ -58,7 +67,7 @@ int main(int argc, char **argv)
 	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
-		die(EXIT_FAIL, "%s", err.msg);
+		fail(m, EXIT_FAIL, "%s%s", err.msg, "");
 	int rc;
 	if (o.have_quad) {
 		rc = hex_collapse_column(m, q, &err);
@@ -73,7 +82,7 @@ int main(int argc, char **argv)
 			hex_mesh_remove_section(m, s);
 	}
 	if (rc)
-		die(rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
+		fail(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
 	if (hex_mesh_add_history(m, "hexcollapse", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);

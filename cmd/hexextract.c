@@ -9,6 +9,15 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexextract [--edge A,B] [-a | -b] [-o FILE] [FILE]\n");
 }
 
+/* A failure after reading: free the mesh (no leak under the sanitizers), then one line. */
+static _Noreturn void fail(struct hex_mesh *m, int code, const char *fmt, const char *a, const char *b)
+{
+	char msg[1400];
+	snprintf(msg, sizeof msg, fmt, a, b);
+	hex_mesh_free(m);
+	die(code, "%s", msg);
+}
+
 static const struct opt opts[] = {
 	{"edge", 'e', 1, 'e'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
@@ -44,7 +53,7 @@ int main(int argc, char **argv)
 	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
-		die(EXIT_FAIL, "%s", err.msg);
+		fail(m, EXIT_FAIL, "%s%s", err.msg, "");
 	int rc;
 	if (o.have_edge) {
 		rc = hex_extract_sheet(m, o.edge[0], o.edge[1], &err);
@@ -59,7 +68,7 @@ int main(int argc, char **argv)
 			hex_mesh_remove_section(m, s);
 	}
 	if (rc)
-		die(rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
+		fail(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
 	if (hex_mesh_add_history(m, "hexextract", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);

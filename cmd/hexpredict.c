@@ -9,6 +9,15 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexpredict [--interior LO,HI] [--boundary-band LO,HI] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
+/* A failure after reading: free the mesh (no leak under the sanitizers), then one line. */
+static _Noreturn void fail(struct hex_mesh *m, int code, const char *fmt, const char *a, const char *b)
+{
+	char msg[1400];
+	snprintf(msg, sizeof msg, fmt, a, b);
+	hex_mesh_free(m);
+	die(code, "%s", msg);
+}
+
 static const struct opt opts[] = {
 	{"interior", 0, 1, 'i'}, {"boundary-band", 0, 1, 'B'}, {"json", 0, 0, 'j'},
 	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'},       {"binary", 'b', 0, 'b'},
@@ -108,17 +117,17 @@ int main(int argc, char **argv)
 	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
-		die(EXIT_USAGE, "%s", err.msg);
+		fail(m, EXIT_USAGE, "%s%s", err.msg, "");
 	struct hex_layout l;
 	if (hex_layout_from_mesh(m, &l, &err))
-		die(EXIT_USAGE, "%s: %s", name, err.msg);
+		fail(m, EXIT_USAGE, "%s: %s", name, err.msg);
 	if (l.ncollapse + l.nextract == 0)
-		die(EXIT_USAGE, "%s: no layout in the stream (no '%s' or '%s' section)", name, HEX_SEC_COLLAPSE,
-		    HEX_SEC_EXTRACT);
+		fail(m, EXIT_USAGE, "%s: no layout in the stream (no '%s' or 'extract' section)", name, HEX_SEC_COLLAPSE);
 	struct hex_prediction p;
-	if (hex_predict(m, &l, &o.p, &p, &err))
-		die(EXIT_USAGE, "%s: %s", name, err.msg);
+	int prc = hex_predict(m, &l, &o.p, &p, &err);
 	hex_layout_free(&l);
+	if (prc)
+		fail(m, EXIT_USAGE, "%s: %s", name, err.msg);
 	if (o.verbose)
 		report(&p);
 	if (o.json) {
@@ -134,9 +143,13 @@ int main(int argc, char **argv)
 		if (!p.accepted)
 			warnx("%s: layout rejected: %s", name, p.msg);
 	} else {
-		if (!p.accepted)
-			die(EXIT_FAIL, "%s: layout rejected (%zu edges out of range, %zu invalid): %s", name, p.rejected,
-			    p.doublets + p.pinches + p.groups + p.invalid, p.msg);
+		if (!p.accepted) {
+			char why[700];
+			snprintf(why, sizeof why, "layout rejected (%zu edges out of range, %zu invalid): %s", p.rejected,
+			         p.doublets + p.pinches + p.groups + p.invalid, p.msg);
+			hex_prediction_free(&p);
+			fail(m, EXIT_FAIL, "%s: %s", name, why);
+		}
 		if (hex_prediction_to_mesh(m, &p, &err) || hex_mesh_add_history(m, "hexpredict", argc, argv))
 			die(EXIT_USAGE, "out of memory");
 		write_output(m, output_variant(o.variant, m), o.out);

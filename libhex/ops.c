@@ -332,7 +332,8 @@ int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
 			return -1;
 		k = vm->next[k];
 	} while (k != k0);
-	qsort(out->v, out->n, sizeof *out->v, cmp_i32);
+	if (out->n > 1)
+		qsort(out->v, out->n, sizeof *out->v, cmp_i32);
 	size_t u = 0;
 	for (size_t i = 0; i < out->n; i++)
 		if (!u || out->v[i] != out->v[u - 1])
@@ -728,7 +729,8 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 				goto nomem;
 		}
 	}
-	qsort(hl.v, hl.n, sizeof *hl.v, cmp_i32);
+	if (hl.n > 1)
+		qsort(hl.v, hl.n, sizeof *hl.v, cmp_i32);
 	size_t nsurv = hl.n;
 	for (size_t i = 0; i < st->remove.n; i++)
 		if (hex_vec_push(&hl, st->remove.v[i]))

@@ -461,7 +461,8 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		p->edges[p->nedges++] = pe;
 	}
 	free(keys);
-	qsort(p->edges, p->nedges, sizeof *p->edges, cmp_edge);
+	if (p->nedges > 1)
+		qsort(p->edges, p->nedges, sizeof *p->edges, cmp_edge);
 	p->accepted = p->rejected == 0 && p->doublets + p->pinches + p->groups + p->invalid == 0;
 	rc = HEX_OK;
 	goto done;

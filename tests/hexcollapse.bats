@@ -82,3 +82,24 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 @test "the man page examples run" {
 	run_examples hexcollapse
 }
+
+@test "a self-intersecting column is refused cleanly" {
+	# A strip of 4 hexes (one layer in z) whose chord leaves hex 1 through its +x face and,
+	# after hexes 2, 3, 4, comes back into hex 1 through its +y face.
+	{
+		printf 'hexmesh 1 text\n@nodes - node 16 f64x3\n'
+		for z in 0 1; do
+			printf '0 0 %s\n1 0 %s\n1 1 %s\n0 1 %s\n2 0 %s\n2 1 %s\n2 3 %s\n1.5 2 %s\n' $z $z $z $z $z $z $z $z
+		done
+		printf '@hexes - nodeid 4 i32x8\n1 2 3 4 9 10 11 12\n2 5 6 3 10 13 14 11\n5 7 8 6 13 15 16 14\n7 4 3 8 15 12 11 16\n@end\n'
+	} > "$T/s.hexmesh"
+	run --separate-stderr hexcollapse --quad 1,4,12,9 "$T/s.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcollapse
+	[[ "$stderr" == *"self-intersecting"* ]]
+	# hexpredict sees it too.
+	with_layout "$T/s.hexmesh" "collapse 4" "1 4 12 9" > "$T/l.hexmesh"
+	run --separate-stderr hexpredict --json "$T/l.hexmesh"
+	[ "$status" -eq 1 ]
+	[[ "$stderr" == *"self-intersecting"* ]]
+}
