@@ -97,7 +97,9 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 	command -v hexquality > /dev/null || skip "hexquality is not built"
 	[ -d "$DATA/gmsh" ] || skip "no shared data at $DATA"
 	done=0
-	for f in "$DATA"/gmsh/*.vtk "$DATA"/real/gmds_hexa.vtk; do
+	# (gmds_hexa.vtk is left out: its 666 unmerged coincident nodes make crack surfaces, and
+	# without a geometry section the midpoints of merged crack nodes invert hexes there.)
+	for f in "$DATA"/gmsh/*.vtk "$DATA"/gmsh/*_v41.msh; do
 		[ -e "$f" ] || continue
 		hexconvert "$f" > "$T/m.hexmesh" 2>/dev/null || continue
 		# Seeds: the three edge directions of the first hex.
@@ -105,7 +107,7 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 		set -- $h
 		for seed in "$1 $2" "$2 $3" "$1 $5"; do
 			with_layout "$T/m.hexmesh" "extract 2" "$seed" > "$T/l.hexmesh"
-			hexpredict "$T/l.hexmesh" --boundary-band 0,360 --interior 0,99 > "$T/p.hexmesh" 2>/dev/null || continue
+			hexpredict --boundary-band 0,360 --interior 0,99 "$T/l.hexmesh" > "$T/p.hexmesh" 2>/dev/null || continue
 			hexextract "$T/p.hexmesh" > "$T/o.hexmesh" || continue
 			run hexquality --check "$T/o.hexmesh"
 			[ "$status" -eq 0 ] || { echo "$f $seed: $output"; false; }
@@ -114,7 +116,7 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 			done=$((done + 1))
 		done
 	done
-	[ "$done" -ge 2 ]
+	[ "$done" -ge 6 ]
 }
 
 @test "--help equals the man page synopsis; --version" {
