@@ -2,6 +2,7 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "ops_impl.h" /* internal: the overlay steps against the core traversals */
 #include "unit.h"
 
 static struct hex_mesh *boxn(int nx, int ny, int nz, double jitter)
@@ -9,6 +10,18 @@ static struct hex_mesh *boxn(int nx, int ny, int nz, double jitter)
 	double size[3] = {nx, ny, nz};
 	struct hex_err err;
 	return hex_gen_box(nx, ny, nz, size, jitter, 7, &err);
+}
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+static int cmp_i64(const void *x, const void *y)
+{
+	int64_t p = *(const int64_t *)x, q = *(const int64_t *)y;
+	return (p > q) - (p < q);
 }
 
 /* Node (i,j,k) of an NX x NY x NZ box. */
@@ -279,6 +292,61 @@ TEST(layout_sections_round_trip)
 	hex_mesh_free(m);
 }
 
+TEST(overlay_steps_match_the_core_traversals)
+{
+	/* On the unmodified mesh, the overlay's sheet and column are hex_sheet_find's and
+	 * hex_column_find's, for every seed tried. */
+	struct hex_mesh *m = boxn(5, 4, 3, 0.2);
+	struct hex_adj a;
+	struct hex_err err;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	struct hex_vmesh vm;
+	CHECK(hex_vm_init(&vm, m, &a, &err) == HEX_OK);
+	uint64_t rng = 99;
+	for (int t = 0; t < 40; t++) {
+		int32_t h = (int32_t)(hex_random(&rng) % m->nhexes);
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		int e = (int)(hex_random(&rng) % 12), f = (int)(hex_random(&rng) % 6);
+		struct hex_sheet sh;
+		struct hex_step st;
+		struct hex_check c = {0};
+		int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
+		CHECK(hex_sheet_find(m, &a, x, y, &sh, &err) == HEX_OK);
+		CHECK(hex_vm_sheet_step(&vm, x, y, &st, &c, &err) == HEX_OK);
+		CHECK_EQ(st.remove.n, sh.nhexes);
+		CHECK_EQ(st.pair.n / 2, sh.nedges);
+		qsort(st.remove.v, st.remove.n, sizeof *st.remove.v, cmp_i32);
+		CHECK(memcmp(st.remove.v, sh.hexes, sh.nhexes * sizeof *sh.hexes) == 0);
+		CHECK_EQ(c.self != 0, sh.self_intersecting || sh.self_touching);
+		hex_sheet_free(&sh);
+		hex_step_free(&st);
+		int32_t q[4];
+		for (int i = 0; i < 4; i++)
+			q[i] = hn[hex_face_nodes[f][i]];
+		struct hex_column col;
+		struct hex_check c2 = {0};
+		CHECK(hex_column_find(m, &a, q, &col, &err) == HEX_OK);
+		CHECK(hex_vm_column_step(&vm, q, &st, &c2, &err) == HEX_OK);
+		CHECK_EQ(st.remove.n, col.nhexes);
+		CHECK_EQ(st.pair.n / 2, col.nsections);
+		/* The same merged pairs (labels 0 and 2 of every section), in any order. */
+		int64_t pa[64], pb[64];
+		size_t np = col.nsections < 64 ? col.nsections : 64;
+		for (size_t k = 0; k < np && 2 * k + 1 < st.pair.n; k++) {
+			pa[k] = (int64_t)st.pair.v[2 * k] << 32 | st.pair.v[2 * k + 1];
+			pb[k] = (int64_t)col.quad[4 * k] << 32 | col.quad[4 * k + 2];
+		}
+		qsort(pa, np, sizeof *pa, cmp_i64);
+		qsort(pb, np, sizeof *pb, cmp_i64);
+		CHECK(memcmp(pa, pb, np * sizeof *pa) == 0);
+		hex_column_free(&col);
+		hex_step_free(&st);
+	}
+	hex_vm_free(&vm);
+	hex_adj_free(&a);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(extracting_an_x_sheet_gives_a_smaller_box);
@@ -289,5 +357,6 @@ int main(void)
 	RUN(sets_fields_and_unknown_sections_survive);
 	RUN(a_layout_runs_in_order_on_one_overlay);
 	RUN(layout_sections_round_trip);
+	RUN(overlay_steps_match_the_core_traversals);
 	return DONE();
 }
