@@ -62,7 +62,7 @@ PCFILE = printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include
 
 # The test command: unit tests and bats tests, one closing line "N passed, N failed".
 check: all $(UNITBIN)
-	@sh tests/run $(UNITBIN)
+	@HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)' sh tests/run $(UNITBIN)
 
 bench: all
 	@sh tests/bench/run

@@ -7,8 +7,14 @@ setup() {
 	DEST="$BATS_TEST_TMPDIR/dest"
 }
 
+# Install with the flags of the build under test, so nothing is rebuilt differently.
+install_to() { # DESTDIR PREFIX
+	make -s -C "$HEXKIT_ROOT" install DESTDIR="$1" PREFIX="$2" \
+		${HEXKIT_CC:+CC="$HEXKIT_CC"} ${HEXKIT_CFLAGS:+CFLAGS="$HEXKIT_CFLAGS"} ${HEXKIT_LDFLAGS:+LDFLAGS="$HEXKIT_LDFLAGS"}
+}
+
 @test "install puts tools, library, header, pkg-config file and man pages under DESTDIR/PREFIX" {
-	run make -s -C "$HEXKIT_ROOT" install DESTDIR="$DEST" PREFIX=/opt/hexkit
+	run install_to "$DEST" /opt/hexkit
 	[ "$status" -eq 0 ]
 	[ -x "$DEST/opt/hexkit/bin/hexgen" ]
 	[ -f "$DEST/opt/hexkit/lib/libhex.a" ]
@@ -21,7 +27,7 @@ setup() {
 }
 
 @test "a program compiles and links against the installed library alone" {
-	make -s -C "$HEXKIT_ROOT" install DESTDIR="$DEST" PREFIX=/usr
+	install_to "$DEST" /usr
 	cat > "$BATS_TEST_TMPDIR/p.c" <<'C'
 #include <hex.h>
 #include <stdio.h>
@@ -35,7 +41,8 @@ int main(void)
 	return 0;
 }
 C
-	cc -std=c11 -I"$DEST/usr/include" "$BATS_TEST_TMPDIR/p.c" -L"$DEST/usr/lib" -lhex -lm -lpthread -o "$BATS_TEST_TMPDIR/p"
+	# The library may have been built with sanitizers: link with the same flags.
+	${HEXKIT_CC:-cc} -std=c11 -I"$DEST/usr/include" "$BATS_TEST_TMPDIR/p.c" -L"$DEST/usr/lib" -lhex -lm -lpthread ${HEXKIT_LDFLAGS:-} -o "$BATS_TEST_TMPDIR/p"
 	run "$BATS_TEST_TMPDIR/p"
 	[ "$status" -eq 0 ]
 	[ "$output" = "$(sed -n 's/^#define HEX_VERSION "\(.*\)"/\1/p' "$HEXKIT_ROOT/libhex/hex.h") 27 8" ]
