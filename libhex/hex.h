@@ -302,6 +302,41 @@ int hex_is_degenerate(const double p[24]);
 int hex_quality_all(const struct hex_mesh *m, unsigned flags, struct hex_metrics *out,
                     struct hex_err *err);
 
+/* Metric indices (the order of struct hex_metrics, of --per-hex columns and JSON keys). */
+enum hex_metric_id {
+	HEX_M_SCALED_JACOBIAN, HEX_M_JACOBIAN, HEX_M_SHAPE, HEX_M_CONDITION, HEX_M_VOLUME,
+	HEX_M_KNUPP_SHAPE, HEX_NMETRICS
+};
+extern const char *const hex_metric_names[HEX_NMETRICS]; /* "scaled_jacobian", ... */
+double hex_metric_value(const struct hex_metrics *x, int metric);
+
+/* hex_metrics_compute that also classifies the hex (the same in both modes): returns
+ * HEX_DEGENERATE (an edge or principal axis shorter than 1e-8 of the longest edge), or
+ * HEX_INVERTED (not degenerate, some corner or centre determinant <= 0), or 0.  Default mode:
+ * a degenerate hex has scaled Jacobian, shape and f_shape 0 and condition +inf; an inverted
+ * one shape and f_shape 0 and condition +inf. */
+#define HEX_DEGENERATE 1u
+#define HEX_INVERTED 2u
+unsigned hex_metrics_eval(const double p[24], unsigned flags, struct hex_metrics *out);
+
+/* Whole-mesh (or masked) summary, one pass, no per-hex storage; deterministic for any thread
+ * count (per-chunk compensated sums reduced in chunk order). */
+#define HEX_SJ_BINS 20 /* scaled-Jacobian histogram: bins of 0.1 over [-1, 1], 1 in the last */
+struct hex_quality_stat {
+	double min, mean, max; /* over the finite values; 0 when count is 0 */
+	size_t count;          /* hexes with a finite value (condition: +inf left out) */
+};
+struct hex_quality_report {
+	size_t hexes;      /* hexes summarised (those in the mask) */
+	size_t inverted;   /* HEX_INVERTED hexes */
+	size_t degenerate; /* HEX_DEGENERATE hexes */
+	struct hex_quality_stat stat[HEX_NMETRICS];
+	size_t sj_hist[HEX_SJ_BINS]; /* non-degenerate hexes by scaled Jacobian */
+	size_t sj_outside;           /* non-degenerate hexes with a value outside [-1,1] (sentinels) */
+};
+int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t *mask,
+                        struct hex_quality_report *r, struct hex_err *err);
+
 /* ------------------------------------------------------------------ generators */
 
 /* NX x NY x NZ box of size sx x sy x sz at the origin, classified (8 vertices, 12 curves, 6

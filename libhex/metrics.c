@@ -1,0 +1,440 @@
+/* Hex quality metrics: Verdict's scaled Jacobian, Jacobian, shape, condition and volume, and
+ * Knupp's f_shape (thesis eq. 2-2).
+ *
+ * Two semantics share one evaluation:
+ *  - HEX_QUALITY_VERDICT reproduces VTK 9.1's bundled Verdict 1.1.2 bit for bit: the same
+ *    operation order, glibc pow, its absolute 1e-30 thresholds and 1e30 sentinels.
+ *  - the default gives the same numbers on every well-shaped hex (the determinants and
+ *    lengths are computed in Verdict's order) but replaces the absolute thresholds by a
+ *    scale-invariant degeneracy test: a degenerate hex scores 0, an inverted one has shape 0
+ *    and infinite condition, and a perfect cube of any size scores 1.
+ * The Makefile compiles with -ffp-contract=off: FMA contraction would change the last bits. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+
+const char *const hex_metric_names[HEX_NMETRICS] = {"scaled_jacobian", "jacobian", "shape",
+                                                   "condition", "volume", "knupp_shape"};
+
+/* Verdict 1.1.2's VERDICT_DBL_MIN and VERDICT_DBL_MAX. */
+#define V_MIN 1.0e-30
+#define V_MAX 1.0e30
+
+/* A vector shorter than this fraction of the longest edge counts as vanished.  Verdict 1.4.5
+ * uses 2.2e-15 on squared lengths normalised by the bounding-box diagonal (about 4.7e-8 in
+ * length); 1e-8 of the longest edge is the same order and independent of the hex's size. */
+#define DEGENERATE_RATIO 1e-8
+
+/* Corner k's frame: edge vectors to these corners, right-handed (Verdict's order). */
+static const int frame_nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+                                   {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+
+/* Operations written as Verdict's VerdictVector does them, so results agree to the bit. */
+static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static void cross(const double a[3], const double b[3], double r[3])
+{
+	r[0] = a[1] * b[2] - a[2] * b[1];
+	r[1] = a[2] * b[0] - a[0] * b[2];
+	r[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double det3(const double a[3], const double b[3], const double c[3])
+{
+	double x[3];
+	cross(b, c, x);
+	return dot(a, x);
+}
+
+/* Verdict's calc_hex_efg(1..3): the principal axes, summed in its order. */
+static void principal_axes(const double *p, double ax[3][3])
+{
+	static const int plus[3][4] = {{1, 2, 5, 6}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+	static const int minus[3][4] = {{0, 3, 4, 7}, {0, 1, 4, 5}, {0, 1, 2, 3}};
+	for (int a = 0; a < 3; a++)
+		for (int c = 0; c < 3; c++) {
+			double s = p[3 * plus[a][0] + c];
+			for (int i = 1; i < 4; i++)
+				s += p[3 * plus[a][i] + c];
+			for (int i = 0; i < 4; i++)
+				s -= p[3 * minus[a][i] + c];
+			ax[a][c] = s;
+		}
+}
+
+/* Everything the metrics need: 9 frames (0..7 corners, 8 the centre), their determinants
+ * and squared column lengths. */
+struct frames {
+	double v[9][3][3];
+	double det[9];
+	double len2[9][3];
+};
+
+static void frames_compute(const double *p, struct frames *f)
+{
+	for (int k = 0; k < 8; k++) {
+		for (int j = 0; j < 3; j++)
+			for (int c = 0; c < 3; c++)
+				f->v[k][j][c] = p[3 * frame_nb[k][j] + c] - p[3 * k + c];
+	}
+	principal_axes(p, f->v[8]);
+	for (int k = 0; k < 9; k++) {
+		f->det[k] = det3(f->v[k][0], f->v[k][1], f->v[k][2]);
+		for (int j = 0; j < 3; j++)
+			f->len2[k][j] = dot(f->v[k][j], f->v[k][j]);
+	}
+}
+
+/* Scale-invariant degeneracy: an edge or a principal axis (a sum of 4 edges, hence / 4)
+ * vanishes relative to the longest edge. */
+static int frames_degenerate(const struct frames *f)
+{
+	double lo = INFINITY, hi = 0;
+	for (int k = 0; k < 8; k++)
+		for (int j = 0; j < 3; j++) {
+			lo = fmin(lo, f->len2[k][j]);
+			hi = fmax(hi, f->len2[k][j]);
+		}
+	for (int j = 0; j < 3; j++)
+		lo = fmin(lo, f->len2[8][j] / 16);
+	return !(hi > 0) || lo <= DEGENERATE_RATIO * DEGENERATE_RATIO * hi;
+}
+
+/* Per-corner condition term |A||adj A| / det, as Verdict's v_condition_comp without its
+ * threshold. */
+static double condition_comp(const double v[3][3], double det)
+{
+	double c01[3], c12[3], c20[3];
+	cross(v[0], v[1], c01);
+	cross(v[1], v[2], c12);
+	cross(v[2], v[0], c20);
+	double term1 = dot(v[0], v[0]) + dot(v[1], v[1]) + dot(v[2], v[2]);
+	double term2 = dot(c01, c01) + dot(c12, c12) + dot(c20, c20);
+	return sqrt(term1 * term2) / det;
+}
+
+static double clamp_v(double x) { return x > 0 ? fmin(x, V_MAX) : fmax(x, -V_MAX); }
+
+/* VTK 9.1 / Verdict 1.1.2, statement for statement. */
+static void verdict_metrics(const struct frames *f, struct hex_metrics *o)
+{
+	/* v_hex_jacobian: centre / 64 first, then the corners. */
+	double jac = V_MAX;
+	if (f->det[8] / 64.0 < jac)
+		jac = f->det[8] / 64.0;
+	for (int k = 0; k < 8; k++)
+		if (f->det[k] < jac)
+			jac = f->det[k];
+	o->jacobian = clamp_v(jac);
+
+	/* v_hex_scaled_jacobian: centre, then corners; any short vector returns the sentinel. */
+	double sj = V_MAX;
+	int short_vector = 0;
+	for (int i = 0; i < 9 && !short_vector; i++) {
+		int k = i == 0 ? 8 : i - 1;
+		const double *l = f->len2[k];
+		if (l[0] <= V_MIN || l[1] <= V_MIN || l[2] <= V_MIN) {
+			short_vector = 1;
+			break;
+		}
+		double t = f->det[k] / sqrt(l[0] * l[1] * l[2]);
+		if (t < sj)
+			sj = t;
+	}
+	o->scaled_jacobian = short_vector ? V_MAX : clamp_v(sj);
+
+	/* v_hex_shape */
+	static const double two_thirds = 2.0 / 3.0;
+	double shape = 1.0;
+	for (int k = 0; k < 8; k++) {
+		if (!(f->det[k] > V_MIN)) {
+			shape = 0;
+			break;
+		}
+		double s = 3 * pow(f->det[k], two_thirds) / (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]);
+		if (s < shape)
+			shape = s;
+	}
+	if (shape <= V_MIN)
+		shape = 0;
+	o->shape = clamp_v(shape);
+
+	/* v_hex_max_aspect_frobenius = v_hex_condition */
+	double cond = 0;
+	for (int k = 0; k < 8; k++) {
+		double c = f->det[k] <= V_MIN ? V_MAX : condition_comp(f->v[k], f->det[k]);
+		if (k == 0 || c > cond)
+			cond = c;
+	}
+	cond /= 3.;
+	o->condition = clamp_v(cond);
+
+	/* v_hex_volume: the one-point centre estimate. */
+	o->volume = clamp_v(f->det[8] / 64.0);
+}
+
+/* Knupp's f_shape, thesis eq. 2-2: 24 / sum_k tr(A_k^T A_k) / det_k^(2/3); 0 when some corner
+ * is not positive.  cbrt(d)^2 is d^(2/3) to within 2 ulp and several times faster than pow. */
+static double knupp_shape(const struct frames *f, double cb[8])
+{
+	double sum = 0;
+	for (int k = 0; k < 8; k++)
+		sum += (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]) / (cb[k] * cb[k]);
+	return 24 / sum;
+}
+
+static unsigned honest_metrics(const struct frames *f, struct hex_metrics *o)
+{
+	unsigned st = 0;
+	double jac = f->det[8] / 64.0, mindet = f->det[8];
+	for (int k = 0; k < 8; k++) {
+		jac = fmin(jac, f->det[k]);
+		mindet = fmin(mindet, f->det[k]);
+	}
+	o->jacobian = jac;
+	o->volume = f->det[8] / 64.0;
+	if (frames_degenerate(f)) {
+		o->scaled_jacobian = o->shape = o->knupp_shape = 0;
+		o->condition = INFINITY;
+		return HEX_DEGENERATE;
+	}
+	/* Same order as Verdict: equal to the bit on every non-degenerate hex. */
+	double sj = INFINITY;
+	for (int i = 0; i < 9; i++) {
+		int k = i == 0 ? 8 : i - 1;
+		const double *l = f->len2[k];
+		double t = f->det[k] / sqrt(l[0] * l[1] * l[2]);
+		if (t < sj)
+			sj = t;
+	}
+	o->scaled_jacobian = sj;
+	if (!(mindet > 0))
+		st |= HEX_INVERTED;
+	int corners_positive = 1;
+	for (int k = 0; k < 8; k++)
+		corners_positive &= f->det[k] > 0;
+	if (!corners_positive) {
+		o->shape = o->knupp_shape = 0;
+		o->condition = INFINITY;
+		return st | HEX_INVERTED;
+	}
+	double cb[8], shape = 1.0, cond = 0;
+	for (int k = 0; k < 8; k++) {
+		cb[k] = cbrt(f->det[k]);
+		double s = 3 * (cb[k] * cb[k]) / (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]);
+		if (s < shape)
+			shape = s;
+		double c = condition_comp(f->v[k], f->det[k]);
+		if (k == 0 || c > cond)
+			cond = c;
+	}
+	o->shape = shape;
+	o->condition = cond / 3.;
+	o->knupp_shape = knupp_shape(f, cb);
+	return st;
+}
+
+unsigned hex_metrics_eval(const double p[24], unsigned flags, struct hex_metrics *out)
+{
+	struct frames f;
+	if (flags & HEX_QUALITY_VERDICT) {
+		frames_compute(p, &f);
+		verdict_metrics(&f, out);
+		/* Counts and Knupp's f_shape do not depend on the mode. */
+		struct hex_metrics h;
+		unsigned st = honest_metrics(&f, &h);
+		out->knupp_shape = h.knupp_shape;
+		return st;
+	}
+	/* Rescale by a power of two (exact) only when products of lengths could under- or
+	 * overflow: L^6 must stay within the double range. */
+	double ext = 0;
+	for (int k = 1; k < 8; k++)
+		for (int c = 0; c < 3; c++)
+			ext = fmax(ext, fabs(p[3 * k + c] - p[c]));
+	if (ext > 0 && (ext < 1e-40 || ext > 1e40)) {
+		double q[24], s = ldexp(1.0, -ilogb(ext));
+		for (int i = 0; i < 24; i++)
+			q[i] = p[i] * s;
+		frames_compute(q, &f);
+		unsigned st = honest_metrics(&f, out);
+		/* Size metrics go back to the caller's units. */
+		double s3 = 1 / (s * s * s);
+		out->jacobian *= s3;
+		out->volume *= s3;
+		return st;
+	}
+	frames_compute(p, &f);
+	return honest_metrics(&f, out);
+}
+
+void hex_metrics_compute(const double p[24], unsigned flags, struct hex_metrics *out)
+{
+	hex_metrics_eval(p, flags, out);
+}
+
+int hex_is_degenerate(const double p[24])
+{
+	struct hex_metrics m;
+	return (hex_metrics_eval(p, 0, &m) & HEX_DEGENERATE) != 0;
+}
+
+/* ---------------------------------------------------------------- whole mesh */
+
+struct all_ctx {
+	const struct hex_mesh *m;
+	unsigned flags;
+	struct hex_metrics *out;
+};
+
+static void all_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	(void)chunk;
+	struct all_ctx *c = vc;
+	double p[24];
+	for (size_t h = b; h < e; h++) {
+		hex_corners(c->m, (int32_t)h, p);
+		hex_metrics_eval(p, c->flags, &c->out[h]);
+	}
+}
+
+int hex_quality_all(const struct hex_mesh *m, unsigned flags, struct hex_metrics *out,
+                    struct hex_err *err)
+{
+	for (size_t h = 0; h < 8 * m->nhexes; h++)
+		if (m->hex[h] < 0 || (size_t)m->hex[h] >= m->nnodes)
+			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
+			                   (long)m->hex[h] + 1, m->nnodes);
+	struct all_ctx c = {m, flags, out};
+	return hex_parallel_for(m->nhexes, all_range, &c);
+}
+
+/* Compensated (Neumaier) summation: the mean is then close to exactly rounded, and the
+ * chunk-order reduction keeps it independent of the thread count. */
+static void sum_add(double *s, double *comp, double x)
+{
+	double t = *s + x;
+	if (fabs(*s) >= fabs(x))
+		*comp += (*s - t) + x;
+	else
+		*comp += (x - t) + *s;
+	*s = t;
+}
+
+struct part {
+	struct hex_quality_report r;
+	double sum[HEX_NMETRICS], comp[HEX_NMETRICS];
+};
+
+struct summary_ctx {
+	const struct hex_mesh *m;
+	unsigned flags;
+	const uint8_t *mask;
+	struct part *part;
+};
+
+static double metric_at(const struct hex_metrics *x, int i)
+{
+	switch (i) {
+	case HEX_M_SCALED_JACOBIAN: return x->scaled_jacobian;
+	case HEX_M_JACOBIAN: return x->jacobian;
+	case HEX_M_SHAPE: return x->shape;
+	case HEX_M_CONDITION: return x->condition;
+	case HEX_M_VOLUME: return x->volume;
+	default: return x->knupp_shape;
+	}
+}
+
+double hex_metric_value(const struct hex_metrics *x, int i) { return metric_at(x, i); }
+
+static void stat_init(struct hex_quality_report *r)
+{
+	memset(r, 0, sizeof *r);
+	for (int i = 0; i < HEX_NMETRICS; i++) {
+		r->stat[i].min = INFINITY;
+		r->stat[i].max = -INFINITY;
+	}
+}
+
+static void summary_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	struct summary_ctx *c = vc;
+	struct part *pt = &c->part[chunk];
+	struct hex_quality_report *r = &pt->r;
+	stat_init(r);
+	double p[24];
+	for (size_t h = b; h < e; h++) {
+		if (c->mask && !c->mask[h])
+			continue;
+		hex_corners(c->m, (int32_t)h, p);
+		struct hex_metrics x;
+		unsigned st = hex_metrics_eval(p, c->flags, &x);
+		r->hexes++;
+		r->degenerate += (st & HEX_DEGENERATE) != 0;
+		r->inverted += st == HEX_INVERTED;
+		for (int i = 0; i < HEX_NMETRICS; i++) {
+			double v = metric_at(&x, i);
+			if (!isfinite(v))
+				continue;
+			struct hex_quality_stat *s = &r->stat[i];
+			s->count++;
+			s->min = fmin(s->min, v);
+			s->max = fmax(s->max, v);
+			sum_add(&pt->sum[i], &pt->comp[i], v);
+		}
+		/* The histogram leaves degenerate hexes and sentinels out: they are counted apart. */
+		double sj = x.scaled_jacobian;
+		if (st & HEX_DEGENERATE)
+			continue;
+		if (sj >= -1 && sj <= 1) {
+			int bin = (int)floor((sj + 1) * (HEX_SJ_BINS / 2));
+			r->sj_hist[bin < HEX_SJ_BINS ? bin : HEX_SJ_BINS - 1]++;
+		} else
+			r->sj_outside++;
+	}
+}
+
+int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t *mask,
+                        struct hex_quality_report *r, struct hex_err *err)
+{
+	stat_init(r);
+	for (size_t h = 0; h < 8 * m->nhexes; h++)
+		if (m->hex[h] < 0 || (size_t)m->hex[h] >= m->nnodes)
+			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
+			                   (long)m->hex[h] + 1, m->nnodes);
+	size_t nch = hex_nchunks(m->nhexes);
+	struct part *pt = calloc(nch + 1, sizeof *pt);
+	if (!pt)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory summarising quality");
+	struct summary_ctx c = {m, flags, mask, pt};
+	hex_parallel_for(m->nhexes, summary_range, &c);
+	double sum[HEX_NMETRICS] = {0}, comp[HEX_NMETRICS] = {0};
+	for (size_t k = 0; k < nch; k++) {
+		const struct hex_quality_report *q = &pt[k].r;
+		r->hexes += q->hexes;
+		r->inverted += q->inverted;
+		r->degenerate += q->degenerate;
+		r->sj_outside += q->sj_outside;
+		for (int b = 0; b < HEX_SJ_BINS; b++)
+			r->sj_hist[b] += q->sj_hist[b];
+		for (int i = 0; i < HEX_NMETRICS; i++) {
+			struct hex_quality_stat *s = &r->stat[i];
+			s->count += q->stat[i].count;
+			s->min = fmin(s->min, q->stat[i].min);
+			s->max = fmax(s->max, q->stat[i].max);
+			sum_add(&sum[i], &comp[i], pt[k].sum[i]);
+			sum_add(&sum[i], &comp[i], pt[k].comp[i]);
+		}
+	}
+	for (int i = 0; i < HEX_NMETRICS; i++) {
+		struct hex_quality_stat *s = &r->stat[i];
+		if (s->count) {
+			s->mean = (sum[i] + comp[i]) / (double)s->count;
+		} else
+			s->min = s->max = s->mean = 0;
+	}
+	free(pt);
+	return HEX_OK;
+}
