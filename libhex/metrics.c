@@ -27,6 +27,10 @@ const char *const hex_metric_names[HEX_NMETRICS] = {"scaled_jacobian", "jacobian
  * length); 1e-8 of the longest edge is the same order and independent of the hex's size. */
 #define DEGENERATE_RATIO 1e-8
 
+/* fmin/fmax are library calls without -ffast-math; the values here are never NaN. */
+static inline double min2(double a, double b) { return b < a ? b : a; }
+static inline double max2(double a, double b) { return b > a ? b : a; }
+
 /* Corner k's frame: edge vectors to these corners, right-handed (Verdict's order). */
 static const int frame_nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
                                    {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
@@ -39,13 +43,6 @@ static void cross(const double a[3], const double b[3], double r[3])
 	r[0] = a[1] * b[2] - a[2] * b[1];
 	r[1] = a[2] * b[0] - a[0] * b[2];
 	r[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static double det3(const double a[3], const double b[3], const double c[3])
-{
-	double x[3];
-	cross(b, c, x);
-	return dot(a, x);
 }
 
 /* Verdict's calc_hex_efg(1..3): the principal axes, summed in its order. */
@@ -68,6 +65,7 @@ static void principal_axes(const double *p, double ax[3][3])
  * and squared column lengths. */
 struct frames {
 	double v[9][3][3];
+	double c12[9][3]; /* v1 x v2, shared by the determinant and the condition number */
 	double det[9];
 	double len2[9][3];
 };
@@ -81,7 +79,8 @@ static void frames_compute(const double *p, struct frames *f)
 	}
 	principal_axes(p, f->v[8]);
 	for (int k = 0; k < 9; k++) {
-		f->det[k] = det3(f->v[k][0], f->v[k][1], f->v[k][2]);
+		cross(f->v[k][1], f->v[k][2], f->c12[k]);
+		f->det[k] = dot(f->v[k][0], f->c12[k]);
 		for (int j = 0; j < 3; j++)
 			f->len2[k][j] = dot(f->v[k][j], f->v[k][j]);
 	}
@@ -91,28 +90,54 @@ static void frames_compute(const double *p, struct frames *f)
  * vanishes relative to the longest edge. */
 static int frames_degenerate(const struct frames *f)
 {
-	double lo = INFINITY, hi = 0;
+	double lo = f->len2[0][0], hi = lo;
 	for (int k = 0; k < 8; k++)
 		for (int j = 0; j < 3; j++) {
-			lo = fmin(lo, f->len2[k][j]);
-			hi = fmax(hi, f->len2[k][j]);
+			lo = min2(lo, f->len2[k][j]);
+			hi = max2(hi, f->len2[k][j]);
 		}
 	for (int j = 0; j < 3; j++)
-		lo = fmin(lo, f->len2[8][j] / 16);
+		lo = min2(lo, f->len2[8][j] / 16);
 	return !(hi > 0) || lo <= DEGENERATE_RATIO * DEGENERATE_RATIO * hi;
+}
+
+/* Longest edge, squared. */
+static double max_edge2(const struct frames *f)
+{
+	double hi = 0;
+	for (int k = 0; k < 8; k++)
+		for (int j = 0; j < 3; j++)
+			hi = max2(hi, f->len2[k][j]);
+	return hi;
+}
+
+/* x^(-1/3) for a positive x, without a division: a bit-level first guess (3.4% off), then
+ * four Newton steps r <- r (4 - x r^3) / 3 (errors 2e-3, 1e-5, 2e-10, below 1 ulp). */
+static inline double inv_cbrt(double x)
+{
+	if (!(x > 1e-290 && x < 1e290))
+		return 1 / cbrt(x);
+	uint64_t i;
+	memcpy(&i, &x, sizeof i);
+	i = UINT64_C(0x553EF10000000000) - i / 3;
+	double r;
+	memcpy(&r, &i, sizeof r);
+	for (int k = 0; k < 4; k++)
+		r = r * (4 - x * (r * r * r)) * (1.0 / 3);
+	return r;
 }
 
 /* Per-corner condition term |A||adj A| / det, as Verdict's v_condition_comp without its
  * threshold. */
-static double condition_comp(const double v[3][3], double det)
+static double condition_comp(const struct frames *f, int k)
 {
-	double c01[3], c12[3], c20[3];
+	const double(*v)[3] = f->v[k];
+	double c01[3], c20[3];
 	cross(v[0], v[1], c01);
-	cross(v[1], v[2], c12);
 	cross(v[2], v[0], c20);
-	double term1 = dot(v[0], v[0]) + dot(v[1], v[1]) + dot(v[2], v[2]);
-	double term2 = dot(c01, c01) + dot(c12, c12) + dot(c20, c20);
-	return sqrt(term1 * term2) / det;
+	double term1 = f->len2[k][0] + f->len2[k][1] + f->len2[k][2];
+	double term2 = dot(c01, c01) + dot(f->c12[k], f->c12[k]) + dot(c20, c20);
+	return sqrt(term1 * term2) / f->det[k];
 }
 
 static double clamp_v(double x) { return x > 0 ? fmin(x, V_MAX) : fmax(x, -V_MAX); }
@@ -164,7 +189,7 @@ static void verdict_metrics(const struct frames *f, struct hex_metrics *o)
 	/* v_hex_max_aspect_frobenius = v_hex_condition */
 	double cond = 0;
 	for (int k = 0; k < 8; k++) {
-		double c = f->det[k] <= V_MIN ? V_MAX : condition_comp(f->v[k], f->det[k]);
+		double c = f->det[k] <= V_MIN ? V_MAX : condition_comp(f, k);
 		if (k == 0 || c > cond)
 			cond = c;
 	}
@@ -175,23 +200,13 @@ static void verdict_metrics(const struct frames *f, struct hex_metrics *o)
 	o->volume = clamp_v(f->det[8] / 64.0);
 }
 
-/* Knupp's f_shape, thesis eq. 2-2: 24 / sum_k tr(A_k^T A_k) / det_k^(2/3); 0 when some corner
- * is not positive.  cbrt(d)^2 is d^(2/3) to within 2 ulp and several times faster than pow. */
-static double knupp_shape(const struct frames *f, double cb[8])
-{
-	double sum = 0;
-	for (int k = 0; k < 8; k++)
-		sum += (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]) / (cb[k] * cb[k]);
-	return 24 / sum;
-}
-
 static unsigned honest_metrics(const struct frames *f, struct hex_metrics *o)
 {
 	unsigned st = 0;
 	double jac = f->det[8] / 64.0, mindet = f->det[8];
 	for (int k = 0; k < 8; k++) {
-		jac = fmin(jac, f->det[k]);
-		mindet = fmin(mindet, f->det[k]);
+		jac = min2(jac, f->det[k]);
+		mindet = min2(mindet, f->det[k]);
 	}
 	o->jacobian = jac;
 	o->volume = f->det[8] / 64.0;
@@ -220,19 +235,21 @@ static unsigned honest_metrics(const struct frames *f, struct hex_metrics *o)
 		o->condition = INFINITY;
 		return st | HEX_INVERTED;
 	}
-	double cb[8], shape = 1.0, cond = 0;
+	/* t_k = tr(A_k^T A_k) / det_k^(2/3): Verdict's shape is min_k 3 / t_k, Knupp's f_shape
+	 * (thesis eq. 2-2) their harmonic mean 24 / sum_k t_k. */
+	double tmax = 0, tsum = 0, cond = 0;
 	for (int k = 0; k < 8; k++) {
-		cb[k] = cbrt(f->det[k]);
-		double s = 3 * (cb[k] * cb[k]) / (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]);
-		if (s < shape)
-			shape = s;
-		double c = condition_comp(f->v[k], f->det[k]);
+		double r = inv_cbrt(f->det[k]);
+		double t = (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]) * (r * r);
+		tmax = max2(tmax, t);
+		tsum += t;
+		double c = condition_comp(f, k);
 		if (k == 0 || c > cond)
 			cond = c;
 	}
-	o->shape = shape;
+	o->shape = min2(1.0, 3 / tmax);
 	o->condition = cond / 3.;
-	o->knupp_shape = knupp_shape(f, cb);
+	o->knupp_shape = 24 / tsum;
 	return st;
 }
 
@@ -248,25 +265,28 @@ unsigned hex_metrics_eval(const double p[24], unsigned flags, struct hex_metrics
 		out->knupp_shape = h.knupp_shape;
 		return st;
 	}
-	/* Rescale by a power of two (exact) only when products of lengths could under- or
-	 * overflow: L^6 must stay within the double range. */
-	double ext = 0;
-	for (int k = 1; k < 8; k++)
-		for (int c = 0; c < 3; c++)
-			ext = fmax(ext, fabs(p[3 * k + c] - p[c]));
-	if (ext > 0 && (ext < 1e-40 || ext > 1e40)) {
-		double q[24], s = ldexp(1.0, -ilogb(ext));
-		for (int i = 0; i < 24; i++)
-			q[i] = p[i] * s;
-		frames_compute(q, &f);
-		unsigned st = honest_metrics(&f, out);
-		/* Size metrics go back to the caller's units. */
-		double s3 = 1 / (s * s * s);
-		out->jacobian *= s3;
-		out->volume *= s3;
-		return st;
-	}
 	frames_compute(p, &f);
+	/* Rescale by a power of two (exact) only when products of lengths could under- or
+	 * overflow (L^6 must stay within the double range): the common case costs one test. */
+	double hi = max_edge2(&f);
+	if (!(hi >= 1e-80 && hi <= 1e80)) {
+		double ext = 0;
+		for (int k = 1; k < 8; k++)
+			for (int c = 0; c < 3; c++)
+				ext = max2(ext, fabs(p[3 * k + c] - p[c]));
+		if (ext > 0 && isfinite(ext)) {
+			double q[24], s = ldexp(1.0, -ilogb(ext));
+			for (int i = 0; i < 24; i++)
+				q[i] = p[i] * s;
+			frames_compute(q, &f);
+			unsigned st = honest_metrics(&f, out);
+			/* Size metrics go back to the caller's units. */
+			double s3 = 1 / (s * s * s);
+			out->jacobian *= s3;
+			out->volume *= s3;
+			return st;
+		}
+	}
 	return honest_metrics(&f, out);
 }
 
@@ -380,8 +400,8 @@ static void summary_range(void *vc, size_t b, size_t e, size_t chunk)
 				continue;
 			struct hex_quality_stat *s = &r->stat[i];
 			s->count++;
-			s->min = fmin(s->min, v);
-			s->max = fmax(s->max, v);
+			s->min = min2(s->min, v);
+			s->max = max2(s->max, v);
 			sum_add(&pt->sum[i], &pt->comp[i], v);
 		}
 		/* The histogram leaves degenerate hexes and sentinels out: they are counted apart. */
