@@ -308,60 +308,78 @@ static void write_per_hex(const struct hex_mesh *m, const uint8_t *mask, unsigne
 
 /* ---------------------------------------------------------------- check mode */
 
-static void add_part(char *buf, size_t cap, size_t n, const char *what)
+/* Offending hexes of one kind: how many, and the first ones by 1-based id. */
+struct offenders {
+	const char *what;
+	size_t n;
+	char ids[160];
+};
+
+static void offender_add(struct offenders *o, size_t h)
 {
-	size_t len = strlen(buf);
-	if (n && len + 64 < cap)
-		snprintf(buf + len, cap - len, "%s%zu %s", len ? ", " : "", n, what);
+	size_t len = strlen(o->ids);
+	if (len + 24 < sizeof o->ids)
+		snprintf(o->ids + len, sizeof o->ids - len, "%s%zu", len ? " " : "", h + 1);
+	else if (!strstr(o->ids, "..."))
+		snprintf(o->ids + len, sizeof o->ids - len, " ...");
+	o->n++;
+}
+
+static void append(char *msg, size_t cap, const char *fmt, size_t n, const char *what, const char *ids)
+{
+	size_t len = strlen(msg);
+	if (len + 8 < cap) {
+		snprintf(msg + len, cap - len, "%s", len ? "; " : "");
+		len = strlen(msg);
+		snprintf(msg + len, cap - len, fmt, n, what, ids);
+	}
 }
 
 /* Exit 0 valid, 1 invalid (one stderr line naming the elements), 2 error. */
-static int run_check(struct hex_mesh *m, const struct results *r)
+static int run_check(struct hex_mesh *m, const struct hex_adj *a, const struct results *r)
 {
 	struct hex_err err = {0};
 	struct hex_validity v;
 	if (hex_mesh_validate(m, &v, &err))
 		die(EXIT_USAGE, "%s: %s", r->name, err.msg);
-	/* Inverted and degenerate hexes by id (the default, scale-invariant classification). */
-	char inv[256] = "", deg[256] = "";
-	size_t ninv = 0, ndeg = 0;
+	enum { INV, DEG, DUP, FACE, EDGE, NONMAN, NKINDS };
+	struct offenders o[NKINDS] = {{"inverted", 0, ""},      {"degenerate", 0, ""},
+	                              {"duplicate", 0, ""},     {"in a face doublet", 0, ""},
+	                              {"in an edge doublet", 0, ""}, {"non-manifold", 0, ""}};
+	/* Inverted and degenerate hexes (the default, scale-invariant classification). */
 	double p[24];
 	for (size_t h = 0; h < m->nhexes; h++) {
 		struct hex_metrics x;
 		hex_corners(m, (int32_t)h, p);
 		unsigned st = hex_metrics_eval(p, 0, &x);
-		char *buf = st & HEX_DEGENERATE ? deg : st & HEX_INVERTED ? inv : NULL;
-		if (!buf)
-			continue;
-		*(st & HEX_DEGENERATE ? &ndeg : &ninv) += 1;
-		size_t len = strlen(buf);
-		if (len + 24 < sizeof inv)
-			snprintf(buf + len, sizeof inv - len, "%s%zu", len ? " " : "", h + 1);
-		else if (!strstr(buf, "..."))
-			snprintf(buf + len, sizeof inv - len, " ...");
+		if (st)
+			offender_add(&o[st & HEX_DEGENERATE ? DEG : INV], h);
 	}
-	char msg[1024] = "", part[320];
-	if (ninv) {
-		snprintf(part, sizeof part, "inverted hex%s %s", ninv > 1 ? "es" : "", inv);
-		add_part(msg, sizeof msg, ninv, part);
+	/* Topological offenders are named only when there are some: the search costs more. */
+	if (v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
+		uint8_t *flags = malloc(m->nhexes + 1);
+		if (!flags || hex_mesh_offenders(m, a, flags, &err))
+			die(EXIT_USAGE, "%s: out of memory", r->name);
+		for (size_t h = 0; h < m->nhexes; h++) {
+			if (flags[h] & HEX_OFFENCE_DUPLICATE)
+				offender_add(&o[DUP], h);
+			if (flags[h] & HEX_OFFENCE_FACE_DOUBLET)
+				offender_add(&o[FACE], h);
+			if (flags[h] & HEX_OFFENCE_EDGE_DOUBLET)
+				offender_add(&o[EDGE], h);
+			if (flags[h] & HEX_OFFENCE_NONMANIFOLD)
+				offender_add(&o[NONMAN], h);
+		}
+		free(flags);
 	}
-	if (ndeg) {
-		snprintf(part, sizeof part, "degenerate hex%s %s", ndeg > 1 ? "es" : "", deg);
-		add_part(msg, sizeof msg, ndeg, part);
-	}
-	size_t topo = v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges;
-	add_part(msg, sizeof msg, v.duplicates, "duplicate hexes");
-	add_part(msg, sizeof msg, v.face_doublets, "face doublets");
-	add_part(msg, sizeof msg, v.edge_doublets, "edge doublets");
-	add_part(msg, sizeof msg, v.nonmanifold_faces, "non-manifold faces");
-	add_part(msg, sizeof msg, v.nonmanifold_edges, "non-manifold edges");
-	if (topo && v.first_bad >= 0 && strlen(msg) + 40 < sizeof msg)
-		snprintf(msg + strlen(msg), sizeof msg - strlen(msg), " (first offending hex %ld)",
-		         (long)v.first_bad + 1);
-	if (r->mismatches) {
-		snprintf(part, sizeof part, "prediction mismatches at edges %s", r->mismatch_list);
-		add_part(msg, sizeof msg, r->mismatches, part);
-	}
+	char msg[1024] = "";
+	for (int k = 0; k < NKINDS; k++)
+		if (o[k].n)
+			append(msg, sizeof msg, o[k].n > 1 ? "%zu hexes %s: %s" : "%zu hex %s: %s", o[k].n, o[k].what,
+			       o[k].ids);
+	if (r->mismatches)
+		append(msg, sizeof msg, "%zu %s: %s", r->mismatches, "prediction mismatches at edges",
+		       r->mismatch_list);
 	if (!msg[0])
 		return EXIT_OK;
 	fprintf(stderr, "%s: %s: invalid: %s\n", progname, r->name, msg);
@@ -437,8 +455,8 @@ int main(int argc, char **argv)
 		die(code, "%s: %s", r.name, err.msg);
 	gather_predictions(m, &a, &r, code);
 	if (o.out == OUT_CHECK) {
+		int rc = run_check(m, &a, &r);
 		hex_adj_free(&a);
-		int rc = run_check(m, &r);
 		hex_mesh_free(m);
 		return rc;
 	}

@@ -337,6 +337,15 @@ struct hex_quality_report {
 int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t *mask,
                         struct hex_quality_report *r, struct hex_err *err);
 
+/* Topological offenders by hex, for naming them (hex_mesh_validate counts them): flags[h]
+ * (nhexes bytes) gets the HEX_OFFENCE_* bits of hex h; both hexes of a bad pair are flagged. */
+#define HEX_OFFENCE_DUPLICATE 1u
+#define HEX_OFFENCE_FACE_DOUBLET 2u
+#define HEX_OFFENCE_EDGE_DOUBLET 4u
+#define HEX_OFFENCE_NONMANIFOLD 8u /* on a face with more than 2 hexes or a non-manifold edge */
+int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_t *flags,
+                       struct hex_err *err);
+
 /* ------------------------------------------------------------------ generators */
 
 /* NX x NY x NZ box of size sx x sy x sz at the origin, classified (8 vertices, 12 curves, 6

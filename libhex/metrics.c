@@ -458,3 +458,74 @@ int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t 
 	free(pt);
 	return HEX_OK;
 }
+
+/* ---------------------------------------------------------------- offenders by id */
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* The same pair rules as hex_mesh_validate: hexes sharing 3 or more nodes are duplicates (all
+ * 8), face doublets (2 or more faces) or edge doublets (no face, 2 or more edges). */
+static void flag_pairs(const struct hex_mesh *m, const struct hex_adj *a, int32_t h, uint8_t *flags)
+{
+	enum { CAP = 8 * 64 };
+	int32_t cand[CAP];
+	const int32_t *hn = m->hex + 8 * (size_t)h;
+	int k = 0;
+	for (int c = 0; c < 8; c++)
+		for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < CAP; i++)
+			if (a->list[i] > h)
+				cand[k++] = a->list[i];
+	qsort(cand, (size_t)k, sizeof *cand, cmp_i32);
+	for (int i = 0; i < k;) {
+		int j = i;
+		while (j < k && cand[j] == cand[i])
+			j++;
+		if (j - i >= 3) {
+			const int32_t *g = m->hex + 8 * (size_t)cand[i];
+			int faces = 0, edges = 0;
+			for (int f = 0; f < 6; f++) {
+				int32_t q[4];
+				for (int c = 0; c < 4; c++)
+					q[c] = hn[hex_face_nodes[f][c]];
+				faces += hex_local_face(g, q) >= 0;
+			}
+			for (int e = 0; e < 12; e++)
+				edges += hex_local_edge(g, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]]) >= 0;
+			uint8_t bit = j - i == 8 ? HEX_OFFENCE_DUPLICATE
+			            : faces >= 2 ? HEX_OFFENCE_FACE_DOUBLET
+			            : faces == 0 && edges >= 2 ? HEX_OFFENCE_EDGE_DOUBLET : 0;
+			flags[h] |= bit;
+			flags[cand[i]] |= bit;
+		}
+		i = j;
+	}
+}
+
+int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_t *flags,
+                       struct hex_err *err)
+{
+	(void)err;
+	memset(flags, 0, m->nhexes);
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4], tmp[3];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[f][c]];
+			if (hex_adj_face_hexes(a, q, tmp, 3) > 2)
+				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
+		}
+		for (int e = 0; e < 12; e++) {
+			int bnd = 0;
+			hex_edge_valence(a, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], NULL, &bnd);
+			if (bnd == 2)
+				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
+		}
+		flag_pairs(m, a, (int32_t)h, flags);
+	}
+	return HEX_OK;
+}

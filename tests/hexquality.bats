@@ -9,12 +9,12 @@ setup() {
 }
 
 # One unit cube (nodes 1-8) and extra nodes 9 (0.3,0.3,0.3), 10 (0,0,1), 11 (0,1,1),
-# 12 (1,0,1.5), 13 (1,1,1.5); HEXES is the hexes section body.
+# 12 (0,1,1.5), 13 (1,1,1.5); HEXES is the hexes section body.
 cube_mesh() {
 	local n
 	n=$(printf '%s\n' "$@" | wc -l)
 	printf 'hexmesh 1 text\n@nodes - node 13 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n'
-	printf '0.3 0.3 0.3\n0 0 1\n0 1 1\n1 0 1.5\n1 1 1.5\n@hexes - nodeid %d i32x8\n' "$n"
+	printf '0.3 0.3 0.3\n0 0 1\n0 1 1\n0 1 1.5\n1 1 1.5\n@hexes - nodeid %d i32x8\n' "$n"
 	printf '%s\n' "$@"
 	printf '@end\n'
 }
@@ -97,23 +97,23 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 	run --separate-stderr hexquality --check "$T/inv.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexquality
-	[[ "$stderr" == *"1 inverted hex 1"* ]]
+	[ "$stderr" = "hexquality: $T/inv.hexmesh: invalid: 1 hex inverted: 1" ]
 }
 
 @test "--check fails a degenerate hex, a duplicate hex and a face doublet" {
 	cube_mesh "1 2 3 4 5 10 11 8" > "$T/deg.hexmesh"
 	run --separate-stderr hexquality --check "$T/deg.hexmesh"
 	assert_clean_failure hexquality
-	[ "$status" -eq 1 ] && [[ "$stderr" == *"degenerate hex 1"* ]]
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"1 hex degenerate: 1" ]]
 	cube_mesh "1 2 3 4 5 6 7 8" "1 2 3 4 5 6 7 8" > "$T/dup.hexmesh"
 	run --separate-stderr hexquality --check "$T/dup.hexmesh"
 	assert_clean_failure hexquality
-	[ "$status" -eq 1 ] && [[ "$stderr" == *"1 duplicate hexes"* ]]
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"invalid: 2 hexes duplicate: 1 2" ]]
 	# the second hex shares the bottom and front faces of the first
 	cube_mesh "1 2 3 4 5 6 7 8" "1 2 3 4 5 6 13 12" > "$T/doublet.hexmesh"
 	run --separate-stderr hexquality --check "$T/doublet.hexmesh"
 	assert_clean_failure hexquality
-	[ "$status" -eq 1 ] && [[ "$stderr" == *"face doublets"* ]]
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"invalid: 2 hexes in a face doublet: 1 2" ]]
 }
 
 @test "--check exits 2 on unreadable input" {
@@ -150,7 +150,7 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 	[ "$(printf '%s' "$output" | json_get 'd["prediction_mismatches"]')" = "1" ]
 	run --separate-stderr hexquality --check "$T/bad.hexmesh"
 	assert_clean_failure hexquality
-	[[ "$stderr" == *"prediction mismatches at edges 14-5"* || "$stderr" == *"edges 5-14"* ]]
+	[[ "$stderr" == *"invalid: 1 prediction mismatches at edges: 14-5" ]]
 }
 
 @test "coarsening figures come from the coarsening section and the region set" {
