@@ -111,20 +111,28 @@ static double max_edge2(const struct frames *f)
 	return hi;
 }
 
-/* x^(-1/3) for a positive x, without a division: a bit-level first guess (3.4% off), then
- * four Newton steps r <- r (4 - x r^3) / 3 (errors 2e-3, 1e-5, 2e-10, below 1 ulp). */
-static inline double inv_cbrt(double x)
+/* r[k] = det[k]^(-1/3) for 8 positive determinants, without a division: a bit-level first
+ * guess (3.4% off), then four Newton steps r <- r (4 - x r^3) / 3 (errors 2e-3, 1e-5, 2e-10,
+ * then a few ulp).  The corners are independent, so the steps pipeline across them. */
+static void inv_cbrt8(const double *det, double r[8])
 {
-	if (!(x > 1e-290 && x < 1e290))
-		return 1 / cbrt(x);
-	uint64_t i;
-	memcpy(&i, &x, sizeof i);
-	i = UINT64_C(0x553EF10000000000) - i / 3;
-	double r;
-	memcpy(&r, &i, sizeof r);
-	for (int k = 0; k < 4; k++)
-		r = r * (4 - x * (r * r * r)) * (1.0 / 3);
-	return r;
+	int normal = 1;
+	for (int k = 0; k < 8; k++)
+		normal &= det[k] > 1e-290 && det[k] < 1e290;
+	if (!normal) {
+		for (int k = 0; k < 8; k++)
+			r[k] = 1 / cbrt(det[k]);
+		return;
+	}
+	for (int k = 0; k < 8; k++) {
+		uint64_t i;
+		memcpy(&i, &det[k], sizeof i);
+		i = UINT64_C(0x553EF10000000000) - i / 3;
+		memcpy(&r[k], &i, sizeof i);
+	}
+	for (int it = 0; it < 4; it++)
+		for (int k = 0; k < 8; k++)
+			r[k] = r[k] * (4 - det[k] * (r[k] * r[k] * r[k])) * (1.0 / 3);
 }
 
 /* Per-corner condition term |A||adj A| / det, as Verdict's v_condition_comp without its
@@ -237,15 +245,16 @@ static unsigned honest_metrics(const struct frames *f, struct hex_metrics *o)
 	}
 	/* t_k = tr(A_k^T A_k) / det_k^(2/3): Verdict's shape is min_k 3 / t_k, Knupp's f_shape
 	 * (thesis eq. 2-2) their harmonic mean 24 / sum_k t_k. */
-	double tmax = 0, tsum = 0, cond = 0;
+	double r[8], c[8];
+	inv_cbrt8(f->det, r);
+	for (int k = 0; k < 8; k++)
+		c[k] = condition_comp(f, k);
+	double tmax = 0, tsum = 0, cond = c[0];
 	for (int k = 0; k < 8; k++) {
-		double r = inv_cbrt(f->det[k]);
-		double t = (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]) * (r * r);
+		double t = (f->len2[k][0] + f->len2[k][1] + f->len2[k][2]) * (r[k] * r[k]);
 		tmax = max2(tmax, t);
 		tsum += t;
-		double c = condition_comp(f, k);
-		if (k == 0 || c > cond)
-			cond = c;
+		cond = max2(cond, c[k]);
 	}
 	o->shape = min2(1.0, 3 / tmax);
 	o->condition = cond / 3.;

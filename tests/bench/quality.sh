@@ -23,7 +23,7 @@ for n in 50 100; do
 	echo "hexquality_json_s_$hexes $(best bin/hexquality --json "$tmp/m.hexb")"
 	echo "hexquality_peak_rss_mib_$hexes $(rss_mib bin/hexquality "$tmp/m.hexb")"
 	if /usr/bin/python3 -c 'import vtk' 2> /dev/null; then
-		/usr/bin/python3 tests/bench/vtk_quality.py "$tmp/m.hexb" "$tmp/m.vtu" > "$tmp/vtk"
+		/usr/bin/python3 tests/bench/quality_vtk.py "$tmp/m.hexb" "$tmp/m.vtu" > "$tmp/vtk"
 		vtk=$(awk '$1 == "vtk_total_s" { print $2 }' "$tmp/vtk")
 		ours=$(best bin/hexquality "$tmp/m.hexb")
 		echo "vtk_read_plus_scaled_jacobian_s_$hexes $vtk"

@@ -1,6 +1,6 @@
 """VTK baseline for hexquality: convert a binary hexmesh stream to .vtu (once), then time
 VTK reading it and computing the scaled Jacobian of every hex.
-usage: vtk_quality.py MESH.hexb OUT.vtu  -> prints 'vtk_read S', 'vtk_sj S', 'vtk_min_sj V' ..."""
+usage: quality_vtk.py MESH.hexb OUT.vtu  -> prints 'vtk_read S', 'vtk_sj S', 'vtk_min_sj V' ..."""
 import sys, time
 import numpy as np
 import vtk
