@@ -15,18 +15,23 @@ best() { # best wall seconds of 3 runs of "$@" (stdout discarded)
 	rm -f "$tmp/t"
 }
 rss_mib() { /usr/bin/time -f %M -o "$tmp/m" "$@" > /dev/null; awk '{ printf "%.1f\n", $1 / 1024 }' "$tmp/m"; }
+cpu_s() { /usr/bin/time -f '%U %S' -o "$tmp/c" "$@" > /dev/null; awk '{ printf "%.3f\n", $1 + $2 }' "$tmp/c"; }
 echo "threads $(nproc)"
 for n in 50 100; do
 	hexes=$((n * n * n))
 	bin/hexgen box $n $n $n --jitter 0.3 -b > "$tmp/m.hexb"
-	echo "hexquality_report_s_$hexes $(best bin/hexquality "$tmp/m.hexb")"
+	ours=$(best bin/hexquality "$tmp/m.hexb")
+	echo "hexquality_report_s_$hexes $ours"
+	echo "hexquality_report_cpu_s_$hexes $(cpu_s bin/hexquality "$tmp/m.hexb")"
 	echo "hexquality_json_s_$hexes $(best bin/hexquality --json "$tmp/m.hexb")"
+	echo "hexquality_verdict_s_$hexes $(best bin/hexquality --verdict "$tmp/m.hexb")"
 	echo "hexquality_peak_rss_mib_$hexes $(rss_mib bin/hexquality "$tmp/m.hexb")"
-	if /usr/bin/python3 -c 'import vtk' 2> /dev/null; then
+	if /usr/bin/python3 -c 'import vtk, numpy' 2> /dev/null; then
 		/usr/bin/python3 tests/bench/quality_vtk.py "$tmp/m.hexb" "$tmp/m.vtu" > "$tmp/vtk"
-		vtk=$(awk '$1 == "vtk_total_s" { print $2 }' "$tmp/vtk")
-		ours=$(best bin/hexquality "$tmp/m.hexb")
-		echo "vtk_read_plus_scaled_jacobian_s_$hexes $vtk"
-		echo "ratio_hexquality_over_vtk_$hexes $(echo "$ours $vtk" | awk '{ printf "%.3f\n", $1 / $2 }')"
+		sed "s/\$/_$hexes/; s/^\([^ ]*\) \(.*\)_$hexes\$/\1_$hexes \2/" "$tmp/vtk"
+		for tag in zlib raw; do
+			vtk=$(awk -v k="vtk_${tag}_total_s" '$1 == k { print $2 }' "$tmp/vtk")
+			echo "ratio_hexquality_over_vtk_${tag}_$hexes $(echo "$ours $vtk" | awk '{ printf "%.3f\n", $1 / $2 }')"
+		done
 	fi
 done

@@ -329,6 +329,45 @@ TEST(summary_counts_inverted_and_degenerate)
 	hex_mesh_free(m);
 }
 
+TEST(offenders_are_named_by_hex)
+{
+	double size[3] = {3, 3, 3};
+	struct hex_err err;
+	struct hex_mesh *m = hex_gen_box(3, 3, 3, size, 0.2, 4, &err);
+	struct hex_adj a;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	uint8_t flags[64];
+	CHECK(hex_mesh_offenders(m, &a, flags, &err) == HEX_OK);
+	int any = 0;
+	for (size_t h = 0; h < m->nhexes; h++)
+		any |= flags[h];
+	CHECK_EQ(any, 0);
+	hex_adj_free(&a);
+	/* hex 27 duplicates hex 13; hex 28 shares the bottom and front faces of hex 0 */
+	int32_t dup[8], dbl[8];
+	memcpy(dup, m->hex + 8 * 13, sizeof dup);
+	memcpy(dbl, m->hex, sizeof dbl);
+	dbl[6] = hex_mesh_add_node(m, 1, 1, 1.5);
+	dbl[7] = hex_mesh_add_node(m, 0, 1, 1.5);
+	hex_mesh_add_hex(m, dup);
+	hex_mesh_add_hex(m, dbl);
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	CHECK(hex_mesh_offenders(m, &a, flags, &err) == HEX_OK);
+	CHECK(flags[13] & HEX_OFFENCE_DUPLICATE);
+	CHECK(flags[27] & HEX_OFFENCE_DUPLICATE);
+	CHECK(flags[0] & HEX_OFFENCE_FACE_DOUBLET);
+	CHECK(flags[28] & HEX_OFFENCE_FACE_DOUBLET);
+	CHECK(!(flags[5] & (HEX_OFFENCE_DUPLICATE | HEX_OFFENCE_FACE_DOUBLET)));
+	/* the duplicate makes the faces of hex 13 non-manifold (3 hexes on an interior face) */
+	CHECK(flags[13] & HEX_OFFENCE_NONMANIFOLD);
+	struct hex_validity v;
+	CHECK(hex_mesh_validate(m, &v, &err) == HEX_OK);
+	CHECK_EQ(v.duplicates, 1);
+	CHECK(v.face_doublets >= 1);
+	hex_adj_free(&a);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(verdict_mode_reproduces_vtk_bit_for_bit);
@@ -338,5 +377,6 @@ int main(void)
 	RUN(metrics_are_scale_invariant);
 	RUN(summary_is_deterministic_and_matches_per_hex_values);
 	RUN(summary_counts_inverted_and_degenerate);
+	RUN(offenders_are_named_by_hex);
 	return DONE();
 }
