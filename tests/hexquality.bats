@@ -224,3 +224,26 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 	run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$DATA/gmsh/swept_cylinder.vtk"
 	[ "$status" -eq 0 ] || { echo "$output"; false; }
 }
+
+@test "the default equals --verdict on every hex that is not inverted or degenerate" {
+	hexgen box 20 20 20 --jitter 0.45 > "$T/j.hexmesh"  # has some inverted hexes
+	hexquality --per-hex "$T/j.hexmesh" > "$T/d.tsv"
+	hexquality --per-hex --verdict "$T/j.hexmesh" > "$T/v.tsv"
+	run python3 - "$T/d.tsv" "$T/v.tsv" <<'PY'
+import sys
+d = [l.split('\t') for l in open(sys.argv[1]).read().split('\n')[1:] if l]
+v = [l.split('\t') for l in open(sys.argv[2]).read().split('\n')[1:] if l]
+good = bad = inv = 0
+for a, b in zip(d, v):
+    if a[4] == 'inf':
+        inv += 1
+        continue
+    good += 1
+    # scaled Jacobian, Jacobian, condition, volume to the bit; shape to 1e-12
+    if a[1:3] != b[1:3] or a[4:6] != b[4:6] or abs(float(a[3]) - float(b[3])) > 1e-12 * float(b[3]):
+        bad += 1
+print(good, inv, bad)
+sys.exit(1 if bad or not good or not inv else 0)
+PY
+	[ "$status" -eq 0 ] || { echo "$output"; false; }
+}
