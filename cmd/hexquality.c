@@ -243,7 +243,10 @@ static void write_report(const struct results *r, const char *set, unsigned flag
 	if (r->val.nonmanifold)
 		printf("%-32s %zu\n", "non-manifold edges", r->val.nonmanifold);
 	const struct hex_quality_stat *sj = &q->stat[HEX_M_SCALED_JACOBIAN];
-	printf("%-32s %.4f\n%-32s %.4f\n", "Min. scaled Jacobian", sj->min, "Ave. scaled Jacobian", sj->mean);
+	if (sj->count)
+		printf("%-32s %.4f\n%-32s %.4f\n", "Min. scaled Jacobian", sj->min, "Ave. scaled Jacobian", sj->mean);
+	else
+		printf("%-32s -\n%-32s -\n", "Min. scaled Jacobian", "Ave. scaled Jacobian");
 	if (r->have_coarsening) {
 		if (r->have_region)
 			printf("%-32s %.2f%%\n", "Actual coarsening (region)", 100 * r->region_coarsening);
@@ -256,7 +259,10 @@ static void write_report(const struct results *r, const char *set, unsigned flag
 	printf("\n%-16s %14s %14s %14s\n", "metric", "min", "mean", "max");
 	for (int i = 0; i < HEX_NMETRICS; i++) {
 		const struct hex_quality_stat *s = &q->stat[i];
-		printf("%-16s %14.6g %14.6g %14.6g", hex_metric_names[i], s->min, s->mean, s->max);
+		if (s->count)
+			printf("%-16s %14.6g %14.6g %14.6g", hex_metric_names[i], s->min, s->mean, s->max);
+		else
+			printf("%-16s %14s %14s %14s", hex_metric_names[i], "-", "-", "-");
 		if (i == HEX_M_CONDITION && s->count < q->hexes)
 			printf("  (%zu infinite, left out)", q->hexes - s->count);
 		putchar('\n');
