@@ -1,0 +1,181 @@
+/* hexpillow - pillow a set of hexes: insert a layer of hexes around it. */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: hexpillow (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME | --ids FILE |\n"
+	           "                 --field NAME --min A --max B) [--along-boundary] [--fill]\n"
+	           "                 [--offset F] [--region-name NAME] [--pillow-name NAME] [-a | -b] [-o FILE] [FILE]\n");
+}
+
+enum { SEL_NONE, SEL_BOX, SEL_SPHERE, SEL_SET, SEL_IDS, SEL_FIELD };
+
+static const struct opt opts[] = {
+	{"box", 0, 1, 'x'},         {"sphere", 0, 1, 's'},      {"set", 0, 1, 'S'},
+	{"ids", 0, 1, 'i'},         {"field", 0, 1, 'f'},       {"min", 0, 1, 'm'},
+	{"max", 0, 1, 'M'},         {"along-boundary", 0, 0, 'A'}, {"fill", 0, 0, 'F'},
+	{"offset", 0, 1, 'O'},      {"region-name", 0, 1, 'r'}, {"pillow-name", 0, 1, 'p'},
+	{"text", 'a', 0, 'a'},      {"binary", 'b', 0, 'b'},    {"output", 'o', 1, 'o'},
+	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {NULL, 0, 0, 0}};
+
+static void centroid(const struct hex_mesh *m, size_t h, double c[3])
+{
+	c[0] = c[1] = c[2] = 0;
+	for (int k = 0; k < 8; k++)
+		for (int x = 0; x < 3; x++)
+			c[x] += m->xyz[3 * (size_t)m->hex[8 * h + k] + x] / 8;
+}
+
+/* One 1-based hex id a line (blank lines and '#' comments allowed). */
+static void read_ids(const char *path, const struct hex_mesh *m, uint8_t *mask)
+{
+	FILE *f = fopen(path, "r");
+	if (!f)
+		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+	char line[256];
+	for (long ln = 1; fgets(line, sizeof line, f); ln++) {
+		char *p = line, *end;
+		while (*p == ' ' || *p == '\t')
+			p++;
+		if (*p == '#' || *p == '\n' || *p == '\r' || *p == 0)
+			continue;
+		errno = 0;
+		long v = strtol(p, &end, 10);
+		while (*end == ' ' || *end == '\t' || *end == '\r' || *end == '\n')
+			end++;
+		if (end == p || *end || errno)
+			die(EXIT_FAIL, "%s:%ld: bad hex id '%.*s' (want one 1-based id a line)", path, ln,
+			    (int)strcspn(p, "\r\n"), p);
+		if (v < 1 || (size_t)v > m->nhexes)
+			die(EXIT_FAIL, "%s:%ld: hex id %ld out of range (the mesh has %zu hexes)", path, ln, v, m->nhexes);
+		mask[v - 1] = 1;
+	}
+	if (ferror(f))
+		die(EXIT_FAIL, "%s: read error", path);
+	fclose(f);
+}
+
+int main(int argc, char **argv)
+{
+	tool_init("hexpillow");
+	struct {
+		int sel;               /* exactly one of --box --sphere --set --ids --field */
+		double box[6];         /* --box X0,Y0,Z0,X1,Y1,Z1: hexes whose centroid lies inside */
+		double sphere[4];      /* --sphere CX,CY,CZ,R: hexes whose centroid lies inside */
+		const char *name;      /* --set NAME / --field NAME (a one-component hex field) */
+		const char *ids;       /* --ids FILE */
+		double lo, hi;         /* --min A --max B: field values in [A, B]; needed with --field */
+		int have_lo, have_hi;
+		int fill;              /* --fill: repair a non-manifold interface by filling, default off */
+		struct hex_pillow_opts po; /* --along-boundary, --offset F (0.3), --region-name, --pillow-name */
+		int variant;           /* -a / -b, default the input's variant */
+		const char *out;       /* -o FILE, default stdout */
+	} o;
+	memset(&o, 0, sizeof o);
+	hex_pillow_defaults(&o.po);
+	o.variant = -1;
+	struct optstate st = {argc, argv, 0, NULL};
+	int nsel = 0;
+	for (int c; (c = opt_next(&st, opts, usage));) {
+		switch (c) {
+		case 'x': parse_doubles(st.arg, o.box, 6, "box"); o.sel = SEL_BOX, nsel++; break;
+		case 's': parse_doubles(st.arg, o.sphere, 4, "sphere"); o.sel = SEL_SPHERE, nsel++; break;
+		case 'S': o.name = st.arg, o.sel = SEL_SET, nsel++; break;
+		case 'i': o.ids = st.arg, o.sel = SEL_IDS, nsel++; break;
+		case 'f': o.name = st.arg, o.sel = SEL_FIELD, nsel++; break;
+		case 'm': o.lo = parse_double(st.arg, "min"), o.have_lo = 1; break;
+		case 'M': o.hi = parse_double(st.arg, "max"), o.have_hi = 1; break;
+		case 'A': o.po.along_boundary = 1; break;
+		case 'F': o.fill = 1; break;
+		case 'O': o.po.offset = parse_double(st.arg, "offset"); break;
+		case 'r': o.po.region_name = st.arg; break;
+		case 'p': o.po.pillow_name = st.arg; break;
+		case 'a': o.variant = HEX_TEXT_VARIANT; break;
+		case 'b': o.variant = HEX_BINARY_VARIANT; break;
+		case 'o': o.out = st.arg; break;
+		case 'h': usage(stdout); return EXIT_OK;
+		case 'V': printf("hexpillow %s\n", hex_version()); return EXIT_OK;
+		}
+	}
+	if (nsel != 1) {
+		usage(stderr);
+		die(EXIT_USAGE, nsel ? "give exactly one of --box, --sphere, --set, --ids, --field"
+		                     : "no selection: give one of --box, --sphere, --set, --ids, --field");
+	}
+	if ((o.have_lo || o.have_hi) && o.sel != SEL_FIELD)
+		die(EXIT_USAGE, "--min and --max go with --field");
+	if (o.sel == SEL_FIELD && !(o.have_lo && o.have_hi))
+		die(EXIT_USAGE, "--field needs --min A and --max B");
+	if (o.sel == SEL_FIELD && o.lo > o.hi)
+		die(EXIT_USAGE, "bad range: --min %g is above --max %g", o.lo, o.hi);
+	if (o.sel == SEL_BOX && (o.box[0] > o.box[3] || o.box[1] > o.box[4] || o.box[2] > o.box[5]))
+		die(EXIT_USAGE, "bad box: want X0 <= X1, Y0 <= Y1, Z0 <= Z1");
+	if (o.sel == SEL_SPHERE && !(o.sphere[3] > 0))
+		die(EXIT_USAGE, "bad sphere: the radius must be positive");
+	if (!(o.po.offset > 0 && o.po.offset < 1))
+		die(EXIT_USAGE, "bad offset %g (want 0 < F < 1)", o.po.offset);
+	if (!*o.po.region_name || !*o.po.pillow_name || strcmp(o.po.region_name, o.po.pillow_name) == 0)
+		die(EXIT_USAGE, "the region and pillow set names must be non-empty and different");
+	if (st.ind < argc - 1)
+		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind + 1]);
+	const char *in = st.ind < argc ? argv[st.ind] : NULL;
+	const char *inname = in && strcmp(in, "-") ? in : "<stdin>";
+
+	struct hex_mesh *m = read_input(in);
+	struct hex_err err = {0};
+	if (hex_mesh_check_basic(m, inname, &err))
+		die_err(&err);
+	uint8_t *mask = calloc(m->nhexes + 1, 1);
+	if (!mask)
+		die(EXIT_FAIL, "out of memory");
+	if (o.sel == SEL_SET) {
+		free(mask);
+		if (!(mask = hex_mesh_set_mask(m, o.name, &err)))
+			die(EXIT_FAIL, "%s: %s", inname, err.msg);
+	} else if (o.sel == SEL_IDS) {
+		read_ids(o.ids, m, mask);
+	} else if (o.sel == SEL_FIELD) {
+		const struct hex_section *s = NULL;
+		for (size_t i = 0; i < m->nsections; i++)
+			if (strcmp(m->sections[i].keyword, HEX_SEC_FIELD) == 0 && strcmp(m->sections[i].name, o.name) == 0 &&
+			    m->sections[i].attach == HEX_ATTACH_HEX)
+				s = &m->sections[i];
+		if (!s)
+			die(EXIT_FAIL, "%s: no hex field named '%s'", inname, o.name);
+		if (s->type != HEX_F64 || s->ncomp != 1 || s->count != m->nhexes)
+			die(EXIT_FAIL, "%s: field %s is not a one-component f64 hex field", inname, o.name);
+		for (size_t h = 0; h < m->nhexes; h++)
+			mask[h] = s->f64[h] >= o.lo && s->f64[h] <= o.hi;
+	} else {
+		for (size_t h = 0; h < m->nhexes; h++) {
+			double c[3];
+			centroid(m, h, c);
+			if (o.sel == SEL_BOX)
+				mask[h] = c[0] >= o.box[0] && c[0] <= o.box[3] && c[1] >= o.box[1] && c[1] <= o.box[4] &&
+				          c[2] >= o.box[2] && c[2] <= o.box[5];
+			else {
+				double d[3] = {c[0] - o.sphere[0], c[1] - o.sphere[1], c[2] - o.sphere[2]};
+				mask[h] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= o.sphere[3] * o.sphere[3];
+			}
+		}
+	}
+	size_t nsel_hex = 0;
+	for (size_t h = 0; h < m->nhexes; h++)
+		nsel_hex += mask[h] != 0;
+	if (nsel_hex == 0)
+		die(EXIT_FAIL, "%s: the selection is empty (no hex matched)", inname);
+	if (o.fill && hex_pillow_repair(m, mask, o.po.along_boundary, 16, NULL, &err))
+		die(EXIT_FAIL, "%s: %s", inname, err.msg);
+	if (hex_pillow(m, mask, &o.po, &err))
+		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", inname, err.msg);
+	free(mask);
+	if (hex_mesh_add_history(m, "hexpillow", argc, argv))
+		die(EXIT_FAIL, "out of memory");
+	write_output(m, output_variant(o.variant, m), o.out);
+	hex_mesh_free(m);
+	return EXIT_OK;
+}

@@ -1,0 +1,825 @@
+/* Pillowing a shrink set (ALGORITHMS.md 2.1; Mitchell & Tautges 1995; Cubit "pillow").
+ *
+ * K is the shrink set, Q the interface quads: faces of K shared with a hex outside K, plus
+ * the faces of K on the mesh boundary when the pillow runs along the boundary.  Every node
+ * of Q gets a twin that replaces it in the hexes of K; one new hex per quad joins the twins
+ * (bottom) to the originals (top).  Originals keep their ids and coordinates, so the mesh
+ * outside K is unchanged bit for bit; twins and new hexes are appended.
+ *
+ * Every step works on K, Q and the hexes around Q nodes through the node-to-hex adjacency
+ * and small hash tables: nothing proportional to the mesh beyond the adjacency itself and
+ * one pass over the mask. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+
+/* ---------------------------------------------------------------- a small hash map */
+
+struct hmap {
+	uint64_t *key;
+	int32_t *val;
+	size_t cap, n;
+};
+
+static uint64_t mix(uint64_t x)
+{
+	x ^= x >> 33;
+	x *= 0xff51afd7ed558ccdULL;
+	x ^= x >> 33;
+	x *= 0xc4ceb9fe1a85ec53ULL;
+	x ^= x >> 33;
+	return x;
+}
+
+static int hmap_grow(struct hmap *s)
+{
+	size_t cap = s->cap ? 2 * s->cap : 256;
+	uint64_t *k = malloc(cap * sizeof *k);
+	int32_t *v = malloc(cap * sizeof *v);
+	if (!k || !v) {
+		free(k);
+		free(v);
+		return -1;
+	}
+	memset(k, 0xff, cap * sizeof *k);
+	for (size_t i = 0; i < s->cap; i++)
+		if (s->key[i] != UINT64_MAX) {
+			size_t j = mix(s->key[i]) & (cap - 1);
+			while (k[j] != UINT64_MAX)
+				j = (j + 1) & (cap - 1);
+			k[j] = s->key[i], v[j] = s->val[i];
+		}
+	free(s->key);
+	free(s->val);
+	s->key = k, s->val = v, s->cap = cap;
+	return 0;
+}
+
+/* Value slot of key, inserted with init when absent (*added = 1); NULL when out of memory. */
+static int32_t *hmap_get(struct hmap *s, uint64_t key, int32_t init, int *added)
+{
+	if (2 * (s->n + 1) > s->cap && hmap_grow(s))
+		return NULL;
+	size_t j = mix(key) & (s->cap - 1);
+	while (s->key[j] != UINT64_MAX && s->key[j] != key)
+		j = (j + 1) & (s->cap - 1);
+	*added = s->key[j] == UINT64_MAX;
+	if (*added) {
+		s->key[j] = key, s->val[j] = init;
+		s->n++;
+	}
+	return &s->val[j];
+}
+
+static int32_t hmap_find(const struct hmap *s, uint64_t key)
+{
+	if (!s->cap)
+		return -1;
+	size_t j = mix(key) & (s->cap - 1);
+	while (s->key[j] != UINT64_MAX) {
+		if (s->key[j] == key)
+			return s->val[j];
+		j = (j + 1) & (s->cap - 1);
+	}
+	return -1;
+}
+
+static void hmap_free(struct hmap *s)
+{
+	free(s->key);
+	free(s->val);
+	memset(s, 0, sizeof *s);
+}
+
+static uint64_t edge_key(int32_t a, int32_t b)
+{
+	if (a > b) {
+		int32_t t = a;
+		a = b, b = t;
+	}
+	return (uint64_t)(uint32_t)a << 32 | (uint32_t)b;
+}
+
+/* Growable int32 array. */
+struct ivec {
+	int32_t *v;
+	size_t n, cap;
+};
+
+static int ivec_push(struct ivec *a, int32_t x)
+{
+	if (a->n == a->cap) {
+		size_t cap = a->cap ? 2 * a->cap : 64;
+		int32_t *p = realloc(a->v, cap * sizeof *p);
+		if (!p)
+			return -1;
+		a->v = p, a->cap = cap;
+	}
+	a->v[a->n++] = x;
+	return 0;
+}
+
+/* ---------------------------------------------------------------- the interface */
+
+/* The interface of a shrink set: quads, edges with their quad counts, nodes with their quads. */
+struct iface {
+	struct ivec quad;  /* 4 per quad: nodes in the K hex's outward order */
+	struct ivec qhex;  /* the K hex of each quad */
+	struct hmap edges; /* edge key -> index into ecount */
+	struct ivec ecount;
+	struct ivec equad;  /* first quad of each edge (for messages) */
+	struct ivec enodes; /* 2 per edge */
+	struct hmap nodes;  /* node -> index into qnode */
+	struct ivec qnode;  /* interface nodes in discovery order */
+	int32_t *noff, *nlist; /* CSR: quads of each interface node */
+};
+
+static void iface_free(struct iface *f)
+{
+	free(f->quad.v), free(f->qhex.v), free(f->ecount.v), free(f->equad.v), free(f->enodes.v);
+	free(f->qnode.v), free(f->noff), free(f->nlist);
+	hmap_free(&f->edges), hmap_free(&f->nodes);
+	memset(f, 0, sizeof *f);
+}
+
+static int nomem(struct hex_err *err) { return hex_err_set(err, HEX_ENOMEM, "pillow: out of memory"); }
+
+/* Build Q from the K list.  Returns HEX_EREFUSED on a non-manifold face. */
+static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct ivec *K, int along,
+                       struct iface *f, struct hex_err *err)
+{
+	memset(f, 0, sizeof *f);
+	int added;
+	for (size_t i = 0; i < K->n; i++) {
+		int32_t h = K->v[i];
+		const int32_t *hn = a->hex + 8 * (size_t)h;
+		for (int fc = 0; fc < 6; fc++) {
+			int32_t nb = hex_adj_neighbor(a, h, fc);
+			if (nb == -2)
+				return hex_err_set(err, HEX_EREFUSED,
+				                   "pillow: face %ld,%ld,%ld,%ld of hex %ld is shared by more than two hexes",
+				                   (long)hn[hex_face_nodes[fc][0]] + 1, (long)hn[hex_face_nodes[fc][1]] + 1,
+				                   (long)hn[hex_face_nodes[fc][2]] + 1, (long)hn[hex_face_nodes[fc][3]] + 1,
+				                   (long)h + 1);
+			if (nb >= 0 ? in[nb] : !along)
+				continue;
+			int32_t qi = (int32_t)f->qhex.n;
+			if (ivec_push(&f->qhex, h))
+				return nomem(err);
+			for (int c = 0; c < 4; c++) {
+				int32_t n = hn[hex_face_nodes[fc][c]], m = hn[hex_face_nodes[fc][(c + 1) % 4]];
+				if (ivec_push(&f->quad, n))
+					return nomem(err);
+				int32_t *slot = hmap_get(&f->nodes, (uint64_t)(uint32_t)n, (int32_t)f->qnode.n, &added);
+				if (!slot || (added && ivec_push(&f->qnode, n)))
+					return nomem(err);
+				int32_t *e = hmap_get(&f->edges, edge_key(n, m), (int32_t)f->ecount.n, &added);
+				if (!e)
+					return nomem(err);
+				if (added) {
+					if (ivec_push(&f->ecount, 0) || ivec_push(&f->equad, qi) ||
+					    ivec_push(&f->enodes, n < m ? n : m) || ivec_push(&f->enodes, n < m ? m : n))
+						return nomem(err);
+				}
+				f->ecount.v[*e]++;
+			}
+		}
+	}
+	size_t nn = f->qnode.n, nq = f->qhex.n;
+	f->noff = calloc(nn + 1, sizeof *f->noff);
+	f->nlist = malloc((4 * nq + 1) * sizeof *f->nlist);
+	if (!f->noff || !f->nlist)
+		return nomem(err);
+	for (size_t i = 0; i < 4 * nq; i++)
+		f->noff[hmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i]) + 1]++;
+	for (size_t i = 0; i < nn; i++)
+		f->noff[i + 1] += f->noff[i];
+	int32_t *pos = malloc((nn + 1) * sizeof *pos);
+	if (!pos)
+		return nomem(err);
+	memcpy(pos, f->noff, (nn + 1) * sizeof *pos);
+	for (size_t i = 0; i < 4 * nq; i++)
+		f->nlist[pos[hmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i])]++] = (int32_t)(i / 4);
+	free(pos);
+	return HEX_OK;
+}
+
+static int quad_has(const int32_t *q, int32_t n)
+{
+	return q[0] == n || q[1] == n || q[2] == n || q[3] == n;
+}
+
+static int find_root(int *p, int i)
+{
+	while (p[i] != i)
+		i = p[i] = p[p[i]];
+	return i;
+}
+
+/* Number of connected pieces of the interface quads around node index ni, linked through
+ * interface edges at the node.  Quads around one node are few (bounded by the node's hexes). */
+static int node_pieces(const struct iface *f, int32_t ni)
+{
+	int32_t n = f->qnode.v[ni];
+	int k = f->noff[ni + 1] - f->noff[ni];
+	const int32_t *ql = f->nlist + f->noff[ni];
+	int par[256];
+	if (k > 256)
+		return 2; /* a node in more than 256 interface quads is not a disc of a hex mesh */
+	for (int i = 0; i < k; i++)
+		par[i] = i;
+	for (int i = 0; i < k; i++) {
+		const int32_t *qi = f->quad.v + 4 * (size_t)ql[i];
+		int c = 0;
+		while (qi[c] != n)
+			c++;
+		int32_t nbr[2] = {qi[(c + 1) % 4], qi[(c + 3) % 4]};
+		for (int j = i + 1; j < k; j++) {
+			const int32_t *qj = f->quad.v + 4 * (size_t)ql[j];
+			for (int s = 0; s < 2; s++) {
+				if (!quad_has(qj, nbr[s]))
+					continue;
+				int d = 0;
+				while (qj[d] != n)
+					d++;
+				if (qj[(d + 1) % 4] == nbr[s] || qj[(d + 3) % 4] == nbr[s]) {
+					int x = find_root(par, i), y = find_root(par, j);
+					par[x] = y;
+				}
+			}
+		}
+	}
+	int pieces = 0;
+	for (int i = 0; i < k; i++)
+		pieces += find_root(par, i) == i;
+	return pieces;
+}
+
+/* Problems of an interface: edges in more than 2 quads (or 1 quad along the boundary) and
+ * nodes whose quads form more than one piece.  Lists them (edges as indices, nodes as ids). */
+static int iface_problems(const struct iface *f, int along, struct ivec *bad_edges, struct ivec *bad_nodes)
+{
+	for (size_t e = 0; e < f->ecount.n; e++) {
+		int c = f->ecount.v[e];
+		if (c > 2 || (c == 1 && along))
+			if (ivec_push(bad_edges, (int32_t)e))
+				return -1;
+	}
+	for (size_t i = 0; i < f->qnode.n; i++)
+		if (node_pieces(f, (int32_t)i) > 1)
+			if (ivec_push(bad_nodes, f->qnode.v[i]))
+				return -1;
+	return 0;
+}
+
+static int k_from_mask(const struct hex_mesh *m, const uint8_t *in, struct ivec *K, struct hex_err *err)
+{
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (in[h] && ivec_push(K, (int32_t)h))
+			return nomem(err);
+	return HEX_OK;
+}
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_boundary, int max_rounds,
+                      size_t *added, struct hex_err *err)
+{
+	struct hex_adj a;
+	struct ivec K = {0}, be = {0}, bn = {0}, nbr = {0};
+	struct iface f;
+	memset(&f, 0, sizeof f);
+	size_t total = 0;
+	if (added)
+		*added = 0;
+	int rc = hex_adj_build(&a, m, err);
+	if (rc)
+		return rc;
+	if ((rc = k_from_mask(m, shrink, &K, err)))
+		goto out;
+	for (int round = 0;; round++) {
+		iface_free(&f);
+		be.n = bn.n = 0;
+		if ((rc = iface_build(&a, shrink, &K, along_boundary, &f, err)))
+			goto out;
+		if (iface_problems(&f, along_boundary, &be, &bn)) {
+			rc = nomem(err);
+			goto out;
+		}
+		if (!be.n && !bn.n)
+			break;
+		if (round >= max_rounds) {
+			rc = hex_err_set(err, HEX_EREFUSED,
+			                 "pillow: the interface is still not a manifold surface after %d filling rounds "
+			                 "(%zu edges, %zu nodes remain)", max_rounds, be.n, bn.n);
+			goto out;
+		}
+		/* Fill: every hex around a bad edge or a bad node joins the set. */
+		nbr.n = 0;
+		for (size_t i = 0; i < be.n; i++) {
+			int32_t n0 = f.enodes.v[2 * (size_t)be.v[i]], n1 = f.enodes.v[2 * (size_t)be.v[i] + 1];
+			for (int32_t j = a.off[n0]; j < a.off[n0 + 1]; j++)
+				if (hex_local_node(m->hex + 8 * (size_t)a.list[j], n1) >= 0 && ivec_push(&nbr, a.list[j]))
+					goto oom;
+		}
+		for (size_t i = 0; i < bn.n; i++)
+			for (int32_t j = a.off[bn.v[i]]; j < a.off[bn.v[i] + 1]; j++)
+				if (ivec_push(&nbr, a.list[j]))
+					goto oom;
+		for (size_t i = 0; i < nbr.n; i++)
+			if (!shrink[nbr.v[i]]) {
+				shrink[nbr.v[i]] = 1;
+				total++;
+				if (ivec_push(&K, nbr.v[i]))
+					goto oom;
+			}
+		qsort(K.v, K.n, sizeof *K.v, cmp_i32);
+	}
+	if (added)
+		*added = total;
+	rc = HEX_OK;
+	goto out;
+oom:
+	rc = nomem(err);
+out:
+	iface_free(&f);
+	free(K.v), free(be.v), free(bn.v), free(nbr.v);
+	hex_adj_free(&a);
+	return rc;
+}
+
+/* ---------------------------------------------------------------- pillowing */
+
+void hex_pillow_defaults(struct hex_pillow_opts *o)
+{
+	o->along_boundary = 0;
+	o->offset = HEX_PILLOW_OFFSET_DEFAULT;
+	o->region_name = "region";
+	o->pillow_name = "pillow";
+}
+
+/* Where a twin goes: a direction target and its new classification. */
+struct twin {
+	double target[3];
+	int32_t dim, entity;
+};
+
+/* Surface entity of a boundary face: the entity of a dimension-2 node on it, 0 if none. */
+static int32_t face_surface(const struct hex_mesh *m, const int32_t q[4])
+{
+	for (int c = 0; c < 4; c++) {
+		int32_t e, d = hex_mesh_node_dim(m, q[c], &e);
+		if (d == 2)
+			return e;
+	}
+	return 0;
+}
+
+static void face_normal(const struct hex_mesh *m, const int32_t q[4], double nrm[3])
+{
+	const double *p0 = m->xyz + 3 * (size_t)q[0], *p1 = m->xyz + 3 * (size_t)q[1];
+	const double *p2 = m->xyz + 3 * (size_t)q[2], *p3 = m->xyz + 3 * (size_t)q[3];
+	double u[3], v[3];
+	for (int c = 0; c < 3; c++)
+		u[c] = p2[c] - p0[c], v[c] = p3[c] - p1[c];
+	nrm[0] = u[1] * v[2] - u[2] * v[1];
+	nrm[1] = u[2] * v[0] - u[0] * v[2];
+	nrm[2] = u[0] * v[1] - u[1] * v[0];
+	double l = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+	for (int c = 0; c < 3; c++)
+		nrm[c] = l > 0 ? nrm[c] / l : 0;
+}
+
+/* Decide where the twin of node n moves (the Cubit rule, ALGORITHMS.md 2.1 step 2):
+ *  - n on no boundary face of K (or the pillow runs along the boundary): the twin is an
+ *    interior node, moving toward the mean centroid of the K hexes at n;
+ *  - n on a surface: the twin stays on that surface, moving toward the mean centre of the K
+ *    boundary faces at n;
+ *  - n on a curve or a vertex: if exactly one boundary edge (n,x) of K lies on a curve and
+ *    has only K hexes around it, the twin moves along it (classified on that curve); if none,
+ *    and the K boundary faces at n lie on one surface, the twin moves within that surface;
+ *    otherwise ownership is ambiguous and the pillow is refused.
+ * Without a geometry section a boundary twin may only move within a patch that is flat to
+ * the default feature angle (the normals of its K boundary faces within 30 degrees of each
+ * other); elsewhere it refuses. */
+static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *in, int along,
+                      int32_t n, int has_geom, struct twin *t, struct hex_err *err)
+{
+	int32_t ent, dim = hex_mesh_node_dim(m, n, &ent);
+	double hc[3] = {0, 0, 0}, fcen[3] = {0, 0, 0};
+	int nk = 0, nf = 0;
+	int32_t surf = -1, vol = 1;
+	int mixed = 0, curved = 0;
+	double n0[3] = {0, 0, 0};
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		int32_t h = a->list[j];
+		if (!in[h])
+			continue;
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		for (int c = 0; c < 8; c++)
+			for (int x = 0; x < 3; x++)
+				hc[x] += m->xyz[3 * (size_t)hn[c] + x] / 8;
+		nk++;
+		for (int c = 0; c < 8; c++) {
+			int32_t e2;
+			if (hex_mesh_node_dim(m, hn[c], &e2) == 3 && has_geom)
+				vol = e2;
+		}
+		if (along)
+			continue;
+		for (int fc = 0; fc < 6; fc++) {
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[fc][c]];
+			if (!quad_has(q, n) || hex_adj_neighbor(a, h, fc) != -1)
+				continue;
+			for (int c = 0; c < 4; c++)
+				for (int x = 0; x < 3; x++)
+					fcen[x] += m->xyz[3 * (size_t)q[c] + x] / 4;
+			int32_t s = face_surface(m, q);
+			if (surf < 0)
+				surf = s;
+			else if (s != surf)
+				mixed = 1;
+			double nr[3];
+			face_normal(m, q, nr);
+			if (nf == 0)
+				memcpy(n0, nr, sizeof n0);
+			else if (n0[0] * nr[0] + n0[1] * nr[1] + n0[2] * nr[2] < cos(HEX_FEATURE_ANGLE_DEFAULT * 3.14159265358979323846 / 180))
+				curved = 1;
+			nf++;
+		}
+	}
+	for (int x = 0; x < 3; x++)
+		hc[x] /= nk ? nk : 1;
+	if (nf == 0) { /* interior twin */
+		memcpy(t->target, hc, sizeof hc);
+		t->dim = 3, t->entity = dim == 3 ? ent : vol;
+		return HEX_OK;
+	}
+	for (int x = 0; x < 3; x++)
+		fcen[x] /= nf;
+	if (!has_geom) {
+		if (curved)
+			return hex_err_set(err, HEX_EREFUSED,
+			                   "pillow: node %ld: the boundary bends here and the stream has no geometry "
+			                   "section to say which curve or surface the new node may move along",
+			                   (long)n + 1);
+		memcpy(t->target, fcen, sizeof fcen);
+		t->dim = 3, t->entity = 0;
+		return HEX_OK;
+	}
+	if (dim == 2) {
+		memcpy(t->target, fcen, sizeof fcen);
+		t->dim = 2, t->entity = ent;
+		return HEX_OK;
+	}
+	/* Curve or vertex: look for boundary edges of K along a curve with only K hexes. */
+	int ncand = 0;
+	int32_t cx = -1, ccurve = 0;
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		int32_t h = a->list[j];
+		if (!in[h])
+			continue;
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		for (int e = 0; e < 12; e++) {
+			int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+			if (u != n && v != n)
+				continue;
+			int32_t x = u == n ? v : u, xe, xd = hex_mesh_node_dim(m, x, &xe);
+			int32_t curve = 0;
+			if (dim == 1 && ((xd == 1 && xe == ent) || xd == 0))
+				curve = ent;
+			else if (dim == 0 && xd == 1)
+				curve = xe;
+			if (!curve || x == cx)
+				continue;
+			int32_t hs[64];
+			int k = hex_adj_edge_hexes(a, n, x, hs, 64), allk = k <= 64;
+			for (int i = 0; i < k && i < 64; i++)
+				allk &= in[hs[i]] != 0;
+			int bnd = 0;
+			hex_edge_valence(a, n, x, NULL, &bnd);
+			if (!allk || !bnd)
+				continue;
+			ncand++;
+			cx = x, ccurve = curve;
+		}
+	}
+	if (ncand == 1) {
+		for (int c = 0; c < 3; c++)
+			t->target[c] = 0.5 * (m->xyz[3 * (size_t)n + c] + m->xyz[3 * (size_t)cx + c]);
+		t->dim = 1, t->entity = ccurve;
+		return HEX_OK;
+	}
+	if (ncand == 0 && !mixed && surf > 0) {
+		memcpy(t->target, fcen, sizeof fcen);
+		t->dim = 2, t->entity = surf;
+		return HEX_OK;
+	}
+	return hex_err_set(err, HEX_EREFUSED,
+	                   "pillow: node %ld on a %s: ambiguous ownership (%d curves of the set meet it, "
+	                   "its boundary faces lie on %s) so the new node has no single curve or surface to move along",
+	                   (long)n + 1, dim == 0 ? "vertex" : "curve", ncand, mixed ? "several surfaces" : "no surface");
+}
+
+/* Append records to a node- or hex-attached section: new record i copies old record src[i]. */
+static int extend_section(struct hex_section *s, size_t oldn, const int32_t *src, size_t nnew)
+{
+	if (s->count != oldn)
+		return HEX_OK; /* malformed: leave it (the writer will complain) */
+	if (hex_section_resize(s, oldn + nnew))
+		return HEX_ENOMEM;
+	size_t per = (size_t)s->ncomp;
+	for (size_t i = 0; i < nnew; i++) {
+		size_t d = oldn + i, o = (size_t)src[i];
+		if (s->type == HEX_F64)
+			memcpy(s->f64 + d * per, s->f64 + o * per, per * sizeof *s->f64);
+		else if (s->type == HEX_I32)
+			memcpy(s->i32 + d * per, s->i32 + o * per, per * sizeof *s->i32);
+		else {
+			const char *t = s->text[o] ? s->text[o] : "";
+			size_t l = strlen(t) + 1;
+			if (!(s->text[d] = malloc(l)))
+				return HEX_ENOMEM;
+			memcpy(s->text[d], t, l);
+		}
+	}
+	return HEX_OK;
+}
+
+static struct hex_section *find_hexset(struct hex_mesh *m, const char *name)
+{
+	for (size_t i = 0; i < m->nsections; i++)
+		if (strcmp(m->sections[i].keyword, HEX_SEC_SET) == 0 && m->sections[i].attach == HEX_ATTACH_HEXID &&
+		    strcmp(m->sections[i].name, name) == 0)
+			return &m->sections[i];
+	return NULL;
+}
+
+static int write_hexset(struct hex_mesh *m, const char *name, const int32_t *ids, size_t n, int32_t first)
+{
+	struct hex_section *s = find_hexset(m, name);
+	if (s) {
+		if (s->type != HEX_I32 || s->ncomp != 1)
+			return HEX_EDATA;
+		if (hex_section_resize(s, n))
+			return HEX_ENOMEM;
+	} else if (!(s = hex_mesh_add_section(m, HEX_SEC_SET, name, HEX_ATTACH_HEXID, HEX_I32, 1, n)))
+		return HEX_ENOMEM;
+	for (size_t i = 0; i < n; i++)
+		s->i32[i] = ids ? ids[i] : first + (int32_t)i;
+	return HEX_OK;
+}
+
+/* Corner Jacobian signs: 1 when all 8 corner determinants are positive. */
+static int positive(const double p[24])
+{
+	static const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+	for (int k = 0; k < 8; k++) {
+		double u[3], v[3], w[3];
+		for (int c = 0; c < 3; c++) {
+			u[c] = p[3 * nb[k][0] + c] - p[3 * k + c];
+			v[c] = p[3 * nb[k][1] + c] - p[3 * k + c];
+			w[c] = p[3 * nb[k][2] + c] - p[3 * k + c];
+		}
+		double d = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+		           u[2] * (v[0] * w[1] - v[1] * w[0]);
+		if (!(d > 0))
+			return 0;
+	}
+	return 1;
+}
+
+int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
+               struct hex_err *err)
+{
+	struct hex_pillow_opts def;
+	if (!o) {
+		hex_pillow_defaults(&def);
+		o = &def;
+	}
+	if (!(o->offset > 0 && o->offset < 1))
+		return hex_err_set(err, HEX_EARG, "pillow: offset %g out of range (want 0 < F < 1)", o->offset);
+	const char *rname = o->region_name && *o->region_name ? o->region_name : "region";
+	const char *pname = o->pillow_name && *o->pillow_name ? o->pillow_name : "pillow";
+	if (strcmp(rname, pname) == 0)
+		return hex_err_set(err, HEX_EARG, "pillow: the region and pillow sets need different names");
+	int along = o->along_boundary != 0;
+	struct hex_adj a;
+	struct ivec K = {0}, be = {0}, bn = {0};
+	struct iface f;
+	struct twin *tw = NULL;
+	double *pos = NULL;
+	int32_t *newhex = NULL, *kmap = NULL;
+	memset(&f, 0, sizeof f);
+	int rc = hex_adj_build(&a, m, err);
+	if (rc)
+		return rc;
+	if ((rc = k_from_mask(m, shrink, &K, err)))
+		goto out;
+	if (K.n == 0) {
+		rc = hex_err_set(err, HEX_EARG, "pillow: the shrink set is empty");
+		goto out;
+	}
+	for (int w = 0; w < 2; w++) {
+		struct hex_section *s = find_hexset(m, w ? pname : rname);
+		if (s && (s->type != HEX_I32 || s->ncomp != 1)) {
+			rc = hex_err_set(err, HEX_EDATA, "pillow: hex set '%s' is not i32x1", s->name);
+			goto out;
+		}
+	}
+	if ((rc = iface_build(&a, shrink, &K, along, &f, err)))
+		goto out;
+	size_t nq = f.qhex.n, nt = f.qnode.n;
+	if (nq == 0) {
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "pillow: the set has no interface (it is the whole mesh; use --along-boundary)");
+		goto out;
+	}
+	if (iface_problems(&f, along, &be, &bn)) {
+		rc = nomem(err);
+		goto out;
+	}
+	if (be.n) {
+		int32_t e = be.v[0];
+		const int32_t *q = f.quad.v + 4 * (size_t)f.equad.v[e];
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "pillow: the interface is not a manifold surface: edge %ld,%ld lies in %d "
+		                 "interface faces (one is %ld,%ld,%ld,%ld); %zu such edges, %zu pinched nodes; "
+		                 "fill the set (--fill) or change it",
+		                 (long)f.enodes.v[2 * (size_t)e] + 1, (long)f.enodes.v[2 * (size_t)e + 1] + 1,
+		                 f.ecount.v[e], (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1, be.n, bn.n);
+		goto out;
+	}
+	if (bn.n) {
+		int32_t n = bn.v[0], ni = hmap_find(&f.nodes, (uint64_t)(uint32_t)n);
+		const int32_t *q = f.quad.v + 4 * (size_t)f.nlist[f.noff[ni]];
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "pillow: the interface is not a manifold surface: it is pinched at node %ld "
+		                 "(its interface faces, e.g. %ld,%ld,%ld,%ld, form %d separate pieces); %zu such "
+		                 "nodes; fill the set (--fill) or change it",
+		                 (long)n + 1, (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1,
+		                 node_pieces(&f, ni), bn.n);
+		goto out;
+	}
+	/* Placement of twins. */
+	const struct hex_section *geom = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+	int has_geom = geom && geom->attach == HEX_ATTACH_NODE && geom->type == HEX_I32 && geom->ncomp >= 2 &&
+	               geom->count == m->nnodes;
+	tw = malloc((nt + 1) * sizeof *tw);
+	pos = malloc((3 * nt + 1) * sizeof *pos);
+	newhex = malloc((8 * nq + 1) * sizeof *newhex);
+	if (!tw || !pos || !newhex) {
+		rc = nomem(err);
+		goto out;
+	}
+	for (size_t i = 0; i < nt; i++)
+		if ((rc = twin_place(m, &a, shrink, along, f.qnode.v[i], has_geom, &tw[i], err)))
+			goto out;
+	size_t nn0 = m->nnodes, nh0 = m->nhexes;
+	for (size_t i = 0; i < nq; i++) {
+		const int32_t *q = f.quad.v + 4 * i;
+		for (int c = 0; c < 4; c++) {
+			newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hmap_find(&f.nodes, (uint64_t)(uint32_t)q[c]));
+			newhex[8 * i + 4 + c] = q[c];
+		}
+	}
+	/* Try the offset, halving it until every touched hex is positive (at most 12 times). */
+	double off = o->offset;
+	int ok = 0;
+	int32_t bad = -1;
+	for (int attempt = 0; attempt < 12 && !ok; attempt++, off *= 0.5) {
+		for (size_t i = 0; i < nt; i++) {
+			const double *p = m->xyz + 3 * (size_t)f.qnode.v[i];
+			for (int c = 0; c < 3; c++)
+				pos[3 * i + c] = p[c] + off * (tw[i].target[c] - p[c]);
+		}
+		ok = 1;
+		/* New hexes. */
+		for (size_t i = 0; i < nq && ok; i++) {
+			double p[24];
+			for (int c = 0; c < 8; c++) {
+				int32_t n = newhex[8 * i + c];
+				const double *x = (size_t)n >= nn0 ? pos + 3 * ((size_t)n - nn0) : m->xyz + 3 * (size_t)n;
+				memcpy(p + 3 * c, x, 3 * sizeof *p);
+			}
+			if (!positive(p))
+				ok = 0, bad = (int32_t)(nh0 + i);
+		}
+		/* K hexes that touch a twin and were positive before. */
+		for (size_t i = 0; i < K.n && ok; i++) {
+			const int32_t *hn = m->hex + 8 * (size_t)K.v[i];
+			double p[24], p0[24];
+			int touched = 0;
+			for (int c = 0; c < 8; c++) {
+				int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
+				memcpy(p0 + 3 * c, m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
+				memcpy(p + 3 * c, ti >= 0 ? pos + 3 * (size_t)ti : m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
+				touched |= ti >= 0;
+			}
+			if (touched && positive(p0) && !positive(p))
+				ok = 0, bad = K.v[i];
+		}
+	}
+	if (!ok) {
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "pillow: no placement of the new nodes keeps hex %ld positive (offset halved 12 times)",
+		                 (long)bad + 1);
+		goto out;
+	}
+	/* Everything is decided: change the mesh. */
+	if (hex_mesh_reserve(m, nn0 + nt, nh0 + nq)) {
+		rc = nomem(err);
+		goto out;
+	}
+	kmap = malloc((nt > nq ? nt : nq) * sizeof *kmap + 1);
+	if (!kmap) {
+		rc = nomem(err);
+		goto out;
+	}
+	for (size_t i = 0; i < nt; i++)
+		kmap[i] = f.qnode.v[i];
+	for (size_t s = 0; s < m->nsections; s++) {
+		struct hex_section *sec = &m->sections[s];
+		if (sec->attach == HEX_ATTACH_NODE && extend_section(sec, nn0, kmap, nt)) {
+			rc = nomem(err);
+			goto out;
+		}
+	}
+	for (size_t s = 0; s < m->nsections; s++) {
+		struct hex_section *sec = &m->sections[s];
+		if (sec->attach == HEX_ATTACH_HEX && extend_section(sec, nh0, f.qhex.v, nq)) {
+			rc = nomem(err);
+			goto out;
+		}
+	}
+	/* Node sets: a twin joins every node set its original is in. */
+	for (size_t s = 0; s < m->nsections; s++) {
+		struct hex_section *sec = &m->sections[s];
+		if (strcmp(sec->keyword, HEX_SEC_SET) || sec->attach != HEX_ATTACH_NODEID || sec->type != HEX_I32 ||
+		    sec->ncomp != 1)
+			continue;
+		size_t n0 = sec->count, extra = 0;
+		for (size_t i = 0; i < n0; i++)
+			extra += hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]) >= 0;
+		if (!extra)
+			continue;
+		if (hex_section_resize(sec, n0 + extra)) {
+			rc = nomem(err);
+			goto out;
+		}
+		size_t k = n0;
+		for (size_t i = 0; i < n0; i++) {
+			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			if (ti >= 0)
+				sec->i32[k++] = (int32_t)(nn0 + (size_t)ti);
+		}
+	}
+	if (has_geom) {
+		struct hex_section *g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+		for (size_t i = 0; i < nt; i++) {
+			g->i32[(size_t)g->ncomp * (nn0 + i)] = tw[i].dim;
+			g->i32[(size_t)g->ncomp * (nn0 + i) + 1] = tw[i].entity;
+		}
+	}
+	for (size_t i = 0; i < nt; i++)
+		hex_mesh_add_node(m, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+	for (size_t i = 0; i < K.n; i++) {
+		int32_t *hn = m->hex + 8 * (size_t)K.v[i];
+		for (int c = 0; c < 8; c++) {
+			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
+			if (ti >= 0)
+				hn[c] = (int32_t)(nn0 + (size_t)ti);
+		}
+	}
+	for (size_t i = 0; i < nq; i++)
+		hex_mesh_add_hex(m, newhex + 8 * i);
+	if (write_hexset(m, rname, K.v, K.n, 0) || write_hexset(m, pname, NULL, nq, (int32_t)nh0)) {
+		rc = hex_err_set(err, HEX_EDATA, "pillow: cannot write the hex sets '%s' and '%s'", rname, pname);
+		goto out;
+	}
+	if (!hex_mesh_find(m, HEX_SEC_COARSENING, NULL)) {
+		struct hex_section *c =
+			hex_mesh_add_section(m, HEX_SEC_COARSENING, "-", HEX_ATTACH_GLOBAL, HEX_I32, 2, 1);
+		if (!c) {
+			rc = nomem(err);
+			goto out;
+		}
+		c->i32[0] = (int32_t)K.n, c->i32[1] = (int32_t)nh0;
+	}
+	rc = HEX_OK;
+out:
+	iface_free(&f);
+	free(K.v), free(be.v), free(bn.v);
+	free(tw), free(pos), free(newhex), free(kmap);
+	hex_adj_free(&a);
+	return rc;
+}

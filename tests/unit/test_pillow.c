@@ -1,0 +1,309 @@
+/* Pillowing: exact counts, validity, valences from counting, locality, data, refusals. */
+#include <stdlib.h>
+
+#include "hex.h"
+#include "unit.h"
+
+static struct hex_mesh *box(int n, double jitter)
+{
+	double size[3] = {n, n, n};
+	struct hex_err err;
+	return hex_gen_box(n, n, n, size, jitter, 11, &err);
+}
+
+/* Mask of the cells [i0,i1) x [j0,j1) x [k0,k1) of an n^3 box. */
+static uint8_t *block(int n, int i0, int i1, int j0, int j1, int k0, int k1)
+{
+	uint8_t *m = calloc((size_t)n * n * n, 1);
+	for (int k = k0; k < k1; k++)
+		for (int j = j0; j < j1; j++)
+			for (int i = i0; i < i1; i++)
+				m[((size_t)k * n + j) * n + i] = 1;
+	return m;
+}
+
+static void check_valid(const struct hex_mesh *m)
+{
+	struct hex_validity v;
+	struct hex_err err;
+	CHECK(hex_mesh_validate(m, &v, &err) == HEX_OK);
+	CHECK_EQ(v.inverted, 0);
+	CHECK_EQ(v.repeated_nodes, 0);
+	CHECK_EQ(v.duplicates, 0);
+	CHECK_EQ(v.face_doublets, 0);
+	CHECK_EQ(v.edge_doublets, 0);
+	CHECK_EQ(v.nonmanifold_faces, 0);
+	CHECK_EQ(v.nonmanifold_edges, 0);
+}
+
+/* Nothing outside the set moved: original nodes keep their coordinates, hexes outside the
+ * set keep their nodes, bit for bit. */
+static void check_outside(const struct hex_mesh *before, const struct hex_mesh *after, const uint8_t *mask)
+{
+	CHECK(memcmp(before->xyz, after->xyz, 3 * before->nnodes * sizeof(double)) == 0);
+	size_t diff = 0;
+	for (size_t h = 0; h < before->nhexes; h++)
+		if (!mask[h])
+			diff += memcmp(before->hex + 8 * h, after->hex + 8 * h, 8 * sizeof(int32_t)) != 0;
+	CHECK_EQ(diff, 0);
+}
+
+static size_t set_size(const struct hex_mesh *m, const char *name)
+{
+	const struct hex_section *s = hex_mesh_find(m, HEX_SEC_SET, name);
+	return s ? s->count : (size_t)-1;
+}
+
+TEST(interior_block_adds_6k2_hexes_and_the_block_surface_nodes)
+{
+	for (int k = 1; k <= 3; k++) {
+		int n = k + 4;
+		struct hex_mesh *m = box(n, 0.2), *orig = hex_mesh_clone(m);
+		uint8_t *mask = block(n, 2, 2 + k, 2, 2 + k, 2, 2 + k);
+		struct hex_err err;
+		int rc = hex_pillow(m, mask, NULL, &err);
+		CHECK_EQ(rc, HEX_OK);
+		if (rc)
+			printf("# %s\n", err.msg);
+		CHECK_EQ(m->nhexes, orig->nhexes + 6 * k * k);
+		CHECK_EQ(m->nnodes, orig->nnodes + (size_t)((k + 1) * (k + 1) * (k + 1) - (k - 1) * (k - 1) * (k - 1)));
+		check_valid(m);
+		check_outside(orig, m, mask);
+		CHECK_EQ(set_size(m, "region"), k * k * k);
+		CHECK_EQ(set_size(m, "pillow"), 6 * k * k);
+		const struct hex_section *c = hex_mesh_find(m, HEX_SEC_COARSENING, NULL);
+		CHECK(c && c->count == 1 && c->ncomp == 2);
+		if (c) {
+			CHECK_EQ(c->i32[0], k * k * k);
+			CHECK_EQ(c->i32[1], n * n * n);
+		}
+		/* Valences from counting: the 12k outer ring edges gain one pillow hex between the
+		 * set hex's two faces (4 -> 5); the 12k inner ring (twin) edges have the set hex and
+		 * two pillow hexes (3); the 8 corner connectors have three pillow hexes (3); every
+		 * other interior edge keeps 4. */
+		struct hex_adj a;
+		struct hex_valence v;
+		CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+		CHECK(hex_valence_count(m, &a, NULL, &v, &err) == HEX_OK);
+		CHECK_EQ(v.interior[3], 12 * k + 8);
+		CHECK_EQ(v.interior[5], 12 * k);
+		CHECK_EQ(v.interior[4] + v.interior[3] + v.interior[5], v.interior_edges);
+		CHECK_EQ(v.nonmanifold, 0);
+		hex_adj_free(&a);
+		free(mask);
+		hex_mesh_free(m), hex_mesh_free(orig);
+	}
+}
+
+TEST(block_through_the_top_adds_5k2_hexes_and_keeps_twins_on_the_surface)
+{
+	int k = 3, n = 6;
+	struct hex_mesh *m = box(n, 0.25), *orig = hex_mesh_clone(m);
+	uint8_t *mask = block(n, 1, 1 + k, 2, 2 + k, n - k, n);
+	struct hex_err err;
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, orig->nhexes + 5 * k * k);
+	CHECK_EQ(m->nnodes, orig->nnodes + (size_t)((k + 1) * (k + 1) * (k + 1) - (k - 1) * (k - 1) * (k - 1) -
+	                                            (k - 1) * (k - 1)));
+	check_valid(m);
+	check_outside(orig, m, mask);
+	/* Twins of top-surface nodes stay exactly on z = n and are classified on that surface. */
+	size_t on_top = 0;
+	for (size_t i = orig->nnodes; i < m->nnodes; i++) {
+		int32_t ent, d = hex_mesh_node_dim(m, (int32_t)i, &ent);
+		if (d == 2) {
+			CHECK_EQ(ent, 6);
+			CHECK(m->xyz[3 * i + 2] == n);
+			on_top++;
+		} else
+			CHECK_EQ(d, 3);
+	}
+	CHECK_EQ(on_top, 4 * k);
+	free(mask);
+	hex_mesh_free(m), hex_mesh_free(orig);
+}
+
+TEST(corner_block_through_moves_curve_twins_along_their_curve)
+{
+	int k = 2, n = 5;
+	struct hex_mesh *m = box(n, 0.2), *orig = hex_mesh_clone(m);
+	uint8_t *mask = block(n, 0, k, 0, k, 0, k);
+	struct hex_err err;
+	int rc = hex_pillow(m, mask, NULL, &err);
+	CHECK_EQ(rc, HEX_OK);
+	if (rc)
+		printf("# %s\n", err.msg);
+	CHECK_EQ(m->nhexes, orig->nhexes + 3 * k * k);
+	check_valid(m);
+	check_outside(orig, m, mask);
+	/* The 3 twins on the box's corner curves move along them: two coordinates stay 0. */
+	size_t curve = 0;
+	for (size_t i = orig->nnodes; i < m->nnodes; i++) {
+		int32_t ent, d = hex_mesh_node_dim(m, (int32_t)i, &ent);
+		const double *p = m->xyz + 3 * i;
+		int zeros = (p[0] == 0) + (p[1] == 0) + (p[2] == 0);
+		CHECK_EQ(zeros, 3 - d);
+		curve += d == 1;
+	}
+	CHECK_EQ(curve, 3);
+	free(mask);
+	hex_mesh_free(m), hex_mesh_free(orig);
+}
+
+TEST(along_boundary_closes_the_pillow_with_interior_twins)
+{
+	int k = 2, n = 4;
+	struct hex_mesh *m = box(n, 0.0), *orig = hex_mesh_clone(m);
+	uint8_t *mask = block(n, 0, k, 0, k, 0, k);
+	struct hex_pillow_opts o;
+	hex_pillow_defaults(&o);
+	o.along_boundary = 1;
+	o.region_name = "inner", o.pillow_name = "layer";
+	struct hex_err err;
+	CHECK_EQ(hex_pillow(m, mask, &o, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, orig->nhexes + 6 * k * k);
+	CHECK_EQ(m->nnodes, orig->nnodes + (size_t)((k + 1) * (k + 1) * (k + 1) - (k - 1) * (k - 1) * (k - 1)));
+	check_valid(m);
+	check_outside(orig, m, mask);
+	for (size_t i = orig->nnodes; i < m->nnodes; i++)
+		CHECK_EQ(hex_mesh_node_dim(m, (int32_t)i, NULL), 3);
+	CHECK_EQ(set_size(m, "inner"), k * k * k);
+	CHECK_EQ(set_size(m, "layer"), 6 * k * k);
+	CHECK(hex_mesh_find(m, HEX_SEC_SET, "region") == NULL);
+	free(mask);
+	hex_mesh_free(m), hex_mesh_free(orig);
+}
+
+TEST(attached_data_is_carried_to_twins_and_new_hexes)
+{
+	int n = 5;
+	struct hex_mesh *m = box(n, 0.1);
+	struct hex_section *nf = hex_mesh_add_section(m, HEX_SEC_FIELD, "t", HEX_ATTACH_NODE, HEX_F64, 1, m->nnodes);
+	for (size_t i = 0; i < m->nnodes; i++)
+		nf->f64[i] = (double)i * 0.5;
+	struct hex_section *hf = hex_mesh_add_section(m, HEX_SEC_FIELD, "q", HEX_ATTACH_HEX, HEX_F64, 1, m->nhexes);
+	for (size_t i = 0; i < m->nhexes; i++)
+		hf->f64[i] = (double)i + 0.25;
+	struct hex_section *ns = hex_mesh_add_section(m, HEX_SEC_SET, "corner", HEX_ATTACH_NODEID, HEX_I32, 1, 1);
+	ns->i32[0] = (int32_t)((2 * (n + 1) + 2) * (n + 1) + 2); /* lattice node (2,2,2) */
+	struct hex_section *u = hex_mesh_add_section(m, "mystuff", "x", HEX_ATTACH_GLOBAL, HEX_I32, 3, 1);
+	u->i32[0] = 7;
+	size_t nn0 = m->nnodes, nh0 = m->nhexes;
+	int32_t corner = ns->i32[0];
+	uint8_t *mask = block(n, 2, 4, 2, 4, 2, 4);
+	struct hex_err err;
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	nf = hex_mesh_find(m, HEX_SEC_FIELD, "t");
+	hf = hex_mesh_find(m, HEX_SEC_FIELD, "q");
+	ns = hex_mesh_find(m, HEX_SEC_SET, "corner");
+	CHECK(nf && nf->count == m->nnodes && hf && hf->count == m->nhexes && ns);
+	CHECK(hex_mesh_find(m, "mystuff", "x") && hex_mesh_find(m, "mystuff", "x")->i32[0] == 7);
+	if (nf && hf && ns) {
+		/* A twin copies its original's value: the original is the top node of the same column
+		 * of the new hex. */
+		size_t bad = 0;
+		for (size_t h = nh0; h < m->nhexes; h++)
+			for (int c = 0; c < 4; c++)
+				bad += nf->f64[m->hex[8 * h + c]] != nf->f64[m->hex[8 * h + 4 + c]];
+		CHECK_EQ(bad, 0);
+		/* A new hex copies the value of the set hex it borders (the one with its twin quad). */
+		bad = 0;
+		for (size_t h = nh0; h < m->nhexes; h++) {
+			int32_t q[4] = {m->hex[8 * h], m->hex[8 * h + 1], m->hex[8 * h + 2], m->hex[8 * h + 3]};
+			int found = 0;
+			for (size_t g = 0; g < nh0; g++)
+				if (mask[g] && hex_local_face(m->hex + 8 * g, q) >= 0)
+					found = 1, bad += hf->f64[h] != hf->f64[g];
+			bad += !found;
+		}
+		CHECK_EQ(bad, 0);
+		/* The node set gains the twin of its node. */
+		CHECK_EQ(ns->count, 2);
+		CHECK_EQ(ns->i32[0], corner);
+		CHECK(ns->count == 2 && (size_t)ns->i32[1] >= nn0 && nf->f64[ns->i32[1]] == nf->f64[corner]);
+	}
+	free(mask);
+	hex_mesh_free(m);
+}
+
+TEST(two_cubes_sharing_an_edge_are_refused_and_the_mesh_is_unchanged)
+{
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0), *orig = hex_mesh_clone(m);
+	uint8_t *mask = calloc((size_t)n * n * n, 1);
+	mask[(1 * n + 1) * n + 1] = 1; /* cell (1,1,1) */
+	mask[(1 * n + 2) * n + 2] = 1; /* cell (2,2,1): shares the z edge at (2,2) */
+	struct hex_err err = {0};
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_EREFUSED);
+	CHECK(strstr(err.msg, "edge") != NULL);
+	/* The edge is lattice nodes (2,2,1)-(2,2,2), 1-based ids. */
+	char want[64];
+	int32_t a = (1 * (n + 1) + 2) * (n + 1) + 2 + 1, b = (2 * (n + 1) + 2) * (n + 1) + 2 + 1;
+	snprintf(want, sizeof want, "edge %d,%d", a, b);
+	CHECK(strstr(err.msg, want) != NULL);
+	CHECK_EQ(m->nnodes, orig->nnodes);
+	CHECK_EQ(m->nhexes, orig->nhexes);
+	CHECK_EQ(m->nsections, orig->nsections);
+	CHECK(memcmp(m->hex, orig->hex, 8 * m->nhexes * sizeof(int32_t)) == 0);
+	/* Filling adds the two other hexes around that edge, and then the pillow is valid. */
+	size_t added = 0;
+	CHECK_EQ(hex_pillow_repair(m, mask, 0, 16, &added, &err), HEX_OK);
+	CHECK_EQ(added, 2);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	check_valid(m);
+	free(mask);
+	hex_mesh_free(m), hex_mesh_free(orig);
+}
+
+TEST(two_cubes_sharing_a_node_are_refused_as_pinched)
+{
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0);
+	uint8_t *mask = calloc((size_t)n * n * n, 1);
+	mask[(1 * n + 1) * n + 1] = 1;
+	mask[(2 * n + 2) * n + 2] = 1;
+	struct hex_err err = {0};
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_EREFUSED);
+	char want[64];
+	snprintf(want, sizeof want, "pinched at node %d", (2 * (n + 1) + 2) * (n + 1) + 2 + 1);
+	CHECK(strstr(err.msg, want) != NULL);
+	CHECK_EQ(m->nhexes, (size_t)n * n * n);
+	size_t added = 0;
+	CHECK_EQ(hex_pillow_repair(m, mask, 0, 16, &added, &err), HEX_OK);
+	CHECK_EQ(added, 6); /* the 8 hexes around the node make a 2x2x2 block */
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, (size_t)n * n * n + 24);
+	check_valid(m);
+	free(mask);
+	hex_mesh_free(m);
+}
+
+TEST(an_empty_or_whole_mesh_set_is_an_error)
+{
+	struct hex_mesh *m = box(3, 0);
+	uint8_t mask[27] = {0};
+	struct hex_err err;
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_EARG);
+	memset(mask, 1, sizeof mask);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_EREFUSED);
+	struct hex_pillow_opts o;
+	hex_pillow_defaults(&o);
+	o.along_boundary = 1;
+	CHECK_EQ(hex_pillow(m, mask, &o, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 27 + 54);
+	check_valid(m);
+	hex_mesh_free(m);
+}
+
+int main(void)
+{
+	RUN(interior_block_adds_6k2_hexes_and_the_block_surface_nodes);
+	RUN(block_through_the_top_adds_5k2_hexes_and_keeps_twins_on_the_surface);
+	RUN(corner_block_through_moves_curve_twins_along_their_curve);
+	RUN(along_boundary_closes_the_pillow_with_interior_twins);
+	RUN(attached_data_is_carried_to_twins_and_new_hexes);
+	RUN(two_cubes_sharing_an_edge_are_refused_and_the_mesh_is_unchanged);
+	RUN(two_cubes_sharing_a_node_are_refused_as_pinched);
+	RUN(an_empty_or_whole_mesh_set_is_an_error);
+	return DONE();
+}
