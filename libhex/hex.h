@@ -371,6 +371,27 @@ int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err
 
 /* ------------------------------------------------------------------ smoothing */
 
+/* Smooth node positions on the hexes of set (NULL = the whole mesh) plus `layers` rings of
+ * hexes sharing a node with them: a smart Laplacian (a move is kept only when the minimum
+ * scaled Jacobian of the node's hexes does not drop), then a pattern search raising each
+ * node's worst hex (negative values first, which untangles).  Only nodes whose hexes are all
+ * smoothed move, so everything else stays bit for bit; vertices stay; surface nodes are
+ * projected onto the original boundary quads of their surface, curve nodes onto the
+ * original boundary edges of their curve (geometry section; without one, boundary nodes
+ * stay).  Gauss-Seidel in ascending node order: deterministic. */
+struct hex_smooth_opts {
+	int layers;     /* rings of neighbour hexes smoothed with the set, default 1 */
+	int iterations; /* sweeps of each pass (at most; a pass stops when nothing moves), default 10 */
+};
+struct hex_smooth_stats {
+	size_t hexes, free_nodes, moved;
+	double min_before, min_after; /* minimum scaled Jacobian over the smoothed hexes */
+	size_t inverted_before, inverted_after;
+};
+void hex_smooth_defaults(struct hex_smooth_opts *o);
+int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
+               struct hex_smooth_stats *st, struct hex_err *err);
+
 /* ------------------------------------------------------------------ threads */
 
 /* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hex_threads() threads. The

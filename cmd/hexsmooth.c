@@ -1,0 +1,97 @@
+/* hexsmooth - improve node positions on a hex set and its neighbours without lowering quality. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: hexsmooth [--set NAME]... [--layers N] [--iterations N] [-v] [-a | -b] [-o FILE] [FILE]\n");
+}
+
+static const struct opt opts[] = {
+	{"set", 0, 1, 's'},  {"layers", 0, 1, 'l'}, {"iterations", 0, 1, 'i'}, {"verbose", 'v', 0, 'v'},
+	{"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'},
+	{"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
+
+#define MAXSETS 64
+
+int main(int argc, char **argv)
+{
+	tool_init("hexsmooth");
+	struct {
+		const char *sets[MAXSETS]; /* --set NAME (repeatable: the union), default region + pillow
+		                              when present, else the whole mesh */
+		int nsets;
+		struct hex_smooth_opts so; /* --layers N (1), --iterations N (10) */
+		int verbose;               /* -v: one summary line on stderr */
+		int variant;               /* -a / -b, default the input's variant */
+		const char *out;           /* -o FILE, default stdout */
+	} o;
+	memset(&o, 0, sizeof o);
+	hex_smooth_defaults(&o.so);
+	o.variant = -1;
+	struct optstate st = {argc, argv, 0, NULL};
+	for (int c; (c = opt_next(&st, opts, usage));) {
+		switch (c) {
+		case 's':
+			if (o.nsets == MAXSETS)
+				die(EXIT_USAGE, "too many --set options (at most %d)", MAXSETS);
+			o.sets[o.nsets++] = st.arg;
+			break;
+		case 'l': o.so.layers = (int)parse_long(st.arg, "layers", 0, 1000); break;
+		case 'i': o.so.iterations = (int)parse_long(st.arg, "iterations", 0, 100000); break;
+		case 'v': o.verbose = 1; break;
+		case 'a': o.variant = HEX_TEXT_VARIANT; break;
+		case 'b': o.variant = HEX_BINARY_VARIANT; break;
+		case 'o': o.out = st.arg; break;
+		case 'h': usage(stdout); return EXIT_OK;
+		case 'V': printf("hexsmooth %s\n", hex_version()); return EXIT_OK;
+		}
+	}
+	if (st.ind < argc - 1)
+		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind + 1]);
+	const char *in = st.ind < argc ? argv[st.ind] : NULL;
+	const char *inname = in && strcmp(in, "-") ? in : "<stdin>";
+
+	struct hex_mesh *m = read_input(in);
+	struct hex_err err = {0};
+	if (hex_mesh_check_basic(m, inname, &err))
+		die_err(&err);
+	uint8_t *mask = NULL;
+	const char *defaults[2] = {"region", "pillow"};
+	int nuse = o.nsets;
+	const char **use = o.sets;
+	if (!o.nsets) {
+		nuse = 0;
+		use = defaults;
+		for (int i = 0; i < 2; i++)
+			if (hex_mesh_find(m, HEX_SEC_SET, defaults[i]))
+				defaults[nuse++] = defaults[i];
+	}
+	for (int i = 0; i < nuse; i++) {
+		uint8_t *s = hex_mesh_set_mask(m, use[i], &err);
+		if (!s)
+			die(EXIT_FAIL, "%s: %s", inname, err.msg);
+		if (!mask)
+			mask = s;
+		else {
+			for (size_t h = 0; h < m->nhexes; h++)
+				mask[h] |= s[h];
+			free(s);
+		}
+	}
+	struct hex_smooth_stats ss;
+	if (hex_smooth(m, mask, &o.so, &ss, &err))
+		die_err(&err);
+	free(mask);
+	if (o.verbose)
+		warnx("%zu hexes, %zu free nodes, %zu moved; min scaled Jacobian %.6g -> %.6g, inverted %zu -> %zu",
+		      ss.hexes, ss.free_nodes, ss.moved, ss.min_before, ss.min_after, ss.inverted_before,
+		      ss.inverted_after);
+	if (hex_mesh_add_history(m, "hexsmooth", argc, argv))
+		die(EXIT_FAIL, "out of memory");
+	write_output(m, output_variant(o.variant, m), o.out);
+	hex_mesh_free(m);
+	return EXIT_OK;
+}

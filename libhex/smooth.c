@@ -1,0 +1,572 @@
+/* Smoothing restricted to a hex set and rings of neighbours: a smart Laplacian that never
+ * lowers the local minimum scaled Jacobian, then a pattern-search optimisation of each node's
+ * worst hex (which also untangles inverted hexes, the objective being the signed scaled
+ * Jacobian).  Boundary nodes stay on the original boundary: surface nodes are projected back
+ * onto the original boundary quads of their surface, curve nodes onto the original boundary
+ * edges of their curve; vertices, and every node with a hex outside the smoothed hexes, stay
+ * fixed, so nothing outside changes.  Gauss-Seidel in ascending node order: deterministic.
+ * Cost: proportional to the smoothed hexes times the iterations. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+
+void hex_smooth_defaults(struct hex_smooth_opts *o)
+{
+	o->layers = 1;
+	o->iterations = 10;
+}
+
+/* The scaled Jacobian of a hex: the minimum over the 8 corners and the centre of the
+ * determinant of the three edge (or principal axis) vectors divided by their lengths, as
+ * Verdict's hex scaled Jacobian (without its clamping).  Local until hex_metrics_compute
+ * (branch quality) is on main; the two agree on non-degenerate hexes. */
+static double det3(const double u[3], const double v[3], const double w[3])
+{
+	return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+	       u[2] * (v[0] * w[1] - v[1] * w[0]);
+}
+
+static double scaled_jac(const double p[24])
+{
+	static const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+	double best = HUGE_VAL;
+	for (int k = 0; k < 8; k++) {
+		double u[3], v[3], w[3];
+		for (int c = 0; c < 3; c++) {
+			u[c] = p[3 * nb[k][0] + c] - p[3 * k + c];
+			v[c] = p[3 * nb[k][1] + c] - p[3 * k + c];
+			w[c] = p[3 * nb[k][2] + c] - p[3 * k + c];
+		}
+		double l = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+		                (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+		double s = l > 0 ? det3(u, v, w) / l : -1;
+		if (s < best)
+			best = s;
+	}
+	/* Principal axes at the centre. */
+	double x[3][3];
+	for (int c = 0; c < 3; c++) {
+		x[0][c] = (p[3 * 1 + c] + p[3 * 2 + c] + p[3 * 5 + c] + p[3 * 6 + c]) -
+		          (p[3 * 0 + c] + p[3 * 3 + c] + p[3 * 4 + c] + p[3 * 7 + c]);
+		x[1][c] = (p[3 * 2 + c] + p[3 * 3 + c] + p[3 * 6 + c] + p[3 * 7 + c]) -
+		          (p[3 * 0 + c] + p[3 * 1 + c] + p[3 * 4 + c] + p[3 * 5 + c]);
+		x[2][c] = (p[3 * 4 + c] + p[3 * 5 + c] + p[3 * 6 + c] + p[3 * 7 + c]) -
+		          (p[3 * 0 + c] + p[3 * 1 + c] + p[3 * 2 + c] + p[3 * 3 + c]);
+	}
+	double l = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+	                (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+	                (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+	double s = l > 0 ? det3(x[0], x[1], x[2]) / l : -1;
+	return s < best ? s : best;
+}
+
+static double hex_sj(const struct hex_mesh *m, int32_t h)
+{
+	double p[24];
+	hex_corners(m, h, p);
+	return scaled_jac(p);
+}
+
+/* ---------------------------------------------------------------- per-node data */
+
+struct snode {
+	int32_t id;
+	int dim;          /* 1 curve, 2 surface, 3 interior (vertices and fixed nodes are not listed) */
+	size_t off, n;    /* original boundary pieces for projection: quads (dim 2) or segments (dim 1) */
+};
+
+struct smoother {
+	struct hex_mesh *m;
+	const struct hex_adj *a;
+	const uint8_t *in; /* smoothed hexes */
+	struct snode *node;
+	size_t nnode;
+	double *piece;     /* 12 doubles per quad, 6 per segment (original coordinates) */
+	size_t npiece, cappiece;
+};
+
+static int push_piece(struct smoother *s, const double *x, int len)
+{
+	if (s->npiece + (size_t)len > s->cappiece) {
+		size_t cap = s->cappiece ? 2 * s->cappiece : 4096;
+		while (cap < s->npiece + (size_t)len)
+			cap *= 2;
+		double *p = realloc(s->piece, cap * sizeof *p);
+		if (!p)
+			return -1;
+		s->piece = p, s->cappiece = cap;
+	}
+	memcpy(s->piece + s->npiece, x, (size_t)len * sizeof *x);
+	s->npiece += (size_t)len;
+	return 0;
+}
+
+static int32_t face_entity(const struct hex_mesh *m, const int32_t q[4])
+{
+	for (int c = 0; c < 4; c++) {
+		int32_t e;
+		if (hex_mesh_node_dim(m, q[c], &e) == 2)
+			return e;
+	}
+	return 0;
+}
+
+static int is_boundary_node(const struct hex_adj *a, int32_t n)
+{
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		const int32_t *hn = a->hex + 8 * (size_t)a->list[j];
+		for (int f = 0; f < 6; f++) {
+			int has = 0;
+			for (int c = 0; c < 4; c++)
+				has |= hn[hex_face_nodes[f][c]] == n;
+			if (has && hex_adj_neighbor(a, a->list[j], f) == -1)
+				return 1;
+		}
+	}
+	return 0;
+}
+
+/* Curve neighbours of n on curve c: edge neighbours on a boundary edge classified on c. */
+static int curve_nbrs(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t c, int32_t out[8])
+{
+	int k = 0;
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		const int32_t *hn = m->hex + 8 * (size_t)a->list[j];
+		for (int e = 0; e < 12; e++) {
+			int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+			if (u != n && v != n)
+				continue;
+			int32_t x = u == n ? v : u, xe, xd = hex_mesh_node_dim(m, x, &xe);
+			if (!((xd == 1 && xe == c) || xd == 0))
+				continue;
+			int dup = 0;
+			for (int i = 0; i < k; i++)
+				dup |= out[i] == x;
+			int bnd = 0;
+			if (dup || k == 8)
+				continue;
+			hex_edge_valence(a, n, x, NULL, &bnd);
+			if (bnd)
+				out[k++] = x;
+		}
+	}
+	return k;
+}
+
+/* Boundary quads at node n on surface entity s, appended as original coordinates. */
+static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *seen, int *nseen)
+{
+	const struct hex_adj *a = s->a;
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		int32_t h = a->list[j];
+		const int32_t *hn = s->m->hex + 8 * (size_t)h;
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4];
+			int has = 0;
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[f][c]], has |= q[c] == n;
+			if (!has || hex_adj_neighbor(a, h, f) != -1)
+				continue;
+			int32_t fe = face_entity(s->m, q);
+			if (fe != ent && fe != 0)
+				continue;
+			int key = f;
+			int dup = 0;
+			for (int i = 0; i < *nseen; i++)
+				dup |= seen[2 * i] == h && seen[2 * i + 1] == key;
+			if (dup || *nseen >= 256)
+				continue;
+			seen[2 * *nseen] = h, seen[2 * *nseen + 1] = key;
+			(*nseen)++;
+			double x[12];
+			for (int c = 0; c < 4; c++)
+				memcpy(x + 3 * c, s->m->xyz + 3 * (size_t)q[c], 3 * sizeof *x);
+			if (push_piece(s, x, 12))
+				return -1;
+		}
+	}
+	return 0;
+}
+
+/* ---------------------------------------------------------------- projection */
+
+static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+/* Closest point to p on segment ab. */
+static void closest_seg(const double p[3], const double a[3], const double b[3], double out[3])
+{
+	double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+	double l = dot(ab, ab), t = l > 0 ? dot(ap, ab) / l : 0;
+	t = t < 0 ? 0 : t > 1 ? 1 : t;
+	for (int c = 0; c < 3; c++)
+		out[c] = a[c] + t * ab[c];
+}
+
+/* Closest point to p on triangle abc (Ericson, Real-Time Collision Detection 5.1.5). */
+static void closest_tri(const double p[3], const double a[3], const double b[3], const double c[3], double out[3])
+{
+	double ab[3], ac[3], ap[3], bp[3], cp[3];
+	for (int i = 0; i < 3; i++)
+		ab[i] = b[i] - a[i], ac[i] = c[i] - a[i], ap[i] = p[i] - a[i], bp[i] = p[i] - b[i], cp[i] = p[i] - c[i];
+	double d1 = dot(ab, ap), d2 = dot(ac, ap);
+	if (d1 <= 0 && d2 <= 0) {
+		memcpy(out, a, 3 * sizeof *out);
+		return;
+	}
+	double d3 = dot(ab, bp), d4 = dot(ac, bp);
+	if (d3 >= 0 && d4 <= d3) {
+		memcpy(out, b, 3 * sizeof *out);
+		return;
+	}
+	double vc = d1 * d4 - d3 * d2;
+	if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+		double v = d1 / (d1 - d3);
+		for (int i = 0; i < 3; i++)
+			out[i] = a[i] + v * ab[i];
+		return;
+	}
+	double d5 = dot(ab, cp), d6 = dot(ac, cp);
+	if (d6 >= 0 && d5 <= d6) {
+		memcpy(out, c, 3 * sizeof *out);
+		return;
+	}
+	double vb = d5 * d2 - d1 * d6;
+	if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+		double w = d2 / (d2 - d6);
+		for (int i = 0; i < 3; i++)
+			out[i] = a[i] + w * ac[i];
+		return;
+	}
+	double va = d3 * d6 - d5 * d4;
+	if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+		double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+		for (int i = 0; i < 3; i++)
+			out[i] = b[i] + w * (c[i] - b[i]);
+		return;
+	}
+	double den = 1 / (va + vb + vc), v = vb * den, w = vc * den;
+	for (int i = 0; i < 3; i++)
+		out[i] = a[i] + ab[i] * v + ac[i] * w;
+}
+
+/* Project p onto the node's original boundary pieces (in place). */
+static void project(const struct smoother *s, const struct snode *nd, double p[3])
+{
+	if (nd->dim == 3 || nd->n == 0)
+		return;
+	double best[3] = {p[0], p[1], p[2]}, bd = HUGE_VAL, q[3];
+	int len = nd->dim == 2 ? 12 : 6;
+	for (size_t i = 0; i < nd->n; i++) {
+		const double *x = s->piece + nd->off + (size_t)len * i;
+		for (int t = 0; t < (nd->dim == 2 ? 2 : 1); t++) {
+			if (nd->dim == 2)
+				closest_tri(p, x, x + 3 * (t + 1), x + 3 * (t + 2), q);
+			else
+				closest_seg(p, x, x + 3, q);
+			double d = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+			if (d < bd)
+				bd = d, memcpy(best, q, sizeof best);
+		}
+	}
+	memcpy(p, best, sizeof best);
+}
+
+/* Minimum scaled Jacobian of the hexes of node n. */
+static double local_min(const struct smoother *s, int32_t n)
+{
+	double mn = HUGE_VAL;
+	for (int32_t j = s->a->off[n]; j < s->a->off[n + 1]; j++) {
+		double q = hex_sj(s->m, s->a->list[j]);
+		if (q < mn)
+			mn = q;
+	}
+	return mn;
+}
+
+/* Quality of the node's hexes with the node at p (the node is put back afterwards). */
+static double try_at(struct smoother *s, int32_t n, const double p[3])
+{
+	double *x = s->m->xyz + 3 * (size_t)n, keep[3];
+	memcpy(keep, x, sizeof keep);
+	memcpy(x, p, 3 * sizeof *x);
+	double q = local_min(s, n);
+	memcpy(x, keep, sizeof keep);
+	return q;
+}
+
+/* Laplacian target: mean of the edge neighbours (curve neighbours for a curve node). */
+static double laplace_target(const struct smoother *s, const struct snode *nd, double t[3])
+{
+	int32_t n = nd->id;
+	int32_t nb[64];
+	int k = 0;
+	int32_t ent = 0;
+	if (nd->dim == 1) {
+		hex_mesh_node_dim(s->m, n, &ent);
+		k = curve_nbrs(s->m, s->a, n, ent, nb);
+	} else {
+		for (int32_t j = s->a->off[n]; j < s->a->off[n + 1]; j++) {
+			const int32_t *hn = s->m->hex + 8 * (size_t)s->a->list[j];
+			for (int e = 0; e < 12; e++) {
+				int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+				if (u != n && v != n)
+					continue;
+				int32_t x = u == n ? v : u;
+				int dup = 0;
+				for (int i = 0; i < k; i++)
+					dup |= nb[i] == x;
+				if (!dup && k < 64)
+					nb[k++] = x;
+			}
+		}
+	}
+	double len = 0;
+	t[0] = t[1] = t[2] = 0;
+	const double *p = s->m->xyz + 3 * (size_t)n;
+	for (int i = 0; i < k; i++) {
+		const double *x = s->m->xyz + 3 * (size_t)nb[i];
+		for (int c = 0; c < 3; c++)
+			t[c] += x[c] / k;
+		len += sqrt((x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) + (x[2] - p[2]) * (x[2] - p[2]));
+	}
+	if (!k)
+		memcpy(t, p, 3 * sizeof *t);
+	return k ? len / k : 0;
+}
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
+               struct hex_smooth_stats *st, struct hex_err *err)
+{
+	struct hex_smooth_opts def;
+	struct hex_smooth_stats dummy;
+	if (!o) {
+		hex_smooth_defaults(&def);
+		o = &def;
+	}
+	if (!st)
+		st = &dummy;
+	memset(st, 0, sizeof *st);
+	if (o->layers < 0 || o->iterations < 0)
+		return hex_err_set(err, HEX_EARG, "smooth: layers and iterations must be 0 or more");
+	struct hex_adj a;
+	int rc = hex_adj_build(&a, m, err);
+	if (rc)
+		return rc;
+	uint8_t *in = calloc(m->nhexes + 1, 1);
+	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0};
+	size_t nh = 0, capn = 0, nn = 0;
+	if (!in)
+		goto nomem;
+	/* The smoothed hexes: the set plus `layers` rings of hexes sharing a node. */
+	hl = malloc((m->nhexes + 1) * sizeof *hl);
+	if (!hl)
+		goto nomem;
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (!set || set[h])
+			in[h] = 1, hl[nh++] = (int32_t)h;
+	size_t from = 0;
+	for (int layer = 0; layer < o->layers && set; layer++) {
+		size_t end = nh;
+		for (size_t i = (size_t)from; i < end; i++) {
+			const int32_t *hn = m->hex + 8 * (size_t)hl[i];
+			for (int c = 0; c < 8; c++)
+				for (int32_t j = a.off[hn[c]]; j < a.off[hn[c] + 1]; j++)
+					if (!in[a.list[j]])
+						in[a.list[j]] = 1, hl[nh++] = a.list[j];
+		}
+		from = end;
+	}
+	st->hexes = nh;
+	/* Candidate nodes: nodes of the smoothed hexes, sorted, unique. */
+	capn = 8 * nh + 1;
+	nl = malloc(capn * sizeof *nl);
+	if (!nl)
+		goto nomem;
+	for (size_t i = 0; i < nh; i++)
+		for (int c = 0; c < 8; c++)
+			nl[nn++] = m->hex[8 * (size_t)hl[i] + c];
+	qsort(nl, nn, sizeof *nl, cmp_i32);
+	{
+		size_t u = 0;
+		for (size_t i = 0; i < nn; i++)
+			if (!u || nl[i] != nl[u - 1])
+				nl[u++] = nl[i];
+		nn = u;
+	}
+	const struct hex_section *g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+	int has_geom = g && g->attach == HEX_ATTACH_NODE && g->type == HEX_I32 && g->ncomp >= 2 && g->count == m->nnodes;
+	s.node = malloc((nn + 1) * sizeof *s.node);
+	seen = malloc(2 * 256 * sizeof *seen);
+	if (!s.node || !seen)
+		goto nomem;
+	for (size_t i = 0; i < nn; i++) {
+		int32_t n = nl[i], ent;
+		int fixed = 0;
+		for (int32_t j = a.off[n]; j < a.off[n + 1]; j++)
+			fixed |= !in[a.list[j]];
+		if (fixed)
+			continue;
+		int dim = has_geom ? hex_mesh_node_dim(m, n, &ent) : 3;
+		int bnd = is_boundary_node(&a, n);
+		if (bnd && (dim == 3 || dim == 0))
+			continue; /* vertices, and boundary nodes without a classification, stay */
+		if (!bnd && dim < 3)
+			dim = 3; /* classified on the boundary but inside the mesh: treat as interior */
+		struct snode *nd = &s.node[s.nnode];
+		nd->id = n, nd->dim = dim, nd->off = s.npiece, nd->n = 0;
+		if (dim == 2) {
+			/* Original boundary quads of the surface at n and at its boundary neighbours. */
+			int nseen = 0;
+			if (add_quads_at(&s, n, ent, seen, &nseen))
+				goto nomem;
+			int32_t nb[64]; /* boundary-face neighbours of n */
+			int k = 0;
+			for (int32_t j = a.off[n]; j < a.off[n + 1]; j++) {
+				const int32_t *hn = m->hex + 8 * (size_t)a.list[j];
+				for (int f = 0; f < 6; f++) {
+					int has = 0;
+					for (int c = 0; c < 4; c++)
+						has |= hn[hex_face_nodes[f][c]] == n;
+					if (!has || hex_adj_neighbor(&a, a.list[j], f) != -1)
+						continue;
+					for (int c = 0; c < 4; c++) {
+						int32_t x = hn[hex_face_nodes[f][c]];
+						int dup = x == n;
+						for (int t = 0; t < k; t++)
+							dup |= nb[t] == x;
+						if (!dup && k < 64)
+							nb[k++] = x;
+					}
+				}
+			}
+			for (int t = 0; t < k; t++)
+				if (add_quads_at(&s, nb[t], ent, seen, &nseen))
+					goto nomem;
+			nd->n = (size_t)nseen;
+		} else if (dim == 1) {
+			/* Original boundary edges of the curve within two steps along it. */
+			int32_t nb[8], nb2[8];
+			int k = curve_nbrs(m, &a, n, ent, nb);
+			for (int t = 0; t < k; t++) {
+				double x[6];
+				memcpy(x, m->xyz + 3 * (size_t)n, 3 * sizeof *x);
+				memcpy(x + 3, m->xyz + 3 * (size_t)nb[t], 3 * sizeof *x);
+				if (push_piece(&s, x, 6))
+					goto nomem;
+				nd->n++;
+				int32_t xe, xd = hex_mesh_node_dim(m, nb[t], &xe);
+				if (xd != 1)
+					continue;
+				int k2 = curve_nbrs(m, &a, nb[t], ent, nb2);
+				for (int u = 0; u < k2; u++) {
+					if (nb2[u] == n)
+						continue;
+					memcpy(x, m->xyz + 3 * (size_t)nb[t], 3 * sizeof *x);
+					memcpy(x + 3, m->xyz + 3 * (size_t)nb2[u], 3 * sizeof *x);
+					if (push_piece(&s, x, 6))
+						goto nomem;
+					nd->n++;
+				}
+			}
+			if (nd->n == 0)
+				continue; /* a curve node with no curve edges: keep it fixed */
+		}
+		s.nnode++;
+	}
+	st->free_nodes = s.nnode;
+	st->min_before = HUGE_VAL;
+	for (size_t i = 0; i < nh; i++) {
+		double q = hex_sj(m, hl[i]);
+		st->min_before = q < st->min_before ? q : st->min_before;
+		st->inverted_before += q <= 0;
+	}
+	uint8_t *moved = calloc(s.nnode + 1, 1);
+	if (!moved)
+		goto nomem;
+	/* Pass 1: smart Laplacian. */
+	for (int it = 0; it < o->iterations; it++) {
+		size_t accepted = 0;
+		for (size_t i = 0; i < s.nnode; i++) {
+			struct snode *nd = &s.node[i];
+			double t[3];
+			laplace_target(&s, nd, t);
+			project(&s, nd, t);
+			double *x = m->xyz + 3 * (size_t)nd->id;
+			if (t[0] == x[0] && t[1] == x[1] && t[2] == x[2])
+				continue;
+			double before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
+			if (after >= before) {
+				memcpy(x, t, sizeof t);
+				moved[i] = 1;
+				accepted++;
+			}
+		}
+		if (!accepted)
+			break;
+	}
+	/* Pass 2: pattern search on the node's worst hex, for nodes whose hexes are below 0.9
+	 * (inverted hexes have a negative objective, so they are untangled first). */
+	static const double dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+	for (int it = 0; it < o->iterations; it++) {
+		size_t improved = 0;
+		for (size_t i = 0; i < s.nnode; i++) {
+			struct snode *nd = &s.node[i];
+			double cur = local_min(&s, nd->id);
+			if (cur >= 0.9)
+				continue;
+			double t[3];
+			double step = 0.25 * laplace_target(&s, nd, t);
+			double *x = m->xyz + 3 * (size_t)nd->id;
+			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
+				double bestq = cur, bestp[3];
+				for (int d = 0; d < 6; d++) {
+					double p[3];
+					for (int c = 0; c < 3; c++)
+						p[c] = x[c] + step * dirs[d][c];
+					project(&s, nd, p);
+					double q = try_at(&s, nd->id, p);
+					if (q > bestq)
+						bestq = q, memcpy(bestp, p, sizeof bestp);
+				}
+				if (bestq > cur) {
+					memcpy(x, bestp, sizeof bestp);
+					cur = bestq;
+					moved[i] = 1;
+					improved++;
+				} else {
+					step *= 0.5;
+					level++;
+				}
+			}
+		}
+		if (!improved)
+			break;
+	}
+	for (size_t i = 0; i < s.nnode; i++)
+		st->moved += moved[i];
+	free(moved);
+	st->min_after = HUGE_VAL;
+	for (size_t i = 0; i < nh; i++) {
+		double q = hex_sj(m, hl[i]);
+		st->min_after = q < st->min_after ? q : st->min_after;
+		st->inverted_after += q <= 0;
+	}
+	rc = HEX_OK;
+	goto out;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
+out:
+	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece);
+	hex_adj_free(&a);
+	return rc;
+}

@@ -1,0 +1,173 @@
+/* Smoothing: never lowers the minimum scaled Jacobian, keeps boundary nodes on their
+ * surface and curve, leaves everything outside the set and its rings untouched, untangles. */
+#include <stdlib.h>
+
+#include "hex.h"
+#include "unit.h"
+
+static struct hex_mesh *box(int n, double jitter, uint64_t seed)
+{
+	double size[3] = {n, n, n};
+	struct hex_err err;
+	return hex_gen_box(n, n, n, size, jitter, seed, &err);
+}
+
+static uint8_t *block(int n, int i0, int i1, int j0, int j1, int k0, int k1)
+{
+	uint8_t *m = calloc((size_t)n * n * n, 1);
+	for (int k = k0; k < k1; k++)
+		for (int j = j0; j < j1; j++)
+			for (int i = i0; i < i1; i++)
+				m[((size_t)k * n + j) * n + i] = 1;
+	return m;
+}
+
+/* Minimum over hexes in mask of the minimum corner Jacobian ratio det/(|u||v||w|): an
+ * independent lower-level check (the smoother also looks at the centre). */
+static double min_corner_sj(const struct hex_mesh *m, const uint8_t *mask)
+{
+	static const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+	double mn = 2;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		if (mask && !mask[h])
+			continue;
+		double p[24];
+		hex_corners(m, (int32_t)h, p);
+		for (int k = 0; k < 8; k++) {
+			double u[3], v[3], w[3];
+			for (int c = 0; c < 3; c++) {
+				u[c] = p[3 * nb[k][0] + c] - p[3 * k + c];
+				v[c] = p[3 * nb[k][1] + c] - p[3 * k + c];
+				w[c] = p[3 * nb[k][2] + c] - p[3 * k + c];
+			}
+			double d = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+			           u[2] * (v[0] * w[1] - v[1] * w[0]);
+			double l = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+			           sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+			if (d / l < mn)
+				mn = d / l;
+		}
+	}
+	return mn;
+}
+
+/* The set plus one ring of hexes sharing a node. */
+static uint8_t *grow(const struct hex_mesh *m, const uint8_t *set)
+{
+	struct hex_adj a;
+	struct hex_err err;
+	hex_adj_build(&a, m, &err);
+	uint8_t *g = calloc(m->nhexes, 1);
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (set[h])
+			for (int c = 0; c < 8; c++) {
+				int32_t n = m->hex[8 * h + c];
+				for (int32_t j = a.off[n]; j < a.off[n + 1]; j++)
+					g[a.list[j]] = 1;
+			}
+	hex_adj_free(&a);
+	return g;
+}
+
+TEST(smoothing_a_pillowed_region_keeps_quality_boundary_and_outside)
+{
+	int n = 7;
+	struct hex_mesh *m = box(n, 0.3, 5);
+	uint8_t *mask = block(n, 1, 4, 2, 5, 4, 7); /* touches the top surface */
+	struct hex_err err;
+	struct hex_pillow_opts po;
+	hex_pillow_defaults(&po);
+	po.offset = 0.1;
+	CHECK_EQ(hex_pillow(m, mask, &po, &err), HEX_OK);
+	uint8_t *set = hex_mesh_set_mask(m, "region", &err), *pil = hex_mesh_set_mask(m, "pillow", &err);
+	for (size_t h = 0; h < m->nhexes; h++)
+		set[h] |= pil[h];
+	uint8_t *ring = grow(m, set);
+	struct hex_mesh *before = hex_mesh_clone(m);
+	double q0 = min_corner_sj(m, ring);
+	struct hex_smooth_stats st;
+	CHECK_EQ(hex_smooth(m, set, NULL, &st, &err), HEX_OK);
+	double q1 = min_corner_sj(m, ring);
+	CHECK(st.min_after >= st.min_before);
+	CHECK(q1 >= q0);
+	printf("# corner min %g -> %g, smoother %g -> %g\n", q0, q1, st.min_before, st.min_after);
+	CHECK(st.moved > 0);
+	CHECK(st.min_after > st.min_before); /* the thin pillow (offset 0.1) gets thicker */
+	/* Hexes outside set + ring keep every corner bit for bit; so do nodes of such hexes. */
+	size_t changed = 0, top = 0, off_top = 0;
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (!ring[h])
+			for (int c = 0; c < 8; c++) {
+				int32_t v = m->hex[8 * h + c];
+				changed += memcmp(m->xyz + 3 * (size_t)v, before->xyz + 3 * (size_t)v, 3 * sizeof(double)) != 0;
+			}
+	CHECK_EQ(changed, 0);
+	/* Top-surface nodes stay exactly on z = n; curve nodes keep their two fixed coordinates. */
+	for (size_t v = 0; v < m->nnodes; v++) {
+		int32_t e, d = hex_mesh_node_dim(m, (int32_t)v, &e);
+		const double *p = m->xyz + 3 * v;
+		if (d == 2 && e == 6) {
+			top += memcmp(p, before->xyz + 3 * v, 3 * sizeof(double)) != 0;
+			off_top += p[2] != n;
+		}
+		if (d == 1) {
+			int fixed = (p[0] == 0 || p[0] == n) + (p[1] == 0 || p[1] == n) + (p[2] == 0 || p[2] == n);
+			CHECK(fixed >= 2);
+		}
+		if (d == 0)
+			CHECK(memcmp(p, before->xyz + 3 * v, 3 * sizeof(double)) == 0);
+	}
+	CHECK(top > 0); /* some surface nodes did move, within the surface */
+	CHECK_EQ(off_top, 0);
+	struct hex_validity val;
+	CHECK(hex_mesh_validate(m, &val, &err) == HEX_OK);
+	CHECK_EQ(val.inverted, 0);
+	/* Deterministic: the same input smooths to the same bits. */
+	struct hex_mesh *again = hex_mesh_clone(before);
+	CHECK_EQ(hex_smooth(again, set, NULL, NULL, &err), HEX_OK);
+	CHECK(memcmp(again->xyz, m->xyz, 3 * m->nnodes * sizeof(double)) == 0);
+	free(mask), free(set), free(pil), free(ring);
+	hex_mesh_free(m), hex_mesh_free(before), hex_mesh_free(again);
+}
+
+TEST(smoothing_untangles_an_inverted_interior_node)
+{
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0, 1);
+	/* Push lattice node (2,2,2) past its neighbour (3,2,2): its hexes invert. */
+	size_t v = (size_t)((2 * (n + 1) + 2) * (n + 1) + 2);
+	m->xyz[3 * v] = 3.4;
+	struct hex_validity val;
+	struct hex_err err;
+	hex_mesh_validate(m, &val, &err);
+	CHECK(val.inverted > 0);
+	struct hex_smooth_stats st;
+	CHECK_EQ(hex_smooth(m, NULL, NULL, &st, &err), HEX_OK);
+	CHECK(st.inverted_before > 0);
+	CHECK_EQ(st.inverted_after, 0);
+	hex_mesh_validate(m, &val, &err);
+	CHECK_EQ(val.inverted, 0);
+	CHECK(min_corner_sj(m, NULL) > 0.5);
+	hex_mesh_free(m);
+}
+
+TEST(zero_iterations_change_nothing)
+{
+	struct hex_mesh *m = box(4, 0.3, 9), *c = hex_mesh_clone(m);
+	struct hex_smooth_opts o;
+	hex_smooth_defaults(&o);
+	o.iterations = 0;
+	struct hex_err err;
+	CHECK_EQ(hex_smooth(m, NULL, &o, NULL, &err), HEX_OK);
+	CHECK(memcmp(m->xyz, c->xyz, 3 * m->nnodes * sizeof(double)) == 0);
+	hex_mesh_free(m), hex_mesh_free(c);
+}
+
+int main(void)
+{
+	RUN(smoothing_a_pillowed_region_keeps_quality_boundary_and_outside);
+	RUN(smoothing_untangles_an_inverted_interior_node);
+	RUN(zero_iterations_change_nothing);
+	return DONE();
+}
