@@ -101,11 +101,9 @@ int main(int argc, char **argv)
 		case 'V': printf("hexpillow %s\n", hex_version()); return EXIT_OK;
 		}
 	}
-	if (nsel != 1) {
-		usage(stderr);
+	if (nsel != 1)
 		die(EXIT_USAGE, nsel ? "give exactly one of --box, --sphere, --set, --ids, --field"
 		                     : "no selection: give one of --box, --sphere, --set, --ids, --field");
-	}
 	if ((o.have_lo || o.have_hi) && o.sel != SEL_FIELD)
 		die(EXIT_USAGE, "--min and --max go with --field");
 	if (o.sel == SEL_FIELD && !(o.have_lo && o.have_hi))

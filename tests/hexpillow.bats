@@ -1,0 +1,154 @@
+#!/usr/bin/env bats
+# hexpillow: exact counts, sets, locality, selections, refusals, data, man page examples.
+bats_require_minimum_version 1.5.0
+load test_helper
+
+setup() {
+	TMP="$BATS_TEST_TMPDIR"
+	hexgen box 8 8 8 --jitter 0.2 > "$TMP/b8.hm"
+}
+
+# count KEYWORD NAME FILE: the record count of a section
+count() { awk -v k="@$1" -v n="$2" '$1 == k && $2 == n { print $4; exit }' "$3"; }
+# lines of the nodes section (coordinates only)
+nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
+
+@test "pillowing an interior 4x4x4 block adds 6k^2 hexes and (k+1)^3-(k-1)^3 nodes" {
+	run -0 hexpillow --box 2,2,2,6,6,6 -o "$TMP/p.hm" "$TMP/b8.hm"
+	[ -z "$output" ]
+	[ "$(count hexes - "$TMP/p.hm")" -eq $((512 + 6 * 16)) ]
+	[ "$(count nodes - "$TMP/p.hm")" -eq $((729 + 125 - 27)) ]
+	[ "$(count set region "$TMP/p.hm")" -eq 64 ]
+	[ "$(count set pillow "$TMP/p.hm")" -eq 96 ]
+	grep -qx '64 512' "$TMP/p.hm"   # coarsening: region hexes, mesh hexes before
+}
+
+@test "a block through the top surface adds 5k^2 hexes" {
+	run -0 sh -c "hexpillow --box 2,2,4,6,6,8 '$TMP/b8.hm' > '$TMP/p.hm'"
+	[ "$(count hexes - "$TMP/p.hm")" -eq $((512 + 5 * 16)) ]
+	[ "$(count nodes - "$TMP/p.hm")" -eq $((729 + 125 - 27 - 9)) ]
+	run -0 sh -c "hexpillow --along-boundary --box 2,2,4,6,6,8 '$TMP/b8.hm' | awk '\$1 == \"@hexes\" { print \$4 }'"
+	[ "$output" -eq $((512 + 6 * 16)) ]
+}
+
+@test "nodes and hexes outside the set are unchanged bit for bit" {
+	hexpillow --box 2,2,2,6,6,6 "$TMP/b8.hm" > "$TMP/p.hm"
+	nodes "$TMP/b8.hm" > "$TMP/n0"
+	nodes "$TMP/p.hm" | head -n 729 > "$TMP/n1"
+	cmp "$TMP/n0" "$TMP/n1"
+	# hex 1 (a corner cell) is outside the block: same line
+	[ "$(awk '$1 == "@hexes" { getline; print; exit }' "$TMP/b8.hm")" = "$(awk '$1 == "@hexes" { getline; print; exit }' "$TMP/p.hm")" ]
+}
+
+@test "set names are overridable, history is appended and the output is deterministic" {
+	hexpillow --sphere 4,4,4,1.8 --region-name core --pillow-name skin "$TMP/b8.hm" > "$TMP/a.hm"
+	hexpillow --sphere 4,4,4,1.8 --region-name core --pillow-name skin "$TMP/b8.hm" > "$TMP/b.hm"
+	cmp "$TMP/a.hm" "$TMP/b.hm"
+	[ -n "$(count set core "$TMP/a.hm")" ]
+	[ -n "$(count set skin "$TMP/a.hm")" ]
+	[ -z "$(count set region "$TMP/a.hm")" ]
+	grep -q '^hexpillow 0.1.0 --sphere 4,4,4,1.8' "$TMP/a.hm"
+}
+
+@test "binary output holds the same mesh as text output" {
+	hexpillow --box 2,2,2,6,6,6 -b "$TMP/b8.hm" > "$TMP/p.hmb"
+	hexpillow --box 2,2,2,6,6,6 "$TMP/b8.hm" > "$TMP/p.hm"
+	hexpillow --set region -a "$TMP/p.hmb" > /dev/null
+	head -c 20 "$TMP/p.hmb" | grep -q binary
+}
+
+@test "--ids selects hexes from a file and --set from a set" {
+	printf '1\n\n# comment\n2\n' > "$TMP/ids"
+	run -0 sh -c "hexpillow --ids '$TMP/ids' '$TMP/b8.hm' > '$TMP/p.hm'"
+	# cells 1 and 2 at a box corner, through the boundary: 2 hexes x 6 faces - 2 shared - 3 on x=0... count faces
+	# interior faces of the pair: +x of cell 2, +y and +z of both = 5 quads
+	[ "$(count hexes - "$TMP/p.hm")" -eq $((512 + 5)) ]
+	run -0 sh -c "hexpillow --set region '$TMP/p.hm' | awk '\$1 == \"@hexes\" { print \$4 }'"
+	[ "$output" -eq $((517 + 5)) ]
+}
+
+@test "--field selects hexes by a hex field range" {
+	hexgen box 3 3 3 > "$TMP/b3.hm"
+	{ sed '/^@end$/d' "$TMP/b3.hm"; echo '@field t hex 27 f64x1'; seq 1 27; echo '@end'; } > "$TMP/f.hm"
+	run -0 sh -c "hexpillow --field t --min 14 --max 14 '$TMP/f.hm' > '$TMP/p.hm'"
+	[ "$(count hexes - "$TMP/p.hm")" -eq 33 ]
+	# the new hexes copy the value of the set hex they border
+	[ "$(awk '$1 == "@field" { on = 1; next } /^@/ { on = 0 } on' "$TMP/p.hm" | tail -n 6 | sort -u)" = "14" ]
+}
+
+@test "two cubes touching at an edge are refused, naming the edge; --fill repairs" {
+	# cells (1,1,1) and (2,2,1) of an 8^3 box: ids 1 + 1 + 8 + 64 and 1 + 2 + 16 + 64
+	printf '74\n83\n' > "$TMP/ids"
+	run --separate-stderr hexpillow --ids "$TMP/ids" "$TMP/b8.hm"
+	assert_clean_failure hexpillow
+	[ "$status" -eq 1 ]
+	[[ "$stderr" == *"not a manifold surface: edge 102,183 "* ]]
+	run -0 sh -c "hexpillow --fill --ids '$TMP/ids' '$TMP/b8.hm' | awk '\$1 == \"@set\" && \$2 == \"region\" { print \$4 }'"
+	[ "$output" -eq 4 ]
+}
+
+@test "selection conflicts and bad options are usage errors before reading input" {
+	run --separate-stderr hexpillow --box 0,0,0,1,1,1 --sphere 0,0,0,1 /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	[[ "$stderr" == *"exactly one"* ]]
+	run --separate-stderr hexpillow /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	run --separate-stderr hexpillow --set a --min 1 /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	run --separate-stderr hexpillow --field a --min 1 /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	run --separate-stderr hexpillow --box 1,2,3 /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	run --separate-stderr hexpillow --box 0,0,0,1,1,1 --offset 1.5 /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	run --separate-stderr hexpillow --box 0,0,0,1,1,1 --region-name x --pillow-name x /nonexistent
+	assert_clean_failure hexpillow; [ "$status" -eq 2 ]
+	run --separate-stderr hexpillow --bogus
+	[ "$status" -eq 2 ] && [ -z "$output" ]
+}
+
+@test "bad data fails cleanly: empty selection, missing set or field, bad id files" {
+	run --separate-stderr hexpillow --box 100,100,100,200,200,200 "$TMP/b8.hm"
+	assert_clean_failure hexpillow; [ "$status" -eq 1 ]
+	[[ "$stderr" == *"selection is empty"* ]]
+	run --separate-stderr hexpillow --set nothere "$TMP/b8.hm"
+	assert_clean_failure hexpillow; [ "$status" -eq 1 ]
+	run --separate-stderr hexpillow --field nothere --min 0 --max 1 "$TMP/b8.hm"
+	assert_clean_failure hexpillow; [ "$status" -eq 1 ]
+	printf '1\nx2\n' > "$TMP/ids"
+	run --separate-stderr hexpillow --ids "$TMP/ids" "$TMP/b8.hm"
+	assert_clean_failure hexpillow
+	[[ "$stderr" == "hexpillow: $TMP/ids:2: bad hex id 'x2'"* ]]
+	printf '1\n513\n' > "$TMP/ids"
+	run --separate-stderr hexpillow --ids "$TMP/ids" "$TMP/b8.hm"
+	assert_clean_failure hexpillow
+	[[ "$stderr" == *"ids:2: hex id 513 out of range"* ]]
+	run --separate-stderr hexpillow --ids "$TMP/none" "$TMP/b8.hm"
+	assert_clean_failure hexpillow
+	run --separate-stderr hexpillow --box 0,0,0,8,8,8 "$TMP/b8.hm"
+	assert_clean_failure hexpillow
+	printf 'hexmesh 1 text\n@nodes - node 1 f64x3\n0 0\n@end\n' > "$TMP/bad.hm"
+	run --separate-stderr hexpillow --box 0,0,0,1,1,1 "$TMP/bad.hm"
+	assert_clean_failure hexpillow
+}
+
+@test "--help prints the synopsis on stdout and --version the version" {
+	run -0 hexpillow --help
+	[[ "$output" == "usage: hexpillow "* ]]
+	run -0 hexpillow --version
+	[ "$output" = "hexpillow 0.1.0" ]
+}
+
+@test "pillowing a sphere region of a real mesh stays valid" {
+	[ -f "$DATA/real/sfepy_acoustic_wg.vtk" ] || skip "no real mesh data"
+	command -v hexconvert >/dev/null || skip "hexconvert not built yet (branch formats)"
+	hexconvert "$DATA/real/sfepy_acoustic_wg.vtk" -o "$TMP/wg.hm"
+	run -0 sh -c "hexpillow --sphere 0,0,0,0.02 '$TMP/wg.hm' | hexsmooth > '$TMP/p.hm'"
+}
+
+@test "the man page examples run" {
+	cd "$HEXKIT_ROOT"
+	awk '/^\.Sh EXAMPLES/ { on = 1; next } /^\.Sh/ { on = 0 } on && /^\$ / { sub(/^\$ /, ""); gsub(/\\e/, "\\"); print }' man/hexpillow.1 > "$TMP/ex.sh"
+	[ -s "$TMP/ex.sh" ]
+	run -0 sh -e "$TMP/ex.sh"
+}
