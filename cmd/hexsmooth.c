@@ -6,7 +6,7 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexsmooth [--set NAME]... [--layers N] [--iterations N] [-v] [-a | -b] [-o FILE] [FILE]\n");
+	fprintf(f, "usage: hexsmooth [--set NAME] ... [--layers N] [--iterations N] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {

@@ -1,0 +1,93 @@
+#!/usr/bin/env bats
+# hexsmooth: quality never drops, boundary nodes stay on their surface, outside untouched.
+bats_require_minimum_version 1.5.0
+load test_helper
+
+setup() {
+	TMP="$BATS_TEST_TMPDIR"
+	hexgen box 8 8 8 --jitter 0.2 > "$TMP/b8.hm"
+}
+
+# node coordinates, one line per node
+nodes() { awk '/^@/ { on = ($1 == "@nodes"); next } on' "$1"; }
+
+@test "smoothing a pillowed region never lowers its minimum scaled Jacobian" {
+	hexpillow --box 2,2,2,6,6,6 --offset 0.1 "$TMP/b8.hm" > "$TMP/p.hm"
+	run --separate-stderr hexsmooth -v "$TMP/p.hm"
+	[ "$status" -eq 0 ]
+	[[ "$stderr" == "hexsmooth: "*" hexes, "*" moved; min scaled Jacobian "* ]]
+	before=$(echo "$stderr" | sed -E 's/.*Jacobian ([^ ]+) -> ([^,]+),.*/\1/')
+	after=$(echo "$stderr" | sed -E 's/.*Jacobian ([^ ]+) -> ([^,]+),.*/\2/')
+	awk -v a="$before" -v b="$after" 'BEGIN { exit !(b + 0 > a + 0) }'
+	[[ "$stderr" == *"inverted 0 -> 0" ]]
+	# default sets region + pillow (64 + 96) plus one ring: the 6^3 - 4^3 = 152 old cells
+	# touching the block surface
+	[[ "$stderr" == "hexsmooth: 312 hexes"* ]]
+}
+
+@test "nodes outside the set and its rings are untouched bit for bit" {
+	hexpillow --box 2,2,2,6,6,6 "$TMP/b8.hm" > "$TMP/p.hm"
+	hexsmooth "$TMP/p.hm" > "$TMP/s.hm"
+	nodes "$TMP/p.hm" | head -n 729 > "$TMP/n0"
+	nodes "$TMP/s.hm" | head -n 729 > "$TMP/n1"
+	# lattice nodes with a coordinate index <= 1 or >= 7 have a hex outside set + 1 ring
+	paste -d' ' "$TMP/n0" "$TMP/n1" | awk '($1 < 1.5 || $2 < 1.5 || $3 < 1.5 || $1 > 6.5 || $2 > 6.5 || $3 > 6.5) && ($1 != $4 || $2 != $5 || $3 != $6) { bad++ } END { exit bad > 0 }'
+	# and something inside did move
+	! cmp -s "$TMP/n0" "$TMP/n1"
+}
+
+@test "surface nodes stay exactly on their box face" {
+	hexpillow --box 0,2,2,4,6,6 --offset 0.1 "$TMP/b8.hm" > "$TMP/p.hm"
+	hexsmooth --layers 2 "$TMP/p.hm" > "$TMP/s.hm"
+	nodes "$TMP/s.hm" > "$TMP/xyz"
+	awk '/^@/ { on = ($1 == "@geometry"); next } on' "$TMP/s.hm" > "$TMP/geo"
+	paste -d' ' "$TMP/xyz" "$TMP/geo" > "$TMP/all"
+	# surface 1 is x = 0: every node classified on it has x exactly 0
+	[ "$(awk '$4 == 2 && $5 == 1' "$TMP/all" | wc -l)" -gt 0 ]
+	run -0 awk '$4 == 2 && $5 == 1 && $1 != 0 { print }' "$TMP/all"
+	[ -z "$output" ]
+	# and some of them moved within it
+	nodes "$TMP/p.hm" > "$TMP/xyz0"
+	paste -d' ' "$TMP/xyz0" "$TMP/all" | awk '$7 == 2 && $8 == 1 && ($2 != $5 || $3 != $6) { n++ } END { exit !(n > 0) }'
+}
+
+@test "smoothing is deterministic and keeps the variant" {
+	hexpillow --box 2,2,2,6,6,6 -b "$TMP/b8.hm" > "$TMP/p.hmb"
+	hexsmooth "$TMP/p.hmb" > "$TMP/a"
+	hexsmooth "$TMP/p.hmb" > "$TMP/b"
+	cmp "$TMP/a" "$TMP/b"
+	head -c 20 "$TMP/a" | grep -q binary
+	hexsmooth -a "$TMP/p.hmb" | grep -q '^hexsmooth 0.1.0'
+}
+
+@test "--set selects sets, a missing set fails cleanly" {
+	hexpillow --box 2,2,2,6,6,6 "$TMP/b8.hm" > "$TMP/p.hm"
+	run --separate-stderr hexsmooth -v --set pillow --layers 0 "$TMP/p.hm"
+	[ "$status" -eq 0 ]
+	[[ "$stderr" == "hexsmooth: 96 hexes"* ]]
+	run --separate-stderr hexsmooth -v --set pillow --set region --layers 0 "$TMP/p.hm"
+	[[ "$stderr" == "hexsmooth: 160 hexes"* ]]
+	run --separate-stderr hexsmooth --set nothere "$TMP/p.hm"
+	assert_clean_failure hexsmooth
+	[ "$status" -eq 1 ]
+	run --separate-stderr hexsmooth -v "$TMP/b8.hm"
+	[[ "$stderr" == "hexsmooth: 512 hexes"* ]]
+}
+
+@test "bad options are usage errors" {
+	run --separate-stderr hexsmooth --layers -1 /nonexistent
+	assert_clean_failure hexsmooth; [ "$status" -eq 2 ]
+	run --separate-stderr hexsmooth --iterations x /nonexistent
+	assert_clean_failure hexsmooth; [ "$status" -eq 2 ]
+	run --separate-stderr hexsmooth /nonexistent
+	assert_clean_failure hexsmooth; [ "$status" -eq 1 ]
+	run -0 hexsmooth --help
+	[[ "$output" == "usage: hexsmooth "* ]]
+}
+
+@test "the man page examples run" {
+	cd "$HEXKIT_ROOT"
+	awk '/^\.Sh EXAMPLES/ { on = 1; next } /^\.Sh/ { on = 0 } on && /^\$ / { sub(/^\$ /, ""); gsub(/\\e/, "\\"); print }' man/hexsmooth.1 > "$TMP/ex.sh"
+	[ -s "$TMP/ex.sh" ]
+	run -0 sh -e "$TMP/ex.sh"
+}
