@@ -6,9 +6,10 @@
  * (bottom) to the originals (top).  Originals keep their ids and coordinates, so the mesh
  * outside K is unchanged bit for bit; twins and new hexes are appended.
  *
- * Every step works on K, Q and the hexes around Q nodes through the node-to-hex adjacency
- * and small hash tables: nothing proportional to the mesh beyond the adjacency itself and
- * one pass over the mask. */
+ * Every step works on K, Q and the hexes around Q nodes through a node-to-hex adjacency of
+ * the hexes near K (local_adj) and small hash tables: beyond one streaming pass over the
+ * mask and the connectivity, nothing is proportional to the mesh (appending to node- and
+ * hex-attached sections may reallocate them). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -282,6 +283,66 @@ static int k_from_mask(const struct hex_mesh *m, const uint8_t *in, struct ivec 
 	return HEX_OK;
 }
 
+/* Node-to-hex adjacency restricted to the hexes that share a node with K.  Every query the
+ * pillow makes concerns a node of K, or an edge or face with a node of K, and all hexes on
+ * those are listed, so the answers equal the whole-mesh adjacency's.  One streaming pass over
+ * the connectivity instead of the full counting sort (lists stay ascending). */
+static int local_adj(const struct hex_mesh *m, const struct ivec *K, struct hex_adj *a, struct hex_err *err)
+{
+	memset(a, 0, sizeof *a);
+	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
+	uint8_t *mark = calloc(m->nnodes + 1, 1);
+	struct ivec near = {0};
+	a->off = calloc(m->nnodes + 2, sizeof *a->off);
+	if (!mark || !a->off)
+		goto oom;
+	for (size_t i = 0; i < K->n; i++)
+		for (int c = 0; c < 8; c++)
+			mark[m->hex[8 * (size_t)K->v[i] + c]] = 1;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		if (!(mark[hn[0]] | mark[hn[1]] | mark[hn[2]] | mark[hn[3]] | mark[hn[4]] | mark[hn[5]] |
+		      mark[hn[6]] | mark[hn[7]]))
+			continue;
+		if (ivec_push(&near, (int32_t)h))
+			goto oom;
+		for (int k = 0; k < 8; k++) {
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= hn[j] == hn[k];
+			if (!dup)
+				a->off[hn[k] + 1]++;
+		}
+	}
+	for (size_t n = 0; n < m->nnodes; n++)
+		a->off[n + 1] += a->off[n];
+	a->list = malloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
+	if (!a->list)
+		goto oom;
+	/* Fill using off[n+1] as a moving cursor, then shift back. */
+	for (size_t i = 0; i < near.n; i++) {
+		const int32_t *hn = m->hex + 8 * (size_t)near.v[i];
+		for (int k = 0; k < 8; k++) {
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= hn[j] == hn[k];
+			if (!dup)
+				a->list[a->off[hn[k]]++] = near.v[i];
+		}
+	}
+	for (size_t n = m->nnodes; n > 0; n--)
+		a->off[n] = a->off[n - 1];
+	a->off[0] = 0;
+	free(mark);
+	free(near.v);
+	return HEX_OK;
+oom:
+	free(mark);
+	free(near.v);
+	hex_adj_free(a);
+	return nomem(err);
+}
+
 static int cmp_i32(const void *x, const void *y)
 {
 	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
@@ -298,14 +359,16 @@ int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_bound
 	size_t total = 0;
 	if (added)
 		*added = 0;
-	int rc = hex_adj_build(&a, m, err);
+	memset(&a, 0, sizeof a);
+	int rc = k_from_mask(m, shrink, &K, err);
 	if (rc)
-		return rc;
-	if ((rc = k_from_mask(m, shrink, &K, err)))
 		goto out;
 	for (int round = 0;; round++) {
 		iface_free(&f);
+		hex_adj_free(&a);
 		be.n = bn.n = 0;
+		if ((rc = local_adj(m, &K, &a, err)))
+			goto out;
 		if ((rc = iface_build(&a, shrink, &K, along_boundary, &f, err)))
 			goto out;
 		if (iface_problems(&f, along_boundary, &be, &bn)) {
@@ -620,15 +683,16 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	double *pos = NULL;
 	int32_t *newhex = NULL, *kmap = NULL;
 	memset(&f, 0, sizeof f);
-	int rc = hex_adj_build(&a, m, err);
+	memset(&a, 0, sizeof a);
+	int rc = k_from_mask(m, shrink, &K, err);
 	if (rc)
-		return rc;
-	if ((rc = k_from_mask(m, shrink, &K, err)))
 		goto out;
 	if (K.n == 0) {
 		rc = hex_err_set(err, HEX_EARG, "pillow: the shrink set is empty");
 		goto out;
 	}
+	if ((rc = local_adj(m, &K, &a, err)))
+		goto out;
 	for (int w = 0; w < 2; w++) {
 		struct hex_section *s = find_hexset(m, w ? pname : rname);
 		if (s && (s->type != HEX_I32 || s->ncomp != 1)) {
