@@ -518,7 +518,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 	 * (inverted hexes have a negative objective, so they are untangled first). */
 	static const double dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 	for (int it = 0; it < o->iterations; it++) {
-		size_t improved = 0;
+		double sweep_gain = 0; /* largest gain of the sweep: stop when it is negligible */
 		for (size_t i = 0; i < s.nnode; i++) {
 			struct snode *nd = &s.node[i];
 			double cur = local_min(&s, nd->id);
@@ -538,18 +538,18 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 					if (q > bestq)
 						bestq = q, memcpy(bestp, p, sizeof bestp);
 				}
-				if (bestq > cur) {
+				if (bestq > cur + 1e-9) {
 					memcpy(x, bestp, sizeof bestp);
+					sweep_gain = bestq - cur > sweep_gain ? bestq - cur : sweep_gain;
 					cur = bestq;
 					moved[i] = 1;
-					improved++;
 				} else {
 					step *= 0.5;
 					level++;
 				}
 			}
 		}
-		if (!improved)
+		if (sweep_gain < 1e-4)
 			break;
 	}
 	for (size_t i = 0; i < s.nnode; i++)

@@ -142,8 +142,21 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 @test "pillowing a sphere region of a real mesh stays valid" {
 	[ -f "$DATA/real/sfepy_acoustic_wg.vtk" ] || skip "no real mesh data"
 	command -v hexconvert >/dev/null || skip "hexconvert not built yet (branch formats)"
-	hexconvert "$DATA/real/sfepy_acoustic_wg.vtk" -o "$TMP/wg.hm"
-	run -0 sh -c "hexpillow --sphere 0,0,0,0.02 '$TMP/wg.hm' | hexsmooth > '$TMP/p.hm'"
+	hexconvert -o "$TMP/wg.hm" "$DATA/real/sfepy_acoustic_wg.vtk"
+	# a ball inside the waveguide, and one cut by its bottom face (through the boundary)
+	for s in 0.15,0.1,0.1,0.06 0.15,0.1,0.0,0.08; do
+		hexpillow --sphere "$s" "$TMP/wg.hm" > "$TMP/p.hm"
+		r=$(count set region "$TMP/p.hm"); p=$(count set pillow "$TMP/p.hm")
+		[ "$r" -gt 0 ] && [ "$p" -gt 0 ]
+		[ "$(count hexes - "$TMP/p.hm")" -eq $((1392 + p)) ]
+		grep -qx "$r 1392" "$TMP/p.hm"
+		# the node and hex fields gained one record per new node and hex
+		[ "$(count field mat_id "$TMP/p.hm")" -eq $((1392 + p)) ]
+		[ "$(count field node_groups "$TMP/p.hm")" -eq "$(count nodes - "$TMP/p.hm")" ]
+		run --separate-stderr hexsmooth -v "$TMP/p.hm"
+		[ "$status" -eq 0 ]
+		[[ "$stderr" == *"inverted 0 -> 0" ]]
+	done
 }
 
 @test "the man page examples run" {
