@@ -471,15 +471,118 @@ static void face_normal(const struct hex_mesh *m, const int32_t q[4], double nrm
  * Without a geometry section a boundary twin may only move within a patch that is flat to
  * the default feature angle (the normals of its K boundary faces within 30 degrees of each
  * other); elsewhere it refuses. */
-static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *in, int along,
-                      int32_t n, int has_geom, struct twin *t, struct hex_err *err)
+/* Direction for an interior twin: minus the mean unit corner normal of the interface quads
+ * at the node (quads are oriented out of K), so the twin enters K on the positive side of
+ * every quad at its corner, which is what keeps the new hexes positive on warped quads.
+ * Returns 0 when that direction is not strictly inside every corner normal's half space. */
+static int cone_direction(const struct hex_mesh *m, const struct iface *f, int32_t ni, const double *tangent_n,
+                          double d[3])
 {
+	int32_t n = f->qnode.v[ni];
+	const double *p = m->xyz + 3 * (size_t)n;
+	double nr[256][3];
+	int k = 0;
+	d[0] = d[1] = d[2] = 0;
+	for (int32_t j = f->noff[ni]; j < f->noff[ni + 1] && k < 256; j++, k++) {
+		const int32_t *q = f->quad.v + 4 * (size_t)f->nlist[j];
+		int c = 0;
+		while (q[c] != n)
+			c++;
+		const double *a = m->xyz + 3 * (size_t)q[(c + 1) % 4], *b = m->xyz + 3 * (size_t)q[(c + 3) % 4];
+		double u[3] = {a[0] - p[0], a[1] - p[1], a[2] - p[2]}, v[3] = {b[0] - p[0], b[1] - p[1], b[2] - p[2]};
+		double w[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+		if (tangent_n) { /* a surface twin moves in the tangent plane */
+			double t = w[0] * tangent_n[0] + w[1] * tangent_n[1] + w[2] * tangent_n[2];
+			for (int x = 0; x < 3; x++)
+				w[x] -= t * tangent_n[x];
+		}
+		double l = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+		if (!(l > 0))
+			return 0;
+		for (int x = 0; x < 3; x++)
+			nr[k][x] = -w[x] / l, d[x] += nr[k][x];
+	}
+	/* Raise the worst dot product: step toward the worst normal (a subgradient ascent of the
+	 * minimum over the normals), a fixed number of times. */
+	for (int it = 0; it < 32; it++) {
+		double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+		if (!(l > 0))
+			return 0;
+		for (int x = 0; x < 3; x++)
+			d[x] /= l;
+		int worst = 0;
+		double wd = HUGE_VAL;
+		for (int i = 0; i < k; i++) {
+			double t = nr[i][0] * d[0] + nr[i][1] * d[1] + nr[i][2] * d[2];
+			if (t < wd)
+				wd = t, worst = i;
+		}
+		if (wd > 0.2 || k == 0)
+			return k > 0;
+		for (int x = 0; x < 3; x++)
+			d[x] += 0.5 * nr[worst][x];
+	}
+	double wd = HUGE_VAL;
+	for (int i = 0; i < k; i++) {
+		double t = nr[i][0] * d[0] + nr[i][1] * d[1] + nr[i][2] * d[2];
+		wd = t < wd ? t : wd;
+	}
+	return wd > 1e-3;
+}
+
+/* Closest point to p on the quads (split into triangles 012, 023) listed flat in qs. */
+static void project_quads(const double *qs, int nqs, double p[3])
+{
+	double best[3] = {p[0], p[1], p[2]}, bd = HUGE_VAL;
+	for (int i = 0; i < nqs; i++)
+		for (int t = 0; t < 2; t++) {
+			const double *a = qs + 12 * i, *b = qs + 12 * i + 3 * (t + 1), *c = qs + 12 * i + 3 * (t + 2);
+			/* Ericson 5.1.5 */
+			double ab[3], ac[3], ap[3], q[3];
+			for (int x = 0; x < 3; x++)
+				ab[x] = b[x] - a[x], ac[x] = c[x] - a[x], ap[x] = p[x] - a[x];
+			double d1 = ab[0] * ap[0] + ab[1] * ap[1] + ab[2] * ap[2], d2 = ac[0] * ap[0] + ac[1] * ap[1] + ac[2] * ap[2];
+			double bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]}, cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+			double d3 = ab[0] * bp[0] + ab[1] * bp[1] + ab[2] * bp[2], d4 = ac[0] * bp[0] + ac[1] * bp[1] + ac[2] * bp[2];
+			double d5 = ab[0] * cp[0] + ab[1] * cp[1] + ab[2] * cp[2], d6 = ac[0] * cp[0] + ac[1] * cp[1] + ac[2] * cp[2];
+			double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+			if (d1 <= 0 && d2 <= 0)
+				memcpy(q, a, sizeof q);
+			else if (d3 >= 0 && d4 <= d3)
+				memcpy(q, b, sizeof q);
+			else if (vc <= 0 && d1 >= 0 && d3 <= 0)
+				for (int x = 0; x < 3; x++)
+					q[x] = a[x] + d1 / (d1 - d3) * ab[x];
+			else if (d6 >= 0 && d5 <= d6)
+				memcpy(q, c, sizeof q);
+			else if (vb <= 0 && d2 >= 0 && d6 <= 0)
+				for (int x = 0; x < 3; x++)
+					q[x] = a[x] + d2 / (d2 - d6) * ac[x];
+			else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+				for (int x = 0; x < 3; x++)
+					q[x] = b[x] + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c[x] - b[x]);
+			else {
+				double den = 1 / (va + vb + vc);
+				for (int x = 0; x < 3; x++)
+					q[x] = a[x] + ab[x] * vb * den + ac[x] * vc * den;
+			}
+			double dd = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+			if (dd < bd)
+				bd = dd, memcpy(best, q, sizeof best);
+		}
+	memcpy(p, best, sizeof best);
+}
+
+static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *in, int along,
+                      const struct iface *fc_, int32_t ni, int has_geom, struct twin *t, struct hex_err *err)
+{
+	int32_t n = fc_->qnode.v[ni];
 	int32_t ent, dim = hex_mesh_node_dim(m, n, &ent);
 	double hc[3] = {0, 0, 0}, fcen[3] = {0, 0, 0};
 	int nk = 0, nf = 0;
 	int32_t surf = -1, vol = 1;
 	int mixed = 0, curved = 0;
-	double n0[3] = {0, 0, 0};
+	double n0[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, qs[12 * 32];
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
 		int32_t h = a->list[j];
 		if (!in[h])
@@ -512,6 +615,11 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 				mixed = 1;
 			double nr[3];
 			face_normal(m, q, nr);
+			for (int x = 0; x < 3; x++)
+				nsum[x] += nr[x];
+			if (nf < 32)
+				for (int c = 0; c < 4; c++)
+					memcpy(qs + 12 * nf + 3 * c, m->xyz + 3 * (size_t)q[c], 3 * sizeof *qs);
 			if (nf == 0)
 				memcpy(n0, nr, sizeof n0);
 			else if (n0[0] * nr[0] + n0[1] * nr[1] + n0[2] * nr[2] < cos(HEX_FEATURE_ANGLE_DEFAULT * 3.14159265358979323846 / 180))
@@ -522,24 +630,50 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 	for (int x = 0; x < 3; x++)
 		hc[x] /= nk ? nk : 1;
 	if (nf == 0) { /* interior twin */
+		double d[3];
+		const double *p = m->xyz + 3 * (size_t)n;
+		double h = sqrt((hc[0] - p[0]) * (hc[0] - p[0]) + (hc[1] - p[1]) * (hc[1] - p[1]) +
+		                (hc[2] - p[2]) * (hc[2] - p[2]));
+		if (cone_direction(m, fc_, ni, NULL, d))
+			for (int x = 0; x < 3; x++)
+				hc[x] = p[x] + h * d[x];
 		memcpy(t->target, hc, sizeof hc);
 		t->dim = 3, t->entity = dim == 3 ? ent : vol;
 		return HEX_OK;
 	}
 	for (int x = 0; x < 3; x++)
 		fcen[x] /= nf;
+	/* Surface move: along the interface cone direction in the tangent plane when there is one
+	 * (else toward the face centres), then back onto the boundary faces of K at the node, which
+	 * keeps a planar surface exact. */
+	double ftarget[3];
+	memcpy(ftarget, fcen, sizeof ftarget);
+	{
+		double l = sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]), d[3];
+		const double *p = m->xyz + 3 * (size_t)n;
+		double h = sqrt((fcen[0] - p[0]) * (fcen[0] - p[0]) + (fcen[1] - p[1]) * (fcen[1] - p[1]) +
+		                (fcen[2] - p[2]) * (fcen[2] - p[2]));
+		if (l > 0) {
+			for (int x = 0; x < 3; x++)
+				nsum[x] /= l;
+			if (cone_direction(m, fc_, ni, nsum, d))
+				for (int x = 0; x < 3; x++)
+					ftarget[x] = p[x] + h * d[x];
+		}
+		project_quads(qs, nf < 32 ? nf : 32, ftarget);
+	}
 	if (!has_geom) {
 		if (curved)
 			return hex_err_set(err, HEX_EREFUSED,
 			                   "pillow: node %ld: the boundary bends here and the stream has no geometry "
 			                   "section to say which curve or surface the new node may move along",
 			                   (long)n + 1);
-		memcpy(t->target, fcen, sizeof fcen);
+		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 3, t->entity = 0;
 		return HEX_OK;
 	}
 	if (dim == 2) {
-		memcpy(t->target, fcen, sizeof fcen);
+		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 2, t->entity = ent;
 		return HEX_OK;
 	}
@@ -582,7 +716,7 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 		return HEX_OK;
 	}
 	if (ncand == 0 && !mixed && surf > 0) {
-		memcpy(t->target, fcen, sizeof fcen);
+		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 2, t->entity = surf;
 		return HEX_OK;
 	}
@@ -682,6 +816,8 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	struct twin *tw = NULL;
 	double *pos = NULL;
 	int32_t *newhex = NULL, *kmap = NULL;
+	double *scale = NULL;
+	uint8_t *halve = NULL;
 	memset(&f, 0, sizeof f);
 	memset(&a, 0, sizeof a);
 	int rc = k_from_mask(m, shrink, &K, err);
@@ -746,7 +882,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		goto out;
 	}
 	for (size_t i = 0; i < nt; i++)
-		if ((rc = twin_place(m, &a, shrink, along, f.qnode.v[i], has_geom, &tw[i], err)))
+		if ((rc = twin_place(m, &a, shrink, along, &f, (int32_t)i, has_geom, &tw[i], err)))
 			goto out;
 	size_t nn0 = m->nnodes, nh0 = m->nhexes;
 	for (size_t i = 0; i < nq; i++) {
@@ -756,46 +892,69 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 			newhex[8 * i + 4 + c] = q[c];
 		}
 	}
-	/* Try the offset, halving it until every touched hex is positive (at most 12 times). */
-	double off = o->offset;
+	/* Try the offset; where a touched hex is not positive, halve the move of the twins of that
+	 * hex only, and try again (at most 16 rounds).  Deterministic: fixed order, no
+	 * tolerance games. */
+	scale = malloc((nt + 1) * sizeof *scale);
+	halve = calloc(nt + 1, 1);
+	if (!scale || !halve) {
+		rc = nomem(err);
+		goto out;
+	}
+	for (size_t i = 0; i < nt; i++)
+		scale[i] = o->offset;
 	int ok = 0;
 	int32_t bad = -1;
-	for (int attempt = 0; attempt < 12 && !ok; attempt++, off *= 0.5) {
+	for (int attempt = 0; attempt < 16 && !ok; attempt++) {
 		for (size_t i = 0; i < nt; i++) {
 			const double *p = m->xyz + 3 * (size_t)f.qnode.v[i];
+			if (halve[i])
+				scale[i] *= 0.5, halve[i] = 0;
 			for (int c = 0; c < 3; c++)
-				pos[3 * i + c] = p[c] + off * (tw[i].target[c] - p[c]);
+				pos[3 * i + c] = p[c] + scale[i] * (tw[i].target[c] - p[c]);
 		}
 		ok = 1;
 		/* New hexes. */
-		for (size_t i = 0; i < nq && ok; i++) {
+		for (size_t i = 0; i < nq; i++) {
 			double p[24];
 			for (int c = 0; c < 8; c++) {
 				int32_t n = newhex[8 * i + c];
 				const double *x = (size_t)n >= nn0 ? pos + 3 * ((size_t)n - nn0) : m->xyz + 3 * (size_t)n;
 				memcpy(p + 3 * c, x, 3 * sizeof *p);
 			}
-			if (!positive(p))
-				ok = 0, bad = (int32_t)(nh0 + i);
+			if (!positive(p)) {
+				if (ok)
+					bad = (int32_t)(nh0 + i);
+				ok = 0;
+				for (int c = 0; c < 4; c++)
+					halve[newhex[8 * i + c] - (int32_t)nn0] = 1;
+			}
 		}
 		/* K hexes that touch a twin and were positive before. */
-		for (size_t i = 0; i < K.n && ok; i++) {
+		for (size_t i = 0; i < K.n; i++) {
 			const int32_t *hn = m->hex + 8 * (size_t)K.v[i];
 			double p[24], p0[24];
+			int32_t ti[8];
 			int touched = 0;
 			for (int c = 0; c < 8; c++) {
-				int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
+				ti[c] = hmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
 				memcpy(p0 + 3 * c, m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
-				memcpy(p + 3 * c, ti >= 0 ? pos + 3 * (size_t)ti : m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
-				touched |= ti >= 0;
+				memcpy(p + 3 * c, ti[c] >= 0 ? pos + 3 * (size_t)ti[c] : m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
+				touched |= ti[c] >= 0;
 			}
-			if (touched && positive(p0) && !positive(p))
-				ok = 0, bad = K.v[i];
+			if (touched && !positive(p) && positive(p0)) {
+				if (ok)
+					bad = K.v[i];
+				ok = 0;
+				for (int c = 0; c < 8; c++)
+					if (ti[c] >= 0)
+						halve[ti[c]] = 1;
+			}
 		}
 	}
 	if (!ok) {
 		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: no placement of the new nodes keeps hex %ld positive (offset halved 12 times)",
+		                 "pillow: no placement of the new nodes keeps hex %ld positive (its moves halved 15 times)",
 		                 (long)bad + 1);
 		goto out;
 	}
@@ -883,7 +1042,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 out:
 	iface_free(&f);
 	free(K.v), free(be.v), free(bn.v);
-	free(tw), free(pos), free(newhex), free(kmap);
+	free(tw), free(pos), free(newhex), free(kmap), free(scale), free(halve);
 	hex_adj_free(&a);
 	return rc;
 }
