@@ -335,9 +335,11 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
  * (boundary twins: of their shrink-side boundary faces, or half a curve edge). */
 #define HEX_PILLOW_OFFSET_DEFAULT 0.3
 /* Repair a shrink set whose interface is not a manifold surface by filling: every hex around
- * an interface edge in more than two interface quads (or one, along the boundary), and every
- * hex at a node where the interface is pinched, joins the set; repeated until the interface
- * is manifold or max_rounds rounds have run (then HEX_EREFUSED).  *added = hexes added. */
+ * an interface edge in more than two interface quads (or one, along the boundary), every hex
+ * at a node where the interface is pinched, and, once it is manifold, every hex at a node
+ * where it folds (no direction enters the set on the positive side of all the interface
+ * quads at the node) joins the set; repeated until none is left or max_rounds rounds have
+ * run (then HEX_EREFUSED).  *added = hexes added. */
 int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_boundary, int max_rounds,
                       size_t *added, struct hex_err *err);
 

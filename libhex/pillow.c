@@ -275,6 +275,9 @@ static int iface_problems(const struct iface *f, int along, struct ivec *bad_edg
 	return 0;
 }
 
+static int cone_direction(const struct hex_mesh *m, const struct iface *f, int32_t ni, const double *tangent_n,
+                          double d[3]);
+
 static int k_from_mask(const struct hex_mesh *m, const uint8_t *in, struct ivec *K, struct hex_err *err)
 {
 	for (size_t h = 0; h < m->nhexes; h++)
@@ -374,6 +377,16 @@ int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_bound
 		if (iface_problems(&f, along_boundary, &be, &bn)) {
 			rc = nomem(err);
 			goto out;
+		}
+		if (!be.n && !bn.n) {
+			/* Manifold: now the folds, nodes where no direction enters K on the positive
+			 * side of every interface quad at the node, so no twin placement can keep the
+			 * new hexes positive. */
+			for (size_t i = 0; i < f.qnode.n; i++) {
+				double d[3];
+				if (!cone_direction(m, &f, (int32_t)i, NULL, d) && ivec_push(&bn, f.qnode.v[i]))
+					goto oom;
+			}
 		}
 		if (!be.n && !bn.n)
 			break;
@@ -954,7 +967,8 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	}
 	if (!ok) {
 		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: no placement of the new nodes keeps hex %ld positive (its moves halved 15 times)",
+		                 "pillow: no placement of the new nodes keeps hex %ld positive (its moves halved 15 "
+		                 "times); the interface folds there: fill the set (--fill) or change it",
 		                 (long)bad + 1);
 		goto out;
 	}

@@ -278,6 +278,68 @@ TEST(two_cubes_sharing_a_node_are_refused_as_pinched)
 	hex_mesh_free(m);
 }
 
+TEST(a_staircase_that_folds_at_a_node_is_refused_then_filled)
+{
+	/* Cells (1,1,1), (2,1,1), (2,2,1), (2,2,2) of a 4^3 box: a manifold interface, but at
+	 * lattice node (2,2,2) its quads face both up and down, so no twin position keeps the new
+	 * hexes positive.  Filling adds the other 4 hexes at the node: the 2x2x2 block. */
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0), *orig = hex_mesh_clone(m);
+	uint8_t *mask = calloc((size_t)n * n * n, 1);
+	mask[21] = mask[22] = mask[26] = mask[42] = 1;
+	struct hex_err err = {0};
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_EREFUSED);
+	CHECK(strstr(err.msg, "positive") != NULL);
+	CHECK_EQ(m->nhexes, orig->nhexes);
+	CHECK_EQ(m->nnodes, orig->nnodes);
+	size_t added = 0;
+	CHECK_EQ(hex_pillow_repair(m, mask, 0, 16, &added, &err), HEX_OK);
+	CHECK_EQ(added, 4);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, orig->nhexes + 24);
+	check_valid(m);
+	free(mask);
+	hex_mesh_free(m), hex_mesh_free(orig);
+}
+
+TEST(random_sets_filled_then_pillowed_are_valid)
+{
+	/* Random dense subsets of a jittered box: after filling, every pillow is valid and the
+	 * counts add up (one new hex per interface quad). */
+	for (uint64_t seed = 1; seed <= 12; seed++) {
+		int n = 6;
+		struct hex_mesh *m = box(n, 0.25);
+		uint64_t st = seed;
+		uint8_t *mask = calloc((size_t)n * n * n, 1);
+		for (size_t h = 0; h < (size_t)n * n * n; h++)
+			mask[h] = hex_random_unit(&st) < 0.4;
+		struct hex_err err = {0};
+		for (int along = 0; along < 2; along++) {
+			struct hex_mesh *c = hex_mesh_clone(m);
+			uint8_t *mk = malloc((size_t)n * n * n);
+			memcpy(mk, mask, (size_t)n * n * n);
+			struct hex_pillow_opts o;
+			hex_pillow_defaults(&o);
+			o.along_boundary = along;
+			int rc = hex_pillow_repair(c, mk, along, 16, NULL, &err);
+			if (rc == HEX_OK)
+				rc = hex_pillow(c, mk, &o, &err);
+			CHECK_EQ(rc, HEX_OK);
+			if (rc)
+				printf("# seed %d along %d: %s\n", (int)seed, along, err.msg);
+			else {
+				check_valid(c);
+				check_outside(m, c, mk);
+				CHECK_EQ(c->nhexes - m->nhexes, set_size(c, "pillow"));
+			}
+			free(mk);
+			hex_mesh_free(c);
+		}
+		free(mask);
+		hex_mesh_free(m);
+	}
+}
+
 TEST(an_empty_or_whole_mesh_set_is_an_error)
 {
 	struct hex_mesh *m = box(3, 0);
@@ -304,6 +366,8 @@ int main(void)
 	RUN(attached_data_is_carried_to_twins_and_new_hexes);
 	RUN(two_cubes_sharing_an_edge_are_refused_and_the_mesh_is_unchanged);
 	RUN(two_cubes_sharing_a_node_are_refused_as_pinched);
+	RUN(a_staircase_that_folds_at_a_node_is_refused_then_filled);
+	RUN(random_sets_filled_then_pillowed_are_valid);
 	RUN(an_empty_or_whole_mesh_set_is_an_error);
 	return DONE();
 }
