@@ -444,7 +444,24 @@ void hex_pillow_defaults(struct hex_pillow_opts *o)
 struct twin {
 	double target[3];
 	int32_t dim, entity;
+	int same; /* the twin stays on its original's entity (interior, surface, curve): it then
+	             joins the original's node sets */
 };
+
+static int node_on_boundary(const struct hex_adj *a, int32_t n)
+{
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		const int32_t *hn = a->hex + 8 * (size_t)a->list[j];
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[f][c]];
+			if (quad_has(q, n) && hex_adj_neighbor(a, a->list[j], f) == -1)
+				return 1;
+		}
+	}
+	return 0;
+}
 
 /* Surface entity of a boundary face: the entity of a dimension-2 node on it, 0 if none. */
 static int32_t face_surface(const struct hex_mesh *m, const int32_t q[4])
@@ -652,6 +669,7 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 				hc[x] = p[x] + h * d[x];
 		memcpy(t->target, hc, sizeof hc);
 		t->dim = 3, t->entity = dim == 3 ? ent : vol;
+		t->same = !node_on_boundary(a, n);
 		return HEX_OK;
 	}
 	for (int x = 0; x < 3; x++)
@@ -683,11 +701,13 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 			                   (long)n + 1);
 		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 3, t->entity = 0;
+		t->same = 1;
 		return HEX_OK;
 	}
 	if (dim == 2) {
 		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 2, t->entity = ent;
+		t->same = 1;
 		return HEX_OK;
 	}
 	/* Curve or vertex: look for boundary edges of K along a curve with only K hexes. */
@@ -726,11 +746,13 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 		for (int c = 0; c < 3; c++)
 			t->target[c] = 0.5 * (m->xyz[3 * (size_t)n + c] + m->xyz[3 * (size_t)cx + c]);
 		t->dim = 1, t->entity = ccurve;
+		t->same = dim == 1 && ccurve == ent;
 		return HEX_OK;
 	}
 	if (ncand == 0 && !mixed && surf > 0) {
 		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 2, t->entity = surf;
+		t->same = 0;
 		return HEX_OK;
 	}
 	return hex_err_set(err, HEX_EREFUSED,
@@ -998,7 +1020,9 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 			goto out;
 		}
 	}
-	/* Node sets: a twin joins every node set its original is in. */
+	/* Node sets: a twin joins the node sets of its original when it stays on the same entity
+	 * (an interior twin of an interior node, a surface twin on the same surface, a curve twin
+	 * on the same curve); a twin that leaves the boundary, a curve or a vertex does not. */
 	for (size_t s = 0; s < m->nsections; s++) {
 		struct hex_section *sec = &m->sections[s];
 		if (strcmp(sec->keyword, HEX_SEC_SET) || sec->attach != HEX_ATTACH_NODEID || sec->type != HEX_I32 ||
@@ -1006,7 +1030,10 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 			continue;
 		size_t n0 = sec->count, extra = 0;
 		for (size_t i = 0; i < n0; i++)
-			extra += hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]) >= 0;
+		{
+			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			extra += ti >= 0 && tw[ti].same;
+		}
 		if (!extra)
 			continue;
 		if (hex_section_resize(sec, n0 + extra)) {
@@ -1016,7 +1043,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		size_t k = n0;
 		for (size_t i = 0; i < n0; i++) {
 			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
-			if (ti >= 0)
+			if (ti >= 0 && tw[ti].same)
 				sec->i32[k++] = (int32_t)(nn0 + (size_t)ti);
 		}
 	}

@@ -119,6 +119,16 @@ TEST(block_through_the_top_adds_5k2_hexes_and_keeps_twins_on_the_surface)
 			CHECK_EQ(d, 3);
 	}
 	CHECK_EQ(on_top, 4 * k);
+	/* Valences: the 8 interior ring edges of the block (4 around the bottom, 4 up the sides)
+	 * go to 5 and their twins have 3, as do the 4 bottom corner connectors: 8k, 8k + 4. */
+	struct hex_adj a;
+	struct hex_valence v;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	CHECK(hex_valence_count(m, &a, NULL, &v, &err) == HEX_OK);
+	CHECK_EQ(v.interior[5], 8 * k);
+	CHECK_EQ(v.interior[3], 8 * k + 4);
+	CHECK_EQ(v.nonmanifold, 0);
+	hex_adj_free(&a);
 	free(mask);
 	hex_mesh_free(m), hex_mesh_free(orig);
 }
@@ -155,6 +165,11 @@ TEST(along_boundary_closes_the_pillow_with_interior_twins)
 	int k = 2, n = 4;
 	struct hex_mesh *m = box(n, 0.0), *orig = hex_mesh_clone(m);
 	uint8_t *mask = block(n, 0, k, 0, k, 0, k);
+	/* Node set: the box corner (on the boundary; its twin goes inside, so it does not join)
+	 * and lattice node (2,1,1) (interior; its twin does join). */
+	struct hex_section *ns = hex_mesh_add_section(m, HEX_SEC_SET, "bc", HEX_ATTACH_NODEID, HEX_I32, 1, 2);
+	ns->i32[0] = 0;
+	ns->i32[1] = (1 * (n + 1) + 1) * (n + 1) + 2;
 	struct hex_pillow_opts o;
 	hex_pillow_defaults(&o);
 	o.along_boundary = 1;
@@ -170,6 +185,10 @@ TEST(along_boundary_closes_the_pillow_with_interior_twins)
 	CHECK_EQ(set_size(m, "inner"), k * k * k);
 	CHECK_EQ(set_size(m, "layer"), 6 * k * k);
 	CHECK(hex_mesh_find(m, HEX_SEC_SET, "region") == NULL);
+	ns = hex_mesh_find(m, HEX_SEC_SET, "bc");
+	CHECK(ns && ns->count == 3);
+	if (ns && ns->count == 3)
+		CHECK((size_t)ns->i32[2] >= orig->nnodes);
 	free(mask);
 	hex_mesh_free(m), hex_mesh_free(orig);
 }
