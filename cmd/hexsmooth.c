@@ -6,11 +6,11 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexsmooth [--set NAME] ... [--layers N] [--iterations N] [-v] [-a | -b] [-o FILE] [FILE]\n");
+	fprintf(f, "usage: hexsmooth [--set NAME ... | --all] [--layers N] [--iterations N] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
-	{"set", 0, 1, 's'},  {"layers", 0, 1, 'l'}, {"iterations", 0, 1, 'i'}, {"verbose", 'v', 0, 'v'},
+	{"set", 0, 1, 's'},  {"all", 0, 0, 'A'}, {"layers", 0, 1, 'l'}, {"iterations", 0, 1, 'i'}, {"verbose", 'v', 0, 'v'},
 	{"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'},
 	{"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
@@ -23,6 +23,7 @@ int main(int argc, char **argv)
 		const char *sets[MAXSETS]; /* --set NAME (repeatable: the union), default region + pillow
 		                              when present, else the whole mesh */
 		int nsets;
+		int all;                   /* --all: the whole mesh even when region/pillow exist */
 		struct hex_smooth_opts so; /* --layers N (1), --iterations N (10) */
 		int verbose;               /* -v: one summary line on stderr */
 		int variant;               /* -a / -b, default the input's variant */
@@ -39,6 +40,7 @@ int main(int argc, char **argv)
 				die(EXIT_USAGE, "too many --set options (at most %d)", MAXSETS);
 			o.sets[o.nsets++] = st.arg;
 			break;
+		case 'A': o.all = 1; break;
 		case 'l': o.so.layers = (int)parse_long(st.arg, "layers", 0, 1000); break;
 		case 'i': o.so.iterations = (int)parse_long(st.arg, "iterations", 0, 100000); break;
 		case 'v': o.verbose = 1; break;
@@ -49,6 +51,8 @@ int main(int argc, char **argv)
 		case 'V': printf("hexsmooth %s\n", hex_version()); return EXIT_OK;
 		}
 	}
+	if (o.all && o.nsets)
+		die(EXIT_USAGE, "--all and --set exclude each other");
 	if (st.ind < argc - 1)
 		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind + 1]);
 	const char *in = st.ind < argc ? argv[st.ind] : NULL;
@@ -65,7 +69,7 @@ int main(int argc, char **argv)
 	if (!o.nsets) {
 		nuse = 0;
 		use = defaults;
-		for (int i = 0; i < 2; i++)
+		for (int i = 0; i < 2 && !o.all; i++)
 			if (hex_mesh_find(m, HEX_SEC_SET, defaults[i]))
 				defaults[nuse++] = defaults[i];
 	}

@@ -72,6 +72,11 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes"); next } on' "$1"; }
 	[ "$status" -eq 1 ]
 	run --separate-stderr hexsmooth -v "$TMP/b8.hm"
 	[[ "$stderr" == "hexsmooth: 512 hexes"* ]]
+	run --separate-stderr hexsmooth -v --all "$TMP/p.hm"
+	[[ "$stderr" == "hexsmooth: 608 hexes"* ]]
+	run --separate-stderr hexsmooth --all --set pillow "$TMP/p.hm"
+	assert_clean_failure hexsmooth
+	[ "$status" -eq 2 ]
 }
 
 @test "bad options are usage errors" {
