@@ -39,6 +39,8 @@ static void read_ids(const char *path, const struct hex_mesh *m, uint8_t *mask)
 	char line[256];
 	for (long ln = 1; fgets(line, sizeof line, f); ln++) {
 		char *p = line, *end;
+		if (!strchr(line, '\n') && !feof(f))
+			die(EXIT_FAIL, "%s:%ld: line too long (want one 1-based hex id a line)", path, ln);
 		while (*p == ' ' || *p == '\t')
 			p++;
 		if (*p == '#' || *p == '\n' || *p == '\r' || *p == 0)
