@@ -28,25 +28,25 @@ static double det3(const double u[3], const double v[3], const double w[3])
 	       u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
 
-static double scaled_jac(const double p[24])
+static const int corner_nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+                                     {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+
+static double corner_sj(const double p[24], int k)
 {
-	static const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
-	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
-	double best = HUGE_VAL;
-	for (int k = 0; k < 8; k++) {
-		double u[3], v[3], w[3];
-		for (int c = 0; c < 3; c++) {
-			u[c] = p[3 * nb[k][0] + c] - p[3 * k + c];
-			v[c] = p[3 * nb[k][1] + c] - p[3 * k + c];
-			w[c] = p[3 * nb[k][2] + c] - p[3 * k + c];
-		}
-		double l = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
-		                (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
-		double s = l > 0 ? det3(u, v, w) / l : -1;
-		if (s < best)
-			best = s;
+	double u[3], v[3], w[3];
+	for (int c = 0; c < 3; c++) {
+		u[c] = p[3 * corner_nb[k][0] + c] - p[3 * k + c];
+		v[c] = p[3 * corner_nb[k][1] + c] - p[3 * k + c];
+		w[c] = p[3 * corner_nb[k][2] + c] - p[3 * k + c];
 	}
-	/* Principal axes at the centre. */
+	double l = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+	                (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+	return l > 0 ? det3(u, v, w) / l : -1;
+}
+
+/* Principal axes at the centre. */
+static double centre_sj(const double p[24])
+{
 	double x[3][3];
 	for (int c = 0; c < 3; c++) {
 		x[0][c] = (p[3 * 1 + c] + p[3 * 2 + c] + p[3 * 5 + c] + p[3 * 6 + c]) -
@@ -59,8 +59,69 @@ static double scaled_jac(const double p[24])
 	double l = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
 	                (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
 	                (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
-	double s = l > 0 ? det3(x[0], x[1], x[2]) / l : -1;
-	return s < best ? s : best;
+	return l > 0 ? det3(x[0], x[1], x[2]) / l : -1;
+}
+
+static double scaled_jac(const double p[24])
+{
+	double best = centre_sj(p);
+	for (int k = 0; k < 8; k++) {
+		double s = corner_sj(p, k);
+		best = s < best ? s : best;
+	}
+	return best;
+}
+
+/* Moving one node changes only its own corner, the corners of its 3 neighbours and the
+ * centre; the pattern search caches the minimum of the 4 others per hex. */
+struct nodecache {
+	int nh;
+	int32_t hex[64];
+	int local[64];
+	double fixed[64];
+};
+
+static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c)
+{
+	c->nh = 0;
+	for (int32_t j = a->off[n]; j < a->off[n + 1] && c->nh < 64; j++) {
+		int32_t h = a->list[j];
+		double p[24];
+		hex_corners(m, h, p);
+		int k = hex_local_node(m->hex + 8 * (size_t)h, n);
+		double f = HUGE_VAL;
+		for (int q = 0; q < 8; q++)
+			if (q != k && q != corner_nb[k][0] && q != corner_nb[k][1] && q != corner_nb[k][2]) {
+				double v = corner_sj(p, q);
+				f = v < f ? v : f;
+			}
+		c->hex[c->nh] = h, c->local[c->nh] = k, c->fixed[c->nh] = f;
+		c->nh++;
+	}
+}
+
+/* Minimum scaled Jacobian of the cached hexes with node n at position x: equal, bit for bit,
+ * to recomputing every corner (a minimum does not depend on the order). */
+static double cached_min(const struct hex_mesh *m, const struct nodecache *c, const double x[3])
+{
+	double mn = HUGE_VAL;
+	for (int i = 0; i < c->nh; i++) {
+		double p[24];
+		hex_corners(m, c->hex[i], p);
+		int k = c->local[i];
+		memcpy(p + 3 * k, x, 3 * sizeof *p);
+		double q = c->fixed[i];
+		double v = centre_sj(p);
+		q = v < q ? v : q;
+		v = corner_sj(p, k);
+		q = v < q ? v : q;
+		for (int j = 0; j < 3; j++) {
+			v = corner_sj(p, corner_nb[k][j]);
+			q = v < q ? v : q;
+		}
+		mn = q < mn ? q : mn;
+	}
+	return mn;
 }
 
 static double hex_sj(const struct hex_mesh *m, int32_t h)
@@ -493,6 +554,8 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 	uint8_t *moved = calloc(s.nnode + 1, 1);
 	if (!moved)
 		goto nomem;
+	struct nodecache nc;
+	nc.nh = 0;
 	/* Pass 1: smart Laplacian. */
 	for (int it = 0; it < o->iterations; it++) {
 		size_t accepted = 0;
@@ -504,7 +567,12 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 			double *x = m->xyz + 3 * (size_t)nd->id;
 			if (t[0] == x[0] && t[1] == x[1] && t[2] == x[2])
 				continue;
-			double before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
+			double before, after;
+			if (a.off[nd->id + 1] - a.off[nd->id] <= 64) {
+				cache_node(m, &a, nd->id, &nc);
+				before = cached_min(m, &nc, x), after = cached_min(m, &nc, t);
+			} else
+				before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
 			if (after >= before) {
 				memcpy(x, t, sizeof t);
 				moved[i] = 1;
@@ -527,6 +595,9 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 			double t[3];
 			double step = 0.25 * laplace_target(&s, nd, t);
 			double *x = m->xyz + 3 * (size_t)nd->id;
+			int cached = a.off[nd->id + 1] - a.off[nd->id] <= 64;
+			if (cached)
+				cache_node(m, &a, nd->id, &nc);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
 				double bestq = cur, bestp[3];
 				for (int d = 0; d < 6; d++) {
@@ -534,7 +605,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 					for (int c = 0; c < 3; c++)
 						p[c] = x[c] + step * dirs[d][c];
 					project(&s, nd, p);
-					double q = try_at(&s, nd->id, p);
+					double q = cached ? cached_min(m, &nc, p) : try_at(&s, nd->id, p);
 					if (q > bestq)
 						bestq = q, memcpy(bestp, p, sizeof bestp);
 				}
