@@ -412,7 +412,8 @@ int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err
  * smoothed move, so everything else stays bit for bit; vertices stay; surface nodes are
  * projected onto the original boundary quads of their surface, curve nodes onto the
  * original boundary edges of their curve (geometry section; without one, boundary nodes
- * stay).  Gauss-Seidel in ascending node order: deterministic. */
+ * stay; nodes classified below dimension 3 inside the mesh stay).  Gauss-Seidel in
+ * ascending node order: deterministic. */
 struct hex_smooth_opts {
 	int layers;     /* rings of neighbour hexes smoothed with the set, default 1 */
 	int iterations; /* sweeps of each pass (at most; a pass stops when nothing moves), default 10 */

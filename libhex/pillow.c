@@ -697,7 +697,8 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 		if (curved)
 			return hex_err_set(err, HEX_EREFUSED,
 			                   "pillow: node %ld: the boundary bends here and the stream has no geometry "
-			                   "section to say which curve or surface the new node may move along",
+			                   "section to say which curve or surface the new node may move along "
+			                   "(classify it first: hexclassify)",
 			                   (long)n + 1);
 		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 3, t->entity = 0;

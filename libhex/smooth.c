@@ -482,7 +482,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		if (bnd && (dim == 3 || dim == 0))
 			continue; /* vertices, and boundary nodes without a classification, stay */
 		if (!bnd && dim < 3)
-			dim = 3; /* classified on the boundary but inside the mesh: treat as interior */
+			continue; /* an internal surface, curve or vertex (e.g. between materials): stays */
 		struct snode *nd = &s.node[s.nnode];
 		nd->id = n, nd->dim = dim, nd->off = s.npiece, nd->n = 0;
 		if (dim == 2) {

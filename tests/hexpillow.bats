@@ -157,6 +157,39 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 		[ "$status" -eq 0 ]
 		[[ "$stderr" == *"inverted 0 -> 0" ]]
 	done
+	# balls at a corner and on an edge of the waveguide need the boundary classified
+	for s in -0.2,0,0,0.07 0,0,0,0.05; do
+		run -0 sh -c "hexclassify '$TMP/wg.hm' | hexpillow --sphere $s | hexsmooth -v 2>&1 > /dev/null"
+		[[ "$output" == *"inverted 0 -> 0" ]]
+	done
+}
+
+@test "the region sets of the samples pillow: counts add up, sets and coarsening written" {
+	cd "$HEXKIT_ROOT"
+	for f in cylinder part blocks; do
+		hexpillow --set region "samples/$f.hexmesh" > "$TMP/p.hm"
+		h0=$(count hexes - "samples/$f.hexmesh"); r=$(count set region "samples/$f.hexmesh")
+		p=$(count set pillow "$TMP/p.hm")
+		[ "$(count hexes - "$TMP/p.hm")" -eq $((h0 + p)) ]
+		[ "$(count set region "$TMP/p.hm")" -eq "$r" ]
+		grep -qx "$r $h0" "$TMP/p.hm"
+		[ "$(count geometry - "$TMP/p.hm")" -eq "$(count nodes - "$TMP/p.hm")" ]
+		# the block sets keep their hexes; new hexes join none of them
+		for b in block1 block2 block3; do
+			[ "$(count set $b "$TMP/p.hm")" = "$(count set $b "samples/$f.hexmesh")" ]
+		done
+	done
+}
+
+@test "without a geometry section a bent boundary is refused with a hint, hexclassify fixes it" {
+	hexgen box 6 6 6 | awk '/^@geometry/ { skip = 1; next } /^@/ { skip = 0 } !skip' > "$TMP/bare.hm"
+	run --separate-stderr hexpillow --box 0,0,0,2,2,2 "$TMP/bare.hm"
+	assert_clean_failure hexpillow
+	[[ "$stderr" == *"hexclassify"* ]]
+	# a flat boundary patch needs no classification
+	run -0 sh -c "hexpillow --box 2,2,0,4,4,2 '$TMP/bare.hm' > /dev/null"
+	run -0 sh -c "hexclassify '$TMP/bare.hm' | hexpillow --box 0,0,0,2,2,2 | awk '\$1 == \"@set\" && \$2 == \"pillow\" { print \$4 }'"
+	[ "$output" -eq 12 ]
 }
 
 @test "the man page examples run" {

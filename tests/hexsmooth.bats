@@ -51,6 +51,21 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes"); next } on' "$1"; }
 	paste -d' ' "$TMP/xyz0" "$TMP/all" | awk '$7 == 2 && $8 == 1 && ($2 != $5 || $3 != $6) { n++ } END { exit !(n > 0) }'
 }
 
+@test "on the pillowed cylinder, lateral surface nodes stay on the original facets" {
+	cd "$HEXKIT_ROOT"
+	hexpillow --set region samples/cylinder.hexmesh | hexsmooth > "$TMP/s.hm"
+	nodes "$TMP/s.hm" > "$TMP/xyz"
+	awk '/^@/ { on = ($1 == "@geometry"); next } on' "$TMP/s.hm" > "$TMP/geo"
+	paste -d' ' "$TMP/xyz" "$TMP/geo" > "$TMP/all"
+	# lateral surface: dimension 2, 0 < z < 4; 32 facets around: radius in [cos(pi/32), 1]
+	run -0 awk '$4 == 2 && $3 > 1e-9 && $3 < 4 - 1e-9 { n++; r = sqrt($1 * $1 + $2 * $2); if (r > 1 + 1e-12 || r < 0.995) bad++ } END { print n + 0, bad + 0 }' "$TMP/all"
+	[ "${output% *}" -gt 0 ]
+	[ "${output#* }" -eq 0 ]
+	# top and bottom surface nodes keep z exactly
+	run -0 awk '$4 == 2 && ($3 < 1e-9 || $3 > 4 - 1e-9) && $3 != 0 && $3 != 4' "$TMP/all"
+	[ -z "$output" ]
+}
+
 @test "smoothing is deterministic and keeps the variant" {
 	hexpillow --box 2,2,2,6,6,6 -b "$TMP/b8.hm" > "$TMP/p.hmb"
 	hexsmooth "$TMP/p.hmb" > "$TMP/a"
