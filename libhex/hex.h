@@ -407,6 +407,17 @@ void hex_pillow_defaults(struct hex_pillow_opts *o);
 int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
                struct hex_err *err);
 #define HEX_SEC_COARSENING "coarsening"
+/* Default offset: twins move 30% of the way toward the centre of their shrink-side hexes
+ * (boundary twins: of their shrink-side boundary faces, or half a curve edge). */
+#define HEX_PILLOW_OFFSET_DEFAULT 0.3
+/* Repair a shrink set whose interface is not a manifold surface by filling: every hex around
+ * an interface edge in more than two interface quads (or one, along the boundary), every hex
+ * at a node where the interface is pinched, and, once it is manifold, every hex at a node
+ * where it folds (no direction enters the set on the positive side of all the interface
+ * quads at the node) joins the set; repeated until none is left or max_rounds rounds have
+ * run (then HEX_EREFUSED).  *added = hexes added. */
+int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_boundary, int max_rounds,
+                      size_t *added, struct hex_err *err);
 
 /* ------------------------------------------------------------------ collapse and extraction */
 
@@ -490,6 +501,28 @@ int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, s
 /* ------------------------------------------------------------------ foreign formats */
 
 /* ------------------------------------------------------------------ smoothing */
+
+/* Smooth node positions on the hexes of set (NULL = the whole mesh) plus `layers` rings of
+ * hexes sharing a node with them: a smart Laplacian (a move is kept only when the minimum
+ * scaled Jacobian of the node's hexes does not drop), then a pattern search raising each
+ * node's worst hex (negative values first, which untangles).  Only nodes whose hexes are all
+ * smoothed move, so everything else stays bit for bit; vertices stay; surface nodes are
+ * projected onto the original boundary quads of their surface, curve nodes onto the
+ * original boundary edges of their curve (geometry section; without one, boundary nodes
+ * stay; nodes classified below dimension 3 inside the mesh stay).  Gauss-Seidel in
+ * ascending node order: deterministic. */
+struct hex_smooth_opts {
+	int layers;     /* rings of neighbour hexes smoothed with the set, default 1 */
+	int iterations; /* sweeps of each pass (at most; a pass stops when nothing moves), default 10 */
+};
+struct hex_smooth_stats {
+	size_t hexes, free_nodes, moved;
+	double min_before, min_after; /* minimum scaled Jacobian over the smoothed hexes */
+	size_t inverted_before, inverted_after;
+};
+void hex_smooth_defaults(struct hex_smooth_opts *o);
+int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
+               struct hex_smooth_stats *st, struct hex_err *err);
 
 /* ------------------------------------------------------------------ threads */
 
