@@ -20,8 +20,10 @@ void hex_smooth_defaults(struct hex_smooth_opts *o)
 
 /* The scaled Jacobian of a hex: the minimum over the 8 corners and the centre of the
  * determinant of the three edge (or principal axis) vectors divided by their lengths, as
- * Verdict's hex scaled Jacobian (without its clamping).  Local until hex_metrics_compute
- * (branch quality) is on main; the two agree on non-degenerate hexes. */
+ * Verdict's hex scaled Jacobian.  Kept here, split by corner, rather than calling
+ * hex_metrics_eval: moving one node changes only 4 corners and the centre, and the pattern
+ * search re-evaluates just those (see struct nodecache).  Agrees with hex_metrics_compute on
+ * non-degenerate hexes; a degenerate corner scores -1 so the search moves away from it. */
 static double det3(const double u[3], const double v[3], const double w[3])
 {
 	return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
