@@ -56,6 +56,20 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 	done
 }
 
+@test "hexquality finds no inverted hex after conversion, and the MANIFEST's count with --keep-orientation" {
+	need_data
+	command -v hexquality > /dev/null || skip "hexquality is not built"
+	while IFS="$(printf '\t')" read -r file repo path commit lic fmt nn nh notes; do
+		[ "$file" = file ] && continue
+		left=$(printf '%s\n' "$notes" | sed -n 's/.*hex_inverted_all8=\([0-9]*\).*/\1/p')
+		[ -n "$left" ] || continue
+		run -0 sh -c "hexconvert -q '$DATA/real/$file' | hexquality --json"
+		[[ "$output" == *'"inverted": 0,'* ]] || { echo "$file: $output"; return 1; }
+		run -0 sh -c "hexconvert -q --keep-orientation '$DATA/real/$file' | hexquality --json"
+		[[ "$output" == *"\"inverted\": $left,"* ]] || { echo "$file kept: want $left inverted"; return 1; }
+	done < "$DATA/real/MANIFEST.tsv"
+}
+
 @test "--keep-orientation leaves left-handed hexes and says so" {
 	need_data
 	run --separate-stderr -0 hexconvert --keep-orientation "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/k.hexmesh"
