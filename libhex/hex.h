@@ -358,6 +358,65 @@ int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err
 
 /* ------------------------------------------------------------------ prediction and layout */
 
+/* Coarsening layout search (hexlayout): Woodbury's localized coarsening for a pillowed region.
+ * One pass uses one family of mutually non-intersecting internal sheets (one "direction");
+ * several directions are several passes, each with its own pillow. */
+
+/* What a predictor says about a candidate layout (filled by hex_layout_predict_fn). */
+struct hex_layout_prediction {
+	int accepted;              /* every interior edge 3..5, boundary edges acceptable, valid */
+	size_t rejected_edges;     /* edges that fail the acceptance test (0 when accepted) */
+	size_t irregular_interior; /* accepted interior edges with a valence other than 4 */
+	size_t nhexes_after;       /* predicted hex count of the mesh after the layout */
+};
+/* A predictor: evaluate layout l on mesh m (adjacency a) without changing either. */
+typedef int (*hex_layout_predict_fn)(void *ctx, const struct hex_mesh *m, const struct hex_adj *a,
+                                     const struct hex_layout *l, struct hex_layout_prediction *p,
+                                     struct hex_err *err);
+
+enum hex_layout_mode {
+	HEX_LAYOUT_WOODBURY = 0, /* greedy: argmax of the bordering-sheet minimum f_shape */
+	HEX_LAYOUT_ALL = 1       /* enumerate candidates, score by prediction, keep the best */
+};
+
+struct hex_layout_opts {
+	const char *region_name;     /* hex set of the region, default "region" */
+	const char *pillow_name;     /* hex set of the pillow layer, default "pillow" */
+	double ratio;                /* target region coarsening, 0 < ratio < 1, default 0.5 */
+	int mode;                    /* enum hex_layout_mode, default HEX_LAYOUT_ALL */
+	int family;                  /* -1 (default): any family, else only family k (0-based) */
+	hex_layout_predict_fn predict; /* NULL: candidates are scored without valence prediction */
+	void *predict_ctx;
+};
+void hex_layout_defaults(struct hex_layout_opts *o);
+
+/* What the search found; counts are hexes. */
+struct hex_layout_report {
+	size_t region_before, mesh_before; /* from the coarsening section */
+	size_t region_now, pillow_now, mesh_now;
+	size_t nsheets, nusable, nfamilies, ncandidates, npredicted;
+	int mode;                 /* the mode actually used (ALL falls back to WOODBURY) */
+	int fallback;             /* 1: initial region valences outside 3..5, Woodbury used */
+	size_t initial_bad;       /* interior region edges outside 3..5 before the layout */
+	int family;               /* family of the chosen layout, -1 when empty */
+	size_t family_size;       /* sheets in that family */
+	size_t npairs, ncaps;     /* groups in the chosen layout */
+	size_t region_removed;    /* region hexes the layout removes */
+	size_t mesh_removed;      /* all hexes it removes (columns and extraction sheets) */
+	double target;            /* ratio */
+	double region_coarsening; /* predicted: 1 - region after / region before */
+	double net_coarsening;    /* predicted: (mesh before - mesh after) / region before */
+	double woodbury_q;        /* min bordering-sheet f_shape over the chosen sheets */
+	int predicted;            /* 1 when the chosen layout was checked by the predictor */
+	struct hex_layout_prediction prediction;
+	char groups[256];         /* the chosen groups, e.g. "1-3 5-7 +9" (1-based positions) */
+};
+
+/* Find a coarsening layout for the pillowed region of m.  Refuses (HEX_EREFUSED) when no
+ * layout has a positive net coarsening or, with a predictor, none is accepted. */
+int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, struct hex_layout *l,
+                    struct hex_layout_report *r, struct hex_err *err);
+
 /* ------------------------------------------------------------------ foreign formats */
 
 /* ------------------------------------------------------------------ smoothing */

@@ -1,0 +1,1209 @@
+/* Woodbury's localized coarsening layout for a pillowed region (ALGORITHMS.md 1.2-1.3, US
+ * patent 8,194,068 claim 1), with an exhaustive scored search on top of the greedy one.
+ *
+ * Vocabulary.  R is the region (hex set "region"), P the pillow around it (set "pillow").
+ * An internal sheet S crosses R; S ∩ P is one column of pillow hexes (a ring, or an open U
+ * where R touches the boundary).  Sheets that never share a hex inside R form a family (one
+ * "direction"), ordered by face adjacency into a path: positions 0..m-1.  A layout selects
+ * sheets of one family in groups:
+ *   pair (lo, hi):  lo's column collapses toward lo+1, hi's toward hi-1; the extraction sheet
+ *                   E = lo_inner + hi_inner + the pillow band between the two columns;
+ *   cap  (-s / +s): s's column collapses toward the pillow cap at its end of the family;
+ *                   E = s_inner + the pillow between s and the cap (one sheet, or more, of
+ *                   band must lie between s and the cap).
+ * At least one unselected sheet separates any two selected ones.  Collapse quad labels
+ * (ALGORITHMS.md 1.2): a = inner, away from the partner; b = inner, toward it; c = outer,
+ * toward it; d = outer, away.  Merging a with c joins S_inner to the pillow on the partner's
+ * side, which is what makes E local.  Everything here is local: cost grows with R and P and
+ * the sheets through them, never with a mesh-sized loop beyond the masks. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+
+/* ---------------------------------------------------------------- small containers */
+
+struct imap { /* open addressing int64 -> int32 */
+	int64_t *key;
+	int32_t *val;
+	size_t cap, n;
+};
+
+static uint64_t mix64(uint64_t x)
+{
+	x ^= x >> 33;
+	x *= 0xff51afd7ed558ccdULL;
+	x ^= x >> 33;
+	return x;
+}
+
+static int imap_grow(struct imap *s)
+{
+	size_t cap = s->cap ? 2 * s->cap : 1024;
+	int64_t *k = malloc(cap * sizeof *k);
+	int32_t *v = malloc(cap * sizeof *v);
+	if (!k || !v) {
+		free(k);
+		free(v);
+		return -1;
+	}
+	for (size_t i = 0; i < cap; i++)
+		k[i] = -1;
+	for (size_t i = 0; i < s->cap; i++)
+		if (s->key[i] >= 0) {
+			size_t j = mix64((uint64_t)s->key[i]) & (cap - 1);
+			while (k[j] >= 0)
+				j = (j + 1) & (cap - 1);
+			k[j] = s->key[i], v[j] = s->val[i];
+		}
+	free(s->key);
+	free(s->val);
+	s->key = k, s->val = v, s->cap = cap;
+	return 0;
+}
+
+/* Insert (key, val) if absent; returns the slot's value pointer or NULL (no memory). */
+static int32_t *imap_put(struct imap *s, int64_t key, int32_t val, int *added)
+{
+	if (2 * (s->n + 1) > s->cap && imap_grow(s))
+		return NULL;
+	size_t j = mix64((uint64_t)key) & (s->cap - 1);
+	while (s->key[j] >= 0 && s->key[j] != key)
+		j = (j + 1) & (s->cap - 1);
+	*added = s->key[j] < 0;
+	if (*added) {
+		s->key[j] = key, s->val[j] = val;
+		s->n++;
+	}
+	return &s->val[j];
+}
+
+static int32_t imap_get(const struct imap *s, int64_t key)
+{
+	if (!s->cap)
+		return -1;
+	size_t j = mix64((uint64_t)key) & (s->cap - 1);
+	while (s->key[j] >= 0) {
+		if (s->key[j] == key)
+			return s->val[j];
+		j = (j + 1) & (s->cap - 1);
+	}
+	return -1;
+}
+
+static void imap_clear(struct imap *s)
+{
+	for (size_t i = 0; i < s->cap; i++)
+		s->key[i] = -1;
+	s->n = 0;
+}
+
+static void imap_free(struct imap *s)
+{
+	free(s->key);
+	free(s->val);
+	memset(s, 0, sizeof *s);
+}
+
+static int64_t ekey(int32_t a, int32_t b)
+{
+	if (a > b) {
+		int32_t t = a;
+		a = b, b = t;
+	}
+	return (int64_t)a << 31 | b;
+}
+
+struct ivec {
+	int32_t *v;
+	size_t n, cap;
+};
+
+static int ivec_push(struct ivec *x, int32_t v)
+{
+	if (x->n == x->cap) {
+		size_t cap = x->cap ? 2 * x->cap : 16;
+		int32_t *p = realloc(x->v, cap * sizeof *p);
+		if (!p)
+			return -1;
+		x->v = p, x->cap = cap;
+	}
+	x->v[x->n++] = v;
+	return 0;
+}
+
+/* ---------------------------------------------------------------- the search state */
+
+struct lsheet {
+	struct ivec local; /* hexes of the sheet in R or P, ascending */
+	size_t ninner, ncol;
+	int usable;
+	const char *why;       /* why not usable */
+	int32_t quad[4];       /* a column cross-section: q0-q1 inner S-edge, q3-q2 outer */
+	int32_t toward[2][4];  /* labelled collapse quads toward the previous / next sheet */
+	int tvalid[2];
+	int32_t seed[2];
+	double fmin;           /* min f_shape over its region hexes */
+	int color, family, pos;
+};
+
+struct lfamily {
+	struct ivec sheet; /* sheet ids by position */
+	int usable;
+};
+
+enum { G_PAIR = 0, G_CAPLO = 1, G_CAPHI = 2 };
+struct group {
+	int type, lo, hi; /* positions; a cap uses lo == hi */
+};
+
+struct cand {
+	int family;
+	int ngroups;
+	struct group *g;
+	size_t region_removed, mesh_removed;
+	double rc, net, q;
+	int valid; /* locality and labels check out */
+	int predicted;
+	struct hex_layout_prediction pred;
+};
+
+struct state {
+	const struct hex_mesh *m;
+	struct hex_adj a;
+	uint8_t *rmask, *pmask; /* per hex */
+	uint8_t *nr, *np;       /* per node: on a region hex / on a pillow hex */
+	uint8_t *mark;          /* per node scratch, kept zero between uses */
+	struct ivec rh;         /* region hexes ascending */
+	struct imap rindex;     /* region hex -> index into rh */
+	int32_t *rsheet;        /* 3 per region hex: sheet of each edge class */
+	size_t nsheets, capsheets;
+	struct lsheet *sh;
+	size_t nfam;
+	struct lfamily *fam;
+	struct imap colpos;     /* pillow hex -> sheet id whose column holds it */
+	struct hex_err *err;
+};
+
+static int face_perp[6]; /* the edge class with no edge on each local face */
+
+static void init_face_perp(void)
+{
+	for (int f = 0; f < 6; f++) {
+		int seen[3] = {0, 0, 0};
+		for (int e = 0; e < 12; e++) {
+			int in = 0;
+			for (int c = 0; c < 4; c++)
+				in += hex_face_nodes[f][c] == hex_edge_nodes[e][0] || hex_face_nodes[f][c] == hex_edge_nodes[e][1];
+			if (in == 2)
+				seen[hex_edge_class[e]] = 1;
+		}
+		for (int c = 0; c < 3; c++)
+			if (!seen[c])
+				face_perp[f] = c;
+	}
+}
+
+static int nomem(struct state *st)
+{
+	return hex_err_set(st->err, HEX_ENOMEM, "out of memory searching a coarsening layout");
+}
+
+/* The class of hex h whose edges belong to the sheet with edge set es; -1 none, -2 two. */
+static int sheet_class(const struct hex_mesh *m, int32_t h, const struct imap *es)
+{
+	const int32_t *hn = m->hex + 8 * (size_t)h;
+	int found = -1;
+	for (int c = 0; c < 3; c++)
+		for (int e = 0; e < 12; e++) {
+			if (hex_edge_class[e] != c)
+				continue;
+			if (imap_get(es, ekey(hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]])) >= 0) {
+				if (found >= 0)
+					return -2;
+				found = c;
+			}
+			break; /* the first edge of the class decides */
+		}
+	return found;
+}
+
+/* Find every sheet through a region edge; fill rsheet, local hexes, columns and seeds. */
+static int find_sheets(struct state *st)
+{
+	const struct hex_mesh *m = st->m;
+	struct imap es = {0};
+	int rc = HEX_OK;
+	for (size_t ri = 0; ri < st->rh.n; ri++) {
+		int32_t h = st->rh.v[ri];
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		for (int c = 0; c < 3; c++) {
+			if (st->rsheet[3 * ri + c] >= 0)
+				continue;
+			int e = 0;
+			while (hex_edge_class[e] != c)
+				e++;
+			struct hex_sheet s;
+			rc = hex_sheet_find(m, &st->a, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], &s, st->err);
+			if (rc)
+				goto out;
+			if (st->nsheets == st->capsheets) {
+				size_t cap = st->capsheets ? 2 * st->capsheets : 64;
+				struct lsheet *p = realloc(st->sh, cap * sizeof *p);
+				if (!p) {
+					hex_sheet_free(&s);
+					rc = nomem(st);
+					goto out;
+				}
+				st->sh = p, st->capsheets = cap;
+			}
+			int32_t id = (int32_t)st->nsheets++;
+			struct lsheet *L = &st->sh[id];
+			memset(L, 0, sizeof *L);
+			L->usable = 1, L->family = -1, L->pos = -1, L->fmin = 1.0;
+			L->seed[0] = L->seed[1] = -1;
+			if (es.cap)
+				imap_clear(&es);
+			int added;
+			for (size_t i = 0; i < s.nedges; i++)
+				if (!imap_put(&es, ekey(s.edges[2 * i], s.edges[2 * i + 1]), 0, &added)) {
+					hex_sheet_free(&s);
+					rc = nomem(st);
+					goto out;
+				}
+			int32_t colhex = -1;
+			int colcls = -1;
+			for (size_t i = 0; i < s.nhexes; i++) {
+				int32_t x = s.hexes[i];
+				if (!st->rmask[x] && !st->pmask[x])
+					continue;
+				int cls = sheet_class(m, x, &es);
+				if (cls < 0) {
+					L->usable = 0, L->why = "self-intersecting in the region";
+					continue;
+				}
+				if (ivec_push(&L->local, x)) {
+					hex_sheet_free(&s);
+					rc = nomem(st);
+					goto out;
+				}
+				if (st->rmask[x]) {
+					L->ninner++;
+					int32_t xi = imap_get(&st->rindex, x);
+					if (st->rsheet[3 * (size_t)xi + cls] >= 0 && st->rsheet[3 * (size_t)xi + cls] != id)
+						L->usable = 0, L->why = "ambiguous";
+					st->rsheet[3 * (size_t)xi + cls] = id;
+				} else {
+					L->ncol++;
+					if (colhex < 0)
+						colhex = x, colcls = cls;
+				}
+			}
+			/* Seed: the first sheet edge inside R that no collapse touches. */
+			for (size_t i = 0; i < s.nedges && L->seed[0] < 0; i++) {
+				int32_t u = s.edges[2 * i], v = s.edges[2 * i + 1];
+				if (st->nr[u] && st->nr[v] && !st->np[u] && !st->np[v])
+					L->seed[0] = u, L->seed[1] = v;
+			}
+			for (size_t i = 0; i < s.nedges && L->seed[0] < 0; i++) {
+				int32_t u = s.edges[2 * i], v = s.edges[2 * i + 1];
+				if (st->nr[u] && st->nr[v])
+					L->seed[0] = u, L->seed[1] = v;
+			}
+			hex_sheet_free(&s);
+			if (!L->ncol) {
+				L->usable = 0, L->why = "does not cross the pillow";
+				continue;
+			}
+			/* A cross-section of the column in its first pillow hex: a lateral face (2 nodes
+			 * inside, 2 outside) whose inside edge is a sheet edge. */
+			const int32_t *cn = m->hex + 8 * (size_t)colhex;
+			int got = 0;
+			for (int f = 0; f < 6 && !got; f++) {
+				int32_t q[4];
+				int in = 0;
+				for (int k = 0; k < 4; k++)
+					q[k] = cn[hex_face_nodes[f][k]], in += st->nr[q[k]] != 0;
+				if (in != 2)
+					continue;
+				for (int k = 0; k < 4 && !got; k++) {
+					int32_t x = q[k], y = q[(k + 1) % 4];
+					if (!st->nr[x] || !st->nr[y])
+						continue;
+					int le = hex_local_edge(cn, x, y);
+					if (le < 0 || hex_edge_class[le] != colcls)
+						break;
+					for (int j = 0; j < 4; j++)
+						L->quad[j] = q[(k + j) % 4];
+					got = 1;
+				}
+			}
+			if (!got) {
+				L->usable = 0, L->why = "no column cross-section on the pillow";
+				continue;
+			}
+			struct hex_column col;
+			rc = hex_column_find(m, &st->a, L->quad, &col, st->err);
+			if (rc)
+				goto out;
+			if (col.self_intersecting || col.self_touching)
+				L->usable = 0, L->why = "its pillow column is not simple";
+			else if (col.nhexes != L->ncol)
+				L->usable = 0, L->why = "it meets the pillow in more than one column";
+			for (size_t i = 0; i < col.nhexes && L->usable; i++)
+				if (!st->pmask[col.hexes[i]])
+					L->usable = 0, L->why = "its column leaves the pillow";
+			hex_column_free(&col);
+		}
+	}
+out:
+	imap_free(&es);
+	return rc;
+}
+
+static int cmp_pair(const void *x, const void *y)
+{
+	const int32_t *p = x, *q = y;
+	if (p[0] != q[0])
+		return (p[0] > q[0]) - (p[0] < q[0]);
+	return (p[1] > q[1]) - (p[1] < q[1]);
+}
+
+/* CSR of unique sorted pairs (both directions). */
+struct graph {
+	int32_t *off, *adj;
+};
+
+static int graph_build(struct graph *g, struct ivec *pairs, size_t n)
+{
+	size_t np = pairs->n / 2;
+	qsort(pairs->v, np, 2 * sizeof(int32_t), cmp_pair);
+	g->off = calloc(n + 1, sizeof *g->off);
+	g->adj = malloc((np + 1) * sizeof *g->adj);
+	if (!g->off || !g->adj)
+		return -1;
+	size_t k = 0;
+	for (size_t i = 0; i < np; i++) {
+		if (i && pairs->v[2 * i] == pairs->v[2 * i - 2] && pairs->v[2 * i + 1] == pairs->v[2 * i - 1])
+			continue;
+		g->off[pairs->v[2 * i] + 1]++;
+		g->adj[k++] = pairs->v[2 * i + 1];
+	}
+	for (size_t i = 0; i < n; i++)
+		g->off[i + 1] += g->off[i];
+	return 0;
+}
+
+static void graph_free(struct graph *g)
+{
+	free(g->off);
+	free(g->adj);
+}
+
+/* Colour sheets into mutually non-intersecting classes, then split each class into paths of
+ * face-adjacent sheets: the families. */
+static int build_families(struct state *st)
+{
+	size_t n = st->nsheets;
+	struct ivec ip = {0}, ap = {0};
+	struct graph gi = {0}, ga = {0};
+	int rc = HEX_OK;
+	int32_t *queue = NULL;
+	for (size_t ri = 0; ri < st->rh.n; ri++)
+		for (int c = 0; c < 3; c++)
+			for (int d = 0; d < 3; d++) {
+				int32_t s = st->rsheet[3 * ri + c], t = st->rsheet[3 * ri + d];
+				if (c != d && s >= 0 && t >= 0 && s != t && (ivec_push(&ip, s) || ivec_push(&ip, t)))
+					goto oom;
+			}
+	if (graph_build(&gi, &ip, n))
+		goto oom;
+	int ncolors = 0;
+	uint8_t *forbid = calloc(n + 1, 1);
+	if (!forbid)
+		goto oom;
+	for (size_t s = 0; s < n; s++) {
+		memset(forbid, 0, (size_t)ncolors + 1);
+		for (int32_t k = gi.off[s]; k < gi.off[s + 1]; k++)
+			if ((size_t)gi.adj[k] < s)
+				forbid[st->sh[gi.adj[k]].color] = 1;
+		int c = 0;
+		while (forbid[c])
+			c++;
+		st->sh[s].color = c;
+		if (c == ncolors)
+			ncolors++;
+	}
+	free(forbid);
+	/* Adjacency: across the two faces of a region hex perpendicular to a sheet's class. */
+	for (size_t ri = 0; ri < st->rh.n; ri++) {
+		int32_t h = st->rh.v[ri];
+		for (int c = 0; c < 3; c++) {
+			int32_t s = st->rsheet[3 * ri + c];
+			if (s < 0)
+				continue;
+			for (int f = 0; f < 6; f++) {
+				if (face_perp[f] != c)
+					continue;
+				int32_t h2 = hex_adj_neighbor(&st->a, h, f);
+				if (h2 < 0 || !st->rmask[h2])
+					continue;
+				int32_t q[4];
+				for (int k = 0; k < 4; k++)
+					q[k] = st->m->hex[8 * (size_t)h + hex_face_nodes[f][k]];
+				int f2 = hex_local_face(st->m->hex + 8 * (size_t)h2, q);
+				int32_t i2 = imap_get(&st->rindex, h2);
+				int32_t t = st->rsheet[3 * (size_t)i2 + face_perp[f2]];
+				if (t >= 0 && t != s && st->sh[t].color == st->sh[s].color &&
+				    (ivec_push(&ap, s) || ivec_push(&ap, t)))
+					goto oom;
+			}
+		}
+	}
+	if (graph_build(&ga, &ap, n))
+		goto oom;
+	queue = malloc((n + 1) * sizeof *queue);
+	if (!queue)
+		goto oom;
+	for (size_t s0 = 0; s0 < n; s0++) {
+		if (st->sh[s0].family >= 0)
+			continue;
+		/* The component of s0; a path has two ends of degree 1 (or one sheet). */
+		size_t qn = 0;
+		queue[qn++] = (int32_t)s0;
+		st->sh[s0].family = (int)st->nfam;
+		int path = 1;
+		for (size_t qi = 0; qi < qn; qi++) {
+			int32_t s = queue[qi];
+			int32_t deg = ga.off[s + 1] - ga.off[s];
+			if (deg > 2)
+				path = 0;
+			for (int32_t k = ga.off[s]; k < ga.off[s + 1]; k++)
+				if (st->sh[ga.adj[k]].family < 0) {
+					st->sh[ga.adj[k]].family = (int)st->nfam;
+					queue[qn++] = ga.adj[k];
+				}
+		}
+		size_t nedge = 0;
+		for (size_t qi = 0; qi < qn; qi++)
+			nedge += (size_t)(ga.off[queue[qi] + 1] - ga.off[queue[qi]]);
+		if (nedge / 2 != qn - 1)
+			path = 0; /* a cycle */
+		struct lfamily *p = realloc(st->fam, (st->nfam + 1) * sizeof *p);
+		if (!p)
+			goto oom;
+		st->fam = p;
+		struct lfamily *F = &st->fam[st->nfam++];
+		memset(F, 0, sizeof *F);
+		F->usable = path;
+		/* Order: walk from the lowest-numbered end. */
+		int32_t start = -1;
+		for (size_t qi = 0; qi < qn; qi++) {
+			int32_t s = queue[qi];
+			if (ga.off[s + 1] - ga.off[s] <= 1 && (start < 0 || s < start))
+				start = s;
+		}
+		if (!path || start < 0) {
+			F->usable = 0;
+			for (size_t qi = 0; qi < qn; qi++)
+				if (ivec_push(&F->sheet, queue[qi]))
+					goto oom;
+			continue;
+		}
+		int32_t prev = -1, cur = start;
+		while (cur >= 0) {
+			st->sh[cur].pos = (int)F->sheet.n;
+			if (ivec_push(&F->sheet, cur))
+				goto oom;
+			int32_t next = -1;
+			for (int32_t k = ga.off[cur]; k < ga.off[cur + 1]; k++)
+				if (ga.adj[k] != prev)
+					next = ga.adj[k];
+			prev = cur, cur = next;
+		}
+	}
+	goto done;
+oom:
+	rc = nomem(st);
+done:
+	free(queue);
+	free(ip.v);
+	free(ap.v);
+	graph_free(&gi);
+	graph_free(&ga);
+	return rc;
+}
+
+/* Label s's cross-section toward neighbour t: a = inner away, b = inner toward, c = outer
+ * toward, d = outer away (cyclic), so that merging a with c joins s_inner to t's side. */
+static int label_toward(struct state *st, struct lsheet *s, const struct lsheet *t, int32_t out[4])
+{
+	const struct hex_mesh *m = st->m;
+	for (size_t i = 0; i < t->local.n; i++)
+		for (int k = 0; k < 8; k++)
+			st->mark[m->hex[8 * (size_t)t->local.v[i] + k]] = 1;
+	const int32_t *q = s->quad; /* q0-q1 inner, q1-q2 radial, q2-q3 outer, q3-q0 radial */
+	int ok = 0;
+	if (st->mark[q[1]] && st->mark[q[2]] && !st->mark[q[0]] && !st->mark[q[3]]) {
+		out[0] = q[0], out[1] = q[1], out[2] = q[2], out[3] = q[3];
+		ok = 1;
+	} else if (st->mark[q[0]] && st->mark[q[3]] && !st->mark[q[1]] && !st->mark[q[2]]) {
+		out[0] = q[1], out[1] = q[0], out[2] = q[3], out[3] = q[2];
+		ok = 1;
+	}
+	for (size_t i = 0; i < t->local.n; i++)
+		for (int k = 0; k < 8; k++)
+			st->mark[m->hex[8 * (size_t)t->local.v[i] + k]] = 0;
+	return ok;
+}
+
+static void prepare_sheets(struct state *st)
+{
+	for (size_t f = 0; f < st->nfam; f++) {
+		struct lfamily *F = &st->fam[f];
+		if (!F->usable)
+			continue;
+		for (size_t p = 0; p < F->sheet.n; p++) {
+			struct lsheet *s = &st->sh[F->sheet.v[p]];
+			if (!s->usable)
+				continue;
+			if (p > 0)
+				s->tvalid[0] = label_toward(st, s, &st->sh[F->sheet.v[p - 1]], s->toward[0]);
+			if (p + 1 < F->sheet.n)
+				s->tvalid[1] = label_toward(st, s, &st->sh[F->sheet.v[p + 1]], s->toward[1]);
+			if (s->seed[0] < 0)
+				s->usable = 0, s->why = "no seed edge inside the region";
+		}
+	}
+}
+
+/* ---------------------------------------------------------------- candidates */
+
+/* Woodbury's sheet quality: min f_shape over the sheets bordering position p. */
+static double bordering_q(const struct state *st, const struct lfamily *F, int p)
+{
+	double q = 2.0;
+	if (p > 0)
+		q = fmin(q, st->sh[F->sheet.v[p - 1]].fmin);
+	if ((size_t)p + 1 < F->sheet.n)
+		q = fmin(q, st->sh[F->sheet.v[p + 1]].fmin);
+	return q > 1.0 ? st->sh[F->sheet.v[p]].fmin : q;
+}
+
+/* Size of the pillow segment holding column of sheet at position p0, bounded by the
+ * selected columns (sel[pos] != 0); -1 when it reaches a column outside [lo, hi]. */
+static long segment_size(struct state *st, const struct lfamily *F, const uint8_t *sel, int p0, int lo,
+                         int hi, struct imap *seen, struct ivec *queue)
+{
+	imap_clear(seen);
+	queue->n = 0;
+	const struct lsheet *s0 = &st->sh[F->sheet.v[p0]];
+	int added;
+	for (size_t i = 0; i < s0->local.n; i++) {
+		int32_t x = s0->local.v[i];
+		if (!st->pmask[x])
+			continue;
+		if (!imap_put(seen, x, 0, &added) || ivec_push(queue, x))
+			return -2;
+		break;
+	}
+	for (size_t qi = 0; qi < queue->n; qi++) {
+		int32_t x = queue->v[qi];
+		int32_t owner = imap_get(&st->colpos, x);
+		if (owner >= 0 && st->sh[owner].family == s0->family) {
+			int op = st->sh[owner].pos;
+			if (op < lo || op > hi)
+				return -1;
+		}
+		for (int f = 0; f < 6; f++) {
+			int32_t y = hex_adj_neighbor(&st->a, x, f);
+			if (y < 0 || !st->pmask[y])
+				continue;
+			int32_t oy = imap_get(&st->colpos, y);
+			if (oy >= 0 && st->sh[oy].family == s0->family && sel[st->sh[oy].pos])
+				continue;
+			if (!imap_put(seen, y, 0, &added))
+				return -2;
+			if (added && ivec_push(queue, y))
+				return -2;
+		}
+	}
+	return (long)queue->n;
+}
+
+/* Check and count a candidate: locality of every extraction sheet, labels, removed hexes. */
+static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_report *r)
+{
+	const struct lfamily *F = &st->fam[c->family];
+	int m = (int)F->sheet.n;
+	uint8_t *sel = calloc((size_t)m + 1, 1);
+	struct imap seen = {0};
+	struct ivec queue = {0};
+	if (!sel)
+		return -2;
+	c->valid = 1, c->region_removed = 0, c->mesh_removed = 0, c->q = 2.0;
+	for (int i = 0; i < c->ngroups; i++) {
+		if (sel[c->g[i].lo] || sel[c->g[i].hi])
+			c->valid = 0; /* a sheet in two groups */
+		sel[c->g[i].lo] = 1;
+		sel[c->g[i].hi] = 1;
+	}
+	for (int i = 0; i + 1 < m; i++)
+		if (sel[i] && sel[i + 1])
+			c->valid = 0; /* no band between two joined columns: doublets (ALGORITHMS.md 1.2) */
+	for (int i = 0; i < c->ngroups && c->valid; i++) {
+		const struct group *g = &c->g[i];
+		const struct lsheet *lo = &st->sh[F->sheet.v[g->lo]], *hi = &st->sh[F->sheet.v[g->hi]];
+		long seg;
+		if (g->type == G_PAIR) {
+			if (g->hi - g->lo < 2 || !lo->usable || !hi->usable || !lo->tvalid[1] || !hi->tvalid[0]) {
+				c->valid = 0;
+				break;
+			}
+			seg = segment_size(st, F, sel, g->lo + 1, g->lo + 1, g->hi - 1, &seen, &queue);
+			c->region_removed += lo->ninner + hi->ninner;
+			c->mesh_removed += lo->ninner + hi->ninner + lo->ncol + hi->ncol;
+			c->q = fmin(c->q, fmin(bordering_q(st, F, g->lo), bordering_q(st, F, g->hi)));
+		} else {
+			int lop = g->type == G_CAPLO;
+			if (!lo->usable || (lop ? g->lo < 1 || !lo->tvalid[0] : g->lo > m - 2 || !lo->tvalid[1])) {
+				c->valid = 0;
+				break;
+			}
+			seg = lop ? segment_size(st, F, sel, g->lo - 1, 0, g->lo - 1, &seen, &queue)
+			          : segment_size(st, F, sel, g->lo + 1, g->lo + 1, m - 1, &seen, &queue);
+			c->region_removed += lo->ninner;
+			c->mesh_removed += lo->ninner + lo->ncol;
+			c->q = fmin(c->q, bordering_q(st, F, g->lo));
+		}
+		if (seg == -2) {
+			free(sel);
+			imap_free(&seen);
+			free(queue.v);
+			return -2;
+		}
+		if (seg < 0)
+			c->valid = 0;
+		else
+			c->mesh_removed += (size_t)seg;
+	}
+	free(sel);
+	imap_free(&seen);
+	free(queue.v);
+	double r0 = (double)r->region_before;
+	c->rc = 1.0 - ((double)r->region_now - (double)c->region_removed) / r0;
+	c->net = ((double)r->mesh_before - ((double)r->mesh_now - (double)c->mesh_removed)) / r0;
+	return 0;
+}
+
+static int to_layout(const struct state *st, const struct cand *c, struct hex_layout *l)
+{
+	memset(l, 0, sizeof *l);
+	const struct lfamily *F = &st->fam[c->family];
+	size_t nc = 0, ne = 0;
+	for (int i = 0; i < c->ngroups; i++)
+		nc += c->g[i].type == G_PAIR ? 2 : 1, ne++;
+	l->collapse = malloc((4 * nc + 1) * sizeof *l->collapse);
+	l->extract = malloc((2 * ne + 1) * sizeof *l->extract);
+	if (!l->collapse || !l->extract) {
+		free(l->collapse);
+		free(l->extract);
+		memset(l, 0, sizeof *l);
+		return -1;
+	}
+	for (int i = 0; i < c->ngroups; i++) {
+		const struct group *g = &c->g[i];
+		const struct lsheet *lo = &st->sh[F->sheet.v[g->lo]], *hi = &st->sh[F->sheet.v[g->hi]];
+		if (g->type == G_PAIR) {
+			memcpy(l->collapse + 4 * l->ncollapse++, lo->toward[1], 4 * sizeof(int32_t));
+			memcpy(l->collapse + 4 * l->ncollapse++, hi->toward[0], 4 * sizeof(int32_t));
+		} else {
+			memcpy(l->collapse + 4 * l->ncollapse++, lo->toward[g->type == G_CAPLO ? 0 : 1],
+			       4 * sizeof(int32_t));
+		}
+		memcpy(l->extract + 2 * l->nextract++, lo->seed, 2 * sizeof(int32_t));
+	}
+	return 0;
+}
+
+/* Candidate patterns of one family: start offset, gap inside a pair, gap between groups,
+ * optional cap groups at either end; then the prefix (or suffix) of groups whose removal
+ * comes closest to the target.  Returns the number of groups written to g. */
+static int pattern(int m, int start, int gin, int gout, int caplo, int caphi, struct group *g)
+{
+	int n = 0, pos = start;
+	if (caplo) {
+		int s = pos < 1 ? 1 : pos;
+		if (s > m - 1)
+			return 0;
+		g[n++] = (struct group){G_CAPLO, s, s};
+		pos = s + 1 + gout;
+	}
+	while (pos + 1 + gin <= m - 1) {
+		g[n++] = (struct group){G_PAIR, pos, pos + 1 + gin};
+		pos += 2 + gin + gout;
+	}
+	if (caphi && pos <= m - 2)
+		g[n++] = (struct group){G_CAPHI, pos, pos};
+	return n;
+}
+
+static size_t group_removal(const struct state *st, const struct lfamily *F, const struct group *g)
+{
+	size_t w = st->sh[F->sheet.v[g->lo]].ninner;
+	if (g->type == G_PAIR)
+		w += st->sh[F->sheet.v[g->hi]].ninner;
+	return w;
+}
+
+/* The run of groups [from, to) to keep: starting at one end, as many as bring the region
+ * coarsening closest to the target (ties: fewer). */
+static int best_run(const struct state *st, const struct lfamily *F, const struct group *g, int n,
+                    double budget, int from_end, int *first)
+{
+	double best = fabs(budget);
+	int bestk = 0;
+	double w = 0;
+	for (int k = 1; k <= n; k++) {
+		const struct group *x = from_end ? &g[n - k] : &g[k - 1];
+		w += (double)group_removal(st, F, x);
+		if (fabs(budget - w) < best - 1e-9)
+			best = fabs(budget - w), bestk = k;
+	}
+	*first = from_end ? n - bestk : 0;
+	return bestk;
+}
+
+static int same_groups(const struct cand *a, const struct cand *b)
+{
+	if (a->family != b->family || a->ngroups != b->ngroups)
+		return 0;
+	for (int i = 0; i < a->ngroups; i++)
+		if (a->g[i].type != b->g[i].type || a->g[i].lo != b->g[i].lo || a->g[i].hi != b->g[i].hi)
+			return 0;
+	return 1;
+}
+
+struct candlist {
+	struct cand *c;
+	size_t n, cap;
+};
+
+static int add_cand(struct candlist *cl, int family, const struct group *g, int n)
+{
+	if (n <= 0)
+		return 0;
+	struct cand c = {0};
+	c.family = family, c.ngroups = n;
+	c.g = malloc((size_t)n * sizeof *c.g);
+	if (!c.g)
+		return -1;
+	memcpy(c.g, g, (size_t)n * sizeof *g);
+	for (size_t i = 0; i < cl->n; i++)
+		if (same_groups(&cl->c[i], &c)) {
+			free(c.g);
+			return 0;
+		}
+	if (cl->n == cl->cap) {
+		size_t cap = cl->cap ? 2 * cl->cap : 64;
+		struct cand *p = realloc(cl->c, cap * sizeof *p);
+		if (!p) {
+			free(c.g);
+			return -1;
+		}
+		cl->c = p, cl->cap = cap;
+	}
+	cl->c[cl->n++] = c;
+	return 0;
+}
+
+/* Woodbury's greedy loop (ALGORITHMS.md 1.3): repeatedly take the sheet whose bordering
+ * sheets have the largest minimum f_shape, within the family of the first choice, while the
+ * removal stays within the target; drop it and its neighbours from the pool; pair in order. */
+static int woodbury(struct state *st, double budget, int only_family, struct candlist *cl)
+{
+	size_t n = st->nsheets;
+	uint8_t *avail = calloc(n + 1, 1);
+	int32_t *chosen = malloc((n + 1) * sizeof *chosen);
+	struct group *g = malloc((n + 1) * sizeof *g);
+	if (!avail || !chosen || !g) {
+		free(avail);
+		free(chosen);
+		free(g);
+		return -1;
+	}
+	for (size_t s = 0; s < n; s++) {
+		const struct lsheet *L = &st->sh[s];
+		avail[s] = L->usable && L->family >= 0 && st->fam[L->family].usable &&
+		           (only_family < 0 || L->family == only_family) && (L->tvalid[0] || L->tvalid[1]);
+	}
+	int fam = -1, nchosen = 0;
+	double removed = 0;
+	for (;;) {
+		int32_t best = -1;
+		double bq = -1;
+		for (size_t s = 0; s < n; s++) {
+			if (!avail[s] || (fam >= 0 && st->sh[s].family != fam))
+				continue;
+			double q = bordering_q(st, &st->fam[st->sh[s].family], st->sh[s].pos);
+			if (q > bq)
+				bq = q, best = (int32_t)s;
+		}
+		if (best < 0 || removed + (double)st->sh[best].ninner > budget + 1e-9)
+			break;
+		removed += (double)st->sh[best].ninner;
+		fam = st->sh[best].family;
+		const struct lfamily *F = &st->fam[fam];
+		int p = st->sh[best].pos;
+		chosen[nchosen++] = p;
+		avail[best] = 0;
+		if (p > 0)
+			avail[F->sheet.v[p - 1]] = 0;
+		if ((size_t)p + 1 < F->sheet.n)
+			avail[F->sheet.v[p + 1]] = 0;
+	}
+	int ng = 0, rc = 0;
+	if (nchosen) {
+		/* Sort positions, pair in order; an odd one out goes to a cap when a band is left
+		 * between it and the cap, else it is dropped (the worst-bordered end). */
+		for (int i = 1; i < nchosen; i++)
+			for (int j = i; j > 0 && chosen[j - 1] > chosen[j]; j--) {
+				int32_t t = chosen[j];
+				chosen[j] = chosen[j - 1], chosen[j - 1] = t;
+			}
+		const struct lfamily *F = &st->fam[fam];
+		int mlast = (int)F->sheet.n - 1, i0 = 0, i1 = nchosen;
+		if (nchosen % 2) {
+			if (chosen[nchosen - 1] <= mlast - 1 && st->sh[F->sheet.v[chosen[nchosen - 1]]].tvalid[1]) {
+				i1 = nchosen - 1;
+			} else if (chosen[0] >= 1 && st->sh[F->sheet.v[chosen[0]]].tvalid[0]) {
+				g[ng++] = (struct group){G_CAPLO, chosen[0], chosen[0]};
+				i0 = 1;
+			} else {
+				i1 = nchosen - 1;
+			}
+		}
+		for (int i = i0; i + 1 < i1; i += 2)
+			g[ng++] = (struct group){G_PAIR, chosen[i], chosen[i + 1]};
+		if (nchosen % 2 && i1 == nchosen - 1 && chosen[nchosen - 1] <= mlast - 1 &&
+		    st->sh[F->sheet.v[chosen[nchosen - 1]]].tvalid[1])
+			g[ng++] = (struct group){G_CAPHI, chosen[nchosen - 1], chosen[nchosen - 1]};
+		rc = add_cand(cl, fam, g, ng);
+	}
+	free(avail);
+	free(chosen);
+	free(g);
+	return rc;
+}
+
+static int enumerate(struct state *st, double budget, int only_family, struct candlist *cl)
+{
+	for (size_t f = 0; f < st->nfam; f++) {
+		const struct lfamily *F = &st->fam[f];
+		if (!F->usable || (only_family >= 0 && (int)f != only_family))
+			continue;
+		int m = (int)F->sheet.n;
+		struct group *g = malloc(((size_t)m + 2) * sizeof *g);
+		if (!g)
+			return -1;
+		for (int start = 0; start <= 2; start++)
+			for (int gin = 1; gin <= 2; gin++)
+				for (int gout = 1; gout <= 2; gout++)
+					for (int caps = 0; caps < 4; caps++) {
+						int n = pattern(m, start, gin, gout, caps & 1, caps >> 1, g);
+						for (int end = 0; end < 2; end++) {
+							int first, k = best_run(st, F, g, n, budget, end, &first);
+							if (add_cand(cl, (int)f, g + first, k)) {
+								free(g);
+								return -1;
+							}
+						}
+					}
+		free(g);
+	}
+	return 0;
+}
+
+/* Lexicographic order of the --all criteria; returns <0 when a is better. */
+static int cand_cmp(const struct cand *a, const struct cand *b, double ratio, int use_pred)
+{
+	if (use_pred && a->pred.accepted != b->pred.accepted)
+		return a->pred.accepted ? -1 : 1;
+	int pa = a->net > 0, pb = b->net > 0;
+	if (pa != pb)
+		return pa ? -1 : 1;
+	long da = lround(100.0 * fabs(a->rc - ratio)), db = lround(100.0 * fabs(b->rc - ratio));
+	if (da != db)
+		return da < db ? -1 : 1;
+	if (use_pred && a->pred.irregular_interior != b->pred.irregular_interior)
+		return a->pred.irregular_interior < b->pred.irregular_interior ? -1 : 1;
+	if (fabs(a->q - b->q) > 1e-12)
+		return a->q > b->q ? -1 : 1;
+	if (fabs(a->net - b->net) > 1e-12)
+		return a->net > b->net ? -1 : 1;
+	return 0;
+}
+
+static void describe(const struct cand *c, char *buf, size_t len)
+{
+	size_t k = 0;
+	buf[0] = 0;
+	for (int i = 0; i < c->ngroups && k + 24 < len; i++) {
+		const struct group *g = &c->g[i];
+		int w;
+		if (g->type == G_PAIR)
+			w = snprintf(buf + k, len - k, "%s%d-%d", i ? " " : "", g->lo + 1, g->hi + 1);
+		else
+			w = snprintf(buf + k, len - k, "%s%c%d", i ? " " : "", g->type == G_CAPLO ? '-' : '+', g->lo + 1);
+		if (w < 0)
+			break;
+		k += (size_t)w;
+	}
+}
+
+/* ---------------------------------------------------------------- entry point */
+
+void hex_layout_defaults(struct hex_layout_opts *o)
+{
+	memset(o, 0, sizeof *o);
+	o->region_name = "region";
+	o->pillow_name = "pillow";
+	o->ratio = 0.5;
+	o->mode = HEX_LAYOUT_ALL;
+	o->family = -1;
+}
+
+struct fctx {
+	const struct hex_mesh *m;
+	const int32_t *hexes;
+	double *f;
+};
+
+static void fshape_chunk(void *ctx, size_t b, size_t e, size_t chunk)
+{
+	(void)chunk;
+	struct fctx *x = ctx;
+	for (size_t i = b; i < e; i++) {
+		double p[24];
+		struct hex_metrics mt;
+		hex_corners(x->m, x->hexes[i], p);
+		hex_metrics_compute(p, 0, &mt);
+		x->f[i] = mt.knupp_shape;
+	}
+}
+
+static void state_free(struct state *st)
+{
+	hex_adj_free(&st->a);
+	free(st->rmask);
+	free(st->pmask);
+	free(st->nr);
+	free(st->np);
+	free(st->mark);
+	free(st->rh.v);
+	imap_free(&st->rindex);
+	imap_free(&st->colpos);
+	free(st->rsheet);
+	for (size_t i = 0; i < st->nsheets; i++)
+		free(st->sh[i].local.v);
+	free(st->sh);
+	for (size_t i = 0; i < st->nfam; i++)
+		free(st->fam[i].sheet.v);
+	free(st->fam);
+}
+
+int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, struct hex_layout *l,
+                    struct hex_layout_report *r, struct hex_err *err)
+{
+	memset(l, 0, sizeof *l);
+	memset(r, 0, sizeof *r);
+	r->family = -1;
+	r->target = o->ratio;
+	if (!(o->ratio > 0 && o->ratio < 1))
+		return hex_err_set(err, HEX_EARG, "ratio %g: want 0 < ratio < 1", o->ratio);
+	init_face_perp();
+	struct state st;
+	memset(&st, 0, sizeof st);
+	st.m = m, st.err = err;
+	struct candlist cl = {0};
+	double *fsh = NULL;
+	int rc = HEX_OK;
+	const struct hex_section *cs = hex_mesh_find(m, HEX_SEC_COARSENING, NULL);
+	if (!cs || cs->type != HEX_I32 || cs->ncomp != 2 || cs->count < 1)
+		return hex_err_set(err, HEX_EDATA, "no coarsening section (i32x2): pillow the region first (hexpillow)");
+	if (cs->i32[0] <= 0 || cs->i32[1] <= 0)
+		return hex_err_set(err, HEX_EDATA, "coarsening section: counts %ld,%ld must be positive",
+		                   (long)cs->i32[0], (long)cs->i32[1]);
+	r->region_before = (size_t)cs->i32[0], r->mesh_before = (size_t)cs->i32[1];
+	if (!(st.rmask = hex_mesh_set_mask(m, o->region_name, err)) ||
+	    !(st.pmask = hex_mesh_set_mask(m, o->pillow_name, err))) {
+		rc = err->status;
+		goto out;
+	}
+	if ((rc = hex_adj_build(&st.a, m, err)))
+		goto out;
+	st.nr = calloc(m->nnodes + 1, 1);
+	st.np = calloc(m->nnodes + 1, 1);
+	st.mark = calloc(m->nnodes + 1, 1);
+	if (!st.nr || !st.np || !st.mark)
+		goto oom;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		if (st.rmask[h] && st.pmask[h]) {
+			rc = hex_err_set(err, HEX_EDATA, "hex %zu is in both sets %s and %s", h + 1, o->region_name,
+			                 o->pillow_name);
+			goto out;
+		}
+		if (st.rmask[h]) {
+			int added;
+			if (!imap_put(&st.rindex, (int64_t)h, (int32_t)st.rh.n, &added) || ivec_push(&st.rh, (int32_t)h))
+				goto oom;
+			for (int k = 0; k < 8; k++)
+				st.nr[m->hex[8 * h + k]] = 1;
+		}
+		if (st.pmask[h]) {
+			r->pillow_now++;
+			for (int k = 0; k < 8; k++)
+				st.np[m->hex[8 * h + k]] = 1;
+		}
+	}
+	r->region_now = st.rh.n, r->mesh_now = m->nhexes;
+	if (!st.rh.n) {
+		rc = hex_err_set(err, HEX_EDATA, "set %s is empty", o->region_name);
+		goto out;
+	}
+	if (!r->pillow_now) {
+		rc = hex_err_set(err, HEX_EDATA, "set %s is empty: pillow the region first (hexpillow)", o->pillow_name);
+		goto out;
+	}
+	/* Initial valences of the region: outside 3..5 means the predictor does not apply. */
+	struct hex_valence v;
+	if ((rc = hex_valence_count(m, &st.a, st.rmask, &v, err)))
+		goto out;
+	for (int k = 0; k < HEX_VALENCE_MAX; k++)
+		if (k < 3 || k > 5)
+			r->initial_bad += v.interior[k];
+	r->mode = o->mode;
+	if (o->mode == HEX_LAYOUT_ALL && r->initial_bad)
+		r->mode = HEX_LAYOUT_WOODBURY, r->fallback = 1;
+
+	st.rsheet = malloc((3 * st.rh.n + 1) * sizeof *st.rsheet);
+	fsh = malloc((st.rh.n + 1) * sizeof *fsh);
+	if (!st.rsheet || !fsh)
+		goto oom;
+	for (size_t i = 0; i < 3 * st.rh.n; i++)
+		st.rsheet[i] = -1;
+	if ((rc = find_sheets(&st)) || (rc = build_families(&st)))
+		goto out;
+	struct fctx fc = {m, st.rh.v, fsh};
+	if (hex_parallel_for(st.rh.n, fshape_chunk, &fc))
+		goto oom;
+	for (size_t ri = 0; ri < st.rh.n; ri++)
+		for (int c = 0; c < 3; c++)
+			if (st.rsheet[3 * ri + c] >= 0)
+				st.sh[st.rsheet[3 * ri + c]].fmin = fmin(st.sh[st.rsheet[3 * ri + c]].fmin, fsh[ri]);
+	for (size_t s = 0; s < st.nsheets; s++) {
+		const struct lsheet *L = &st.sh[s];
+		for (size_t i = 0; i < L->local.n; i++) {
+			int added;
+			if (st.pmask[L->local.v[i]] && !imap_put(&st.colpos, L->local.v[i], (int32_t)s, &added))
+				goto oom;
+		}
+	}
+	prepare_sheets(&st);
+	r->nsheets = st.nsheets;
+	for (size_t s = 0; s < st.nsheets; s++)
+		r->nusable += st.sh[s].usable && st.sh[s].family >= 0 && st.fam[st.sh[s].family].usable;
+	for (size_t f = 0; f < st.nfam; f++)
+		r->nfamilies += st.fam[f].usable;
+	if (o->family >= 0 && (size_t)o->family >= st.nfam) {
+		rc = hex_err_set(err, HEX_EARG, "family %d: the region has %zu", o->family + 1, st.nfam);
+		goto out;
+	}
+
+	double budget = o->ratio * (double)r->region_before - ((double)r->region_before - (double)r->region_now);
+	if (budget <= 0)
+		goto out; /* the target is reached already: an empty layout */
+	if (woodbury(&st, budget, o->family, &cl))
+		goto oom;
+	if (r->mode == HEX_LAYOUT_ALL && enumerate(&st, budget, o->family, &cl))
+		goto oom;
+	r->ncandidates = cl.n;
+	int use_pred = r->mode == HEX_LAYOUT_ALL && o->predict;
+	for (size_t i = 0; i < cl.n; i++) {
+		struct cand *c = &cl.c[i];
+		int e = eval_cand(&st, c, r);
+		if (e == -2)
+			goto oom;
+		if (!c->valid || !use_pred)
+			continue;
+		struct hex_layout cl_l;
+		if (to_layout(&st, c, &cl_l))
+			goto oom;
+		rc = o->predict(o->predict_ctx, m, &st.a, &cl_l, &c->pred, err);
+		hex_layout_free(&cl_l);
+		if (rc)
+			goto out;
+		c->predicted = 1;
+		r->npredicted++;
+	}
+	/* Woodbury mode: the greedy layout (candidate 0) as it is; ALL: the best valid one. */
+	int best = -1;
+	for (size_t i = 0; i < cl.n; i++) {
+		const struct cand *c = &cl.c[i];
+		if (!c->valid)
+			continue;
+		if (r->mode == HEX_LAYOUT_WOODBURY) {
+			best = (int)i;
+			break;
+		}
+		if (best < 0 || cand_cmp(c, &cl.c[best], o->ratio, use_pred) < 0)
+			best = (int)i;
+	}
+	if (best < 0) {
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "no coarsening layout: %zu sheets cross the region, %zu usable in %zu families; "
+		                 "none can be paired with a band between (enlarge the region or lower --ratio)",
+		                 r->nsheets, r->nusable, r->nfamilies);
+		goto out;
+	}
+	const struct cand *c = &cl.c[best];
+	if (use_pred && !c->pred.accepted) {
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "every one of %zu candidate layouts is rejected by the valence prediction (best: %zu edges fail)",
+		                 r->npredicted, c->pred.rejected_edges);
+		goto out;
+	}
+	if (!(c->net > 0)) {
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "region too small: the best layout removes %zu hexes but the pillow added %zu "
+		                 "(net coarsening %.3f); enlarge the region",
+		                 c->mesh_removed, r->pillow_now, c->net);
+		goto out;
+	}
+	if (to_layout(&st, c, l))
+		goto oom;
+	r->family = c->family;
+	r->family_size = st.fam[c->family].sheet.n;
+	for (int i = 0; i < c->ngroups; i++)
+		r->npairs += c->g[i].type == G_PAIR, r->ncaps += c->g[i].type != G_PAIR;
+	r->region_removed = c->region_removed, r->mesh_removed = c->mesh_removed;
+	r->region_coarsening = c->rc, r->net_coarsening = c->net, r->woodbury_q = c->q;
+	r->predicted = c->predicted, r->prediction = c->pred;
+	describe(c, r->groups, sizeof r->groups);
+	goto out;
+oom:
+	rc = nomem(&st);
+out:
+	if (r->family < 0) {
+		r->region_coarsening = 1.0 - (double)r->region_now / (double)(r->region_before ? r->region_before : 1);
+		r->net_coarsening = ((double)r->mesh_before - (double)r->mesh_now) / (double)(r->region_before ? r->region_before : 1);
+	}
+	for (size_t i = 0; i < cl.n; i++)
+		free(cl.c[i].g);
+	free(cl.c);
+	free(fsh);
+	state_free(&st);
+	return rc;
+}
