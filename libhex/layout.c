@@ -183,7 +183,7 @@ struct state {
 	struct lsheet *sh;
 	size_t nfam;
 	struct lfamily *fam;
-	struct imap colpos;     /* pillow hex -> sheet id whose column holds it */
+	struct imap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
 	struct hex_err *err;
 };
 
@@ -592,6 +592,11 @@ static double bordering_q(const struct state *st, const struct lfamily *F, int p
 	return q > 1.0 ? st->sh[F->sheet.v[p]].fmin : q;
 }
 
+static int64_t colkey(const struct state *st, int32_t h, int family)
+{
+	return (int64_t)h * (int64_t)(st->nfam + 1) + family;
+}
+
 /* Size of the pillow segment holding column of sheet at position p0, bounded by the
  * selected columns (sel[pos] != 0); -1 when it reaches a column outside [lo, hi]. */
 static long segment_size(struct state *st, const struct lfamily *F, const uint8_t *sel, int p0, int lo,
@@ -611,8 +616,8 @@ static long segment_size(struct state *st, const struct lfamily *F, const uint8_
 	}
 	for (size_t qi = 0; qi < queue->n; qi++) {
 		int32_t x = queue->v[qi];
-		int32_t owner = imap_get(&st->colpos, x);
-		if (owner >= 0 && st->sh[owner].family == s0->family) {
+		int32_t owner = imap_get(&st->colpos, colkey(st, x, s0->family));
+		if (owner >= 0) {
 			int op = st->sh[owner].pos;
 			if (op < lo || op > hi)
 				return -1;
@@ -621,8 +626,8 @@ static long segment_size(struct state *st, const struct lfamily *F, const uint8_
 			int32_t y = hex_adj_neighbor(&st->a, x, f);
 			if (y < 0 || !st->pmask[y])
 				continue;
-			int32_t oy = imap_get(&st->colpos, y);
-			if (oy >= 0 && st->sh[oy].family == s0->family && sel[st->sh[oy].pos])
+			int32_t oy = imap_get(&st->colpos, colkey(st, y, s0->family));
+			if (oy >= 0 && sel[st->sh[oy].pos])
 				continue;
 			if (!imap_put(seen, y, 0, &added))
 				return -2;
@@ -1107,7 +1112,8 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		const struct lsheet *L = &st.sh[s];
 		for (size_t i = 0; i < L->local.n; i++) {
 			int added;
-			if (st.pmask[L->local.v[i]] && !imap_put(&st.colpos, L->local.v[i], (int32_t)s, &added))
+			if (L->family >= 0 && st.pmask[L->local.v[i]] &&
+			    !imap_put(&st.colpos, colkey(&st, L->local.v[i], L->family), (int32_t)s, &added))
 				goto oom;
 		}
 	}

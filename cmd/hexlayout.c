@@ -1,0 +1,115 @@
+/* hexlayout - find a localized coarsening layout for a pillowed region and write it into the
+ * stream (collapse and extract sections) for hexpredict, hexcollapse and hexextract. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "common.h"
+
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: hexlayout [--ratio R] [--all | --woodbury] [--family K] [--set NAME] [--pillow NAME]\n"
+	           "                 [--no-predict] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
+}
+
+static const struct opt opts[] = {
+	{"ratio", 0, 1, 'r'}, {"all", 0, 0, 'A'}, {"woodbury", 0, 0, 'W'}, {"family", 0, 1, 'f'},
+	{"set", 0, 1, 's'}, {"pillow", 0, 1, 'p'}, {"no-predict", 0, 0, 'N'}, {"json", 0, 0, 'j'},
+	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
+	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
+
+static void print_json(FILE *f, const struct hex_layout_report *r, const struct hex_layout *l)
+{
+	fprintf(f, "{\"mode\":\"%s\",\"fallback\":%s,\"initial_bad\":%zu,\"target\":%.6g,",
+	        r->mode == HEX_LAYOUT_ALL ? "all" : "woodbury", r->fallback ? "true" : "false", r->initial_bad,
+	        r->target);
+	fprintf(f, "\"region_before\":%zu,\"mesh_before\":%zu,\"region_now\":%zu,\"pillow_now\":%zu,\"mesh_now\":%zu,",
+	        r->region_before, r->mesh_before, r->region_now, r->pillow_now, r->mesh_now);
+	fprintf(f, "\"sheets\":%zu,\"usable\":%zu,\"families\":%zu,\"candidates\":%zu,\"predicted\":%zu,",
+	        r->nsheets, r->nusable, r->nfamilies, r->ncandidates, r->npredicted);
+	fprintf(f, "\"family\":%d,\"family_size\":%zu,\"pairs\":%zu,\"caps\":%zu,\"groups\":\"%s\",", r->family + 1,
+	        r->family_size, r->npairs, r->ncaps, r->groups);
+	fprintf(f, "\"collapses\":%zu,\"extractions\":%zu,\"region_removed\":%zu,\"mesh_removed\":%zu,",
+	        l->ncollapse, l->nextract, r->region_removed, r->mesh_removed);
+	fprintf(f, "\"region_coarsening\":%.6f,\"net_coarsening\":%.6f,\"woodbury_q\":%.6f,", r->region_coarsening,
+	        r->net_coarsening, r->woodbury_q > 1 ? 0.0 : r->woodbury_q);
+	fprintf(f, "\"prediction\":");
+	if (r->predicted)
+		fprintf(f, "{\"accepted\":%s,\"rejected_edges\":%zu,\"irregular_interior\":%zu,\"hexes_after\":%zu}}\n",
+		        r->prediction.accepted ? "true" : "false", r->prediction.rejected_edges,
+		        r->prediction.irregular_interior, r->prediction.nhexes_after);
+	else
+		fprintf(f, "null}\n");
+}
+
+int main(int argc, char **argv)
+{
+	tool_init("hexlayout");
+	struct {
+		double ratio;       /* --ratio R: target region coarsening, default 0.5 */
+		int mode;           /* --all (default) / --woodbury */
+		int nmodes;         /* how many of --all / --woodbury were given */
+		long family;        /* --family K (1-based), default 0 = any */
+		const char *region; /* --set NAME, default "region" */
+		const char *pillow; /* --pillow NAME, default "pillow" */
+		int predict;        /* --no-predict turns the valence predictor off in --all */
+		int json;           /* --json: print the report instead of the stream */
+		int verbose;        /* -v: one report line on stderr */
+		int variant;        /* -a / -b, default the input's */
+		const char *out;    /* -o FILE, default stdout */
+	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 0, 0, -1, NULL};
+	struct optstate st = {argc, argv, 1, NULL};
+	for (int c; (c = opt_next(&st, opts, usage));) {
+		switch (c) {
+		case 'r': o.ratio = parse_double(st.arg, "ratio"); break;
+		case 'A': o.mode = HEX_LAYOUT_ALL; o.nmodes++; break;
+		case 'W': o.mode = HEX_LAYOUT_WOODBURY; o.nmodes++; break;
+		case 'f': o.family = parse_long(st.arg, "family", 1, 1000000); break;
+		case 's': o.region = st.arg; break;
+		case 'p': o.pillow = st.arg; break;
+		case 'N': o.predict = 0; break;
+		case 'j': o.json = 1; break;
+		case 'v': o.verbose = 1; break;
+		case 'a': o.variant = HEX_TEXT_VARIANT; break;
+		case 'b': o.variant = HEX_BINARY_VARIANT; break;
+		case 'o': o.out = st.arg; break;
+		case 'h': usage(stdout); return EXIT_OK;
+		case 'V': printf("hexlayout %s\n", hex_version()); return EXIT_OK;
+		}
+	}
+	if (st.ind + 1 < st.argc)
+		die(EXIT_USAGE, "unexpected operand '%s'", st.argv[st.ind + 1]);
+	if (o.nmodes > 1)
+		die(EXIT_USAGE, "--all and --woodbury conflict");
+	if (!(o.ratio > 0 && o.ratio < 1))
+		die(EXIT_USAGE, "bad ratio %g (want 0 < R < 1)", o.ratio);
+	if (o.json && (o.out || o.variant >= 0))
+		die(EXIT_USAGE, "--json prints a report: -o, -a and -b do not apply");
+	struct hex_mesh *m = read_input(st.ind < st.argc ? st.argv[st.ind] : NULL);
+	struct hex_layout_opts lo;
+	hex_layout_defaults(&lo);
+	lo.ratio = o.ratio, lo.mode = o.mode, lo.family = (int)o.family - 1;
+	lo.region_name = o.region, lo.pillow_name = o.pillow;
+	(void)o.predict; /* the predictor is wired in once hexpredict's library part lands */
+	struct hex_layout l;
+	struct hex_layout_report r;
+	struct hex_err err = {0};
+	if (hex_layout_find(m, &lo, &l, &r, &err))
+		die_err(&err);
+	if (o.verbose)
+		fprintf(stderr,
+		        "hexlayout: %s: family %d of %zu, groups %s: removes %zu region and %zu mesh hexes; "
+		        "region coarsening %.4f, net %.4f (target %.4f)\n",
+		        r.mode == HEX_LAYOUT_ALL ? "all" : "woodbury", r.family + 1, r.nfamilies, r.groups[0] ? r.groups : "-",
+		        r.region_removed, r.mesh_removed, r.region_coarsening, r.net_coarsening, r.target);
+	if (o.json) {
+		print_json(stdout, &r, &l);
+		finish_stdout();
+	} else {
+		if (hex_layout_to_mesh(m, &l, &err) || hex_mesh_add_history(m, "hexlayout", argc, argv))
+			die_err(&err);
+		write_output(m, output_variant(o.variant, m), o.out);
+	}
+	hex_layout_free(&l);
+	hex_mesh_free(m);
+	return EXIT_OK;
+}
