@@ -355,6 +355,15 @@ static int find_sheets(struct state *st)
 			for (size_t i = 0; i < col.nhexes && L->usable; i++)
 				if (!st->pmask[col.hexes[i]])
 					L->usable = 0, L->why = "its column leaves the pillow";
+			/* A column running along the mesh boundary (boundary faces besides the two end
+			 * sections of an open column) would merge interior nodes onto the surface and
+			 * flatten the hexes outside it: found by experiment, see hexlayout(1). */
+			size_t nb = 0;
+			for (size_t i = 0; i < col.nhexes && L->usable; i++)
+				for (int f = 0; f < 6; f++)
+					nb += hex_adj_neighbor(&st->a, col.hexes[i], f) == -1;
+			if (L->usable && nb > (col.ring ? 0u : 2u))
+				L->usable = 0, L->why = "its pillow column runs along the mesh boundary";
 			hex_column_free(&col);
 		}
 	}
