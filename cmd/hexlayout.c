@@ -34,9 +34,9 @@ static void print_json(FILE *f, const struct hex_layout_report *r, const struct 
 	        r->net_coarsening, r->woodbury_q > 1 ? 0.0 : r->woodbury_q);
 	fprintf(f, "\"prediction\":");
 	if (r->predicted)
-		fprintf(f, "{\"accepted\":%s,\"rejected_edges\":%zu,\"irregular_interior\":%zu,\"hexes_after\":%zu}}\n",
-		        r->prediction.accepted ? "true" : "false", r->prediction.rejected_edges,
-		        r->prediction.irregular_interior, r->prediction.nhexes_after);
+		fprintf(f, "{\"accepted\":%s,\"rejected_edges\":%zu,\"problems\":%zu,\"irregular_interior\":%zu}}\n",
+		        r->prediction.accepted ? "true" : "false", r->prediction.rejected_edges, r->prediction.problems,
+		        r->prediction.irregular_interior);
 	else
 		fprintf(f, "null}\n");
 }
@@ -89,7 +89,7 @@ int main(int argc, char **argv)
 	hex_layout_defaults(&lo);
 	lo.ratio = o.ratio, lo.mode = o.mode, lo.family = (int)o.family - 1;
 	lo.region_name = o.region, lo.pillow_name = o.pillow;
-	(void)o.predict; /* the predictor is wired in once hexpredict's library part lands */
+	lo.predict = o.predict;
 	struct hex_layout l;
 	struct hex_layout_report r;
 	struct hex_err err = {0};

@@ -413,21 +413,59 @@ int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 
 /* ------------------------------------------------------------------ prediction and layout */
 
+/* Edge-valence prediction of a layout without changing the mesh (hexpredict).  Every step is
+ * found on the image mesh of the earlier ones (a virtual node union-find plus removed hexes),
+ * so the cost is proportional to the touched edges plus one adjacency build. */
+#define HEX_SEC_PREDICTION "prediction"               /* edge i32x5: a, b, faces, hexes, boundary */
+#define HEX_SEC_PREDICTED_VALENCE "predicted_valence" /* global i32x3: class, valence, count */
+#define HEX_BAND_LO_DEFAULT 72.0   /* boundary edges: material angle per hex, degrees */
+#define HEX_BAND_HI_DEFAULT 120.0
+struct hex_predict_opts {
+	int interior_lo, interior_hi; /* accepted interior valence, default 3..5 */
+	double band_lo, band_hi;      /* accepted boundary angle per hex (dihedral / hexes) */
+};
+void hex_predict_defaults(struct hex_predict_opts *o);
+
+/* One edge the layout touches, named by the pre-layout ids of its merged end nodes (the
+ * lowest id of each merged group, which the renumbering tools map onto the surviving node). */
+struct hex_pred_edge {
+	int32_t a, b;
+	int faces, hexes, boundary; /* exact prediction (merge map, ALGORITHMS 3.5) */
+	int before_faces, before_hexes; /* of the one edge it comes from, -1 when merged */
+	int thesis_faces;           /* equations 3-1..3-3 in sequence, -1 where undefined */
+	int merged;                 /* results from merging two or more edges */
+	double angle;               /* boundary: material dihedral angle (degrees), else 0 */
+	int bad;                    /* fails the acceptance test */
+};
+struct hex_prediction {
+	size_t nedges;
+	struct hex_pred_edge *edges; /* ascending (a, b) */
+	struct hex_valence before, after; /* whole-mesh histograms, hex_valence_count binning */
+	size_t rejected;      /* edges failing the acceptance test */
+	size_t disagreements; /* thesis formula != exact, where the formula is defined */
+	size_t thesis_undefined;
+	size_t doublets, pinches, groups, invalid; /* predicted problems (invalid: everything else) */
+	int accepted;
+	char msg[512];        /* first problem or rejected edge, 1-based ids */
+};
+int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const struct hex_predict_opts *o,
+                struct hex_prediction *p, struct hex_err *err);
+void hex_prediction_free(struct hex_prediction *p);
+/* Replace the prediction sections: every edge whose valence changes or that results from a
+ * merge or whose end nodes were renamed by a merge, and the predicted whole-mesh histogram. */
+int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, struct hex_err *err);
+
 /* Coarsening layout search (hexlayout): Woodbury's localized coarsening for a pillowed region.
  * One pass uses one family of mutually non-intersecting internal sheets (one "direction");
  * several directions are several passes, each with its own pillow. */
 
-/* What a predictor says about a candidate layout (filled by hex_layout_predict_fn). */
+/* What the valence prediction (hex_predict) says about a candidate layout. */
 struct hex_layout_prediction {
-	int accepted;              /* every interior edge 3..5, boundary edges acceptable, valid */
-	size_t rejected_edges;     /* edges that fail the acceptance test (0 when accepted) */
-	size_t irregular_interior; /* accepted interior edges with a valence other than 4 */
-	size_t nhexes_after;       /* predicted hex count of the mesh after the layout */
+	int accepted;              /* every touched interior edge 3..5, boundary edges in band, valid */
+	size_t rejected_edges;     /* touched edges failing the acceptance test */
+	size_t problems;           /* predicted doublets, pinches, merge groups and invalid hexes */
+	size_t irregular_interior; /* touched interior edges with a valence other than 4 */
 };
-/* A predictor: evaluate layout l on mesh m (adjacency a) without changing either. */
-typedef int (*hex_layout_predict_fn)(void *ctx, const struct hex_mesh *m, const struct hex_adj *a,
-                                     const struct hex_layout *l, struct hex_layout_prediction *p,
-                                     struct hex_err *err);
 
 enum hex_layout_mode {
 	HEX_LAYOUT_WOODBURY = 0, /* greedy: argmax of the bordering-sheet minimum f_shape */
@@ -440,8 +478,9 @@ struct hex_layout_opts {
 	double ratio;                /* target region coarsening, 0 < ratio < 1, default 0.5 */
 	int mode;                    /* enum hex_layout_mode, default HEX_LAYOUT_ALL */
 	int family;                  /* -1 (default): any family, else only family k (0-based) */
-	hex_layout_predict_fn predict; /* NULL: candidates are scored without valence prediction */
-	void *predict_ctx;
+	int predict;                 /* 1 (default): score --all candidates by hex_predict on the
+	                                region, the pillow and two rings of hexes around them */
+	const struct hex_predict_opts *popts; /* acceptance bands, NULL: hex_predict_defaults */
 };
 void hex_layout_defaults(struct hex_layout_opts *o);
 

@@ -977,6 +977,128 @@ static void describe(const struct cand *c, char *buf, size_t len)
 	}
 }
 
+/* ---------------------------------------------------------------- local prediction */
+
+/* The predictor works on a copy of R, P and two rings of hexes around them: every edge a
+ * layout touches has all its hexes and faces in the first ring (merged nodes lie on R or P
+ * hexes), and every edge of those hexes has all of its in the second, so hex and face counts
+ * and boundary status are the mesh's own.  Built once; each candidate then costs its
+ * touched edges, not the mesh. */
+struct local {
+	struct hex_mesh *m;
+	struct imap node; /* global node -> local */
+};
+
+static int cmp_i32v(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+static int local_build(struct state *st, struct local *L)
+{
+	const struct hex_mesh *m = st->m;
+	struct imap hx = {0};
+	struct ivec hv = {0}, nv = {0};
+	int added, rc = -1;
+	memset(L, 0, sizeof *L);
+	for (size_t h = 0; h < m->nhexes; h++) /* the masks are mesh-sized already */
+		if ((st->rmask[h] || st->pmask[h]) && (!imap_put(&hx, (int64_t)h, 0, &added) || ivec_push(&hv, (int32_t)h)))
+			goto out;
+	for (int ring = 0; ring < 2; ring++) {
+		size_t n0 = hv.n;
+		for (size_t i = 0; i < n0; i++)
+			for (int k = 0; k < 8; k++) {
+				int32_t v = m->hex[8 * (size_t)hv.v[i] + k];
+				for (int32_t j = st->a.off[v]; j < st->a.off[v + 1]; j++) {
+					int32_t h = st->a.list[j];
+					if (!imap_put(&hx, h, 0, &added))
+						goto out;
+					if (added && ivec_push(&hv, h))
+						goto out;
+				}
+			}
+	}
+	qsort(hv.v, hv.n, sizeof *hv.v, cmp_i32v);
+	for (size_t i = 0; i < hv.n; i++)
+		for (int k = 0; k < 8; k++) {
+			int32_t v = m->hex[8 * (size_t)hv.v[i] + k];
+			if (!imap_put(&L->node, v, 0, &added))
+				goto out;
+			if (added && ivec_push(&nv, v))
+				goto out;
+		}
+	qsort(nv.v, nv.n, sizeof *nv.v, cmp_i32v);
+	if (!(L->m = hex_mesh_new()) || hex_mesh_reserve(L->m, nv.n, hv.n))
+		goto out;
+	for (size_t i = 0; i < nv.n; i++) {
+		*imap_put(&L->node, nv.v[i], 0, &added) = (int32_t)i;
+		const double *x = m->xyz + 3 * (size_t)nv.v[i];
+		if (hex_mesh_add_node(L->m, x[0], x[1], x[2]) < 0)
+			goto out;
+	}
+	for (size_t i = 0; i < hv.n; i++) {
+		int32_t q[8];
+		for (int k = 0; k < 8; k++)
+			q[k] = imap_get(&L->node, m->hex[8 * (size_t)hv.v[i] + k]);
+		if (hex_mesh_add_hex(L->m, q) < 0)
+			goto out;
+	}
+	const struct hex_section *g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+	if (g && g->attach == HEX_ATTACH_NODE && g->type == HEX_I32 && g->count == m->nnodes) {
+		struct hex_section *lg = hex_mesh_add_section(L->m, HEX_SEC_GEOMETRY, g->name, HEX_ATTACH_NODE, HEX_I32,
+		                                              g->ncomp, nv.n);
+		if (!lg)
+			goto out;
+		for (size_t i = 0; i < nv.n; i++)
+			memcpy(lg->i32 + (size_t)g->ncomp * i, g->i32 + (size_t)g->ncomp * (size_t)nv.v[i],
+			       (size_t)g->ncomp * sizeof(int32_t));
+	}
+	rc = 0;
+out:
+	imap_free(&hx);
+	free(hv.v);
+	free(nv.v);
+	return rc;
+}
+
+static void local_free(struct local *L)
+{
+	hex_mesh_free(L->m);
+	imap_free(&L->node);
+}
+
+static int local_predict(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
+                         struct hex_layout_prediction *out, struct hex_err *err)
+{
+	struct hex_layout l = *gl;
+	int32_t *c = malloc((4 * l.ncollapse + 1) * sizeof *c), *e = malloc((2 * l.nextract + 1) * sizeof *e);
+	if (!c || !e) {
+		free(c);
+		free(e);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory predicting a layout");
+	}
+	for (size_t i = 0; i < 4 * l.ncollapse; i++)
+		c[i] = imap_get(&L->node, gl->collapse[i]);
+	for (size_t i = 0; i < 2 * l.nextract; i++)
+		e[i] = imap_get(&L->node, gl->extract[i]);
+	l.collapse = c, l.extract = e;
+	struct hex_prediction p;
+	int rc = hex_predict(L->m, &l, po, &p, err);
+	free(c);
+	free(e);
+	if (rc)
+		return rc;
+	memset(out, 0, sizeof *out);
+	out->accepted = p.accepted;
+	out->rejected_edges = p.rejected;
+	out->problems = p.doublets + p.pinches + p.groups + p.invalid;
+	for (size_t i = 0; i < p.nedges; i++)
+		out->irregular_interior += !p.edges[i].boundary && p.edges[i].faces != 4;
+	hex_prediction_free(&p);
+	return HEX_OK;
+}
+
 /* ---------------------------------------------------------------- entry point */
 
 void hex_layout_defaults(struct hex_layout_opts *o)
@@ -987,6 +1109,7 @@ void hex_layout_defaults(struct hex_layout_opts *o)
 	o->ratio = 0.5;
 	o->mode = HEX_LAYOUT_ALL;
 	o->family = -1;
+	o->predict = 1;
 }
 
 struct fctx {
@@ -1042,6 +1165,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	memset(&st, 0, sizeof st);
 	st.m = m, st.err = err;
 	struct candlist cl = {0};
+	struct local loc = {0};
 	double *fsh = NULL;
 	int rc = HEX_OK;
 	const struct hex_section *cs = hex_mesh_find(m, HEX_SEC_COARSENING, NULL);
@@ -1146,6 +1270,10 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		goto oom;
 	r->ncandidates = cl.n;
 	int use_pred = r->mode == HEX_LAYOUT_ALL && o->predict;
+	struct hex_predict_opts pdef;
+	hex_predict_defaults(&pdef);
+	if (use_pred && local_build(&st, &loc))
+		goto oom;
 	for (size_t i = 0; i < cl.n; i++) {
 		struct cand *c = &cl.c[i];
 		int e = eval_cand(&st, c, r);
@@ -1156,7 +1284,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		struct hex_layout cl_l;
 		if (to_layout(&st, c, &cl_l))
 			goto oom;
-		rc = o->predict(o->predict_ctx, m, &st.a, &cl_l, &c->pred, err);
+		rc = local_predict(&loc, &cl_l, o->popts ? o->popts : &pdef, &c->pred, err);
 		hex_layout_free(&cl_l);
 		if (rc)
 			goto out;
@@ -1219,6 +1347,7 @@ out:
 		free(cl.c[i].g);
 	free(cl.c);
 	free(fsh);
+	local_free(&loc);
 	state_free(&st);
 	return rc;
 }
