@@ -26,8 +26,8 @@ static void print_json(FILE *f, const struct hex_layout_report *r, const struct 
 	        r->region_before, r->mesh_before, r->region_now, r->pillow_now, r->mesh_now);
 	fprintf(f, "\"sheets\":%zu,\"usable\":%zu,\"families\":%zu,\"candidates\":%zu,\"predicted\":%zu,",
 	        r->nsheets, r->nusable, r->nfamilies, r->ncandidates, r->npredicted);
-	fprintf(f, "\"family\":%d,\"family_size\":%zu,\"pairs\":%zu,\"caps\":%zu,\"groups\":\"%s\",", r->family + 1,
-	        r->family_size, r->npairs, r->ncaps, r->groups);
+	fprintf(f, "\"family\":%d,\"family_size\":%zu,\"pairs\":%zu,\"caps\":%zu,\"groups\":\"%s\",\"family_sheets\":\"%s\",",
+	        r->family + 1, r->family_size, r->npairs, r->ncaps, r->groups, r->families);
 	fprintf(f, "\"collapses\":%zu,\"extractions\":%zu,\"region_removed\":%zu,\"mesh_removed\":%zu,",
 	        l->ncollapse, l->nextract, r->region_removed, r->mesh_removed);
 	fprintf(f, "\"region_coarsening\":%.6f,\"net_coarsening\":%.6f,\"woodbury_q\":%.6f,", r->region_coarsening,

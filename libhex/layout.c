@@ -141,8 +141,8 @@ struct lsheet {
 	size_t ninner, ncol;
 	int usable;
 	const char *why;       /* why not usable */
-	int32_t quad[4];       /* a column cross-section: q0-q1 inner S-edge, q3-q2 outer */
-	int32_t toward[2][4];  /* labelled collapse quads toward the previous / next sheet */
+	struct ivec cols;      /* a cross-section per column: q0-q1 inner S-edge, q3-q2 outer */
+	struct ivec toward[2]; /* the labelled collapse quads toward the previous / next sheet */
 	int tvalid[2];
 	int32_t seed[2];
 	double fmin;           /* min f_shape over its region hexes */
@@ -184,6 +184,8 @@ struct state {
 	size_t nfam;
 	struct lfamily *fam;
 	struct imap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
+	struct ivec ph;         /* pillow hexes ascending */
+	struct imap pindex;     /* pillow hex -> index into ph */
 	struct hex_err *err;
 };
 
@@ -234,7 +236,7 @@ static int sheet_class(const struct hex_mesh *m, int32_t h, const struct imap *e
 static int find_sheets(struct state *st)
 {
 	const struct hex_mesh *m = st->m;
-	struct imap es = {0};
+	struct imap es = {0}, cov = {0};
 	int rc = HEX_OK;
 	for (size_t ri = 0; ri < st->rh.n; ri++) {
 		int32_t h = st->rh.v[ri];
@@ -273,8 +275,6 @@ static int find_sheets(struct state *st)
 					rc = nomem(st);
 					goto out;
 				}
-			int32_t colhex = -1;
-			int colcls = -1;
 			for (size_t i = 0; i < s.nhexes; i++) {
 				int32_t x = s.hexes[i];
 				if (!st->rmask[x] && !st->pmask[x])
@@ -297,8 +297,6 @@ static int find_sheets(struct state *st)
 					st->rsheet[3 * (size_t)xi + cls] = id;
 				} else {
 					L->ncol++;
-					if (colhex < 0)
-						colhex = x, colcls = cls;
 				}
 			}
 			/* Seed: the first sheet edge inside R that no collapse touches. */
@@ -317,58 +315,80 @@ static int find_sheets(struct state *st)
 				L->usable = 0, L->why = "does not cross the pillow";
 				continue;
 			}
-			/* A cross-section of the column in its first pillow hex: a lateral face (2 nodes
-			 * inside, 2 outside) whose inside edge is a sheet edge. */
-			const int32_t *cn = m->hex + 8 * (size_t)colhex;
-			int got = 0;
-			for (int f = 0; f < 6 && !got; f++) {
-				int32_t q[4];
-				int in = 0;
-				for (int k = 0; k < 4; k++)
-					q[k] = cn[hex_face_nodes[f][k]], in += st->nr[q[k]] != 0;
-				if (in != 2)
+			/* Its columns on the pillow (one, or more where R meets the pillow on several
+			 * sides, as a slab does): from each pillow hex not yet covered, a cross-section is
+			 * a lateral face (2 nodes inside, 2 outside) whose inside edge is a sheet edge. */
+			imap_clear(&cov);
+			for (size_t i = 0; i < L->local.n && L->usable; i++) {
+				int32_t x = L->local.v[i];
+				if (!st->pmask[x] || imap_get(&cov, x) >= 0)
 					continue;
-				for (int k = 0; k < 4 && !got; k++) {
-					int32_t x = q[k], y = q[(k + 1) % 4];
-					if (!st->nr[x] || !st->nr[y])
+				int cls = sheet_class(m, x, &es);
+				const int32_t *cn = m->hex + 8 * (size_t)x;
+				int32_t quad[4];
+				int got = 0;
+				for (int f = 0; f < 6 && !got; f++) {
+					int32_t q[4];
+					int in = 0;
+					for (int k = 0; k < 4; k++)
+						q[k] = cn[hex_face_nodes[f][k]], in += st->nr[q[k]] != 0;
+					if (in != 2)
 						continue;
-					int le = hex_local_edge(cn, x, y);
-					if (le < 0 || hex_edge_class[le] != colcls)
-						break;
-					for (int j = 0; j < 4; j++)
-						L->quad[j] = q[(k + j) % 4];
-					got = 1;
+					for (int k = 0; k < 4 && !got; k++) {
+						int32_t u = q[k], v = q[(k + 1) % 4];
+						if (!st->nr[u] || !st->nr[v])
+							continue;
+						int le = hex_local_edge(cn, u, v);
+						if (le < 0 || hex_edge_class[le] != cls)
+							break;
+						for (int j = 0; j < 4; j++)
+							quad[j] = q[(k + j) % 4];
+						got = 1;
+					}
 				}
+				if (!got) {
+					L->usable = 0, L->why = "no column cross-section on the pillow";
+					break;
+				}
+				struct hex_column col;
+				rc = hex_column_find(m, &st->a, quad, &col, st->err);
+				if (rc)
+					goto out;
+				if (col.self_intersecting || col.self_touching)
+					L->usable = 0, L->why = "its pillow column is not simple";
+				for (size_t j = 0; j < col.nhexes && L->usable; j++) {
+					int added;
+					if (!st->pmask[col.hexes[j]])
+						L->usable = 0, L->why = "its column leaves the pillow";
+					else if (!imap_put(&cov, col.hexes[j], 0, &added)) {
+						hex_column_free(&col);
+						rc = nomem(st);
+						goto out;
+					}
+				}
+				/* A column running along the mesh boundary (boundary faces besides the two
+				 * end sections of an open column) would merge interior nodes onto the surface
+				 * and flatten the hexes outside it: found by experiment, see hexlayout(1). */
+				size_t nb = 0;
+				for (size_t j = 0; j < col.nhexes && L->usable; j++)
+					for (int f = 0; f < 6; f++)
+						nb += hex_adj_neighbor(&st->a, col.hexes[j], f) == -1;
+				if (L->usable && nb > (col.ring ? 0u : 2u))
+					L->usable = 0, L->why = "its pillow column runs along the mesh boundary";
+				hex_column_free(&col);
+				for (int j = 0; j < 4; j++)
+					if (ivec_push(&L->cols, quad[j])) {
+						rc = nomem(st);
+						goto out;
+					}
 			}
-			if (!got) {
-				L->usable = 0, L->why = "no column cross-section on the pillow";
-				continue;
-			}
-			struct hex_column col;
-			rc = hex_column_find(m, &st->a, L->quad, &col, st->err);
-			if (rc)
-				goto out;
-			if (col.self_intersecting || col.self_touching)
-				L->usable = 0, L->why = "its pillow column is not simple";
-			else if (col.nhexes != L->ncol)
-				L->usable = 0, L->why = "it meets the pillow in more than one column";
-			for (size_t i = 0; i < col.nhexes && L->usable; i++)
-				if (!st->pmask[col.hexes[i]])
-					L->usable = 0, L->why = "its column leaves the pillow";
-			/* A column running along the mesh boundary (boundary faces besides the two end
-			 * sections of an open column) would merge interior nodes onto the surface and
-			 * flatten the hexes outside it: found by experiment, see hexlayout(1). */
-			size_t nb = 0;
-			for (size_t i = 0; i < col.nhexes && L->usable; i++)
-				for (int f = 0; f < 6; f++)
-					nb += hex_adj_neighbor(&st->a, col.hexes[i], f) == -1;
-			if (L->usable && nb > (col.ring ? 0u : 2u))
-				L->usable = 0, L->why = "its pillow column runs along the mesh boundary";
-			hex_column_free(&col);
+			if (L->usable && cov.n != L->ncol)
+				L->usable = 0, L->why = "its pillow hexes are not whole columns";
 		}
 	}
 out:
 	imap_free(&es);
+	imap_free(&cov);
 	return rc;
 }
 
@@ -545,22 +565,28 @@ done:
 	return rc;
 }
 
-/* Label s's cross-section toward neighbour t: a = inner away, b = inner toward, c = outer
+/* Label s's cross-sections toward neighbour t: a = inner away, b = inner toward, c = outer
  * toward, d = outer away (cyclic), so that merging a with c joins s_inner to t's side. */
-static int label_toward(struct state *st, struct lsheet *s, const struct lsheet *t, int32_t out[4])
+static int label_toward(struct state *st, struct lsheet *s, const struct lsheet *t, struct ivec *out)
 {
 	const struct hex_mesh *m = st->m;
 	for (size_t i = 0; i < t->local.n; i++)
 		for (int k = 0; k < 8; k++)
 			st->mark[m->hex[8 * (size_t)t->local.v[i] + k]] = 1;
-	const int32_t *q = s->quad; /* q0-q1 inner, q1-q2 radial, q2-q3 outer, q3-q0 radial */
-	int ok = 0;
-	if (st->mark[q[1]] && st->mark[q[2]] && !st->mark[q[0]] && !st->mark[q[3]]) {
-		out[0] = q[0], out[1] = q[1], out[2] = q[2], out[3] = q[3];
-		ok = 1;
-	} else if (st->mark[q[0]] && st->mark[q[3]] && !st->mark[q[1]] && !st->mark[q[2]]) {
-		out[0] = q[1], out[1] = q[0], out[2] = q[3], out[3] = q[2];
-		ok = 1;
+	int ok = s->cols.n > 0;
+	out->n = 0;
+	for (size_t c = 0; c < s->cols.n && ok; c += 4) {
+		const int32_t *q = s->cols.v + c; /* q0-q1 inner, q1-q2 radial, q2-q3 outer, q3-q0 radial */
+		int32_t o[4];
+		if (st->mark[q[1]] && st->mark[q[2]] && !st->mark[q[0]] && !st->mark[q[3]])
+			o[0] = q[0], o[1] = q[1], o[2] = q[2], o[3] = q[3];
+		else if (st->mark[q[0]] && st->mark[q[3]] && !st->mark[q[1]] && !st->mark[q[2]])
+			o[0] = q[1], o[1] = q[0], o[2] = q[3], o[3] = q[2];
+		else
+			ok = 0;
+		for (int k = 0; k < 4 && ok; k++)
+			if (ivec_push(out, o[k]))
+				ok = -1;
 	}
 	for (size_t i = 0; i < t->local.n; i++)
 		for (int k = 0; k < 8; k++)
@@ -568,7 +594,7 @@ static int label_toward(struct state *st, struct lsheet *s, const struct lsheet 
 	return ok;
 }
 
-static void prepare_sheets(struct state *st)
+static int prepare_sheets(struct state *st)
 {
 	for (size_t f = 0; f < st->nfam; f++) {
 		struct lfamily *F = &st->fam[f];
@@ -579,13 +605,16 @@ static void prepare_sheets(struct state *st)
 			if (!s->usable)
 				continue;
 			if (p > 0)
-				s->tvalid[0] = label_toward(st, s, &st->sh[F->sheet.v[p - 1]], s->toward[0]);
+				s->tvalid[0] = label_toward(st, s, &st->sh[F->sheet.v[p - 1]], &s->toward[0]);
 			if (p + 1 < F->sheet.n)
-				s->tvalid[1] = label_toward(st, s, &st->sh[F->sheet.v[p + 1]], s->toward[1]);
+				s->tvalid[1] = label_toward(st, s, &st->sh[F->sheet.v[p + 1]], &s->toward[1]);
+			if (s->tvalid[0] < 0 || s->tvalid[1] < 0)
+				return -1;
 			if (s->seed[0] < 0)
 				s->usable = 0, s->why = "no seed edge inside the region";
 		}
 	}
+	return 0;
 }
 
 /* ---------------------------------------------------------------- candidates */
@@ -606,55 +635,82 @@ static int64_t colkey(const struct state *st, int32_t h, int family)
 	return (int64_t)h * (int64_t)(st->nfam + 1) + family;
 }
 
-/* Size of the pillow segment holding column of sheet at position p0, bounded by the
- * selected columns (sel[pos] != 0); -1 when it reaches a column outside [lo, hi]. */
-static long segment_size(struct state *st, const struct lfamily *F, const uint8_t *sel, int p0, int lo,
-                         int hi, struct imap *seen, struct ivec *queue)
+/* Components of the pillow without the selected columns of family F: label per pillow hex
+ * (index in st->ph), and per component its size and the lowest and highest family position
+ * of the columns it holds (-1 when none). */
+struct comps {
+	int32_t *label;
+	struct ivec size, lo, hi, queue;
+};
+
+static int label_components(struct state *st, int family, const uint8_t *sel, struct comps *c)
 {
-	imap_clear(seen);
-	queue->n = 0;
-	const struct lsheet *s0 = &st->sh[F->sheet.v[p0]];
-	int added;
-	for (size_t i = 0; i < s0->local.n; i++) {
-		int32_t x = s0->local.v[i];
-		if (!st->pmask[x])
+	size_t n = st->ph.n;
+	for (size_t i = 0; i < n; i++)
+		c->label[i] = -1;
+	c->size.n = c->lo.n = c->hi.n = 0;
+	for (size_t i0 = 0; i0 < n; i0++) {
+		int32_t h0 = st->ph.v[i0];
+		int32_t o0 = imap_get(&st->colpos, colkey(st, h0, family));
+		if (c->label[i0] >= 0 || (o0 >= 0 && sel[st->sh[o0].pos]))
 			continue;
-		if (!imap_put(seen, x, 0, &added) || ivec_push(queue, x))
-			return -2;
-		break;
-	}
-	for (size_t qi = 0; qi < queue->n; qi++) {
-		int32_t x = queue->v[qi];
-		int32_t owner = imap_get(&st->colpos, colkey(st, x, s0->family));
-		if (owner >= 0) {
-			int op = st->sh[owner].pos;
-			if (op < lo || op > hi)
-				return -1;
+		int32_t id = (int32_t)c->size.n;
+		if (ivec_push(&c->size, 0) || ivec_push(&c->lo, -1) || ivec_push(&c->hi, -1))
+			return -1;
+		c->queue.n = 0;
+		c->label[i0] = id;
+		if (ivec_push(&c->queue, h0))
+			return -1;
+		for (size_t qi = 0; qi < c->queue.n; qi++) {
+			int32_t x = c->queue.v[qi];
+			c->size.v[id]++;
+			int32_t ox = imap_get(&st->colpos, colkey(st, x, family));
+			if (ox >= 0) {
+				int p = st->sh[ox].pos;
+				if (c->lo.v[id] < 0 || p < c->lo.v[id])
+					c->lo.v[id] = p;
+				if (p > c->hi.v[id])
+					c->hi.v[id] = p;
+			}
+			for (int f = 0; f < 6; f++) {
+				int32_t y = hex_adj_neighbor(&st->a, x, f);
+				if (y < 0 || !st->pmask[y])
+					continue;
+				int32_t yi = imap_get(&st->pindex, y);
+				int32_t oy = imap_get(&st->colpos, colkey(st, y, family));
+				if (c->label[yi] >= 0 || (oy >= 0 && sel[st->sh[oy].pos]))
+					continue;
+				c->label[yi] = id;
+				if (ivec_push(&c->queue, y))
+					return -1;
+			}
 		}
-		for (int f = 0; f < 6; f++) {
-			int32_t y = hex_adj_neighbor(&st->a, x, f);
-			if (y < 0 || !st->pmask[y])
-				continue;
-			int32_t oy = imap_get(&st->colpos, colkey(st, y, s0->family));
-			if (oy >= 0 && sel[st->sh[oy].pos])
-				continue;
-			if (!imap_put(seen, y, 0, &added))
-				return -2;
-			if (added && ivec_push(queue, y))
-				return -2;
-		}
 	}
-	return (long)queue->n;
+	return 0;
+}
+
+/* The pillow hexes extracted with a group whose inner-joined side covers positions
+ * [ilo, ihi]: every component holding a column there; -1 when such a component also holds
+ * a column outside (the extraction sheet would leave the region). */
+static long group_band(const struct comps *c, int ilo, int ihi)
+{
+	long total = 0;
+	for (size_t k = 0; k < c->size.n; k++) {
+		if (c->lo.v[k] < 0 || c->hi.v[k] < ilo || c->lo.v[k] > ihi)
+			continue;
+		if (c->lo.v[k] < ilo || c->hi.v[k] > ihi)
+			return -1;
+		total += c->size.v[k];
+	}
+	return total;
 }
 
 /* Check and count a candidate: locality of every extraction sheet, labels, removed hexes. */
-static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_report *r)
+static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_report *r, struct comps *cc)
 {
 	const struct lfamily *F = &st->fam[c->family];
 	int m = (int)F->sheet.n;
 	uint8_t *sel = calloc((size_t)m + 1, 1);
-	struct imap seen = {0};
-	struct ivec queue = {0};
 	if (!sel)
 		return -2;
 	c->valid = 1, c->region_removed = 0, c->mesh_removed = 0, c->q = 2.0;
@@ -667,6 +723,10 @@ static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_r
 	for (int i = 0; i + 1 < m; i++)
 		if (sel[i] && sel[i + 1])
 			c->valid = 0; /* no band between two joined columns: doublets (ALGORITHMS.md 1.2) */
+	if (c->valid && label_components(st, c->family, sel, cc)) {
+		free(sel);
+		return -2;
+	}
 	for (int i = 0; i < c->ngroups && c->valid; i++) {
 		const struct group *g = &c->g[i];
 		const struct lsheet *lo = &st->sh[F->sheet.v[g->lo]], *hi = &st->sh[F->sheet.v[g->hi]];
@@ -676,7 +736,7 @@ static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_r
 				c->valid = 0;
 				break;
 			}
-			seg = segment_size(st, F, sel, g->lo + 1, g->lo + 1, g->hi - 1, &seen, &queue);
+			seg = group_band(cc, g->lo + 1, g->hi - 1);
 			c->region_removed += lo->ninner + hi->ninner;
 			c->mesh_removed += lo->ninner + hi->ninner + lo->ncol + hi->ncol;
 			c->q = fmin(c->q, fmin(bordering_q(st, F, g->lo), bordering_q(st, F, g->hi)));
@@ -686,26 +746,17 @@ static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_r
 				c->valid = 0;
 				break;
 			}
-			seg = lop ? segment_size(st, F, sel, g->lo - 1, 0, g->lo - 1, &seen, &queue)
-			          : segment_size(st, F, sel, g->lo + 1, g->lo + 1, m - 1, &seen, &queue);
+			seg = lop ? group_band(cc, 0, g->lo - 1) : group_band(cc, g->lo + 1, m - 1);
 			c->region_removed += lo->ninner;
 			c->mesh_removed += lo->ninner + lo->ncol;
 			c->q = fmin(c->q, bordering_q(st, F, g->lo));
 		}
-		if (seg == -2) {
-			free(sel);
-			imap_free(&seen);
-			free(queue.v);
-			return -2;
-		}
-		if (seg < 0)
+		if (seg <= 0)
 			c->valid = 0;
 		else
 			c->mesh_removed += (size_t)seg;
 	}
 	free(sel);
-	imap_free(&seen);
-	free(queue.v);
 	double r0 = (double)r->region_before;
 	c->rc = 1.0 - ((double)r->region_now - (double)c->region_removed) / r0;
 	c->net = ((double)r->mesh_before - ((double)r->mesh_now - (double)c->mesh_removed)) / r0;
@@ -717,8 +768,13 @@ static int to_layout(const struct state *st, const struct cand *c, struct hex_la
 	memset(l, 0, sizeof *l);
 	const struct lfamily *F = &st->fam[c->family];
 	size_t nc = 0, ne = 0;
-	for (int i = 0; i < c->ngroups; i++)
-		nc += c->g[i].type == G_PAIR ? 2 : 1, ne++;
+	for (int i = 0; i < c->ngroups; i++) {
+		const struct group *g = &c->g[i];
+		nc += st->sh[F->sheet.v[g->lo]].cols.n / 4;
+		if (g->type == G_PAIR)
+			nc += st->sh[F->sheet.v[g->hi]].cols.n / 4;
+		ne++;
+	}
 	l->collapse = malloc((4 * nc + 1) * sizeof *l->collapse);
 	l->extract = malloc((2 * ne + 1) * sizeof *l->extract);
 	if (!l->collapse || !l->extract) {
@@ -730,12 +786,12 @@ static int to_layout(const struct state *st, const struct cand *c, struct hex_la
 	for (int i = 0; i < c->ngroups; i++) {
 		const struct group *g = &c->g[i];
 		const struct lsheet *lo = &st->sh[F->sheet.v[g->lo]], *hi = &st->sh[F->sheet.v[g->hi]];
-		if (g->type == G_PAIR) {
-			memcpy(l->collapse + 4 * l->ncollapse++, lo->toward[1], 4 * sizeof(int32_t));
-			memcpy(l->collapse + 4 * l->ncollapse++, hi->toward[0], 4 * sizeof(int32_t));
-		} else {
-			memcpy(l->collapse + 4 * l->ncollapse++, lo->toward[g->type == G_CAPLO ? 0 : 1],
-			       4 * sizeof(int32_t));
+		const struct ivec *q1 = &lo->toward[g->type == G_CAPLO ? 0 : 1], *q2 = g->type == G_PAIR ? &hi->toward[0] : NULL;
+		memcpy(l->collapse + 4 * l->ncollapse, q1->v, q1->n * sizeof(int32_t));
+		l->ncollapse += q1->n / 4;
+		if (q2) {
+			memcpy(l->collapse + 4 * l->ncollapse, q2->v, q2->n * sizeof(int32_t));
+			l->ncollapse += q2->n / 4;
 		}
 		memcpy(l->extract + 2 * l->nextract++, lo->seed, 2 * sizeof(int32_t));
 	}
@@ -1142,9 +1198,15 @@ static void state_free(struct state *st)
 	free(st->rh.v);
 	imap_free(&st->rindex);
 	imap_free(&st->colpos);
+	imap_free(&st->pindex);
+	free(st->ph.v);
 	free(st->rsheet);
-	for (size_t i = 0; i < st->nsheets; i++)
+	for (size_t i = 0; i < st->nsheets; i++) {
 		free(st->sh[i].local.v);
+		free(st->sh[i].cols.v);
+		free(st->sh[i].toward[0].v);
+		free(st->sh[i].toward[1].v);
+	}
 	free(st->sh);
 	for (size_t i = 0; i < st->nfam; i++)
 		free(st->fam[i].sheet.v);
@@ -1166,6 +1228,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	st.m = m, st.err = err;
 	struct candlist cl = {0};
 	struct local loc = {0};
+	struct comps cc = {0};
 	double *fsh = NULL;
 	int rc = HEX_OK;
 	const struct hex_section *cs = hex_mesh_find(m, HEX_SEC_COARSENING, NULL);
@@ -1201,6 +1264,9 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 				st.nr[m->hex[8 * h + k]] = 1;
 		}
 		if (st.pmask[h]) {
+			int added;
+			if (!imap_put(&st.pindex, (int64_t)h, (int32_t)st.ph.n, &added) || ivec_push(&st.ph, (int32_t)h))
+				goto oom;
 			r->pillow_now++;
 			for (int k = 0; k < 8; k++)
 				st.np[m->hex[8 * h + k]] = 1;
@@ -1250,12 +1316,25 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 				goto oom;
 		}
 	}
-	prepare_sheets(&st);
+	if (prepare_sheets(&st))
+		goto oom;
 	r->nsheets = st.nsheets;
 	for (size_t s = 0; s < st.nsheets; s++)
 		r->nusable += st.sh[s].usable && st.sh[s].family >= 0 && st.fam[st.sh[s].family].usable;
-	for (size_t f = 0; f < st.nfam; f++)
-		r->nfamilies += st.fam[f].usable;
+	r->nfamilies = st.nfam;
+	{
+		size_t k = 0;
+		for (size_t f = 0; f < st.nfam && k + 24 < sizeof r->families; f++) {
+			size_t nu = 0;
+			for (size_t i = 0; i < st.fam[f].sheet.n; i++)
+				nu += st.sh[st.fam[f].sheet.v[i]].usable;
+			int w = snprintf(r->families + k, sizeof r->families - k, "%s%zu/%zu%s", f ? " " : "",
+			                 st.fam[f].sheet.n, nu, st.fam[f].usable ? "" : "*");
+			if (w < 0)
+				break;
+			k += (size_t)w;
+		}
+	}
 	if (o->family >= 0 && (size_t)o->family >= st.nfam) {
 		rc = hex_err_set(err, HEX_EARG, "family %d: the region has %zu", o->family + 1, st.nfam);
 		goto out;
@@ -1274,9 +1353,12 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	hex_predict_defaults(&pdef);
 	if (use_pred && local_build(&st, &loc))
 		goto oom;
+	cc.label = malloc((st.ph.n + 1) * sizeof *cc.label);
+	if (!cc.label)
+		goto oom;
 	for (size_t i = 0; i < cl.n; i++) {
 		struct cand *c = &cl.c[i];
-		int e = eval_cand(&st, c, r);
+		int e = eval_cand(&st, c, r, &cc);
 		if (e == -2)
 			goto oom;
 		if (!c->valid || !use_pred)
@@ -1347,6 +1429,11 @@ out:
 		free(cl.c[i].g);
 	free(cl.c);
 	free(fsh);
+	free(cc.label);
+	free(cc.size.v);
+	free(cc.lo.v);
+	free(cc.hi.v);
+	free(cc.queue.v);
 	local_free(&loc);
 	state_free(&st);
 	return rc;
