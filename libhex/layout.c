@@ -1356,22 +1356,35 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	cc.label = malloc((st.ph.n + 1) * sizeof *cc.label);
 	if (!cc.label)
 		goto oom;
-	for (size_t i = 0; i < cl.n; i++) {
-		struct cand *c = &cl.c[i];
-		int e = eval_cand(&st, c, r, &cc);
-		if (e == -2)
+	for (size_t i = 0; i < cl.n; i++)
+		if (eval_cand(&st, &cl.c[i], r, &cc) == -2)
 			goto oom;
-		if (!c->valid || !use_pred)
-			continue;
-		struct hex_layout cl_l;
-		if (to_layout(&st, c, &cl_l))
-			goto oom;
-		rc = local_predict(&loc, &cl_l, o->popts ? o->popts : &pdef, &c->pred, err);
-		hex_layout_free(&cl_l);
-		if (rc)
-			goto out;
-		c->predicted = 1;
-		r->npredicted++;
+	/* Predict bucket by bucket, best bucket first (net coarsening positive, then whole points
+	 * from the target: the criteria that rank above prediction-derived ones once a candidate
+	 * is accepted), and stop after the first bucket holding an accepted candidate: the choice
+	 * is the same as with every candidate predicted, at a fraction of the cost. */
+	for (long bucket = 0; use_pred && bucket <= 201; bucket++) {
+		int any = 0;
+		for (size_t i = 0; i < cl.n; i++) {
+			struct cand *c = &cl.c[i];
+			if (!c->valid || c->predicted)
+				continue;
+			long key = (c->net > 0 ? 0 : 101) + lround(100.0 * fabs(c->rc - o->ratio));
+			if (key != bucket)
+				continue;
+			struct hex_layout cl_l;
+			if (to_layout(&st, c, &cl_l))
+				goto oom;
+			rc = local_predict(&loc, &cl_l, o->popts ? o->popts : &pdef, &c->pred, err);
+			hex_layout_free(&cl_l);
+			if (rc)
+				goto out;
+			c->predicted = 1;
+			r->npredicted++;
+			any |= c->pred.accepted;
+		}
+		if (any)
+			break;
 	}
 	/* Woodbury mode: the greedy layout (candidate 0) as it is; ALL: the best valid one. */
 	int best = -1;
