@@ -81,50 +81,82 @@ static int sec_patch(struct section *s, int nu, int nv, patch_map map, const voi
 	return HEX_OK;
 }
 
-static const double *sort_xy;
-static int cmp_by_x(const void *a, const void *b)
+/* Points are bucketed in square cells of side 2 tol: two points closer than tol are in the
+ * same or in neighbouring cells.  Sorted by (cell x, cell y), each point is compared only
+ * with the points of its own and the next column's three nearby cells: n log n overall. */
+struct bucket {
+	int64_t cx, cy;
+	int32_t i;
+};
+
+static int cmp_bucket(const void *a, const void *b)
 {
-	int32_t i = *(const int32_t *)a, j = *(const int32_t *)b;
-	double x = sort_xy[2 * i], y = sort_xy[2 * j];
-	if (x != y)
-		return x < y ? -1 : 1;
-	return (i > j) - (i < j);
+	const struct bucket *p = a, *q = b;
+	if (p->cx != q->cx)
+		return p->cx < q->cx ? -1 : 1;
+	if (p->cy != q->cy)
+		return p->cy < q->cy ? -1 : 1;
+	return (p->i > q->i) - (p->i < q->i);
+}
+
+static int32_t root(int32_t *rep, int32_t i)
+{
+	while (rep[i] != i)
+		i = rep[i] = rep[rep[i]];
+	return i;
 }
 
 /* Glue points closer than tol (the earliest point wins), renumber in order of first
- * appearance and make every quad counter-clockwise.  n log n. */
+ * appearance and make every quad counter-clockwise. */
 static int sec_merge(struct section *s, double tol)
 {
 	size_t n = s->nv;
 	int32_t *ord = malloc((n + 1) * sizeof *ord), *rep = malloc((n + 1) * sizeof *rep);
-	if (!ord || !rep) {
-		free(ord), free(rep);
+	struct bucket *b = malloc((n + 1) * sizeof *b);
+	if (!ord || !rep || !b) {
+		free(ord), free(rep), free(b);
 		return HEX_ENOMEM;
 	}
-	for (size_t i = 0; i < n; i++)
-		ord[i] = (int32_t)i, rep[i] = (int32_t)i;
-	sort_xy = s->xy;
-	qsort(ord, n, sizeof *ord, cmp_by_x);
-	for (size_t a = 0; a < n; a++)
-		for (size_t b = a + 1; b < n && s->xy[2 * ord[b]] - s->xy[2 * ord[a]] <= tol; b++) {
-			int32_t i = ord[a], j = ord[b];
-			if (fabs(s->xy[2 * i + 1] - s->xy[2 * j + 1]) > tol)
-				continue;
-			/* Union by smallest index. */
-			while (rep[i] != i)
-				i = rep[i];
-			while (rep[j] != j)
-				j = rep[j];
-			if (i < j)
-				rep[j] = i;
-			else if (j < i)
-				rep[i] = j;
+	double h = 2 * tol;
+	for (size_t i = 0; i < n; i++) {
+		rep[i] = (int32_t)i;
+		b[i].cx = (int64_t)floor(s->xy[2 * i] / h), b[i].cy = (int64_t)floor(s->xy[2 * i + 1] / h);
+		b[i].i = (int32_t)i;
+	}
+	qsort(b, n, sizeof *b, cmp_bucket);
+	for (size_t a = 0; a < n; a++) {
+		const double *p = s->xy + 2 * (size_t)b[a].i;
+		/* Own column, from a on, up to cy+1; then the next column from cy-1 to cy+1. */
+		for (int col = 0; col < 2; col++) {
+			size_t lo = a + 1;
+			if (col == 1) { /* binary search for (cx+1, cy-1) */
+				struct bucket key = {b[a].cx + 1, b[a].cy - 1, INT32_MIN};
+				size_t l = a + 1, r = n;
+				while (l < r) {
+					size_t mid = l + (r - l) / 2;
+					if (cmp_bucket(&b[mid], &key) < 0)
+						l = mid + 1;
+					else
+						r = mid;
+				}
+				lo = l;
+			}
+			for (size_t c = lo; c < n && b[c].cx == b[a].cx + col && b[c].cy <= b[a].cy + 1; c++) {
+				const double *q = s->xy + 2 * (size_t)b[c].i;
+				if (fabs(p[0] - q[0]) > tol || fabs(p[1] - q[1]) > tol)
+					continue;
+				int32_t i = root(rep, b[a].i), j = root(rep, b[c].i);
+				if (i < j)
+					rep[j] = i;
+				else if (j < i)
+					rep[i] = j;
+			}
 		}
+	}
+	free(b);
 	size_t nv = 0;
 	for (size_t i = 0; i < n; i++) {
-		int32_t r = (int32_t)i;
-		while (rep[r] != r)
-			r = rep[r];
+		int32_t r = root(rep, (int32_t)i);
 		if (r == (int32_t)i) {
 			s->xy[2 * nv] = s->xy[2 * i], s->xy[2 * nv + 1] = s->xy[2 * i + 1];
 			ord[i] = (int32_t)nv++;
@@ -290,12 +322,16 @@ static struct hex_mesh *sweep_build(const struct sweep *w, double thr, double ji
 					p[2] += jitter * r[2] * dz;
 				}
 			}
-		for (size_t h = 0; h < m->nhexes; h++)
-			if (hex_orientation(m, (int32_t)h) != 1) {
-				hex_err_set(err, HEX_EARG, "jitter %g would invert hex %zu (use a smaller jitter)", jitter, h + 1);
-				goto fail;
-			}
 	}
+	/* Every corner Jacobian positive, or no mesh at all. */
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (hex_orientation(m, (int32_t)h) != 1) {
+			if (jitter > 0)
+				hex_err_set(err, HEX_EARG, "jitter %g would invert hex %zu (use a smaller jitter)", jitter, h + 1);
+			else
+				hex_err_set(err, HEX_EARG, "these parameters give a hex %zu that is not right-handed", h + 1);
+			goto fail;
+		}
 	free(id), free(mintop), free(maxtop), free(hmin), free(onbnd), free(edges), free(qoff), free(qlist);
 	*hex_quad = hq, *hex_layer = hl;
 	return m;
@@ -323,11 +359,25 @@ static void place(double x, double y, int quarter, const double c[2], double xy[
 	xy[0] = c[0] + x, xy[1] = c[1] + y;
 }
 
+/* cos and sin for |a| <= pi/4 by their Taylor series (Horner, terms to a^22 and a^23, below
+ * 1e-19 there): plain IEEE arithmetic, so the samples are the same bits on every platform,
+ * whatever the C library's cos and sin round to. */
+static void sincos_quarter(double a, double *c, double *s)
+{
+	double x = a * a, cc = 0, ss = 0;
+	for (int k = 11; k >= 1; k--) {
+		cc = 1.0 - x * cc / ((2.0 * k - 1) * (2.0 * k));
+		ss = 1.0 - x * ss / ((2.0 * k) * (2.0 * k + 1));
+	}
+	*c = cc, *s = a * ss;
+}
+
 /* Point at parameter t in [0, 1] of the arc from -45 to +45 degrees, radius r. */
 static void arc(double r, double t, double p[2])
 {
-	double a = (-45.0 + 90.0 * t) * (3.14159265358979323846 / 180.0);
-	p[0] = r * cos(a), p[1] = r * sin(a);
+	double c, s;
+	sincos_quarter((-45.0 + 90.0 * t) * (3.14159265358979323846 / 180.0), &c, &s);
+	p[0] = r * c, p[1] = r * s;
 }
 
 /* Blend between the arc of radius r0 (s = 0) and either the arc of radius r1 or, when r1 is

@@ -12,6 +12,7 @@ struct survey {
 	size_t not_positive;    /* hexes whose corner Jacobians are not all positive */
 	size_t entities[3];     /* distinct entity ids of dimension 0, 1, 2 */
 	size_t misclassified;   /* boundary node with dim 3 or interior node with dim < 3 */
+	size_t invalid;         /* hex_mesh_validate: non-manifold, doublets, duplicates, inverted */
 };
 
 static void survey(const struct hex_mesh *m, struct survey *s)
@@ -39,6 +40,10 @@ static void survey(const struct hex_mesh *m, struct survey *s)
 		}
 	}
 	free(seen);
+	struct hex_validity val;
+	CHECK(hex_mesh_validate(m, &val, &err) == HEX_OK);
+	s->invalid = val.bad_ids + val.repeated_nodes + val.nonfinite + val.inverted + val.duplicates +
+	             val.nonmanifold_faces + val.nonmanifold_edges + val.face_doublets + val.edge_doublets;
 	hex_topo_free(&t);
 	hex_adj_free(&a);
 }
@@ -113,6 +118,7 @@ TEST(box_counts_and_classification)
 		survey(m, &s);
 		CHECK_EQ(s.bfaces, 2 * (nx * ny + ny * nz + nx * nz));
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		CHECK_EQ(s.entities[0], 8);
 		CHECK_EQ(s.entities[1], 12);
@@ -145,6 +151,30 @@ TEST(classify_threshold_and_replacement)
 	hex_mesh_free(m);
 }
 
+TEST(classify_nonmanifold_and_invalid)
+{
+	/* Two unit cubes sharing only the edge between nodes 3 and 7 (1-based): that edge has
+	 * four boundary faces, so it is a feature; every corner is a vertex. */
+	const char *txt = "hexmesh 1 text\n@nodes - node 14 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n"
+	                  "0 1 1\n2 1 0\n2 2 0\n1 2 0\n2 1 1\n2 2 1\n1 2 1\n@hexes - nodeid 2 i32x8\n"
+	                  "1 2 3 4 5 6 7 8\n3 9 10 11 7 12 13 14\n@end\n";
+	struct hex_err err;
+	struct hex_mesh *m = hex_read_buffer(txt, strlen(txt), "two", &err);
+	CHECK(m != NULL);
+	if (!m)
+		return;
+	CHECK(hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err) == HEX_OK);
+	for (int32_t n = 0; n < 14; n++) {
+		int32_t id;
+		CHECK_EQ(hex_mesh_node_dim(m, n, &id), 0);
+		CHECK_EQ(id, n + 1);
+	}
+	/* A hex with a repeated node is refused before any topology is built. */
+	m->hex[7] = m->hex[0];
+	CHECK(hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err) == HEX_EDATA);
+	hex_mesh_free(m);
+}
+
 /* The O-grid section: core na x na plus 4 blocks na x nr.  V = (na+1)^2 + 4 na nr nodes,
  * F = na^2 + 4 na nr quads, E = V + F - 1 edges (Euler, a disk), 4 na on the circle. */
 TEST(cylinder_counts_from_first_principles)
@@ -172,6 +202,7 @@ TEST(cylinder_counts_from_first_principles)
 		CHECK_EQ(s.v.nonmanifold, 0);
 		CHECK_EQ(edge_hex_sum(&s.v), 12 * m->nhexes);
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		CHECK_EQ(s.entities[0], 0);
 		CHECK_EQ(s.entities[1], 2);
@@ -229,6 +260,7 @@ TEST(part_counts_from_first_principles)
 		CHECK_EQ(s.v.interior[4], (12 * m->nhexes - 5 * 12 * (size_t)nz - b2 - 2 * (2 * nbf - b2 - b4) - 3 * b4) / 4);
 		CHECK_EQ(s.v.interior_edges, s.v.interior[4] + s.v.interior[5]);
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		if (na >= 4 && nr1 >= 2) { /* every entity has a node of its own dimension */
 			CHECK_EQ(s.entities[0], 8);
@@ -280,6 +312,7 @@ TEST(blocks_counts_from_first_principles)
 		CHECK_EQ(s.v.interior[4], (12 * nh - b2 - 2 * (2 * nbf - b2 - b4) - 3 * b4) / 4);
 		CHECK_EQ(s.v.interior_edges, s.v.interior[4]);
 		CHECK_EQ(s.not_positive, 0);
+		CHECK_EQ(s.invalid, 0);
 		CHECK_EQ(s.misclassified, 0);
 		CHECK_EQ(s.entities[0], 8 * (size_t)K);
 		CHECK_EQ(s.entities[1], 12 * (size_t)K);
@@ -336,6 +369,7 @@ static void check_jitter(struct hex_mesh *exact, struct hex_mesh *moved, double 
 	struct survey s;
 	survey(moved, &s);
 	CHECK_EQ(s.not_positive, 0);
+	CHECK_EQ(s.invalid, 0);
 	/* The moved mesh keeps the exact mesh's classification in its geometry section, and
 	 * reclassifying the moved mesh from its angles gives the same partition. */
 	check_reclassify(moved, thr);
@@ -393,6 +427,7 @@ int main(void)
 {
 	RUN(box_counts_and_classification);
 	RUN(classify_threshold_and_replacement);
+	RUN(classify_nonmanifold_and_invalid);
 	RUN(cylinder_counts_from_first_principles);
 	RUN(part_counts_from_first_principles);
 	RUN(blocks_counts_from_first_principles);
