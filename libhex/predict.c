@@ -30,9 +30,8 @@ static void note(struct hex_prediction *p, const char *msg)
 
 static void vm_pos(struct hex_vmesh *vm, int32_t n, double out[3])
 {
-	int32_t *r = hex_kmap_get(&vm->rec, (uint64_t)n);
-	if (r) {
-		int32_t k = *r;
+	if (vm->recof[n]) {
+		int32_t k = vm->recof[n] - 1;
 		while (vm->parent[k] != k)
 			k = vm->parent[k];
 		memcpy(out, vm->pos + 3 * (size_t)k, 3 * sizeof *out);
@@ -114,6 +113,7 @@ struct thesis {
 	struct hex_kmap at; /* image edge key -> index */
 	int32_t *hexes;     /* carried hex count, -1 undefined */
 	uint8_t *bnd;
+	uint64_t *keys;     /* the key of each entry */
 	size_t n, cap;
 };
 
@@ -132,11 +132,14 @@ static int thesis_set(struct thesis *t, uint64_t key, int32_t hexes, int bnd)
 			uint8_t *b = realloc(t->bnd, cap);
 			if (b)
 				t->bnd = b;
-			if (!h || !b)
+			uint64_t *k = realloc(t->keys, cap * sizeof *k);
+			if (k)
+				t->keys = k;
+			if (!h || !b || !k)
 				return -1;
 			t->cap = cap;
 		}
-		t->n++;
+		t->keys[t->n++] = key;
 	}
 	t->hexes[*i] = hexes, t->bnd[*i] = (uint8_t)bnd;
 	return 0;
@@ -238,6 +241,22 @@ static int thesis_finish(struct hex_vmesh *vm, struct thesis *t, struct pre_edge
 		if (thesis_set(t, groups.key[i], hexes, bnd))
 			goto nomem;
 	}
+	/* Carried counts follow their edge when a merge renames its end nodes.
+	 * Newest entries first, so a count set by this step wins over an older one; a renamed
+	 * entry is stale from then on. */
+	for (size_t i = t->n; i-- > 0;) {
+		uint64_t k = t->keys[i];
+		if (k == UINT64_MAX)
+			continue;
+		int32_t X = hex_vm_find(vm, (int32_t)(k >> 32)), Y = hex_vm_find(vm, (int32_t)(k & 0xffffffffu));
+		if (hex_edge_key(X, Y) == k)
+			continue;
+		t->keys[i] = UINT64_MAX;
+		if (X == Y || hex_kmap_get(&t->at, hex_edge_key(X, Y)))
+			continue;
+		if (thesis_set(t, hex_edge_key(X, Y), t->hexes[i], t->bnd[i]))
+			goto nomem;
+	}
 	goto done;
 nomem:
 	rc = -1;
@@ -275,7 +294,10 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		return rc;
 	}
 	struct hex_vmesh vm;
-	hex_vm_init(&vm, m, &a);
+	if ((rc = hex_vm_init(&vm, m, &a, err))) {
+		hex_adj_free(&a);
+		return rc;
+	}
 	struct thesis th = {0};
 	struct hex_kmap oe = {0}, ie = {0};
 	struct hex_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
@@ -452,6 +474,7 @@ done:
 	hex_kmap_free(&th.at);
 	free(th.hexes);
 	free(th.bnd);
+	free(th.keys);
 	hex_kmap_free(&oe);
 	hex_kmap_free(&ie);
 	hex_vec_free(&hs);
