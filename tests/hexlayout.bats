@@ -1,0 +1,139 @@
+#!/usr/bin/env bats
+# hexlayout: the layout search, its element accounting, its rules, refusals and determinism.
+bats_require_minimum_version 1.5.0
+load test_helper
+load layout_helper
+
+setup() {
+	T="$BATS_TEST_TMPDIR"
+}
+
+# An interior n^3 region in an (n+4)^3 box, pillowed: pillowed N
+pillowed() {
+	local n=$1 m=$(($1 + 4))
+	hexgen box $m $m $m | hexpillow --box 2,2,2,$((n + 2)),$((n + 2)),$((n + 2))
+}
+
+@test "--help equals the man page SYNOPSIS and the man page is clean" {
+	same_synopsis hexlayout
+	run groff -mandoc -ww -z "$HEXKIT_ROOT/man/hexlayout.1"
+	[ "$status" -eq 0 ] && [ -z "$output" ]
+}
+
+@test "the man page EXAMPLES run" {
+	run_example_blocks hexlayout 3
+}
+
+@test "one pass on an interior 8^3 region: every other sheet, counts from first principles" {
+	pillowed 8 > "$T/p.hexmesh"
+	run -0 hexlayout --json "$T/p.hexmesh"
+	# n = 8: n/2 sheets in n/4 pairs; each pair removes 2 ring columns of 4n hexes and an
+	# extraction sheet of 2n^2 + 4n: 2 * (2*32 + 128 + 32) = 448; the region loses n^3/2.
+	[ "$(printf '%s' "$output" | jget '["pairs"]')" = 2 ]
+	[ "$(printf '%s' "$output" | jget '["collapses"]')" = 4 ]
+	[ "$(printf '%s' "$output" | jget '["extractions"]')" = 2 ]
+	[ "$(printf '%s' "$output" | jget '["region_removed"]')" = 256 ]
+	[ "$(printf '%s' "$output" | jget '["mesh_removed"]')" = 448 ]
+	# net change -n^3/2 + 3n^2 = -64 over 512 region hexes
+	[ "$(printf '%s' "$output" | jget '["net_coarsening"]')" = 0.125 ]
+	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.5 ]
+	[ "$(printf '%s' "$output" | jget '["prediction"]["accepted"]')" = true ]
+}
+
+@test "the layout sections: 1-based quads of the pillow and seed edges inside the region" {
+	pillowed 8 | hexlayout > "$T/l.hexmesh"
+	run -0 awk '$1 == "@collapse" || $1 == "@extract" { print $4, $3, $5 }' "$T/l.hexmesh"
+	[ "${lines[0]}" = "4 nodeid i32x4" ]
+	[ "${lines[1]}" = "2 nodeid i32x2" ]
+}
+
+@test "a region too small for a net gain is refused: n = 4 (net change +16 with every other sheet)" {
+	pillowed 4 > "$T/p.hexmesh"
+	run --separate-stderr hexlayout "$T/p.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexlayout
+	[[ "$stderr" == *"region too small"* ]]
+}
+
+@test "the greedy baseline and the scored search agree on a regular box, and both are exact" {
+	pillowed 8 > "$T/p.hexmesh"
+	a=$(hexlayout --woodbury --json "$T/p.hexmesh" | jget '["mesh_removed"]')
+	b=$(hexlayout --all --json "$T/p.hexmesh" | jget '["mesh_removed"]')
+	[ "$a" = 448 ] && [ "$b" = 448 ]
+	[ "$(hexlayout --woodbury --json "$T/p.hexmesh" | jget '["prediction"]')" = None ]
+}
+
+@test "an odd sheet count uses a cap group with a band, and the result is valid with valences 3..5" {
+	pillowed 8 > "$T/p.hexmesh"
+	run -0 hexlayout --ratio 0.3 --json "$T/p.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["caps"]')" -ge 1 ]
+	hexlayout --ratio 0.3 "$T/p.hexmesh" | hexpredict | hexcollapse | hexextract > "$T/e.hexmesh"
+	run -0 hexquality --check "$T/e.hexmesh"
+	run -0 sh -c "hexquality --json '$T/e.hexmesh' | python3 -c 'import json,sys; print(sorted(json.load(sys.stdin)[\"valence\"][\"interior\"]))'"
+	[ "$output" = "['3', '4', '5']" ]
+}
+
+@test "a column running along the boundary is not used (it would leave inverted hexes)" {
+	hexgen box 12 12 12 | hexpillow --box 2,2,0,10,10,6 > "$T/p.hexmesh"
+	hexlayout --no-predict "$T/p.hexmesh" | hexcollapse | hexextract > "$T/e.hexmesh"
+	run -0 hexquality --check "$T/e.hexmesh"
+}
+
+@test "a second pass in the first direction is predicted bad; --all takes another direction" {
+	hexgen box 16 16 16 | hexpillow --box 2,2,2,14,14,14 | hexlayout --ratio 0.75 | hexcollapse |
+		hexextract | hexpillow --set region > "$T/p2.hexmesh"
+	f=$(hexlayout --ratio 0.75 --json "$T/p2.hexmesh" | jget '["family"]')
+	for k in 1 2 3; do
+		if hexlayout --family $k --no-predict --ratio 0.75 "$T/p2.hexmesh" | hexpredict > /dev/null 2>&1; then
+			echo ok $k
+		fi
+	done > "$T/ok"
+	# the first pass used family 1: reusing it is rejected, the chosen one is accepted
+	! grep -q '^ok 1$' "$T/ok"
+	grep -q "^ok $f$" "$T/ok"
+	[ "$f" != 1 ]
+	hexlayout --ratio 0.75 "$T/p2.hexmesh" | hexpredict | hexcollapse | hexextract > "$T/e.hexmesh"
+	[ "$(hexquality --json "$T/e.hexmesh" | jget '["region_coarsening"]')" = 0.75 ]
+}
+
+@test "the output is deterministic and the input's data survives" {
+	pillowed 8 > "$T/p.hexmesh"
+	hexlayout "$T/p.hexmesh" > "$T/a.hexmesh"
+	hexlayout "$T/p.hexmesh" > "$T/b.hexmesh"
+	cmp "$T/a.hexmesh" "$T/b.hexmesh"
+	for s in geometry 'set region' 'set pillow' coarsening; do
+		grep -q "^@$s " "$T/a.hexmesh"
+	done
+	[ "$(grep -c '^@history' "$T/a.hexmesh")" -eq 1 ]
+	tail -n +2 "$T/a.hexmesh" | grep -q '^hexlayout '
+}
+
+@test "bad input and bad usage fail cleanly" {
+	hexgen box 4 4 4 > "$T/b.hexmesh"
+	run --separate-stderr hexlayout "$T/b.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexlayout
+	[[ "$stderr" == *"coarsening"* ]]
+	run --separate-stderr hexlayout --ratio 1.5 "$T/b.hexmesh"
+	[ "$status" -eq 2 ]
+	assert_clean_failure hexlayout
+	run --separate-stderr hexlayout --all --woodbury "$T/b.hexmesh"
+	[ "$status" -eq 2 ]
+	assert_clean_failure hexlayout
+	pillowed 8 > "$T/p.hexmesh"
+	run --separate-stderr hexlayout --set nosuch "$T/p.hexmesh"
+	[ "$status" -ne 0 ]
+	assert_clean_failure hexlayout
+	run --separate-stderr hexlayout --family 9 "$T/p.hexmesh"
+	[ "$status" -ne 0 ]
+	assert_clean_failure hexlayout
+	run --separate-stderr sh -c "head -c 300 '$T/p.hexmesh' | hexlayout"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexlayout
+}
+
+@test "the target already reached gives an empty layout" {
+	pillowed 8 | hexlayout | hexcollapse | hexextract | hexpillow --set region > "$T/p2.hexmesh"
+	run -0 hexlayout --ratio 0.4 --json "$T/p2.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["collapses"]')" = 0 ]
+}

@@ -1,0 +1,31 @@
+# Shared by hexlayout.bats, hexcoarsen.bats and pipeline.bats.
+
+# A value of a flat JSON object on stdin: jget KEY
+jget() { python3 -c "import json,sys; d=json.load(sys.stdin); v=d$1; print(v if not isinstance(v, bool) else str(v).lower())"; }
+
+# Runs every .Bd -literal block of a man page's EXAMPLES from the repo root (continued lines
+# joined), each with sh -e; at least $2 blocks.
+run_example_blocks() {
+	cd "$HEXKIT_ROOT"
+	local dir="$BATS_TEST_TMPDIR/ex" n=0
+	mkdir -p "$dir"
+	awk -v d="$dir" '/^\.Sh EXAMPLES/ { on = 1; next } /^\.Sh / { on = 0 }
+		on && /^\.Bd/ { n++; f = d "/" n ".sh"; inb = 1; next }
+		on && /^\.Ed/ { inb = 0; next }
+		on && inb { gsub(/\\e/, "\\"); gsub(/\\-/, "-"); print > f }' "man/$1.1"
+	for f in "$dir"/*.sh; do
+		run sh -e "$f"
+		[ "$status" -eq 0 ] || { echo "example failed: $(cat "$f"): $output"; return 1; }
+		n=$((n + 1))
+	done
+	[ "$n" -ge "$2" ]
+}
+
+# --help equals the man page's SYNOPSIS as groff renders it (whitespace folded).
+same_synopsis() {
+	local s h
+	s=$(groff -mandoc -Tascii -rLL=300n "$HEXKIT_ROOT/man/$1.1" 2>/dev/null | col -b |
+		sed -n '/^SYNOPSIS/,/^DESCRIPTION/p' | sed '1d;$d' | tr -s ' \n' ' ' | sed 's/^ //; s/ $//')
+	h=$("$1" --help | sed 's/^usage: //' | tr -s ' \n' ' ' | sed 's/^ //; s/ $//')
+	[ "$s" = "$h" ] || { echo "man: $s"; echo "help: $h"; return 1; }
+}
