@@ -19,25 +19,25 @@ verbose=""   # -v: one line per pass on stderr
 while [ $# -gt 0 ]; do
 	case "$1" in
 	--box | --sphere | --set)
-		[ $# -ge 2 ] || { usage >&2; die 2 "$1 needs an argument"; }
+		[ $# -ge 2 ] || die 2 "$1 needs an argument"
 		[ -z "$select" ] || die 2 "give one of --box, --sphere, --set"
 		select="$1 $2"; shift 2 ;;
-	--ratio) [ $# -ge 2 ] || { usage >&2; die 2 "--ratio needs an argument"; }; ratio=$2; shift 2 ;;
-	--passes) [ $# -ge 2 ] || { usage >&2; die 2 "--passes needs an argument"; }; passes=$2; shift 2 ;;
+	--ratio) [ $# -ge 2 ] || die 2 "--ratio needs an argument"; ratio=$2; shift 2 ;;
+	--passes) [ $# -ge 2 ] || die 2 "--passes needs an argument"; passes=$2; shift 2 ;;
 	--woodbury) mode=--woodbury; shift ;;
 	--along-boundary) along=--along-boundary; shift ;;
 	--json) report=--json; shift ;;
 	-v) verbose=1; shift ;;
-	-o) [ $# -ge 2 ] || { usage >&2; die 2 "-o needs an argument"; }; out=$2; shift 2 ;;
+	-o) [ $# -ge 2 ] || die 2 "-o needs an argument"; out=$2; shift 2 ;;
 	-h | --help) usage; exit 0 ;;
 	--version) echo "hexcoarsen $(hexlayout --version | cut -d' ' -f2)"; exit 0 ;;
 	--) shift; break ;;
-	-*) usage >&2; die 2 "unknown option '$1'" ;;
+	-*) die 2 "unknown option '$1'" ;;
 	*) break ;;
 	esac
 done
 [ $# -le 1 ] || die 2 "unexpected operand '$2'"
-[ -n "$select" ] || { usage >&2; die 2 "give the region: --box, --sphere or --set"; }
+[ -n "$select" ] || die 2 "give the region: --box, --sphere or --set"
 case "$passes" in '' | *[!0-9]*) die 2 "bad passes '$passes'" ;; esac
 [ "$passes" -ge 1 ] || die 2 "bad passes '$passes'"
 in=${1:--}
