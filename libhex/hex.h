@@ -547,8 +547,8 @@ struct hex_layout_report {
 	int predicted;            /* 1 when the chosen layout was checked by the predictor */
 	struct hex_layout_prediction prediction;
 	char groups[256];         /* the chosen groups, e.g. "1-3 5-7 +9" (1-based positions) */
-	char families[256];       /* per family: sheets/usable sheets ("*" marks one that is not a
-	                             path of adjacent sheets), e.g. "8/8 8/8 8/6" */
+	char families[256];       /* per family: sheets/usable sheets ("~" marks a chain cut out of
+	                             a family that is not a path of adjacent sheets), e.g. "8/8 8/6" */
 };
 
 /* Find a coarsening layout for the pillowed region of m.  Refuses (HEX_EREFUSED) when no

@@ -152,6 +152,7 @@ struct lsheet {
 struct lfamily {
 	struct ivec sheet; /* sheet ids by position */
 	int usable;
+	int chain;         /* a chain cut out of a family that is not a path */
 };
 
 enum { G_PAIR = 0, G_CAPLO = 1, G_CAPHI = 2 };
@@ -535,10 +536,48 @@ static int build_families(struct state *st)
 				start = s;
 		}
 		if (!path || start < 0) {
-			F->usable = 0;
+			/* Not a path (branches or a cycle, as around a hole's O-grid): split it into
+			 * chains, each walked from the free sheet with the fewest free neighbours (then
+			 * the lowest number) through the lowest-numbered free neighbour. */
+			size_t fid = st->nfam - 1;
+			st->fam[fid].chain = 1;
 			for (size_t qi = 0; qi < qn; qi++)
-				if (ivec_push(&F->sheet, queue[qi]))
-					goto oom;
+				st->sh[queue[qi]].pos = -2;
+			for (int first = 1;; first = 0) {
+				int32_t best = -1, bd = 0;
+				for (size_t qi = 0; qi < qn; qi++) {
+					int32_t x = queue[qi], d = 0;
+					if (st->sh[x].pos != -2)
+						continue;
+					for (int32_t k = ga.off[x]; k < ga.off[x + 1]; k++)
+						d += st->sh[ga.adj[k]].pos == -2;
+					if (best < 0 || d < bd || (d == bd && x < best))
+						best = x, bd = d;
+				}
+				if (best < 0)
+					break;
+				if (!first) {
+					struct lfamily *q = realloc(st->fam, (st->nfam + 1) * sizeof *q);
+					if (!q)
+						goto oom;
+					st->fam = q;
+					fid = st->nfam++;
+					memset(&st->fam[fid], 0, sizeof st->fam[fid]);
+					st->fam[fid].usable = 1, st->fam[fid].chain = 1;
+				}
+				st->fam[fid].usable = 1;
+				for (int32_t cur = best; cur >= 0;) {
+					st->sh[cur].pos = (int)st->fam[fid].sheet.n;
+					st->sh[cur].family = (int)fid;
+					if (ivec_push(&st->fam[fid].sheet, cur))
+						goto oom;
+					int32_t next = -1;
+					for (int32_t k = ga.off[cur]; k < ga.off[cur + 1]; k++)
+						if (st->sh[ga.adj[k]].pos == -2 && (next < 0 || ga.adj[k] < next))
+							next = ga.adj[k];
+					cur = next;
+				}
+			}
 			continue;
 		}
 		int32_t prev = -1, cur = start;
@@ -705,6 +744,43 @@ static long group_band(const struct comps *c, int ilo, int ihi)
 	return total;
 }
 
+/* Mark the pillow components on either side of the columns of the sheet at position p of
+ * F collapsing toward position t: toward[k] / away[k] |= bit for component k.  A neighbour
+ * of a column hex across a lateral face lies toward t when it has a node of t's hexes. */
+static void side_labels(struct state *st, const struct lfamily *F, int p, int t, const struct comps *cc,
+                        uint8_t *toward, uint8_t *away, uint8_t bit)
+{
+	const struct hex_mesh *m = st->m;
+	const struct lsheet *S = &st->sh[F->sheet.v[p]], *T = &st->sh[F->sheet.v[t]];
+	for (size_t i = 0; i < T->local.n; i++)
+		for (int k = 0; k < 8; k++)
+			st->mark[m->hex[8 * (size_t)T->local.v[i] + k]] = 1;
+	int32_t sid = F->sheet.v[p];
+	for (size_t i = 0; i < S->local.n; i++) {
+		int32_t x = S->local.v[i];
+		if (!st->pmask[x])
+			continue;
+		for (int f = 0; f < 6; f++) {
+			int32_t y = hex_adj_neighbor(&st->a, x, f);
+			if (y < 0 || !st->pmask[y] || imap_get(&st->colpos, colkey(st, y, S->family)) == sid)
+				continue;
+			int32_t lab = cc->label[imap_get(&st->pindex, y)];
+			if (lab < 0)
+				continue;
+			int tw = 0;
+			for (int k = 0; k < 8; k++)
+				tw |= st->mark[m->hex[8 * (size_t)y + k]];
+			if (tw)
+				toward[lab] |= bit;
+			else
+				away[lab] |= bit;
+		}
+	}
+	for (size_t i = 0; i < T->local.n; i++)
+		for (int k = 0; k < 8; k++)
+			st->mark[m->hex[8 * (size_t)T->local.v[i] + k]] = 0;
+}
+
 /* Check and count a candidate: locality of every extraction sheet, labels, removed hexes. */
 static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_report *r, struct comps *cc)
 {
@@ -726,6 +802,30 @@ static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_r
 	if (c->valid && label_components(st, c->family, sel, cc)) {
 		free(sel);
 		return -2;
+	}
+	size_t ncomp = cc->size.n + 1;
+	uint8_t *tw = calloc(ncomp, 1), *aw = calloc(ncomp, 1), *awall = calloc(ncomp, 1);
+	if (!tw || !aw || !awall) {
+		free(sel);
+		free(tw);
+		free(aw);
+		free(awall);
+		return -2;
+	}
+	/* The far sides of every selected column, over all groups. */
+	for (int i = 0; i < c->ngroups && c->valid; i++) {
+		const struct group *g = &c->g[i];
+		if (g->type == G_PAIR) {
+			if (g->hi - g->lo < 2 || !st->sh[F->sheet.v[g->lo]].tvalid[1] || !st->sh[F->sheet.v[g->hi]].tvalid[0])
+				continue; /* invalid anyway, found below */
+			side_labels(st, F, g->lo, g->lo + 1, cc, tw, awall, 1);
+			side_labels(st, F, g->hi, g->hi - 1, cc, tw, awall, 1);
+		} else {
+			int t = g->type == G_CAPLO ? g->lo - 1 : g->lo + 1;
+			if (t < 0 || t >= m || !st->sh[F->sheet.v[g->lo]].tvalid[g->type == G_CAPLO ? 0 : 1])
+				continue;
+			side_labels(st, F, g->lo, t, cc, tw, awall, 1);
+		}
 	}
 	for (int i = 0; i < c->ngroups && c->valid; i++) {
 		const struct group *g = &c->g[i];
@@ -751,12 +851,37 @@ static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_r
 			c->mesh_removed += lo->ninner + lo->ncol;
 			c->q = fmin(c->q, bordering_q(st, F, g->lo));
 		}
-		if (seg <= 0)
+		if (seg <= 0) {
 			c->valid = 0;
-		else
-			c->mesh_removed += (size_t)seg;
+			break;
+		}
+		/* The sides themselves: the inner-joined side of every column of the group must be
+		 * the same components (one extraction sheet), and none of them may be the other side
+		 * of any selected column (the sheet would run out through an outer part). */
+		size_t nc = cc->size.n;
+		memset(tw, 0, nc), memset(aw, 0, nc);
+		if (g->type == G_PAIR) {
+			side_labels(st, F, g->lo, g->lo + 1, cc, tw, aw, 1);
+			side_labels(st, F, g->hi, g->hi - 1, cc, tw, aw, 2);
+		} else {
+			int t = g->type == G_CAPLO ? g->lo - 1 : g->lo + 1;
+			side_labels(st, F, g->lo, t, cc, tw, aw, 3);
+		}
+		long band = 0;
+		for (size_t k = 0; k < nc && c->valid; k++) {
+			if (tw[k] && (tw[k] != 3 || awall[k]))
+				c->valid = 0;
+			if (tw[k])
+				band += cc->size.v[k];
+		}
+		if (band != seg)
+			c->valid = 0;
+		c->mesh_removed += (size_t)seg;
 	}
 	free(sel);
+	free(tw);
+	free(aw);
+	free(awall);
 	double r0 = (double)r->region_before;
 	c->rc = 1.0 - ((double)r->region_now - (double)c->region_removed) / r0;
 	c->net = ((double)r->mesh_before - ((double)r->mesh_now - (double)c->mesh_removed)) / r0;
@@ -1329,7 +1454,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 			for (size_t i = 0; i < st.fam[f].sheet.n; i++)
 				nu += st.sh[st.fam[f].sheet.v[i]].usable;
 			int w = snprintf(r->families + k, sizeof r->families - k, "%s%zu/%zu%s", f ? " " : "",
-			                 st.fam[f].sheet.n, nu, st.fam[f].usable ? "" : "*");
+			                 st.fam[f].sheet.n, nu, st.fam[f].chain ? "~" : "");
 			if (w < 0)
 				break;
 			k += (size_t)w;
