@@ -1407,12 +1407,25 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		goto out;
 	}
 	/* Initial valences of the region: outside 3..5 means the predictor does not apply. */
-	struct hex_valence v;
-	if ((rc = hex_valence_count(m, &st.a, st.rmask, &v, err)))
-		goto out;
-	for (int k = 0; k < HEX_VALENCE_MAX; k++)
-		if (k < 3 || k > 5)
-			r->initial_bad += v.interior[k];
+	{ /* region-local: each edge of a region hex once */
+		struct imap seen = {0};
+		for (size_t i = 0; i < st.rh.n; i++) {
+			const int32_t *hn = m->hex + 8 * (size_t)st.rh.v[i];
+			for (int e = 0; e < 12; e++) {
+				int32_t u = hn[hex_edge_nodes[e][0]], w = hn[hex_edge_nodes[e][1]];
+				int added;
+				if (!imap_put(&seen, ekey(u, w), 0, &added)) {
+					imap_free(&seen);
+					goto oom;
+				}
+				if (!added)
+					continue;
+				int bnd, faces = hex_edge_valence(&st.a, u, w, NULL, &bnd);
+				r->initial_bad += !bnd && (faces < 3 || faces > 5);
+			}
+		}
+		imap_free(&seen);
+	}
 	r->mode = o->mode;
 	if (o->mode == HEX_LAYOUT_ALL && r->initial_bad)
 		r->mode = HEX_LAYOUT_WOODBURY, r->fallback = 1;
