@@ -8,12 +8,12 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexlayout [--ratio R] [--all | --woodbury] [--family K] [--set NAME] [--pillow NAME]\n"
-	           "                 [--no-predict] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
+	           "                 [--no-predict] [--lookahead K] [--min-quality Q] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"ratio", 0, 1, 'r'}, {"all", 0, 0, 'A'}, {"woodbury", 0, 0, 'W'}, {"family", 0, 1, 'f'},
-	{"set", 0, 1, 's'}, {"pillow", 0, 1, 'p'}, {"no-predict", 0, 0, 'N'}, {"json", 0, 0, 'j'},
+	{"set", 0, 1, 's'}, {"pillow", 0, 1, 'p'}, {"no-predict", 0, 0, 'N'}, {"lookahead", 0, 1, 'L'}, {"min-quality", 0, 1, 'Q'}, {"json", 0, 0, 'j'},
 	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
@@ -24,8 +24,10 @@ static void print_json(FILE *f, const struct hex_layout_report *r, const struct 
 	        r->target);
 	fprintf(f, "\"region_before\":%zu,\"mesh_before\":%zu,\"region_now\":%zu,\"pillow_now\":%zu,\"mesh_now\":%zu,",
 	        r->region_before, r->mesh_before, r->region_now, r->pillow_now, r->mesh_now);
-	fprintf(f, "\"sheets\":%zu,\"usable\":%zu,\"families\":%zu,\"candidates\":%zu,\"predicted\":%zu,",
-	        r->nsheets, r->nusable, r->nfamilies, r->ncandidates, r->npredicted);
+	fprintf(f, "\"sheets\":%zu,\"usable\":%zu,\"families\":%zu,\"candidates\":%zu,\"predicted\":%zu,\"simulated\":%zu,",
+	        r->nsheets, r->nusable, r->nfamilies, r->ncandidates, r->npredicted, r->nsimulated);
+	if (r->simulated_min_sj > -2)
+		fprintf(f, "\"simulated_min_sj\":%.6f,", r->simulated_min_sj);
 	fprintf(f, "\"family\":%d,\"family_size\":%zu,\"pairs\":%zu,\"caps\":%zu,\"groups\":\"%s\",\"family_sheets\":\"%s\",",
 	        r->family + 1, r->family_size, r->npairs, r->ncaps, r->groups, r->families);
 	fprintf(f, "\"collapses\":%zu,\"extractions\":%zu,\"region_removed\":%zu,\"mesh_removed\":%zu,",
@@ -52,11 +54,13 @@ int main(int argc, char **argv)
 		const char *region; /* --set NAME, default "region" */
 		const char *pillow; /* --pillow NAME, default "pillow" */
 		int predict;        /* --no-predict turns the valence predictor off in --all */
+		long lookahead;     /* --lookahead K: candidates carried out and smoothed, default 4 */
+		double minq;        /* --min-quality Q: look-ahead quality floor, default 0 (off) */
 		int json;           /* --json: print the report instead of the stream */
 		int verbose;        /* -v: one report line on stderr */
 		int variant;        /* -a / -b, default the input's */
 		const char *out;    /* -o FILE, default stdout */
-	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 0, 0, -1, NULL};
+	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 4, 0, 0, 0, -1, NULL};
 	struct optstate st = {argc, argv, 1, NULL};
 	for (int c; (c = opt_next(&st, opts, usage));) {
 		switch (c) {
@@ -67,6 +71,8 @@ int main(int argc, char **argv)
 		case 's': o.region = st.arg; break;
 		case 'p': o.pillow = st.arg; break;
 		case 'N': o.predict = 0; break;
+		case 'L': o.lookahead = parse_long(st.arg, "lookahead", 0, 1000); break;
+		case 'Q': o.minq = parse_double(st.arg, "min-quality"); break;
 		case 'j': o.json = 1; break;
 		case 'v': o.verbose = 1; break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
@@ -90,6 +96,8 @@ int main(int argc, char **argv)
 	lo.ratio = o.ratio, lo.mode = o.mode, lo.family = (int)o.family - 1;
 	lo.region_name = o.region, lo.pillow_name = o.pillow;
 	lo.predict = o.predict;
+	lo.lookahead = (int)o.lookahead;
+	lo.min_quality = o.minq;
 	struct hex_layout l;
 	struct hex_layout_report r;
 	struct hex_err err = {0};

@@ -524,6 +524,12 @@ struct hex_layout_opts {
 	int predict;                 /* 1 (default): score --all candidates by hex_predict on the
 	                                region, the pillow and two rings of hexes around them */
 	const struct hex_predict_opts *popts; /* acceptance bands, NULL: hex_predict_defaults */
+	int lookahead;               /* accepted candidates carried out and smoothed (hex_smooth
+	                                defaults) on the local copy to rank them by the minimum
+	                                scaled Jacobian reached; default 4, 0: off */
+	double min_quality;          /* > 0: a look-ahead candidate reaching this minimum scaled
+	                                Jacobian ranks before any that does not, whatever its
+	                                distance to the target; default 0 (off) */
 };
 void hex_layout_defaults(struct hex_layout_opts *o);
 
@@ -531,7 +537,7 @@ void hex_layout_defaults(struct hex_layout_opts *o);
 struct hex_layout_report {
 	size_t region_before, mesh_before; /* from the coarsening section */
 	size_t region_now, pillow_now, mesh_now;
-	size_t nsheets, nusable, nfamilies, ncandidates, npredicted;
+	size_t nsheets, nusable, nfamilies, ncandidates, npredicted, nsimulated;
 	int mode;                 /* the mode actually used (ALL falls back to WOODBURY) */
 	int fallback;             /* 1: initial region valences outside 3..5, Woodbury used */
 	size_t initial_bad;       /* interior region edges outside 3..5 before the layout */
@@ -546,6 +552,7 @@ struct hex_layout_report {
 	double woodbury_q;        /* min bordering-sheet f_shape over the chosen sheets */
 	int predicted;            /* 1 when the chosen layout was checked by the predictor */
 	struct hex_layout_prediction prediction;
+	double simulated_min_sj;  /* look-ahead min scaled Jacobian of the choice, -2 when none */
 	char groups[256];         /* the chosen groups, e.g. "1-3 5-7 +9" (1-based positions) */
 	char families[256];       /* per family: sheets/usable sheets ("~" marks a chain cut out of
 	                             a family that is not a path of adjacent sheets), e.g. "8/8 8/6" */

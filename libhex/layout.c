@@ -169,6 +169,8 @@ struct cand {
 	int valid; /* locality and labels check out */
 	int predicted;
 	struct hex_layout_prediction pred;
+	int simulated;
+	double sim_min; /* min scaled Jacobian after carrying out and smoothing (look-ahead) */
 };
 
 struct state {
@@ -1122,16 +1124,28 @@ static int enumerate(struct state *st, double budget, int only_family, struct ca
 }
 
 /* Lexicographic order of the --all criteria; returns <0 when a is better. */
-static int cand_cmp(const struct cand *a, const struct cand *b, double ratio, int use_pred)
+static int cand_cmp(const struct cand *a, const struct cand *b, double ratio, int use_pred, double min_quality)
 {
 	if (use_pred && a->pred.accepted != b->pred.accepted)
 		return a->pred.accepted ? -1 : 1;
 	int pa = a->net > 0, pb = b->net > 0;
 	if (pa != pb)
 		return pa ? -1 : 1;
+	if (min_quality > 0) {
+		int qa = a->simulated && a->sim_min >= min_quality, qb = b->simulated && b->sim_min >= min_quality;
+		if (qa != qb)
+			return qa ? -1 : 1;
+	}
 	long da = lround(100.0 * fabs(a->rc - ratio)), db = lround(100.0 * fabs(b->rc - ratio));
 	if (da != db)
 		return da < db ? -1 : 1;
+	if (a->simulated != b->simulated)
+		return a->simulated ? -1 : 1;
+	if (a->simulated) {
+		long sa = lround(100.0 * a->sim_min), sb = lround(100.0 * b->sim_min);
+		if (sa != sb)
+			return sa > sb ? -1 : 1;
+	}
 	if (use_pred && a->pred.irregular_interior != b->pred.irregular_interior)
 		return a->pred.irregular_interior < b->pred.irregular_interior ? -1 : 1;
 	if (fabs(a->q - b->q) > 1e-12)
@@ -1225,6 +1239,21 @@ static int local_build(struct state *st, struct local *L)
 		if (hex_mesh_add_hex(L->m, q) < 0)
 			goto out;
 	}
+	{ /* the region and pillow sets, for the smoothing look-ahead */
+		uint8_t *rm = calloc(hv.n + 1, 1), *pm = calloc(hv.n + 1, 1);
+		if (!rm || !pm) {
+			free(rm);
+			free(pm);
+			goto out;
+		}
+		for (size_t i = 0; i < hv.n; i++)
+			rm[i] = st->rmask[hv.v[i]], pm[i] = st->pmask[hv.v[i]];
+		int bad = hex_mesh_set_from_mask(L->m, "region", rm) || hex_mesh_set_from_mask(L->m, "pillow", pm);
+		free(rm);
+		free(pm);
+		if (bad)
+			goto out;
+	}
 	const struct hex_section *g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	if (g && g->attach == HEX_ATTACH_NODE && g->type == HEX_I32 && g->count == m->nnodes) {
 		struct hex_section *lg = hex_mesh_add_section(L->m, HEX_SEC_GEOMETRY, g->name, HEX_ATTACH_NODE, HEX_I32,
@@ -1240,6 +1269,50 @@ out:
 	imap_free(&hx);
 	free(hv.v);
 	free(nv.v);
+	return rc;
+}
+
+/* Carry the layout out on a copy of the local mesh and smooth it as hexsmooth does by
+ * default (the region and pillow sets plus one ring); *minsj = the minimum scaled Jacobian
+ * of the smoothed hexes.  A refused step gives -1. */
+static int local_simulate(const struct local *L, const struct hex_layout *gl, double *minsj, struct hex_err *err)
+{
+	struct hex_layout l = *gl;
+	struct hex_mesh *c = hex_mesh_clone(L->m);
+	int32_t *q = malloc((4 * l.ncollapse + 1) * sizeof *q), *e = malloc((2 * l.nextract + 1) * sizeof *e);
+	int rc = HEX_OK;
+	uint8_t *rm = NULL, *pm = NULL;
+	if (!c || !q || !e) {
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory simulating a layout");
+		goto out;
+	}
+	for (size_t i = 0; i < 4 * l.ncollapse; i++)
+		q[i] = imap_get(&L->node, gl->collapse[i]);
+	for (size_t i = 0; i < 2 * l.nextract; i++)
+		e[i] = imap_get(&L->node, gl->extract[i]);
+	l.collapse = q, l.extract = e;
+	struct hex_err quiet;
+	*minsj = -1;
+	if (hex_layout_apply(c, &l, HEX_LAYOUT_COLLAPSE | HEX_LAYOUT_EXTRACT, &quiet) != HEX_OK)
+		goto out;
+	rm = hex_mesh_set_mask(c, "region", &quiet);
+	pm = hex_mesh_set_mask(c, "pillow", &quiet);
+	if (!rm || !pm)
+		goto out;
+	for (size_t h = 0; h < c->nhexes; h++)
+		rm[h] |= pm[h];
+	struct hex_smooth_opts so;
+	struct hex_smooth_stats ss;
+	hex_smooth_defaults(&so);
+	if ((rc = hex_smooth(c, rm, &so, &ss, err)))
+		goto out;
+	*minsj = ss.min_after;
+out:
+	free(rm);
+	free(pm);
+	free(q);
+	free(e);
+	hex_mesh_free(c);
 	return rc;
 }
 
@@ -1291,6 +1364,7 @@ void hex_layout_defaults(struct hex_layout_opts *o)
 	o->mode = HEX_LAYOUT_ALL;
 	o->family = -1;
 	o->predict = 1;
+	o->lookahead = 4;
 }
 
 struct fctx {
@@ -1345,6 +1419,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	memset(r, 0, sizeof *r);
 	r->family = -1;
 	r->target = o->ratio;
+	r->simulated_min_sj = -2;
 	if (!(o->ratio > 0 && o->ratio < 1))
 		return hex_err_set(err, HEX_EARG, "ratio %g: want 0 < ratio < 1", o->ratio);
 	init_face_perp();
@@ -1524,6 +1599,42 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		if (any)
 			break;
 	}
+	/* Smoothing look-ahead: the best few accepted candidates (by the criteria above) are
+	 * carried out on the local copy and smoothed; the minimum scaled Jacobian reached ranks
+	 * them next, after the distance to the target. */
+	for (int k = 0; use_pred && k < o->lookahead; k++) {
+		int pick = -1;
+		for (size_t i = 0; i < cl.n; i++) {
+			const struct cand *c = &cl.c[i];
+			if (!c->valid || !c->predicted || !c->pred.accepted || c->simulated)
+				continue;
+			if (pick < 0 || cand_cmp(c, &cl.c[pick], o->ratio, use_pred, 0) < 0)
+				pick = (int)i;
+		}
+		if (pick < 0)
+			break;
+		struct cand *c = &cl.c[pick];
+		/* only within the best bucket of accepted candidates, unless a quality floor is set
+		 * and not met yet */
+		long key = lround(100.0 * fabs(c->rc - o->ratio));
+		int worse = 0, met = 0;
+		for (size_t i = 0; i < cl.n; i++)
+			if (cl.c[i].simulated) {
+				worse |= lround(100.0 * fabs(cl.c[i].rc - o->ratio)) < key;
+				met |= cl.c[i].sim_min >= o->min_quality;
+			}
+		if (worse && (!(o->min_quality > 0) || met))
+			break;
+		struct hex_layout cl_l;
+		if (to_layout(&st, c, &cl_l))
+			goto oom;
+		rc = local_simulate(&loc, &cl_l, &c->sim_min, err);
+		hex_layout_free(&cl_l);
+		if (rc)
+			goto out;
+		c->simulated = 1;
+		r->nsimulated++;
+	}
 	/* Woodbury mode: the greedy layout (candidate 0) as it is; ALL: the best valid one. */
 	int best = -1;
 	for (size_t i = 0; i < cl.n; i++) {
@@ -1534,7 +1645,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 			best = (int)i;
 			break;
 		}
-		if (best < 0 || cand_cmp(c, &cl.c[best], o->ratio, use_pred) < 0)
+		if (best < 0 || cand_cmp(c, &cl.c[best], o->ratio, use_pred, o->min_quality) < 0)
 			best = (int)i;
 	}
 	if (best < 0) {
@@ -1567,6 +1678,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	r->region_removed = c->region_removed, r->mesh_removed = c->mesh_removed;
 	r->region_coarsening = c->rc, r->net_coarsening = c->net, r->woodbury_q = c->q;
 	r->predicted = c->predicted, r->prediction = c->pred;
+	r->simulated_min_sj = c->simulated ? c->sim_min : -2;
 	describe(c, r->groups, sizeof r->groups);
 	goto out;
 oom:
