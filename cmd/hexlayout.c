@@ -54,13 +54,13 @@ int main(int argc, char **argv)
 		const char *region; /* --set NAME, default "region" */
 		const char *pillow; /* --pillow NAME, default "pillow" */
 		int predict;        /* --no-predict turns the valence predictor off in --all */
-		long lookahead;     /* --lookahead K: candidates carried out and smoothed, default 4 */
+		long lookahead;     /* --lookahead K: candidates carried out and smoothed, default 2 */
 		double minq;        /* --min-quality Q: look-ahead quality floor, default 0 (off) */
 		int json;           /* --json: print the report instead of the stream */
 		int verbose;        /* -v: one report line on stderr */
 		int variant;        /* -a / -b, default the input's */
 		const char *out;    /* -o FILE, default stdout */
-	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 4, 0, 0, 0, -1, NULL};
+	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 2, 0, 0, 0, -1, NULL};
 	struct optstate st = {argc, argv, 1, NULL};
 	for (int c; (c = opt_next(&st, opts, usage));) {
 		switch (c) {

@@ -526,7 +526,7 @@ struct hex_layout_opts {
 	const struct hex_predict_opts *popts; /* acceptance bands, NULL: hex_predict_defaults */
 	int lookahead;               /* accepted candidates carried out and smoothed (hex_smooth
 	                                defaults) on the local copy to rank them by the minimum
-	                                scaled Jacobian reached; default 4, 0: off */
+	                                scaled Jacobian reached; default 2, 0: off */
 	double min_quality;          /* > 0: a look-ahead candidate reaching this minimum scaled
 	                                Jacobian ranks before any that does not, whatever its
 	                                distance to the target; default 0 (off) */

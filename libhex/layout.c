@@ -1364,7 +1364,7 @@ void hex_layout_defaults(struct hex_layout_opts *o)
 	o->mode = HEX_LAYOUT_ALL;
 	o->family = -1;
 	o->predict = 1;
-	o->lookahead = 4;
+	o->lookahead = 2;
 }
 
 struct fctx {
@@ -1602,7 +1602,10 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	/* Smoothing look-ahead: the best few accepted candidates (by the criteria above) are
 	 * carried out on the local copy and smoothed; the minimum scaled Jacobian reached ranks
 	 * them next, after the distance to the target. */
-	for (int k = 0; use_pred && k < o->lookahead; k++) {
+	size_t naccepted = 0;
+	for (size_t i = 0; i < cl.n; i++)
+		naccepted += cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted;
+	for (int k = 0; use_pred && (naccepted > 1 || o->min_quality > 0) && k < o->lookahead; k++) {
 		int pick = -1;
 		for (size_t i = 0; i < cl.n; i++) {
 			const struct cand *c = &cl.c[i];
