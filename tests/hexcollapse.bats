@@ -82,3 +82,52 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 @test "the man page examples run" {
 	run_examples hexcollapse
 }
+
+@test "a self-intersecting column is refused cleanly" {
+	# A strip of 4 hexes (one layer in z) whose chord leaves hex 1 through its +x face and,
+	# after hexes 2, 3, 4, comes back into hex 1 through its +y face.
+	{
+		printf 'hexmesh 1 text\n@nodes - node 16 f64x3\n'
+		for z in 0 1; do
+			printf '0 0 %s\n1 0 %s\n1 1 %s\n0 1 %s\n2 0 %s\n2 1 %s\n2 3 %s\n1.5 2 %s\n' $z $z $z $z $z $z $z $z
+		done
+		printf '@hexes - nodeid 4 i32x8\n1 2 3 4 9 10 11 12\n2 5 6 3 10 13 14 11\n5 7 8 6 13 15 16 14\n7 4 3 8 15 12 11 16\n@end\n'
+	} > "$T/s.hexmesh"
+	run --separate-stderr hexcollapse --quad 1,4,12,9 "$T/s.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcollapse
+	[[ "$stderr" == *"self-intersecting"* ]]
+	# hexpredict sees it too.
+	with_layout "$T/s.hexmesh" "collapse 4" "1 4 12 9" > "$T/l.hexmesh"
+	run --separate-stderr hexpredict --json "$T/l.hexmesh"
+	[ "$status" -eq 1 ]
+	[[ "$stderr" == *"self-intersecting"* ]]
+}
+
+@test "real meshes: a column collapse stays valid and matches its prediction" {
+	command -v hexconvert > /dev/null || skip "hexconvert is not built (foreign formats not merged)"
+	command -v hexquality > /dev/null || skip "hexquality is not built"
+	[ -d "$DATA/gmsh" ] || skip "no shared data at $DATA"
+	done=0
+	for f in "$DATA"/gmsh/*.vtk; do
+		hexconvert "$f" > "$T/m.hexmesh" 2>/dev/null || continue
+		nh=$(count hexes < "$T/m.hexmesh")
+		# Quads: bottom and front faces of hexes 1 and 100, both diagonals.
+		for k in 1 100; do
+			h=$(sed -n "/^@hexes/,/^@/p" "$T/m.hexmesh" | sed -n "$((k + 1))p")
+			set -- $h
+			for quad in "$1 $2 $3 $4" "$2 $3 $4 $1" "$1 $2 $6 $5" "$2 $6 $5 $1"; do
+				with_layout "$T/m.hexmesh" "collapse 4" "$quad" > "$T/l.hexmesh"
+				hexpredict --boundary-band 0,360 --interior 0,99 "$T/l.hexmesh" > "$T/p.hexmesh" 2>/dev/null || continue
+				hexcollapse "$T/p.hexmesh" > "$T/o.hexmesh"
+				[ "$(count hexes < "$T/o.hexmesh")" -lt "$nh" ]
+				run hexquality --check "$T/o.hexmesh"
+				[ "$status" -eq 0 ] || { echo "$f $quad: $output"; false; }
+				run sh -c "hexquality --json '$T/o.hexmesh' | python3 -c 'import json,sys; print(json.load(sys.stdin)[\"prediction_mismatches\"])'"
+				[ "$output" = 0 ] || { echo "$f $quad: mismatches $output"; false; }
+				done=$((done + 1))
+			done
+		done
+	done
+	[ "$done" -ge 3 ]
+}
