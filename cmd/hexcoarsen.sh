@@ -3,7 +3,8 @@
 # smooth, as many direction passes as the target needs, then the hexquality report.
 usage() {
 	echo "usage: hexcoarsen (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME) [--ratio R]"
-	echo "                  [--woodbury] [--passes N] [--along-boundary] [--json] [-v] [-o FILE] [FILE]"
+	echo "                  [--woodbury] [--passes N] [--along-boundary] [--offset F] [--min-quality Q]"
+	echo "                  [--json] [-v] [-o FILE] [FILE]"
 }
 prog=hexcoarsen
 die() { echo "$prog: $2" >&2; exit "$1"; }
@@ -13,6 +14,8 @@ ratio=0.5    # --ratio R: target region coarsening
 mode=--all   # --woodbury: greedy layout, no prediction
 passes=3     # --passes N: at most N direction passes (one pillow each)
 along=""     # --along-boundary: passed to hexpillow
+minq=""      # --min-quality Q: hexlayout look-ahead quality floor (8 candidates)
+offset=""    # --offset F: passed to hexpillow (its default when not given)
 report=""    # --json: hexquality --json instead of the text report
 out=""       # -o FILE: also keep the coarsened mesh
 verbose=""   # -v: one line per pass on stderr
@@ -26,6 +29,8 @@ while [ $# -gt 0 ]; do
 	--passes) [ $# -ge 2 ] || die 2 "--passes needs an argument"; passes=$2; shift 2 ;;
 	--woodbury) mode=--woodbury; shift ;;
 	--along-boundary) along=--along-boundary; shift ;;
+	--min-quality) [ $# -ge 2 ] || die 2 "--min-quality needs an argument"; minq="--lookahead 8 --min-quality $2"; shift 2 ;;
+	--offset) [ $# -ge 2 ] || die 2 "--offset needs an argument"; offset="--offset $2"; shift 2 ;;
 	--json) report=--json; shift ;;
 	-v) verbose=1; shift ;;
 	-o) [ $# -ge 2 ] || die 2 "-o needs an argument"; out=$2; shift 2 ;;
@@ -40,6 +45,7 @@ done
 [ -n "$select" ] || die 2 "give the region: --box, --sphere or --set"
 case "$passes" in '' | *[!0-9]*) die 2 "bad passes '$passes'" ;; esac
 [ "$passes" -ge 1 ] || die 2 "bad passes '$passes'"
+[ "$mode" = --all ] || minq=""
 in=${1:--}
 [ "$in" = - ] || [ -r "$in" ] || die 1 "$in: cannot read"
 
@@ -53,8 +59,8 @@ while [ "$pass" -le "$passes" ]; do
 	if [ "$pass" -gt 1 ]; then
 		# A later pass that cannot pillow, find or carry out a layout leaves the previous
 		# pass's mesh as the result (its reason goes to stderr with -v only: see hexcoarsen(1)).
-		{ hexpillow $sel $along < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
+		{ hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
+			hexlayout $mode $minq --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
 			grep -q '^@collapse' "$tmp/l" &&
 			if [ "$mode" = --all ]; then hexpredict < "$tmp/l" > "$tmp/q"; else mv "$tmp/l" "$tmp/q"; fi &&
 			hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
@@ -64,8 +70,8 @@ while [ "$pass" -le "$passes" ]; do
 		}
 		mv "$tmp/next" "$tmp/mesh"
 	else
-		hexpillow $sel $along < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode --ratio "$ratio" < "$tmp/p" > "$tmp/l" || exit 1
+		hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
+			hexlayout $mode $minq --ratio "$ratio" < "$tmp/p" > "$tmp/l" || exit 1
 		if [ "$mode" = --all ]; then
 			hexpredict < "$tmp/l" > "$tmp/q" || exit 1
 		else
