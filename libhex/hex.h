@@ -498,6 +498,71 @@ void hex_prediction_free(struct hex_prediction *p);
  * merge or whose end nodes were renamed by a merge, and the predicted whole-mesh histogram. */
 int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, struct hex_err *err);
 
+/* Coarsening layout search (hexlayout): Woodbury's localized coarsening for a pillowed region.
+ * One pass uses one family of mutually non-intersecting internal sheets (one "direction");
+ * several directions are several passes, each with its own pillow. */
+
+/* What the valence prediction (hex_predict) says about a candidate layout. */
+struct hex_layout_prediction {
+	int accepted;              /* every touched interior edge 3..5, boundary edges in band, valid */
+	size_t rejected_edges;     /* touched edges failing the acceptance test */
+	size_t problems;           /* predicted doublets, pinches, merge groups and invalid hexes */
+	size_t irregular_interior; /* touched interior edges with a valence other than 4 */
+};
+
+enum hex_layout_mode {
+	HEX_LAYOUT_WOODBURY = 0, /* greedy: argmax of the bordering-sheet minimum f_shape */
+	HEX_LAYOUT_ALL = 1       /* enumerate candidates, score by prediction, keep the best */
+};
+
+struct hex_layout_opts {
+	const char *region_name;     /* hex set of the region, default "region" */
+	const char *pillow_name;     /* hex set of the pillow layer, default "pillow" */
+	double ratio;                /* target region coarsening, 0 < ratio < 1, default 0.5 */
+	int mode;                    /* enum hex_layout_mode, default HEX_LAYOUT_ALL */
+	int family;                  /* -1 (default): any family, else only family k (0-based) */
+	int predict;                 /* 1 (default): score --all candidates by hex_predict on the
+	                                region, the pillow and two rings of hexes around them */
+	const struct hex_predict_opts *popts; /* acceptance bands, NULL: hex_predict_defaults */
+	int lookahead;               /* accepted candidates carried out and smoothed (hex_smooth
+	                                defaults) on the local copy to rank them by the minimum
+	                                scaled Jacobian reached; default 2, 0: off */
+	double min_quality;          /* > 0: a look-ahead candidate reaching this minimum scaled
+	                                Jacobian ranks before any that does not, whatever its
+	                                distance to the target; default 0 (off) */
+};
+void hex_layout_defaults(struct hex_layout_opts *o);
+
+/* What the search found; counts are hexes. */
+struct hex_layout_report {
+	size_t region_before, mesh_before; /* from the coarsening section */
+	size_t region_now, pillow_now, mesh_now;
+	size_t nsheets, nusable, nfamilies, ncandidates, npredicted, nsimulated;
+	int mode;                 /* the mode actually used (ALL falls back to WOODBURY) */
+	int fallback;             /* 1: initial region valences outside 3..5, Woodbury used */
+	size_t initial_bad;       /* interior region edges outside 3..5 before the layout */
+	int family;               /* family of the chosen layout, -1 when empty */
+	size_t family_size;       /* sheets in that family */
+	size_t npairs, ncaps;     /* groups in the chosen layout */
+	size_t region_removed;    /* region hexes the layout removes */
+	size_t mesh_removed;      /* all hexes it removes (columns and extraction sheets) */
+	double target;            /* ratio */
+	double region_coarsening; /* predicted: 1 - region after / region before */
+	double net_coarsening;    /* predicted: (mesh before - mesh after) / region before */
+	double woodbury_q;        /* min bordering-sheet f_shape over the chosen sheets */
+	int predicted;            /* 1 when the chosen layout was checked by the predictor */
+	struct hex_layout_prediction prediction;
+	double simulated_min_sj;  /* look-ahead min scaled Jacobian of the choice, -2 when none */
+	char groups[256];         /* the chosen groups, e.g. "1-3 5-7 +9" (1-based positions) */
+	char families[256];       /* per family: sheets/usable sheets ("~" marks a chain cut out of
+	                             a family that is not a path of adjacent sheets), e.g. "8/8 8/6" */
+};
+
+/* Find a coarsening layout for the pillowed region of m.  Refuses (HEX_EREFUSED) when no
+ * layout has a positive net coarsening or, with a predictor, none is accepted. */
+int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, struct hex_layout *l,
+                    struct hex_layout_report *r, struct hex_err *err);
+
 /* ------------------------------------------------------------------ foreign formats */
 
 /* Foreign mesh formats (formats/vtk.c, medit.c, gmsh.c, abaqus.c, mfem.c, ovm.c, ucd.c).  Import
