@@ -21,16 +21,25 @@
 
 /* ---------------------------------------------------------------- buffered input */
 
+/* Longest line (header or text record) and longest binary text record, in bytes. */
+#define MAX_LINE (1u << 24)
+/* Record storage starts at this many records and doubles as data arrives, so a header that
+ * announces more records than the stream holds costs no more memory than the stream. */
+#define FIRST_RECORDS 4096u
+
 struct in {
 	FILE *f;
 	const char *name;
 	char *buf;
 	size_t cap, pos, len; /* unread bytes are buf[pos..len) */
+	unsigned long long base; /* stream offset of buf[0] */
 	int eof;
+	int toolong;          /* read_line met a line longer than MAX_LINE */
 	long line;            /* 1-based number of the last line returned */
-	char *linebuf;
-	size_t linecap;
+	unsigned long long line_off; /* stream offset where that line starts */
 };
+
+static unsigned long long in_offset(const struct in *r) { return r->base + r->pos; }
 
 static int fill(struct in *r)
 {
@@ -39,6 +48,7 @@ static int fill(struct in *r)
 	if (r->pos > 0) {
 		memmove(r->buf, r->buf + r->pos, r->len - r->pos);
 		r->len -= r->pos;
+		r->base += r->pos;
 		r->pos = 0;
 	}
 	if (r->len == r->cap) {
@@ -55,16 +65,22 @@ static int fill(struct in *r)
 	return (int)(n > 0);
 }
 
-/* Next line without its newline (and without a trailing CR); NULL at end of input.
- * *len gets its length.  The pointer stays valid until the next read. */
+/* Next line without its newline (and without a trailing CR); NULL at end of input, on a
+ * line longer than MAX_LINE (toolong set) or out of memory (nomem set).  *len gets its
+ * length.  The pointer stays valid until the next read. */
 static char *read_line(struct in *r, size_t *len, int *nomem)
 {
 	*nomem = 0;
+	r->line_off = in_offset(r);
 	for (size_t scan = r->pos;;) {
 		char *nl = memchr(r->buf + scan, '\n', r->len - scan);
 		if (nl) {
 			size_t n = (size_t)(nl - (r->buf + r->pos));
 			char *s = r->buf + r->pos;
+			if (n > MAX_LINE) {
+				r->toolong = 1, r->line++;
+				return NULL;
+			}
 			r->pos += n + 1;
 			if (n && s[n - 1] == '\r')
 				n--;
@@ -74,6 +90,10 @@ static char *read_line(struct in *r, size_t *len, int *nomem)
 			return s;
 		}
 		size_t done = r->len - r->pos;
+		if (done > MAX_LINE) {
+			r->toolong = 1, r->line++;
+			return NULL;
+		}
 		int got = fill(r);
 		if (got < 0) {
 			*nomem = 1;
@@ -84,10 +104,6 @@ static char *read_line(struct in *r, size_t *len, int *nomem)
 			if (r->len == r->pos)
 				return NULL;
 			/* Last line without newline: terminate it in place. */
-			if (r->len == r->cap && fill(r) < 0) {
-				*nomem = 1;
-				return NULL;
-			}
 			if (r->len == r->cap) {
 				char *b = realloc(r->buf, r->cap + 1);
 				if (!b) {
@@ -119,6 +135,7 @@ static size_t read_bytes(struct in *r, void *dst, size_t n)
 		size_t more = fread((char *)dst + got, 1, n - got, r->f);
 		if (more < n - got)
 			r->eof = 1;
+		r->base += more;
 		got += more;
 	}
 	return got;
@@ -153,7 +170,8 @@ static int parse_attach(const char *s)
 	return -1;
 }
 
-/* Layout "f64xK", "i32xK" or "text"; returns 0 and fills type, ncomp. */
+/* Layout "f64xK", "i32xK" (K = 1..64, no leading zero) or "text"; returns 0 and fills type,
+ * ncomp. */
 static int parse_layout(const char *s, int *type, int *ncomp)
 {
 	if (strcmp(s, "text") == 0) {
@@ -162,23 +180,36 @@ static int parse_layout(const char *s, int *type, int *ncomp)
 	}
 	if ((strncmp(s, "f64x", 4) != 0 && strncmp(s, "i32x", 4) != 0) || s[4] < '1' || s[4] > '9')
 		return -1;
-	char *end;
-	long k = strtol(s + 4, &end, 10);
-	if (*end || k < 1 || k > 64)
+	int k = 0;
+	for (const char *p = s + 4; *p; p++) {
+		if (*p < '0' || *p > '9' || k > 64)
+			return -1;
+		k = 10 * k + (*p - '0');
+	}
+	if (k < 1 || k > 64)
 		return -1;
 	*type = s[0] == 'f' ? HEX_F64 : HEX_I32;
-	*ncomp = (int)k;
+	*ncomp = k;
 	return 0;
 }
 
-static int valid_word(const char *s)
+#define MAX_KEYWORD 127
+#define MAX_NAME 255
+
+/* Keywords and names: 1..MAX bytes, none of them a space, a control character or DEL. */
+static int valid_word(const char *s, size_t max)
 {
-	if (!*s)
-		return 0;
-	for (; *s; s++)
-		if ((unsigned char)*s <= ' ' || *s == 127)
+	size_t n = 0;
+	for (; s[n]; n++)
+		if ((unsigned char)s[n] <= ' ' || s[n] == 127)
 			return 0;
-	return 1;
+	return n >= 1 && n <= max;
+}
+
+/* Text records hold no NUL, CR or LF, so both variants carry them unchanged. */
+static int valid_text(const char *s, size_t len)
+{
+	return !memchr(s, 0, len) && !memchr(s, '\n', len) && !memchr(s, '\r', len);
 }
 
 /* Known keywords constrain attach and layout so every tool can rely on them. */
@@ -194,6 +225,12 @@ static const char *check_known(const char *kw, int attach, int type, int ncomp)
 		return "a field section must be 'node' or 'hex' with layout f64xK";
 	if (strcmp(kw, HEX_SEC_HISTORY) == 0 && !(attach == HEX_ATTACH_GLOBAL && type == HEX_TEXT))
 		return "a history section must be 'global' with layout text";
+	if (strcmp(kw, HEX_SEC_COARSENING) == 0 && !(attach == HEX_ATTACH_GLOBAL && type == HEX_I32 && ncomp == 2))
+		return "a coarsening section must be 'global' with layout i32x2";
+	if (strcmp(kw, HEX_SEC_COLLAPSE) == 0 && !(attach == HEX_ATTACH_NODEID && type == HEX_I32 && ncomp == 4))
+		return "a collapse section must be 'nodeid' with layout i32x4";
+	if (strcmp(kw, HEX_SEC_EXTRACT) == 0 && !(attach == HEX_ATTACH_NODEID && type == HEX_I32 && ncomp == 2))
+		return "an extract section must be 'nodeid' with layout i32x2";
 	if (strcmp(kw, "nodes") == 0 || strcmp(kw, "hexes") == 0 || strcmp(kw, "end") == 0)
 		return "section appears twice or out of place";
 	return NULL;
@@ -207,6 +244,8 @@ struct reader {
 	struct hex_mesh *m;
 	int binary;
 	int swap;
+	size_t *seen;     /* hash table of section indices + 1 (keyword and name unique) */
+	size_t seencap;   /* power of two, or 0 */
 };
 
 static int failf(struct hex_err *err, const char *fmt, ...)
@@ -225,28 +264,51 @@ static int failf(struct hex_err *err, const char *fmt, ...)
 }
 #define FAIL(...) failf(rd->err, __VA_ARGS__)
 
-static int fail_here(struct reader *rd, const char *what)
+static int nomem(struct reader *rd)
 {
-	if (rd->binary)
-		return FAIL("%s: %s", rd->in.name, what);
-	return FAIL("%s:%ld: %s", rd->in.name, rd->in.line, what);
+	hex_err_set(rd->err, HEX_ENOMEM, "%s: out of memory", rd->in.name);
+	return -1;
 }
 
-/* Next header or text record line; skips blank and comment lines when skip is set. */
+/* "name:LINE" in the text variant, "name: byte OFFSET" (0-based) in the binary variant. */
+static void where_at(struct reader *rd, unsigned long long off, char *buf, size_t n)
+{
+	if (rd->binary)
+		snprintf(buf, n, "%s: byte %llu", rd->in.name, off);
+	else
+		snprintf(buf, n, "%s:%ld", rd->in.name, rd->in.line);
+}
+
+/* A failure located at the last line read. */
+static int fail_here(struct reader *rd, const char *what)
+{
+	char where[320];
+	where_at(rd, rd->in.line_off, where, sizeof where);
+	return FAIL("%s: %s", where, what);
+}
+
+/* Next header or text record line; skips blank and comment lines when skip is set.  NULL at
+ * end of input with err->status untouched, or on an error with err set. */
 static char *next_line(struct reader *rd, int skip)
 {
 	size_t len;
-	int nomem;
+	int nomem_flag;
 	for (;;) {
-		char *s = read_line(&rd->in, &len, &nomem);
-		if (nomem) {
-			hex_err_set(rd->err, HEX_ENOMEM, "%s: out of memory", rd->in.name);
+		char *s = read_line(&rd->in, &len, &nomem_flag);
+		if (nomem_flag) {
+			nomem(rd);
+			return NULL;
+		}
+		if (rd->in.toolong) {
+			char what[80];
+			snprintf(what, sizeof what, "line longer than %u bytes", MAX_LINE);
+			fail_here(rd, what);
 			return NULL;
 		}
 		if (!s)
 			return NULL;
 		if (memchr(s, 0, len)) {
-			hex_err_set(rd->err, HEX_EDATA, "%s:%ld: NUL byte in a text line", rd->in.name, rd->in.line);
+			fail_here(rd, "NUL byte in a text line");
 			return NULL;
 		}
 		if (skip) {
@@ -300,107 +362,196 @@ static int rest_blank(const char *p)
 	return *p == 0;
 }
 
-/* Where a record is, for messages. */
-static void record_where(struct reader *rd, const char *kw, const char *name, size_t rec, char *buf,
-                         size_t n)
+/* Storage for a section's records while they are read: doubles up to count as records
+ * arrive. */
+struct store {
+	void *p;
+	size_t cap; /* records */
+	size_t count, rec; /* records wanted, bytes per record */
+};
+
+static int store_grow(struct store *st, size_t have)
 {
-	if (rd->binary)
-		snprintf(buf, n, "%s: section @%s %s, record %zu", rd->in.name, kw, name, rec + 1);
-	else
-		snprintf(buf, n, "%s:%ld", rd->in.name, rd->in.line);
+	if (have < st->cap)
+		return 0;
+	size_t cap = st->cap ? 2 * st->cap : FIRST_RECORDS;
+	if (cap > st->count)
+		cap = st->count;
+	if (cap < 1)
+		cap = 1;
+	void *p = realloc(st->p, cap * st->rec);
+	if (!p)
+		return -1;
+	st->p = p, st->cap = cap;
+	return 0;
 }
 
-/* Read the payload of count records into f64/i32/text storage.  The first nids values of
- * each record are 1-based ids up to limit, converted to 0-based. */
-static int read_payload(struct reader *rd, const char *kw, const char *name, int type, int ncomp,
-                        size_t count, double *f64, int32_t *i32, char **text, size_t limit, int nids)
+static void free_texts(char **text, size_t n)
 {
-	char where[600];
+	for (size_t i = 0; i < n; i++)
+		free(text[i]);
+}
+
+/* Ids of one record (the first nids values): 1-based up to limit in the stream, 0-based in
+ * memory.  Returns the index of the first bad value or -1. */
+static int shift_ids(int32_t *v, int nids, size_t limit)
+{
+	for (int c = 0; c < nids; c++) {
+		if (v[c] < 1 || (size_t)v[c] > limit)
+			return c;
+		v[c]--;
+	}
+	return -1;
+}
+
+/* Read the payload of count records of section @kw name into newly allocated storage
+ * (*out, at least one record long; the caller owns it).  The first nids values of each
+ * record are 1-based ids up to limit, converted to 0-based. */
+static int read_payload(struct reader *rd, const char *kw, const char *name, int type, int ncomp,
+                        size_t count, void **out, size_t limit, int nids)
+{
+	char where[400];
 	size_t per = (size_t)ncomp;
+	size_t esz = type == HEX_F64 ? sizeof(double) : type == HEX_I32 ? sizeof(int32_t) : sizeof(char *);
+	struct store st = {NULL, 0, count, per * esz};
+	size_t r = 0;
+	*out = NULL;
+	if (store_grow(&st, 0))
+		return nomem(rd);
 	if (rd->binary) {
+		unsigned long long start = in_offset(&rd->in);
+		size_t fsz = type == HEX_F64 ? 8 : 4;
 		if (type == HEX_TEXT) {
-			for (size_t r = 0; r < count; r++) {
+			for (; r < count; r++) {
 				uint32_t len;
+				unsigned long long at = in_offset(&rd->in);
+				if (store_grow(&st, r))
+					goto nomem;
+				char **text = st.p;
 				if (read_bytes(&rd->in, &len, 4) != 4)
 					goto truncated;
 				if (rd->swap)
 					swap_bytes(&len, 4, 1);
-				if (len > (1u << 24)) {
-					record_where(rd, kw, name, r, where, sizeof where);
-					return FAIL("%s: text record of %u bytes is too long", where, len);
+				if (len > MAX_LINE) {
+					where_at(rd, at, where, sizeof where);
+					FAIL("%s: section @%s %s, record %zu: text record of %lu bytes is too long", where,
+					     kw, name, r + 1, (unsigned long)len);
+					goto fail;
 				}
 				if (!(text[r] = malloc(len + 1u)))
-					return hex_err_set(rd->err, HEX_ENOMEM, "out of memory"), -1;
-				if (read_bytes(&rd->in, text[r], len) != len)
+					goto nomem;
+				if (read_bytes(&rd->in, text[r], len) != len) {
+					free(text[r]);
 					goto truncated;
+				}
 				text[r][len] = 0;
-				if (memchr(text[r], '\n', len) || strlen(text[r]) != len) {
-					record_where(rd, kw, name, r, where, sizeof where);
-					return FAIL("%s: text record holds a newline or NUL byte", where);
+				if (!valid_text(text[r], len)) {
+					free(text[r]);
+					where_at(rd, at, where, sizeof where);
+					FAIL("%s: section @%s %s, record %zu: text record holds a NUL, CR or LF byte", where,
+					     kw, name, r + 1);
+					goto fail;
 				}
 			}
 		} else {
-			size_t sz = type == HEX_F64 ? 8 : 4;
-			void *dst = type == HEX_F64 ? (void *)f64 : (void *)i32;
-			if (count && read_bytes(&rd->in, dst, count * per * sz) != count * per * sz)
-				goto truncated;
-			if (rd->swap)
-				swap_bytes(dst, sz, count * per);
-			if (type == HEX_I32 && nids) {
-				for (size_t i = 0; i < count * per; i++) {
-					if (i % per >= (size_t)nids)
-						continue;
-					if (i32[i] < 1 || (size_t)i32[i] > limit) {
-						record_where(rd, kw, name, i / per, where, sizeof where);
-						return FAIL("%s: id %ld out of range 1..%zu", where, (long)i32[i], limit);
+			while (r < count) {
+				if (store_grow(&st, r))
+					goto nomem;
+				size_t k = st.cap - r;
+				char *dst = (char *)st.p + r * st.rec;
+				size_t got = read_bytes(&rd->in, dst, k * st.rec);
+				if (rd->swap)
+					swap_bytes(dst, fsz, got / fsz);
+				if (nids) {
+					for (size_t i = 0; i < got / st.rec; i++) {
+						int bad = shift_ids((int32_t *)(void *)(dst + i * st.rec), nids, limit);
+						if (bad >= 0) {
+							int32_t v = ((int32_t *)(void *)(dst + i * st.rec))[bad];
+							where_at(rd, start + (r + i) * st.rec, where, sizeof where);
+							FAIL("%s: section @%s %s, record %zu: id %ld out of range 1..%zu", where, kw,
+							     name, r + i + 1, (long)v, limit);
+							goto fail;
+						}
 					}
-					i32[i]--;
 				}
+				r += got / st.rec;
+				if (got < k * st.rec)
+					goto truncated;
 			}
 		}
+		*out = st.p;
 		return 0;
 	truncated:
-		return FAIL("%s: truncated in section @%s %s (expected %zu records)", rd->in.name, kw, name, count);
+		where_at(rd, in_offset(&rd->in), where, sizeof where);
+		FAIL("%s: truncated stream: section @%s %s ends after %zu of %zu records", where, kw, name, r,
+		     count);
+		goto fail;
 	}
-	for (size_t r = 0; r < count; r++) {
+	for (; r < count; r++) {
 		char *s = next_line(rd, type != HEX_TEXT);
 		if (!s) {
-			if (rd->err->status == HEX_ENOMEM)
-				return -1;
-			return FAIL("%s:%ld: section @%s %s ends after %zu of %zu records", rd->in.name,
-			            rd->in.line, kw, name, r, count);
+			if (rd->err->status)
+				goto fail;
+			FAIL("%s:%ld: truncated stream: section @%s %s ends after %zu of %zu records", rd->in.name,
+			     rd->in.line, kw, name, r, count);
+			goto fail;
 		}
+		if (store_grow(&st, r))
+			goto nomem;
 		if (type == HEX_TEXT) {
-			if (!(text[r] = malloc(strlen(s) + 1)))
-				return hex_err_set(rd->err, HEX_ENOMEM, "out of memory"), -1;
-			strcpy(text[r], s);
+			char **text = st.p;
+			size_t len = strlen(s);
+			if (!valid_text(s, len)) {
+				fail_here(rd, "a text record holds a CR byte");
+				goto fail;
+			}
+			if (!(text[r] = malloc(len + 1)))
+				goto nomem;
+			memcpy(text[r], s, len + 1);
 			continue;
 		}
-		if (s[0] == '@')
-			return FAIL("%s:%ld: section @%s %s ends after %zu of %zu records", rd->in.name,
-			            rd->in.line, kw, name, r, count);
-		const char *p = s;
-		for (size_t c = 0; c < per; c++) {
-			if (type == HEX_F64 ? parse_f64(&p, &f64[r * per + c]) : parse_i32(&p, &i32[r * per + c])) {
-				record_where(rd, kw, name, r, where, sizeof where);
-				return FAIL("%s: expected %zu %s values in record %zu of @%s", where, per,
-				            type == HEX_F64 ? "real" : "integer", r + 1, kw);
-			}
-			if (type == HEX_I32 && c < (size_t)nids) {
-				int32_t *v = &i32[r * per + c];
-				if (*v < 1 || (size_t)*v > limit) {
-					record_where(rd, kw, name, r, where, sizeof where);
-					return FAIL("%s: id %ld out of range 1..%zu", where, (long)*v, limit);
-				}
-				(*v)--;
-			}
+		if (s[0] == '@') {
+			FAIL("%s:%ld: section @%s %s ends after %zu of %zu records", rd->in.name, rd->in.line, kw, name,
+			     r, count);
+			goto fail;
 		}
+		const char *p = s;
+		double *f = type == HEX_F64 ? (double *)st.p + r * per : NULL;
+		int32_t *v = type == HEX_I32 ? (int32_t *)st.p + r * per : NULL;
+		for (size_t c = 0; c < per; c++)
+			if (f ? parse_f64(&p, &f[c]) : parse_i32(&p, &v[c])) {
+				char what[200];
+				snprintf(what, sizeof what, "expected %zu %s values in record %zu of @%s %s", per,
+				         f ? "real" : "integer", r + 1, kw, name);
+				fail_here(rd, what);
+				goto fail;
+			}
 		if (!rest_blank(p)) {
-			record_where(rd, kw, name, r, where, sizeof where);
-			return FAIL("%s: more than %zu values in record %zu of @%s", where, per, r + 1, kw);
+			char what[200];
+			snprintf(what, sizeof what, "more than %zu values in record %zu of @%s %s", per, r + 1, kw, name);
+			fail_here(rd, what);
+			goto fail;
+		}
+		if (nids) {
+			int bad = shift_ids(v, nids, limit);
+			if (bad >= 0) {
+				char what[200];
+				snprintf(what, sizeof what, "id %ld out of range 1..%zu in record %zu of @%s %s", (long)v[bad],
+				         limit, r + 1, kw, name);
+				fail_here(rd, what);
+				goto fail;
+			}
 		}
 	}
+	*out = st.p;
 	return 0;
+nomem:
+	nomem(rd);
+fail:
+	if (type == HEX_TEXT)
+		free_texts(st.p, r);
+	free(st.p);
+	return -1;
 }
 
 struct header {
@@ -408,7 +559,8 @@ struct header {
 	unsigned long long count;
 };
 
-/* Split a header line into at most max space-separated words; returns the count. */
+/* Split a header line into at most max space-separated words; returns the count (max + 1
+ * when there are more). */
 static int split_words(char *s, char **w, int max)
 {
 	int n = 0;
@@ -427,26 +579,82 @@ static int split_words(char *s, char **w, int max)
 	}
 }
 
+/* Largest COUNT: ids must fit in int32 after the 1-based shift, and 8 * hexes too. */
+#define MAX_COUNT ((1ull << 31) - 2)
+
 /* Parse "@KEYWORD NAME ATTACH COUNT LAYOUT" (or "@end"): 1 for the end marker, 0 for a
  * section, -1 on error.  The words point into s. */
 static int parse_header(struct reader *rd, char *s, struct header *h)
 {
 	char *w[5];
-	if (s[0] != '@' || s[1] == ' ' || s[1] == '\t')
+	if (s[0] != '@' || s[1] == ' ' || s[1] == '\t') {
+		size_t last = rd->m->nsections;
+		if (s[0] != '@' && (rd->m->nhexes || rd->m->nnodes || last)) {
+			char what[400];
+			if (last)
+				snprintf(what, sizeof what, "expected a section header: more records than the count %zu of @%s %s?",
+				         rd->m->sections[last - 1].count, rd->m->sections[last - 1].keyword,
+				         rd->m->sections[last - 1].name);
+			else
+				snprintf(what, sizeof what, "expected a section header: more records than the count of the section before?");
+			return fail_here(rd, what);
+		}
 		return fail_here(rd, "expected a section header '@KEYWORD NAME ATTACH COUNT LAYOUT'");
+	}
 	int n = split_words(s + 1, w, 5);
 	if (n == 1 && strcmp(w[0], "end") == 0)
 		return 1;
 	if (n != 5)
 		return fail_here(rd, "malformed section header (want '@KEYWORD NAME ATTACH COUNT LAYOUT')");
-	char *end;
-	errno = 0;
-	if (w[3][0] < '0' || w[3][0] > '9')
-		return fail_here(rd, "malformed section header: the count is not a whole number");
-	unsigned long long c = strtoull(w[3], &end, 10);
-	if (*end || errno || c > (1ull << 31) - 2)
-		return fail_here(rd, "malformed section header: bad or too large count");
+	unsigned long long c = 0;
+	for (const char *p = w[3]; *p; p++) {
+		if (*p < '0' || *p > '9')
+			return fail_here(rd, "malformed section header: the count is not a whole number");
+		c = 10 * c + (unsigned)(*p - '0');
+		if (c > MAX_COUNT)
+			return fail_here(rd, "malformed section header: count too large (at most 2147483646)");
+	}
 	h->kw = w[0], h->name = w[1], h->attach = w[2], h->layout = w[4], h->count = c;
+	return 0;
+}
+
+static size_t hash_words(const char *a, const char *b)
+{
+	size_t h = 14695981039346656037ull & SIZE_MAX;
+	for (; *a; a++)
+		h = (h ^ (unsigned char)*a) * 1099511628211ull;
+	h = (h ^ 0xff) * 1099511628211ull;
+	for (; *b; b++)
+		h = (h ^ (unsigned char)*b) * 1099511628211ull;
+	return h;
+}
+
+/* 1 when the mesh already has a section kw name; otherwise records index idx (about to be
+ * added) and returns 0; -1 out of memory. */
+static int seen_section(struct reader *rd, const char *kw, const char *name, size_t idx)
+{
+	if (2 * (idx + 1) > rd->seencap) {
+		size_t cap = rd->seencap ? 2 * rd->seencap : 64;
+		size_t *t = calloc(cap, sizeof *t);
+		if (!t)
+			return -1;
+		for (size_t i = 0; i < idx; i++) {
+			const struct hex_section *s = &rd->m->sections[i];
+			size_t j = hash_words(s->keyword, s->name) & (cap - 1);
+			while (t[j])
+				j = (j + 1) & (cap - 1);
+			t[j] = i + 1;
+		}
+		free(rd->seen);
+		rd->seen = t, rd->seencap = cap;
+	}
+	size_t j = hash_words(kw, name) & (rd->seencap - 1);
+	for (; rd->seen[j]; j = (j + 1) & (rd->seencap - 1)) {
+		const struct hex_section *s = &rd->m->sections[rd->seen[j] - 1];
+		if (strcmp(s->keyword, kw) == 0 && strcmp(s->name, name) == 0)
+			return 1;
+	}
+	rd->seen[j] = idx + 1;
 	return 0;
 }
 
@@ -454,12 +662,12 @@ static struct hex_mesh *read_stream(struct reader *rd)
 {
 	struct hex_mesh *m = rd->m = hex_mesh_new();
 	if (!m) {
-		hex_err_set(rd->err, HEX_ENOMEM, "out of memory");
+		nomem(rd);
 		return NULL;
 	}
 	char *s = next_line(rd, 0);
 	if (!s) {
-		if (rd->err->status != HEX_ENOMEM)
+		if (!rd->err->status)
 			FAIL("%s: empty input (expected a hexmesh stream)", rd->in.name);
 		goto fail;
 	}
@@ -475,12 +683,14 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		goto fail;
 	}
 	struct header h = {0};
-	int seen_end = 0;
 	for (int index = 0;; index++) {
 		s = next_line(rd, !rd->binary);
 		if (!s) {
-			if (rd->err->status != HEX_ENOMEM)
-				FAIL("%s:%ld: truncated stream: no @end marker", rd->in.name, rd->in.line);
+			if (!rd->err->status) {
+				char where[320];
+				where_at(rd, in_offset(&rd->in), where, sizeof where);
+				FAIL("%s: truncated stream: no @end marker", where);
+			}
 			goto fail;
 		}
 		int r = parse_header(rd, s, &h);
@@ -491,62 +701,52 @@ static struct hex_mesh *read_stream(struct reader *rd)
 				fail_here(rd, "@end before the @nodes and @hexes sections");
 				goto fail;
 			}
-			seen_end = 1;
 			break;
 		}
 		int attach = parse_attach(h.attach), type, ncomp;
-		/* The words live in the line buffer, which the payload reads overwrite. */
-		char kwbuf[128], namebuf[256];
-		if (strlen(h.kw) >= sizeof kwbuf || strlen(h.name) >= sizeof namebuf) {
-			fail_here(rd, "section keyword or name too long");
+		if (!valid_word(h.kw, MAX_KEYWORD) || !valid_word(h.name, MAX_NAME)) {
+			fail_here(rd, "bad section keyword or name (at most 127 and 255 bytes, no control characters)");
 			goto fail;
 		}
+		/* The words live in the line buffer, which the payload reads overwrite. */
+		char kwbuf[MAX_KEYWORD + 1], namebuf[MAX_NAME + 1];
 		strcpy(kwbuf, h.kw);
 		strcpy(namebuf, h.name);
 		h.kw = kwbuf, h.name = namebuf;
 		if (attach < 0) {
-			fail_here(rd, "unknown attach word (want global, node, hex, nodeid or hexid)");
+			fail_here(rd, "unknown attach word (want global, node, hex, nodeid, hexid or edge)");
 			goto fail;
 		}
 		if (parse_layout(h.layout, &type, &ncomp)) {
-			fail_here(rd, "unknown record layout (want f64xK, i32xK or text)");
-			goto fail;
-		}
-		if (!valid_word(h.kw) || !valid_word(h.name)) {
-			fail_here(rd, "bad section keyword or name");
+			fail_here(rd, "unknown record layout (want f64xK or i32xK with K = 1..64, or text)");
 			goto fail;
 		}
 		size_t count = (size_t)h.count;
+		void *data = NULL;
 		if (index == 0) {
-			if (strcmp(h.kw, "nodes") || attach != HEX_ATTACH_NODE || type != HEX_F64 || ncomp != 3) {
+			if (strcmp(h.kw, "nodes") || strcmp(h.name, "-") || attach != HEX_ATTACH_NODE || type != HEX_F64 ||
+			    ncomp != 3) {
 				fail_here(rd, "the first section must be '@nodes - node N f64x3'");
 				goto fail;
 			}
-			if (hex_mesh_reserve(m, count, 0)) {
-				hex_err_set(rd->err, HEX_ENOMEM, "out of memory");
+			if (read_payload(rd, "nodes", "-", HEX_F64, 3, count, &data, 0, 0))
 				goto fail;
-			}
-			if (read_payload(rd, "nodes", "-", HEX_F64, 3, count, m->xyz, NULL, NULL, 0, 0))
-				goto fail;
-			m->nnodes = count;
+			m->xyz = data, m->capnodes = count ? count : 1, m->nnodes = count;
 			continue;
 		}
 		if (index == 1) {
-			if (strcmp(h.kw, "hexes") || attach != HEX_ATTACH_NODEID || type != HEX_I32 || ncomp != 8) {
+			if (strcmp(h.kw, "hexes") || strcmp(h.name, "-") || attach != HEX_ATTACH_NODEID || type != HEX_I32 ||
+			    ncomp != 8) {
 				fail_here(rd, "the second section must be '@hexes - nodeid N i32x8'");
-				goto fail;
-			}
-			if (hex_mesh_reserve(m, m->nnodes, count)) {
-				hex_err_set(rd->err, HEX_ENOMEM, "out of memory");
 				goto fail;
 			}
 			if (count && !m->nnodes) {
 				fail_here(rd, "hexes but no nodes");
 				goto fail;
 			}
-			if (read_payload(rd, "hexes", "-", HEX_I32, 8, count, NULL, m->hex, NULL, m->nnodes, 8))
+			if (read_payload(rd, "hexes", "-", HEX_I32, 8, count, &data, m->nnodes, 8))
 				goto fail;
-			m->nhexes = count;
+			m->hex = data, m->caphexes = count ? count : 1, m->nhexes = count;
 			continue;
 		}
 		const char *why = check_known(h.kw, attach, type, ncomp);
@@ -554,7 +754,12 @@ static struct hex_mesh *read_stream(struct reader *rd)
 			fail_here(rd, why);
 			goto fail;
 		}
-		if (hex_mesh_find(m, h.kw, h.name)) {
+		int dup = seen_section(rd, h.kw, h.name, m->nsections);
+		if (dup < 0) {
+			nomem(rd);
+			goto fail;
+		}
+		if (dup) {
 			fail_here(rd, "duplicate section (keyword and name must be unique)");
 			goto fail;
 		}
@@ -565,11 +770,6 @@ static struct hex_mesh *read_stream(struct reader *rd)
 			         h.kw, h.name, count, attach == HEX_ATTACH_NODE ? "node" : "hex",
 			         attach == HEX_ATTACH_NODE ? m->nnodes : m->nhexes);
 			fail_here(rd, msg);
-			goto fail;
-		}
-		struct hex_section *sec = hex_mesh_add_section(m, h.kw, h.name, attach, type, ncomp, count);
-		if (!sec) {
-			hex_err_set(rd->err, HEX_ENOMEM, "out of memory");
 			goto fail;
 		}
 		int ids = attach == HEX_ATTACH_NODEID || attach == HEX_ATTACH_HEXID || attach == HEX_ATTACH_EDGE;
@@ -587,22 +787,32 @@ static struct hex_mesh *read_stream(struct reader *rd)
 			fail_here(rd, "id section refers to an empty mesh");
 			goto fail;
 		}
-		if (read_payload(rd, h.kw, h.name, type, ncomp, count, sec->f64, sec->i32, sec->text, limit, nids))
+		if (read_payload(rd, h.kw, h.name, type, ncomp, count, &data, limit, nids))
 			goto fail;
-	}
-	if (seen_end) {
-		/* Anything after @end other than blank lines and comments is an error: a second
-		 * stream concatenated by mistake would otherwise be silently ignored. */
-		s = next_line(rd, 1);
-		if (s) {
-			fail_here(rd, "data after @end");
+		struct hex_section *sec = hex_mesh_add_section(m, h.kw, h.name, attach, type, ncomp, 0);
+		if (!sec) {
+			if (type == HEX_TEXT)
+				free_texts(data, count);
+			free(data);
+			nomem(rd);
 			goto fail;
 		}
-		if (rd->err->status == HEX_ENOMEM)
-			goto fail;
+		void **slot = type == HEX_F64 ? (void **)&sec->f64 : type == HEX_I32 ? (void **)&sec->i32
+		                                                                     : (void **)&sec->text;
+		free(*slot);
+		*slot = data;
+		sec->count = count;
+	}
+	/* Anything after @end other than blank lines and comments is an error: a second stream
+	 * concatenated by mistake would otherwise be silently ignored. */
+	s = next_line(rd, 1);
+	if (s || rd->err->status) {
+		if (rd->err->status == HEX_EDATA || s)
+			fail_here(rd, "data after @end");
+		goto fail;
 	}
 	if (ferror(rd->in.f)) {
-		hex_err_set(rd->err, HEX_EIO, "%s: read error: %s", rd->in.name, strerror(errno));
+		hex_err_set(rd->err, HEX_EIO, "%s: read error", rd->in.name);
 		goto fail;
 	}
 	return m;
@@ -628,12 +838,14 @@ struct hex_mesh *hex_read(FILE *f, const char *name, struct hex_err *err)
 	}
 	struct hex_mesh *m = read_stream(&rd);
 	free(rd.in.buf);
-	free(rd.in.linebuf);
+	free(rd.seen);
 	return m;
 }
 
 struct hex_mesh *hex_read_buffer(const char *buf, size_t len, const char *name, struct hex_err *err)
 {
+	if (!name)
+		name = "<buffer>";
 	if (len == 0) {
 		hex_err_set(err, HEX_EDATA, "%s: empty input (expected a hexmesh stream)", name);
 		return NULL;
@@ -695,13 +907,36 @@ static void out_str(struct out *o, const char *s) { out_bytes(o, s, strlen(s)); 
 static void write_header(struct out *o, const char *kw, const char *name, int attach, size_t count,
                          int type, int ncomp)
 {
-	char line[512];
+	char tail[64];
 	if (type == HEX_TEXT)
-		snprintf(line, sizeof line, "@%s %s %s %zu text\n", kw, name, attach_names[attach], count);
+		snprintf(tail, sizeof tail, " %zu text\n", count);
 	else
-		snprintf(line, sizeof line, "@%s %s %s %zu %s%d\n", kw, name, attach_names[attach], count,
-		         type == HEX_F64 ? "f64x" : "i32x", ncomp);
-	out_str(o, line);
+		snprintf(tail, sizeof tail, " %zu %s%d\n", count, type == HEX_F64 ? "f64x" : "i32x", ncomp);
+	out_bytes(o, "@", 1);
+	out_str(o, kw);
+	out_bytes(o, " ", 1);
+	out_str(o, name);
+	out_bytes(o, " ", 1);
+	out_str(o, attach_names[attach]);
+	out_str(o, tail);
+}
+
+/* What the reader would refuse in a section built through the API, or NULL. */
+static const char *check_section(const struct hex_section *s)
+{
+	if (!s->keyword || !valid_word(s->keyword, MAX_KEYWORD) || !s->name || !valid_word(s->name, MAX_NAME))
+		return "bad section keyword or name (at most 127 and 255 bytes, no spaces or control characters)";
+	if (s->attach < 0 || s->attach > HEX_ATTACH_EDGE || s->type < HEX_F64 || s->type > HEX_TEXT ||
+	    (s->type != HEX_TEXT && (s->ncomp < 1 || s->ncomp > 64)) || s->count > MAX_COUNT)
+		return "bad attach, layout or count";
+	if (s->type == HEX_TEXT)
+		for (size_t i = 0; i < s->count; i++) {
+			const char *t = s->text[i] ? s->text[i] : "";
+			size_t n = strlen(t);
+			if (n > MAX_LINE || !valid_text(t, n))
+				return "a text record holds a CR or LF byte or is too long";
+		}
+	return NULL;
 }
 
 /* The first nids values of each record are ids: written 1-based. */
@@ -769,6 +1004,15 @@ static void write_payload(struct out *o, int binary, int type, int ncomp, size_t
 
 int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *err)
 {
+	if (m->nnodes > MAX_COUNT || m->nhexes > MAX_COUNT)
+		return hex_err_set(err, HEX_EARG, "mesh too large for the hexmesh format");
+	for (size_t i = 0; i < m->nsections; i++) {
+		const char *why = check_section(&m->sections[i]);
+		if (why)
+			return hex_err_set(err, HEX_EARG, "section %zu (@%.127s %.255s): %s", i + 1,
+			                   m->sections[i].keyword ? m->sections[i].keyword : "?",
+			                   m->sections[i].name ? m->sections[i].name : "?", why);
+	}
 	struct out *o = malloc(sizeof *o);
 	if (!o)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
