@@ -246,6 +246,7 @@ struct reader {
 	int swap;
 	size_t *seen;     /* hash table of section indices + 1 (keyword and name unique) */
 	size_t seencap;   /* power of two, or 0 */
+	char last[400];   /* "@KEYWORD NAME" and count of the last section read, for messages */
 };
 
 static int failf(struct hex_err *err, const char *fmt, ...)
@@ -588,15 +589,9 @@ static int parse_header(struct reader *rd, char *s, struct header *h)
 {
 	char *w[5];
 	if (s[0] != '@' || s[1] == ' ' || s[1] == '\t') {
-		size_t last = rd->m->nsections;
-		if (s[0] != '@' && (rd->m->nhexes || rd->m->nnodes || last)) {
-			char what[400];
-			if (last)
-				snprintf(what, sizeof what, "expected a section header: more records than the count %zu of @%s %s?",
-				         rd->m->sections[last - 1].count, rd->m->sections[last - 1].keyword,
-				         rd->m->sections[last - 1].name);
-			else
-				snprintf(what, sizeof what, "expected a section header: more records than the count of the section before?");
+		if (s[0] != '@' && rd->last[0]) {
+			char what[500];
+			snprintf(what, sizeof what, "expected a section header: more records than the count of %s?", rd->last);
 			return fail_here(rd, what);
 		}
 		return fail_here(rd, "expected a section header '@KEYWORD NAME ATTACH COUNT LAYOUT'");
@@ -723,6 +718,7 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		}
 		size_t count = (size_t)h.count;
 		void *data = NULL;
+		snprintf(rd->last, sizeof rd->last, "@%s %s (%zu)", h.kw, h.name, count);
 		if (index == 0) {
 			if (strcmp(h.kw, "nodes") || strcmp(h.name, "-") || attach != HEX_ATTACH_NODE || type != HEX_F64 ||
 			    ncomp != 3) {

@@ -1,0 +1,75 @@
+#!/usr/bin/env bats
+# The hexmesh format through a tool that reads it (hexinfo): the bad-input corpus, hostile
+# sizes, and text/binary agreement.
+bats_require_minimum_version 1.5.0
+load test_helper
+
+setup() { cd "$HEXKIT_ROOT"; }
+
+@test "every bad-input fixture fails with its one located line, exit 1, empty stdout" {
+	local n=0
+	while IFS="$(printf '\t')" read -r file msg; do
+		run --separate-stderr hexinfo "tests/fixtures/bad/$file"
+		assert_clean_failure hexinfo || { echo "fixture $file"; return 1; }
+		[ "$status" -eq 1 ] || { echo "$file: status $status"; return 1; }
+		[ "$stderr" = "hexinfo: tests/fixtures/bad/$file$msg" ] || { echo "$file: got '$stderr' want '$msg'"; return 1; }
+		n=$((n + 1))
+	done < tests/fixtures/bad/EXPECT
+	# No fixture without an expectation.
+	[ "$n" -eq "$(ls tests/fixtures/bad/*.hexmesh | wc -l)" ]
+	[ "$n" -ge 40 ]
+}
+
+@test "bad input on stdin is named <stdin>" {
+	run --separate-stderr sh -c 'hexinfo < tests/fixtures/bad/id-zero.hexmesh'
+	assert_clean_failure hexinfo
+	[ "$stderr" = "hexinfo: <stdin>:12: id 0 out of range 1..8 in record 1 of @hexes -" ]
+}
+
+@test "fuzz-found inputs fail cleanly" {
+	for f in tests/fixtures/fuzz/*; do
+		[ -e "$f" ] || continue
+		run --separate-stderr hexinfo "$f"
+		[ "$status" -le 1 ] || { echo "$f: status $status"; return 1; }
+		if [ "$status" -eq 1 ]; then assert_clean_failure hexinfo || { echo "$f"; return 1; }; fi
+	done
+}
+
+@test "huge announced counts fail in little memory" {
+	if grep -q __asan_init bin/hexinfo; then skip "address space limits do not apply under ASan"; fi
+	for v in text binary; do
+		run --separate-stderr sh -c "ulimit -v 200000; hexinfo tests/fixtures/bad/huge-count-$v.hexmesh"
+		assert_clean_failure hexinfo
+		case "$stderr" in *"truncated stream: section @nodes - ends after"*"of 2000000000 records") ;; *) echo "$stderr"; return 1 ;; esac
+	done
+}
+
+@test "a line longer than 16 MiB is refused, not buffered without bound" {
+	f="$BATS_TEST_TMPDIR/long.hexmesh"
+	{ head -n 12 tests/fixtures/bad/id-high.hexmesh | sed 's/ 9$/ 8/'; echo '@notes - global 1 text'
+	  head -c 17000000 /dev/zero | tr '\0' x; printf '\n@end\n'; } > "$f"
+	run --separate-stderr hexinfo "$f"
+	assert_clean_failure hexinfo
+	[ "$stderr" = "hexinfo: $f:14: line longer than 16777216 bytes" ]
+}
+
+@test "text and binary streams of the same mesh read the same" {
+	hexgen box 7 5 3 --jitter 0.25 --seed 4 -a -o "$BATS_TEST_TMPDIR/t.hexmesh"
+	hexgen box 7 5 3 --jitter 0.25 --seed 4 -b -o "$BATS_TEST_TMPDIR/b.hexmesh"
+	run hexinfo --json --topology "$BATS_TEST_TMPDIR/t.hexmesh"
+	[ "$status" -eq 0 ]
+	t=${output/\"text\"/X}
+	run hexinfo --json --topology "$BATS_TEST_TMPDIR/b.hexmesh"
+	[ "$status" -eq 0 ]
+	b=${output/\"binary\"/X}
+	[ "$t" = "$b" ]
+}
+
+@test "comments, blank lines and CRLF are accepted in the text variant" {
+	f="$BATS_TEST_TMPDIR/crlf.hexmesh"
+	hexgen box 2 2 2 | sed -e '2i # a comment' -e '4i\ ' -e 's/$/\r/' > "$f"
+	run hexinfo "$f"
+	[ "$status" -eq 0 ]
+	[ "${lines[1]}" = "nodes    27" ]
+	[ "${lines[2]}" = "hexes    8" ]
+}
