@@ -73,3 +73,12 @@ setup() { cd "$HEXKIT_ROOT"; }
 	[ "${lines[1]}" = "nodes    27" ]
 	[ "${lines[2]}" = "hexes    8" ]
 }
+
+@test "hexmesh.5 examples run" {
+	cd "$BATS_TEST_TMPDIR"
+	awk '/^\.Sh/{ex=($2=="EXAMPLES")} ex && /^\.Bd -literal/{on=1;next} /^\.Ed/{on=0} ex && on' "$HEXKIT_ROOT/man/hexmesh.5" | sed 's/\\e/\\/g' > ex.sh
+	run sh -e ex.sh
+	[ "$status" -eq 0 ] || { cat ex.sh; echo "$output"; return 1; }
+	[[ "$output" == *"@note - global 1 text"* ]]
+	[ -s a ] && [ -s b ]
+}

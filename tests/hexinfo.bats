@@ -69,6 +69,6 @@ load test_helper
 		run sh -c "$cmd"
 		[ "$status" -eq 0 ] || { echo "example failed: $cmd: $output"; return 1; }
 		n=$((n + 1))
-	done < <(awk '/^\.Bd -literal/{on=1;next} /^\.Ed/{on=0} on' "$HEXKIT_ROOT/man/hexinfo.1")
+	done < <(awk '/^\.Bd -literal/{on=1;next} /^\.Ed/{on=0} on' "$HEXKIT_ROOT/man/hexinfo.1" | sed 's/\\e/\\/g')
 	[ "$n" -eq 3 ]
 }
