@@ -12,39 +12,45 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 		return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
 	a->off = calloc(m->nnodes + 1, sizeof *a->off);
 	a->list = malloc((8 * m->nhexes + 1) * sizeof *a->list);
-	if (!a->off || !a->list) {
+	/* Per hex, the corners repeating an earlier corner (0 for a valid hex). */
+	uint8_t *rep = malloc(m->nhexes + 1);
+	if (!a->off || !a->list || !rep) {
+		free(rep);
 		hex_adj_free(a);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory building node-to-hex adjacency");
 	}
-	/* Counting sort: count, prefix sum, fill.  Filling in hex order keeps lists ascending;
-	 * a node repeated inside one hex is listed once. */
-	for (size_t h = 0; h < m->nhexes; h++)
-		for (int k = 0; k < 8; k++) {
-			int32_t n = m->hex[8 * h + k];
+	/* Counting sort: count into off[n], prefix sum to the end of each node's list, then fill
+	 * backwards (hexes in decreasing order), which leaves off[n] at the start of the list and
+	 * every list ascending.  A node repeated inside one hex is listed once. */
+	const int32_t *hx = m->hex;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = hx + 8 * h;
+		unsigned r = 0;
+		for (int k = 1; k < 8; k++) {
 			int dup = 0;
 			for (int j = 0; j < k; j++)
-				dup |= m->hex[8 * h + j] == n;
-			if (!dup)
-				a->off[n + 1]++;
+				dup |= hn[j] == hn[k];
+			r |= (unsigned)dup << k;
 		}
-	for (size_t n = 0; n < m->nnodes; n++)
-		a->off[n + 1] += a->off[n];
-	int32_t *pos = malloc((m->nnodes + 1) * sizeof *pos);
-	if (!pos) {
-		hex_adj_free(a);
-		return hex_err_set(err, HEX_ENOMEM, "out of memory building node-to-hex adjacency");
+		rep[h] = (uint8_t)r;
+		for (int k = 0; k < 8; k++)
+			a->off[hn[k]] += !((r >> k) & 1);
 	}
-	memcpy(pos, a->off, (m->nnodes + 1) * sizeof *pos);
-	for (size_t h = 0; h < m->nhexes; h++)
-		for (int k = 0; k < 8; k++) {
-			int32_t n = m->hex[8 * h + k];
-			int dup = 0;
-			for (int j = 0; j < k; j++)
-				dup |= m->hex[8 * h + j] == n;
-			if (!dup)
-				a->list[pos[n]++] = (int32_t)h;
+	for (size_t n = 1; n < m->nnodes; n++)
+		a->off[n] += a->off[n - 1];
+	a->off[m->nnodes] = m->nnodes ? a->off[m->nnodes - 1] : 0;
+	for (size_t h = m->nhexes; h-- > 0;) {
+		const int32_t *hn = hx + 8 * h;
+		if (!rep[h]) {
+			for (int k = 0; k < 8; k++)
+				a->list[--a->off[hn[k]]] = (int32_t)h;
+			continue;
 		}
-	free(pos);
+		for (int k = 0; k < 8; k++)
+			if (!((rep[h] >> k) & 1))
+				a->list[--a->off[hn[k]]] = (int32_t)h;
+	}
+	free(rep);
 	return HEX_OK;
 }
 

@@ -2,6 +2,7 @@
  * Everything is built from the node-to-hex adjacency with node-local work, so cost is linear
  * in the mesh and the edge and face numbering is deterministic. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -11,6 +12,12 @@
 static int8_t corner_edge[8][8];
 /* The two local faces containing each local edge. */
 static int8_t edge_faces[12][2];
+/* The 3 corners joined to each corner by an edge, and those edges. */
+static int8_t corner_nb[8][3], corner_nb_edge[8][3];
+/* Corner bitmask of each local face; the face on which two corners are diagonal (-1 if
+ * none) and the other two corners of that face. */
+static uint8_t face_mask[6];
+static int8_t diag_face[8][8], diag_other[8][8][2];
 static int tables_ready;
 
 static void init_tables(void)
@@ -18,7 +25,25 @@ static void init_tables(void)
 	if (tables_ready)
 		return;
 	memset(corner_edge, -1, sizeof corner_edge);
+	int nnb[8] = {0};
+	memset(diag_face, -1, sizeof diag_face);
+	for (int f = 0; f < 6; f++) {
+		for (int c = 0; c < 4; c++) {
+			int a = hex_face_nodes[f][c], b = hex_face_nodes[f][(c + 2) % 4];
+			diag_face[a][b] = (int8_t)f;
+			diag_other[a][b][0] = (int8_t)hex_face_nodes[f][(c + 1) % 4];
+			diag_other[a][b][1] = (int8_t)hex_face_nodes[f][(c + 3) % 4];
+		}
+		face_mask[f] = 0;
+		for (int c = 0; c < 4; c++)
+			face_mask[f] |= (uint8_t)(1u << hex_face_nodes[f][c]);
+	}
 	for (int e = 0; e < 12; e++) {
+		for (int s = 0; s < 2; s++) {
+			int c = hex_edge_nodes[e][s];
+			corner_nb[c][nnb[c]] = (int8_t)hex_edge_nodes[e][1 - s];
+			corner_nb_edge[c][nnb[c]++] = (int8_t)e;
+		}
 		int i = hex_edge_nodes[e][0], j = hex_edge_nodes[e][1];
 		corner_edge[i][j] = corner_edge[j][i] = (int8_t)e;
 		int k = 0;
@@ -82,31 +107,85 @@ size_t hex_mesh_fix_orientation(struct hex_mesh *m)
 	return fixed;
 }
 
+/* First hex in [b, e) with an id out of range or a repeated node, per chunk. */
+struct basic_ctx {
+	const struct hex_mesh *m;
+	size_t *first; /* one per chunk; SIZE_MAX when none */
+};
+
+static int hex_basic_bad(const struct hex_mesh *m, size_t h)
+{
+	const int32_t *hn = m->hex + 8 * h;
+	int bad = 0;
+	for (int k = 0; k < 8; k++) {
+		bad |= hn[k] < 0 || (size_t)hn[k] >= m->nnodes;
+		for (int j = 0; j < k; j++)
+			bad |= hn[j] == hn[k];
+	}
+	return bad;
+}
+
+static void basic_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	struct basic_ctx *c = vc;
+	c->first[chunk] = SIZE_MAX;
+	for (size_t h = b; h < e; h++)
+		if (hex_basic_bad(c->m, h)) {
+			c->first[chunk] = h;
+			return;
+		}
+}
+
 int hex_mesh_check_basic(const struct hex_mesh *m, const char *name, struct hex_err *err)
 {
 	for (size_t n = 0; n < m->nnodes; n++)
-		for (int c = 0; c < 3; c++)
-			if (!isfinite(m->xyz[3 * n + c]))
-				return hex_err_set(err, HEX_EDATA, "%s: node %zu has a non-finite coordinate", name, n + 1);
-	for (size_t h = 0; h < m->nhexes; h++) {
-		const int32_t *hn = m->hex + 8 * h;
-		for (int k = 0; k < 8; k++) {
-			if (hn[k] < 0 || (size_t)hn[k] >= m->nnodes)
-				return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node id %ld out of range 1..%zu", name,
-				                   h + 1, (long)hn[k] + 1, m->nnodes);
-			for (int j = 0; j < k; j++)
-				if (hn[j] == hn[k])
-					return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node %ld appears twice", name, h + 1,
-					                   (long)hn[k] + 1);
-		}
+		if (!isfinite(m->xyz[3 * n]) || !isfinite(m->xyz[3 * n + 1]) || !isfinite(m->xyz[3 * n + 2]))
+			return hex_err_set(err, HEX_EDATA, "%s: node %zu has a non-finite coordinate", name, n + 1);
+	/* The scan runs on all cores; the message names the first offender in hex order. */
+	size_t nch = hex_nchunks(m->nhexes), first = SIZE_MAX;
+	size_t *part = malloc((nch + 1) * sizeof *part);
+	if (part) {
+		struct basic_ctx c = {m, part};
+		hex_parallel_for(m->nhexes, basic_range, &c);
+		for (size_t i = 0; i < nch && first == SIZE_MAX; i++)
+			first = part[i];
+		free(part);
+	} else {
+		for (size_t h = 0; h < m->nhexes && first == SIZE_MAX; h++)
+			if (hex_basic_bad(m, h))
+				first = h;
+	}
+	if (first == SIZE_MAX)
+		return HEX_OK;
+	const int32_t *hn = m->hex + 8 * first;
+	for (int k = 0; k < 8; k++) {
+		if (hn[k] < 0 || (size_t)hn[k] >= m->nnodes)
+			return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node id %ld out of range 1..%zu", name,
+			                   first + 1, (long)hn[k] + 1, m->nnodes);
+		for (int j = 0; j < k; j++)
+			if (hn[j] == hn[k])
+				return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node %ld appears twice", name, first + 1,
+				                   (long)hn[k] + 1);
 	}
 	return HEX_OK;
 }
 
 /* ---------------------------------------------------------------- faces */
 
+/* 1 when nodes q0..q3 (q0 and q2 diagonal) are the corners of some face of hex g, which
+ * contains q0 and q2. */
+static int is_face_of(const int32_t *g, int32_t q0, int32_t q1, int32_t q2, int32_t q3)
+{
+	int l0 = hex_local_node(g, q0), l2 = hex_local_node(g, q2);
+	if (l0 < 0 || l2 < 0 || diag_face[l0][l2] < 0)
+		return 0;
+	int32_t a = g[diag_other[l0][l2][0]], b = g[diag_other[l0][l2][1]];
+	return (a == q1 && b == q3) || (a == q3 && b == q1);
+}
+
 /* Hexes containing local face f of hex h: intersect the lists of two diagonal corners, then
- * check the other two corners.  Returns the count; out gets up to max. */
+ * check that the hex has all 4 corners as one of its faces.  Returns the count; out gets up
+ * to max.  Needs init_tables(). */
 static int face_hexes(const struct hex_adj *a, int32_t h, int f, int32_t *out, int max)
 {
 	const int32_t *hn = a->hex + 8 * (size_t)h;
@@ -116,22 +195,15 @@ static int face_hexes(const struct hex_adj *a, int32_t h, int f, int32_t *out, i
 	const int32_t *q = a->list + a->off[q2], *qe = a->list + a->off[q2 + 1];
 	int n = 0;
 	while (p < pe && q < qe) {
-		if (*p < *q)
-			p++;
-		else if (*q < *p)
-			q++;
-		else {
-			const int32_t *g = a->hex + 8 * (size_t)*p;
-			if (hex_local_node(g, q1) >= 0 && hex_local_node(g, q3) >= 0) {
-				int32_t qq[4] = {q0, q1, q2, q3};
-				if (*p == h || hex_local_face(g, qq) >= 0) {
-					if (n < max)
-						out[n] = *p;
-					n++;
-				}
-			}
-			p++, q++;
+		int32_t x = *p, y = *q;
+		if (x == y && (x == h || is_face_of(a->hex + 8 * (size_t)x, q0, q1, q2, q3))) {
+			if (n < max)
+				out[n] = x;
+			n++;
 		}
+		/* Branch-free steps: the lists are short and the comparisons unpredictable. */
+		p += x <= y;
+		q += y <= x;
 	}
 	return n;
 }
@@ -182,14 +254,8 @@ struct nbr {
 	int32_t inmask; /* some hex around the edge is in the mask */
 };
 
-static int cmp_nbr(const void *x, const void *y)
-{
-	const struct nbr *p = x, *q = y;
-	return (p->b > q->b) - (p->b < q->b);
-}
-
-/* Fills out (capacity cap) with the distinct higher neighbours of node n; returns the count or
- * -1 when cap is too small. */
+/* Fills out (capacity cap) with the distinct higher neighbours of node n, ascending; returns
+ * the count or -1 when cap is too small.  Needs init_tables(). */
 static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_t *mask, int32_t n,
                       struct nbr *out, int cap)
 {
@@ -198,34 +264,33 @@ static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_
 		int32_t h = a->list[i];
 		const int32_t *hn = a->hex + 8 * (size_t)h;
 		int l = hex_local_node(hn, n);
-		for (int e = 0; e < 12; e++) {
-			int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
-			if (c0 != l && c1 != l)
-				continue;
-			int32_t b = hn[c0 == l ? c1 : c0];
+		for (int j = 0; j < 3; j++) {
+			int32_t b = hn[corner_nb[l][j]];
 			if (b <= n)
 				continue;
 			if (k == cap)
 				return -1;
-			out[k].b = b;
-			out[k].nhex = 1;
-			out[k].nbnd = bits ? ((bits[h] >> edge_faces[e][0]) & 1) + ((bits[h] >> edge_faces[e][1]) & 1) : 0;
-			out[k].inmask = mask ? mask[h] != 0 : 1;
+			int e = corner_nb_edge[l][j];
+			struct nbr x = {b, 1,
+			                bits ? ((bits[h] >> edge_faces[e][0]) & 1) + ((bits[h] >> edge_faces[e][1]) & 1) : 0,
+			                mask ? mask[h] != 0 : 1};
+			/* Insertion sort by b, merging equal neighbours: lists are short (12 for a
+			 * regular interior node). */
+			int at = k;
+			while (at > 0 && out[at - 1].b > b)
+				at--;
+			if (at > 0 && out[at - 1].b == b) {
+				out[at - 1].nhex++;
+				out[at - 1].nbnd += x.nbnd;
+				out[at - 1].inmask |= x.inmask;
+				continue;
+			}
+			memmove(out + at + 1, out + at, (size_t)(k - at) * sizeof *out);
+			out[at] = x;
 			k++;
 		}
 	}
-	if (k > 1)
-		qsort(out, (size_t)k, sizeof *out, cmp_nbr);
-	int u = 0;
-	for (int i = 0; i < k; i++) {
-		if (u && out[u - 1].b == out[i].b) {
-			out[u - 1].nhex += out[i].nhex;
-			out[u - 1].nbnd += out[i].nbnd;
-			out[u - 1].inmask |= out[i].inmask;
-		} else
-			out[u++] = out[i];
-	}
-	return u;
+	return k;
 }
 
 static int node_cap(const struct hex_adj *a, int32_t n) { return 3 * (a->off[n + 1] - a->off[n]) + 1; }
