@@ -115,13 +115,17 @@ struct basic_ctx {
 
 static int hex_basic_bad(const struct hex_mesh *m, size_t h)
 {
-	const int32_t *hn = m->hex + 8 * h;
+	int32_t v[16];
+	memcpy(v, m->hex + 8 * h, 8 * sizeof *v);
+	memcpy(v + 8, v, 8 * sizeof *v);
 	int bad = 0;
-	for (int k = 0; k < 8; k++) {
-		bad |= hn[k] < 0 || (size_t)hn[k] >= m->nnodes;
-		for (int j = 0; j < k; j++)
-			bad |= hn[j] == hn[k];
-	}
+	/* Straight-line lane-wise tests (the compiler vectorises them): ids in range, and every
+	 * corner differs from the corners 1 to 4 places further round, which covers all pairs. */
+	for (int i = 0; i < 8; i++)
+		bad |= (size_t)(uint32_t)v[i] >= m->nnodes;
+	for (int r = 1; r <= 4; r++)
+		for (int i = 0; i < 8; i++)
+			bad |= v[i] == v[i + r];
 	return bad;
 }
 
