@@ -31,7 +31,7 @@ MAN1    = $(sort $(wildcard man/*.1))
 MAN5    = $(sort $(wildcard man/*.5))
 
 .SECONDARY:
-.PHONY: all check unit bats bench install clean interop study lint
+.PHONY: all check unit bats bench install clean interop study lint fuzz
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a build/hexkit.pc
 
 $(STAMP):
@@ -67,6 +67,18 @@ check: all $(UNITBIN)
 
 bench: all
 	@sh tests/bench/run
+
+# libFuzzer target for the hexmesh reader (needs clang with libclang_rt.fuzzer); runs FUZZ_TIME
+# seconds from the fixture corpus, new inputs in bench-out/fuzz-corpus, crashes in bench-out/.
+FUZZ_TIME ?= 60
+build/fuzz_read: tests/fuzz/fuzz_read.c $(LIBSRC) libhex/hex.h
+	@mkdir -p build
+	clang $(WARN) $(FPFLAGS) $(CPPFLAGS) -g -O1 -fsanitize=fuzzer,address,undefined $(filter %.c,$^) $(LDLIBS) -o $@
+
+fuzz: build/fuzz_read
+	@mkdir -p bench-out/fuzz-corpus
+	build/fuzz_read -max_total_time=$(FUZZ_TIME) -max_len=4096 -artifact_prefix=bench-out/ \
+		bench-out/fuzz-corpus tests/fixtures/bad tests/fixtures/fuzz tests/fuzz/seeds
 
 interop: all
 	@sh tests/interop/run

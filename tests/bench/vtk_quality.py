@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """VTK reference for the hexkit benchmark.
 
-  vtk_quality.py write IN.hexmesh OUT.vtu   binary hexmesh stream -> uncompressed appended .vtu
+  vtk_quality.py write IN.hexmesh OUT.vtu   binary hexmesh stream -> uncompressed raw appended .vtu
+                                             (VTK's fastest file to read)
+  vtk_quality.py write-default IN OUT.vtu    the same with the writer's defaults (zlib-compressed,
+                                             base64-encoded appended data), as VTK writes it
   vtk_quality.py quality IN.vtu              read with vtkXMLUnstructuredGridReader, compute
                                              vtkMeshQuality scaled Jacobian; prints
                                              "seconds read+quality, cells, min, mean"
@@ -35,7 +38,7 @@ def read_hexmesh_binary(path):
     return xyz, hexes
 
 
-def write_vtu(src, dst):
+def write_vtu(src, dst, fastest=True):
     xyz, hexes = read_hexmesh_binary(src)
     pts = vtk.vtkPoints()
     pts.SetData(numpy_support.numpy_to_vtk(np.ascontiguousarray(xyz), deep=1))
@@ -49,9 +52,10 @@ def write_vtu(src, dst):
     w = vtk.vtkXMLUnstructuredGridWriter()
     w.SetFileName(dst)
     w.SetInputData(grid)
-    w.SetDataModeToAppended()
-    w.EncodeAppendedDataOff()
-    w.SetCompressorTypeToNone()
+    if fastest:
+        w.SetDataModeToAppended()
+        w.EncodeAppendedDataOff()
+        w.SetCompressorTypeToNone()
     if not w.Write():
         sys.exit("vtk_quality.py: %s: write failed" % dst)
 
@@ -73,6 +77,8 @@ def quality(path):
 if __name__ == "__main__":
     if len(sys.argv) == 4 and sys.argv[1] == "write":
         write_vtu(sys.argv[2], sys.argv[3])
+    elif len(sys.argv) == 4 and sys.argv[1] == "write-default":
+        write_vtu(sys.argv[2], sys.argv[3], fastest=False)
     elif len(sys.argv) == 3 and sys.argv[1] == "quality":
         quality(sys.argv[2])
     else:
