@@ -332,7 +332,10 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 				v->interior[m < HEX_VALENCE_MAX ? m : HEX_VALENCE_MAX - 1]++;
 				v->interior_edges++;
 			} else {
-				int f = m + 1;
+				/* Each hex has 2 faces at the edge; interior faces are shared by 2 hexes,
+				 * boundary faces belong to one: faces = m + nb/2 (m + 1 on a manifold
+				 * boundary, more where hexes touch only along the edge). */
+				int f = m + nb / 2;
 				v->boundary[f < HEX_VALENCE_MAX ? f : HEX_VALENCE_MAX - 1]++;
 				v->boundary_edges++;
 				if (nb != 2)
@@ -395,7 +398,7 @@ int hex_edge_valence(const struct hex_adj *a, int32_t n0, int32_t n1, int *nhex,
 		*nhex = m;
 	if (boundary)
 		*boundary = (nonman || (nbnd != 0 && nbnd != 2)) ? 2 : nbnd ? 1 : 0;
-	return nbnd ? m + 1 : m;
+	return m + nbnd / 2;
 }
 
 /* ---------------------------------------------------------------- whole-mesh topology */

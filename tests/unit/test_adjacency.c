@@ -1,0 +1,218 @@
+/* Adjacency, basic checks and valence counting against brute-force references built by
+ * sorting (an independent path from the node-local code in libhex). */
+#include <stdlib.h>
+
+#include "hex.h"
+#include "unit.h"
+
+static struct hex_mesh *box(int nx, int ny, int nz, double jitter)
+{
+	double size[3] = {nx, ny, nz};
+	struct hex_err err;
+	return hex_gen_box(nx, ny, nz, size, jitter, 3, &err);
+}
+
+/* Keep only hexes with keep[h]; nodes are kept (unused ones are harmless). */
+static void drop_hexes(struct hex_mesh *m, const uint8_t *keep)
+{
+	size_t k = 0;
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (keep[h])
+			memmove(m->hex + 8 * k++, m->hex + 8 * h, 8 * sizeof *m->hex);
+	m->nhexes = k;
+	while (m->nsections)
+		hex_mesh_remove_section(m, &m->sections[0]);
+}
+
+TEST(check_basic_names_the_first_offender_across_chunks)
+{
+	struct hex_mesh *m = box(60, 60, 40, 0);
+	CHECK(m->nhexes > 2 * HEX_CHUNK);
+	struct hex_err err;
+	CHECK_EQ(hex_mesh_check_basic(m, "m", &err), HEX_OK);
+	m->hex[8 * 140000 + 3] = m->hex[8 * 140000 + 6];
+	m->hex[8 * 70000 + 7] = (int32_t)m->nnodes;
+	CHECK_EQ(hex_mesh_check_basic(m, "m", &err), HEX_EDATA);
+	char want[80];
+	snprintf(want, sizeof want, "m: hex 70001: node id %zu out of range 1..%zu", m->nnodes + 1, m->nnodes);
+	CHECK(strcmp(err.msg, want) == 0);
+	m->hex[8 * 5 + 0] = m->hex[8 * 5 + 1];
+	CHECK_EQ(hex_mesh_check_basic(m, "m", &err), HEX_EDATA);
+	snprintf(want, sizeof want, "m: hex 6: node %ld appears twice", (long)m->hex[8 * 5 + 1] + 1);
+	CHECK(strcmp(err.msg, want) == 0);
+	m->xyz[3 * 9 + 1] = NAN;
+	CHECK_EQ(hex_mesh_check_basic(m, "m", &err), HEX_EDATA);
+	CHECK(strcmp(err.msg, "m: node 10 has a non-finite coordinate") == 0);
+	hex_mesh_free(m);
+}
+
+TEST(adjacency_lists_every_hex_once_ascending)
+{
+	struct hex_mesh *m = box(6, 5, 4, 0.2);
+	m->hex[8 * 7 + 5] = m->hex[8 * 7 + 4]; /* a repeated node is listed once */
+	struct hex_adj a;
+	struct hex_err err;
+	CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+	size_t total = 0;
+	for (size_t n = 0; n < m->nnodes; n++) {
+		size_t want = 0;
+		for (size_t h = 0; h < m->nhexes; h++)
+			want += hex_local_node(m->hex + 8 * h, (int32_t)n) >= 0;
+		CHECK_EQ(a.off[n + 1] - a.off[n], want);
+		for (int32_t i = a.off[n]; i < a.off[n + 1]; i++) {
+			CHECK(hex_local_node(m->hex + 8 * (size_t)a.list[i], (int32_t)n) >= 0);
+			if (i > a.off[n])
+				CHECK(a.list[i - 1] < a.list[i]);
+		}
+		total += want;
+	}
+	CHECK_EQ(a.off[0], 0);
+	CHECK_EQ(a.off[m->nnodes], total);
+	CHECK_EQ(total, 8 * m->nhexes - 1);
+	hex_adj_free(&a);
+	hex_mesh_free(m);
+}
+
+static int cmp_quad(const void *x, const void *y) { return memcmp(x, y, 4 * sizeof(int32_t)); }
+static int cmp_pair(const void *x, const void *y)
+{
+	const int32_t *p = x, *q = y;
+	return p[0] != q[0] ? (p[0] > q[0]) - (p[0] < q[0]) : (p[1] > q[1]) - (p[1] < q[1]);
+}
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+static size_t find_face(const int32_t *faces, size_t nf, const int32_t q[4])
+{
+	size_t lo = 0, hi = nf;
+	while (lo < hi) {
+		size_t mid = (lo + hi) / 2;
+		if (cmp_quad(faces + 4 * mid, q) < 0)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+/* Reference valences: faces as sorted node quads counted by sorting; an edge's valence is the
+ * number of distinct faces containing it, boundary when one of them has a single hex. */
+static void reference_valence(const struct hex_mesh *m, struct hex_valence *v)
+{
+	memset(v, 0, sizeof *v);
+	size_t nf = 6 * m->nhexes, ne = 12 * m->nhexes;
+	int32_t *faces = malloc(4 * nf * sizeof *faces), *edges = malloc(3 * ne * sizeof *edges);
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int f = 0; f < 6; f++) {
+			int32_t *q = faces + 4 * (6 * h + f);
+			for (int c = 0; c < 4; c++)
+				q[c] = m->hex[8 * h + hex_face_nodes[f][c]];
+			qsort(q, 4, sizeof *q, cmp_i32);
+		}
+	qsort(faces, nf, 4 * sizeof *faces, cmp_quad);
+	/* Unique faces with multiplicity. */
+	size_t nu = 0;
+	int32_t *mult = malloc((nf + 1) * sizeof *mult);
+	for (size_t i = 0; i < nf; i++) {
+		if (nu && cmp_quad(faces + 4 * (nu - 1), faces + 4 * i) == 0) {
+			mult[nu - 1]++;
+			continue;
+		}
+		memmove(faces + 4 * nu, faces + 4 * i, 4 * sizeof *faces);
+		mult[nu++] = 1;
+	}
+	/* (edge, face) incidences: each unique face's 4 sides. */
+	size_t k = 0;
+	int32_t *inc = malloc(3 * 4 * nu * sizeof *inc);
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4], s[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = s[c] = m->hex[8 * h + hex_face_nodes[f][c]];
+			qsort(s, 4, sizeof *s, cmp_i32);
+			size_t id = find_face(faces, nu, s);
+			if (mult[id] < 0)
+				continue; /* counted already */
+			for (int c = 0; c < 4; c++) {
+				int32_t a = q[c], b = q[(c + 1) % 4];
+				inc[3 * k] = a < b ? a : b, inc[3 * k + 1] = a < b ? b : a;
+				inc[3 * k + 2] = mult[id] == 1;
+				k++;
+			}
+			mult[id] = -mult[id];
+		}
+	qsort(inc, k, 3 * sizeof *inc, cmp_pair);
+	for (size_t i = 0; i < k;) {
+		size_t j = i;
+		int bnd = 0;
+		while (j < k && inc[3 * j] == inc[3 * i] && inc[3 * j + 1] == inc[3 * i + 1])
+			bnd += inc[3 * j + 2], j++;
+		size_t val = j - i;
+		size_t bin = val < HEX_VALENCE_MAX ? val : HEX_VALENCE_MAX - 1;
+		if (bnd) {
+			v->boundary[bin]++, v->boundary_edges++;
+			v->nonmanifold += bnd != 2;
+		} else
+			v->interior[bin]++, v->interior_edges++;
+		i = j;
+	}
+	free(faces), free(edges), free(mult), free(inc);
+}
+
+TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
+{
+	for (int trial = 0; trial < 4; trial++) {
+		struct hex_mesh *m = box(9, 7, 6, 0.25);
+		uint64_t seed = 100 + (uint64_t)trial;
+		uint8_t *keep = malloc(m->nhexes);
+		for (size_t h = 0; h < m->nhexes; h++)
+			keep[h] = hex_random_unit(&seed) >= 0.1 * trial;
+		drop_hexes(m, keep);
+		free(keep);
+		struct hex_adj a;
+		struct hex_err err;
+		struct hex_valence v, r;
+		CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+		CHECK_EQ(hex_valence_count(m, &a, NULL, &v, &err), HEX_OK);
+		reference_valence(m, &r);
+		for (int b = 0; b < HEX_VALENCE_MAX; b++) {
+			CHECK_EQ(v.interior[b], r.interior[b]);
+			CHECK_EQ(v.boundary[b], r.boundary[b]);
+		}
+		CHECK_EQ(v.interior_edges, r.interior_edges);
+		CHECK_EQ(v.boundary_edges, r.boundary_edges);
+		CHECK_EQ(v.nonmanifold, r.nonmanifold);
+		if (trial == 3)
+			CHECK(v.nonmanifold > 0); /* holes this dense leave edges touching twice */
+		/* The full topology agrees on the counts. */
+		struct hex_topo t;
+		CHECK_EQ(hex_topo_build(&t, m, &a, &err), HEX_OK);
+		CHECK_EQ(t.nedges, r.interior_edges + r.boundary_edges);
+		size_t bnd = 0;
+		for (size_t e = 0; e < t.nedges; e++)
+			bnd += (t.edge_flag[e] & HEX_BOUNDARY) != 0;
+		CHECK_EQ(bnd, r.boundary_edges);
+		/* One edge at a time: the same face counts as the whole-mesh topology. */
+		size_t agree = 0;
+		for (size_t e = 0; e < t.nedges; e++) {
+			int nhex, onb;
+			int val = hex_edge_valence(&a, t.edge[2 * e], t.edge[2 * e + 1], &nhex, &onb);
+			agree += val == t.edge_nface[e] && nhex == t.edge_nhex[e] && (onb != 0) == ((t.edge_flag[e] & HEX_BOUNDARY) != 0);
+		}
+		CHECK_EQ(agree, t.nedges);
+		hex_topo_free(&t);
+		hex_adj_free(&a);
+		hex_mesh_free(m);
+	}
+}
+
+int main(void)
+{
+	RUN(check_basic_names_the_first_offender_across_chunks);
+	RUN(adjacency_lists_every_hex_once_ascending);
+	RUN(valence_matches_a_sorting_reference_on_meshes_with_holes);
+	return DONE();
+}
