@@ -18,6 +18,10 @@ static int8_t corner_nb[8][3], corner_nb_edge[8][3];
  * none) and the other two corners of that face. */
 static uint8_t face_mask[6];
 static int8_t diag_face[8][8], diag_other[8][8][2];
+/* For the edge from corner l to its j-th neighbour o, and each of the edge's 2 faces: the
+ * face's corner next to l other than o, and the one next to o other than l.  With the edge's
+ * end nodes these name the face the same way from every hex that has it. */
+static int8_t edge_face_cd[8][3][2][2];
 static int tables_ready;
 
 static void init_tables(void)
@@ -55,6 +59,20 @@ static void init_tables(void)
 				edge_faces[e][k++] = (int8_t)f;
 		}
 	}
+	for (int l = 0; l < 8; l++)
+		for (int j = 0; j < 3; j++) {
+			int o = corner_nb[l][j], e = corner_nb_edge[l][j];
+			for (int k = 0; k < 2; k++) {
+				const int *fc = hex_face_nodes[edge_faces[e][k]];
+				for (int i = 0; i < 4; i++) {
+					int prev = fc[(i + 3) % 4], next = fc[(i + 1) % 4];
+					if (fc[i] == l)
+						edge_face_cd[l][j][k][0] = (int8_t)(prev == o ? next : prev);
+					if (fc[i] == o)
+						edge_face_cd[l][j][k][1] = (int8_t)(prev == l ? next : prev);
+				}
+			}
+		}
 	tables_ready = 1;
 }
 
@@ -299,51 +317,117 @@ static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_
 
 static int node_cap(const struct hex_adj *a, int32_t n) { return 3 * (a->off[n + 1] - a->off[n]) + 1; }
 
+/* One hex at an edge (n, b), b > n, seen from node n: the edge's two faces in that hex, each
+ * named by the nodes next to n and to b. */
+struct einc {
+	int32_t b;
+	int32_t key[2][2];
+	int32_t inmask;
+};
+
+/* The incidences of node n's higher edges, sorted by b; -1 when cap is too small.  Needs
+ * init_tables(). */
+static int node_edge_incidences(const struct hex_adj *a, const uint8_t *mask, int32_t n, struct einc *out,
+                                int cap)
+{
+	int k = 0;
+	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
+		int32_t h = a->list[i];
+		const int32_t *hn = a->hex + 8 * (size_t)h;
+		int l = hex_local_node(hn, n);
+		for (int j = 0; j < 3; j++) {
+			int32_t b = hn[corner_nb[l][j]];
+			if (b <= n)
+				continue;
+			if (k == cap)
+				return -1;
+			const int8_t *cd = &edge_face_cd[l][j][0][0];
+			struct einc x = {b, {{hn[cd[0]], hn[cd[1]]}, {hn[cd[2]], hn[cd[3]]}}, mask ? mask[h] != 0 : 1};
+			int at = k++;
+			for (; at > 0 && out[at - 1].b > b; at--)
+				out[at] = out[at - 1];
+			out[at] = x;
+		}
+	}
+	return k;
+}
+
 struct valence_ctx {
 	const struct hex_adj *a;
-	const uint8_t *bits, *mask;
+	const uint8_t *mask;
 	struct hex_valence *part; /* one per chunk */
 	int failed;
 };
 
+/* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
+ * faces (distinct keys) and boundary faces (keys seen once) are counted from the edge's own
+ * incidences, with no whole-mesh face search. */
 static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 {
 	struct valence_ctx *c = vc;
 	struct hex_valence *v = &c->part[chunk];
 	memset(v, 0, sizeof *v);
 	int cap = 0;
-	struct nbr *buf = NULL;
+	struct einc *buf = NULL;
+	uint64_t *keys = NULL;
 	for (size_t n = b; n < e; n++) {
 		int need = node_cap(c->a, (int32_t)n);
 		if (need > cap) {
-			struct nbr *p = realloc(buf, (size_t)need * sizeof *p);
-			if (!p) {
+			struct einc *p = realloc(buf, (size_t)need * sizeof *p);
+			uint64_t *q = p ? realloc(keys, 2 * (size_t)need * sizeof *q) : NULL;
+			if (p)
+				buf = p;
+			if (q)
+				keys = q;
+			if (!p || !q) {
 				c->failed = 1;
 				break;
 			}
-			buf = p, cap = need;
+			cap = need;
 		}
-		int k = node_edges(c->a, c->bits, c->mask, (int32_t)n, buf, cap);
-		for (int i = 0; i < k; i++) {
-			if (!buf[i].inmask)
-				continue;
-			int m = buf[i].nhex, nb = buf[i].nbnd;
-			if (nb == 0) {
-				v->interior[m < HEX_VALENCE_MAX ? m : HEX_VALENCE_MAX - 1]++;
-				v->interior_edges++;
-			} else {
-				/* Each hex has 2 faces at the edge; interior faces are shared by 2 hexes,
-				 * boundary faces belong to one: faces = m + nb/2 (m + 1 on a manifold
-				 * boundary, more where hexes touch only along the edge). */
-				int f = m + nb / 2;
-				v->boundary[f < HEX_VALENCE_MAX ? f : HEX_VALENCE_MAX - 1]++;
-				v->boundary_edges++;
-				if (nb != 2)
-					v->nonmanifold++;
+		int k = node_edge_incidences(c->a, c->mask, (int32_t)n, buf, cap);
+		for (int i = 0; i < k;) {
+			int j = i, inmask = 0;
+			while (j < k && buf[j].b == buf[i].b)
+				inmask |= buf[j++].inmask;
+			if (inmask) {
+				/* The 2 face keys of each hex, packed and sorted: faces are the distinct
+				 * keys, boundary faces those seen once. */
+				int nk = 0, faces = 0, nb = 0;
+				for (int x = i; x < j; x++)
+					for (int f = 0; f < 2; f++) {
+						uint64_t key = (uint64_t)(uint32_t)buf[x].key[f][0] << 32 | (uint32_t)buf[x].key[f][1];
+						int at = nk++;
+						while (at > 0 && keys[at - 1] > key) {
+							keys[at] = keys[at - 1];
+							at--;
+						}
+						keys[at] = key;
+					}
+				for (int x = 0; x < nk;) {
+					int y = x + 1;
+					while (y < nk && keys[y] == keys[x])
+						y++;
+					faces++;
+					nb += y - x == 1;
+					x = y;
+				}
+				int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
+				if (nb == 0) {
+					v->interior[bin]++;
+					v->interior_edges++;
+				} else {
+					v->boundary[bin]++;
+					v->boundary_edges++;
+					if (nb != 2)
+						v->nonmanifold++;
+				}
 			}
+			i = j;
 		}
 	}
 	free(buf);
+	free(keys);
 }
 
 int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
@@ -351,14 +435,10 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 {
 	init_tables();
 	memset(v, 0, sizeof *v);
-	uint8_t *bits = boundary_face_bits(a);
 	size_t nch = hex_nchunks(m->nnodes);
-	struct valence_ctx c = {a, bits, mask, calloc(nch + 1, sizeof *c.part), 0};
-	if (!bits || !c.part) {
-		free(bits);
-		free(c.part);
+	struct valence_ctx c = {a, mask, calloc(nch + 1, sizeof *c.part), 0};
+	if (!c.part)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
-	}
 	hex_parallel_for(m->nnodes, valence_range, &c);
 	for (size_t i = 0; i < nch; i++) {
 		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
@@ -369,7 +449,6 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 		v->interior_edges += c.part[i].interior_edges;
 		v->boundary_edges += c.part[i].boundary_edges;
 	}
-	free(bits);
 	free(c.part);
 	if (c.failed)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
