@@ -380,6 +380,8 @@ static int store_grow(struct store *st, size_t have)
 		cap = st->count;
 	if (cap < 1)
 		cap = 1;
+	if (cap > SIZE_MAX / st->rec)
+		return -1; /* only on hosts with a 32-bit size_t */
 	void *p = realloc(st->p, cap * st->rec);
 	if (!p)
 		return -1;
