@@ -239,9 +239,12 @@ int hex_edge_valence(const struct hex_adj *a, int32_t n0, int32_t n1, int *nhex,
 
 /* Boundary feature classification from dihedral angles when the stream has none: surface
  * nodes 2, curve nodes 1 (on a boundary edge whose dihedral angle differs from 180 degrees by
- * more than angle_deg), vertices 0 (on 3 or more feature edges, or a feature-curve end),
- * interior 3.  Entity ids number connected surface patches and curves.  Adds or replaces the
- * geometry section. */
+ * more than angle_deg, or on a boundary edge without exactly two boundary faces), vertices 0
+ * (on 3 or more feature edges, a feature-curve end, or where a curve turns by more than
+ * angle_deg), interior 3 (entity 1).  Entity ids number connected surface patches (split by
+ * feature edges) and curves (split at vertices; a closed loop without one is one curve), in
+ * order of first face / first edge; vertices in node order.  Linear.  Adds the geometry
+ * section or replaces it in place.  angle_deg must be in (0, 180). */
 #define HEX_FEATURE_ANGLE_DEFAULT 30.0
 int hex_classify_features(struct hex_mesh *m, double angle_deg, struct hex_err *err);
 
@@ -302,6 +305,50 @@ int hex_is_degenerate(const double p[24]);
 int hex_quality_all(const struct hex_mesh *m, unsigned flags, struct hex_metrics *out,
                     struct hex_err *err);
 
+/* Metric indices (the order of struct hex_metrics, of --per-hex columns and JSON keys). */
+enum hex_metric_id {
+	HEX_M_SCALED_JACOBIAN, HEX_M_JACOBIAN, HEX_M_SHAPE, HEX_M_CONDITION, HEX_M_VOLUME,
+	HEX_M_KNUPP_SHAPE, HEX_NMETRICS
+};
+extern const char *const hex_metric_names[HEX_NMETRICS]; /* "scaled_jacobian", ... */
+double hex_metric_value(const struct hex_metrics *x, int metric);
+
+/* hex_metrics_compute that also classifies the hex (the same in both modes): returns
+ * HEX_DEGENERATE (an edge or principal axis shorter than 1e-8 of the longest edge), or
+ * HEX_INVERTED (not degenerate, some corner or centre determinant <= 0), or 0.  Default mode:
+ * a degenerate hex has scaled Jacobian, shape and f_shape 0 and condition +inf; an inverted
+ * one shape and f_shape 0 and condition +inf. */
+#define HEX_DEGENERATE 1u
+#define HEX_INVERTED 2u
+unsigned hex_metrics_eval(const double p[24], unsigned flags, struct hex_metrics *out);
+
+/* Whole-mesh (or masked) summary, one pass, no per-hex storage; deterministic for any thread
+ * count (per-chunk compensated sums reduced in chunk order). */
+#define HEX_SJ_BINS 20 /* scaled-Jacobian histogram: bins of 0.1 over [-1, 1], 1 in the last */
+struct hex_quality_stat {
+	double min, mean, max; /* over the finite values; 0 when count is 0 */
+	size_t count;          /* hexes with a finite value (condition: +inf left out) */
+};
+struct hex_quality_report {
+	size_t hexes;      /* hexes summarised (those in the mask) */
+	size_t inverted;   /* HEX_INVERTED hexes */
+	size_t degenerate; /* HEX_DEGENERATE hexes */
+	struct hex_quality_stat stat[HEX_NMETRICS];
+	size_t sj_hist[HEX_SJ_BINS]; /* non-degenerate hexes by scaled Jacobian */
+	size_t sj_outside;           /* non-degenerate hexes with a value outside [-1,1] (sentinels) */
+};
+int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t *mask,
+                        struct hex_quality_report *r, struct hex_err *err);
+
+/* Topological offenders by hex, for naming them (hex_mesh_validate counts them): flags[h]
+ * (nhexes bytes) gets the HEX_OFFENCE_* bits of hex h; both hexes of a bad pair are flagged. */
+#define HEX_OFFENCE_DUPLICATE 1u
+#define HEX_OFFENCE_FACE_DOUBLET 2u
+#define HEX_OFFENCE_EDGE_DOUBLET 4u
+#define HEX_OFFENCE_NONMANIFOLD 8u /* on a face with more than 2 hexes or a non-manifold edge */
+int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_t *flags,
+                       struct hex_err *err);
+
 /* ------------------------------------------------------------------ generators */
 
 /* NX x NY x NZ box of size sx x sy x sz at the origin, classified (8 vertices, 12 curves, 6
@@ -313,6 +360,35 @@ struct hex_mesh *hex_gen_box(int nx, int ny, int nz, const double size[3], doubl
 /* A deterministic 64-bit generator (splitmix64) for generators and tests. */
 uint64_t hex_random(uint64_t *state);
 double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
+
+/* Swept families like the thesis's examples (section 4), built as a 2D quad section of
+ * structured patches swept along +z, every section quad with its own number of layers.  All
+ * are deterministic, conformal, right-handed, classified (vertices, curves, surfaces: the
+ * construction's right-angle edges are features, its circles are smooth), carry a hex set
+ * "region" for coarsening studies, and accept the jitter of hex_gen_box (nodes move only
+ * along their geometric entity; a jitter that would invert a hex is refused with HEX_EARG).
+ *
+ * Cylinder of radius and height: O-grid cross-section, a core square of half-size 0.45 R
+ * with na x na cells and 4 blocks of na (angular) x nr (radial) cells mapped to the circle,
+ * nz layers.  3 surfaces, 2 curves, no vertices.  "region": the middle half of the layers. */
+struct hex_mesh *hex_gen_cylinder(double radius, double height, int na, int nr, int nz, double jitter,
+                                  uint64_t seed, struct hex_err *err);
+/* Mechanical part: a plate of 7 x 3 square cells of width `width`, thickness 0.25 width,
+ * nz layers; cells (1,1), (3,1), (5,1) have a hole of radius 0.2 width meshed by an O-grid
+ * (na cells per side, nr radial cells: nr/2 up to radius 0.35 width, the rest to the cell
+ * border), the other cells are solid na x na grids; around the middle hole a round boss of
+ * radius 0.35 width rises 0.2 width in nb more layers.  11 surfaces, 20 curves, 8 vertices.
+ * "region": the left 3 columns of cells (x < 3 width), full thickness. */
+struct hex_mesh *hex_gen_part(double width, int na, int nr, int nz, int nb, double jitter, uint64_t seed,
+                              struct hex_err *err);
+/* Stacked blocks: `levels` blocks, block b (from 0 at the bottom) (levels-b) x (levels-b) x 1
+ * units of length `unit`, each sitting on the one below, inset by half a unit on every side
+ * (rounded to whole cells), `cells` cells per unit.  Merged volumes: hex sets "block1".. and
+ * volume entity ids per block (a node on a merged surface belongs to the lower block).
+ * 1+5*levels surfaces, 12*levels curves, 8*levels vertices.  "region": the top `depth`
+ * layers of the stack. */
+struct hex_mesh *hex_gen_blocks(int levels, int cells, double unit, int depth, double jitter, uint64_t seed,
+                                struct hex_err *err);
 
 /* ------------------------------------------------------------------ pillowing (hexpillow) */
 
@@ -331,6 +407,17 @@ void hex_pillow_defaults(struct hex_pillow_opts *o);
 int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
                struct hex_err *err);
 #define HEX_SEC_COARSENING "coarsening"
+/* Default offset: twins move 30% of the way toward the centre of their shrink-side hexes
+ * (boundary twins: of their shrink-side boundary faces, or half a curve edge). */
+#define HEX_PILLOW_OFFSET_DEFAULT 0.3
+/* Repair a shrink set whose interface is not a manifold surface by filling: every hex around
+ * an interface edge in more than two interface quads (or one, along the boundary), every hex
+ * at a node where the interface is pinched, and, once it is manifold, every hex at a node
+ * where it folds (no direction enters the set on the positive side of all the interface
+ * quads at the node) joins the set; repeated until none is left or max_rounds rounds have
+ * run (then HEX_EREFUSED).  *added = hexes added. */
+int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_boundary, int max_rounds,
+                      size_t *added, struct hex_err *err);
 
 /* ------------------------------------------------------------------ collapse and extraction */
 
@@ -355,12 +442,87 @@ void hex_layout_free(struct hex_layout *l);
  * elements) an operation that would make an invalid mesh; m is then unchanged. */
 int hex_collapse_column(struct hex_mesh *m, const int32_t q[4], struct hex_err *err);
 int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err *err);
+/* Carry out the layout's column collapses (HEX_LAYOUT_COLLAPSE) and/or sheet extractions
+ * (HEX_LAYOUT_EXTRACT) in order: each step is found on the mesh as the earlier steps leave
+ * it, checked, and the whole result is written into m with one renumbering.  Merged node:
+ * position and classification by geometric ownership (lower dimension wins; same entity:
+ * midpoint), f64 node sections averaged over the merged nodes, other node sections take the
+ * lowest old id's record; removed hexes leave every hex-attached section and set.  Refuses
+ * (HEX_EREFUSED, "collapse record K: ...") at the first invalid step; m is then unchanged. */
+#define HEX_LAYOUT_COLLAPSE 1u
+#define HEX_LAYOUT_EXTRACT 2u
+int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned which,
+                     struct hex_err *err);
 
 /* ------------------------------------------------------------------ prediction and layout */
+
+/* Edge-valence prediction of a layout without changing the mesh (hexpredict).  Every step is
+ * found on the image mesh of the earlier ones (a virtual node union-find plus removed hexes),
+ * so the cost is proportional to the touched edges plus one adjacency build. */
+#define HEX_SEC_PREDICTION "prediction"               /* edge i32x5: a, b, faces, hexes, boundary */
+#define HEX_SEC_PREDICTED_VALENCE "predicted_valence" /* global i32x3: class, valence, count */
+#define HEX_BAND_LO_DEFAULT 72.0   /* boundary edges: material angle per hex, degrees */
+#define HEX_BAND_HI_DEFAULT 120.0
+struct hex_predict_opts {
+	int interior_lo, interior_hi; /* accepted interior valence, default 3..5 */
+	double band_lo, band_hi;      /* accepted boundary angle per hex (dihedral / hexes) */
+};
+void hex_predict_defaults(struct hex_predict_opts *o);
+
+/* One edge the layout touches, named by the pre-layout ids of its merged end nodes (the
+ * lowest id of each merged group, which the renumbering tools map onto the surviving node). */
+struct hex_pred_edge {
+	int32_t a, b;
+	int faces, hexes, boundary; /* exact prediction (merge map, ALGORITHMS 3.5) */
+	int before_faces, before_hexes; /* of the one edge it comes from, -1 when merged */
+	int thesis_faces;           /* equations 3-1..3-3 in sequence, -1 where undefined */
+	int merged;                 /* results from merging two or more edges */
+	double angle;               /* boundary: material dihedral angle (degrees), else 0 */
+	int bad;                    /* fails the acceptance test */
+};
+struct hex_prediction {
+	size_t nedges;
+	struct hex_pred_edge *edges; /* ascending (a, b) */
+	struct hex_valence before, after; /* whole-mesh histograms, hex_valence_count binning */
+	size_t rejected;      /* edges failing the acceptance test */
+	size_t disagreements; /* thesis formula != exact, where the formula is defined */
+	size_t thesis_undefined;
+	size_t doublets, pinches, groups, invalid; /* predicted problems (invalid: everything else) */
+	int accepted;
+	char msg[512];        /* first problem or rejected edge, 1-based ids */
+};
+int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const struct hex_predict_opts *o,
+                struct hex_prediction *p, struct hex_err *err);
+void hex_prediction_free(struct hex_prediction *p);
+/* Replace the prediction sections: every edge whose valence changes or that results from a
+ * merge or whose end nodes were renamed by a merge, and the predicted whole-mesh histogram. */
+int hex_prediction_to_mesh(struct hex_mesh *m, const struct hex_prediction *p, struct hex_err *err);
 
 /* ------------------------------------------------------------------ foreign formats */
 
 /* ------------------------------------------------------------------ smoothing */
+
+/* Smooth node positions on the hexes of set (NULL = the whole mesh) plus `layers` rings of
+ * hexes sharing a node with them: a smart Laplacian (a move is kept only when the minimum
+ * scaled Jacobian of the node's hexes does not drop), then a pattern search raising each
+ * node's worst hex (negative values first, which untangles).  Only nodes whose hexes are all
+ * smoothed move, so everything else stays bit for bit; vertices stay; surface nodes are
+ * projected onto the original boundary quads of their surface, curve nodes onto the
+ * original boundary edges of their curve (geometry section; without one, boundary nodes
+ * stay; nodes classified below dimension 3 inside the mesh stay).  Gauss-Seidel in
+ * ascending node order: deterministic. */
+struct hex_smooth_opts {
+	int layers;     /* rings of neighbour hexes smoothed with the set, default 1 */
+	int iterations; /* sweeps of each pass (at most; a pass stops when nothing moves), default 10 */
+};
+struct hex_smooth_stats {
+	size_t hexes, free_nodes, moved;
+	double min_before, min_after; /* minimum scaled Jacobian over the smoothed hexes */
+	size_t inverted_before, inverted_after;
+};
+void hex_smooth_defaults(struct hex_smooth_opts *o);
+int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
+               struct hex_smooth_stats *st, struct hex_err *err);
 
 /* ------------------------------------------------------------------ threads */
 
