@@ -357,6 +357,8 @@ struct valence_ctx {
 	const uint8_t *mask;
 	struct hex_valence *part; /* one per chunk */
 	int failed;
+	size_t *strict;           /* when not NULL, per chunk: edges hex_topo_build flags
+	                             HEX_NONMANIFOLD (also faces - hexes != 0 or 1 as expected) */
 };
 
 /* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
@@ -412,6 +414,8 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 					nb += y - x == 1;
 					x = y;
 				}
+				if (c->strict && ((nb != 0 && nb != 2) || faces - (j - i) != (nb ? 1 : 0)))
+					c->strict[chunk]++;
 				int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
 				if (nb == 0) {
 					v->interior[bin]++;
@@ -436,7 +440,7 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 	init_tables();
 	memset(v, 0, sizeof *v);
 	size_t nch = hex_nchunks(m->nnodes);
-	struct valence_ctx c = {a, mask, calloc(nch + 1, sizeof *c.part), 0};
+	struct valence_ctx c = {a, mask, calloc(nch + 1, sizeof *c.part), 0, NULL};
 	if (!c.part)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
 	hex_parallel_for(m->nnodes, valence_range, &c);
@@ -645,12 +649,6 @@ nomem:
 
 /* ---------------------------------------------------------------- validation */
 
-static int cmp_i32(const void *x, const void *y)
-{
-	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
-	return (p > q) - (p < q);
-}
-
 /* Pairs of hexes sharing 3 or more nodes: duplicates and doublets. */
 static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
 {
@@ -662,12 +660,34 @@ static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struc
 			for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < 8 * 64; i++)
 				if (a->list[i] > (int32_t)h)
 					cand[k++] = a->list[i];
-		qsort(cand, (size_t)k, sizeof *cand, cmp_i32);
+		for (int i = 1; i < k; i++) { /* insertion sort: a few dozen candidates */
+			int32_t x = cand[i];
+			int j = i;
+			for (; j > 0 && cand[j - 1] > x; j--)
+				cand[j] = cand[j - 1];
+			cand[j] = x;
+		}
 		for (int i = 0; i < k;) {
 			int j = i;
 			while (j < k && cand[j] == cand[i])
 				j++;
 			int shared = j - i;
+			if (shared == 4) {
+				/* The common case, a face neighbour: 4 shared nodes that are a face of both
+				 * hexes make one face and no doublet. */
+				const int32_t *g = m->hex + 8 * (size_t)cand[i];
+				unsigned mask = 0;
+				for (int c = 0; c < 8; c++)
+					mask |= (unsigned)(hex_local_node(g, hn[c]) >= 0) << c;
+				int f = 0;
+				while (f < 6 && mask != face_mask[f])
+					f++;
+				if (f < 6 && is_face_of(g, hn[hex_face_nodes[f][0]], hn[hex_face_nodes[f][1]],
+				                        hn[hex_face_nodes[f][2]], hn[hex_face_nodes[f][3]])) {
+					i = j;
+					continue;
+				}
+			}
 			if (shared >= 3) {
 				const int32_t *g = m->hex + 8 * (size_t)cand[i];
 				int faces = 0, edges = 0;
@@ -696,6 +716,7 @@ static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struc
 
 int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err)
 {
+	init_tables();
 	memset(v, 0, sizeof *v);
 	v->first_bad = -1;
 	for (size_t n = 0; n < m->nnodes; n++)
@@ -728,24 +749,44 @@ int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct h
 				v->first_bad = (int32_t)h;
 		}
 	}
+	/* Non-manifold faces and edges from the node-to-hex adjacency alone (the whole-mesh
+	 * topology would cost several times the mesh in memory): a face is non-manifold when more
+	 * than 2 hexes have it, counted at its lowest hex; an edge as hex_topo_build flags it. */
 	struct hex_adj a;
-	struct hex_topo t;
 	if (hex_adj_build(&a, m, err))
 		return err ? err->status : HEX_ENOMEM;
-	if (hex_topo_build(&t, m, &a, err)) {
+	init_tables();
+	uint8_t *bits = boundary_face_bits(&a);
+	size_t nch = hex_nchunks(m->nnodes);
+	struct valence_ctx c = {&a, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
+	if (!bits || !c.part || !c.strict) {
+		free(bits), free(c.part), free(c.strict);
 		hex_adj_free(&a);
-		return err ? err->status : HEX_ENOMEM;
+		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
 	}
-	for (size_t f = 0; f < t.nfaces; f++)
-		if (t.face_nhex[f] > 2) {
-			v->nonmanifold_faces++;
-			if (v->first_bad < 0)
-				v->first_bad = t.face_hex[2 * f];
+	for (size_t h = 0; h < m->nhexes; h++) {
+		if (!(bits[h] & 64u))
+			continue;
+		for (int f = 0; f < 6; f++) {
+			int32_t hs[8];
+			int k = face_hexes(&a, (int32_t)h, f, hs, 8);
+			if (k > 2 && hs[0] == (int32_t)h) {
+				v->nonmanifold_faces++;
+				if (v->first_bad < 0)
+					v->first_bad = (int32_t)h;
+			}
 		}
-	for (size_t e = 0; e < t.nedges; e++)
-		v->nonmanifold_edges += (t.edge_flag[e] & HEX_NONMANIFOLD) != 0;
+	}
+	hex_parallel_for(m->nnodes, valence_range, &c);
+	for (size_t i = 0; i < nch; i++)
+		v->nonmanifold_edges += c.strict[i];
+	int failed = c.failed;
+	free(bits), free(c.part), free(c.strict);
+	if (failed) {
+		hex_adj_free(&a);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
+	}
 	check_pairs(m, &a, v);
-	hex_topo_free(&t);
 	hex_adj_free(&a);
 	return HEX_OK;
 }

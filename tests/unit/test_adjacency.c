@@ -209,10 +209,63 @@ TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
 	}
 }
 
+/* hex_mesh_validate counts non-manifold faces and edges without the whole-mesh topology;
+ * they must equal what hex_topo_build finds. */
+TEST(validate_nonmanifold_counts_match_the_full_topology)
+{
+	for (int trial = 0; trial < 4; trial++) {
+		struct hex_mesh *m = box(8, 6, 5, 0.2);
+		uint64_t seed = 200 + (uint64_t)trial;
+		uint8_t *keep = malloc(m->nhexes);
+		for (size_t h = 0; h < m->nhexes; h++)
+			keep[h] = hex_random_unit(&seed) >= 0.12 * trial;
+		drop_hexes(m, keep);
+		free(keep);
+		if (trial >= 2) { /* duplicated hexes: faces with 3 hexes */
+			int32_t copy[8];
+			memcpy(copy, m->hex + 8 * 40, sizeof copy);
+			hex_mesh_add_hex(m, copy);
+			memcpy(copy, m->hex + 8 * 3, sizeof copy);
+			hex_mesh_add_hex(m, copy);
+		}
+		struct hex_validity v;
+		struct hex_err err;
+		CHECK_EQ(hex_mesh_validate(m, &v, &err), HEX_OK);
+		struct hex_adj a;
+		struct hex_topo t;
+		CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+		CHECK_EQ(hex_topo_build(&t, m, &a, &err), HEX_OK);
+		size_t nf = 0, ne = 0;
+		int32_t first = -1;
+		for (size_t f = 0; f < t.nfaces; f++)
+			if (t.face_nhex[f] > 2) {
+				nf++;
+				if (first < 0)
+					first = t.face_hex[2 * f];
+			}
+		for (size_t e = 0; e < t.nedges; e++)
+			ne += (t.edge_flag[e] & HEX_NONMANIFOLD) != 0;
+		CHECK_EQ(v.nonmanifold_faces, nf);
+		CHECK_EQ(v.nonmanifold_edges, ne);
+		if (trial >= 2) {
+			CHECK(nf > 0);
+			CHECK(v.duplicates == 2);
+		}
+		if (trial == 3)
+			CHECK(ne > 0);
+		if (v.inverted == 0 && nf)
+			CHECK_EQ(v.first_bad, first);
+		hex_topo_free(&t);
+		hex_adj_free(&a);
+		hex_mesh_free(m);
+	}
+}
+
 int main(void)
 {
 	RUN(check_basic_names_the_first_offender_across_chunks);
 	RUN(adjacency_lists_every_hex_once_ascending);
 	RUN(valence_matches_a_sorting_reference_on_meshes_with_holes);
+	RUN(validate_nonmanifold_counts_match_the_full_topology);
 	return DONE();
 }
