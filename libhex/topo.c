@@ -2,6 +2,7 @@
  * Everything is built from the node-to-hex adjacency with node-local work, so cost is linear
  * in the mesh and the edge and face numbering is deterministic. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -11,6 +12,16 @@
 static int8_t corner_edge[8][8];
 /* The two local faces containing each local edge. */
 static int8_t edge_faces[12][2];
+/* The 3 corners joined to each corner by an edge, and those edges. */
+static int8_t corner_nb[8][3], corner_nb_edge[8][3];
+/* Corner bitmask of each local face; the face on which two corners are diagonal (-1 if
+ * none) and the other two corners of that face. */
+static uint8_t face_mask[6];
+static int8_t diag_face[8][8], diag_other[8][8][2];
+/* For the edge from corner l to its j-th neighbour o, and each of the edge's 2 faces: the
+ * face's corner next to l other than o, and the one next to o other than l.  With the edge's
+ * end nodes these name the face the same way from every hex that has it. */
+static int8_t edge_face_cd[8][3][2][2];
 static int tables_ready;
 
 static void init_tables(void)
@@ -18,7 +29,25 @@ static void init_tables(void)
 	if (tables_ready)
 		return;
 	memset(corner_edge, -1, sizeof corner_edge);
+	int nnb[8] = {0};
+	memset(diag_face, -1, sizeof diag_face);
+	for (int f = 0; f < 6; f++) {
+		for (int c = 0; c < 4; c++) {
+			int a = hex_face_nodes[f][c], b = hex_face_nodes[f][(c + 2) % 4];
+			diag_face[a][b] = (int8_t)f;
+			diag_other[a][b][0] = (int8_t)hex_face_nodes[f][(c + 1) % 4];
+			diag_other[a][b][1] = (int8_t)hex_face_nodes[f][(c + 3) % 4];
+		}
+		face_mask[f] = 0;
+		for (int c = 0; c < 4; c++)
+			face_mask[f] |= (uint8_t)(1u << hex_face_nodes[f][c]);
+	}
 	for (int e = 0; e < 12; e++) {
+		for (int s = 0; s < 2; s++) {
+			int c = hex_edge_nodes[e][s];
+			corner_nb[c][nnb[c]] = (int8_t)hex_edge_nodes[e][1 - s];
+			corner_nb_edge[c][nnb[c]++] = (int8_t)e;
+		}
 		int i = hex_edge_nodes[e][0], j = hex_edge_nodes[e][1];
 		corner_edge[i][j] = corner_edge[j][i] = (int8_t)e;
 		int k = 0;
@@ -30,6 +59,20 @@ static void init_tables(void)
 				edge_faces[e][k++] = (int8_t)f;
 		}
 	}
+	for (int l = 0; l < 8; l++)
+		for (int j = 0; j < 3; j++) {
+			int o = corner_nb[l][j], e = corner_nb_edge[l][j];
+			for (int k = 0; k < 2; k++) {
+				const int *fc = hex_face_nodes[edge_faces[e][k]];
+				for (int i = 0; i < 4; i++) {
+					int prev = fc[(i + 3) % 4], next = fc[(i + 1) % 4];
+					if (fc[i] == l)
+						edge_face_cd[l][j][k][0] = (int8_t)(prev == o ? next : prev);
+					if (fc[i] == o)
+						edge_face_cd[l][j][k][1] = (int8_t)(prev == l ? next : prev);
+				}
+			}
+		}
 	tables_ready = 1;
 }
 
@@ -82,31 +125,89 @@ size_t hex_mesh_fix_orientation(struct hex_mesh *m)
 	return fixed;
 }
 
+/* First hex in [b, e) with an id out of range or a repeated node, per chunk. */
+struct basic_ctx {
+	const struct hex_mesh *m;
+	size_t *first; /* one per chunk; SIZE_MAX when none */
+};
+
+static int hex_basic_bad(const struct hex_mesh *m, size_t h)
+{
+	int32_t v[16];
+	memcpy(v, m->hex + 8 * h, 8 * sizeof *v);
+	memcpy(v + 8, v, 8 * sizeof *v);
+	int bad = 0;
+	/* Straight-line lane-wise tests (the compiler vectorises them): ids in range, and every
+	 * corner differs from the corners 1 to 4 places further round, which covers all pairs. */
+	for (int i = 0; i < 8; i++)
+		bad |= (size_t)(uint32_t)v[i] >= m->nnodes;
+	for (int r = 1; r <= 4; r++)
+		for (int i = 0; i < 8; i++)
+			bad |= v[i] == v[i + r];
+	return bad;
+}
+
+static void basic_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	struct basic_ctx *c = vc;
+	c->first[chunk] = SIZE_MAX;
+	for (size_t h = b; h < e; h++)
+		if (hex_basic_bad(c->m, h)) {
+			c->first[chunk] = h;
+			return;
+		}
+}
+
 int hex_mesh_check_basic(const struct hex_mesh *m, const char *name, struct hex_err *err)
 {
 	for (size_t n = 0; n < m->nnodes; n++)
-		for (int c = 0; c < 3; c++)
-			if (!isfinite(m->xyz[3 * n + c]))
-				return hex_err_set(err, HEX_EDATA, "%s: node %zu has a non-finite coordinate", name, n + 1);
-	for (size_t h = 0; h < m->nhexes; h++) {
-		const int32_t *hn = m->hex + 8 * h;
-		for (int k = 0; k < 8; k++) {
-			if (hn[k] < 0 || (size_t)hn[k] >= m->nnodes)
-				return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node id %ld out of range 1..%zu", name,
-				                   h + 1, (long)hn[k] + 1, m->nnodes);
-			for (int j = 0; j < k; j++)
-				if (hn[j] == hn[k])
-					return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node %ld appears twice", name, h + 1,
-					                   (long)hn[k] + 1);
-		}
+		if (!isfinite(m->xyz[3 * n]) || !isfinite(m->xyz[3 * n + 1]) || !isfinite(m->xyz[3 * n + 2]))
+			return hex_err_set(err, HEX_EDATA, "%s: node %zu has a non-finite coordinate", name, n + 1);
+	/* The scan runs on all cores; the message names the first offender in hex order. */
+	size_t nch = hex_nchunks(m->nhexes), first = SIZE_MAX;
+	size_t *part = malloc((nch + 1) * sizeof *part);
+	if (part) {
+		struct basic_ctx c = {m, part};
+		hex_parallel_for(m->nhexes, basic_range, &c);
+		for (size_t i = 0; i < nch && first == SIZE_MAX; i++)
+			first = part[i];
+		free(part);
+	} else {
+		for (size_t h = 0; h < m->nhexes && first == SIZE_MAX; h++)
+			if (hex_basic_bad(m, h))
+				first = h;
+	}
+	if (first == SIZE_MAX)
+		return HEX_OK;
+	const int32_t *hn = m->hex + 8 * first;
+	for (int k = 0; k < 8; k++) {
+		if (hn[k] < 0 || (size_t)hn[k] >= m->nnodes)
+			return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node id %ld out of range 1..%zu", name,
+			                   first + 1, (long)hn[k] + 1, m->nnodes);
+		for (int j = 0; j < k; j++)
+			if (hn[j] == hn[k])
+				return hex_err_set(err, HEX_EDATA, "%s: hex %zu: node %ld appears twice", name, first + 1,
+				                   (long)hn[k] + 1);
 	}
 	return HEX_OK;
 }
 
 /* ---------------------------------------------------------------- faces */
 
+/* 1 when nodes q0..q3 (q0 and q2 diagonal) are the corners of some face of hex g, which
+ * contains q0 and q2. */
+static int is_face_of(const int32_t *g, int32_t q0, int32_t q1, int32_t q2, int32_t q3)
+{
+	int l0 = hex_local_node(g, q0), l2 = hex_local_node(g, q2);
+	if (l0 < 0 || l2 < 0 || diag_face[l0][l2] < 0)
+		return 0;
+	int32_t a = g[diag_other[l0][l2][0]], b = g[diag_other[l0][l2][1]];
+	return (a == q1 && b == q3) || (a == q3 && b == q1);
+}
+
 /* Hexes containing local face f of hex h: intersect the lists of two diagonal corners, then
- * check the other two corners.  Returns the count; out gets up to max. */
+ * check that the hex has all 4 corners as one of its faces.  Returns the count; out gets up
+ * to max.  Needs init_tables(). */
 static int face_hexes(const struct hex_adj *a, int32_t h, int f, int32_t *out, int max)
 {
 	const int32_t *hn = a->hex + 8 * (size_t)h;
@@ -116,22 +217,15 @@ static int face_hexes(const struct hex_adj *a, int32_t h, int f, int32_t *out, i
 	const int32_t *q = a->list + a->off[q2], *qe = a->list + a->off[q2 + 1];
 	int n = 0;
 	while (p < pe && q < qe) {
-		if (*p < *q)
-			p++;
-		else if (*q < *p)
-			q++;
-		else {
-			const int32_t *g = a->hex + 8 * (size_t)*p;
-			if (hex_local_node(g, q1) >= 0 && hex_local_node(g, q3) >= 0) {
-				int32_t qq[4] = {q0, q1, q2, q3};
-				if (*p == h || hex_local_face(g, qq) >= 0) {
-					if (n < max)
-						out[n] = *p;
-					n++;
-				}
-			}
-			p++, q++;
+		int32_t x = *p, y = *q;
+		if (x == y && (x == h || is_face_of(a->hex + 8 * (size_t)x, q0, q1, q2, q3))) {
+			if (n < max)
+				out[n] = x;
+			n++;
 		}
+		/* Branch-free steps: the lists are short and the comparisons unpredictable. */
+		p += x <= y;
+		q += y <= x;
 	}
 	return n;
 }
@@ -182,14 +276,8 @@ struct nbr {
 	int32_t inmask; /* some hex around the edge is in the mask */
 };
 
-static int cmp_nbr(const void *x, const void *y)
-{
-	const struct nbr *p = x, *q = y;
-	return (p->b > q->b) - (p->b < q->b);
-}
-
-/* Fills out (capacity cap) with the distinct higher neighbours of node n; returns the count or
- * -1 when cap is too small. */
+/* Fills out (capacity cap) with the distinct higher neighbours of node n, ascending; returns
+ * the count or -1 when cap is too small.  Needs init_tables(). */
 static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_t *mask, int32_t n,
                       struct nbr *out, int cap)
 {
@@ -198,80 +286,152 @@ static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_
 		int32_t h = a->list[i];
 		const int32_t *hn = a->hex + 8 * (size_t)h;
 		int l = hex_local_node(hn, n);
-		for (int e = 0; e < 12; e++) {
-			int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
-			if (c0 != l && c1 != l)
-				continue;
-			int32_t b = hn[c0 == l ? c1 : c0];
+		for (int j = 0; j < 3; j++) {
+			int32_t b = hn[corner_nb[l][j]];
 			if (b <= n)
 				continue;
 			if (k == cap)
 				return -1;
-			out[k].b = b;
-			out[k].nhex = 1;
-			out[k].nbnd = bits ? ((bits[h] >> edge_faces[e][0]) & 1) + ((bits[h] >> edge_faces[e][1]) & 1) : 0;
-			out[k].inmask = mask ? mask[h] != 0 : 1;
+			int e = corner_nb_edge[l][j];
+			struct nbr x = {b, 1,
+			                bits ? ((bits[h] >> edge_faces[e][0]) & 1) + ((bits[h] >> edge_faces[e][1]) & 1) : 0,
+			                mask ? mask[h] != 0 : 1};
+			/* Insertion sort by b, merging equal neighbours: lists are short (12 for a
+			 * regular interior node). */
+			int at = k;
+			while (at > 0 && out[at - 1].b > b)
+				at--;
+			if (at > 0 && out[at - 1].b == b) {
+				out[at - 1].nhex++;
+				out[at - 1].nbnd += x.nbnd;
+				out[at - 1].inmask |= x.inmask;
+				continue;
+			}
+			memmove(out + at + 1, out + at, (size_t)(k - at) * sizeof *out);
+			out[at] = x;
 			k++;
 		}
 	}
-	if (k > 1)
-		qsort(out, (size_t)k, sizeof *out, cmp_nbr);
-	int u = 0;
-	for (int i = 0; i < k; i++) {
-		if (u && out[u - 1].b == out[i].b) {
-			out[u - 1].nhex += out[i].nhex;
-			out[u - 1].nbnd += out[i].nbnd;
-			out[u - 1].inmask |= out[i].inmask;
-		} else
-			out[u++] = out[i];
-	}
-	return u;
+	return k;
 }
 
 static int node_cap(const struct hex_adj *a, int32_t n) { return 3 * (a->off[n + 1] - a->off[n]) + 1; }
 
-struct valence_ctx {
-	const struct hex_adj *a;
-	const uint8_t *bits, *mask;
-	struct hex_valence *part; /* one per chunk */
-	int failed;
+/* One hex at an edge (n, b), b > n, seen from node n: the edge's two faces in that hex, each
+ * named by the nodes next to n and to b. */
+struct einc {
+	int32_t b;
+	int32_t key[2][2];
+	int32_t inmask;
 };
 
+/* The incidences of node n's higher edges, sorted by b; -1 when cap is too small.  Needs
+ * init_tables(). */
+static int node_edge_incidences(const struct hex_adj *a, const uint8_t *mask, int32_t n, struct einc *out,
+                                int cap)
+{
+	int k = 0;
+	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
+		int32_t h = a->list[i];
+		const int32_t *hn = a->hex + 8 * (size_t)h;
+		int l = hex_local_node(hn, n);
+		for (int j = 0; j < 3; j++) {
+			int32_t b = hn[corner_nb[l][j]];
+			if (b <= n)
+				continue;
+			if (k == cap)
+				return -1;
+			const int8_t *cd = &edge_face_cd[l][j][0][0];
+			struct einc x = {b, {{hn[cd[0]], hn[cd[1]]}, {hn[cd[2]], hn[cd[3]]}}, mask ? mask[h] != 0 : 1};
+			int at = k++;
+			for (; at > 0 && out[at - 1].b > b; at--)
+				out[at] = out[at - 1];
+			out[at] = x;
+		}
+	}
+	return k;
+}
+
+struct valence_ctx {
+	const struct hex_adj *a;
+	const uint8_t *mask;
+	struct hex_valence *part; /* one per chunk */
+	int failed;
+	size_t *strict;           /* when not NULL, per chunk: edges hex_topo_build flags
+	                             HEX_NONMANIFOLD (also faces - hexes != 0 or 1 as expected) */
+};
+
+/* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
+ * faces (distinct keys) and boundary faces (keys seen once) are counted from the edge's own
+ * incidences, with no whole-mesh face search. */
 static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 {
 	struct valence_ctx *c = vc;
 	struct hex_valence *v = &c->part[chunk];
 	memset(v, 0, sizeof *v);
 	int cap = 0;
-	struct nbr *buf = NULL;
+	struct einc *buf = NULL;
+	uint64_t *keys = NULL;
 	for (size_t n = b; n < e; n++) {
 		int need = node_cap(c->a, (int32_t)n);
 		if (need > cap) {
-			struct nbr *p = realloc(buf, (size_t)need * sizeof *p);
-			if (!p) {
+			struct einc *p = realloc(buf, (size_t)need * sizeof *p);
+			uint64_t *q = p ? realloc(keys, 2 * (size_t)need * sizeof *q) : NULL;
+			if (p)
+				buf = p;
+			if (q)
+				keys = q;
+			if (!p || !q) {
 				c->failed = 1;
 				break;
 			}
-			buf = p, cap = need;
+			cap = need;
 		}
-		int k = node_edges(c->a, c->bits, c->mask, (int32_t)n, buf, cap);
-		for (int i = 0; i < k; i++) {
-			if (!buf[i].inmask)
-				continue;
-			int m = buf[i].nhex, nb = buf[i].nbnd;
-			if (nb == 0) {
-				v->interior[m < HEX_VALENCE_MAX ? m : HEX_VALENCE_MAX - 1]++;
-				v->interior_edges++;
-			} else {
-				int f = m + 1;
-				v->boundary[f < HEX_VALENCE_MAX ? f : HEX_VALENCE_MAX - 1]++;
-				v->boundary_edges++;
-				if (nb != 2)
-					v->nonmanifold++;
+		int k = node_edge_incidences(c->a, c->mask, (int32_t)n, buf, cap);
+		for (int i = 0; i < k;) {
+			int j = i, inmask = 0;
+			while (j < k && buf[j].b == buf[i].b)
+				inmask |= buf[j++].inmask;
+			if (inmask) {
+				/* The 2 face keys of each hex, packed and sorted: faces are the distinct
+				 * keys, boundary faces those seen once. */
+				int nk = 0, faces = 0, nb = 0;
+				for (int x = i; x < j; x++)
+					for (int f = 0; f < 2; f++) {
+						uint64_t key = (uint64_t)(uint32_t)buf[x].key[f][0] << 32 | (uint32_t)buf[x].key[f][1];
+						int at = nk++;
+						while (at > 0 && keys[at - 1] > key) {
+							keys[at] = keys[at - 1];
+							at--;
+						}
+						keys[at] = key;
+					}
+				for (int x = 0; x < nk;) {
+					int y = x + 1;
+					while (y < nk && keys[y] == keys[x])
+						y++;
+					faces++;
+					nb += y - x == 1;
+					x = y;
+				}
+				if (c->strict && ((nb != 0 && nb != 2) || faces - (j - i) != (nb ? 1 : 0)))
+					c->strict[chunk]++;
+				int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
+				if (nb == 0) {
+					v->interior[bin]++;
+					v->interior_edges++;
+				} else {
+					v->boundary[bin]++;
+					v->boundary_edges++;
+					if (nb != 2)
+						v->nonmanifold++;
+				}
 			}
+			i = j;
 		}
 	}
 	free(buf);
+	free(keys);
 }
 
 int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
@@ -279,14 +439,10 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 {
 	init_tables();
 	memset(v, 0, sizeof *v);
-	uint8_t *bits = boundary_face_bits(a);
 	size_t nch = hex_nchunks(m->nnodes);
-	struct valence_ctx c = {a, bits, mask, calloc(nch + 1, sizeof *c.part), 0};
-	if (!bits || !c.part) {
-		free(bits);
-		free(c.part);
+	struct valence_ctx c = {a, mask, calloc(nch + 1, sizeof *c.part), 0, NULL};
+	if (!c.part)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
-	}
 	hex_parallel_for(m->nnodes, valence_range, &c);
 	for (size_t i = 0; i < nch; i++) {
 		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
@@ -297,7 +453,6 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 		v->interior_edges += c.part[i].interior_edges;
 		v->boundary_edges += c.part[i].boundary_edges;
 	}
-	free(bits);
 	free(c.part);
 	if (c.failed)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
@@ -326,7 +481,7 @@ int hex_edge_valence(const struct hex_adj *a, int32_t n0, int32_t n1, int *nhex,
 		*nhex = m;
 	if (boundary)
 		*boundary = (nonman || (nbnd != 0 && nbnd != 2)) ? 2 : nbnd ? 1 : 0;
-	return nbnd ? m + 1 : m;
+	return m + nbnd / 2;
 }
 
 /* ---------------------------------------------------------------- whole-mesh topology */
@@ -494,12 +649,6 @@ nomem:
 
 /* ---------------------------------------------------------------- validation */
 
-static int cmp_i32(const void *x, const void *y)
-{
-	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
-	return (p > q) - (p < q);
-}
-
 /* Pairs of hexes sharing 3 or more nodes: duplicates and doublets. */
 static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
 {
@@ -511,12 +660,34 @@ static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struc
 			for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < 8 * 64; i++)
 				if (a->list[i] > (int32_t)h)
 					cand[k++] = a->list[i];
-		qsort(cand, (size_t)k, sizeof *cand, cmp_i32);
+		for (int i = 1; i < k; i++) { /* insertion sort: a few dozen candidates */
+			int32_t x = cand[i];
+			int j = i;
+			for (; j > 0 && cand[j - 1] > x; j--)
+				cand[j] = cand[j - 1];
+			cand[j] = x;
+		}
 		for (int i = 0; i < k;) {
 			int j = i;
 			while (j < k && cand[j] == cand[i])
 				j++;
 			int shared = j - i;
+			if (shared == 4) {
+				/* The common case, a face neighbour: 4 shared nodes that are a face of both
+				 * hexes make one face and no doublet. */
+				const int32_t *g = m->hex + 8 * (size_t)cand[i];
+				unsigned mask = 0;
+				for (int c = 0; c < 8; c++)
+					mask |= (unsigned)(hex_local_node(g, hn[c]) >= 0) << c;
+				int f = 0;
+				while (f < 6 && mask != face_mask[f])
+					f++;
+				if (f < 6 && is_face_of(g, hn[hex_face_nodes[f][0]], hn[hex_face_nodes[f][1]],
+				                        hn[hex_face_nodes[f][2]], hn[hex_face_nodes[f][3]])) {
+					i = j;
+					continue;
+				}
+			}
 			if (shared >= 3) {
 				const int32_t *g = m->hex + 8 * (size_t)cand[i];
 				int faces = 0, edges = 0;
@@ -545,6 +716,7 @@ static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struc
 
 int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err)
 {
+	init_tables();
 	memset(v, 0, sizeof *v);
 	v->first_bad = -1;
 	for (size_t n = 0; n < m->nnodes; n++)
@@ -577,24 +749,44 @@ int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct h
 				v->first_bad = (int32_t)h;
 		}
 	}
+	/* Non-manifold faces and edges from the node-to-hex adjacency alone (the whole-mesh
+	 * topology would cost several times the mesh in memory): a face is non-manifold when more
+	 * than 2 hexes have it, counted at its lowest hex; an edge as hex_topo_build flags it. */
 	struct hex_adj a;
-	struct hex_topo t;
 	if (hex_adj_build(&a, m, err))
 		return err ? err->status : HEX_ENOMEM;
-	if (hex_topo_build(&t, m, &a, err)) {
+	init_tables();
+	uint8_t *bits = boundary_face_bits(&a);
+	size_t nch = hex_nchunks(m->nnodes);
+	struct valence_ctx c = {&a, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
+	if (!bits || !c.part || !c.strict) {
+		free(bits), free(c.part), free(c.strict);
 		hex_adj_free(&a);
-		return err ? err->status : HEX_ENOMEM;
+		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
 	}
-	for (size_t f = 0; f < t.nfaces; f++)
-		if (t.face_nhex[f] > 2) {
-			v->nonmanifold_faces++;
-			if (v->first_bad < 0)
-				v->first_bad = t.face_hex[2 * f];
+	for (size_t h = 0; h < m->nhexes; h++) {
+		if (!(bits[h] & 64u))
+			continue;
+		for (int f = 0; f < 6; f++) {
+			int32_t hs[8];
+			int k = face_hexes(&a, (int32_t)h, f, hs, 8);
+			if (k > 2 && hs[0] == (int32_t)h) {
+				v->nonmanifold_faces++;
+				if (v->first_bad < 0)
+					v->first_bad = (int32_t)h;
+			}
 		}
-	for (size_t e = 0; e < t.nedges; e++)
-		v->nonmanifold_edges += (t.edge_flag[e] & HEX_NONMANIFOLD) != 0;
+	}
+	hex_parallel_for(m->nnodes, valence_range, &c);
+	for (size_t i = 0; i < nch; i++)
+		v->nonmanifold_edges += c.strict[i];
+	int failed = c.failed;
+	free(bits), free(c.part), free(c.strict);
+	if (failed) {
+		hex_adj_free(&a);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
+	}
 	check_pairs(m, &a, v);
-	hex_topo_free(&t);
 	hex_adj_free(&a);
 	return HEX_OK;
 }
