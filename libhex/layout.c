@@ -22,90 +22,17 @@
 #include <string.h>
 
 #include "hex.h"
+#include "kmap_impl.h"
 
 /* ---------------------------------------------------------------- small containers */
 
-struct imap { /* open addressing int64 -> int32 */
-	int64_t *key;
-	int32_t *val;
-	size_t cap, n;
-};
-
-static uint64_t mix64(uint64_t x)
+/* Keys in this file are non-negative int64 (ids or packed pairs). */
+static int32_t *kput(struct hex_kmap *s, int64_t key, int32_t val, int *added)
 {
-	x ^= x >> 33;
-	x *= 0xff51afd7ed558ccdULL;
-	x ^= x >> 33;
-	return x;
+	return hex_kmap_put(s, (uint64_t)key, val, added);
 }
 
-static int imap_grow(struct imap *s)
-{
-	size_t cap = s->cap ? 2 * s->cap : 1024;
-	int64_t *k = malloc(cap * sizeof *k);
-	int32_t *v = malloc(cap * sizeof *v);
-	if (!k || !v) {
-		free(k);
-		free(v);
-		return -1;
-	}
-	for (size_t i = 0; i < cap; i++)
-		k[i] = -1;
-	for (size_t i = 0; i < s->cap; i++)
-		if (s->key[i] >= 0) {
-			size_t j = mix64((uint64_t)s->key[i]) & (cap - 1);
-			while (k[j] >= 0)
-				j = (j + 1) & (cap - 1);
-			k[j] = s->key[i], v[j] = s->val[i];
-		}
-	free(s->key);
-	free(s->val);
-	s->key = k, s->val = v, s->cap = cap;
-	return 0;
-}
-
-/* Insert (key, val) if absent; returns the slot's value pointer or NULL (no memory). */
-static int32_t *imap_put(struct imap *s, int64_t key, int32_t val, int *added)
-{
-	if (2 * (s->n + 1) > s->cap && imap_grow(s))
-		return NULL;
-	size_t j = mix64((uint64_t)key) & (s->cap - 1);
-	while (s->key[j] >= 0 && s->key[j] != key)
-		j = (j + 1) & (s->cap - 1);
-	*added = s->key[j] < 0;
-	if (*added) {
-		s->key[j] = key, s->val[j] = val;
-		s->n++;
-	}
-	return &s->val[j];
-}
-
-static int32_t imap_get(const struct imap *s, int64_t key)
-{
-	if (!s->cap)
-		return -1;
-	size_t j = mix64((uint64_t)key) & (s->cap - 1);
-	while (s->key[j] >= 0) {
-		if (s->key[j] == key)
-			return s->val[j];
-		j = (j + 1) & (s->cap - 1);
-	}
-	return -1;
-}
-
-static void imap_clear(struct imap *s)
-{
-	for (size_t i = 0; i < s->cap; i++)
-		s->key[i] = -1;
-	s->n = 0;
-}
-
-static void imap_free(struct imap *s)
-{
-	free(s->key);
-	free(s->val);
-	memset(s, 0, sizeof *s);
-}
+static int32_t kfind(const struct hex_kmap *s, int64_t key) { return hex_kmap_find(s, (uint64_t)key); }
 
 static int64_t ekey(int32_t a, int32_t b)
 {
@@ -180,15 +107,15 @@ struct state {
 	uint8_t *nr, *np;       /* per node: on a region hex / on a pillow hex */
 	uint8_t *mark;          /* per node scratch, kept zero between uses */
 	struct ivec rh;         /* region hexes ascending */
-	struct imap rindex;     /* region hex -> index into rh */
+	struct hex_kmap rindex;     /* region hex -> index into rh */
 	int32_t *rsheet;        /* 3 per region hex: sheet of each edge class */
 	size_t nsheets, capsheets;
 	struct lsheet *sh;
 	size_t nfam;
 	struct lfamily *fam;
-	struct imap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
+	struct hex_kmap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
 	struct ivec ph;         /* pillow hexes ascending */
-	struct imap pindex;     /* pillow hex -> index into ph */
+	struct hex_kmap pindex;     /* pillow hex -> index into ph */
 	struct hex_err *err;
 };
 
@@ -217,7 +144,7 @@ static int nomem(struct state *st)
 }
 
 /* The class of hex h whose edges belong to the sheet with edge set es; -1 none, -2 two. */
-static int sheet_class(const struct hex_mesh *m, int32_t h, const struct imap *es)
+static int sheet_class(const struct hex_mesh *m, int32_t h, const struct hex_kmap *es)
 {
 	const int32_t *hn = m->hex + 8 * (size_t)h;
 	int found = -1;
@@ -225,7 +152,7 @@ static int sheet_class(const struct hex_mesh *m, int32_t h, const struct imap *e
 		for (int e = 0; e < 12; e++) {
 			if (hex_edge_class[e] != c)
 				continue;
-			if (imap_get(es, ekey(hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]])) >= 0) {
+			if (kfind(es, ekey(hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]])) >= 0) {
 				if (found >= 0)
 					return -2;
 				found = c;
@@ -239,7 +166,7 @@ static int sheet_class(const struct hex_mesh *m, int32_t h, const struct imap *e
 static int find_sheets(struct state *st)
 {
 	const struct hex_mesh *m = st->m;
-	struct imap es = {0}, cov = {0};
+	struct hex_kmap es = {0}, cov = {0};
 	int rc = HEX_OK;
 	for (size_t ri = 0; ri < st->rh.n; ri++) {
 		int32_t h = st->rh.v[ri];
@@ -270,10 +197,10 @@ static int find_sheets(struct state *st)
 			L->usable = 1, L->family = -1, L->pos = -1, L->fmin = 1.0;
 			L->seed[0] = L->seed[1] = -1;
 			if (es.cap)
-				imap_clear(&es);
+				hex_kmap_clear(&es);
 			int added;
 			for (size_t i = 0; i < s.nedges; i++)
-				if (!imap_put(&es, ekey(s.edges[2 * i], s.edges[2 * i + 1]), 0, &added)) {
+				if (!kput(&es, ekey(s.edges[2 * i], s.edges[2 * i + 1]), 0, &added)) {
 					hex_sheet_free(&s);
 					rc = nomem(st);
 					goto out;
@@ -294,7 +221,7 @@ static int find_sheets(struct state *st)
 				}
 				if (st->rmask[x]) {
 					L->ninner++;
-					int32_t xi = imap_get(&st->rindex, x);
+					int32_t xi = kfind(&st->rindex, x);
 					if (st->rsheet[3 * (size_t)xi + cls] >= 0 && st->rsheet[3 * (size_t)xi + cls] != id)
 						L->usable = 0, L->why = "ambiguous";
 					st->rsheet[3 * (size_t)xi + cls] = id;
@@ -321,10 +248,10 @@ static int find_sheets(struct state *st)
 			/* Its columns on the pillow (one, or more where R meets the pillow on several
 			 * sides, as a slab does): from each pillow hex not yet covered, a cross-section is
 			 * a lateral face (2 nodes inside, 2 outside) whose inside edge is a sheet edge. */
-			imap_clear(&cov);
+			hex_kmap_clear(&cov);
 			for (size_t i = 0; i < L->local.n && L->usable; i++) {
 				int32_t x = L->local.v[i];
-				if (!st->pmask[x] || imap_get(&cov, x) >= 0)
+				if (!st->pmask[x] || kfind(&cov, x) >= 0)
 					continue;
 				int cls = sheet_class(m, x, &es);
 				const int32_t *cn = m->hex + 8 * (size_t)x;
@@ -363,7 +290,7 @@ static int find_sheets(struct state *st)
 					int added;
 					if (!st->pmask[col.hexes[j]])
 						L->usable = 0, L->why = "its column leaves the pillow";
-					else if (!imap_put(&cov, col.hexes[j], 0, &added)) {
+					else if (!kput(&cov, col.hexes[j], 0, &added)) {
 						hex_column_free(&col);
 						rc = nomem(st);
 						goto out;
@@ -390,8 +317,8 @@ static int find_sheets(struct state *st)
 		}
 	}
 out:
-	imap_free(&es);
-	imap_free(&cov);
+	hex_kmap_free(&es);
+	hex_kmap_free(&cov);
 	return rc;
 }
 
@@ -486,7 +413,7 @@ static int build_families(struct state *st)
 				for (int k = 0; k < 4; k++)
 					q[k] = st->m->hex[8 * (size_t)h + hex_face_nodes[f][k]];
 				int f2 = hex_local_face(st->m->hex + 8 * (size_t)h2, q);
-				int32_t i2 = imap_get(&st->rindex, h2);
+				int32_t i2 = kfind(&st->rindex, h2);
 				int32_t t = st->rsheet[3 * (size_t)i2 + face_perp[f2]];
 				if (t >= 0 && t != s && st->sh[t].color == st->sh[s].color &&
 				    (ivec_push(&ap, s) || ivec_push(&ap, t)))
@@ -692,7 +619,7 @@ static int label_components(struct state *st, int family, const uint8_t *sel, st
 	c->size.n = c->lo.n = c->hi.n = 0;
 	for (size_t i0 = 0; i0 < n; i0++) {
 		int32_t h0 = st->ph.v[i0];
-		int32_t o0 = imap_get(&st->colpos, colkey(st, h0, family));
+		int32_t o0 = kfind(&st->colpos, colkey(st, h0, family));
 		if (c->label[i0] >= 0 || (o0 >= 0 && sel[st->sh[o0].pos]))
 			continue;
 		int32_t id = (int32_t)c->size.n;
@@ -705,7 +632,7 @@ static int label_components(struct state *st, int family, const uint8_t *sel, st
 		for (size_t qi = 0; qi < c->queue.n; qi++) {
 			int32_t x = c->queue.v[qi];
 			c->size.v[id]++;
-			int32_t ox = imap_get(&st->colpos, colkey(st, x, family));
+			int32_t ox = kfind(&st->colpos, colkey(st, x, family));
 			if (ox >= 0) {
 				int p = st->sh[ox].pos;
 				if (c->lo.v[id] < 0 || p < c->lo.v[id])
@@ -717,8 +644,8 @@ static int label_components(struct state *st, int family, const uint8_t *sel, st
 				int32_t y = hex_adj_neighbor(&st->a, x, f);
 				if (y < 0 || !st->pmask[y])
 					continue;
-				int32_t yi = imap_get(&st->pindex, y);
-				int32_t oy = imap_get(&st->colpos, colkey(st, y, family));
+				int32_t yi = kfind(&st->pindex, y);
+				int32_t oy = kfind(&st->colpos, colkey(st, y, family));
 				if (c->label[yi] >= 0 || (oy >= 0 && sel[st->sh[oy].pos]))
 					continue;
 				c->label[yi] = id;
@@ -764,9 +691,9 @@ static void side_labels(struct state *st, const struct lfamily *F, int p, int t,
 			continue;
 		for (int f = 0; f < 6; f++) {
 			int32_t y = hex_adj_neighbor(&st->a, x, f);
-			if (y < 0 || !st->pmask[y] || imap_get(&st->colpos, colkey(st, y, S->family)) == sid)
+			if (y < 0 || !st->pmask[y] || kfind(&st->colpos, colkey(st, y, S->family)) == sid)
 				continue;
-			int32_t lab = cc->label[imap_get(&st->pindex, y)];
+			int32_t lab = cc->label[kfind(&st->pindex, y)];
 			if (lab < 0)
 				continue;
 			int tw = 0;
@@ -1181,7 +1108,7 @@ static void describe(const struct cand *c, char *buf, size_t len)
  * touched edges, not the mesh. */
 struct local {
 	struct hex_mesh *m;
-	struct imap node; /* global node -> local */
+	struct hex_kmap node; /* global node -> local */
 };
 
 static int cmp_i32v(const void *x, const void *y)
@@ -1193,12 +1120,12 @@ static int cmp_i32v(const void *x, const void *y)
 static int local_build(struct state *st, struct local *L)
 {
 	const struct hex_mesh *m = st->m;
-	struct imap hx = {0};
+	struct hex_kmap hx = {0};
 	struct ivec hv = {0}, nv = {0};
 	int added, rc = -1;
 	memset(L, 0, sizeof *L);
 	for (size_t h = 0; h < m->nhexes; h++) /* the masks are mesh-sized already */
-		if ((st->rmask[h] || st->pmask[h]) && (!imap_put(&hx, (int64_t)h, 0, &added) || ivec_push(&hv, (int32_t)h)))
+		if ((st->rmask[h] || st->pmask[h]) && (!kput(&hx, (int64_t)h, 0, &added) || ivec_push(&hv, (int32_t)h)))
 			goto out;
 	for (int ring = 0; ring < 2; ring++) {
 		size_t n0 = hv.n;
@@ -1207,7 +1134,7 @@ static int local_build(struct state *st, struct local *L)
 				int32_t v = m->hex[8 * (size_t)hv.v[i] + k];
 				for (int32_t j = st->a.off[v]; j < st->a.off[v + 1]; j++) {
 					int32_t h = st->a.list[j];
-					if (!imap_put(&hx, h, 0, &added))
+					if (!kput(&hx, h, 0, &added))
 						goto out;
 					if (added && ivec_push(&hv, h))
 						goto out;
@@ -1218,7 +1145,7 @@ static int local_build(struct state *st, struct local *L)
 	for (size_t i = 0; i < hv.n; i++)
 		for (int k = 0; k < 8; k++) {
 			int32_t v = m->hex[8 * (size_t)hv.v[i] + k];
-			if (!imap_put(&L->node, v, 0, &added))
+			if (!kput(&L->node, v, 0, &added))
 				goto out;
 			if (added && ivec_push(&nv, v))
 				goto out;
@@ -1227,7 +1154,7 @@ static int local_build(struct state *st, struct local *L)
 	if (!(L->m = hex_mesh_new()) || hex_mesh_reserve(L->m, nv.n, hv.n))
 		goto out;
 	for (size_t i = 0; i < nv.n; i++) {
-		*imap_put(&L->node, nv.v[i], 0, &added) = (int32_t)i;
+		*kput(&L->node, nv.v[i], 0, &added) = (int32_t)i;
 		const double *x = m->xyz + 3 * (size_t)nv.v[i];
 		if (hex_mesh_add_node(L->m, x[0], x[1], x[2]) < 0)
 			goto out;
@@ -1235,7 +1162,7 @@ static int local_build(struct state *st, struct local *L)
 	for (size_t i = 0; i < hv.n; i++) {
 		int32_t q[8];
 		for (int k = 0; k < 8; k++)
-			q[k] = imap_get(&L->node, m->hex[8 * (size_t)hv.v[i] + k]);
+			q[k] = kfind(&L->node, m->hex[8 * (size_t)hv.v[i] + k]);
 		if (hex_mesh_add_hex(L->m, q) < 0)
 			goto out;
 	}
@@ -1266,7 +1193,7 @@ static int local_build(struct state *st, struct local *L)
 	}
 	rc = 0;
 out:
-	imap_free(&hx);
+	hex_kmap_free(&hx);
 	free(hv.v);
 	free(nv.v);
 	return rc;
@@ -1287,9 +1214,9 @@ static int local_simulate(const struct local *L, const struct hex_layout *gl, do
 		goto out;
 	}
 	for (size_t i = 0; i < 4 * l.ncollapse; i++)
-		q[i] = imap_get(&L->node, gl->collapse[i]);
+		q[i] = kfind(&L->node, gl->collapse[i]);
 	for (size_t i = 0; i < 2 * l.nextract; i++)
-		e[i] = imap_get(&L->node, gl->extract[i]);
+		e[i] = kfind(&L->node, gl->extract[i]);
 	l.collapse = q, l.extract = e;
 	struct hex_err quiet;
 	*minsj = -1;
@@ -1319,7 +1246,7 @@ out:
 static void local_free(struct local *L)
 {
 	hex_mesh_free(L->m);
-	imap_free(&L->node);
+	hex_kmap_free(&L->node);
 }
 
 static int local_predict(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
@@ -1333,9 +1260,9 @@ static int local_predict(const struct local *L, const struct hex_layout *gl, con
 		return hex_err_set(err, HEX_ENOMEM, "out of memory predicting a layout");
 	}
 	for (size_t i = 0; i < 4 * l.ncollapse; i++)
-		c[i] = imap_get(&L->node, gl->collapse[i]);
+		c[i] = kfind(&L->node, gl->collapse[i]);
 	for (size_t i = 0; i < 2 * l.nextract; i++)
-		e[i] = imap_get(&L->node, gl->extract[i]);
+		e[i] = kfind(&L->node, gl->extract[i]);
 	l.collapse = c, l.extract = e;
 	struct hex_prediction p;
 	int rc = hex_predict(L->m, &l, po, &p, err);
@@ -1395,9 +1322,9 @@ static void state_free(struct state *st)
 	free(st->np);
 	free(st->mark);
 	free(st->rh.v);
-	imap_free(&st->rindex);
-	imap_free(&st->colpos);
-	imap_free(&st->pindex);
+	hex_kmap_free(&st->rindex);
+	hex_kmap_free(&st->colpos);
+	hex_kmap_free(&st->pindex);
 	free(st->ph.v);
 	free(st->rsheet);
 	for (size_t i = 0; i < st->nsheets; i++) {
@@ -1458,14 +1385,14 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		}
 		if (st.rmask[h]) {
 			int added;
-			if (!imap_put(&st.rindex, (int64_t)h, (int32_t)st.rh.n, &added) || ivec_push(&st.rh, (int32_t)h))
+			if (!kput(&st.rindex, (int64_t)h, (int32_t)st.rh.n, &added) || ivec_push(&st.rh, (int32_t)h))
 				goto oom;
 			for (int k = 0; k < 8; k++)
 				st.nr[m->hex[8 * h + k]] = 1;
 		}
 		if (st.pmask[h]) {
 			int added;
-			if (!imap_put(&st.pindex, (int64_t)h, (int32_t)st.ph.n, &added) || ivec_push(&st.ph, (int32_t)h))
+			if (!kput(&st.pindex, (int64_t)h, (int32_t)st.ph.n, &added) || ivec_push(&st.ph, (int32_t)h))
 				goto oom;
 			r->pillow_now++;
 			for (int k = 0; k < 8; k++)
@@ -1483,14 +1410,14 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	/* Initial valences of the region: outside 3..5 means the predictor does not apply. */
 	{ /* region-local: each edge of a region hex once */
-		struct imap seen = {0};
+		struct hex_kmap seen = {0};
 		for (size_t i = 0; i < st.rh.n; i++) {
 			const int32_t *hn = m->hex + 8 * (size_t)st.rh.v[i];
 			for (int e = 0; e < 12; e++) {
 				int32_t u = hn[hex_edge_nodes[e][0]], w = hn[hex_edge_nodes[e][1]];
 				int added;
-				if (!imap_put(&seen, ekey(u, w), 0, &added)) {
-					imap_free(&seen);
+				if (!kput(&seen, ekey(u, w), 0, &added)) {
+					hex_kmap_free(&seen);
 					goto oom;
 				}
 				if (!added)
@@ -1499,7 +1426,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 				r->initial_bad += !bnd && (faces < 3 || faces > 5);
 			}
 		}
-		imap_free(&seen);
+		hex_kmap_free(&seen);
 	}
 	r->mode = o->mode;
 	if (o->mode == HEX_LAYOUT_ALL && r->initial_bad)
@@ -1525,7 +1452,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		for (size_t i = 0; i < L->local.n; i++) {
 			int added;
 			if (L->family >= 0 && st.pmask[L->local.v[i]] &&
-			    !imap_put(&st.colpos, colkey(&st, L->local.v[i], L->family), (int32_t)s, &added))
+			    !kput(&st.colpos, colkey(&st, L->local.v[i], L->family), (int32_t)s, &added))
 				goto oom;
 		}
 	}

@@ -10,82 +10,6 @@
 
 /* ---------------------------------------------------------------- small containers */
 
-static uint64_t mix(uint64_t x)
-{
-	x ^= x >> 33;
-	x *= 0xff51afd7ed558ccdULL;
-	x ^= x >> 33;
-	return x;
-}
-
-static int kmap_grow(struct hex_kmap *s)
-{
-	size_t cap = s->cap ? 2 * s->cap : 64;
-	uint64_t *k = malloc(cap * sizeof *k);
-	int32_t *v = malloc(cap * sizeof *v);
-	if (!k || !v) {
-		free(k);
-		free(v);
-		return -1;
-	}
-	memset(k, 0xff, cap * sizeof *k);
-	for (size_t i = 0; i < s->cap; i++)
-		if (s->key[i] != UINT64_MAX) {
-			size_t j = mix(s->key[i]) & (cap - 1);
-			while (k[j] != UINT64_MAX)
-				j = (j + 1) & (cap - 1);
-			k[j] = s->key[i], v[j] = s->val[i];
-		}
-	free(s->key);
-	free(s->val);
-	s->key = k, s->val = v, s->cap = cap;
-	return 0;
-}
-
-int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added)
-{
-	if (2 * (s->n + 1) > s->cap && kmap_grow(s))
-		return NULL;
-	size_t j = mix(key) & (s->cap - 1);
-	while (s->key[j] != UINT64_MAX && s->key[j] != key)
-		j = (j + 1) & (s->cap - 1);
-	*added = s->key[j] == UINT64_MAX;
-	if (*added) {
-		s->key[j] = key, s->val[j] = init;
-		s->n++;
-	}
-	return &s->val[j];
-}
-
-int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key)
-{
-	if (!s->cap)
-		return NULL;
-	size_t j = mix(key) & (s->cap - 1);
-	while (s->key[j] != UINT64_MAX) {
-		if (s->key[j] == key)
-			return &s->val[j];
-		j = (j + 1) & (s->cap - 1);
-	}
-	return NULL;
-}
-
-void hex_kmap_free(struct hex_kmap *s)
-{
-	free(s->key);
-	free(s->val);
-	memset(s, 0, sizeof *s);
-}
-
-uint64_t hex_edge_key(int32_t a, int32_t b)
-{
-	if (a > b) {
-		int32_t t = a;
-		a = b, b = t;
-	}
-	return (uint64_t)(uint32_t)a << 32 | (uint32_t)b;
-}
-
 int hex_vec_push(struct hex_vec *v, int32_t x)
 {
 	if (v->n == v->cap) {
@@ -660,7 +584,7 @@ static uint64_t key8(const int32_t s[8])
 {
 	uint64_t h = 0x9e3779b97f4a7c15ULL;
 	for (int i = 0; i < 8; i++)
-		h = mix(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
+		h = hex_hash64(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
 	return h;
 }
 

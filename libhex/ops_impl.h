@@ -11,17 +11,8 @@
 #define HEX_OPS_IMPL_H
 
 #include "hex.h"
+#include "kmap_impl.h"
 
-/* Open-addressing map of 64-bit keys to int32 values. */
-struct hex_kmap {
-	uint64_t *key;
-	int32_t *val;
-	size_t cap, n;
-};
-int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added);
-int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key);
-void hex_kmap_free(struct hex_kmap *s);
-uint64_t hex_edge_key(int32_t a, int32_t b);
 
 /* Growable int32 vector. */
 struct hex_vec {

@@ -15,84 +15,7 @@
 #include <string.h>
 
 #include "hex.h"
-
-/* ---------------------------------------------------------------- a small hash map */
-
-struct hmap {
-	uint64_t *key;
-	int32_t *val;
-	size_t cap, n;
-};
-
-static uint64_t mix(uint64_t x)
-{
-	x ^= x >> 33;
-	x *= 0xff51afd7ed558ccdULL;
-	x ^= x >> 33;
-	x *= 0xc4ceb9fe1a85ec53ULL;
-	x ^= x >> 33;
-	return x;
-}
-
-static int hmap_grow(struct hmap *s)
-{
-	size_t cap = s->cap ? 2 * s->cap : 256;
-	uint64_t *k = malloc(cap * sizeof *k);
-	int32_t *v = malloc(cap * sizeof *v);
-	if (!k || !v) {
-		free(k);
-		free(v);
-		return -1;
-	}
-	memset(k, 0xff, cap * sizeof *k);
-	for (size_t i = 0; i < s->cap; i++)
-		if (s->key[i] != UINT64_MAX) {
-			size_t j = mix(s->key[i]) & (cap - 1);
-			while (k[j] != UINT64_MAX)
-				j = (j + 1) & (cap - 1);
-			k[j] = s->key[i], v[j] = s->val[i];
-		}
-	free(s->key);
-	free(s->val);
-	s->key = k, s->val = v, s->cap = cap;
-	return 0;
-}
-
-/* Value slot of key, inserted with init when absent (*added = 1); NULL when out of memory. */
-static int32_t *hmap_get(struct hmap *s, uint64_t key, int32_t init, int *added)
-{
-	if (2 * (s->n + 1) > s->cap && hmap_grow(s))
-		return NULL;
-	size_t j = mix(key) & (s->cap - 1);
-	while (s->key[j] != UINT64_MAX && s->key[j] != key)
-		j = (j + 1) & (s->cap - 1);
-	*added = s->key[j] == UINT64_MAX;
-	if (*added) {
-		s->key[j] = key, s->val[j] = init;
-		s->n++;
-	}
-	return &s->val[j];
-}
-
-static int32_t hmap_find(const struct hmap *s, uint64_t key)
-{
-	if (!s->cap)
-		return -1;
-	size_t j = mix(key) & (s->cap - 1);
-	while (s->key[j] != UINT64_MAX) {
-		if (s->key[j] == key)
-			return s->val[j];
-		j = (j + 1) & (s->cap - 1);
-	}
-	return -1;
-}
-
-static void hmap_free(struct hmap *s)
-{
-	free(s->key);
-	free(s->val);
-	memset(s, 0, sizeof *s);
-}
+#include "kmap_impl.h"
 
 static uint64_t edge_key(int32_t a, int32_t b)
 {
@@ -128,11 +51,11 @@ static int ivec_push(struct ivec *a, int32_t x)
 struct iface {
 	struct ivec quad;  /* 4 per quad: nodes in the K hex's outward order */
 	struct ivec qhex;  /* the K hex of each quad */
-	struct hmap edges; /* edge key -> index into ecount */
+	struct hex_kmap edges; /* edge key -> index into ecount */
 	struct ivec ecount;
 	struct ivec equad;  /* first quad of each edge (for messages) */
 	struct ivec enodes; /* 2 per edge */
-	struct hmap nodes;  /* node -> index into qnode */
+	struct hex_kmap nodes;  /* node -> index into qnode */
 	struct ivec qnode;  /* interface nodes in discovery order */
 	int32_t *noff, *nlist; /* CSR: quads of each interface node */
 };
@@ -141,7 +64,7 @@ static void iface_free(struct iface *f)
 {
 	free(f->quad.v), free(f->qhex.v), free(f->ecount.v), free(f->equad.v), free(f->enodes.v);
 	free(f->qnode.v), free(f->noff), free(f->nlist);
-	hmap_free(&f->edges), hmap_free(&f->nodes);
+	hex_kmap_free(&f->edges), hex_kmap_free(&f->nodes);
 	memset(f, 0, sizeof *f);
 }
 
@@ -173,10 +96,10 @@ static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct 
 				int32_t n = hn[hex_face_nodes[fc][c]], m = hn[hex_face_nodes[fc][(c + 1) % 4]];
 				if (ivec_push(&f->quad, n))
 					return nomem(err);
-				int32_t *slot = hmap_get(&f->nodes, (uint64_t)(uint32_t)n, (int32_t)f->qnode.n, &added);
+				int32_t *slot = hex_kmap_put(&f->nodes, (uint64_t)(uint32_t)n, (int32_t)f->qnode.n, &added);
 				if (!slot || (added && ivec_push(&f->qnode, n)))
 					return nomem(err);
-				int32_t *e = hmap_get(&f->edges, edge_key(n, m), (int32_t)f->ecount.n, &added);
+				int32_t *e = hex_kmap_put(&f->edges, edge_key(n, m), (int32_t)f->ecount.n, &added);
 				if (!e)
 					return nomem(err);
 				if (added) {
@@ -194,7 +117,7 @@ static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct 
 	if (!f->noff || !f->nlist)
 		return nomem(err);
 	for (size_t i = 0; i < 4 * nq; i++)
-		f->noff[hmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i]) + 1]++;
+		f->noff[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i]) + 1]++;
 	for (size_t i = 0; i < nn; i++)
 		f->noff[i + 1] += f->noff[i];
 	int32_t *pos = malloc((nn + 1) * sizeof *pos);
@@ -202,7 +125,7 @@ static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct 
 		return nomem(err);
 	memcpy(pos, f->noff, (nn + 1) * sizeof *pos);
 	for (size_t i = 0; i < 4 * nq; i++)
-		f->nlist[pos[hmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i])]++] = (int32_t)(i / 4);
+		f->nlist[pos[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i])]++] = (int32_t)(i / 4);
 	free(pos);
 	return HEX_OK;
 }
@@ -896,7 +819,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		goto out;
 	}
 	if (bn.n) {
-		int32_t n = bn.v[0], ni = hmap_find(&f.nodes, (uint64_t)(uint32_t)n);
+		int32_t n = bn.v[0], ni = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)n);
 		const int32_t *q = f.quad.v + 4 * (size_t)f.nlist[f.noff[ni]];
 		rc = hex_err_set(err, HEX_EREFUSED,
 		                 "pillow: the interface is not a manifold surface: it is pinched at node %ld "
@@ -924,7 +847,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	for (size_t i = 0; i < nq; i++) {
 		const int32_t *q = f.quad.v + 4 * i;
 		for (int c = 0; c < 4; c++) {
-			newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hmap_find(&f.nodes, (uint64_t)(uint32_t)q[c]));
+			newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)q[c]));
 			newhex[8 * i + 4 + c] = q[c];
 		}
 	}
@@ -973,7 +896,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 			int32_t ti[8];
 			int touched = 0;
 			for (int c = 0; c < 8; c++) {
-				ti[c] = hmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
+				ti[c] = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
 				memcpy(p0 + 3 * c, m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
 				memcpy(p + 3 * c, ti[c] >= 0 ? pos + 3 * (size_t)ti[c] : m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
 				touched |= ti[c] >= 0;
@@ -1032,7 +955,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		size_t n0 = sec->count, extra = 0;
 		for (size_t i = 0; i < n0; i++)
 		{
-			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			int32_t ti = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
 			extra += ti >= 0 && tw[ti].same;
 		}
 		if (!extra)
@@ -1043,7 +966,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		}
 		size_t k = n0;
 		for (size_t i = 0; i < n0; i++) {
-			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			int32_t ti = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
 			if (ti >= 0 && tw[ti].same)
 				sec->i32[k++] = (int32_t)(nn0 + (size_t)ti);
 		}
@@ -1060,7 +983,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	for (size_t i = 0; i < K.n; i++) {
 		int32_t *hn = m->hex + 8 * (size_t)K.v[i];
 		for (int c = 0; c < 8; c++) {
-			int32_t ti = hmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
+			int32_t ti = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
 			if (ti >= 0)
 				hn[c] = (int32_t)(nn0 + (size_t)ti);
 		}

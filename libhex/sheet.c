@@ -4,76 +4,7 @@
 #include <string.h>
 
 #include "hex.h"
-
-/* A small open-addressing set of 64-bit keys, so traversals touch no mesh-sized array. */
-struct kset {
-	uint64_t *key;
-	int32_t *val;
-	size_t cap, n;
-};
-
-static uint64_t mix(uint64_t x)
-{
-	x ^= x >> 33;
-	x *= 0xff51afd7ed558ccdULL;
-	x ^= x >> 33;
-	return x;
-}
-
-static int kset_grow(struct kset *s)
-{
-	size_t cap = s->cap ? 2 * s->cap : 256;
-	uint64_t *k = malloc(cap * sizeof *k);
-	int32_t *v = malloc(cap * sizeof *v);
-	if (!k || !v) {
-		free(k);
-		free(v);
-		return -1;
-	}
-	memset(k, 0xff, cap * sizeof *k);
-	for (size_t i = 0; i < s->cap; i++)
-		if (s->key[i] != UINT64_MAX) {
-			size_t j = mix(s->key[i]) & (cap - 1);
-			while (k[j] != UINT64_MAX)
-				j = (j + 1) & (cap - 1);
-			k[j] = s->key[i], v[j] = s->val[i];
-		}
-	free(s->key);
-	free(s->val);
-	s->key = k, s->val = v, s->cap = cap;
-	return 0;
-}
-
-/* Returns the slot's value pointer; *added tells whether the key is new (value set to init). */
-static int32_t *kset_get(struct kset *s, uint64_t key, int32_t init, int *added)
-{
-	if (2 * (s->n + 1) > s->cap && kset_grow(s))
-		return NULL;
-	size_t j = mix(key) & (s->cap - 1);
-	while (s->key[j] != UINT64_MAX && s->key[j] != key)
-		j = (j + 1) & (s->cap - 1);
-	*added = s->key[j] == UINT64_MAX;
-	if (*added) {
-		s->key[j] = key, s->val[j] = init;
-		s->n++;
-	}
-	return &s->val[j];
-}
-
-static void kset_free(struct kset *s)
-{
-	free(s->key);
-	free(s->val);
-}
-
-static uint64_t edge_key(int32_t a, int32_t b)
-{
-	if (a > b) {
-		int32_t t = a;
-		a = b, b = t;
-	}
-	return (uint64_t)(uint32_t)a << 32 | (uint32_t)b;
-}
+#include "kmap_impl.h"
 
 static int cmp_i32(const void *x, const void *y)
 {
@@ -91,12 +22,12 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 	if (hex_adj_edge_hexes(a, n0, n1, hs, 64) == 0)
 		return hex_err_set(err, HEX_EARG, "nodes %ld and %ld are not joined by a hex edge", (long)n0 + 1,
 		                   (long)n1 + 1);
-	struct kset edges = {0}, hexes = {0}, nodes = {0};
+	struct hex_kmap edges = {0}, hexes = {0}, nodes = {0};
 	size_t qcap = 256, qn = 0, hcap = 64;
 	int32_t *queue = malloc(qcap * 2 * sizeof *queue);
 	s->hexes = malloc(hcap * sizeof *s->hexes);
 	int added, rc = HEX_OK;
-	if (!queue || !s->hexes || !kset_get(&edges, edge_key(n0, n1), 0, &added))
+	if (!queue || !s->hexes || !hex_kmap_put(&edges, hex_edge_key(n0, n1), 0, &added))
 		goto nomem;
 	queue[0] = n0 < n1 ? n0 : n1, queue[1] = n0 < n1 ? n1 : n0, qn = 1;
 	for (size_t qi = 0; qi < qn; qi++) {
@@ -107,7 +38,7 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 		for (int i = 0; i < k; i++) {
 			const int32_t *hn = m->hex + 8 * (size_t)hs[i];
 			int cls = hex_edge_class[hex_local_edge(hn, x, y)];
-			int32_t *hv = kset_get(&hexes, (uint64_t)hs[i], cls, &added);
+			int32_t *hv = hex_kmap_put(&hexes, (uint64_t)hs[i], cls, &added);
 			if (!hv)
 				goto nomem;
 			if (!added) {
@@ -126,7 +57,7 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 				if (hex_edge_class[e] != cls)
 					continue;
 				int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
-				if (!kset_get(&edges, edge_key(u, v), 0, &added))
+				if (!hex_kmap_put(&edges, hex_edge_key(u, v), 0, &added))
 					goto nomem;
 				if (!added)
 					continue;
@@ -147,7 +78,7 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 	s->closed = 1;
 	for (size_t i = 0; i < qn; i++) {
 		for (int j = 0; j < 2; j++) {
-			int32_t *c = kset_get(&nodes, (uint64_t)s->edges[2 * i + j], 0, &added);
+			int32_t *c = hex_kmap_put(&nodes, (uint64_t)s->edges[2 * i + j], 0, &added);
 			if (!c)
 				goto nomem;
 			if (++*c > 1)
@@ -164,9 +95,9 @@ nomem:
 	hex_sheet_free(s);
 done:
 	free(queue);
-	kset_free(&edges);
-	kset_free(&hexes);
-	kset_free(&nodes);
+	hex_kmap_free(&edges);
+	hex_kmap_free(&hexes);
+	hex_kmap_free(&nodes);
 	return rc;
 }
 
@@ -235,13 +166,13 @@ static int walk_push(struct walk *w, int32_t h, const int32_t q[4])
 
 /* Walk from section q through hex h until the boundary or back to start; 1 = ring. */
 static int walk_column(const struct hex_adj *a, const int32_t start[4], int32_t h, struct walk *w,
-                       struct kset *seen, int *selfx)
+                       struct hex_kmap *seen, int *selfx)
 {
 	int32_t cur[4], nxt[4], hs[4];
 	memcpy(cur, start, sizeof cur);
 	for (;;) {
 		int added;
-		if (!kset_get(seen, (uint64_t)h, 0, &added))
+		if (!hex_kmap_put(seen, (uint64_t)h, 0, &added))
 			return -1;
 		if (!added) {
 			*selfx = 1;
@@ -289,7 +220,7 @@ int hex_column_find(const struct hex_mesh *m, const struct hex_adj *a, const int
 			                   (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1);
 	}
 	struct walk fw = {0}, bw = {0};
-	struct kset seen = {0};
+	struct hex_kmap seen = {0};
 	int rc = HEX_OK, selfx = 0;
 	int ring = walk_column(a, q, hs[0], &fw, &seen, &selfx);
 	if (ring < 0)
@@ -317,17 +248,17 @@ int hex_column_find(const struct hex_mesh *m, const struct hex_adj *a, const int
 			memcpy(c->quad + 4 * s++, fw.quad + 4 * i, 4 * sizeof(int32_t));
 	}
 	/* Self-touching: a node in two sections. */
-	struct kset nodes = {0};
+	struct hex_kmap nodes = {0};
 	for (size_t i = 0; i < 4 * c->nsections && !c->self_touching; i++) {
 		int added;
-		if (!kset_get(&nodes, (uint64_t)c->quad[i], 0, &added)) {
-			kset_free(&nodes);
+		if (!hex_kmap_put(&nodes, (uint64_t)c->quad[i], 0, &added)) {
+			hex_kmap_free(&nodes);
 			goto nomem;
 		}
 		if (!added)
 			c->self_touching = 1;
 	}
-	kset_free(&nodes);
+	hex_kmap_free(&nodes);
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a column");
@@ -337,7 +268,7 @@ done:
 	free(fw.quad);
 	free(bw.hex);
 	free(bw.quad);
-	kset_free(&seen);
+	hex_kmap_free(&seen);
 	return rc;
 }
 
