@@ -31,7 +31,7 @@ MAN1    = $(sort $(wildcard man/*.1))
 MAN5    = $(sort $(wildcard man/*.5))
 
 .SECONDARY:
-.PHONY: all check unit bats bench install clean interop study lint fuzz
+.PHONY: demo all check unit bats bench install clean interop study lint fuzz
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -59,6 +59,12 @@ build/tests/%: build/tests/unit/%.o build/libhex.a
 # The pkg-config file names the install prefix, so it is written at install time.
 PCFILE = printf 'prefix=%s\nlibdir=$${prefix}/lib\nincludedir=$${prefix}/include\n\nName: hexkit\nDescription: all-hexahedral mesh adaptation library\nVersion: %s\nLibs: -L$${libdir} -lhex -lm -lpthread\nCflags: -I$${includedir}\n' \
 	'$(PREFIX)' "$$(sed -n 's/^\#define HEX_VERSION "\(.*\)"/\1/p' libhex/hex.h)"
+
+# The main job on a bundled sample: coarsen half of the mechanical part's region, with
+# edge-valence prediction, and print the quality report (predicted vs actual valences).
+demo: all
+	bin/hexpillow --set region samples/part.hexmesh | bin/hexlayout --ratio 0.5 | bin/hexpredict | \
+		bin/hexcollapse | bin/hexextract | bin/hexsmooth | bin/hexquality
 
 # The test command: unit tests and bats tests, one closing line "N passed, N failed".
 check: all $(UNITBIN)
