@@ -4,6 +4,7 @@
 usage() {
 	echo "usage: hexcoarsen (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME) [--ratio R]"
 	echo "                  [--woodbury] [--passes N] [--along-boundary] [--offset F] [--min-quality Q]"
+	echo "                  [--layers N]"
 	echo "                  [--json] [-v] [-o FILE] [FILE]"
 }
 prog=hexcoarsen
@@ -19,6 +20,7 @@ offset=""    # --offset F: passed to hexpillow (its default when not given)
 report=""    # --json: hexquality --json instead of the text report
 out=""       # -o FILE: also keep the coarsened mesh
 verbose=""   # -v: one line per pass on stderr
+layers=2     # --layers N: hexsmooth --layers after each pass, and the look-ahead's rings
 while [ $# -gt 0 ]; do
 	case "$1" in
 	--box | --sphere | --set)
@@ -30,6 +32,7 @@ while [ $# -gt 0 ]; do
 	--woodbury) mode=--woodbury; shift ;;
 	--along-boundary) along=--along-boundary; shift ;;
 	--min-quality) [ $# -ge 2 ] || die 2 "--min-quality needs an argument"; minq="--lookahead 8 --min-quality $2"; shift 2 ;;
+	--layers) [ $# -ge 2 ] || die 2 "--layers needs an argument"; layers=$2; shift 2 ;;
 	--offset) [ $# -ge 2 ] || die 2 "--offset needs an argument"; offset="--offset $2"; shift 2 ;;
 	--json) report=--json; shift ;;
 	-v) verbose=1; shift ;;
@@ -45,6 +48,7 @@ done
 [ -n "$select" ] || die 2 "give the region: --box, --sphere or --set"
 case "$passes" in '' | *[!0-9]*) die 2 "bad passes '$passes'" ;; esac
 [ "$passes" -ge 1 ] || die 2 "bad passes '$passes'"
+case "$layers" in '' | *[!0-9]*) die 2 "bad layers '$layers'" ;; esac
 [ "$mode" = --all ] || minq=""
 in=${1:--}
 [ "$in" = - ] || [ -r "$in" ] || die 1 "$in: cannot read"
@@ -60,25 +64,25 @@ while [ "$pass" -le "$passes" ]; do
 		# A later pass that cannot pillow, find or carry out a layout leaves the previous
 		# pass's mesh as the result (its reason goes to stderr with -v only: see hexcoarsen(1)).
 		{ hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode $minq --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
+			hexlayout $mode $minq --smooth-layers "$layers" --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
 			grep -q '^@collapse' "$tmp/l" &&
 			if [ "$mode" = --all ]; then hexpredict < "$tmp/l" > "$tmp/q"; else mv "$tmp/l" "$tmp/q"; fi &&
 			hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
-			hexsmooth < "$tmp/e" > "$tmp/next"; } 2> "$tmp/err" || {
+			hexsmooth --layers "$layers" < "$tmp/e" > "$tmp/next"; } 2> "$tmp/err" || {
 			[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
 			break
 		}
 		mv "$tmp/next" "$tmp/mesh"
 	else
 		hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode $minq --ratio "$ratio" < "$tmp/p" > "$tmp/l" || exit 1
+			hexlayout $mode $minq --smooth-layers "$layers" --ratio "$ratio" < "$tmp/p" > "$tmp/l" || exit 1
 		if [ "$mode" = --all ]; then
 			hexpredict < "$tmp/l" > "$tmp/q" || exit 1
 		else
 			mv "$tmp/l" "$tmp/q"
 		fi
 		hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
-			hexsmooth < "$tmp/e" > "$tmp/mesh" || exit 1
+			hexsmooth --layers "$layers" < "$tmp/e" > "$tmp/mesh" || exit 1
 	fi
 	[ -z "$verbose" ] || echo "$prog: pass $pass: $(hexquality "$tmp/mesh" | grep 'Actual coarsening')" >&2
 	rc=$(hexquality --json "$tmp/mesh" | sed -n 's/.*"region_coarsening": *\([0-9.eE+-]*\).*/\1/p')

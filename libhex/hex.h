@@ -524,12 +524,15 @@ struct hex_layout_opts {
 	int predict;                 /* 1 (default): score --all candidates by hex_predict on the
 	                                region, the pillow and two rings of hexes around them */
 	const struct hex_predict_opts *popts; /* acceptance bands, NULL: hex_predict_defaults */
-	int lookahead;               /* accepted candidates carried out and smoothed (hex_smooth
-	                                defaults) on the local copy to rank them by the minimum
+	int lookahead;               /* accepted candidates carried out and smoothed (hex_smooth,
+	                                smooth_layers rings) on the local copy to rank them by the minimum
 	                                scaled Jacobian reached; default 2, 0: off */
 	double min_quality;          /* > 0: a look-ahead candidate reaching this minimum scaled
 	                                Jacobian ranks before any that does not, whatever its
 	                                distance to the target; default 0 (off) */
+	int smooth_layers;           /* rings of hexes the look-ahead smooths with the region and
+	                                pillow (hex_smooth_opts.layers): match the hexsmooth run
+	                                that follows; default 1 (hexsmooth's default) */
 };
 void hex_layout_defaults(struct hex_layout_opts *o);
 

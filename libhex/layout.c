@@ -1109,6 +1109,8 @@ static void describe(const struct cand *c, char *buf, size_t len)
 struct local {
 	struct hex_mesh *m;
 	struct hex_kmap node; /* global node -> local */
+	int layers;           /* look-ahead smoothing rings (the copy has layers + 1 rings, at
+	                         least 2, so the smoothed hexes' free nodes are the mesh's own) */
 };
 
 static int cmp_i32v(const void *x, const void *y)
@@ -1117,19 +1119,21 @@ static int cmp_i32v(const void *x, const void *y)
 	return (p > q) - (p < q);
 }
 
-static int local_build(struct state *st, struct local *L)
+static int local_build(struct state *st, struct local *L, int layers)
 {
 	const struct hex_mesh *m = st->m;
 	struct hex_kmap hx = {0};
 	struct ivec hv = {0}, nv = {0};
 	int added, rc = -1;
 	memset(L, 0, sizeof *L);
+	L->layers = layers;
 	for (size_t h = 0; h < m->nhexes; h++) /* the masks are mesh-sized already */
 		if ((st->rmask[h] || st->pmask[h]) && (!kput(&hx, (int64_t)h, 0, &added) || ivec_push(&hv, (int32_t)h)))
 			goto out;
-	for (int ring = 0; ring < 2; ring++) {
+	size_t from = 0;
+	for (int ring = 0; ring < (layers + 1 > 2 ? layers + 1 : 2); ring++) {
 		size_t n0 = hv.n;
-		for (size_t i = 0; i < n0; i++)
+		for (size_t i = from; i < n0; i++)
 			for (int k = 0; k < 8; k++) {
 				int32_t v = m->hex[8 * (size_t)hv.v[i] + k];
 				for (int32_t j = st->a.off[v]; j < st->a.off[v + 1]; j++) {
@@ -1140,6 +1144,7 @@ static int local_build(struct state *st, struct local *L)
 						goto out;
 				}
 			}
+		from = n0;
 	}
 	qsort(hv.v, hv.n, sizeof *hv.v, cmp_i32v);
 	for (size_t i = 0; i < hv.n; i++)
@@ -1199,8 +1204,8 @@ out:
 	return rc;
 }
 
-/* Carry the layout out on a copy of the local mesh and smooth it as hexsmooth does by
- * default (the region and pillow sets plus one ring); *minsj = the minimum scaled Jacobian
+/* Carry the layout out on a copy of the local mesh and smooth it as hexsmooth --layers
+ * L->layers does (the region and pillow sets plus that many rings); *minsj = the minimum scaled Jacobian
  * of the smoothed hexes.  A refused step gives -1. */
 static int local_simulate(const struct local *L, const struct hex_layout *gl, double *minsj, struct hex_err *err)
 {
@@ -1231,6 +1236,7 @@ static int local_simulate(const struct local *L, const struct hex_layout *gl, do
 	struct hex_smooth_opts so;
 	struct hex_smooth_stats ss;
 	hex_smooth_defaults(&so);
+	so.layers = L->layers;
 	if ((rc = hex_smooth(c, rm, &so, &ss, err)))
 		goto out;
 	*minsj = ss.min_after;
@@ -1292,6 +1298,7 @@ void hex_layout_defaults(struct hex_layout_opts *o)
 	o->family = -1;
 	o->predict = 1;
 	o->lookahead = 2;
+	o->smooth_layers = 1;
 }
 
 struct fctx {
@@ -1491,7 +1498,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	int use_pred = r->mode == HEX_LAYOUT_ALL && o->predict;
 	struct hex_predict_opts pdef;
 	hex_predict_defaults(&pdef);
-	if (use_pred && local_build(&st, &loc))
+	if (use_pred && local_build(&st, &loc, o->smooth_layers))
 		goto oom;
 	cc.label = malloc((st.ph.n + 1) * sizeof *cc.label);
 	if (!cc.label)
