@@ -1050,6 +1050,37 @@ static int enumerate(struct state *st, double budget, int only_family, struct ca
 	return 0;
 }
 
+/* The fallback when every candidate is rejected by the prediction: every contiguous run of
+ * groups of the same patterns (not only the run closest to the target), so a layout that
+ * removes less but keeps every valence in band can still be found.  At most `cap`
+ * candidates in all. */
+static int enumerate_runs(struct state *st, int only_family, struct candlist *cl, size_t cap)
+{
+	for (size_t f = 0; f < st->nfam; f++) {
+		const struct lfamily *F = &st->fam[f];
+		if (!F->usable || (only_family >= 0 && (int)f != only_family))
+			continue;
+		int m = (int)F->sheet.n;
+		struct group *g = malloc(((size_t)m + 2) * sizeof *g);
+		if (!g)
+			return -1;
+		for (int start = 0; start <= 2; start++)
+			for (int gin = 1; gin <= 2; gin++)
+				for (int gout = 1; gout <= 2; gout++)
+					for (int caps = 0; caps < 4; caps++) {
+						int n = pattern(m, start, gin, gout, caps & 1, caps >> 1, g);
+						for (int len = n - 1; len >= 1; len--)
+							for (int first = 0; first + len <= n && cl->n < cap; first++)
+								if (add_cand(cl, (int)f, g + first, len)) {
+									free(g);
+									return -1;
+								}
+					}
+		free(g);
+	}
+	return 0;
+}
+
 /* Lexicographic order of the --all criteria; returns <0 when a is better. */
 static int cand_cmp(const struct cand *a, const struct cand *b, double ratio, int use_pred, double min_quality)
 {
@@ -1509,7 +1540,20 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	/* Predict bucket by bucket, best bucket first (net coarsening positive, then whole points
 	 * from the target: the criteria that rank above prediction-derived ones once a candidate
 	 * is accepted), and stop after the first bucket holding an accepted candidate: the choice
-	 * is the same as with every candidate predicted, at a fraction of the cost. */
+	 * is the same as with every candidate predicted, at a fraction of the cost.  When none is
+	 * accepted, a second round adds the shorter runs of groups (enumerate_runs) and predicts
+	 * those. */
+	for (int round = 0; round < 2; round++) {
+	int found = 0;
+	if (round == 1) {
+		size_t n0 = cl.n;
+		if (enumerate_runs(&st, o->family, &cl, n0 + 4096))
+			goto oom;
+		r->ncandidates = cl.n;
+		for (size_t i = n0; i < cl.n; i++)
+			if (eval_cand(&st, &cl.c[i], r, &cc) == -2)
+				goto oom;
+	}
 	for (long bucket = 0; use_pred && bucket <= 201; bucket++) {
 		int any = 0;
 		for (size_t i = 0; i < cl.n; i++) {
@@ -1530,8 +1574,20 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 			r->npredicted++;
 			any |= c->pred.accepted;
 		}
-		if (any)
-			break;
+		if (any) {
+			found = 1;
+			/* With a quality floor, gather up to `lookahead` accepted candidates over the
+			 * next buckets too: the look-ahead may find the floor only further from the
+			 * target. */
+			size_t nacc = 0;
+			for (size_t i = 0; i < cl.n; i++)
+				nacc += cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted;
+			if (!(o->min_quality > 0) || nacc >= (size_t)o->lookahead)
+				break;
+		}
+	}
+	if (found || !use_pred)
+		break; /* round 1 runs only with the predictor, after a round without acceptance */
 	}
 	/* Smoothing look-ahead: the best few accepted candidates (by the criteria above) are
 	 * carried out on the local copy and smoothed; the minimum scaled Jacobian reached ranks

@@ -137,3 +137,19 @@ pillowed() {
 	run -0 hexlayout --ratio 0.4 --json "$T/p2.hexmesh"
 	[ "$(printf '%s' "$output" | jget '["collapses"]')" = 0 ]
 }
+
+@test "--smooth-layers N: the look-ahead's quality is what hexsmooth --layers N then reaches" {
+	cd "$HEXKIT_ROOT"
+	hexpillow --set region --offset 0.9 samples/part.hexmesh > "$T/p.hm"
+	for n in 1 2 3; do
+		sim=$(hexlayout --smooth-layers $n --min-quality 0.45 --json "$T/p.hm" | sed -n 's/.*"simulated_min_sj":\([0-9.]*\).*/\1/p')
+		[ -n "$sim" ]
+		hexlayout --smooth-layers $n --min-quality 0.45 "$T/p.hm" | hexpredict | hexcollapse | hexextract > "$T/e.hm"
+		run --separate-stderr hexsmooth -v --layers $n "$T/e.hm"
+		[ "$status" -eq 0 ]
+		[[ "$stderr" == *" -> $sim, inverted"* ]]
+	done
+	run --separate-stderr hexlayout --smooth-layers -1 "$T/p.hm"
+	assert_clean_failure hexlayout
+	[ "$status" -eq 2 ]
+}

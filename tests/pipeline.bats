@@ -13,9 +13,11 @@ interior_valences() {
 	hexquality --json "$1" | python3 -c 'import json,sys; print(" ".join(sorted(json.load(sys.stdin)["valence"]["interior"])))'
 }
 
-# pipe IN SELECT RATIO OUT: the whole pipeline
+# pipe IN SELECT RATIO OUT [LAYERS]: the whole pipeline, smoothing LAYERS rings (default 1,
+# hexsmooth's default; hexcoarsen's is 2) after it and in the layout's look-ahead
 pipe() {
-	hexpillow $2 < "$1" | hexlayout --ratio "$3" | hexpredict | hexcollapse | hexextract | hexsmooth > "$4"
+	hexpillow $2 < "$1" | hexlayout --ratio "$3" --smooth-layers "${5:-1}" | hexpredict | hexcollapse |
+		hexextract | hexsmooth --layers "${5:-1}" > "$4"
 }
 
 @test "box: valid, interior valences 3..5, predicted == actual, exact hex counts" {
@@ -62,10 +64,16 @@ pipe() {
 	hexgen box 16 16 16 > "$T/b.hexmesh"
 	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 --json -o "$T/c.hexmesh" "$T/b.hexmesh"
 	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.75 ]
-	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/1.hexmesh"
-	pipe "$T/1.hexmesh" "--set region" 0.75 "$T/2.hexmesh"
+	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/1.hexmesh" 2
+	pipe "$T/1.hexmesh" "--set region" 0.75 "$T/2.hexmesh" 2
 	cmp <(hexquality --json "$T/2.hexmesh") <(hexquality --json "$T/c.hexmesh")
 	[ "$(interior_valences "$T/c.hexmesh")" = "3 4 5" ]
+	# --layers 1 is the pipeline with every tool's defaults
+	run -0 hexcoarsen --layers 1 --box 2,2,2,14,14,14 --ratio 0.75 --json -o "$T/c1.hexmesh" "$T/b.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.75 ]
+	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/3.hexmesh"
+	pipe "$T/3.hexmesh" "--set region" 0.75 "$T/4.hexmesh"
+	cmp <(hexquality --json "$T/4.hexmesh") <(hexquality --json "$T/c1.hexmesh")
 }
 
 @test "hexcoarsen: --help equals the man page SYNOPSIS; its EXAMPLES run; bad usage fails cleanly" {
@@ -77,6 +85,9 @@ pipe() {
 	[ "$status" -eq 2 ]
 	assert_clean_failure hexcoarsen
 	run --separate-stderr hexcoarsen --box 0,0,0,1,1,1 --passes x "$HEXKIT_ROOT/samples/box8.hexmesh"
+	[ "$status" -eq 2 ]
+	assert_clean_failure hexcoarsen
+	run --separate-stderr hexcoarsen --box 0,0,0,1,1,1 --layers -1 "$HEXKIT_ROOT/samples/box8.hexmesh"
 	[ "$status" -eq 2 ]
 	assert_clean_failure hexcoarsen
 	# a region too small: hexlayout's own message, nothing on stdout
