@@ -13,7 +13,7 @@ die() { echo "$prog: $2" >&2; exit "$1"; }
 select=""    # the hexpillow shrink-set option of the first pass
 ratio=0.5    # --ratio R: target region coarsening
 mode=--all   # --woodbury: greedy layout, no prediction
-passes=3     # --passes N: at most N direction passes (one pillow each)
+passes=8     # --passes N: at most N direction passes (one pillow each)
 along=""     # --along-boundary: passed to hexpillow
 minq=""      # --min-quality Q: hexlayout look-ahead quality floor (8 candidates)
 offset=""    # --offset F: passed to hexpillow (its default when not given)
