@@ -76,6 +76,18 @@ pipe() {
 	cmp <(hexquality --json "$T/4.hexmesh") <(hexquality --json "$T/c1.hexmesh")
 }
 
+@test "hexcoarsen: the mechanical part at 75% meets the study's goals (fallback candidates, two smoothing rings)" {
+	run -0 hexcoarsen --set region --offset 0.9 --min-quality 0.45 --ratio 0.75 --json -o "$T/p.hexmesh" \
+		"$HEXKIT_ROOT/samples/part.hexmesh"
+	j=$output
+	# within 10 points of the target, above the 0.45 floor, every interior edge 3..5, as predicted
+	awk -v a="$(printf '%s' "$j" | jget '["region_coarsening"]')" 'BEGIN { exit !(a >= 0.65) }'
+	awk -v q="$(printf '%s' "$j" | jget '["scaled_jacobian"]["min"]')" 'BEGIN { exit !(q >= 0.45) }'
+	[ "$(interior_valences "$T/p.hexmesh")" = "3 4 5" ]
+	[ "$(printf '%s' "$j" | jget '["prediction_mismatches"]')" = 0 ]
+	run -0 hexquality --check "$T/p.hexmesh"
+}
+
 @test "hexcoarsen: --help equals the man page SYNOPSIS; its EXAMPLES run; bad usage fails cleanly" {
 	same_synopsis hexcoarsen
 	run groff -mandoc -ww -z "$HEXKIT_ROOT/man/hexcoarsen.1"
