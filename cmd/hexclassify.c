@@ -46,11 +46,11 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "bad angle %g (want 0 < DEG < 180)", o.angle);
 	struct hex_mesh *m = read_input(o.in);
 	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
-	if (hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL) && !o.force)
-		die(EXIT_FAIL, "%s: the stream already has a geometry section (use --force to replace it)", name);
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
 		die(EXIT_FAIL, "%s", err.msg);
+	if (hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL) && !o.force)
+		die(EXIT_FAIL, "%s: the stream already has a geometry section (use --force to replace it)", name);
 	if (hex_classify_features(m, o.angle, &err))
 		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
 	if (hex_mesh_add_history(m, "hexclassify", argc, argv))

@@ -9,6 +9,9 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexinfo [--json] [--topology] [FILE]\n");
 }
 
+/* Usage errors are one stderr line (the message); the full usage goes to --help only. */
+static void no_usage(FILE *f) { (void)f; }
+
 static const struct opt opts[] = {{"json", 0, 0, 'j'}, {"topology", 0, 0, 't'}, {"help", 'h', 0, 'h'},
                                   {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
@@ -64,7 +67,7 @@ int main(int argc, char **argv)
 		const char *path; /* FILE operand, default stdin */
 	} o = {0, 0, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts, no_usage));) {
 		switch (c) {
 		case 'j': o.json = 1; break;
 		case 't': o.topology = 1; break;
@@ -74,10 +77,8 @@ int main(int argc, char **argv)
 	}
 	if (st.ind < argc)
 		o.path = argv[st.ind++];
-	if (st.ind < argc) {
-		usage(stderr);
+	if (st.ind < argc)
 		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind]);
-	}
 	struct hex_mesh *m = read_input(o.path);
 	struct hex_err err = {0};
 	const char *name = o.path && strcmp(o.path, "-") ? o.path : "<stdin>";

@@ -1293,6 +1293,10 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
 			hex_mesh_free(m);
 			m = NULL;
 		}
+	} else if (m && hex_mesh_check_basic(m, name, err)) {
+		/* A native stream is checked like a foreign one: ids, 8 distinct nodes, finite. */
+		hex_mesh_free(m);
+		m = NULL;
 	} else if (m && opts->merge_tol >= 0) {
 		size_t merged = 0;
 		if (hex_mesh_merge_nodes(m, opts->merge_tol, &merged, err)) {
