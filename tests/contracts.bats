@@ -260,6 +260,18 @@ commands() {
 	done < <(commands)
 }
 
+@test "(f) determinism: 1 thread and 4 threads give byte-identical output (past one chunk)" {
+	# 42^3 hexes: more than HEX_CHUNK (65536) hexes and nodes, so the parallel loops split.
+	hexgen box 42 42 42 --jitter 0.3 --seed 4 -b > "$T/big.hexmesh"
+	[ "$(hexinfo --json "$T/big.hexmesh" | sed 's/.*"hexes": *\([0-9]*\).*/\1/')" -gt 65536 ]
+	for cmd in "hexquality --json" "hexquality --per-hex" "hexinfo --json --topology" \
+		"hexclassify --force" "hexconvert -t vtk" "hexpillow --box 10,10,10,30,30,30"; do
+		HEXKIT_THREADS=1 $cmd "$T/big.hexmesh" > "$T/one" 2> /dev/null || { echo "failed: $cmd"; return 1; }
+		HEXKIT_THREADS=4 $cmd "$T/big.hexmesh" > "$T/four" 2> /dev/null
+		cmp -s "$T/one" "$T/four" || { echo "1 and 4 threads differ: $cmd"; return 1; }
+	done
+}
+
 @test "(f) determinism: hexcoarsen's text report (owned elsewhere)" {
 	skip "the report's 'mesh' line names hexcoarsen's temporary file (cmd/hexcoarsen.sh, owned elsewhere; reported)"
 	cp "$S"/*.hexmesh "$T"/
