@@ -18,9 +18,10 @@ needs() { case "$1" in hexpillow | hexcoarsen) echo "--box 0,0,0,1,1,1" ;; esac;
 # except LIST: the tools on stdin not named in the space-separated LIST.
 except() { grep -vxF -f <(printf '%s\n' $1) || true; }
 
-# The man page SYNOPSIS as text (groff, wide lines, whitespace folded) and the --help text.
+# The man page SYNOPSIS as text (groff without overstrike, so no col(1); wide lines;
+# whitespace folded) and the --help text.
 synopsis() {
-	groff -mandoc -Tascii -rLL=300n "$HEXKIT_ROOT/man/$1.1" 2>/dev/null | col -b |
+	groff -mandoc -Tascii -P-cbu -rLL=300n "$HEXKIT_ROOT/man/$1.1" 2>/dev/null |
 		sed -n '/^SYNOPSIS/,/^DESCRIPTION/p' | sed '1d;$d' | tr -s ' \n' ' ' | sed 's/^ //; s/ $//'
 }
 helptext() { "$1" --help | sed 's/^usage: //' | tr -s ' \n' ' ' | sed 's/^ //; s/ $//'; }
