@@ -9,6 +9,8 @@ usage() {
 }
 prog=hexcoarsen
 die() { echo "$prog: $2" >&2; exit "$1"; }
+# The stages are this script's siblings: find them beside it before anything on PATH.
+case "$0" in */*) PATH="$(cd "$(dirname "$0")" && pwd):$PATH" ;; esac
 
 select=""    # the hexpillow shrink-set option of the first pass
 ratio=0.5    # --ratio R: target region coarsening
@@ -52,6 +54,14 @@ case "$layers" in '' | *[!0-9]*) die 2 "bad layers '$layers'" ;; esac
 [ "$mode" = --all ] || minq=""
 in=${1:--}
 [ "$in" = - ] || [ -r "$in" ] || die 1 "$in: cannot read"
+name=$in
+[ "$in" != - ] || name="<stdin>"
+# A stage's one-line message, told as this tool's: the first stage reads the input as it
+# is, so its locations name the input; later stages' messages keep the stage's name.
+fail() {
+	sed -e "s|^hexpillow: <stdin>|$prog: $name|" -e t -e "s|^|$prog: |" "$tmp/err" | head -n 1 >&2
+	exit 1
+}
 
 tmp=$(mktemp -d) || die 1 "cannot make a temporary directory"
 trap 'rm -rf "$tmp"' EXIT
@@ -74,15 +84,11 @@ while [ "$pass" -le "$passes" ]; do
 		}
 		mv "$tmp/next" "$tmp/mesh"
 	else
-		hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode $minq --smooth-layers "$layers" --ratio "$ratio" < "$tmp/p" > "$tmp/l" || exit 1
-		if [ "$mode" = --all ]; then
-			hexpredict < "$tmp/l" > "$tmp/q" || exit 1
-		else
-			mv "$tmp/l" "$tmp/q"
-		fi
-		hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
-			hexsmooth --layers "$layers" < "$tmp/e" > "$tmp/mesh" || exit 1
+		{ hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
+			hexlayout $mode $minq --smooth-layers "$layers" --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
+			if [ "$mode" = --all ]; then hexpredict < "$tmp/l" > "$tmp/q"; else mv "$tmp/l" "$tmp/q"; fi &&
+			hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
+			hexsmooth --layers "$layers" < "$tmp/e" > "$tmp/mesh"; } 2> "$tmp/err" || fail
 	fi
 	[ -z "$verbose" ] || echo "$prog: pass $pass: $(hexquality "$tmp/mesh" | grep 'Actual coarsening')" >&2
 	rc=$(hexquality --json "$tmp/mesh" | sed -n 's/.*"region_coarsening": *\([0-9.eE+-]*\).*/\1/p')
@@ -91,6 +97,6 @@ while [ "$pass" -le "$passes" ]; do
 	pass=$((pass + 1))
 	sel="--set region"
 done
-hexquality $report "$tmp/mesh" > "$tmp/report" || exit 1
+hexquality $report < "$tmp/mesh" > "$tmp/report" 2> "$tmp/err" || fail
 if [ -n "$out" ]; then cp "$tmp/mesh" "$out" || die 1 "$out: cannot write"; fi
 cat "$tmp/report"

@@ -274,7 +274,6 @@ commands() {
 }
 
 @test "(f) determinism: hexcoarsen's text report (owned elsewhere)" {
-	skip "the report's 'mesh' line names hexcoarsen's temporary file (cmd/hexcoarsen.sh, owned elsewhere; reported)"
 	cp "$S"/*.hexmesh "$T"/
 	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/one"
 	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/two"
@@ -329,7 +328,8 @@ kept() {
 	kept "$T/s0.hexmesh" "$T/column.hexmesh"
 	hexextract --edge 2,3 -b "$T/s0.hexmesh" | hexconvert -a > "$T/sheet.hexmesh"
 	kept "$T/s0.hexmesh" "$T/sheet.hexmesh"
-	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 -o "$T/coarse.hexmesh" "$T/s0.hexmesh" > /dev/null
+	# Two smoothing rings around a region starting 3 cells from x = 0 leave that face alone.
+	hexcoarsen --box 3,2,2,11,10,10 --ratio 0.5 -o "$T/coarse.hexmesh" "$T/s0.hexmesh" > /dev/null
 	kept "$T/s0.hexmesh" "$T/coarse.hexmesh"
 	# every mesh writer was exercised (hexcoarsen's stages write the history)
 	for t in $(readers | except "hexinfo hexquality hexcoarsen"); do

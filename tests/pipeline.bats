@@ -102,8 +102,9 @@ pipe() {
 	run --separate-stderr hexcoarsen --box 0,0,0,1,1,1 --layers -1 "$HEXKIT_ROOT/samples/box8.hexmesh"
 	[ "$status" -eq 2 ]
 	assert_clean_failure hexcoarsen
-	# a region too small: hexlayout's own message, nothing on stdout
+	# a region too small: hexlayout's message, told as hexcoarsen's, nothing on stdout
 	run --separate-stderr hexcoarsen --box 2,2,2,6,6,6 "$HEXKIT_ROOT/samples/box8.hexmesh"
 	[ "$status" -eq 1 ]
-	assert_clean_failure hexlayout
+	assert_clean_failure hexcoarsen
+	[[ "$stderr" == "hexcoarsen: hexlayout: region too small"* ]]
 }
