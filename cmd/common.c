@@ -223,3 +223,53 @@ void finish_stdout(void)
 	if (fflush(stdout) != 0 || ferror(stdout))
 		die(EXIT_FAIL, "<stdout>: write error: %s", strerror(errno));
 }
+
+const char *input_name(const char *path)
+{
+	return path && strcmp(path, "-") != 0 ? path : "<stdin>";
+}
+
+void die_free(struct hex_mesh *m, int code, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	char msg[2048];
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	va_end(ap);
+	hex_mesh_free(m);
+	die(code, "%s", msg);
+}
+
+void json_valence_hist(const size_t *h)
+{
+	putchar('{');
+	int first = 1;
+	for (int k = 0; k < HEX_VALENCE_MAX; k++)
+		if (h[k]) {
+			printf("%s\"%d\": %zu", first ? "" : ", ", k, h[k]);
+			first = 0;
+		}
+	putchar('}');
+}
+
+void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned which, const char *keyword,
+                        struct hex_err *err, const char *name, int argc, char **argv, int variant,
+                        const char *out)
+{
+	if (!have_step) {
+		struct hex_layout l;
+		if ((rc = hex_layout_from_mesh(m, &l, err)) == HEX_OK) {
+			rc = hex_layout_apply(m, &l, which, err);
+			hex_layout_free(&l);
+		}
+		struct hex_section *s;
+		while (!rc && (s = hex_mesh_find(m, keyword, NULL)))
+			hex_mesh_remove_section(m, s);
+	}
+	if (rc)
+		die_free(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err->msg);
+	if (hex_mesh_add_history(m, progname, argc, argv))
+		die_free(m, EXIT_FAIL, "out of memory");
+	write_output(m, output_variant(variant, m), out);
+	hex_mesh_free(m);
+}

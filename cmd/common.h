@@ -61,4 +61,23 @@ void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, i
 /* Open a report destination: stdout; checked at exit. */
 void finish_stdout(void);
 
+/* The name of an input in messages: the path, or "<stdin>" for NULL and "-". */
+const char *input_name(const char *path);
+/* die() after freeing the mesh (so the sanitizers see no leak). */
+_Noreturn void die_free(struct hex_mesh *m, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 3, 4)))
+#endif
+	;
+/* A valence histogram as a JSON object {"k": count, ...} of the non-empty bins (hexquality
+ * --json and hexpredict --json share the shape). */
+void json_valence_hist(const size_t *h);
+/* The tail of hexcollapse and hexextract: with have_step the single operation's status rc,
+ * else the stream's layout steps of kind which (HEX_LAYOUT_*) carried out and the layout
+ * sections named keyword dropped; then the history record and the output.  Dies with one
+ * located line on a refusal. */
+void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned which, const char *keyword,
+                        struct hex_err *err, const char *name, int argc, char **argv, int variant,
+                        const char *out);
+
 #endif

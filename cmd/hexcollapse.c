@@ -9,15 +9,6 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexcollapse [--quad A,B,C,D [--merge A,C | --merge B,D]] [-a | -b] [-o FILE] [FILE]\n");
 }
 
-/* A failure after reading: free the mesh (no leak under the sanitizers), then one line. */
-static _Noreturn void fail(struct hex_mesh *m, int code, const char *fmt, const char *a, const char *b)
-{
-	char msg[1400];
-	snprintf(msg, sizeof msg, fmt, a, b);
-	hex_mesh_free(m);
-	die(code, "%s", msg);
-}
-
 static const struct opt opts[] = {
 	{"quad", 'q', 1, 'q'}, {"merge", 'm', 1, 'm'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'},
 	{"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
@@ -64,28 +55,12 @@ int main(int argc, char **argv)
 			q[0] = o.quad[1], q[1] = o.quad[2], q[2] = o.quad[3], q[3] = o.quad[0];
 	}
 	struct hex_mesh *m = read_input(o.in);
-	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
+	const char *name = input_name(o.in);
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
-		fail(m, EXIT_FAIL, "%s%s", err.msg, "");
-	int rc;
-	if (o.have_quad) {
-		rc = hex_collapse_column(m, q, &err);
-	} else {
-		struct hex_layout l;
-		if ((rc = hex_layout_from_mesh(m, &l, &err)) == HEX_OK) {
-			rc = hex_layout_apply(m, &l, HEX_LAYOUT_COLLAPSE, &err);
-			hex_layout_free(&l);
-		}
-		struct hex_section *s;
-		while (!rc && (s = hex_mesh_find(m, HEX_SEC_COLLAPSE, NULL)))
-			hex_mesh_remove_section(m, s);
-	}
-	if (rc)
-		fail(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
-	if (hex_mesh_add_history(m, "hexcollapse", argc, argv))
-		die(EXIT_FAIL, "out of memory");
-	write_output(m, output_variant(o.variant, m), o.out);
-	hex_mesh_free(m);
+		die_free(m, EXIT_FAIL, "%s", err.msg);
+	int rc = o.have_quad ? hex_collapse_column(m, q, &err) : HEX_OK;
+	finish_layout_tool(m, o.have_quad, rc, HEX_LAYOUT_COLLAPSE, HEX_SEC_COLLAPSE, &err, name, argc, argv,
+	                   o.variant, o.out);
 	return EXIT_OK;
 }

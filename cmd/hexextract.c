@@ -9,15 +9,6 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexextract [--edge A,B] [-a | -b] [-o FILE] [FILE]\n");
 }
 
-/* A failure after reading: free the mesh (no leak under the sanitizers), then one line. */
-static _Noreturn void fail(struct hex_mesh *m, int code, const char *fmt, const char *a, const char *b)
-{
-	char msg[1400];
-	snprintf(msg, sizeof msg, fmt, a, b);
-	hex_mesh_free(m);
-	die(code, "%s", msg);
-}
-
 static const struct opt opts[] = {
 	{"edge", 'e', 1, 'e'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
@@ -50,28 +41,12 @@ int main(int argc, char **argv)
 	if (o.have_edge && o.edge[0] == o.edge[1])
 		die(EXIT_USAGE, "--edge %ld,%ld: the two nodes must differ", (long)o.edge[0] + 1, (long)o.edge[1] + 1);
 	struct hex_mesh *m = read_input(o.in);
-	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
+	const char *name = input_name(o.in);
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
-		fail(m, EXIT_FAIL, "%s%s", err.msg, "");
-	int rc;
-	if (o.have_edge) {
-		rc = hex_extract_sheet(m, o.edge[0], o.edge[1], &err);
-	} else {
-		struct hex_layout l;
-		if ((rc = hex_layout_from_mesh(m, &l, &err)) == HEX_OK) {
-			rc = hex_layout_apply(m, &l, HEX_LAYOUT_EXTRACT, &err);
-			hex_layout_free(&l);
-		}
-		struct hex_section *s;
-		while (!rc && (s = hex_mesh_find(m, HEX_SEC_EXTRACT, NULL)))
-			hex_mesh_remove_section(m, s);
-	}
-	if (rc)
-		fail(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
-	if (hex_mesh_add_history(m, "hexextract", argc, argv))
-		die(EXIT_FAIL, "out of memory");
-	write_output(m, output_variant(o.variant, m), o.out);
-	hex_mesh_free(m);
+		die_free(m, EXIT_FAIL, "%s", err.msg);
+	int rc = o.have_edge ? hex_extract_sheet(m, o.edge[0], o.edge[1], &err) : HEX_OK;
+	finish_layout_tool(m, o.have_edge, rc, HEX_LAYOUT_EXTRACT, HEX_SEC_EXTRACT, &err, name, argc, argv,
+	                   o.variant, o.out);
 	return EXIT_OK;
 }

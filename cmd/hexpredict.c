@@ -9,32 +9,11 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexpredict [--interior LO,HI] [--boundary-band LO,HI] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
-/* A failure after reading: free the mesh (no leak under the sanitizers), then one line. */
-static _Noreturn void fail(struct hex_mesh *m, int code, const char *fmt, const char *a, const char *b)
-{
-	char msg[1400];
-	snprintf(msg, sizeof msg, fmt, a, b);
-	hex_mesh_free(m);
-	die(code, "%s", msg);
-}
-
 static const struct opt opts[] = {
 	{"interior", 0, 1, 'i'}, {"boundary-band", 0, 1, 'B'}, {"json", 0, 0, 'j'},
 	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'},       {"binary", 'b', 0, 'b'},
 	{"output", 'o', 1, 'o'},  {"help", 'h', 0, 'h'},       {"version", 0, 0, 'V'},
 	{NULL, 0, 0, 0}};
-
-static void json_hist(const size_t *h)
-{
-	putchar('{');
-	int first = 1;
-	for (int k = 0; k < HEX_VALENCE_MAX; k++)
-		if (h[k]) {
-			printf("%s\"%d\": %zu", first ? "" : ", ", k, h[k]);
-			first = 0;
-		}
-	putchar('}');
-}
 
 static void table(const char *title, const size_t *before, const size_t *thesis, const size_t *exact)
 {
@@ -114,27 +93,28 @@ int main(int argc, char **argv)
 	if (o.json && o.variant >= 0)
 		die(EXIT_USAGE, "--json writes no stream: -a and -b do not apply");
 	struct hex_mesh *m = read_input(o.in);
-	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
+	const char *name = input_name(o.in);
 	struct hex_err err = {0};
 	if (hex_mesh_check_basic(m, name, &err))
-		fail(m, EXIT_USAGE, "%s%s", err.msg, "");
+		die_free(m, EXIT_USAGE, "%s", err.msg);
 	struct hex_layout l;
 	if (hex_layout_from_mesh(m, &l, &err))
-		fail(m, EXIT_USAGE, "%s: %s", name, err.msg);
+		die_free(m, EXIT_USAGE, "%s: %s", name, err.msg);
 	if (l.ncollapse + l.nextract == 0)
-		fail(m, EXIT_USAGE, "%s: no layout in the stream (no '%s' or 'extract' section)", name, HEX_SEC_COLLAPSE);
+		die_free(m, EXIT_USAGE, "%s: no layout in the stream (no '%s' or '%s' section)", name,
+		         HEX_SEC_COLLAPSE, HEX_SEC_EXTRACT);
 	struct hex_prediction p;
 	int prc = hex_predict(m, &l, &o.p, &p, &err);
 	hex_layout_free(&l);
 	if (prc)
-		fail(m, EXIT_USAGE, "%s: %s", name, err.msg);
+		die_free(m, EXIT_USAGE, "%s: %s", name, err.msg);
 	if (o.verbose)
 		report(&p);
 	if (o.json) {
 		printf("{\"accepted\": %s, \"valence\": {\"interior\": ", p.accepted ? "true" : "false");
-		json_hist(p.after.interior);
+		json_valence_hist(p.after.interior);
 		fputs(", \"boundary\": ", stdout);
-		json_hist(p.after.boundary);
+		json_valence_hist(p.after.boundary);
 		printf("}, \"edges\": %zu, \"rejected\": %zu, \"disagreements\": %zu, \"thesis_undefined\": %zu, "
 		       "\"doublets\": %zu, \"pinches\": %zu, \"groups\": %zu, \"invalid\": %zu}\n",
 		       p.nedges, p.rejected, p.disagreements, p.thesis_undefined, p.doublets, p.pinches, p.groups,
@@ -148,7 +128,7 @@ int main(int argc, char **argv)
 			snprintf(why, sizeof why, "layout rejected (%zu edges out of range, %zu invalid): %s", p.rejected,
 			         p.doublets + p.pinches + p.groups + p.invalid, p.msg);
 			hex_prediction_free(&p);
-			fail(m, EXIT_FAIL, "%s: %s", name, why);
+			die_free(m, EXIT_FAIL, "%s: %s", name, why);
 		}
 		if (hex_prediction_to_mesh(m, &p, &err) || hex_mesh_add_history(m, "hexpredict", argc, argv))
 			die(EXIT_USAGE, "out of memory");

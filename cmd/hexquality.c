@@ -155,18 +155,6 @@ static void json_number(double v, size_t count)
 		printf("%.17g", v);
 }
 
-static void json_hist(const size_t *h)
-{
-	putchar('{');
-	int first = 1;
-	for (int k = 0; k < HEX_VALENCE_MAX; k++)
-		if (h[k]) {
-			printf("%s\"%d\": %zu", first ? "" : ", ", k, h[k]);
-			first = 0;
-		}
-	putchar('}');
-}
-
 static void write_json(const struct results *r, const char *set)
 {
 	printf("{\"nodes\": %zu, \"hexes\": %zu", r->nodes, r->q.hexes);
@@ -189,16 +177,16 @@ static void write_json(const struct results *r, const char *set)
 		putchar('}');
 	}
 	fputs(", \"valence\": {\"interior\": ", stdout);
-	json_hist(r->val.interior);
+	json_valence_hist(r->val.interior);
 	fputs(", \"boundary\": ", stdout);
-	json_hist(r->val.boundary);
+	json_valence_hist(r->val.boundary);
 	printf("}, \"inverted\": %zu, \"degenerate\": %zu, \"nonmanifold_edges\": %zu", r->q.inverted,
 	       r->q.degenerate, r->val.nonmanifold);
 	if (r->have_pred_hist) {
 		fputs(", \"predicted\": {\"interior\": ", stdout);
-		json_hist(r->pred_int);
+		json_valence_hist(r->pred_int);
 		fputs(", \"boundary\": ", stdout);
-		json_hist(r->pred_bnd);
+		json_valence_hist(r->pred_bnd);
 		putchar('}');
 	}
 	if (r->have_pred)
@@ -341,26 +329,43 @@ static void append(char *msg, size_t cap, const char *fmt, size_t n, const char 
 	}
 }
 
+/* hex_metrics_eval's classification (inverted, degenerate) of every hex, on all cores. */
+struct classify_ctx {
+	const struct hex_mesh *m;
+	uint8_t *st;
+};
+
+static void classify_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	(void)chunk;
+	struct classify_ctx *c = vc;
+	double p[24];
+	for (size_t h = b; h < e; h++) {
+		struct hex_metrics x;
+		hex_corners(c->m, (int32_t)h, p);
+		c->st[h] = (uint8_t)hex_metrics_eval(p, 0, &x);
+	}
+}
+
 /* Exit 0 valid, 1 invalid (one stderr line naming the elements), 2 error. */
 static int run_check(struct hex_mesh *m, const struct hex_adj *a, const struct results *r)
 {
 	struct hex_err err = {0};
 	struct hex_validity v;
-	if (hex_mesh_validate(m, &v, &err))
+	if (hex_mesh_validate_adj(m, a, &v, &err))
 		die(EXIT_USAGE, "%s: %s", r->name, err.msg);
 	enum { INV, DEG, DUP, FACE, EDGE, NONMAN, NKINDS };
 	struct offenders o[NKINDS] = {{"inverted", 0, ""},      {"degenerate", 0, ""},
 	                              {"duplicate", 0, ""},     {"in a face doublet", 0, ""},
 	                              {"in an edge doublet", 0, ""}, {"non-manifold", 0, ""}};
 	/* Inverted and degenerate hexes (the default, scale-invariant classification). */
-	double p[24];
-	for (size_t h = 0; h < m->nhexes; h++) {
-		struct hex_metrics x;
-		hex_corners(m, (int32_t)h, p);
-		unsigned st = hex_metrics_eval(p, 0, &x);
-		if (st)
-			offender_add(&o[st & HEX_DEGENERATE ? DEG : INV], h);
-	}
+	struct classify_ctx cc = {m, malloc(m->nhexes + 1)};
+	if (!cc.st || hex_parallel_for(m->nhexes, classify_range, &cc))
+		die(EXIT_USAGE, "%s: out of memory", r->name);
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (cc.st[h])
+			offender_add(&o[cc.st[h] & HEX_DEGENERATE ? DEG : INV], h);
+	free(cc.st);
 	/* Topological offenders are named only when there are some: the search costs more. */
 	if (v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
 		uint8_t *flags = malloc(m->nhexes + 1);
@@ -430,7 +435,7 @@ int main(int argc, char **argv)
 	int code = o.out == OUT_CHECK ? EXIT_USAGE : EXIT_FAIL;
 	struct results r;
 	memset(&r, 0, sizeof r);
-	r.name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
+	r.name = input_name(o.in);
 	struct hex_err err = {0};
 	FILE *f = stdin;
 	if (o.in && strcmp(o.in, "-") != 0 && !(f = fopen(o.in, "rb")))

@@ -968,7 +968,11 @@ static void write_payload(struct out *o, int binary, int type, int ncomp, size_t
 			size_t k = n - i < CH ? n - i : CH;
 			if (type == HEX_F64)
 				memcpy(tmp, f64 + i, k * 8);
-			else {
+			else if ((size_t)nids >= per) { /* every value an id (hexes, sets) */
+				int32_t *t = (int32_t *)(void *)tmp;
+				for (size_t j = 0; j < k; j++)
+					t[j] = i32[i + j] + 1;
+			} else {
 				int32_t *t = (int32_t *)(void *)tmp;
 				for (size_t j = 0; j < k; j++)
 					t[j] = i32[i + j] + ((i + j) % per < (size_t)nids ? 1 : 0);

@@ -220,6 +220,10 @@ void hex_topo_free(struct hex_topo *t);
 /* Fill v (struct hex_validity) with the topological checks (non-manifold, doublets,
  * duplicates) plus the geometric ones. */
 int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err);
+/* The same on a node-to-hex adjacency the caller has already built for m (NULL: build one),
+ * so a tool that needs the adjacency anyway does not hold two (35 MiB at 1M hexes). */
+int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v,
+                          struct hex_err *err);
 
 /* Edge valence histogram without storing edges (lean: only the node-to-hex adjacency).
  * interior[k] / boundary[k] count edges with k quad faces, k < HEX_VALENCE_MAX (the last bin

@@ -739,10 +739,11 @@ done:
 	return rc;
 }
 
-int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_err *err)
+int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *maps, struct hex_err *err)
 {
 	size_t nn = m->nnodes, nh = m->nhexes;
 	int32_t *nmap = malloc((nn + 1) * sizeof *nmap), *hmap = malloc((nh + 1) * sizeof *hmap);
+	memset(maps, 0, sizeof *maps);
 	struct hex_kmap orphan = {0};
 	struct hex_vec hs = {0};
 	int added, rc = HEX_OK;
@@ -804,7 +805,8 @@ int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_err *err)
 	int32_t hc = 0;
 	for (size_t h = 0; h < nh; h++)
 		hmap[h] = hex_vm_is_removed(vm, (int32_t)h) ? -1 : hc++;
-	rc = hex_mesh_renumber(m, nmap, (size_t)cnt, hmap, (size_t)hc, err);
+	*maps = (struct hex_vm_maps){nmap, (size_t)cnt, hmap, (size_t)hc};
+	nmap = hmap = NULL;
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
@@ -869,10 +871,17 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		if (!rc && c.problem)
 			rc = hex_err_set(err, HEX_EREFUSED, "%s%s", where, c.msg);
 	}
+	struct hex_vm_maps maps = {0};
 	if (!rc)
-		rc = hex_vm_commit(&vm, m, err);
+		rc = hex_vm_commit(&vm, m, &maps, err);
+	/* The overlay and the adjacency (4.5 bytes a node, 32 a hex) go before the renumbering
+	 * copies the connectivity: they are never needed at the same time. */
 	hex_vm_free(&vm);
 	hex_adj_free(&a);
+	if (!rc)
+		rc = hex_mesh_renumber(m, maps.node, maps.nnodes, maps.hex, maps.nhexes, err);
+	free(maps.node);
+	free(maps.hex);
 	return rc;
 }
 

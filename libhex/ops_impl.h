@@ -83,8 +83,16 @@ int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_ste
  * then the local validity checks of the result.  Problems are counted in c. */
 int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_check *c,
                  struct hex_err *err);
-/* Carry the overlay out on the mesh: merged positions and classification, node fields
- * averaged over the merged nodes, removed hexes and orphan nodes dropped, one renumbering. */
-int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_err *err);
+/* Carry the overlay out on the mesh: merged positions and classification and node fields
+ * averaged over the merged nodes are written into m; maps gets the renumbering (removed hexes
+ * and orphan nodes -1) for hex_mesh_renumber, which the caller runs after freeing the overlay
+ * and the adjacency (peak memory).  The caller frees maps->node and maps->hex. */
+struct hex_vm_maps {
+	int32_t *node;
+	size_t nnodes;
+	int32_t *hex;
+	size_t nhexes;
+};
+int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *maps, struct hex_err *err);
 
 #endif

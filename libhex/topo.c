@@ -649,72 +649,147 @@ nomem:
 
 /* ---------------------------------------------------------------- validation */
 
-/* Pairs of hexes sharing 3 or more nodes: duplicates and doublets. */
-static void check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
+/* Pairs of hexes sharing 3 or more nodes: hexes with all 8 nodes of another are duplicates,
+ * pairs with 2 or more common faces face doublets, pairs without a common face but with 2 or
+ * more common edges edge doublets.  One rule for hex_mesh_validate (counts) and
+ * hex_mesh_offenders (flags by hex).  pair_scan looks at hex h against every later hex g
+ * sharing a node and reports each bad pair to the sink. */
+struct pair_sink {
+	size_t duplicates, face_doublets, edge_doublets;
+	int32_t first_bad; /* lowest h of a bad pair, -1 if none */
+	uint8_t *flags;    /* when not NULL: HEX_OFFENCE_* bits of both hexes */
+};
+
+static void pair_scan(const struct hex_mesh *m, const struct hex_adj *a, int32_t h, struct pair_sink *s)
 {
-	int32_t cand[8 * 64];
-	for (size_t h = 0; h < m->nhexes; h++) {
-		const int32_t *hn = m->hex + 8 * h;
-		int k = 0;
-		for (int c = 0; c < 8; c++)
-			for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < 8 * 64; i++)
-				if (a->list[i] > (int32_t)h)
-					cand[k++] = a->list[i];
-		for (int i = 1; i < k; i++) { /* insertion sort: a few dozen candidates */
-			int32_t x = cand[i];
-			int j = i;
-			for (; j > 0 && cand[j - 1] > x; j--)
-				cand[j] = cand[j - 1];
-			cand[j] = x;
+	enum { CAP = 8 * 64 };
+	uint64_t cand[CAP]; /* later hex << 3 | corner of h it shares */
+	const int32_t *hn = m->hex + 8 * (size_t)h;
+	int k = 0;
+	for (int c = 0; c < 8; c++)
+		for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < CAP; i++)
+			if (a->list[i] > h)
+				cand[k++] = (uint64_t)a->list[i] << 3 | (unsigned)c;
+	for (int i = 1; i < k; i++) { /* insertion sort: a few dozen candidates */
+		uint64_t x = cand[i];
+		int j = i;
+		for (; j > 0 && cand[j - 1] > x; j--)
+			cand[j] = cand[j - 1];
+		cand[j] = x;
+	}
+	for (int i = 0; i < k;) {
+		int j = i;
+		unsigned mask = 0; /* corners of h shared with g */
+		int32_t gid = (int32_t)(cand[i] >> 3);
+		while (j < k && (int32_t)(cand[j] >> 3) == gid)
+			mask |= 1u << (cand[j++] & 7);
+		int shared = j - i;
+		const int32_t *g = m->hex + 8 * (size_t)gid;
+		if (shared == 4) {
+			/* The common case, a face neighbour: 4 shared nodes that are a face of both
+			 * hexes make one face and no doublet. */
+			int f = 0;
+			while (f < 6 && mask != face_mask[f])
+				f++;
+			if (f < 6 && is_face_of(g, hn[hex_face_nodes[f][0]], hn[hex_face_nodes[f][1]],
+			                        hn[hex_face_nodes[f][2]], hn[hex_face_nodes[f][3]])) {
+				i = j;
+				continue;
+			}
 		}
-		for (int i = 0; i < k;) {
-			int j = i;
-			while (j < k && cand[j] == cand[i])
-				j++;
-			int shared = j - i;
-			if (shared == 4) {
-				/* The common case, a face neighbour: 4 shared nodes that are a face of both
-				 * hexes make one face and no doublet. */
-				const int32_t *g = m->hex + 8 * (size_t)cand[i];
-				unsigned mask = 0;
-				for (int c = 0; c < 8; c++)
-					mask |= (unsigned)(hex_local_node(g, hn[c]) >= 0) << c;
-				int f = 0;
-				while (f < 6 && mask != face_mask[f])
-					f++;
-				if (f < 6 && is_face_of(g, hn[hex_face_nodes[f][0]], hn[hex_face_nodes[f][1]],
-				                        hn[hex_face_nodes[f][2]], hn[hex_face_nodes[f][3]])) {
-					i = j;
-					continue;
-				}
+		if (shared >= 3) {
+			int faces = 0, edges = 0;
+			for (int f = 0; f < 6; f++) {
+				int32_t q[4];
+				for (int c = 0; c < 4; c++)
+					q[c] = hn[hex_face_nodes[f][c]];
+				faces += hex_local_face(g, q) >= 0;
 			}
-			if (shared >= 3) {
-				const int32_t *g = m->hex + 8 * (size_t)cand[i];
-				int faces = 0, edges = 0;
-				for (int f = 0; f < 6; f++) {
-					int32_t q[4];
-					for (int c = 0; c < 4; c++)
-						q[c] = hn[hex_face_nodes[f][c]];
-					faces += hex_local_face(g, q) >= 0;
-				}
-				for (int e = 0; e < 12; e++)
-					edges += hex_local_edge(g, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]]) >= 0;
-				int bad = 0;
-				if (shared == 8)
-					v->duplicates++, bad = 1;
-				else if (faces >= 2)
-					v->face_doublets++, bad = 1;
-				else if (faces == 0 && edges >= 2)
-					v->edge_doublets++, bad = 1;
-				if (bad && v->first_bad < 0)
-					v->first_bad = (int32_t)h;
+			for (int e = 0; e < 12; e++)
+				edges += hex_local_edge(g, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]]) >= 0;
+			uint8_t bit = shared == 8                ? HEX_OFFENCE_DUPLICATE
+			            : faces >= 2                 ? HEX_OFFENCE_FACE_DOUBLET
+			            : faces == 0 && edges >= 2   ? HEX_OFFENCE_EDGE_DOUBLET
+			                                         : 0;
+			s->duplicates += bit == HEX_OFFENCE_DUPLICATE;
+			s->face_doublets += bit == HEX_OFFENCE_FACE_DOUBLET;
+			s->edge_doublets += bit == HEX_OFFENCE_EDGE_DOUBLET;
+			if (bit && s->first_bad < 0)
+				s->first_bad = h;
+			if (bit && s->flags) {
+				s->flags[h] |= bit;
+				s->flags[gid] |= bit;
 			}
-			i = j;
+		}
+		i = j;
+	}
+}
+
+struct pairs_ctx {
+	const struct hex_mesh *m;
+	const struct hex_adj *a;
+	struct pair_sink *part; /* one per chunk */
+};
+
+static void pairs_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	struct pairs_ctx *c = vc;
+	struct pair_sink *s = &c->part[chunk];
+	*s = (struct pair_sink){0, 0, 0, -1, NULL};
+	for (size_t h = b; h < e; h++)
+		pair_scan(c->m, c->a, (int32_t)h, s);
+}
+
+/* Counts of bad pairs into v, on all cores (chunks reduced in order: deterministic). */
+static int check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
+{
+	size_t nch = hex_nchunks(m->nhexes);
+	struct pairs_ctx c = {m, a, calloc(nch + 1, sizeof *c.part)};
+	if (!c.part)
+		return -1;
+	hex_parallel_for(m->nhexes, pairs_range, &c);
+	for (size_t i = 0; i < nch; i++) {
+		const struct pair_sink *s = &c.part[i];
+		v->duplicates += s->duplicates;
+		v->face_doublets += s->face_doublets;
+		v->edge_doublets += s->edge_doublets;
+		if (s->first_bad >= 0 && v->first_bad < 0)
+			v->first_bad = s->first_bad;
+	}
+	free(c.part);
+	return 0;
+}
+
+/* Orientation of every hex on all cores: per chunk the inverted and left-handed counts and
+ * the first inverted hex. */
+struct orient_ctx {
+	const struct hex_mesh *m;
+	size_t (*part)[3]; /* inverted, left-handed, first + 1 (0: none) */
+};
+
+static void orient_range(void *vc, size_t b, size_t e, size_t chunk)
+{
+	struct orient_ctx *c = vc;
+	size_t *p = c->part[chunk];
+	p[0] = p[1] = p[2] = 0;
+	for (size_t h = b; h < e; h++) {
+		int o = hex_orientation(c->m, (int32_t)h);
+		if (o <= 0) {
+			p[0]++;
+			p[1] += o < 0;
+			if (!p[2])
+				p[2] = h + 1;
 		}
 	}
 }
 
 int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err)
+{
+	return hex_mesh_validate_adj(m, NULL, v, err);
+}
+
+int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given, struct hex_validity *v,
+                          struct hex_err *err)
 {
 	init_tables();
 	memset(v, 0, sizeof *v);
@@ -724,6 +799,8 @@ int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct h
 			v->nonfinite++;
 	int structural = 0;
 	for (size_t h = 0; h < m->nhexes; h++) {
+		if (!hex_basic_bad(m, h)) /* the vectorised test first: almost every hex passes */
+			continue;
 		const int32_t *hn = m->hex + 8 * h;
 		int bad = 0, rep = 0;
 		for (int k = 0; k < 8; k++) {
@@ -740,36 +817,40 @@ int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct h
 	}
 	if (structural)
 		return HEX_OK; /* topology needs ids in range */
-	for (size_t h = 0; h < m->nhexes; h++) {
-		int o = hex_orientation(m, (int32_t)h);
-		if (o <= 0) {
-			v->inverted++;
-			v->left_handed += o < 0;
-			if (v->first_bad < 0)
-				v->first_bad = (int32_t)h;
-		}
+	size_t nch = hex_nchunks(m->nhexes);
+	struct orient_ctx oc = {m, calloc(nch + 1, sizeof *oc.part)};
+	if (!oc.part)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
+	hex_parallel_for(m->nhexes, orient_range, &oc);
+	for (size_t i = 0; i < nch; i++) {
+		v->inverted += oc.part[i][0];
+		v->left_handed += oc.part[i][1];
+		if (oc.part[i][2] && v->first_bad < 0)
+			v->first_bad = (int32_t)(oc.part[i][2] - 1);
 	}
+	free(oc.part);
 	/* Non-manifold faces and edges from the node-to-hex adjacency alone (the whole-mesh
 	 * topology would cost several times the mesh in memory): a face is non-manifold when more
 	 * than 2 hexes have it, counted at its lowest hex; an edge as hex_topo_build flags it. */
-	struct hex_adj a;
-	if (hex_adj_build(&a, m, err))
-		return err ? err->status : HEX_ENOMEM;
-	init_tables();
-	uint8_t *bits = boundary_face_bits(&a);
-	size_t nch = hex_nchunks(m->nnodes);
-	struct valence_ctx c = {&a, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
-	if (!bits || !c.part || !c.strict) {
-		free(bits), free(c.part), free(c.strict);
-		hex_adj_free(&a);
-		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
+	struct hex_adj own;
+	const struct hex_adj *a = given;
+	if (!a) {
+		if (hex_adj_build(&own, m, err))
+			return err ? err->status : HEX_ENOMEM;
+		a = &own;
 	}
+	uint8_t *bits = boundary_face_bits(a);
+	nch = hex_nchunks(m->nnodes);
+	struct valence_ctx c = {a, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
+	int rc = HEX_OK;
+	if (!bits || !c.part || !c.strict)
+		goto nomem;
 	for (size_t h = 0; h < m->nhexes; h++) {
 		if (!(bits[h] & 64u))
 			continue;
 		for (int f = 0; f < 6; f++) {
 			int32_t hs[8];
-			int k = face_hexes(&a, (int32_t)h, f, hs, 8);
+			int k = face_hexes(a, (int32_t)h, f, hs, 8);
 			if (k > 2 && hs[0] == (int32_t)h) {
 				v->nonmanifold_faces++;
 				if (v->first_bad < 0)
@@ -780,13 +861,43 @@ int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct h
 	hex_parallel_for(m->nnodes, valence_range, &c);
 	for (size_t i = 0; i < nch; i++)
 		v->nonmanifold_edges += c.strict[i];
-	int failed = c.failed;
+	if (c.failed || check_pairs(m, a, v))
+		goto nomem;
+	goto done;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
+done:
 	free(bits), free(c.part), free(c.strict);
-	if (failed) {
-		hex_adj_free(&a);
-		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
+	if (a == &own)
+		hex_adj_free(&own);
+	return rc;
+}
+
+/* ---------------------------------------------------------------- offenders by id */
+
+int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_t *flags,
+                       struct hex_err *err)
+{
+	(void)err;
+	init_tables();
+	memset(flags, 0, m->nhexes);
+	struct pair_sink sink = {0, 0, 0, -1, flags};
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4], tmp[3];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[f][c]];
+			if (hex_adj_face_hexes(a, q, tmp, 3) > 2)
+				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
+		}
+		for (int e = 0; e < 12; e++) {
+			int bnd = 0;
+			hex_edge_valence(a, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], NULL, &bnd);
+			if (bnd == 2)
+				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
+		}
+		pair_scan(m, a, (int32_t)h, &sink);
 	}
-	check_pairs(m, &a, v);
-	hex_adj_free(&a);
 	return HEX_OK;
 }
