@@ -296,46 +296,45 @@ int hex_vm_face_hexes(struct hex_vmesh *vm, const int32_t q[4], struct hex_vec *
 	return 0;
 }
 
-static void sort4(int32_t q[4])
-{
-	for (int i = 1; i < 4; i++)
-		for (int j = i; j > 0 && q[j - 1] > q[j]; j--) {
-			int32_t t = q[j];
-			q[j] = q[j - 1], q[j - 1] = t;
-		}
-}
-
 int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd)
 {
 	/* Every hex on a face through the edge contains the edge: among the hexes around it, a
-	 * face seen once is a boundary face, twice an interior one, more often non-manifold. */
-	struct hex_vec hs = {0};
-	int32_t faces[2 * 64][4];
+	 * face seen once is a boundary face, twice an interior one, more often non-manifold.
+	 * One pass over the hexes at x (the scratch vector, no allocation once grown); a face
+	 * through the edge is named by its two other nodes. */
+	struct hex_vec *hs = &vm->tmp;
+	uint64_t faces[2 * 64];
 	int seen[2 * 64];
-	int nf = 0, nb = 0;
-	if (hex_vm_edge_hexes(vm, x, y, &hs)) {
+	int nf = 0, nb = 0, nh = 0;
+	if (hex_vm_node_hexes(vm, x, hs)) {
 		*nhex = 0, *bnd = 0;
 		return -1;
 	}
-	for (size_t i = 0; i < hs.n && i < 64; i++) {
+	for (size_t i = 0; i < hs->n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, hs.v[i], hn);
+		hex_vm_hex(vm, hs->v[i], hn);
+		if (hex_local_edge(hn, x, y) < 0 || nh++ >= 64)
+			continue;
 		int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
 		for (int f = 0; f < 6; f++) {
-			int hit = 0;
-			for (int c = 0; c < 4; c++)
-				hit += hex_face_nodes[f][c] == lx || hex_face_nodes[f][c] == ly;
+			int hit = 0, k = 0;
+			int32_t o[4];
+			for (int c = 0; c < 4; c++) {
+				int l = hex_face_nodes[f][c];
+				if (l == lx || l == ly)
+					hit++;
+				else
+					o[k++] = hn[l];
+			}
 			if (hit != 2)
 				continue;
-			int32_t q[4];
-			for (int c = 0; c < 4; c++)
-				q[c] = hn[hex_face_nodes[f][c]];
-			sort4(q);
+			uint64_t key = o[0] < o[1] ? (uint64_t)(uint32_t)o[0] << 32 | (uint32_t)o[1]
+			                           : (uint64_t)(uint32_t)o[1] << 32 | (uint32_t)o[0];
 			int j = 0;
-			while (j < nf && memcmp(faces[j], q, sizeof q) != 0)
+			while (j < nf && faces[j] != key)
 				j++;
 			if (j == nf) {
-				memcpy(faces[nf], q, sizeof q);
+				faces[nf] = key;
 				seen[nf++] = 0;
 			}
 			seen[j]++;
@@ -343,8 +342,7 @@ int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, i
 	}
 	for (int j = 0; j < nf; j++)
 		nb += seen[j] == 1 ? 1 : seen[j] > 2 ? 3 : 0; /* a non-manifold face makes nb odd or > 2 */
-	*nhex = (int)hs.n, *bnd = nb;
-	hex_vec_free(&hs);
+	*nhex = nh, *bnd = nb;
 	return nf;
 }
 
