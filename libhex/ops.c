@@ -824,7 +824,8 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 {
 	struct hex_adj a;
 	int rc = hex_mesh_check_basic(m, "mesh", err);
-	if (rc)
+	size_t nsteps = (which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0) + (which & HEX_LAYOUT_EXTRACT ? l->nextract : 0);
+	if (rc || nsteps == 0) /* nothing to do: no adjacency, no renumbering */
 		return rc;
 	if ((rc = hex_adj_build(&a, m, err)))
 		return rc;

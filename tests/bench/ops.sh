@@ -1,7 +1,7 @@
 #!/bin/sh
 # Sheet extraction, column collapse and prediction on a 1,000,000-hex box (binary stream):
 # best of 3 wall times against a plain read + write (hexcollapse on a stream without a layout
-# passes it through) and against hexquality --json when it is built; peak RSS.
+# passes it through: read, basic checks, write) and against hexquality --json when it is built; peak RSS.
 # Prints "key value" lines.  Run from the repo root after make.
 set -e
 cd "$(dirname "$0")/../.."
@@ -38,6 +38,7 @@ echo "hexextract_one_sheet_s $ext"
 echo "hexcollapse_one_column_s $col"
 echo "hexpredict_json_one_sheet_s $pred"
 echo "hexextract_peak_rss_mib $(rss_mib bin/hexextract --edge "$e" "$tmp/b.hexb")"
+echo "hexcollapse_peak_rss_mib $(rss_mib bin/hexcollapse --quad "$q" "$tmp/b.hexb")"
 echo "ratio_extract_over_read_write $(echo "$ext $pass" | awk '{ printf "%.3f\n", $1 / $2 }')"
 q_json=""
 if [ -x bin/hexquality ]; then q_json=bin/hexquality; elif command -v hexquality > /dev/null; then q_json=hexquality; fi
