@@ -1,21 +1,11 @@
 #!/bin/sh
 # Sheet extraction, column collapse and prediction on a 1,000,000-hex box (binary stream):
 # best of 3 wall times against a plain read + write (hexcollapse on a stream without a layout
-# passes it through: read, basic checks, write) and against hexquality --json when it is built; peak RSS.
+# passes it through: read, basic checks, write) and against hexquality --json; peak RSS.
 # Prints "key value" lines.  Run from the repo root after make.
 set -e
 cd "$(dirname "$0")/../.."
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-best() { # best wall seconds of 3 runs of "$@" (stdout discarded)
-	for i in 1 2 3; do
-		/usr/bin/time -f %e -a -o "$tmp/t" "$@" > /dev/null
-	done
-	sort -g "$tmp/t" | head -n 1
-	rm -f "$tmp/t"
-}
-rss_mib() { /usr/bin/time -f %M -o "$tmp/m" "$@" > /dev/null; awk '{ printf "%.1f\n", $1 / 1024 }' "$tmp/m"; }
-n=${BENCH_N:-100}
+. tests/bench/lib.sh
 hexes=$((n * n * n))
 bin/hexgen box $n $n $n -b > "$tmp/b.hexb"
 # A layout in the middle of the box: the column through the bottom quad at (n/2, n/2) and the
@@ -39,14 +29,14 @@ echo "hexcollapse_one_column_s $col"
 echo "hexpredict_json_one_sheet_s $pred"
 echo "hexextract_peak_rss_mib $(rss_mib bin/hexextract --edge "$e" "$tmp/b.hexb")"
 echo "hexcollapse_peak_rss_mib $(rss_mib bin/hexcollapse --quad "$q" "$tmp/b.hexb")"
-echo "ratio_extract_over_read_write $(echo "$ext $pass" | awk '{ printf "%.3f\n", $1 / $2 }')"
+echo "ratio_extract_over_read_write $(ratio "$ext" "$pass")"
 q_json=""
 if [ -x bin/hexquality ]; then q_json=bin/hexquality; elif command -v hexquality > /dev/null; then q_json=hexquality; fi
 if [ -n "$q_json" ]; then
 	qj=$(best $q_json --json "$tmp/b.hexb")
 	echo "hexquality_json_s $qj"
-	echo "ratio_extract_over_hexquality_json $(echo "$ext $qj" | awk '{ printf "%.3f\n", $1 / $2 }')"
-	echo "ratio_collapse_over_hexquality_json $(echo "$col $qj" | awk '{ printf "%.3f\n", $1 / $2 }')"
+	echo "ratio_extract_over_hexquality_json $(ratio "$ext" "$qj")"
+	echo "ratio_collapse_over_hexquality_json $(ratio "$col" "$qj")"
 else
 	echo "hexquality_json_s not-built"
 fi

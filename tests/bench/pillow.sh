@@ -5,18 +5,7 @@
 # (tests/bench/run builds copy).
 set -e
 cd "$(dirname "$0")/../.."
-PATH=$PWD/bin:$PATH
-copy=${BENCH_COPY:-bench-out/copy}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-n=${BENCH_N:-100}
-best() { # best wall seconds of 3 runs of "$@" (stdout discarded)
-	for i in 1 2 3; do
-		/usr/bin/time -f %e -a -o "$tmp/t" "$@" > /dev/null
-	done
-	sort -g "$tmp/t" | head -n 1
-	rm -f "$tmp/t"
-}
+. tests/bench/lib.sh
 hexgen box "$n" "$n" "$n" -b > "$tmp/box.hm"
 lo=$((n / 2 - 10)) hi=$((n / 2 + 10))
 box="$lo,$lo,$lo,$hi,$hi,$hi"
@@ -31,5 +20,5 @@ echo "read_write_s $c"
 echo "hexpillow_s $p"
 echo "hexsmooth_s $s"
 echo "hexquality_json_s $q"
-echo "ratio_pillow_over_read_write $(echo "$p $c" | awk '{ printf "%.3f", $1 / $2 }')"
-echo "ratio_pillow_over_hexquality_json $(echo "$p $q" | awk '{ printf "%.3f", $1 / $2 }')"
+echo "ratio_pillow_over_read_write $(ratio "$p" "$c")"
+echo "ratio_pillow_over_hexquality_json $(ratio "$p" "$q")"

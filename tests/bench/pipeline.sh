@@ -9,11 +9,7 @@
 # Prints "key value" lines.  Run from the repo root after make (tests/bench/run builds copy).
 set -e
 cd "$(dirname "$0")/../.."
-PATH=$PWD/bin:$PATH
-copy=${BENCH_COPY:-bench-out/copy}
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-n=${BENCH_N:-100}
+. tests/bench/lib.sh
 runs=${BENCH_PIPE_RUNS:-3}
 lo=$((n / 2 - 10)) hi=$((n / 2 + 10))
 hexgen box $n $n $n -b > "$tmp/in.hexb"
@@ -38,7 +34,7 @@ stage hexsmooth hexsmooth e f
 stage hexquality hexquality f r
 hexquality --json "$tmp/f" | sed -n 's/.*"region_coarsening": *\([0-9.]*\).*"net_coarsening": *\([0-9.]*\).*/region_coarsening \1\nnet_coarsening \2/p'
 # best NAME "PIPE": best wall seconds of $runs runs of a shell pipe.
-best() {
+best_pipe() {
 	b=
 	i=0
 	while [ $i -lt "$runs" ]; do
@@ -49,8 +45,8 @@ best() {
 	done
 	echo "${1}_s $b"
 }
-best pipeline "hexpillow --box $lo,$lo,$lo,$hi,$hi,$hi < $tmp/in.hexb | hexlayout --ratio 0.5 | hexpredict | hexcollapse | hexextract | hexsmooth | hexquality > /dev/null"
-best pipeline_floor "$copy < $tmp/in.hexb | $copy | $copy | $copy | $copy | $copy | hexquality > /dev/null"
+best_pipe pipeline "hexpillow --box $lo,$lo,$lo,$hi,$hi,$hi < $tmp/in.hexb | hexlayout --ratio 0.5 | hexpredict | hexcollapse | hexextract | hexsmooth | hexquality > /dev/null"
+best_pipe pipeline_floor "$copy < $tmp/in.hexb | $copy | $copy | $copy | $copy | $copy | hexquality > /dev/null"
 if /usr/bin/python3 -c 'import vtk, numpy' 2> /dev/null; then
 	/usr/bin/python3 tests/bench/quality_vtk.py "$tmp/in.hexb" "$tmp/in.vtu" > "$tmp/vtk"
 	cat "$tmp/vtk"
