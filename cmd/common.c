@@ -42,7 +42,7 @@ void die_err(const struct hex_err *err)
 	die(err->status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s", err->msg[0] ? err->msg : "failed");
 }
 
-int opt_next(struct optstate *st, const struct opt *opts, void (*usage)(FILE *))
+int opt_next(struct optstate *st, const struct opt *opts)
 {
 	if (st->ind == 0)
 		st->ind = 1;
@@ -64,10 +64,8 @@ int opt_next(struct optstate *st, const struct opt *opts, void (*usage)(FILE *))
 		for (const struct opt *p = opts; p->key; p++)
 			if (p->name && strlen(p->name) == len && strncmp(p->name, name, len) == 0)
 				o = p;
-		if (!o) {
-			usage(stderr);
-			die(EXIT_USAGE, "unknown option '%s'", a);
-		}
+		if (!o)
+			die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
 		if (eq) {
 			if (!o->has_arg)
 				die(EXIT_USAGE, "option '--%s' takes no argument", o->name);
@@ -77,10 +75,8 @@ int opt_next(struct optstate *st, const struct opt *opts, void (*usage)(FILE *))
 		for (const struct opt *p = opts; p->key; p++)
 			if (p->short_name && p->short_name == a[1])
 				o = p;
-		if (!o || (a[2] && !o->has_arg)) {
-			usage(stderr);
-			die(EXIT_USAGE, "unknown option '%s'", a);
-		}
+		if (!o || (a[2] && !o->has_arg))
+			die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
 		if (a[2])
 			inline_arg = a + 2;
 	}
@@ -143,7 +139,9 @@ void parse_ids(const char *s, int32_t *out, int n, const char *what)
 	}
 }
 
-struct hex_mesh *read_input(const char *path)
+struct hex_mesh *read_input(const char *path) { return read_input_code(path, EXIT_FAIL); }
+
+struct hex_mesh *read_input_code(const char *path, int fail_code)
 {
 	struct hex_err err = {0};
 	FILE *f = stdin;
@@ -151,14 +149,17 @@ struct hex_mesh *read_input(const char *path)
 	if (path && strcmp(path, "-") != 0) {
 		f = fopen(path, "rb");
 		if (!f)
-			die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+			die(fail_code, "%s: %s", path, strerror(errno));
 		name = path;
 	}
 	struct hex_mesh *m = hex_read(f, name, &err);
 	if (f != stdin)
 		fclose(f);
 	if (!m)
-		die(EXIT_FAIL, "%s", err.msg);
+		die(fail_code, "%s", err.msg);
+	/* Every tool needs ids in range, 8 distinct nodes a hex and finite coordinates. */
+	if (hex_mesh_check_basic(m, name, &err))
+		die_free(m, fail_code, "%s", err.msg);
 	return m;
 }
 

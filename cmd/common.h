@@ -40,7 +40,7 @@ struct optstate {
 };
 /* Returns the key of the next option, 0 at the end (st->ind is then the first operand), or
  * dies with a usage message on an unknown option or a missing argument. */
-int opt_next(struct optstate *st, const struct opt *opts, void (*usage)(FILE *));
+int opt_next(struct optstate *st, const struct opt *opts);
 
 /* Numbers: the whole string must parse; die with "bad NAME 'text'" otherwise. */
 double parse_double(const char *s, const char *what);
@@ -49,8 +49,10 @@ long parse_long(const char *s, const char *what, long lo, long hi);
 void parse_doubles(const char *s, double *out, int n, const char *what);
 void parse_ids(const char *s, int32_t *out, int n, const char *what); /* 1-based in, 0-based out */
 
-/* Read the input mesh from path (NULL or "-" = stdin); dies with a located message. */
+/* Read the input mesh from path (NULL or "-" = stdin) and run hex_mesh_check_basic; dies with
+ * a located message and exit 1 (read_input_code: the given code). */
 struct hex_mesh *read_input(const char *path);
+struct hex_mesh *read_input_code(const char *path, int fail_code);
 /* Output variant: -a / -b choose, else the input's variant. */
 int output_variant(int forced, const struct hex_mesh *in);
 /* Write the mesh to path (NULL = stdout) atomically; refuses binary to a terminal. */

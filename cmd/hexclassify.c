@@ -9,9 +9,6 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexclassify [--angle DEG] [--force] [-a | -b] [-o FILE] [FILE]\n");
 }
 
-/* Usage errors are one stderr line; the usage itself goes to --help. */
-static void no_usage(FILE *f) { (void)f; }
-
 static const struct opt opts[] = {
 	{"angle", 0, 1, 'A'}, {"force", 'f', 0, 'f'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'},
 	{"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
@@ -27,7 +24,7 @@ int main(int argc, char **argv)
 		const char *in;   /* FILE operand, default stdin */
 	} o = {HEX_FEATURE_ANGLE_DEFAULT, 0, -1, NULL, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, no_usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'A': o.angle = parse_double(st.arg, "angle"); break;
 		case 'f': o.force = 1; break;
@@ -47,8 +44,6 @@ int main(int argc, char **argv)
 	struct hex_mesh *m = read_input(o.in);
 	const char *name = o.in && strcmp(o.in, "-") != 0 ? o.in : "<stdin>";
 	struct hex_err err = {0};
-	if (hex_mesh_check_basic(m, name, &err))
-		die(EXIT_FAIL, "%s", err.msg);
 	if (hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL) && !o.force)
 		die(EXIT_FAIL, "%s: the stream already has a geometry section (use --force to replace it)", name);
 	if (hex_classify_features(m, o.angle, &err))

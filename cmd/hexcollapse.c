@@ -25,7 +25,7 @@ int main(int argc, char **argv)
 		const char *in;    /* FILE operand, default stdin */
 	} o = {{0}, {0}, 0, 0, -1, NULL, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'q': parse_ids(st.arg, o.quad, 4, "quad"); o.have_quad = 1; break;
 		case 'm': parse_ids(st.arg, o.merge, 2, "merge"); o.have_merge = 1; break;
@@ -57,8 +57,6 @@ int main(int argc, char **argv)
 	struct hex_mesh *m = read_input(o.in);
 	const char *name = input_name(o.in);
 	struct hex_err err = {0};
-	if (hex_mesh_check_basic(m, name, &err))
-		die_free(m, EXIT_FAIL, "%s", err.msg);
 	int rc = o.have_quad ? hex_collapse_column(m, q, &err) : HEX_OK;
 	finish_layout_tool(m, o.have_quad, rc, HEX_LAYOUT_COLLAPSE, HEX_SEC_COLLAPSE, &err, name, argc, argv,
 	                   o.variant, o.out);

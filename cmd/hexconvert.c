@@ -11,9 +11,6 @@ static void usage(FILE *f)
 	           "                  [--drop-nonhex] [--strict] [-q] [-o FILE] [FILE]\n");
 }
 
-/* Usage errors are one stderr line (the message); the full usage goes to --help only. */
-static void no_usage(FILE *f) { (void)f; }
-
 static const struct opt opts[] = {
 	{"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"from", 'f', 1, 'f'}, {"to", 't', 1, 't'},
 	{"merge-nodes", 0, 1, 'm'}, {"keep-orientation", 0, 0, 'k'}, {"drop-nonhex", 0, 0, 'd'},
@@ -56,7 +53,7 @@ int main(int argc, char **argv)
 	const char *in = NULL;
 	/* Options may follow the operand (hexconvert in.vtk -o out.hexmesh); "--" ends them. */
 	for (;;) {
-		int c = opt_next(&st, opts, no_usage);
+		int c = opt_next(&st, opts);
 		if (c == 0) {
 			if (st.ind >= argc)
 				break;

@@ -24,7 +24,7 @@ int main(int argc, char **argv)
 		const char *in;   /* FILE operand, default stdin */
 	} o = {{0}, 0, -1, NULL, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'e': parse_ids(st.arg, o.edge, 2, "edge"); o.have_edge = 1; break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
@@ -43,8 +43,6 @@ int main(int argc, char **argv)
 	struct hex_mesh *m = read_input(o.in);
 	const char *name = input_name(o.in);
 	struct hex_err err = {0};
-	if (hex_mesh_check_basic(m, name, &err))
-		die_free(m, EXIT_FAIL, "%s", err.msg);
 	int rc = o.have_edge ? hex_extract_sheet(m, o.edge[0], o.edge[1], &err) : HEX_OK;
 	finish_layout_tool(m, o.have_edge, rc, HEX_LAYOUT_EXTRACT, HEX_SEC_EXTRACT, &err, name, argc, argv,
 	                   o.variant, o.out);

@@ -15,9 +15,6 @@ static void usage(FILE *f)
 	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n");
 }
 
-/* Usage errors are one stderr line (the message); the full usage goes to --help only. */
-static void no_usage(FILE *f) { (void)f; }
-
 static const struct opt opts[] = {
 	{"size", 0, 1, 's'}, {"jitter", 0, 1, 'j'}, {"seed", 0, 1, 'S'}, {"radius", 0, 1, 'r'},
 	{"height", 0, 1, 'H'}, {"angular", 0, 1, 'A'}, {"radial", 0, 1, 'R'}, {"axial", 0, 1, 'Z'},
@@ -91,7 +88,7 @@ int main(int argc, char **argv)
 		first = 5;
 	}
 	struct optstate st = {argc - first + 1, argv + first - 1, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, no_usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		if (strchr("srHARZLBKND", c) && !strchr(families[fam].keys, c))
 			die(EXIT_USAGE, "option '--%s' does not apply to %s", opt_name(c), family);
 		switch (c) {

@@ -9,9 +9,6 @@ static void usage(FILE *f)
 	fprintf(f, "usage: hexinfo [--json] [--topology] [FILE]\n");
 }
 
-/* Usage errors are one stderr line (the message); the full usage goes to --help only. */
-static void no_usage(FILE *f) { (void)f; }
-
 static const struct opt opts[] = {{"json", 0, 0, 'j'}, {"topology", 0, 0, 't'}, {"help", 'h', 0, 'h'},
                                   {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
@@ -67,7 +64,7 @@ int main(int argc, char **argv)
 		const char *path; /* FILE operand, default stdin */
 	} o = {0, 0, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, no_usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'j': o.json = 1; break;
 		case 't': o.topology = 1; break;
@@ -81,9 +78,6 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind]);
 	struct hex_mesh *m = read_input(o.path);
 	struct hex_err err = {0};
-	const char *name = o.path && strcmp(o.path, "-") ? o.path : "<stdin>";
-	if (hex_mesh_check_basic(m, name, &err))
-		die_err(&err);
 	struct hex_valence v;
 	if (o.topology) {
 		struct hex_adj a;

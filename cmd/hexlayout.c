@@ -65,7 +65,7 @@ int main(int argc, char **argv)
 		const char *out;    /* -o FILE, default stdout */
 	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 2, 0, 1, 0, 0, -1, NULL};
 	struct optstate st = {argc, argv, 1, NULL};
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'r': o.ratio = parse_double(st.arg, "ratio"); break;
 		case 'A': o.mode = HEX_LAYOUT_ALL; o.nmodes++; break;
@@ -94,7 +94,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "bad ratio %g (want 0 < R < 1)", o.ratio);
 	if (o.json && (o.out || o.variant >= 0))
 		die(EXIT_USAGE, "--json prints a report: -o, -a and -b do not apply");
-	struct hex_mesh *m = read_input(st.ind < st.argc ? st.argv[st.ind] : NULL);
+	const char *in = st.ind < st.argc ? st.argv[st.ind] : NULL;
+	struct hex_mesh *m = read_input(in);
 	struct hex_layout_opts lo;
 	hex_layout_defaults(&lo);
 	lo.ratio = o.ratio, lo.mode = o.mode, lo.family = (int)o.family - 1;
@@ -107,7 +108,7 @@ int main(int argc, char **argv)
 	struct hex_layout_report r;
 	struct hex_err err = {0};
 	if (hex_layout_find(m, &lo, &l, &r, &err))
-		die_err(&err);
+		die_free(m, err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", input_name(in), err.msg);
 	if (o.verbose)
 		fprintf(stderr,
 		        "hexlayout: %s: family %d of %zu, groups %s: removes %zu region and %zu mesh hexes; "

@@ -82,7 +82,7 @@ int main(int argc, char **argv)
 	o.variant = -1;
 	struct optstate st = {argc, argv, 0, NULL};
 	int nsel = 0;
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'x': parse_doubles(st.arg, o.box, 6, "box"); o.sel = SEL_BOX, nsel++; break;
 		case 's': parse_doubles(st.arg, o.sphere, 4, "sphere"); o.sel = SEL_SPHERE, nsel++; break;
@@ -127,8 +127,6 @@ int main(int argc, char **argv)
 
 	struct hex_mesh *m = read_input(in);
 	struct hex_err err = {0};
-	if (hex_mesh_check_basic(m, inname, &err))
-		die_err(&err);
 	uint8_t *mask = calloc(m->nhexes + 1, 1);
 	if (!mask)
 		die(EXIT_FAIL, "out of memory");

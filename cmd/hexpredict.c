@@ -62,7 +62,7 @@ int main(int argc, char **argv)
 	} o = {{0}, 0, 0, -1, NULL, NULL};
 	hex_predict_defaults(&o.p);
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		double v[2];
 		switch (c) {
 		case 'i':
@@ -92,11 +92,9 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind]);
 	if (o.json && o.variant >= 0)
 		die(EXIT_USAGE, "--json writes no stream: -a and -b do not apply");
-	struct hex_mesh *m = read_input(o.in);
+	struct hex_mesh *m = read_input_code(o.in, EXIT_USAGE); /* exit 1 means rejected */
 	const char *name = input_name(o.in);
 	struct hex_err err = {0};
-	if (hex_mesh_check_basic(m, name, &err))
-		die_free(m, EXIT_USAGE, "%s", err.msg);
 	struct hex_layout l;
 	if (hex_layout_from_mesh(m, &l, &err))
 		die_free(m, EXIT_USAGE, "%s: %s", name, err.msg);

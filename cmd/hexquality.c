@@ -410,7 +410,7 @@ int main(int argc, char **argv)
 	} o = {OUT_REPORT, NULL, 0, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
 	int nout = 0;
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'j': o.out = OUT_JSON, nout++; break;
 		case 'p': o.out = OUT_PER_HEX, nout++; break;

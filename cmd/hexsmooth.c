@@ -33,7 +33,7 @@ int main(int argc, char **argv)
 	hex_smooth_defaults(&o.so);
 	o.variant = -1;
 	struct optstate st = {argc, argv, 0, NULL};
-	for (int c; (c = opt_next(&st, opts, usage));) {
+	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 's':
 			if (o.nsets == MAXSETS)
@@ -60,8 +60,6 @@ int main(int argc, char **argv)
 
 	struct hex_mesh *m = read_input(in);
 	struct hex_err err = {0};
-	if (hex_mesh_check_basic(m, inname, &err))
-		die_err(&err);
 	uint8_t *mask = NULL;
 	const char *defaults[2] = {"region", "pillow"};
 	int nuse = o.nsets;

@@ -2,8 +2,6 @@
 # Cross-tool contracts, checked generically for every tool in bin/: --help equals the man page
 # SYNOPSIS, --version, unknown options, the man page EXAMPLES run, the bad-input corpus, byte-
 # identical output on a rerun, and unknown sections and history surviving every mesh writer.
-# Where a tool is known to break a contract in a file owned elsewhere, the failing tools are
-# checked in a separate test that is skipped with the reason, so the rest stays enforced.
 bats_require_minimum_version 1.5.0
 load test_helper
 
@@ -162,42 +160,22 @@ in_parallel() {
 	done
 }
 
-# Tools whose usage errors print the whole usage before the message: cmd/common.c opt_next
-# calls the usage function it is given, and these mains pass usage() (hexgen, hexclassify,
-# hexinfo and hexconvert pass a no-op).
-USAGE_NOISE="hexcollapse hexextract hexlayout hexpillow hexpredict hexquality hexsmooth"
-
 @test "(c) an unknown option exits 2 with one stderr line and empty stdout" {
-	for t in $(tools | except "$USAGE_NOISE"); do
+	for t in $(tools); do
 		check_usage_error "$t" --no-such-option
 		check_usage_error "$t" -Z
 	done
 	check_usage_error hexgen box 2 2 2 --no-such-option
 }
 
-@test "(c) one-line usage errors: tools owned elsewhere" {
-	skip "usage printed before the message (cmd/common.c opt_next / cmd/hexcollapse.c ... owned elsewhere; reported)"
-	for t in $USAGE_NOISE; do check_usage_error "$t" --no-such-option; done
-}
-
 @test "(d) every man page's EXAMPLES run, from a scratch directory with samples/" {
 	in_parallel check_examples $(tools)
 }
 
-# hexcoarsen reports the failing stage's message ("hexpillow: <stdin>:..."), not its own
-# name and the file (cmd/hexcoarsen.sh, owned elsewhere).  hexlayout checks its coarsening
-# section before the data, and names the mesh "mesh" (cmd/hexlayout.c, owned elsewhere).
-BAD_INPUT_OWNED="hexcoarsen hexlayout"
-
 @test "(e) every file of the bad-input corpus fails cleanly in every mesh reader" {
 	n=$(wc -l < tests/fixtures/bad/EXPECT)
 	[ "$n" -eq "$(ls tests/fixtures/bad/*.hexmesh | wc -l)" ]
-	in_parallel check_bad_input $(readers | except "$BAD_INPUT_OWNED")
-}
-
-@test "(e) bad input: tools owned elsewhere" {
-	skip "hexcoarsen: 'hexpillow: <stdin>:...'; hexlayout: structural errors after its own checks (owned elsewhere; reported)"
-	in_parallel check_bad_input $BAD_INPUT_OWNED
+	in_parallel check_bad_input $(readers)
 }
 
 # The shared sample of (f) and (g), made once: a 12^3 box with a global unknown section, an unknown
@@ -273,7 +251,7 @@ commands() {
 	done
 }
 
-@test "(f) determinism: hexcoarsen's text report (owned elsewhere)" {
+@test "(f) determinism: hexcoarsen's text report" {
 	cp "$S"/*.hexmesh "$T"/
 	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/one"
 	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/two"

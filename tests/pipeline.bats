@@ -106,5 +106,5 @@ pipe() {
 	run --separate-stderr hexcoarsen --box 2,2,2,6,6,6 "$HEXKIT_ROOT/samples/box8.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexcoarsen
-	[[ "$stderr" == "hexcoarsen: hexlayout: region too small"* ]]
+	[[ "$stderr" == "hexcoarsen: hexlayout: "*"region too small"* ]]
 }
