@@ -196,6 +196,11 @@ int hex_local_node(const int32_t *hexnodes, int32_t n);
 int hex_local_edge(const int32_t *hexnodes, int32_t a, int32_t b);
 /* Local face (0..5) of hex h with the 4 given nodes (any order), -1 if not a face of h. */
 int hex_local_face(const int32_t *hexnodes, const int32_t q[4]);
+/* The quad opposite quad q in a hex, label for label: out[j] is the neighbour of q[j] in the
+ * hex off q.  Returns -1 when q is not a face of the hex. */
+int hex_opposite_quad(const int32_t *hexnodes, const int32_t q[4], int32_t out[4]);
+/* 1 when two quads have the same 4 nodes (in any order). */
+int hex_same_quad(const int32_t *p, const int32_t *q);
 
 /* Whole-mesh derived topology: unique edges and faces with their incidences, flat arrays. */
 struct hex_topo {

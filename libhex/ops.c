@@ -348,37 +348,6 @@ int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, i
 
 /* ---------------------------------------------------------------- steps */
 
-static int same_quad(const int32_t *p, const int32_t *q)
-{
-	int hit = 0;
-	for (int i = 0; i < 4; i++)
-		for (int j = 0; j < 4; j++)
-			hit += p[i] == q[j];
-	return hit == 4;
-}
-
-/* The section opposite image quad q in image hex hn, label for label. */
-static int opposite_section(const int32_t *hn, const int32_t q[4], int32_t out[4])
-{
-	for (int j = 0; j < 4; j++) {
-		int l = hex_local_node(hn, q[j]);
-		if (l < 0)
-			return -1;
-		out[j] = -1;
-		for (int e = 0; e < 12; e++) {
-			int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
-			if (c0 != l && c1 != l)
-				continue;
-			int32_t o = hn[c0 == l ? c1 : c0];
-			if (o != q[0] && o != q[1] && o != q[2] && o != q[3])
-				out[j] = o;
-		}
-		if (out[j] < 0)
-			return -1;
-	}
-	return 0;
-}
-
 #define ID(x) ((long)(x) + 1)
 
 int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step *st,
@@ -432,9 +401,9 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 			}
 			int32_t hn[8];
 			hex_vm_hex(vm, h, hn);
-			if (hex_vec_push(&hex, h) || opposite_section(hn, cur, nxt))
+			if (hex_vec_push(&hex, h) || hex_opposite_quad(hn, cur, nxt))
 				goto nomem;
-			if (same_quad(nxt, q)) {
+			if (hex_same_quad(nxt, q)) {
 				ring = 1;
 				break;
 			}

@@ -108,8 +108,7 @@ void hex_sheet_free(struct hex_sheet *s)
 	memset(s, 0, sizeof *s);
 }
 
-/* The section opposite quad q in hex h, label for label: each corner's neighbour in h off q. */
-static int opposite_section(const int32_t *hn, const int32_t q[4], int32_t out[4])
+int hex_opposite_quad(const int32_t *hn, const int32_t q[4], int32_t out[4])
 {
 	for (int j = 0; j < 4; j++) {
 		int l = hex_local_node(hn, q[j]);
@@ -130,7 +129,7 @@ static int opposite_section(const int32_t *hn, const int32_t q[4], int32_t out[4
 	return 0;
 }
 
-static int same_quad(const int32_t *p, const int32_t *q)
+int hex_same_quad(const int32_t *p, const int32_t *q)
 {
 	int hit = 0;
 	for (int i = 0; i < 4; i++)
@@ -178,11 +177,11 @@ static int walk_column(const struct hex_adj *a, const int32_t start[4], int32_t 
 			*selfx = 1;
 			return 0;
 		}
-		if (opposite_section(a->hex + 8 * (size_t)h, cur, nxt))
+		if (hex_opposite_quad(a->hex + 8 * (size_t)h, cur, nxt))
 			return -1;
 		if (walk_push(w, h, nxt))
 			return -1;
-		if (same_quad(nxt, start))
+		if (hex_same_quad(nxt, start))
 			return 1;
 		int k = hex_adj_face_hexes(a, nxt, hs, 4);
 		if (k != 2)
