@@ -123,7 +123,7 @@ int main(int argc, char **argv)
 	if (st.ind < argc - 1)
 		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind + 1]);
 	const char *in = st.ind < argc ? argv[st.ind] : NULL;
-	const char *inname = in && strcmp(in, "-") ? in : "<stdin>";
+	const char *inname = input_name(in);
 
 	struct hex_mesh *m = read_input(in);
 	struct hex_err err = {0};

@@ -167,6 +167,8 @@ struct hex_validity {
 int hex_mesh_check_basic(const struct hex_mesh *m, const char *name, struct hex_err *err);
 /* Sign of a hex: +1 all corner Jacobians > 0, -1 all < 0 (left-handed), 0 mixed/degenerate. */
 int hex_orientation(const struct hex_mesh *m, int32_t h);
+/* The same from the 8 corner coordinates (flat, p[3*k + c]). */
+int hex_corner_orientation(const double p[24]);
 /* Reorder left-handed hexes (swap top and bottom quads); returns how many were fixed. */
 size_t hex_mesh_fix_orientation(struct hex_mesh *m);
 

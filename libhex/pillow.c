@@ -734,25 +734,8 @@ static int write_hexset(struct hex_mesh *m, const char *name, const int32_t *ids
 	return HEX_OK;
 }
 
-/* Corner Jacobian signs: 1 when all 8 corner determinants are positive. */
-static int positive(const double p[24])
-{
-	static const int nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
-	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
-	for (int k = 0; k < 8; k++) {
-		double u[3], v[3], w[3];
-		for (int c = 0; c < 3; c++) {
-			u[c] = p[3 * nb[k][0] + c] - p[3 * k + c];
-			v[c] = p[3 * nb[k][1] + c] - p[3 * k + c];
-			w[c] = p[3 * nb[k][2] + c] - p[3 * k + c];
-		}
-		double d = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
-		           u[2] * (v[0] * w[1] - v[1] * w[0]);
-		if (!(d > 0))
-			return 0;
-	}
-	return 1;
-}
+/* 1 when all 8 corner determinants are positive. */
+static int positive(const double p[24]) { return hex_corner_orientation(p) == 1; }
 
 int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
                struct hex_err *err)

@@ -100,15 +100,21 @@ void hex_corners(const struct hex_mesh *m, int32_t h, double p[24])
 		memcpy(p + 3 * k, m->xyz + 3 * (size_t)m->hex[8 * (size_t)h + k], 3 * sizeof(double));
 }
 
-int hex_orientation(const struct hex_mesh *m, int32_t h)
+int hex_corner_orientation(const double p[24])
 {
-	double p[24], d[8];
-	hex_corners(m, h, p);
+	double d[8];
 	corner_dets(p, d);
 	int pos = 0, neg = 0;
 	for (int k = 0; k < 8; k++)
 		pos += d[k] > 0, neg += d[k] < 0;
 	return pos == 8 ? 1 : neg == 8 ? -1 : 0;
+}
+
+int hex_orientation(const struct hex_mesh *m, int32_t h)
+{
+	double p[24];
+	hex_corners(m, h, p);
+	return hex_corner_orientation(p);
 }
 
 size_t hex_mesh_fix_orientation(struct hex_mesh *m)
