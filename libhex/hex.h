@@ -405,8 +405,9 @@ struct hex_mesh *hex_gen_blocks(int levels, int cells, double unit, int depth, d
 
 struct hex_pillow_opts {
 	int along_boundary;      /* 0 (default): the pillow passes through the mesh boundary */
-	double offset;           /* how far shrink-side nodes move, as a fraction of the local
-	                            edge length (default documented in hexpillow.1) */
+	double offset;           /* how far twins move into the set, as a fraction of the way
+	                            to the centre of their shrink-side hexes (see
+	                            HEX_PILLOW_OFFSET_DEFAULT) */
 	const char *region_name; /* hex set naming the shrink set afterwards, default "region" */
 	const char *pillow_name; /* hex set naming the new layer, default "pillow" */
 };
