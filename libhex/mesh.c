@@ -389,44 +389,75 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 	return HEX_OK;
 }
 
+/* A compaction never moves an entity to a higher id: then records can move down in place. */
+static int compacts(const int32_t *map, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		if (map[i] >= 0 && (size_t)map[i] > i)
+			return 0;
+	return 1;
+}
+
+/* Move records of size rec from old id i to map[i] (first old id wins for merged ones), into
+ * dst, which may be src itself when the map compacts. */
+static void move_records(char *dst, const char *src, size_t rec, const int32_t *map, size_t oldn,
+                         size_t newn, uint8_t *seen)
+{
+	for (size_t i = 0; i < oldn; i++) {
+		int32_t j = map[i];
+		if (j >= 0 && (size_t)j < newn && !seen[j]) {
+			if (dst + (size_t)j * rec != src + i * rec)
+				memmove(dst + (size_t)j * rec, src + i * rec, rec);
+			seen[j] = 1;
+		}
+	}
+}
+
 int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nnodes,
                       const int32_t *hex_map, size_t new_nhexes, struct hex_err *err)
 {
 	size_t old_nn = m->nnodes, old_nh = m->nhexes;
+	/* Operations remove and merge in place, so the maps usually compact: then no second copy
+	 * of the coordinates or the connectivity is made (the peak stays at one mesh). */
 	if (node_map) {
-		double *x = malloc((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
+		int inplace = compacts(node_map, old_nn);
+		double *x = inplace ? m->xyz : malloc((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
 		uint8_t *seen = calloc(new_nnodes + 1, 1);
 		if (!x || !seen) {
-			free(x);
+			if (!inplace)
+				free(x);
 			free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
-		for (size_t i = 0; i < old_nn; i++) {
-			int32_t j = node_map[i];
-			if (j >= 0 && (size_t)j < new_nnodes && !seen[j]) {
-				memcpy(x + 3 * (size_t)j, m->xyz + 3 * i, 3 * sizeof *x);
-				seen[j] = 1;
-			}
-		}
+		move_records((char *)x, (const char *)m->xyz, 3 * sizeof *x, node_map, old_nn, new_nnodes, seen);
 		free(seen);
 		for (size_t h = 0; h < 8 * old_nh; h++)
 			m->hex[h] = node_map[m->hex[h]];
-		free(m->xyz);
-		m->xyz = x;
-		m->nnodes = m->capnodes = new_nnodes;
+		if (!inplace) {
+			free(m->xyz);
+			m->xyz = x;
+			m->capnodes = new_nnodes;
+		}
+		m->nnodes = new_nnodes;
 	}
 	if (hex_map) {
-		int32_t *hx = malloc((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
-		if (!hx)
+		int inplace = compacts(hex_map, old_nh);
+		int32_t *hx = inplace ? m->hex : malloc((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
+		uint8_t *seen = calloc(new_nhexes + 1, 1);
+		if (!hx || !seen) {
+			if (!inplace)
+				free(hx);
+			free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
-		for (size_t i = 0; i < old_nh; i++) {
-			int32_t j = hex_map[i];
-			if (j >= 0 && (size_t)j < new_nhexes)
-				memcpy(hx + 8 * (size_t)j, m->hex + 8 * i, 8 * sizeof *hx);
 		}
-		free(m->hex);
-		m->hex = hx;
-		m->nhexes = m->caphexes = new_nhexes;
+		move_records((char *)hx, (const char *)m->hex, 8 * sizeof *hx, hex_map, old_nh, new_nhexes, seen);
+		free(seen);
+		if (!inplace) {
+			free(m->hex);
+			m->hex = hx;
+			m->caphexes = new_nhexes;
+		}
+		m->nhexes = new_nhexes;
 	}
 	for (size_t i = 0; i < m->nsections; i++) {
 		int rc = renumber_section(&m->sections[i], node_map, old_nn, m->nnodes, hex_map, old_nh,
