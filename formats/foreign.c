@@ -399,6 +399,19 @@ static int bulk(struct hexfmt_lex *l, double *d, long long *iv, size_t n, const 
 int hexfmt_f64s(struct hexfmt_lex *l, double *v, size_t n, const char *what) { return bulk(l, v, NULL, n, what); }
 int hexfmt_i64s(struct hexfmt_lex *l, long long *v, size_t n, const char *what) { return bulk(l, NULL, v, n, what); }
 
+int hexfmt_vertices(struct hexfmt_lex *l, struct hex_mesh *m, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		double *p = m->xyz + 3 * i;
+		for (int c = 0; c < 3; c++)
+			if (hexfmt_f64(l, &p[c], "a coordinate"))
+				return -1;
+		if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+			return hexfmt_fail(l, "vertex %zu has a non-finite coordinate", i);
+	}
+	return 0;
+}
+
 char *hexfmt_line(struct hexfmt_lex *l, size_t *len)
 {
 	size_t n = 0;

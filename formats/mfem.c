@@ -132,16 +132,8 @@ struct hex_mesh *hexfmt_read_mfem(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_nomem(l);
 				goto fail;
 			}
-			for (size_t i = 0; i < n; i++) {
-				double *p = m->xyz + 3 * i;
-				for (int c = 0; c < 3; c++)
-					if (hexfmt_f64(l, &p[c], "a coordinate"))
-						goto fail;
-				if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
-					hexfmt_fail(l, "vertex %zu has a non-finite coordinate", i);
-					goto fail;
-				}
-			}
+			if (hexfmt_vertices(l, m, n))
+				goto fail;
 			m->nnodes = n;
 			have_vertices = 1;
 		} else if (strcmp(w, "mfem_mesh_end") == 0) {

@@ -51,6 +51,9 @@ int hexfmt_i64(struct hexfmt_lex *l, long long *v, const char *what);
 /* n numbers in a row (any white space between them): the fast path for big payloads. */
 int hexfmt_f64s(struct hexfmt_lex *l, double *v, size_t n, const char *what);
 int hexfmt_i64s(struct hexfmt_lex *l, long long *v, size_t n, const char *what);
+/* n vertices (x y z each) into m->xyz, reserved by the caller; a non-finite coordinate fails
+ * naming the 0-based vertex, as MFEM and OVM number them. */
+int hexfmt_vertices(struct hexfmt_lex *l, struct hex_mesh *m, size_t n);
 /* Rest of the current line without its newline (copied, NUL-terminated); NULL at the end. */
 char *hexfmt_line(struct hexfmt_lex *l, size_t *len);
 /* Raw bytes (binary payloads); returns the count copied. */
