@@ -116,6 +116,9 @@ struct state {
 	struct hex_kmap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
 	struct ivec ph;         /* pillow hexes ascending */
 	struct hex_kmap pindex;     /* pillow hex -> index into ph */
+	int32_t *pnb;           /* 6 per pillow hex: index into ph of the face neighbour, -1 when
+	                           that is no pillow hex (or the boundary) */
+	int32_t *pcol;          /* nfam per pillow hex: colpos of (hex, family), -1 when none */
 	struct hex_err *err;
 };
 
@@ -618,8 +621,7 @@ static int label_components(struct state *st, int family, const uint8_t *sel, st
 		c->label[i] = -1;
 	c->size.n = c->lo.n = c->hi.n = 0;
 	for (size_t i0 = 0; i0 < n; i0++) {
-		int32_t h0 = st->ph.v[i0];
-		int32_t o0 = kfind(&st->colpos, colkey(st, h0, family));
+		int32_t o0 = st->pcol[i0 * st->nfam + (size_t)family];
 		if (c->label[i0] >= 0 || (o0 >= 0 && sel[st->sh[o0].pos]))
 			continue;
 		int32_t id = (int32_t)c->size.n;
@@ -627,12 +629,12 @@ static int label_components(struct state *st, int family, const uint8_t *sel, st
 			return -1;
 		c->queue.n = 0;
 		c->label[i0] = id;
-		if (ivec_push(&c->queue, h0))
+		if (ivec_push(&c->queue, (int32_t)i0))
 			return -1;
 		for (size_t qi = 0; qi < c->queue.n; qi++) {
-			int32_t x = c->queue.v[qi];
+			int32_t xi = c->queue.v[qi]; /* queued by index into ph */
 			c->size.v[id]++;
-			int32_t ox = kfind(&st->colpos, colkey(st, x, family));
+			int32_t ox = st->pcol[(size_t)xi * st->nfam + (size_t)family];
 			if (ox >= 0) {
 				int p = st->sh[ox].pos;
 				if (c->lo.v[id] < 0 || p < c->lo.v[id])
@@ -641,15 +643,14 @@ static int label_components(struct state *st, int family, const uint8_t *sel, st
 					c->hi.v[id] = p;
 			}
 			for (int f = 0; f < 6; f++) {
-				int32_t y = hex_adj_neighbor(&st->a, x, f);
-				if (y < 0 || !st->pmask[y])
+				int32_t yi = st->pnb[6 * (size_t)xi + f];
+				if (yi < 0)
 					continue;
-				int32_t yi = kfind(&st->pindex, y);
-				int32_t oy = kfind(&st->colpos, colkey(st, y, family));
+				int32_t oy = st->pcol[(size_t)yi * st->nfam + (size_t)family];
 				if (c->label[yi] >= 0 || (oy >= 0 && sel[st->sh[oy].pos]))
 					continue;
 				c->label[yi] = id;
-				if (ivec_push(&c->queue, y))
+				if (ivec_push(&c->queue, yi))
 					return -1;
 			}
 		}
@@ -689,11 +690,13 @@ static void side_labels(struct state *st, const struct lfamily *F, int p, int t,
 		int32_t x = S->local.v[i];
 		if (!st->pmask[x])
 			continue;
+		size_t xi = (size_t)kfind(&st->pindex, x);
 		for (int f = 0; f < 6; f++) {
-			int32_t y = hex_adj_neighbor(&st->a, x, f);
-			if (y < 0 || !st->pmask[y] || kfind(&st->colpos, colkey(st, y, S->family)) == sid)
+			int32_t yi = st->pnb[6 * xi + f];
+			if (yi < 0 || st->pcol[(size_t)yi * st->nfam + (size_t)S->family] == sid)
 				continue;
-			int32_t lab = cc->label[kfind(&st->pindex, y)];
+			int32_t y = st->ph.v[yi];
+			int32_t lab = cc->label[yi];
 			if (lab < 0)
 				continue;
 			int tw = 0;
@@ -1363,6 +1366,8 @@ static void state_free(struct state *st)
 	hex_kmap_free(&st->rindex);
 	hex_kmap_free(&st->colpos);
 	hex_kmap_free(&st->pindex);
+	free(st->pnb);
+	free(st->pcol);
 	free(st->ph.v);
 	free(st->rsheet);
 	for (size_t i = 0; i < st->nsheets; i++) {
@@ -1496,6 +1501,20 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	if (prepare_sheets(&st))
 		goto oom;
+	/* Face neighbours and column sheets of the pillow hexes, once: the candidate checks
+	 * (label_components, side_labels) walk the pillow for every candidate. */
+	st.pnb = malloc((6 * st.ph.n + 1) * sizeof *st.pnb);
+	st.pcol = malloc((st.nfam * st.ph.n + 1) * sizeof *st.pcol);
+	if (!st.pnb || !st.pcol)
+		goto oom;
+	for (size_t i = 0; i < st.ph.n; i++) {
+		for (int f = 0; f < 6; f++) {
+			int32_t y = hex_adj_neighbor(&st.a, st.ph.v[i], f);
+			st.pnb[6 * i + f] = y >= 0 && st.pmask[y] ? kfind(&st.pindex, y) : -1;
+		}
+		for (size_t f = 0; f < st.nfam; f++)
+			st.pcol[i * st.nfam + f] = kfind(&st.colpos, colkey(&st, st.ph.v[i], (int)f));
+	}
 	r->nsheets = st.nsheets;
 	for (size_t s = 0; s < st.nsheets; s++)
 		r->nusable += st.sh[s].usable && st.sh[s].family >= 0 && st.fam[st.sh[s].family].usable;
