@@ -3,28 +3,9 @@
 # variants, bad input, usage = man SYNOPSIS, man page examples.
 bats_require_minimum_version 1.5.0
 load test_helper
+load gen_helper
 
 setup() { TMP="$BATS_TEST_TMPDIR"; }
-
-count() { awk -v k="@$1" -v n="$2" '$1 == k && $2 == n { print $4; exit }' "$3"; }
-records() { awk -v k="@$1" -v n="$2" '/^@/ { on = ($1 == k && $2 == n); next } on' "$3"; }
-entities() { records geometry - "$1" | awk -v d="$2" '$1 == d { s[$2] = 1 } END { print length(s) }'; }
-# a text stream without its geometry section
-strip_geometry() { awk '/^@/ { skip = ($1 == "@geometry") } !skip' "$1"; }
-usage_words() { "$1" --help | sed 's/^usage: //' | tr -s ' \n' '  ' | sed 's/ $//'; }
-synopsis_words() {
-	groff -mandoc -Tascii -P-c -P-b -P-u "$HEXKIT_ROOT/man/$1.1" 2>/dev/null |
-		sed -n '/^SYNOPSIS/,/^DESCRIPTION/p' | sed '1d;$d' | tr -s ' \n' '  ' | sed 's/^ //;s/ $//'
-}
-run_examples() {
-	mkdir -p "$TMP/ex" && ln -sf "$HEXKIT_ROOT/samples" "$TMP/ex/samples"
-	sed -n '/^\.Sh EXAMPLES/,/^\.Sh /p' "$HEXKIT_ROOT/man/$1.1" | sed -n 's/^\.Dl //p' |
-		sed 's/\\-/-/g; s/\\\*(Gt/>/g; s/\\(ba/|/g' > "$TMP/examples"
-	[ -s "$TMP/examples" ]
-	while IFS= read -r cmd; do
-		(cd "$TMP/ex" && sh -ec "$cmd") || { echo "example failed: $cmd"; return 1; }
-	done < "$TMP/examples"
-}
 
 @test "--help prints the man page SYNOPSIS" {
 	run -0 hexclassify --help
