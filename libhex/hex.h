@@ -672,4 +672,75 @@ size_t hex_nchunks(size_t n);
 int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
 int hex_threads(void); /* HEXKIT_THREADS or the number of online cores */
 
+/* ------------------------------------------------------------------ singularity structure */
+
+/* Singular edges, singular curves and nodes, and the base complex (Gao, Deng and Chen 2015;
+ * Gao et al. 2017), built in linear time from the derived topology.
+ *
+ * An interior edge is singular when its valence (quad faces = hexes) is not 4.  A boundary
+ * edge is singular when its hex count differs from the ideal for its material dihedral angle
+ * theta (the sum over its hexes of each hex's angle at the edge): max(1, round(theta / 90
+ * degrees)) (ALGORITHMS.md 3.2), so flat boundary edges want 2 hexes, convex features 1 and
+ * reentrant ones 3; a padded (pillowed) feature, 2 hexes at 90 degrees, is singular.
+ * Non-manifold edges are left out (counted).
+ *
+ * Singular edges of one kind (interior or boundary, valence) chain into curves through nodes
+ * where exactly two of them meet; every other meeting point is a singular node: 3 or more
+ * singular edges, or 2 of different kinds.  A curve ends at a singular node, on the boundary
+ * (an interior curve ending at a boundary node, or a boundary curve at a dead end), or is a
+ * closed loop.
+ *
+ * Separatrices: every interior face at a singular edge, or at a boundary edge with 3 or more
+ * hexes (a reentrant feature), is traced through regular interior edges (4 hexes), crossing to
+ * the face opposite it (the one sharing no hex), until it reaches a singular or boundary edge.
+ * Components are the hex sets joined across the other interior faces.  Inside a component the
+ * three edge directions of its hexes are matched across faces; base-complex sheets are the
+ * classes of (component, direction) joined by mesh edges (a mesh sheet carries its direction
+ * into every component it crosses), base-complex chords the classes joined by mesh faces
+ * (a column runs through opposite faces).  A structured box: no singular edges, 1 component, 3
+ * sheets, 3 chords. */
+enum hex_sing_end {
+	HEX_SING_END_NODE = 0,     /* at a singular node */
+	HEX_SING_END_BOUNDARY = 1, /* on the boundary: an interior curve reaching a boundary node,
+	                              or a boundary curve stopping there */
+	HEX_SING_END_FREE = 2,     /* an interior curve stopping inside the mesh (invalid mesh) */
+	HEX_SING_END_LOOP = 3      /* a closed curve has no ends */
+};
+struct hex_sing_curve {
+	int32_t first, nedges; /* edges s->curve_edge[first .. first + nedges - 1], in order */
+	int32_t faces, hexes;  /* valence (quad faces) and hexes of every edge of the curve */
+	int boundary;          /* 1: a curve of boundary edges */
+	int closed;            /* 1: a loop (node[0] == node[1], ends HEX_SING_END_LOOP) */
+	int32_t node[2];       /* end nodes, along the curve's order */
+	int end[2];            /* enum hex_sing_end of each end */
+};
+struct hex_singularity {
+	size_t nedges;            /* singular edges, ascending node pairs */
+	int32_t *edge;            /* 2*nedges: nodes a < b */
+	int32_t *edge_faces, *edge_hexes;
+	uint8_t *edge_boundary;   /* 1 for boundary edges */
+	int32_t *edge_curve;      /* curve of each singular edge */
+	size_t interior_edges, boundary_edges;
+	size_t ncurves, interior_curves, boundary_curves, closed_curves;
+	struct hex_sing_curve *curves; /* ordered by their first edge's position */
+	int32_t *curve_edge;      /* nedges indices into edge[], curve by curve */
+	size_t nnodes;            /* singular nodes, ascending */
+	int32_t *node;
+	size_t ncomponents, nsheets, nchords;
+	int32_t *hex_component;   /* nhexes: component of every hex, 0-based, numbered in order of
+	                             their lowest hex */
+	size_t separatrix_faces;  /* interior faces on separatrices */
+	size_t nonmanifold_edges; /* left out of the analysis */
+	size_t twisted;           /* faces where a component's directions do not match (a
+	                             component that is not a block, e.g. a twisted ring) */
+};
+/* Build the structure of m (a: its node-to-hex adjacency, NULL builds one). */
+int hex_singularity_build(const struct hex_mesh *m, const struct hex_adj *a, struct hex_singularity *s,
+                          struct hex_err *err);
+void hex_singularity_free(struct hex_singularity *s);
+/* The curves of a region: counts[c] (ncurves entries) gets the number of edges of curve c
+ * that have a hex in mask; returns how many curves have at least one. */
+size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct hex_adj *a, const uint8_t *mask,
+                                 int32_t *counts);
+
 #endif
