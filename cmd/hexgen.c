@@ -12,21 +12,30 @@ static void usage(FILE *f)
 	           "       hexgen part [--size W] [--angular NA] [--radial NR] [--layers NZ] [--boss-layers NB]\n"
 	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
 	           "       hexgen blocks [--levels K] [--cells N] [--size L] [--region-depth D]\n"
-	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n");
+	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "       hexgen cubesphere [--radius R] [--cells N] [--radial NR]\n"
+	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "       hexgen butterfly [--radius R] [--height H] [--cells N] [--axial NZ] [--radial NR]\n"
+	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "       hexgen ljunction [--cells N] [--size L] [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "       hexgen pillowbox [--cells N] [--inner K] [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"size", 0, 1, 's'}, {"jitter", 0, 1, 'j'}, {"seed", 0, 1, 'S'}, {"radius", 0, 1, 'r'},
 	{"height", 0, 1, 'H'}, {"angular", 0, 1, 'A'}, {"radial", 0, 1, 'R'}, {"axial", 0, 1, 'Z'},
 	{"layers", 0, 1, 'L'}, {"boss-layers", 0, 1, 'B'}, {"levels", 0, 1, 'K'}, {"cells", 0, 1, 'N'},
-	{"region-depth", 0, 1, 'D'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
+	{"region-depth", 0, 1, 'D'}, {"inner", 0, 1, 'I'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
 /* Family-specific options (keys); the rest (jitter, seed, -a, -b, -o) apply to all. */
 static const struct {
 	const char *name;
 	const char *keys;
-} families[] = {{"box", "s"}, {"cylinder", "rHARZ"}, {"part", "sARLB"}, {"blocks", "KNsD"}};
+} families[] = {{"box", "s"},          {"cylinder", "rHARZ"}, {"part", "sARLB"},  {"blocks", "KNsD"},
+                {"cubesphere", "rNR"}, {"butterfly", "rHNZR"}, {"ljunction", "Ns"}, {"pillowbox", "NI"}};
+#define NFAMILIES (sizeof families / sizeof families[0])
+#define FAMILY_LIST "box, cylinder, part, blocks, cubesphere, butterfly, ljunction or pillowbox"
 
 static const char *opt_name(int key)
 {
@@ -54,12 +63,13 @@ int main(int argc, char **argv)
 		int levels;       /* blocks --levels K, default 3 */
 		int cells;        /* blocks --cells N per unit length, default 4 */
 		int depth;        /* blocks --region-depth D, default 5 */
+		int inner;        /* pillowbox --inner K, cells of the pillowed region, default 2 */
 		int variant;      /* -a text (default) / -b binary */
 		const char *out;  /* -o FILE, default stdout */
-		int have_size;
-	} o = {{0, 0, 0}, 0, 1, 1, 4, 8, 4, 16, 4, 3, 3, 4, 5, HEX_TEXT_VARIANT, NULL, 0};
+		int have_size, have_cells;
+	} o = {{0, 0, 0}, 0, 1, 1, 4, 8, 4, 16, 4, 3, 3, 4, 5, 2, HEX_TEXT_VARIANT, NULL, 0, 0};
 	if (argc < 2) {
-		die(EXIT_USAGE, "missing family (box, cylinder, part or blocks)");
+		die(EXIT_USAGE, "missing family (" FAMILY_LIST ")");
 	}
 	const char *family = argv[1];
 	if (strcmp(family, "--help") == 0 || strcmp(family, "-h") == 0) {
@@ -71,11 +81,11 @@ int main(int argc, char **argv)
 		return EXIT_OK;
 	}
 	int fam = -1;
-	for (int i = 0; i < 4; i++)
+	for (int i = 0; i < (int)NFAMILIES; i++)
 		if (strcmp(family, families[i].name) == 0)
 			fam = i;
 	if (fam < 0) {
-		die(EXIT_USAGE, "unknown family '%s' (want box, cylinder, part or blocks)", family);
+		die(EXIT_USAGE, "unknown family '%s' (want " FAMILY_LIST ")", family);
 	}
 	/* Box operands NX NY NZ come first, then options. */
 	int n[3] = {0, 0, 0}, first = 2;
@@ -89,7 +99,7 @@ int main(int argc, char **argv)
 	}
 	struct optstate st = {argc - first + 1, argv + first - 1, 0, NULL};
 	for (int c; (c = opt_next(&st, opts));) {
-		if (strchr("srHARZLBKND", c) && !strchr(families[fam].keys, c))
+		if (strchr("srHARZLBKNDI", c) && !strchr(families[fam].keys, c))
 			die(EXIT_USAGE, "option '--%s' does not apply to %s", opt_name(c), family);
 		switch (c) {
 		case 's':
@@ -109,7 +119,8 @@ int main(int argc, char **argv)
 		case 'L': o.layers = (int)parse_long(st.arg, "layers", 1, 100000); break;
 		case 'B': o.boss_layers = (int)parse_long(st.arg, "boss layers", 1, 100000); break;
 		case 'K': o.levels = (int)parse_long(st.arg, "levels", 1, 1000); break;
-		case 'N': o.cells = (int)parse_long(st.arg, "cells", 1, 100000); break;
+		case 'N': o.cells = (int)parse_long(st.arg, "cells", 1, 100000), o.have_cells = 1; break;
+		case 'I': o.inner = (int)parse_long(st.arg, "inner cells", 1, 100000); break;
 		case 'D': o.depth = (int)parse_long(st.arg, "region depth", 1, 100000000); break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
 		case 'b': o.variant = HEX_BINARY_VARIANT; break;
@@ -143,7 +154,13 @@ int main(int argc, char **argv)
 	case 2:
 		m = hex_gen_part(o.size[0], o.angular, o.radial, o.layers, o.boss_layers, o.jitter, o.seed, &err);
 		break;
-	default: m = hex_gen_blocks(o.levels, o.cells, o.size[0], o.depth, o.jitter, o.seed, &err); break;
+	case 3: m = hex_gen_blocks(o.levels, o.cells, o.size[0], o.depth, o.jitter, o.seed, &err); break;
+	case 4: m = hex_gen_cubesphere(o.radius, o.cells, o.radial, o.jitter, o.seed, &err); break;
+	case 5:
+		m = hex_gen_butterfly(o.radius, o.height, o.cells, o.axial, o.radial, o.jitter, o.seed, &err);
+		break;
+	case 6: m = hex_gen_ljunction(o.cells, o.size[0], o.jitter, o.seed, &err); break;
+	default: m = hex_gen_pillowbox(o.have_cells ? o.cells : 6, o.inner, o.jitter, o.seed, &err); break;
 	}
 	if (!m)
 		die_err(&err);

@@ -743,4 +743,40 @@ void hex_singularity_free(struct hex_singularity *s);
 size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct hex_adj *a, const uint8_t *mask,
                                  int32_t *counts);
 
+/* Unstructured sample families with a singularity structure known from their construction
+ * (libhex/gen_unstructured.c).  Deterministic, right-handed, classified by the dihedral
+ * classifier (the construction's right angles are features, its smooth surfaces are not),
+ * with a hex set "region" for coarsening studies.  jitter in [0, 0.5) moves interior nodes
+ * only, by that fraction of their shortest edge (a jitter that would invert a hex: HEX_EARG).
+ *
+ * Cube-sphere: an inner cube of half-size 0.4 radius (n^3 cells) and 6 blocks (n x n x nr)
+ * from its faces to the sphere.  Its 12 edges and the 8 radial edges from its corners are
+ * valence-3 curves (lengths n and nr) meeting at the 8 corners; 7 components, 4 base-complex
+ * sheets, 6 chords.  1 surface.  "region": the inner cube and the inner nr/2 radial layers. */
+struct hex_mesh *hex_gen_cubesphere(double radius, int n, int nr, double jitter, uint64_t seed,
+                                    struct hex_err *err);
+/* Butterfly cylinder: the same 7 blocks fitted to a cylinder of radius and height standing on
+ * z = 0: an inner box (half-size 0.45 radius, 0.45 half-height; n x n x nz cells), 4 blocks to
+ * the wall and 2 to the ends, nr radial cells.  The O-grid wraps the ends too, unlike
+ * hex_gen_cylinder's swept one: 12 valence-3 curves on the box edges (lengths n and nz), 8
+ * valence-3 curves from its corners to the two rims, where the rim edges (2 hexes at 90
+ * degrees) are boundary-singular.  3 surfaces, 2 curves.  "region" as the cube-sphere's. */
+struct hex_mesh *hex_gen_butterfly(double radius, double height, int n, int nz, int nr, double jitter,
+                                   uint64_t seed, struct hex_err *err);
+/* Padded L junction (polycube-like): three unit cubes of n^3 cells, (0,0), (1,0) and (0,1) in
+ * the xy plane, with one layer of hexes on the whole boundary.  The former feature curves are
+ * inside: 17 convex ones of valence 3 and the reentrant one of valence 5, lengths n or 2n;
+ * the 12 edges from the corners inward are valence 3 (10 convex corners) or 5 (2 reentrant
+ * corners), length 1.  Every boundary feature edge has 2 hexes (boundary-singular).  8
+ * surfaces, 18 curves, 12 vertices.  "region": hexes centred within 1.5 units of the corner
+ * (x and y). */
+struct hex_mesh *hex_gen_ljunction(int n, double unit, double jitter, uint64_t seed, struct hex_err *err);
+/* Pillowed box: an n^3 box of unit cells whose centred k^3 region is pillowed (hex_pillow
+ * defaults) and smoothed (hex_smooth defaults); n - k even, 1 <= k <= n - 2.  12 valence-3
+ * curves on the shrunk region's edges (length k), 12 valence-5 curves on the old interface's
+ * edges (length k), 8 valence-3 curves of length 1 joining their corners; 16 singular nodes;
+ * 33 components.  jitter: hex_gen_box's, before pillowing.  "region": the pillowed region and
+ * its pillow. */
+struct hex_mesh *hex_gen_pillowbox(int n, int k, double jitter, uint64_t seed, struct hex_err *err);
+
 #endif
