@@ -752,7 +752,8 @@ size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct h
  * Cube-sphere: an inner cube of half-size 0.4 radius (n^3 cells) and 6 blocks (n x n x nr)
  * from its faces to the sphere.  Its 12 edges and the 8 radial edges from its corners are
  * valence-3 curves (lengths n and nr) meeting at the 8 corners; 7 components, 4 base-complex
- * sheets, 6 chords.  1 surface.  "region": the inner cube and the inner nr/2 radial layers. */
+ * sheets, 6 chords.  1 surface.  (From n = 3 on: coarser spheres bend by more than 45 degrees
+ * across the blocks' outer edges, whose 2 hexes the dihedral rule then calls singular.)  "region": the inner cube and the inner nr/2 radial layers. */
 struct hex_mesh *hex_gen_cubesphere(double radius, int n, int nr, double jitter, uint64_t seed,
                                     struct hex_err *err);
 /* Butterfly cylinder: the same 7 blocks fitted to a cylinder of radius and height standing on
