@@ -37,6 +37,12 @@ struct results {
 	/* coarsening */
 	int have_coarsening, have_region;
 	double region_coarsening, net_coarsening, region_mean_sj;
+	/* --set: the singular curves with an edge in the set (hex_singularity_curves_in) */
+	int have_sing;
+	struct hex_singularity sing;
+	int32_t *sing_in;      /* per curve: its edges with a hex in the set */
+	size_t sing_curves;    /* curves with sing_in > 0 */
+	int32_t *sing_order;   /* those curves, by kind (interior first, valence, hexes) then length */
 };
 
 /* ---------------------------------------------------------------- gathering */
@@ -145,6 +151,46 @@ static size_t count_nodes(const struct hex_mesh *m, const uint8_t *mask)
 	return n;
 }
 
+/* The set's singular curves, ordered by kind and length for the reports. */
+static const struct results *sort_r;
+static int cmp_sing(const void *pa, const void *pb)
+{
+	int32_t ia = *(const int32_t *)pa, ib = *(const int32_t *)pb;
+	const struct hex_sing_curve *a = &sort_r->sing.curves[ia], *b = &sort_r->sing.curves[ib];
+	int64_t ka[5] = {a->boundary, a->faces, a->hexes, a->nedges, ia}, kb[5] = {b->boundary, b->faces, b->hexes, b->nedges, ib};
+	for (int i = 0; i < 5; i++)
+		if (ka[i] != kb[i])
+			return ka[i] < kb[i] ? -1 : 1;
+	return 0;
+}
+
+static void gather_singular(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask, struct results *r)
+{
+	struct hex_err err = {0};
+	if (hex_singularity_build(m, a, &r->sing, &err))
+		die(EXIT_FAIL, "%s: %s", r->name, err.msg);
+	r->have_sing = 1;
+	r->sing_in = malloc((r->sing.ncurves + 1) * sizeof *r->sing_in);
+	r->sing_order = malloc((r->sing.ncurves + 1) * sizeof *r->sing_order);
+	if (!r->sing_in || !r->sing_order)
+		die(EXIT_FAIL, "out of memory");
+	r->sing_curves = hex_singularity_curves_in(&r->sing, a, mask, r->sing_in);
+	size_t k = 0;
+	for (size_t c = 0; c < r->sing.ncurves; c++)
+		if (r->sing_in[c])
+			r->sing_order[k++] = (int32_t)c;
+	sort_r = r;
+	qsort(r->sing_order, k, sizeof *r->sing_order, cmp_sing);
+}
+
+static void free_singular(struct results *r)
+{
+	if (!r->have_sing)
+		return;
+	hex_singularity_free(&r->sing);
+	free(r->sing_in), free(r->sing_order);
+}
+
 /* ---------------------------------------------------------------- outputs */
 
 static void json_number(double v, size_t count)
@@ -198,6 +244,23 @@ static void write_json(const struct results *r, const char *set)
 		if (r->have_region)
 			printf(", \"region_mean_scaled_jacobian\": %.17g", r->region_mean_sj);
 	}
+	if (r->have_sing) {
+		size_t interior = 0, edges = 0;
+		for (size_t i = 0; i < r->sing_curves; i++) {
+			interior += !r->sing.curves[r->sing_order[i]].boundary;
+			edges += (size_t)r->sing_in[r->sing_order[i]];
+		}
+		printf(", \"singular_curves\": {\"count\": %zu, \"interior\": %zu, \"boundary\": %zu, \"edges_in_set\": %zu, "
+		       "\"curves\": [",
+		       r->sing_curves, interior, r->sing_curves - interior, edges);
+		for (size_t i = 0; i < r->sing_curves; i++) {
+			const struct hex_sing_curve *c = &r->sing.curves[r->sing_order[i]];
+			printf("%s{\"boundary\": %s, \"valence\": %d, \"hexes\": %d, \"length\": %d, \"in_set\": %d}", i ? ", " : "",
+			       c->boundary ? "true" : "false", (int)c->faces, (int)c->hexes, (int)c->nedges,
+			       (int)r->sing_in[r->sing_order[i]]);
+		}
+		printf("]}");
+	}
 	fputs("}\n", stdout);
 }
 
@@ -244,6 +307,35 @@ static void write_report(const struct results *r, const char *set, unsigned flag
 	}
 	if (r->have_pred)
 		printf("%-32s %zu of %zu edges\n", "Prediction mismatches", r->mismatches, r->pred_edges);
+	if (r->have_sing) {
+		size_t interior = 0;
+		for (size_t i = 0; i < r->sing_curves; i++)
+			interior += !r->sing.curves[r->sing_order[i]].boundary;
+		printf("%-32s %zu (interior %zu, boundary %zu)\n", "Singular curves in set", r->sing_curves, interior,
+		       r->sing_curves - interior);
+		/* One line per kind: the curves' lengths (edges, in the set / whole curve) and counts. */
+		for (size_t i = 0; i < r->sing_curves;) {
+			const struct hex_sing_curve *c = &r->sing.curves[r->sing_order[i]];
+			size_t j = i;
+			while (j < r->sing_curves && r->sing.curves[r->sing_order[j]].boundary == c->boundary &&
+			       r->sing.curves[r->sing_order[j]].faces == c->faces && r->sing.curves[r->sing_order[j]].hexes == c->hexes)
+				j++;
+			size_t in = 0;
+			for (size_t k = i; k < j; k++)
+				in += (size_t)r->sing_in[r->sing_order[k]];
+			printf("  %s valence %d (%d hexes): %zu curves, %zu edges in set, length", c->boundary ? "boundary" : "interior",
+			       (int)c->faces, (int)c->hexes, j - i, in);
+			for (size_t k = i; k < j;) {
+				size_t l = k;
+				while (l < j && r->sing.curves[r->sing_order[l]].nedges == r->sing.curves[r->sing_order[k]].nedges)
+					l++;
+				printf(" %d:%zu", (int)r->sing.curves[r->sing_order[k]].nedges, l - k);
+				k = l;
+			}
+			putchar('\n');
+			i = j;
+		}
+	}
 	printf("\n%-16s %14s %14s %14s\n", "metric", "min", "mean", "max");
 	for (int i = 0; i < HEX_NMETRICS; i++) {
 		const struct hex_quality_stat *s = &q->stat[i];
@@ -473,6 +565,8 @@ int main(int argc, char **argv)
 	}
 	if (hex_quality_summary(m, o.flags, mask, &r.q, &err) || hex_valence_count(m, &a, mask, &r.val, &err))
 		die(EXIT_FAIL, "%s: %s", r.name, err.msg);
+	if (mask && (o.out == OUT_JSON || o.out == OUT_REPORT))
+		gather_singular(m, &a, mask, &r);
 	hex_adj_free(&a);
 	gather_coarsening(m, o.flags, &r);
 	r.nodes = count_nodes(m, mask);
@@ -483,6 +577,7 @@ int main(int argc, char **argv)
 	else
 		write_report(&r, o.set, o.flags);
 	finish_stdout();
+	free_singular(&r);
 	free(mask);
 	hex_mesh_free(m);
 	return EXIT_OK;
