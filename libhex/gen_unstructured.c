@@ -5,7 +5,8 @@
  * The block families are assembled from structured blocks, each a map of the unit cube,
  * glued by merging coincident nodes; hexes are made right-handed, then the dihedral
  * classifier finds the designed features (its threshold lies halfway between the
- * construction's right angles and the turn of its smooth surfaces).  Jitter moves interior
+ * construction's right angles and the turn of its smooth surfaces) and hex_smooth with its
+ * defaults improves the hexes the blends leave poor where blocks meet.  Jitter moves interior
  * nodes only (boundary nodes stay where the construction put them), by a fraction of their
  * shortest edge; a jitter that would invert a hex is refused. */
 #include <math.h>
@@ -61,6 +62,16 @@ static int finish_blocks(struct hex_mesh *m, double tol, double thr, struct hex_
 		if (hex_orientation(m, (int32_t)h) != 1)
 			return hex_err_set(err, HEX_EARG, "these parameters give a hex %zu that is not right-handed", h + 1);
 	return hex_classify_features(m, thr, err);
+}
+
+/* Smooth the whole mesh (hex_smooth defaults: boundary nodes stay on their entities): the
+ * blends of the block maps leave poor hexes where three blocks meet a feature. */
+static int smooth_all(struct hex_mesh *m, struct hex_err *err)
+{
+	struct hex_smooth_opts so;
+	struct hex_smooth_stats st;
+	hex_smooth_defaults(&so);
+	return hex_smooth(m, NULL, &so, &st, err);
 }
 
 /* Move interior nodes (dimension 3) by jitter times their shortest edge, uniformly in each
@@ -208,6 +219,8 @@ static struct hex_mesh *seven_blocks(struct seven *s, const int n[3], int nr, do
 	if (!rc)
 		rc = finish_blocks(m, 1e-9 * s->r, 0.5 * (90.0 + 90.0 / nmin), err);
 	if (!rc)
+		rc = smooth_all(m, err);
+	if (!rc)
 		rc = jitter_interior(m, jitter, seed, err);
 	if (!rc && !(mask = malloc(m->nhexes + 1)))
 		rc = hex_err_set(err, HEX_ENOMEM, "out of memory generating the mesh");
@@ -238,7 +251,7 @@ struct hex_mesh *hex_gen_cubesphere(double radius, int n, int nr, double jitter,
 	return seven_blocks(&s, cells, nr, jitter, seed, err);
 }
 
-#define BUTTERFLY_CORE 0.45 /* half-size of the inner box / radius (and / half-height) */
+#define BUTTERFLY_CORE 0.45 /* at least this fraction of the radius and half-height is inner box */
 
 struct hex_mesh *hex_gen_butterfly(double radius, double height, int n, int nz, int nr, double jitter,
                                    uint64_t seed, struct hex_err *err)
@@ -253,9 +266,10 @@ struct hex_mesh *hex_gen_butterfly(double radius, double height, int n, int nz, 
 	}
 	if (check_args(jitter, (double)n * n * nz + 4.0 * n * nz * nr + 2.0 * n * n * nr, err))
 		return NULL;
-	/* The ends' blocks must keep the ends flat: the inner box is a fraction of the half-height. */
-	struct seven s = {{BUTTERFLY_CORE * radius, BUTTERFLY_CORE * radius, BUTTERFLY_CORE * 0.5 * height}, 1, radius,
-	                  0.5 * height, -1};
+	/* The box leaves the same gap to the wall and to the ends, so that the face between a wall
+	 * block and an end block meets the rim at 45 degrees to both. */
+	double gap = (1 - BUTTERFLY_CORE) * fmin(radius, 0.5 * height);
+	struct seven s = {{radius - gap, radius - gap, 0.5 * height - gap}, 1, radius, 0.5 * height, -1};
 	int cells[3] = {n, n, nz};
 	struct hex_mesh *m = seven_blocks(&s, cells, nr, jitter, seed, err);
 	if (m) /* the construction is centred; hexgen's cylinder stands on z = 0 */
@@ -379,6 +393,8 @@ struct hex_mesh *hex_gen_ljunction(int n, double unit, double jitter, uint64_t s
 	 * region by position is simpler: hexes whose centre lies within 1.5 units of the corner. */
 	if (!rc)
 		rc = finish_blocks(m, 0, 45.0, err);
+	if (!rc)
+		rc = smooth_all(m, err);
 	if (!rc)
 		rc = jitter_interior(m, jitter, seed, err);
 	if (!rc && !(mask = malloc(m->nhexes + 1)))

@@ -746,7 +746,7 @@ size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct h
 /* Unstructured sample families with a singularity structure known from their construction
  * (libhex/gen_unstructured.c).  Deterministic, right-handed, classified by the dihedral
  * classifier (the construction's right angles are features, its smooth surfaces are not),
- * with a hex set "region" for coarsening studies.  jitter in [0, 0.5) moves interior nodes
+ * smoothed (hex_smooth defaults), with a hex set "region" for coarsening studies.  jitter in [0, 0.5) moves interior nodes
  * only, by that fraction of their shortest edge (a jitter that would invert a hex: HEX_EARG).
  *
  * Cube-sphere: an inner cube of half-size 0.4 radius (n^3 cells) and 6 blocks (n x n x nr)
@@ -757,8 +757,8 @@ size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct h
 struct hex_mesh *hex_gen_cubesphere(double radius, int n, int nr, double jitter, uint64_t seed,
                                     struct hex_err *err);
 /* Butterfly cylinder: the same 7 blocks fitted to a cylinder of radius and height standing on
- * z = 0: an inner box (half-size 0.45 radius, 0.45 half-height; n x n x nz cells), 4 blocks to
- * the wall and 2 to the ends, nr radial cells.  The O-grid wraps the ends too, unlike
+ * z = 0: an inner box (n x n x nz cells) leaving a gap of 0.55 min(radius, height / 2) to the
+ * wall and to the ends, 4 blocks to the wall and 2 to the ends, nr cells deep.  The O-grid wraps the ends too, unlike
  * hex_gen_cylinder's swept one: 12 valence-3 curves on the box edges (lengths n and nz), 8
  * valence-3 curves from its corners to the two rims, where the rim edges (2 hexes at 90
  * degrees) are boundary-singular.  3 surfaces, 2 curves.  "region" as the cube-sphere's. */
