@@ -129,6 +129,126 @@ setup() { TMP="$BATS_TEST_TMPDIR"; }
 	done
 }
 
+# sing FILE KEY: a number from hexinfo --json --singularities
+sing() { hexinfo --json --singularities "$1" | sed -n "s/.*\"$2\": \([0-9]*\).*/\1/p"; }
+# kinds FILE: the per-kind curve lines of hexinfo --singularities
+kinds() { hexinfo --singularities "$1" | sed -n 's/^  \(interior\|boundary\)/\1/p'; }
+
+@test "cubesphere: counts from the 7 blocks; 20 valence-3 curves, 7 components" {
+	for c in "3 2" "4 4" "5 3" "3 5"; do
+		set -- $c
+		hexgen cubesphere --cells $1 --radial $2 --radius 2 > "$TMP/s.hm"
+		# the inner cube's lattice, then per radial layer a cube surface of 6 N^2 + 2 nodes
+		[ "$(count nodes - "$TMP/s.hm")" -eq $(( ($1 + 1) ** 3 + $2 * (6 * $1 * $1 + 2) )) ]
+		[ "$(count hexes - "$TMP/s.hm")" -eq $(( $1 ** 3 + 6 * $1 * $1 * $2 )) ]
+		[ "$(entities "$TMP/s.hm" 0)" -eq 0 ]
+		[ "$(entities "$TMP/s.hm" 1)" -eq 0 ]
+		[ "$(entities "$TMP/s.hm" 2)" -eq 1 ]
+		# the cube and the inner half of the radial layers
+		[ "$(count set region "$TMP/s.hm")" -eq $(( $1 ** 3 + 6 * $1 * $1 * ($2 / 2) )) ]
+		[ "$(sing "$TMP/s.hm" interior_singular_edges)" -eq $(( 12 * $1 + 8 * $2 )) ]
+		[ "$(sing "$TMP/s.hm" boundary_singular_edges)" -eq 0 ]
+		[ "$(sing "$TMP/s.hm" singular_nodes)" -eq 8 ]
+		[ "$(sing "$TMP/s.hm" components)" -eq 7 ]
+		[ "$(sing "$TMP/s.hm" sheets)" -eq 4 ]
+		[ "$(sing "$TMP/s.hm" chords)" -eq 6 ]
+		# lengths ascending: the 8 corner curves (NR) and the 12 cube edges (N)
+		if [ "$2" -lt "$1" ]; then want="$2:8 $1:12"; elif [ "$2" -gt "$1" ]; then want="$1:12 $2:8"; else want="$1:20"; fi
+		[ "$(kinds "$TMP/s.hm")" = "interior valence 3 (3 hexes): 20 curves, length $want" ]
+	done
+	hexgen cubesphere --cells 4 --radial 4 > "$TMP/s.hm"
+	[ "$(kinds "$TMP/s.hm")" = "interior valence 3 (3 hexes): 20 curves, length 4:20" ]
+}
+
+@test "butterfly: the O-grid wraps the ends; the swept cylinder has 4 end-to-end curves" {
+	hexgen butterfly --cells 3 --axial 5 --radial 2 > "$TMP/b.hm"
+	[ "$(count nodes - "$TMP/b.hm")" -eq $(( 16 * 6 + 2 * (2 * 9 + 4 * 15 + 2) )) ]
+	[ "$(count hexes - "$TMP/b.hm")" -eq $(( 45 + 2 * (18 + 60) )) ]
+	[ "$(entities "$TMP/b.hm" 0)" -eq 0 ]
+	[ "$(entities "$TMP/b.hm" 1)" -eq 2 ]
+	[ "$(entities "$TMP/b.hm" 2)" -eq 3 ]
+	# box edges: 8 across (3 edges) and 4 along z (5), corner curves 8 (2); rims: 2 x 4 curves of 3
+	[ "$(kinds "$TMP/b.hm")" = "interior valence 3 (3 hexes): 20 curves, length 2:8 3:8 5:4
+boundary valence 3 (2 hexes): 8 curves, length 3:8" ]
+	[ "$(sing "$TMP/b.hm" singular_nodes)" -eq 16 ]
+	[ "$(sing "$TMP/b.hm" components)" -eq 7 ]
+	hexgen cylinder --angular 3 --radial 2 --axial 5 > "$TMP/c.hm"
+	[ "$(kinds "$TMP/c.hm")" = "interior valence 3 (3 hexes): 4 curves, length 5:4" ]
+	[ "$(sing "$TMP/c.hm" singular_nodes)" -eq 0 ]
+	[ "$(sing "$TMP/c.hm" components)" -eq 5 ]
+}
+
+@test "ljunction: padded L, its feature curves inside with valence 3 and 5" {
+	for n in 2 3 4; do
+		hexgen ljunction --cells $n > "$TMP/l.hm"
+		# the L prism's lattice, then one twin per boundary node
+		all=$(( (3 * n * n + 4 * n + 1) * (n + 1) )) inner=$(( (3 * n * n - 4 * n + 1) * (n - 1) ))
+		[ "$(count nodes - "$TMP/l.hm")" -eq $(( 2 * all - inner )) ]
+		[ "$(count hexes - "$TMP/l.hm")" -eq $(( 3 * n ** 3 + 14 * n * n )) ]
+		[ "$(entities "$TMP/l.hm" 0)" -eq 12 ]
+		[ "$(entities "$TMP/l.hm" 1)" -eq 18 ]
+		[ "$(entities "$TMP/l.hm" 2)" -eq 8 ]
+		[ "$(kinds "$TMP/l.hm")" = "interior valence 3 (3 hexes): 27 curves, length 1:10 $n:13 $((2 * n)):4
+interior valence 5 (5 hexes): 3 curves, length 1:2 $n:1
+boundary valence 3 (2 hexes): 18 curves, length $n:14 $((2 * n)):4" ]
+		[ "$(sing "$TMP/l.hm" singular_nodes)" -eq 24 ]
+	done
+}
+
+@test "pillowbox: 12 + 8 valence-3 and 12 valence-5 curves, 33 components" {
+	for c in "5 1" "6 2" "8 4"; do
+		set -- $c
+		hexgen pillowbox --cells $1 --inner $2 > "$TMP/p.hm"
+		[ "$(count hexes - "$TMP/p.hm")" -eq $(( $1 ** 3 + 6 * $2 * $2 )) ]
+		[ "$(count nodes - "$TMP/p.hm")" -eq $(( ($1 + 1) ** 3 + 6 * $2 * $2 + 2 )) ]
+		[ "$(count set region "$TMP/p.hm")" -eq $(( $2 ** 3 + 6 * $2 * $2 )) ]
+		[ -z "$(count set pillow "$TMP/p.hm")" ]
+		[ "$(entities "$TMP/p.hm" 0)" -eq 8 ]
+		if [ "$2" -eq 1 ]; then
+			[ "$(kinds "$TMP/p.hm")" = "interior valence 3 (3 hexes): 20 curves, length 1:20
+interior valence 5 (5 hexes): 12 curves, length 1:12" ]
+		else
+			[ "$(kinds "$TMP/p.hm")" = "interior valence 3 (3 hexes): 20 curves, length 1:8 $2:12
+interior valence 5 (5 hexes): 12 curves, length $2:12" ]
+		fi
+		[ "$(sing "$TMP/p.hm" singular_nodes)" -eq 16 ]
+		[ "$(sing "$TMP/p.hm" components)" -eq 33 ]
+	done
+}
+
+@test "unstructured families: deterministic, valid, jitter keeps the structure, refusals" {
+	for fam in cubesphere butterfly ljunction pillowbox; do
+		hexgen $fam --jitter 0.2 --seed 11 > "$TMP/a.hm"
+		hexgen $fam --jitter 0.2 --seed 11 > "$TMP/b.hm"
+		cmp "$TMP/a.hm" "$TMP/b.hm"
+		hexgen $fam --jitter 0.2 --seed 12 > "$TMP/c.hm"
+		! cmp -s "$TMP/a.hm" "$TMP/c.hm"
+		run -0 hexquality --check "$TMP/a.hm"
+		hexgen $fam > "$TMP/d.hm"
+		[ "$(kinds "$TMP/a.hm")" = "$(kinds "$TMP/d.hm")" ]
+		# the classification is the one the dihedral angles give (a threshold between the
+		# right angles and the smooth surfaces' turn; hexclassify's default 30 is below the latter)
+		hexclassify --force --angle 45 "$TMP/d.hm" > "$TMP/r.hm"
+		cmp <(records geometry - "$TMP/d.hm" | cut -d' ' -f1) <(records geometry - "$TMP/r.hm" | cut -d' ' -f1)
+	done
+	for args in "cubesphere --cells 0" "cubesphere --angular 3" "butterfly --radius 0" "ljunction --radial 2" \
+		"pillowbox --inner 5" "pillowbox --cells 6 --inner 3" "pillowbox --cells 2 --inner 1" "cubesphere --jitter 0.5"; do
+		run --separate-stderr hexgen $args
+		[ "$status" -eq 2 ] || { echo "hexgen $args: status $status"; return 1; }
+		assert_clean_failure hexgen || { echo "hexgen $args"; return 1; }
+	done
+}
+
+@test "unstructured families: VTK reads them and its Verdict scaled Jacobian agrees" {
+	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "no python3 vtk"
+	for fam in cubesphere butterfly ljunction pillowbox; do
+		hexgen $fam --jitter 0.1 > "$TMP/u.hm"
+		hexconvert -o "$TMP/u.vtk" "$TMP/u.hm"
+		run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$TMP/u.vtk"
+		[ "$status" -eq 0 ] || { echo "$fam: $output"; false; }
+	done
+}
+
 @test "the man page examples run" {
 	run_examples hexgen
 	[ "$(count hexes - "$TMP/ex/box8.hexmesh")" -eq 512 ]
