@@ -247,3 +247,34 @@ sys.exit(1 if bad or not good or not inv else 0)
 PY
 	[ "$status" -eq 0 ] || { echo "$output"; false; }
 }
+
+# The cube-sphere's region is its inner cube (N^3) and the inner NR/2 radial layers: all 12
+# cube-edge curves (N edges each) and the 8 corner curves, whose edge from layer j to j+1
+# has the hexes of layer j+1 only, so NR/2 of their edges are in the set.
+@test "--set reports the set's singular curves (cube-sphere region, pillowed box)" {
+	hexgen cubesphere --cells 4 --radial 4 > "$T/s.hexmesh"
+	run -0 hexquality --set region "$T/s.hexmesh"
+	[[ "$output" == *"
+Singular curves in set           20 (interior 20, boundary 0)
+  interior valence 3 (3 hexes): 20 curves, $((12 * 4 + 8 * 2)) edges in set, length 4:20
+"* ]] || { echo "$output"; false; }
+	run -0 hexquality --json --set region "$T/s.hexmesh"
+	[ "$(printf '%s' "$output" | json_get 'd["singular_curves"]["count"], d["singular_curves"]["edges_in_set"], sorted(set((c["valence"], c["length"], c["in_set"]) for c in d["singular_curves"]["curves"]))')" = "(20, 64, [(3, 4, 2), (3, 4, 4)])" ]
+	# the existing keys come first, unchanged; the curves are the last key
+	[[ "$output" == '{"nodes": '*', "set": "region", "scaled_jacobian": {'*'"singular_curves": {'*'}]}}' ]]
+	# without --set: no singular curves
+	run -0 hexquality --json "$T/s.hexmesh"
+	[[ "$output" != *singular_curves* ]]
+	# a set of one hex inside the outer layer of the last block (cell 1,1 of 4x4) meets none
+	sed '/^@end/i @set one hexid 1 i32x1\n438' "$T/s.hexmesh" > "$T/one.hexmesh"
+	run -0 hexquality --json --set one "$T/one.hexmesh"
+	[ "$(printf '%s' "$output" | json_get 'd["singular_curves"]')" = "{'count': 0, 'interior': 0, 'boundary': 0, 'edges_in_set': 0, 'curves': []}" ]
+	# pillowed box: the region and its pillow hold all 32 curves, whole
+	hexgen pillowbox --cells 7 --inner 3 > "$T/p.hexmesh"
+	run -0 hexquality --set region "$T/p.hexmesh"
+	[[ "$output" == *"
+Singular curves in set           32 (interior 32, boundary 0)
+  interior valence 3 (3 hexes): 20 curves, $((12 * 3 + 8)) edges in set, length 1:8 3:12
+  interior valence 5 (5 hexes): 12 curves, $((12 * 3)) edges in set, length 3:12
+"* ]] || { echo "$output"; false; }
+}
