@@ -738,6 +738,9 @@ struct hex_singularity {
 int hex_singularity_build(const struct hex_mesh *m, const struct hex_adj *a, struct hex_singularity *s,
                           struct hex_err *err);
 void hex_singularity_free(struct hex_singularity *s);
+/* Index (into edge[]) of the singular edge joining nodes a and b, -1 when that edge is not
+ * singular; binary search. */
+int32_t hex_singularity_find_edge(const struct hex_singularity *s, int32_t a, int32_t b);
 /* The curves of a region: counts[c] (ncurves entries) gets the number of edges of curve c
  * that have a hex in mask; returns how many curves have at least one. */
 size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct hex_adj *a, const uint8_t *mask,

@@ -445,3 +445,21 @@ size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct h
 		n += counts[c] > 0;
 	return n;
 }
+
+int32_t hex_singularity_find_edge(const struct hex_singularity *s, int32_t a, int32_t b)
+{
+	if (a > b) {
+		int32_t t = a;
+		a = b, b = t;
+	}
+	size_t lo = 0, hi = s->nedges;
+	while (lo < hi) { /* edges ascend by (a, b): topology numbers them so */
+		size_t mid = lo + (hi - lo) / 2;
+		const int32_t *e = s->edge + 2 * mid;
+		if (e[0] < a || (e[0] == a && e[1] < b))
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo < s->nedges && s->edge[2 * lo] == a && s->edge[2 * lo + 1] == b ? (int32_t)lo : -1;
+}

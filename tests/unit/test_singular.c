@@ -44,6 +44,12 @@ static void check_consistent(const struct hex_mesh *m, const struct hex_singular
 		CHECK_EQ(v, c->node[1]);
 	}
 	CHECK_EQ(total, s->nedges);
+	for (size_t e = 0; e < s->nedges; e++) {
+		CHECK_EQ(hex_singularity_find_edge(s, s->edge[2 * e], s->edge[2 * e + 1]), (int32_t)e);
+		CHECK_EQ(hex_singularity_find_edge(s, s->edge[2 * e + 1], s->edge[2 * e]), (int32_t)e);
+		if (e)
+			CHECK(s->edge[2 * e - 2] < s->edge[2 * e] || (s->edge[2 * e - 2] == s->edge[2 * e] && s->edge[2 * e - 1] < s->edge[2 * e + 1]));
+	}
 	CHECK_EQ(s->interior_edges + s->boundary_edges, s->nedges);
 	for (size_t h = 0; h < m->nhexes; h++)
 		CHECK(s->hex_component[h] >= 0 && (size_t)s->hex_component[h] < s->ncomponents);
@@ -108,6 +114,7 @@ TEST(three_hexes_around_an_edge)
 	CHECK_EQ(curves(&s, 0, 3, 1, HEX_SING_END_BOUNDARY, HEX_SING_END_BOUNDARY), 1);
 	CHECK_EQ(s.edge[0], 0);
 	CHECK_EQ(s.edge[1], 7);
+	CHECK_EQ(hex_singularity_find_edge(&s, 0, 1), -1);
 	CHECK_EQ(s.nnodes, 0);
 	CHECK_EQ(s.ncomponents, 3);
 	CHECK_EQ(s.separatrix_faces, 3);
