@@ -130,7 +130,10 @@ TEST(three_hexes_around_an_edge)
  * corner to its twin has the 3 pillow hexes of the corner's quads (valence 3, length 1); other
  * twin edges have 4.  Curves meet at the 16 corners.  Components: the region, the 6 pillow
  * slabs (cut at the 12 edges), and the outside cut by the 6 planes of the region's faces
- * (separatrices from the valence-5 edges) into 3^3 - 1 = 26 blocks: 33. */
+ * (separatrices from the valence-5 edges) into 3^3 - 1 = 26 blocks: 33.  Sheets: per axis the
+ * two outer layers of 9 blocks and the middle one (8 blocks, 4 pillow slabs, the region),
+ * plus the pillow sheet: 10.  Chords: per axis 8 rows of 3 outer blocks and the row through
+ * the region (block, slab, region, slab, block), plus 3 rings of 4 slabs round the axes: 30. */
 TEST(pillowed_box_curves_from_the_construction)
 {
 	static const int cases[][2] = {{5, 1}, {6, 2}, {7, 3}};
@@ -158,6 +161,8 @@ TEST(pillowed_box_curves_from_the_construction)
 		CHECK_EQ(s.boundary_edges, 0);
 		CHECK_EQ(s.nnodes, 16);
 		CHECK_EQ(s.ncomponents, 33);
+		CHECK_EQ(s.nsheets, 10);
+		CHECK_EQ(s.nchords, 30);
 		/* The region's curves: only its 12 edges have a region hex (k edges each). */
 		uint8_t *reg = hex_mesh_set_mask(m, "region", &err);
 		struct hex_adj a;
