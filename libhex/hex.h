@@ -737,6 +737,10 @@ struct hex_singularity {
 /* Build the structure of m (a: its node-to-hex adjacency, NULL builds one). */
 int hex_singularity_build(const struct hex_mesh *m, const struct hex_adj *a, struct hex_singularity *s,
                           struct hex_err *err);
+/* The same on the derived topology of m the caller already has (hex_topo_build): most of the
+ * cost of hex_singularity_build is building that topology. */
+int hex_singularity_build_topo(const struct hex_mesh *m, const struct hex_topo *t, struct hex_singularity *s,
+                               struct hex_err *err);
 void hex_singularity_free(struct hex_singularity *s);
 /* Index (into edge[]) of the singular edge joining nodes a and b, -1 when that edge is not
  * singular; binary search. */

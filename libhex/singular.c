@@ -394,10 +394,28 @@ out:
 	return rc;
 }
 
+int hex_singularity_build_topo(const struct hex_mesh *m, const struct hex_topo *t, struct hex_singularity *s,
+                               struct hex_err *err)
+{
+	init_tables();
+	memset(s, 0, sizeof *s);
+	uint8_t *sing = malloc(t->nedges + 1);
+	int rc = sing ? find_singular_edges(m, t, s, sing) : HEX_ENOMEM;
+	if (!rc)
+		rc = chain_curves(m->nnodes, t->node_flag, s);
+	if (!rc)
+		rc = base_complex(m, t, sing, s);
+	free(sing);
+	if (rc) {
+		hex_singularity_free(s);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory building the singularity structure");
+	}
+	return HEX_OK;
+}
+
 int hex_singularity_build(const struct hex_mesh *m, const struct hex_adj *given, struct hex_singularity *s,
                           struct hex_err *err)
 {
-	init_tables();
 	memset(s, 0, sizeof *s);
 	struct hex_adj own;
 	const struct hex_adj *a = given;
@@ -412,19 +430,9 @@ int hex_singularity_build(const struct hex_mesh *m, const struct hex_adj *given,
 		hex_adj_free(&own);
 	if (rc)
 		return rc;
-	uint8_t *sing = malloc(t.nedges + 1);
-	rc = sing ? find_singular_edges(m, &t, s, sing) : HEX_ENOMEM;
-	if (!rc)
-		rc = chain_curves(m->nnodes, t.node_flag, s);
-	if (!rc)
-		rc = base_complex(m, &t, sing, s);
-	free(sing);
+	rc = hex_singularity_build_topo(m, &t, s, err);
 	hex_topo_free(&t);
-	if (rc) {
-		hex_singularity_free(s);
-		return hex_err_set(err, HEX_ENOMEM, "out of memory building the singularity structure");
-	}
-	return HEX_OK;
+	return rc;
 }
 
 size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct hex_adj *a, const uint8_t *mask,

@@ -62,6 +62,21 @@ static void build(const struct hex_mesh *m, struct hex_singularity *s)
 	CHECK(m != NULL);
 	CHECK(hex_singularity_build(m, NULL, s, &err) == HEX_OK);
 	check_consistent(m, s);
+	/* The same from a topology built by the caller. */
+	struct hex_adj a;
+	struct hex_topo t;
+	struct hex_singularity u;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	CHECK(hex_topo_build(&t, m, &a, &err) == HEX_OK);
+	CHECK(hex_singularity_build_topo(m, &t, &u, &err) == HEX_OK);
+	CHECK_EQ(u.nedges, s->nedges);
+	CHECK_EQ(u.ncurves, s->ncurves);
+	CHECK_EQ(u.ncomponents, s->ncomponents);
+	CHECK(memcmp(u.edge, s->edge, 2 * s->nedges * sizeof *s->edge) == 0);
+	CHECK(memcmp(u.hex_component, s->hex_component, m->nhexes * sizeof *s->hex_component) == 0);
+	hex_singularity_free(&u);
+	hex_topo_free(&t);
+	hex_adj_free(&a);
 }
 
 TEST(structured_box_has_no_singularities)
