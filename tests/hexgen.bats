@@ -219,11 +219,12 @@ interior valence 5 (5 hexes): 12 curves, length $2:12" ]
 @test "unstructured families: deterministic, valid, jitter keeps the structure, refusals" {
 	for fam in cubesphere butterfly ljunction pillowbox; do
 		hexgen $fam --jitter 0.2 --seed 11 > "$TMP/a.hm"
-		hexgen $fam --jitter 0.2 --seed 11 > "$TMP/b.hm"
+		HEXKIT_THREADS=1 hexgen $fam --jitter 0.2 --seed 11 > "$TMP/b.hm"
 		cmp "$TMP/a.hm" "$TMP/b.hm"
 		hexgen $fam --jitter 0.2 --seed 12 > "$TMP/c.hm"
 		! cmp -s "$TMP/a.hm" "$TMP/c.hm"
 		run -0 hexquality --check "$TMP/a.hm"
+		cmp <(HEXKIT_THREADS=1 hexinfo --json --singularities "$TMP/a.hm") <(HEXKIT_THREADS=2 hexinfo --json --singularities "$TMP/a.hm")
 		hexgen $fam > "$TMP/d.hm"
 		[ "$(kinds "$TMP/a.hm")" = "$(kinds "$TMP/d.hm")" ]
 		# the classification is the one the dihedral angles give (a threshold between the
