@@ -114,7 +114,7 @@ int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap)
 	size_t n = 0;
 	while (!is_delim(l, p[n]) || (p[n] == '<' && n == 0)) {
 		if (n + 1 >= cap)
-			return hexfmt_fail(l, "word too long: '%.40s...'", p);
+			return hexfmt_fail(l, "word too long: '%.40s'", p); /* cut and escaped */
 		out[n] = p[n];
 		n++;
 	}
@@ -123,14 +123,35 @@ int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap)
 	return 0;
 }
 
+void hexfmt_escape(char *out, size_t cap, const char *in)
+{
+	static const char hex[] = "0123456789abcdef";
+	size_t n = 0;
+	for (; *in && n + 8 < cap; in++) {
+		unsigned char c = (unsigned char)*in;
+		if (c >= ' ' && c < 127)
+			out[n++] = (char)c;
+		else if (c == '\n' || c == '\t' || c == '\r')
+			out[n++] = '\\', out[n++] = c == '\n' ? 'n' : c == '\t' ? 't' : 'r';
+		else
+			out[n++] = '\\', out[n++] = 'x', out[n++] = hex[c >> 4], out[n++] = hex[c & 15];
+	}
+	if (*in && cap >= 4)
+		n = n + 4 > cap ? cap - 4 : n, memcpy(out + n, "...", 3), n += 3;
+	if (cap)
+		out[n] = 0;
+}
+
+/* Messages quote input (words, attribute values): one printable line, escaped and cut. */
 int hexfmt_fail(struct hexfmt_lex *l, const char *fmt, ...)
 {
-	char msg[900];
+	char msg[900], esc[600];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	hex_err_set(l->err, HEX_EDATA, "%s:%ld: %s", l->name, l->line, msg);
+	hexfmt_escape(esc, sizeof esc, msg);
+	hex_err_set(l->err, HEX_EDATA, "%s:%ld: %s", l->name, l->line, esc);
 	return -1;
 }
 
@@ -138,13 +159,39 @@ void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
 {
 	if (!l->opts || !l->opts->warn)
 		return;
-	char msg[900], line[1024];
+	char msg[900], esc[600], line[1024];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	snprintf(line, sizeof line, "%s: warning: %s", l->name, msg);
+	hexfmt_escape(esc, sizeof esc, msg);
+	snprintf(line, sizeof line, "%s: warning: %s", l->name, esc);
 	l->opts->warn(l->opts->warn_ctx, line);
+}
+
+size_t hexfmt_remaining(struct hexfmt_lex *l)
+{
+	size_t buffered = l->len - l->pos;
+	if (l->eof)
+		return buffered;
+	long cur = ftell(l->f);
+	if (cur < 0 || fseek(l->f, 0, SEEK_END) != 0)
+		return SIZE_MAX; /* a pipe: allocations follow the data */
+	long end = ftell(l->f);
+	if (fseek(l->f, cur, SEEK_SET) != 0 || end < cur)
+		return SIZE_MAX;
+	return buffered + (size_t)(end - cur);
+}
+
+int hexfmt_claim(struct hexfmt_lex *l, size_t n, size_t min_bytes, const char *what)
+{
+	size_t rem = hexfmt_remaining(l);
+	if (rem == SIZE_MAX || min_bytes == 0)
+		return 0;
+	size_t most = (rem + 1) / min_bytes; /* the last item may lack its separator */
+	if (n <= most)
+		return 0;
+	return hexfmt_fail(l, "truncated: header claims %zu %s, the input holds at most %zu", n, what, most);
 }
 
 void hexfmt_unique_name(const struct hex_mesh *m, const char *keyword, const char *in, char *out, size_t cap)

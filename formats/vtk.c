@@ -196,6 +196,33 @@ static int attach_arrays(struct hexfmt_lex *l, struct hex_mesh *m, struct arrays
 
 /* ---------------------------------------------------------------- legacy reader */
 
+/* VTK compares keywords and type names case-insensitively ("POINTS n FLOAT" reads). */
+static int eq(const char *a, const char *b)
+{
+	for (; *a && *b; a++, b++) {
+		int x = *a >= 'A' && *a <= 'Z' ? *a + 32 : *a, y = *b >= 'A' && *b <= 'Z' ? *b + 32 : *b;
+		if (x != y)
+			return 0;
+	}
+	return *a == *b;
+}
+
+/* What the reader skips (the native format cannot hold it), named in one warning at the end. */
+struct skipped {
+	char list[400];
+	int n;
+};
+
+static void skip_note(struct skipped *k, const char *kind, const char *name)
+{
+	size_t len = strlen(k->list);
+	if (len + 4 >= sizeof k->list)
+		return;
+	snprintf(k->list + len, sizeof k->list - len, "%s%s%s%.60s%s", k->n ? ", " : "", kind, name ? " '" : "",
+	         name ? name : "", name ? "'" : "");
+	k->n++;
+}
+
 enum { T_F32, T_F64, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_I64, T_U64, T_BIT };
 
 static int legacy_type(const char *s)
@@ -209,7 +236,7 @@ static int legacy_type(const char *s)
 	             {"unsigned_long", T_U64}, {"vtktypeint64", T_I64},    {"vtktypeuint64", T_U64},
 	             {"vtkIdType", T_I32},     {"vtktypeint32", T_I32},    {"bit", T_BIT}};
 	for (size_t i = 0; i < sizeof types / sizeof *types; i++)
-		if (strcmp(s, types[i].name) == 0)
+		if (eq(s, types[i].name))
 			return types[i].t;
 	return -1;
 }
@@ -265,6 +292,9 @@ static int read_values(struct hexfmt_lex *l, int binary, int t, size_t n, double
 			double *dst = d ? d : (double *)(void *)iv; /* same size: convert in place below */
 			if (hexfmt_f64s(l, dst, n, what))
 				return -1;
+			if (t == T_F32) /* VTK reads float arrays as float32: keep the values it computes on */
+				for (size_t k = 0; k < n; k++)
+					dst[k] = (float)dst[k];
 			if (!d)
 				for (size_t k = 0; k < n; k++) {
 					double v = dst[k];
@@ -294,6 +324,50 @@ static int read_values(struct hexfmt_lex *l, int binary, int t, size_t n, double
 	return 0;
 }
 
+/* Read and drop n values of type t (arrays the native format cannot hold). */
+static int discard_values(struct hexfmt_lex *l, int binary, int t, size_t n, const char *what)
+{
+	double chunk[4096];
+	for (size_t k = 0; k < n; k += 4096) {
+		size_t c = n - k < 4096 ? n - k : 4096;
+		if (read_values(l, binary, t, c, chunk, NULL, what))
+			return -1;
+	}
+	return 0;
+}
+
+static int is_string_type(const char *type) { return eq(type, "string") || eq(type, "utf8_string"); }
+
+/* n strings: one %-encoded string a line in ASCII; in binary a length (its top two bits say
+ * whether 1, 2, 4 or 8 bytes hold it) then the bytes, as vtkDataWriter writes them. */
+static int discard_strings(struct hexfmt_lex *l, int binary, size_t n, const char *what)
+{
+	for (size_t k = 0; k < n; k++) {
+		if (!binary) {
+			if (!hexfmt_line(l, NULL))
+				return hexfmt_fail(l, "string array '%s' truncated (expected %zu strings)", what, n);
+			continue;
+		}
+		unsigned char b[8], junk[4096];
+		if (hexfmt_bytes(l, b, 1) != 1)
+			return hexfmt_fail(l, "string array '%s' truncated (expected %zu strings)", what, n);
+		int top = b[0] >> 6;
+		size_t extra = top == 3 ? 0 : top == 2 ? 1 : top == 1 ? 3 : 7;
+		uint64_t len = b[0] & 0x3f;
+		if (extra && hexfmt_bytes(l, b + 1, extra) != extra)
+			return hexfmt_fail(l, "string array '%s' truncated (expected %zu strings)", what, n);
+		for (size_t i = 1; i <= extra; i++)
+			len = len << 8 | b[i];
+		while (len) {
+			size_t c = len < sizeof junk ? (size_t)len : sizeof junk;
+			if (hexfmt_bytes(l, junk, c) != c)
+				return hexfmt_fail(l, "string array '%s' truncated (expected %zu strings)", what, n);
+			len -= c;
+		}
+	}
+	return 0;
+}
+
 static int expect_word(struct hexfmt_lex *l, char *w, size_t cap, const char *what)
 {
 	if (hexfmt_word(l, w, cap))
@@ -312,15 +386,29 @@ static int read_count(struct hexfmt_lex *l, size_t *n, const char *what)
 	return 0;
 }
 
-/* One attribute (SCALARS, VECTORS, NORMALS, TENSORS, FIELD array) into as. */
+/* Bytes the smallest value of type t takes: its size in binary, a digit and a separator in ASCII. */
+static size_t min_bytes(int binary, int t) { return binary ? type_size(t) : 2; }
+
+/* One attribute (SCALARS, VECTORS, NORMALS, TENSORS, TEXTURE_COORDINATES, GLOBAL_IDS,
+ * PEDIGREE_IDS) into as; string attributes are skipped and noted. */
 static int read_attribute(struct hexfmt_lex *l, int binary, const char *kind, int point, size_t ntuples,
-                          struct arrays *as)
+                          struct arrays *as, struct skipped *sk)
 {
 	char name[256], type[64];
 	int ncomp = 1;
-	if (expect_word(l, name, sizeof name, "an array name") || expect_word(l, type, sizeof type, "a data type"))
+	if (expect_word(l, name, sizeof name, "an array name"))
 		return -1;
-	if (strcmp(kind, "SCALARS") == 0) {
+	if (eq(kind, "TEXTURE_COORDINATES")) {
+		long long k;
+		if (hexfmt_i64(l, &k, "a dimension"))
+			return -1;
+		if (k < 1 || k > 3)
+			return hexfmt_fail(l, "TEXTURE_COORDINATES %s: dimension %lld (want 1..3)", name, k);
+		ncomp = (int)k;
+	}
+	if (expect_word(l, type, sizeof type, "a data type"))
+		return -1;
+	if (eq(kind, "SCALARS")) {
 		int c = hexfmt_skip_blank(l);
 		if (c >= '1' && c <= '9') {
 			long long k;
@@ -331,16 +419,29 @@ static int read_attribute(struct hexfmt_lex *l, int binary, const char *kind, in
 			ncomp = (int)k;
 		}
 		hexfmt_line(l, NULL);
-		/* An optional LOOKUP_TABLE line. */
-		if (hexfmt_skip(l) == 'L' && strncmp(l->buf + l->pos, "LOOKUP_TABLE", 12) == 0)
-			hexfmt_line(l, NULL);
+		/* An optional LOOKUP_TABLE line naming the table (the values are the scalars). */
+		if (hexfmt_skip(l) >= 0 && hexfmt_avail(l, 12) >= 12) {
+			char kw[13];
+			memcpy(kw, l->buf + l->pos, 12), kw[12] = 0;
+			if (eq(kw, "LOOKUP_TABLE"))
+				hexfmt_line(l, NULL);
+		}
 	} else {
-		ncomp = strcmp(kind, "TENSORS") == 0 ? 9 : 3;
+		if (eq(kind, "TENSORS") || eq(kind, "TENSORS6"))
+			ncomp = eq(kind, "TENSORS") ? 9 : 6;
+		else if (eq(kind, "VECTORS") || eq(kind, "NORMALS"))
+			ncomp = 3;
 		hexfmt_line(l, NULL);
+	}
+	if (is_string_type(type)) {
+		skip_note(sk, "string array", name);
+		return discard_strings(l, binary, ntuples * (size_t)ncomp, name);
 	}
 	int t = legacy_type(type);
 	if (t < 0)
 		return hexfmt_fail(l, "unknown data type '%s'", type);
+	if (hexfmt_claim(l, ntuples * (size_t)ncomp, min_bytes(binary, t), "array values"))
+		return -1;
 	struct array *a = arrays_add(as);
 	if (!a || !(a->v = malloc((ntuples * (size_t)ncomp + 1) * sizeof *a->v)))
 		return hexfmt_nomem(l);
@@ -349,7 +450,8 @@ static int read_attribute(struct hexfmt_lex *l, int binary, const char *kind, in
 	return read_values(l, binary, t, ntuples * (size_t)ncomp, a->v, NULL, name);
 }
 
-static int read_field(struct hexfmt_lex *l, int binary, int point, size_t want, struct arrays *as, int keep)
+static int read_field(struct hexfmt_lex *l, int binary, int point, size_t want, struct arrays *as, int keep,
+                      struct skipped *sk)
 {
 	char name[256], type[64];
 	size_t narrays = 0;
@@ -362,25 +464,34 @@ static int read_field(struct hexfmt_lex *l, int binary, int point, size_t want, 
 		    read_count(l, &ntup, "tuple count") || expect_word(l, type, sizeof type, "a data type"))
 			return -1;
 		hexfmt_line(l, NULL);
+		if (ncomp < 1 || ncomp > 64)
+			return hexfmt_fail(l, "field array %s: %zu components (want 1..64)", name, ncomp);
+		if (is_string_type(type)) {
+			skip_note(sk, "string array", name);
+			if (discard_strings(l, binary, ntup * ncomp, name))
+				return -1;
+			continue;
+		}
 		int t = legacy_type(type);
 		if (t < 0)
 			return hexfmt_fail(l, "unknown data type '%s'", type);
-		if (ncomp < 1 || ncomp > 64)
-			return hexfmt_fail(l, "field array %s: %zu components (want 1..64)", name, ncomp);
 		if (keep && ntup != want)
 			return hexfmt_fail(l, "field array %s has %zu tuples, expected %zu", name, ntup, want);
+		if (!keep) {
+			skip_note(sk, "dataset field array", name);
+			if (discard_values(l, binary, t, ntup * ncomp, name))
+				return -1;
+			continue;
+		}
+		if (hexfmt_claim(l, ntup * ncomp, min_bytes(binary, t), "array values"))
+			return -1;
 		struct array *a = arrays_add(as);
 		if (!a || !(a->v = malloc((ntup * ncomp + 1) * sizeof *a->v)))
 			return hexfmt_nomem(l);
 		snprintf(a->name, sizeof a->name, "%s", name);
 		a->ncomp = (int)ncomp, a->n = ntup, a->point = point, a->integer = t != T_F32 && t != T_F64;
-		if (read_values(l, binary, t, ntup * ncomp, a->v, NULL, name))
+			if (read_values(l, binary, t, ntup * ncomp, a->v, NULL, name))
 			return -1;
-		if (!keep) {
-			hexfmt_warn(l, "dataset field array '%s' ignored", name);
-			free(a->v);
-			as->n--;
-		}
 	}
 	return 0;
 }
@@ -392,6 +503,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	long long *conn = NULL, *off = NULL, *types = NULL;
 	int32_t *hexof = NULL;
 	struct arrays as = {0};
+	struct skipped sk = {"", 0};
 	size_t np = 0, nc = 0, nconn = 0, ntypes = 0;
 	int have_points = 0, have_cells = 0, have_types = 0;
 	long cells_line = 0;
@@ -406,29 +518,29 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	if (expect_word(l, w, sizeof w, "ASCII or BINARY"))
 		return NULL;
 	int binary;
-	if (strcmp(w, "ASCII") == 0 || strcmp(w, "ascii") == 0)
+	if (eq(w, "ASCII"))
 		binary = 0;
-	else if (strcmp(w, "BINARY") == 0 || strcmp(w, "binary") == 0)
+	else if (eq(w, "BINARY"))
 		binary = 1;
 	else {
 		hexfmt_fail(l, "expected ASCII or BINARY, found '%.40s'", w);
 		return NULL;
 	}
-	if (expect_word(l, w, sizeof w, "DATASET") || strcmp(w, "DATASET") != 0) {
+	if (expect_word(l, w, sizeof w, "DATASET") || !eq(w, "DATASET")) {
 		if (!l->err->status || l->err->status == HEX_OK)
 			hexfmt_fail(l, "expected DATASET UNSTRUCTURED_GRID");
 		return NULL;
 	}
 	if (expect_word(l, w, sizeof w, "a dataset type"))
 		return NULL;
-	if (strcmp(w, "UNSTRUCTURED_GRID") != 0) {
+	if (!eq(w, "UNSTRUCTURED_GRID")) {
 		hexfmt_fail(l, "dataset %s is not supported (want UNSTRUCTURED_GRID)", w);
 		return NULL;
 	}
 	int point = -1; /* attribute context: 1 point data, 0 cell data */
 	size_t want = 0;
 	while (hexfmt_word(l, w, sizeof w) == 0) {
-		if (strcmp(w, "POINTS") == 0) {
+		if (eq(w, "POINTS")) {
 			char type[64];
 			if (read_count(l, &np, "point count") || expect_word(l, type, sizeof type, "a data type"))
 				goto fail;
@@ -438,6 +550,8 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_fail(l, "unknown point type '%s'", type);
 				goto fail;
 			}
+			if (hexfmt_claim(l, np, 3 * min_bytes(binary, t), "points"))
+				goto fail;
 			if (!(xyz = malloc((3 * np + 1) * sizeof *xyz))) {
 				hexfmt_nomem(l);
 				goto fail;
@@ -450,7 +564,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 					goto fail;
 				}
 			have_points = 1;
-		} else if (strcmp(w, "CELLS") == 0) {
+		} else if (eq(w, "CELLS")) {
 			size_t a = 0, b = 0;
 			cells_line = l->line;
 			if (read_count(l, &a, "cell count") || read_count(l, &b, "cell list size"))
@@ -460,11 +574,13 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				/* CELLS noffsets nconn, then OFFSETS type and CONNECTIVITY type arrays. */
 				char type[64];
 				nc = a ? a - 1 : 0, nconn = b;
+				if (hexfmt_claim(l, a + b, binary ? 4 : 2, "cell offsets and connectivity entries"))
+					goto fail;
 				if (!(off = malloc((nc + 1) * sizeof *off)) || !(conn = malloc((nconn + 1) * sizeof *conn))) {
 					hexfmt_nomem(l);
 					goto fail;
 				}
-				if (expect_word(l, w, sizeof w, "OFFSETS") || strcmp(w, "OFFSETS") ||
+				if (expect_word(l, w, sizeof w, "OFFSETS") || !eq(w, "OFFSETS") ||
 				    expect_word(l, type, sizeof type, "a data type")) {
 					if (!l->err->status)
 						hexfmt_fail(l, "expected OFFSETS");
@@ -474,7 +590,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				int t = legacy_type(type);
 				if (t < 0 || read_values(l, binary, t, a, NULL, off, "cell offsets"))
 					goto fail;
-				if (expect_word(l, w, sizeof w, "CONNECTIVITY") || strcmp(w, "CONNECTIVITY") ||
+				if (expect_word(l, w, sizeof w, "CONNECTIVITY") || !eq(w, "CONNECTIVITY") ||
 				    expect_word(l, type, sizeof type, "a data type")) {
 					if (!l->err->status)
 						hexfmt_fail(l, "expected CONNECTIVITY");
@@ -489,6 +605,9 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 			} else {
 				/* n records "k id ... id" in b integers. */
 				nc = a;
+				if (hexfmt_claim(l, b, binary ? 4 : 2, "cell list integers") ||
+				    hexfmt_claim(l, a, binary ? 8 : 4, "cells"))
+					goto fail;
 				if (!(off = malloc((nc + 1) * sizeof *off)) || !(conn = malloc((b + 1) * sizeof *conn))) {
 					hexfmt_nomem(l);
 					goto fail;
@@ -515,8 +634,8 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				nconn = o;
 			}
 			have_cells = 1;
-		} else if (strcmp(w, "CELL_TYPES") == 0) {
-			if (read_count(l, &ntypes, "cell count"))
+		} else if (eq(w, "CELL_TYPES")) {
+			if (read_count(l, &ntypes, "cell count") || hexfmt_claim(l, ntypes, binary ? 4 : 2, "cell types"))
 				goto fail;
 			hexfmt_line(l, NULL);
 			if (!(types = malloc((ntypes + 1) * sizeof *types)) ||
@@ -526,8 +645,8 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				goto fail;
 			}
 			have_types = 1;
-		} else if (strcmp(w, "POINT_DATA") == 0 || strcmp(w, "CELL_DATA") == 0) {
-			point = w[0] == 'P';
+		} else if (eq(w, "POINT_DATA") || eq(w, "CELL_DATA")) {
+			point = w[0] == 'P' || w[0] == 'p';
 			if (read_count(l, &want, "tuple count"))
 				goto fail;
 			if (want != (point ? np : nc)) {
@@ -535,30 +654,47 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				goto fail;
 			}
 			hexfmt_line(l, NULL);
-		} else if (strcmp(w, "SCALARS") == 0 || strcmp(w, "VECTORS") == 0 || strcmp(w, "NORMALS") == 0 ||
-		           strcmp(w, "TENSORS") == 0) {
+		} else if (eq(w, "SCALARS") || eq(w, "VECTORS") || eq(w, "NORMALS") || eq(w, "TENSORS") ||
+		           eq(w, "TENSORS6") || eq(w, "TEXTURE_COORDINATES") || eq(w, "GLOBAL_IDS") ||
+		           eq(w, "PEDIGREE_IDS")) {
 			if (point < 0) {
 				hexfmt_fail(l, "%s outside POINT_DATA or CELL_DATA", w);
 				goto fail;
 			}
-			if (read_attribute(l, binary, w, point, want, &as))
+			if (read_attribute(l, binary, w, point, want, &as, &sk))
 				goto fail;
-		} else if (strcmp(w, "FIELD") == 0) {
-			if (read_field(l, binary, point, want, &as, point >= 0))
+		} else if (eq(w, "FIELD")) {
+			if (read_field(l, binary, point, want, &as, point >= 0, &sk))
 				goto fail;
-		} else if (strcmp(w, "METADATA") == 0) {
-			/* Skip to the blank line that ends the block. */
+		} else if (eq(w, "METADATA")) {
+			/* Information keys and component names: skip to the blank line that ends the block. */
+			skip_note(&sk, "METADATA", NULL);
+			hexfmt_line(l, NULL); /* the rest of the METADATA line */
 			for (;;) {
 				size_t len;
 				char *t = hexfmt_line(l, &len);
 				if (!t || (len == 0 && l->line > 1))
 					break;
 			}
-		} else if (strcmp(w, "LOOKUP_TABLE") == 0 || strcmp(w, "COLOR_SCALARS") == 0 ||
-		           strcmp(w, "TEXTURE_COORDINATES") == 0 || strcmp(w, "GLOBAL_IDS") == 0 ||
-		           strcmp(w, "PEDIGREE_IDS") == 0) {
-			hexfmt_fail(l, "%s data is not supported", w);
-			goto fail;
+		} else if (eq(w, "LOOKUP_TABLE") || eq(w, "COLOR_SCALARS")) {
+			/* COLOR_SCALARS name m: n*m colours; LOOKUP_TABLE name size: size RGBA entries.
+			 * Floats in 0..1 in ASCII, unsigned chars in binary. */
+			char name[256];
+			size_t k = 0;
+			int lut = w[0] == 'L' || w[0] == 'l';
+			if (point < 0 && !lut) {
+				hexfmt_fail(l, "%s outside POINT_DATA or CELL_DATA", w);
+				goto fail;
+			}
+			if (expect_word(l, name, sizeof name, "an array name") ||
+			    read_count(l, &k, lut ? "table size" : "component count"))
+				goto fail;
+			hexfmt_line(l, NULL);
+			skip_note(&sk, lut ? "LOOKUP_TABLE" : "COLOR_SCALARS", name);
+			size_t n = lut ? 4 * k : want * k;
+			if (hexfmt_claim(l, n, binary ? 1 : 2, "colour values") ||
+			    discard_values(l, binary, binary ? T_U8 : T_F32, n, name))
+				goto fail;
 		} else {
 			hexfmt_fail(l, "unexpected keyword '%.40s'", w);
 			goto fail;
@@ -578,6 +714,9 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		goto fail;
 	if (attach_arrays(l, m, &as, hexof, nc))
 		goto fail;
+	if (sk.n)
+		hexfmt_warn(l, "skipped what the native format cannot hold: %s", sk.list);
+
 	free(xyz), free(conn), free(off), free(types), free(hexof);
 	arrays_free(&as);
 	return m;
@@ -1000,7 +1139,7 @@ static int vtu_type(const char *s)
 	             {"Int16", T_I16},   {"UInt16", T_U16},  {"Int32", T_I32}, {"UInt32", T_U32},
 	             {"Int64", T_I64},   {"UInt64", T_U64}};
 	for (size_t i = 0; i < sizeof types / sizeof *types; i++)
-		if (strcmp(s, types[i].name) == 0)
+		if (eq(s, types[i].name))
 			return types[i].t;
 	return -1;
 }

@@ -65,6 +65,13 @@ int hexfmt_fail(struct hexfmt_lex *l, const char *fmt, ...)
 #endif
 	;
 int hexfmt_nomem(struct hexfmt_lex *l);
+/* Input bytes as one printable line: \n \t \r and \xNN escapes, cut with "..." to fit cap. */
+void hexfmt_escape(char *out, size_t cap, const char *in);
+/* Bytes left in the input (buffered plus the rest of a seekable file); SIZE_MAX when unknown. */
+size_t hexfmt_remaining(struct hexfmt_lex *l);
+/* Before reserving for n items of at least min_bytes each: fails "truncated: header claims N
+ * what, the input holds at most M" when the rest of the input cannot hold them. */
+int hexfmt_claim(struct hexfmt_lex *l, size_t n, size_t min_bytes, const char *what);
 
 /* Parse a number at p (fast exact path, strtod otherwise); returns the end or NULL. */
 const char *hexfmt_parse_f64(const char *p, double *v);

@@ -291,3 +291,60 @@ P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
 		[ "$status" -eq 0 ] || { echo "example failed: $cmd"; echo "$output"; return 1; }
 	done < examples.sh
 }
+
+# ---------------------------------------------------------------- formats: VTK as VTK reads it (issue 10/11)
+
+@test "VTK legacy 4.2 and 5.1, ASCII and binary, as VTK writes them: string, COLOR_SCALARS, METADATA skipped in one warning" {
+	for f in vtk42_extras vtk42_extras_bin vtk51_extras vtk51_extras_bin; do
+		run --separate-stderr -0 hexconvert -a "$FIXTURES/vtk/$f.vtk"
+		[ "$stderr" = "hexconvert: $FIXTURES/vtk/$f.vtk: warning: skipped what the native format cannot hold: string array 'label', COLOR_SCALARS 'rgb', METADATA" ] || { echo "$f: $stderr"; return 1; }
+		printf '%s\n' "$output" | grep -v '^hexconvert ' > "$TMP/$f.hexmesh"
+		[ "$(counts "$TMP/$f.hexmesh")" = "8 1" ]
+		grep -q '^@field temp node 8 f64x1$' "$TMP/$f.hexmesh"
+	done
+	# All four carry the same mesh and field.
+	for f in vtk42_extras_bin vtk51_extras vtk51_extras_bin; do cmp "$TMP/vtk42_extras.hexmesh" "$TMP/$f.hexmesh"; done
+}
+
+@test "VTK legacy: upper-case type names and keywords, LOOKUP_TABLE, TEXTURE_COORDINATES and GLOBAL_IDS read" {
+	printf '# vtk DataFile Version 3.1\nupper\nascii\ndataset unstructured_grid\nPOINTS 8 DOUBLE\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\ncells 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\nPOINT_DATA 8\nSCALARS s FLOAT 1\nLOOKUP_TABLE tab\n0 1 2 3 4 5 6 7\nLOOKUP_TABLE tab 2\n0 0 0 1 1 1 1 1\nTEXTURE_COORDINATES uv 2 float\n0 0 1 0 1 1 0 1 0 0 1 0 1 1 0 1\nCELL_DATA 1\nGLOBAL_IDS gid vtkIdType\n7\n' > "$TMP/u.vtk"
+	run --separate-stderr -0 hexconvert -a "$TMP/u.vtk"
+	[ "$stderr" = "hexconvert: $TMP/u.vtk: warning: skipped what the native format cannot hold: LOOKUP_TABLE 'tab'" ]
+	[[ "$output" == *"@field s node 8 f64x1"* ]]
+	[[ "$output" == *"@field uv node 8 f64x2"* ]]
+	[[ "$output" == *"@field gid hex 1 f64x1"$'\n'"7"$'\n'* ]]
+}
+
+@test "VTK float points keep their float32 values (what VTK computes on)" {
+	printf '# vtk DataFile Version 3.0\nf\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 FLOAT\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1.1\nCELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n' > "$TMP/f.vtk"
+	run -0 hexconvert -a "$TMP/f.vtk"
+	# 1.1 as float32 is 1.10000002384185791015625
+	[[ "$output" == *$'\n'"0 1 1.100000023841858"$'\n'* ]]
+	sed 's/FLOAT/double/' "$TMP/f.vtk" > "$TMP/d.vtk"
+	run -0 hexconvert -a "$TMP/d.vtk"
+	[[ "$output" == *$'\n'"0 1 1.1"$'\n'* ]]
+}
+
+@test "reader messages are one printable line: raw bytes and newlines escaped and cut" {
+	long=$(head -c 300 /dev/zero | tr '\0' 'w')
+	printf '# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 \377\001%s\n' "$long" > "$TMP/w.vtk"
+	run --separate-stderr hexconvert "$TMP/w.vtk"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *'\xff\x01www'* ]] || { echo "$stderr"; return 1; }
+	[ "${#stderr}" -lt 300 ]
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1</DataArray></Points><Cells><DataArray type="Int64" Name="conn\nectivity" format="ascii">0 1 2 3 4 5 6 7</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' > "$TMP/n.vtu"
+	run --separate-stderr hexconvert "$TMP/n.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *'conn\nectivity'* ]] || { echo "$stderr"; return 1; }
+}
+
+@test "VTK header counts are checked against the input before anything is reserved" {
+	printf '# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1000000000 float\n0 0 0\n' > "$TMP/p.vtk"
+	run --separate-stderr hexconvert "$TMP/p.vtk"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/p.vtk:6: truncated: header claims 1000000000 points, the input holds at most 1" ]
+	printf '# vtk DataFile Version 3.0\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 double\n\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\nCELLS 1 1999999999\n' > "$TMP/c.vtk"
+	run --separate-stderr hexconvert "$TMP/c.vtk"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *": truncated: header claims 1999999999 cell list integers, the input holds at most 0" ]] || { echo "$stderr"; return 1; }
+}
