@@ -1240,23 +1240,25 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 		if (!merged)
 			break;
 	}
-	size_t left = 0, mixed = 0;
-	for (size_t h = 0; h < m->nhexes; h++) {
-		left += c.sign[h] < 0, mixed += c.sign[h] == 0;
-		if (c.sign[h] < 0 && !o->keep_orientation) {
-			int32_t *n = m->hex + 8 * h, t[4];
-			memcpy(t, n, sizeof t);
-			memcpy(n, n + 4, sizeof t);
-			memcpy(n + 4, t, sizeof t);
-		}
-	}
 	free(c.sign);
+	struct hex_orient_stats os;
+	if (hex_mesh_orient(m, !o->keep_orientation, &os, err))
+		return err->status;
+	size_t left = os.mirrored + os.renumbered;
+	char how[200] = "";
+	if (left)
+		snprintf(how, sizeof how, " (%zu in %zu component%s numbered left-handed throughout, mirrored; %zu disagreeing with their neighbours)",
+		         os.mirrored, os.mirrored_components, os.mirrored_components == 1 ? "" : "s", os.renumbered);
 	if (left && !o->keep_orientation)
-		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation", name, left);
+		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation%s", name, left, how);
 	else if (left)
-		warnf(o, "%s: %zu left-handed hexes kept as they are", name, left);
-	if (mixed)
-		warnf(o, "%s: warning: %zu hexes are inverted or degenerate (corner Jacobians of mixed sign)", name, mixed);
+		warnf(o, "%s: %zu left-handed hexes kept as they are%s", name, left, how);
+	if (os.conflicts)
+		warnf(o, "%s: warning: %zu shared faces are oriented inconsistently whatever the numbering (non-orientable)", name,
+		      os.conflicts);
+	if (os.inverted)
+		warnf(o, "%s: warning: %zu hexes are inverted (%zu folded: all corner Jacobians negative, numbered like their neighbours; %zu of mixed sign)",
+		      name, os.inverted, os.folded, os.inverted - os.folded);
 	return HEX_OK;
 }
 

@@ -631,6 +631,24 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
 int hex_export(FILE *f, const struct hex_mesh *m, int format, const struct hex_io_opts *opts,
                struct hex_err *err);
 
+/* ------------------------------------------------------------------ orientation by consistency */
+
+/* Decides mis-numbering from the shared faces, propagated over each face-connected component
+ * (libhex/orient.c): a component numbered left-handed throughout is mirrored, hexes whose
+ * numbering disagrees with their neighbours are renumbered (top and bottom quads swapped), a
+ * folded hex numbered like its neighbours stays and counts as inverted.  apply = 0 only
+ * counts what would be done.  Nodes must not repeat within a hex. */
+struct hex_orient_stats {
+	size_t components;          /* face-connected components */
+	size_t mirrored_components; /* components numbered left-handed throughout ... */
+	size_t mirrored;            /* ... and their hexes */
+	size_t renumbered;          /* hexes disagreeing with their neighbours */
+	size_t inverted;            /* hexes whose 8 corner Jacobians are not all positive afterwards */
+	size_t folded;              /* of which all 8 are negative (numbered like their neighbours) */
+	size_t conflicts;           /* shared faces no numbering satisfies (non-orientable) */
+};
+int hex_mesh_orient(struct hex_mesh *m, int apply, struct hex_orient_stats *st, struct hex_err *err);
+
 /* Merge nodes whose coordinates differ by at most tol in every axis (deterministic: the lowest
  * id survives, the others map to it, transitively), with a grid hash over sorted cells.
  * *merged gets the number of nodes removed.  Refuses (HEX_EREFUSED) a merge that would give a

@@ -46,9 +46,9 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 @test "left-handed hexes are reordered and reported with the MANIFEST's counts" {
 	need_data
 	run --separate-stderr -0 hexconvert "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/d.hexmesh"
-	[ "$stderr" = "hexconvert: $DATA/real/dealii_grid_in_msh_01.3da.v41.msh: 200 left-handed hexes reordered to positive orientation" ]
+	[ "$stderr" = "hexconvert: $DATA/real/dealii_grid_in_msh_01.3da.v41.msh: 200 left-handed hexes reordered to positive orientation (200 in 1 component numbered left-handed throughout, mirrored; 0 disagreeing with their neighbours)" ]
 	run --separate-stderr -0 hexconvert "$DATA/real/gmds_hexa.vtk" -o "$TMP/g.hexmesh"
-	[[ "$stderr" == *": 3003 left-handed hexes reordered to positive orientation"* ]]
+	[[ "$stderr" == *": 3003 left-handed hexes reordered to positive orientation ("* ]]
 	# Afterwards no hex is inverted: re-importing reports nothing.
 	for f in d g; do
 		run --separate-stderr -0 sh -c "hexconvert -q -t vtk '$TMP/$f.hexmesh' | hexconvert -f vtk -o '$TMP/$f.again.hexmesh'"
@@ -73,7 +73,7 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 @test "--keep-orientation leaves left-handed hexes and says so" {
 	need_data
 	run --separate-stderr -0 hexconvert --keep-orientation "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/k.hexmesh"
-	[[ "$stderr" == *"200 left-handed hexes kept as they are" ]]
+	[[ "$stderr" == *"200 left-handed hexes kept as they are ("* ]]
 	run --separate-stderr -0 hexconvert "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/f.hexmesh"
 	# Same corners, top and bottom swapped.
 	a=$(hexes "$TMP/k.hexmesh" | sed -n 2p) b=$(hexes "$TMP/f.hexmesh" | sed -n 2p)
@@ -347,4 +347,47 @@ P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
 	run --separate-stderr hexconvert "$TMP/c.vtk"
 	assert_clean_failure hexconvert
 	[[ "$stderr" == *": truncated: header claims 1999999999 cell list integers, the input holds at most 0" ]] || { echo "$stderr"; return 1; }
+}
+
+# stack Z3: a column of 3 unit hexes, levels z = 0 1 2 Z3, hex k on levels k and k+1; SWAP
+# (a hex index) gets its top and bottom quads swapped.
+stack() {
+	printf '# vtk DataFile Version 3.0\nstack\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n'
+	for z in 0 1 2 "$1"; do printf '0 0 %s\n1 0 %s\n1 1 %s\n0 1 %s\n' $z $z $z $z; done
+	printf 'CELLS 3 27\n'
+	for k in 0 1 2; do
+		b=$((4 * k)) t=$((4 * k + 4))
+		if [ "$k" = "${2:--1}" ]; then b=$t t=$((4 * k)); fi
+		printf '8 %d %d %d %d %d %d %d %d\n' $b $((b + 1)) $((b + 2)) $((b + 3)) $t $((t + 1)) $((t + 2)) $((t + 3))
+	done
+	printf 'CELL_TYPES 3\n12\n12\n12\n'
+}
+
+@test "orientation by consistency: a folded hex numbered like its neighbours stays inverted" {
+	# The top hex folds back into the middle one (its top quad below its bottom): all 8 corner
+	# Jacobians negative, but it runs the shared quad opposite to its neighbour.
+	stack 1.5 > "$TMP/fold.vtk"
+	run --separate-stderr -0 hexconvert "$TMP/fold.vtk" -o "$TMP/fold.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/fold.vtk: warning: 1 hexes are inverted (1 folded: all corner Jacobians negative, numbered like their neighbours; 0 of mixed sign)" ]
+	[ "$(hexes "$TMP/fold.hexmesh" | sed -n 4p)" = "9 10 11 12 13 14 15 16" ]
+	command -v hexquality > /dev/null || skip "hexquality is not built"
+	run -0 hexquality --json "$TMP/fold.hexmesh"
+	[[ "$output" == *'"inverted": 1,'* ]]
+}
+
+@test "orientation by consistency: a hex disagreeing with its neighbours is renumbered, a left-handed column mirrored" {
+	stack 3 1 > "$TMP/one.vtk"
+	run --separate-stderr -0 hexconvert "$TMP/one.vtk" -o "$TMP/one.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/one.vtk: 1 left-handed hexes reordered to positive orientation (0 in 0 components numbered left-handed throughout, mirrored; 1 disagreeing with their neighbours)" ]
+	[ "$(hexes "$TMP/one.hexmesh" | sed -n 3p)" = "5 6 7 8 9 10 11 12" ]
+	# The whole column numbered upside down, and folded at the top: 2 left-handed, 1 folded
+	# right-handed; consistency mirrors all three, the folded one then counts as inverted.
+	printf '# vtk DataFile Version 3.0\nm\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n' > "$TMP/m.vtk"
+	for z in 0 1 2 1.5; do printf '0 0 %s\n1 0 %s\n1 1 %s\n0 1 %s\n' $z $z $z $z >> "$TMP/m.vtk"; done
+	printf 'CELLS 3 27\n8 4 5 6 7 0 1 2 3\n8 8 9 10 11 4 5 6 7\n8 12 13 14 15 8 9 10 11\nCELL_TYPES 3\n12\n12\n12\n' >> "$TMP/m.vtk"
+	run --separate-stderr -0 hexconvert "$TMP/m.vtk" -o "$TMP/m.hexmesh"
+	[ "$(printf '%s\n' "$stderr" | sed -n 1p)" = "hexconvert: $TMP/m.vtk: 3 left-handed hexes reordered to positive orientation (3 in 1 component numbered left-handed throughout, mirrored; 0 disagreeing with their neighbours)" ]
+	[ "$(printf '%s\n' "$stderr" | sed -n 2p)" = "hexconvert: $TMP/m.vtk: warning: 1 hexes are inverted (1 folded: all corner Jacobians negative, numbered like their neighbours; 0 of mixed sign)" ]
+	run --separate-stderr -0 hexconvert --keep-orientation "$TMP/m.vtk" -o "$TMP/k.hexmesh"
+	[[ "$stderr" == *": 3 left-handed hexes kept as they are ("* ]]
 }
