@@ -8,12 +8,12 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexconvert [-a | -b] [-f FORMAT] [-t FORMAT] [--merge-nodes TOL] [--keep-orientation]\n"
-	           "                  [--drop-nonhex] [--strict] [-q] [-o FILE] [FILE]\n");
+	           "                  [--drop-nonhex] [--drop-degenerate] [--strict] [-q] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"from", 'f', 1, 'f'}, {"to", 't', 1, 't'},
-	{"merge-nodes", 0, 1, 'm'}, {"keep-orientation", 0, 0, 'k'}, {"drop-nonhex", 0, 0, 'd'},
+	{"merge-nodes", 0, 1, 'm'}, {"keep-orientation", 0, 0, 'k'}, {"drop-nonhex", 0, 0, 'd'}, {"drop-degenerate", 0, 0, 'D'},
 	{"strict", 0, 0, 's'}, {"quiet", 'q', 0, 'q'}, {"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'},
 	{"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
@@ -45,10 +45,11 @@ int main(int argc, char **argv)
 		double merge_tol;     /* --merge-nodes TOL, default off (-1) */
 		int keep_orientation; /* --keep-orientation, default: reorder left-handed hexes */
 		int drop_nonhex;      /* --drop-nonhex, default: refuse mixed meshes */
+		int drop_degenerate;  /* --drop-degenerate, default: refuse hexes with a repeated node */
 		int strict;           /* --strict: refuse what the target cannot hold, default warn */
 		int quiet;            /* -q: no reports or warnings on stderr */
 		const char *out;      /* -o FILE, default stdout */
-	} o = {-1, HEX_FORMAT_AUTO, -1, -1, 0, 0, 0, 0, NULL};
+	} o = {-1, HEX_FORMAT_AUTO, -1, -1, 0, 0, 0, 0, 0, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
 	const char *in = NULL;
 	/* Options may follow the operand (hexconvert in.vtk -o out.hexmesh); "--" ends them. */
@@ -90,6 +91,7 @@ int main(int argc, char **argv)
 			break;
 		case 'k': o.keep_orientation = 1; break;
 		case 'd': o.drop_nonhex = 1; break;
+		case 'D': o.drop_degenerate = 1; break;
 		case 's': o.strict = 1; break;
 		case 'q': o.quiet = 1; break;
 		case 'o': o.out = st.arg; break;
@@ -106,6 +108,7 @@ int main(int argc, char **argv)
 	hex_io_defaults(&io);
 	io.keep_orientation = o.keep_orientation;
 	io.drop_nonhex = o.drop_nonhex;
+	io.drop_degenerate = o.drop_degenerate;
 	io.strict = o.strict;
 	io.merge_tol = o.merge_tol;
 	io.warn = on_warn;

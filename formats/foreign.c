@@ -1195,6 +1195,40 @@ static void orient_chunk(void *ctx, size_t begin, size_t end, size_t chunk)
 	}
 }
 
+/* Drop the hexes with a repeated node (sign 2) and list them, 1-based in the order of the
+ * input's hex cells, on one line; sign is compacted with the hexes. */
+static int drop_degenerate(struct hex_mesh *m, int8_t *sign, const char *name, const struct hex_io_opts *o,
+                           struct hex_err *err)
+{
+	size_t bad = 0, nh = m->nhexes;
+	for (size_t h = 0; h < nh; h++)
+		bad += sign[h] == 2;
+	if (!bad)
+		return HEX_OK;
+	int32_t *map = malloc(nh * sizeof *map);
+	size_t cap = 128 + 12 * bad;
+	char *msg = malloc(cap);
+	if (!map || !msg) {
+		free(map), free(msg);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	size_t kept = 0, len = (size_t)snprintf(msg, cap, "%s: dropped %zu degenerate hexes (a repeated node):", name, bad);
+	for (size_t h = 0; h < nh; h++) {
+		if (sign[h] == 2) {
+			map[h] = -1;
+			len += (size_t)snprintf(msg + len, cap - len, " %zu", h + 1);
+		} else
+			sign[kept] = sign[h], map[h] = (int32_t)kept++;
+	}
+	int rc = kept ? hex_mesh_renumber(m, NULL, m->nnodes, map, kept, err)
+	              : hex_err_set(err, HEX_EDATA, "%s: every hex has a repeated node", name);
+	free(map);
+	if (!rc && o->warn)
+		o->warn(o->warn_ctx, msg);
+	free(msg);
+	return rc;
+}
+
 static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char *name,
                          const struct hex_io_opts *o, struct hex_err *err)
 {
@@ -1223,6 +1257,10 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 		if (hex_parallel_for(m->nhexes, orient_chunk, &c)) {
 			free(c.sign);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
+		}
+		if (o->drop_degenerate && drop_degenerate(m, c.sign, name, o, err)) {
+			free(c.sign);
+			return err->status;
 		}
 		for (size_t h = 0; h < m->nhexes; h++)
 			if (c.sign[h] == 2) {

@@ -609,6 +609,7 @@ struct hex_io_opts {
 	/* Warnings and reports (one line each, "where: what"); NULL ignores them. */
 	void (*warn)(void *ctx, const char *msg);
 	void *warn_ctx;
+	int drop_degenerate;  /* import: drop hexes with a repeated node, listed by id (default: refuse) */
 };
 void hex_io_defaults(struct hex_io_opts *o);
 

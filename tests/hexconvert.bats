@@ -391,3 +391,14 @@ stack() {
 	run --separate-stderr -0 hexconvert --keep-orientation "$TMP/m.vtk" -o "$TMP/k.hexmesh"
 	[[ "$stderr" == *": 3 left-handed hexes kept as they are ("* ]]
 }
+
+@test "--drop-degenerate drops hexes with a repeated node, counted and listed on one line; sections follow" {
+	printf '# vtk DataFile Version 3.0\ns\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1 0 0 2 1 0 2 1 1 2 0 1 2 0 0 3 1 0 3 1 1 3 0 1 3\nCELLS 4 36\n8 0 1 2 3 4 5 6 7\n8 4 5 6 7 8 9 10 10\n8 8 9 10 11 12 13 14 15\n8 8 8 10 11 12 13 14 15\nCELL_TYPES 4\n12 12 12 12\nCELL_DATA 4\nSCALARS id int 1\nLOOKUP_TABLE default\n10 20 30 40\n' > "$TMP/deg.vtk"
+	run --separate-stderr hexconvert "$TMP/deg.vtk"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/deg.vtk: hex 2: node 11 appears twice" ]
+	run --separate-stderr -0 hexconvert --drop-degenerate "$TMP/deg.vtk" -o "$TMP/d.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/deg.vtk: dropped 2 degenerate hexes (a repeated node): 2 4" ]
+	[ "$(counts "$TMP/d.hexmesh")" = "16 2" ]
+	[ "$(sed -n '/^@field id hex 2 f64x1$/,/^@/p' "$TMP/d.hexmesh" | sed -n '2,3p' | tr '\n' ' ')" = "10 30 " ]
+}
