@@ -179,6 +179,8 @@ static int read_nodes(struct reader *r, int v41)
 			return -1;
 	} else if (get_count(l, &n, "node count"))
 		return -1;
+	if (hexfmt_claim(l, n, 8, "nodes")) /* a tag and 3 coordinates */
+		return -1;
 	long long *tags = malloc((n + 1) * sizeof *tags);
 	if (!tags || hex_mesh_reserve(m, n, 0)) {
 		free(tags);

@@ -87,7 +87,8 @@ struct hex_mesh *hexfmt_read_medit(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_fail(l, "a second Vertices section");
 				goto fail;
 			}
-			if (count(l, &n, w) || hex_mesh_reserve(m, n, 0) || !(vref = calloc(n + 1, sizeof *vref))) {
+			if (count(l, &n, w) || hexfmt_claim(l, n, 2 * (size_t)(dim + 1), "nodes") || hex_mesh_reserve(m, n, 0) ||
+			    !(vref = calloc(n + 1, sizeof *vref))) {
 				if (!l->err->status)
 					hexfmt_nomem(l);
 				goto fail;
@@ -118,7 +119,7 @@ struct hex_mesh *hexfmt_read_medit(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_fail(l, "%s before Vertices", w);
 				goto fail;
 			}
-			if (count(l, &n, w))
+			if (count(l, &n, w) || hexfmt_claim(l, n, 4, "elements"))
 				goto fail;
 			int hex = w[0] == 'H', k = hex ? 8 : w[0] == 'Q' ? 4 : w[0] == 'E' ? 2 : w[0] == 'C' ? 1
 			                               : w[0] == 'T' && w[1] == 'r' ? 3 : w[0] == 'T' ? 4 : w[1] == 'y' ? 5 : 6;

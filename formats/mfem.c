@@ -68,7 +68,7 @@ struct hex_mesh *hexfmt_read_mfem(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		} else if (strcmp(w, "elements") == 0 || strcmp(w, "boundary") == 0) {
 			int bnd = w[0] == 'b';
 			size_t n;
-			if (mfem_count(l, &n, "element count"))
+			if (mfem_count(l, &n, "element count") || hexfmt_claim(l, n, 6, bnd ? "boundary elements" : "elements"))
 				goto fail;
 			if (!bnd) {
 				if (!(elem = malloc((n + 1) * 10 * sizeof *elem))) {
@@ -128,6 +128,8 @@ struct hex_mesh *hexfmt_read_mfem(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_fail(l, "space dimension %zu (want 3)", sdim);
 				goto fail;
 			}
+			if (hexfmt_claim(l, n, 6, "nodes"))
+				goto fail;
 			if (hex_mesh_reserve(m, n, 0)) {
 				hexfmt_nomem(l);
 				goto fail;

@@ -128,7 +128,7 @@ struct hex_mesh *hexfmt_read_ovm(struct hexfmt_lex *l, struct hexfmt_extra *x)
 			hexfmt_fail(l, "not an OVM ASCII file (binary OVM is not supported)");
 		goto fail;
 	}
-	if (ovm_count(l, "Vertices", &nv) || hex_mesh_reserve(m, nv, 0)) {
+	if (ovm_count(l, "Vertices", &nv) || hexfmt_claim(l, nv, 6, "nodes") || hex_mesh_reserve(m, nv, 0)) {
 		if (!l->err->status)
 			hexfmt_nomem(l);
 		goto fail;
@@ -136,7 +136,7 @@ struct hex_mesh *hexfmt_read_ovm(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	if (hexfmt_vertices(l, m, nv))
 		goto fail;
 	m->nnodes = nv;
-	if (ovm_count(l, "Edges", &ne) || !(edges = malloc((2 * ne + 1) * sizeof *edges))) {
+	if (ovm_count(l, "Edges", &ne) || hexfmt_claim(l, ne, 4, "edges") || !(edges = malloc((2 * ne + 1) * sizeof *edges))) {
 		if (!l->err->status)
 			hexfmt_nomem(l);
 		goto fail;
@@ -144,7 +144,7 @@ struct hex_mesh *hexfmt_read_ovm(struct hexfmt_lex *l, struct hexfmt_extra *x)
 	for (size_t i = 0; i < 2 * ne; i++)
 		if (ovm_id(l, nv, &edges[i], "vertex id"))
 			goto fail;
-	if (ovm_count(l, "Faces", &nf) || !(foff = malloc((nf + 1) * sizeof *foff))) {
+	if (ovm_count(l, "Faces", &nf) || hexfmt_claim(l, nf, 8, "faces") || !(foff = malloc((nf + 1) * sizeof *foff))) {
 		if (!l->err->status)
 			hexfmt_nomem(l);
 		goto fail;
@@ -172,7 +172,7 @@ struct hex_mesh *hexfmt_read_ovm(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				goto fail;
 		foff[i + 1] = (int32_t)len;
 	}
-	if (ovm_count(l, "Polyhedra", &np) || hex_mesh_reserve(m, nv, np)) {
+	if (ovm_count(l, "Polyhedra", &np) || hexfmt_claim(l, np, 14, "polyhedra") || hex_mesh_reserve(m, nv, np)) {
 		if (!l->err->status)
 			hexfmt_nomem(l);
 		goto fail;

@@ -32,6 +32,9 @@ struct hex_mesh *hexfmt_read_ucd(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		goto fail;
 	}
 	size_t nn = (size_t)hdr[0], nc = (size_t)hdr[1];
+	/* A node is an id and 3 coordinates, a cell at least "id mat pt id". */
+	if (hexfmt_claim(l, nn, 8, "nodes") || hexfmt_claim(l, nc, 8, "cells") || hexfmt_claim(l, nn + nc, 8, "nodes and cells"))
+		goto fail;
 	if (hex_mesh_reserve(m, nn, nc) || !(tags = malloc((nn + 1) * sizeof *tags)) || !(mat = malloc((nc + 1) * sizeof *mat))) {
 		hexfmt_nomem(l);
 		goto fail;

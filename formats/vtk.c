@@ -1139,7 +1139,7 @@ static int vtu_type(const char *s)
 	             {"Int16", T_I16},   {"UInt16", T_U16},  {"Int32", T_I32}, {"UInt32", T_U32},
 	             {"Int64", T_I64},   {"UInt64", T_U64}};
 	for (size_t i = 0; i < sizeof types / sizeof *types; i++)
-		if (eq(s, types[i].name))
+		if (strcmp(s, types[i].name) == 0)
 			return types[i].t;
 	return -1;
 }
@@ -1158,6 +1158,9 @@ static int vtu_values(struct hexfmt_lex *l, const char *format, int t, int heade
 		for (size_t i = 0; i < n; i++)
 			if (hexfmt_f64(l, &d[i], name))
 				return -1;
+		if (t == T_F32) /* as VTK reads them: float32 values */
+			for (size_t i = 0; i < n; i++)
+				d[i] = (float)d[i];
 		return 0;
 	}
 	if (strcmp(format, "binary") != 0)
@@ -1316,6 +1319,10 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_warn(l, "DataArray '%s' outside point and cell data ignored", name);
 				continue;
 			}
+			if (ctx >= 3 && *dst) { /* a repeated Points or Cells array */
+				hexfmt_fail(l, "DataArray %s appears twice", name);
+				goto fail;
+			}
 			if (dst == &dconn && n == 0) {
 				/* Connectivity length: read into a growing array until the closing tag (ascii)
 				 * or the block length (binary). */
@@ -1349,7 +1356,7 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				long saveline = l->line;
 				hexfmt_skip(l);
 				hexfmt_avail(l, 16);
-				unsigned char hb[12];
+				unsigned char hb[12] = {0}; /* a short header reads as zeros */
 				int v[16], nv = 0;
 				for (size_t i = 0; i < 16 && nv < 16; i++) {
 					int b = b64val(l->buf[l->pos + i]);
@@ -1369,6 +1376,11 @@ struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				n = (size_t)(bytes / type_size(t));
 				nconn = n;
 			}
+			/* Counts checked against the input: a value takes at least 2 characters in
+			 * ascii, its size in base64. */
+			if (hexfmt_claim(l, ctx == 3 ? np : n, (strcmp(fmt, "ascii") ? type_size(t) : 2) * (ctx == 3 ? 3 : 1),
+			                 ctx == 3 ? "points" : "values"))
+				goto fail;
 			if (!(*dst = malloc((n + 1) * sizeof **dst))) {
 				hexfmt_nomem(l);
 				goto fail;

@@ -402,3 +402,36 @@ stack() {
 	[ "$(counts "$TMP/d.hexmesh")" = "16 2" ]
 	[ "$(sed -n '/^@field id hex 2 f64x1$/,/^@/p' "$TMP/d.hexmesh" | sed -n '2,3p' | tr '\n' ' ')" = "10 30 " ]
 }
+
+@test "MEDIT, Gmsh, MFEM, OVM, UCD and VTU header counts are checked against the input" {
+	claim() { # FILE TEXT WANT: the one line names the claim and what the input can hold
+		printf '%b' "$2" > "$TMP/$1"
+		run --separate-stderr hexconvert "$TMP/$1"
+		assert_clean_failure hexconvert || { echo "case $1"; return 1; }
+		[[ "$stderr" == *": truncated: header claims "$3 ]] || { echo "case $1: $stderr"; return 1; }
+	}
+	claim a.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n2000000000\n0 0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim b.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n1\n0 0 0 0\nHexahedra\n1999999999\n1 1 1 1 1 1 1 1 0\n' "1999999999 elements, the input holds at most 5"
+	claim a.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2000000000\n1 0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim b.msh '$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 2000000000 1 2000000000\n3 1 0 1\n1\n0 0 0\n' "2000000000 nodes, the input holds at most 2"
+	claim a.mfem 'MFEM mesh v1.0\ndimension\n3\nelements\n2000000000\n1 5 0 1 2 3 4 5 6 7\n' "2000000000 elements, the input holds at most 3"
+	claim a.ovm 'OVM ASCII\nVertices\n2000000000\n0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim b.ovm 'OVM ASCII\nVertices\n1\n0 0 0\nEdges\n2000000000\n0 0\n' "2000000000 edges, the input holds at most 1"
+	claim a.ucd '2000000000 1 0 0 0\n1 0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim a.vtu '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="2000000000" NumberOfCells="0"><Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0</DataArray></Points></Piece></UnstructuredGrid></VTKFile>\n' "2000000000 points, the input holds at most 10"
+	# A 16 TB binary block claimed in a few bytes (the connectivity length comes from its header).
+	claim b.vtu '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" header_type="UInt64"><UnstructuredGrid><Piece NumberOfPoints="0" NumberOfCells="1"><Cells><DataArray type="Int64" Name="connectivity" format="binary">AAAAAAAQAAA=</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' "2199023255552 values, the input holds at most "*
+}
+
+@test "VTU: a repeated Points or Cells DataArray is refused (it leaked before)" {
+	P='<DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1</DataArray>'
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points>%s%s</Points></Piece></UnstructuredGrid></VTKFile>\n' "$P" "$P" > "$TMP/r.vtu"
+	run --separate-stderr hexconvert "$TMP/r.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *": DataArray Points appears twice" ]]
+	O='<DataArray type="Int64" Name="offsets" format="ascii">8</DataArray>'
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points>%s</Points><Cells>%s%s</Cells></Piece></UnstructuredGrid></VTKFile>\n' "$P" "$O" "$O" > "$TMP/o.vtu"
+	run --separate-stderr hexconvert "$TMP/o.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *": DataArray offsets appears twice" ]]
+}
