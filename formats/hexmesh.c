@@ -238,6 +238,9 @@ static const char *check_known(const char *kw, int attach, int type, int ncomp)
 
 /* ---------------------------------------------------------------- reader */
 
+struct reader;
+static int bad_geometry(struct reader *rd, const struct hex_section *g);
+
 struct reader {
 	struct in in;
 	struct hex_err *err;
@@ -264,6 +267,22 @@ static int failf(struct hex_err *err, const char *fmt, ...)
 	return -1;
 }
 #define FAIL(...) failf(rd->err, __VA_ARGS__)
+
+/* Geometry records: a dimension 0..3 and an entity id >= 0 (0: no entity known, what the
+ * importers give reference 0); anything else would index writers' tables out of range. */
+static int bad_geometry(struct reader *rd, const struct hex_section *g)
+{
+	for (size_t r = 0; r < g->count; r++) {
+		int32_t d = g->i32[2 * r], e = g->i32[2 * r + 1];
+		if (d < 0 || d > 3 || e < 0) {
+			FAIL("%s: section @geometry %s, record %zu (node %zu): %s %ld (want %s)", rd->in.name, g->name, r + 1,
+			     r + 1, d < 0 || d > 3 ? "dimension" : "entity id", (long)(d < 0 || d > 3 ? d : e),
+			     d < 0 || d > 3 ? "0 vertex, 1 curve, 2 surface or 3 volume" : "an id >= 0");
+			return -1;
+		}
+	}
+	return 0;
+}
 
 static int nomem(struct reader *rd)
 {
@@ -800,6 +819,8 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		free(*slot);
 		*slot = data;
 		sec->count = count;
+		if (strcmp(h.kw, HEX_SEC_GEOMETRY) == 0 && bad_geometry(rd, sec))
+			goto fail;
 	}
 	/* Anything after @end other than blank lines and comments is an error: a second stream
 	 * concatenated by mistake would otherwise be silently ignored. */

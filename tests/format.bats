@@ -82,3 +82,11 @@ setup() { cd "$HEXKIT_ROOT"; }
 	[[ "$output" == *"@note - global 1 text"* ]]
 	[ -s a ] && [ -s b ]
 }
+
+@test "out-of-spec geometry is refused by hexquality --check too (the bad fixtures cover hexinfo)" {
+	for f in geometry-dimension geometry-entity geometry-dimension-binary; do
+		run --separate-stderr hexquality --check "tests/fixtures/bad/$f.hexmesh"
+		[ "$status" -ne 0 ] && [ -z "$output" ] || { echo "$f: status $status"; return 1; }
+		[ "$stderr" = "hexquality: tests/fixtures/bad/$f.hexmesh$(sed -n "s/^$f.hexmesh\t//p" tests/fixtures/bad/EXPECT)" ] || { echo "$f: $stderr"; return 1; }
+	done
+}
