@@ -507,6 +507,40 @@ static void put_ids(struct hexfmt_out *o, const int32_t *v, int n)
 	hexfmt_out_char(o, '\n');
 }
 
+static int cmp_i32(const void *a, const void *b)
+{
+	int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+	return (x > y) - (x < y);
+}
+
+/* The distinct values of v[0..n) (only the positive ones when positive) into out, ascending. */
+static size_t distinct(const int32_t *v, size_t n, int32_t *out, int positive)
+{
+	size_t k = 0;
+	for (size_t i = 0; i < n; i++)
+		if (!positive || v[i] > 0)
+			out[k++] = v[i];
+	qsort(out, k, sizeof *out, cmp_i32);
+	size_t u = 0;
+	for (size_t i = 0; i < k; i++)
+		if (!u || out[i] != out[u - 1])
+			out[u++] = out[i];
+	return u;
+}
+
+/* Volume entity of reference r: r + 1 (0 is "no physical group"), except that 2^31-1 takes the
+ * first tag no other reference uses (spare). */
+static long volume_entity(int32_t r, long spare) { return r < INT32_MAX ? (long)r + 1 : spare; }
+
+static long spare_volume_tag(const int32_t *vols, size_t n)
+{
+	for (int32_t t = 1;; t++) {
+		int32_t r = t - 1;
+		if (!bsearch(&r, vols, n, sizeof *vols, cmp_i32))
+			return t;
+	}
+}
+
 int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct hex_io_opts *opts, struct hex_err *err)
 {
 	struct hexfmt_loss loss = {opts, v41 ? "MSH 4.1" : "MSH 2.2", "", 0};
@@ -528,50 +562,46 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 		hexfmt_names_free(&names);
 		return rc ? rc : hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
-	/* Surface entity tags: the classification entity, 0 mapped past the largest. */
-	int32_t maxq = 0, maxr = 0;
-	for (size_t q = 0; q < nq; q++)
-		if (qref[q] > maxq)
-			maxq = qref[q];
-	for (size_t q = 0; q < nq; q++)
-		if (qref[q] <= 0)
-			qref[q] = maxq + 1;
-	for (size_t h = 0; h < m->nhexes; h++)
-		if (ref[h] > maxr)
-			maxr = ref[h];
-	hexfmt_out_printf(&o, "$MeshFormat\n%s 0 8\n$EndMeshFormat\n", v41 ? "4.1" : "2.2");
-	/* Which volume (ref + 1) and surface entities are used. */
-	uint8_t *vol = calloc((size_t)maxr + 2, 1), *surf = calloc((size_t)maxq + 3, 1);
-	if (!vol || !surf) {
-		free(vol), free(surf), free(ref), free(quads), free(qref);
+	/* Tags are kept sparse: sorted lists of the distinct references, never arrays indexed by
+	 * a tag (a physical id of 2e9 or an entity id of 2^31-1 costs nothing). */
+	int32_t *vols = malloc((m->nhexes + 1) * sizeof *vols), *surfs = malloc((nq + 1) * sizeof *surfs);
+	if (!vols || !surfs) {
+		free(vols), free(surfs), free(ref), free(quads), free(qref);
 		hexfmt_names_free(&names);
 		hexfmt_out_close(&o, err);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
-	for (size_t h = 0; h < m->nhexes; h++)
-		vol[ref[h]] = 1;
+	/* Surface entity tags: the classification entity; 0 (none known) gets a free tag, past
+	 * the largest when there is room, else the first unused. */
+	size_t nsurf = distinct(qref, nq, surfs, 1), nvol = distinct(ref, m->nhexes, vols, 0);
+	int32_t free_tag = nsurf ? surfs[nsurf - 1] : 0;
+	if (free_tag < INT32_MAX)
+		free_tag++;
+	else
+		for (size_t i = 0, t = 1; i <= nsurf; i++, t++)
+			if (i == nsurf || surfs[i] != (int32_t)t) {
+				free_tag = (int32_t)t;
+				break;
+			}
+	int unknown = 0;
 	for (size_t q = 0; q < nq; q++)
-		surf[qref[q]] = 1;
+		if (qref[q] <= 0)
+			qref[q] = free_tag, unknown = 1;
+	if (unknown)
+		nsurf = distinct(qref, nq, surfs, 1);
+	hexfmt_out_printf(&o, "$MeshFormat\n%s 0 8\n$EndMeshFormat\n", v41 ? "4.1" : "2.2");
 	/* With physical volumes, every block needs a physical group (meshio insists): surfaces get
 	 * "boundary<N>", which reads back as a node set. */
 	int tag_surfaces = names.n > 0;
-	size_t nsurf_names = 0;
-	for (int32_t i = 0; tag_surfaces && i <= maxq + 1; i++)
-		nsurf_names += surf[i];
 	if (names.n) {
-		hexfmt_out_printf(&o, "$PhysicalNames\n%zu\n", names.n + nsurf_names);
-		for (int32_t i = 0; tag_surfaces && i <= maxq + 1; i++)
-			if (surf[i])
-				hexfmt_out_printf(&o, "2 %ld \"boundary%ld\"\n", (long)i, (long)i);
+		hexfmt_out_printf(&o, "$PhysicalNames\n%zu\n", names.n + (tag_surfaces ? nsurf : 0));
+		for (size_t i = 0; tag_surfaces && i < nsurf; i++)
+			hexfmt_out_printf(&o, "2 %ld \"boundary%ld\"\n", (long)surfs[i], (long)surfs[i]);
 		for (size_t i = 0; i < names.n; i++)
 			hexfmt_out_printf(&o, "3 %ld \"%s\"\n", (long)names.ref[i], names.name[i]);
 		hexfmt_out_str(&o, "$EndPhysicalNames\n");
 	}
-	size_t nvol = 0, nsurf = 0, nblocks = 0;
-	for (int32_t i = 0; i <= maxr; i++)
-		nvol += vol[i];
-	for (int32_t i = 0; i <= maxq + 1; i++)
-		nsurf += surf[i];
+	size_t nblocks = 0;
 	double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
 	for (size_t i = 0; i < m->nnodes; i++)
 		for (int c = 0; c < 3; c++) {
@@ -585,27 +615,25 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 		nblocks += h == 0 || ref[h] != ref[h - 1];
 	for (size_t q = 0; q < nq; q++)
 		nblocks += q == 0 || qref[q] != qref[q - 1];
-	int32_t first_vol = m->nhexes ? ref[0] + 1 : 1;
+	long spare = spare_volume_tag(vols, nvol);
+	long first_vol = m->nhexes ? volume_entity(ref[0], spare) : 1;
 	if (v41) {
 		hexfmt_out_printf(&o, "$Entities\n0 0 %zu %zu\n", nsurf, nvol);
 		for (int pass = 0; pass < 2; pass++)
-			for (int32_t i = 0; i <= (pass ? maxr : maxq + 1); i++) {
-				if (!(pass ? vol[i] : surf[i]))
-					continue;
-				hexfmt_out_i64(&o, pass ? i + 1 : i);
+			for (size_t i = 0; i < (pass ? nvol : nsurf); i++) {
+				int32_t r = pass ? vols[i] : surfs[i];
+				hexfmt_out_i64(&o, pass ? volume_entity(r, spare) : r);
 				for (int c = 0; c < 6; c++) {
 					hexfmt_out_char(&o, ' ');
 					hexfmt_out_f64(&o, c < 3 ? lo[c] : hi[c - 3]);
 				}
-				if (pass && i > 0)
-					hexfmt_out_printf(&o, " 1 %ld 0\n", (long)i);
-				else if (!pass && tag_surfaces)
-					hexfmt_out_printf(&o, " 1 %ld 0\n", (long)i);
+				if ((pass && r > 0) || (!pass && tag_surfaces))
+					hexfmt_out_printf(&o, " 1 %ld 0\n", (long)r);
 				else
 					hexfmt_out_str(&o, " 0 0\n");
 			}
 		hexfmt_out_str(&o, "$EndEntities\n");
-		hexfmt_out_printf(&o, "$Nodes\n1 %zu 1 %zu\n3 %ld 0 %zu\n", m->nnodes, m->nnodes, (long)first_vol, m->nnodes);
+		hexfmt_out_printf(&o, "$Nodes\n1 %zu 1 %zu\n3 %ld 0 %zu\n", m->nnodes, m->nnodes, first_vol, m->nnodes);
 		for (size_t i = 0; i < m->nnodes; i++) {
 			hexfmt_out_i64(&o, (long long)i + 1);
 			hexfmt_out_char(&o, '\n');
@@ -629,17 +657,20 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 	else
 		hexfmt_out_printf(&o, "$Elements\n%zu\n", total);
 	size_t id = 1;
+	long ent = 0;
 	for (size_t h = 0; h < m->nhexes; h++, id++) {
+		if (h == 0 || ref[h] != ref[h - 1])
+			ent = volume_entity(ref[h], spare);
 		if (v41) {
 			if (h == 0 || ref[h] != ref[h - 1]) {
 				size_t run = 1;
 				while (h + run < m->nhexes && ref[h + run] == ref[h])
 					run++;
-				hexfmt_out_printf(&o, "3 %ld 5 %zu\n", (long)ref[h] + 1, run);
+				hexfmt_out_printf(&o, "3 %ld 5 %zu\n", ent, run);
 			}
 			hexfmt_out_i64(&o, (long long)id);
 		} else
-			hexfmt_out_printf(&o, "%zu 5 2 %ld %ld", id, (long)ref[h], (long)ref[h] + 1);
+			hexfmt_out_printf(&o, "%zu 5 2 %ld %ld", id, (long)ref[h], ent);
 		put_ids(&o, m->hex + 8 * h, 8);
 	}
 	for (size_t q = 0; q < nq; q++, id++) {
@@ -656,7 +687,7 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 		put_ids(&o, quads + 4 * q, 4);
 	}
 	hexfmt_out_str(&o, "$EndElements\n");
-	free(vol), free(surf), free(ref), free(quads), free(qref);
+	free(vols), free(surfs), free(ref), free(quads), free(qref);
 	hexfmt_names_free(&names);
 	return hexfmt_out_close(&o, err);
 }

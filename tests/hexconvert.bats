@@ -435,3 +435,18 @@ stack() {
 	assert_clean_failure hexconvert
 	[[ "$stderr" == *": DataArray offsets appears twice" ]]
 }
+
+@test "the Gmsh writer keeps tags sparse: physical id 2e9 on 4 hexes is instant, entity id 2^31-1 round-trips" {
+	hexgen box 4 1 1 | awk '/^@end/{print "@set physical2000000000 hexid 4 i32x1\n1\n2\n3\n4"} {print}' > "$TMP/p.hexmesh"
+	for t in msh22 msh41; do
+		run -0 timeout 5 hexconvert -q -t "$t" "$TMP/p.hexmesh" -o "$TMP/p.$t.msh"
+		run -0 hexconvert -q -a "$TMP/p.$t.msh"
+		[[ "$output" == *$'\n'"@set physical2000000000 hexid 4 i32x1"$'\n'* ]] || { echo "$t: $output"; return 1; }
+	done
+	hexgen box 2 2 2 | awk '/^@geometry/{g=1;print;next} /^@/{g=0} g&&$1==2{print "2 2147483647";next} {print}' > "$TMP/e.hexmesh"
+	for t in msh22 msh41; do
+		run -0 timeout 5 hexconvert -q -t "$t" "$TMP/e.hexmesh" -o "$TMP/e.$t.msh"
+		run -0 hexconvert -q -a "$TMP/e.$t.msh"
+		[[ "$output" == *$'\n'"2 2147483647"$'\n'* ]] || { echo "$t: entity lost"; return 1; }
+	done
+}
