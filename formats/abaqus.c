@@ -278,19 +278,38 @@ static int instantiate(struct ab *a, int p, int s, const double tr[3], const dou
 	return 0;
 }
 
+/* Nodes per element of an Abaqus/CalculiX type name, from its family and the digits after it
+ * (C3D20R 20, S4R 4, CPE8 8, T3D2 2, B31 2, B32 3 ...); -1 when unknown (then a record ends
+ * on a line without a trailing comma).  hex: 1 for the 8-node bricks (C3D8, C3D8R, C3D8I,
+ * C3D8H ...), 2 for the 20- and 27-node ones (C3D20, C3D20R, C3D27: the corners make the hex). */
 static int elem_nodes(const char *type, int *hex)
 {
+	static const char *const family[] = {"DC3D", "C3D", "SFM3D", "M3D", "R3D", "CPEG", "CPS", "CPE", "CAX",
+	                                     "CGAX", "DC2D", "SC", "S", "T3D", "T2D", "COH3D", "SPRINGA", "DASHPOTA"};
 	char t[32];
 	size_t n = 0;
 	for (; type[n] && n + 1 < sizeof t; n++)
 		t[n] = (char)toupper((unsigned char)type[n]);
 	t[n] = 0;
 	*hex = 0;
-	if (strncmp(t, "C3D8", 4) == 0 && !isdigit((unsigned char)t[4])) {
+	if (strncmp(t, "C3D8", 4) == 0 && !isdigit((unsigned char)t[4]))
 		*hex = 1;
-		return 8;
+	if ((strncmp(t, "C3D20", 5) == 0 || strncmp(t, "C3D27", 5) == 0) && !isdigit((unsigned char)t[5]))
+		*hex = 2;
+	if (t[0] == 'B' && (t[1] == '2' || t[1] == '3') && t[2] >= '1' && t[2] <= '3')
+		return t[2] == '2' ? 3 : 2; /* beams: B31 2 nodes, B32 3, B33 2 */
+	if (strcmp(t, "SPRINGA") == 0 || strcmp(t, "DASHPOTA") == 0)
+		return 2;
+	if (strcmp(t, "MASS") == 0 || strcmp(t, "ROTARYI") == 0)
+		return 1;
+	for (size_t i = 0; i < sizeof family / sizeof *family; i++) {
+		size_t k = strlen(family[i]);
+		if (strncmp(t, family[i], k) == 0 && isdigit((unsigned char)t[k])) {
+			int v = atoi(t + k);
+			return v >= 1 && v <= 27 ? v : -1;
+		}
 	}
-	return -1; /* by continuation lines */
+	return -1;
 }
 
 static void ab_free(struct ab *a)
@@ -345,10 +364,11 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 	struct hex_mesh *m = NULL;
 	int32_t *node_index = NULL, *elem_index = NULL;
 	uint8_t *mask = NULL;
-	char *f[64];
+	char *f[64], kwline[4096];
 	int top = add_scope(&a, "", 0), cur = top, part = -1, inst = -1;
 	int mode = 0; /* 0 skip data, 1 nodes, 2 elements, 3 set, 4 instance transform */
 	int nper = 8, hextype = 0, generate = 0, transform_lines = 0, any_instance = 0;
+	size_t midside = 0; /* 20-node bricks read as their corner hexes */
 	char etype[64] = "";
 	struct aset *set = NULL, *eset = NULL;
 	double tr[3] = {0, 0, 0}, rot[7] = {0};
@@ -371,6 +391,32 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 		if (!*s || (s[0] == '*' && s[1] == '*'))
 			continue;
 		if (s[0] == '*') {
+			/* A keyword line ending with a comma continues on the next line. */
+			size_t klen = strlen(s);
+			if (klen >= sizeof kwline) {
+				l->line = line;
+				hexfmt_fail(l, "keyword line too long");
+				goto fail;
+			}
+			memcpy(kwline, s, klen + 1);
+			s = kwline;
+			for (;;) {
+				while (klen && (s[klen - 1] == ' ' || s[klen - 1] == '\t' || s[klen - 1] == '\r'))
+					s[--klen] = 0;
+				if (!klen || s[klen - 1] != ',')
+					break;
+				char *more = hexfmt_line(l, NULL);
+				if (!more)
+					break;
+				size_t mlen = strlen(more);
+				if (klen + mlen + 1 >= sizeof kwline) {
+					l->line = line;
+					hexfmt_fail(l, "keyword line too long");
+					goto fail;
+				}
+				memcpy(s + klen, more, mlen + 1);
+				klen += mlen;
+			}
 			if (mode == 2 && nrec) {
 				l->line = rec_line;
 				hexfmt_fail(l, "element record ends after %d values", nrec);
@@ -455,6 +501,12 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 				if (!(set = add_set(&a, nm, elem, sc)))
 					goto nomem;
 				mode = 3;
+			} else if (kweq(kw, "Include")) {
+				const char *in = param(f, n, "input");
+				l->line = line;
+				hexfmt_fail(l, "*Include%s%s is not supported: merge the included file into the deck", in ? ", input=" : "",
+				            in ? in : "");
+				goto fail;
 			} else if (!kweq(kw, "Heading") && !kweq(kw, "Preprint")) {
 				note_skipped(&a, kw);
 			}
@@ -501,6 +553,8 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 				}
 				nrec++;
 			}
+			/* A record of a known size ends at its last node, whatever the commas (CalculiX
+			 * ends lines with one); of an unknown size at a line without a trailing comma. */
 			int continued = trailing_comma && nper < 0;
 			if ((nper > 0 && nrec < nper + 1) || continued)
 				continue;
@@ -509,16 +563,23 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 				hexfmt_fail(l, "*Element type %s: %d node labels (want %d)", etype, nrec - 1, nper);
 				goto fail;
 			}
-			if (!hextype)
+			if (!hextype) {
+				/* Kept by label only, so sets that list it stay valid (it is dropped). */
 				hexfmt_nonhex(x, etype);
-			else {
+				struct elem *p = grow(a.elems, &a.capelems, a.nelems + 1, sizeof *p);
+				if (!p)
+					goto nomem;
+				a.elems = p;
+				a.elems[a.nelems++] = (struct elem){rec[0], rec_line, cur, 0, {0}};
+			} else {
 				struct elem *p = grow(a.elems, &a.capelems, a.nelems + 1, sizeof *p);
 				if (!p)
 					goto nomem;
 				a.elems = p;
 				struct elem *e = &a.elems[a.nelems++];
 				e->label = rec[0], e->scope = cur, e->hex = 1, e->line = rec_line;
-				memcpy(e->v, rec + 1, 8 * sizeof *rec);
+				memcpy(e->v, rec + 1, 8 * sizeof *rec); /* C3D20: the 8 corners come first */
+				midside += hextype == 2;
 				if (eset && set_label(eset, rec[0]))
 					goto nomem;
 			}
@@ -633,7 +694,7 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 	for (size_t i = 0; i < a.nnodes; i++)
 		nn += live[a.nodes[i].scope];
 	for (size_t i = 0; i < a.nelems; i++)
-		nh += live[a.elems[i].scope];
+		nh += live[a.elems[i].scope] && a.elems[i].hex;
 	if (hex_mesh_reserve(m, nn, nh))
 		goto nomem;
 	for (size_t i = 0; i < a.nnodes; i++) {
@@ -646,7 +707,7 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 	for (size_t i = 0; i < a.nelems; i++) {
 		elem_index[i] = -1;
 		const struct elem *e = &a.elems[i];
-		if (!live[e->scope])
+		if (!live[e->scope] || !e->hex)
 			continue;
 		int32_t v[8];
 		for (int k = 0; k < 8; k++) {
@@ -694,6 +755,9 @@ struct hex_mesh *hexfmt_read_abaqus(struct hexfmt_lex *l, struct hexfmt_extra *x
 	}
 	if (a.skipped[0])
 		hexfmt_warn(l, "skipped keywords without mesh data: %s", a.skipped);
+	if (midside)
+		hexfmt_warn(l, "%zu quadratic bricks (C3D20, C3D27) read as the hexes of their 8 corners (other nodes kept unconnected)",
+		            midside);
 	goto done;
 nomem:
 	hexfmt_nomem(l);

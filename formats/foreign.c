@@ -1332,6 +1332,33 @@ static struct hex_mesh *import_native(FILE *f, struct hexfmt_lex *l, const char 
 	return m;
 }
 
+/* Warnings are held until the import succeeds: a refused input gives its one error line only. */
+struct held {
+	char *text; /* messages, each NUL-terminated */
+	size_t len, cap;
+	int failed;
+};
+
+static void hold_warning(void *ctx, const char *msg)
+{
+	struct held *h = ctx;
+	size_t n = strlen(msg) + 1;
+	if (h->len + n > h->cap) {
+		size_t cap = 2 * (h->len + n) + 256;
+		char *t = realloc(h->text, cap);
+		if (!t) {
+			h->failed = 1;
+			return;
+		}
+		h->text = t, h->cap = cap;
+	}
+	memcpy(h->text + h->len, msg, n);
+	h->len += n;
+}
+
+static struct hex_mesh *import_now(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
+                                   struct hex_err *err);
+
 struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
                             struct hex_err *err)
 {
@@ -1340,6 +1367,26 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
 		hex_io_defaults(&defaults);
 		opts = &defaults;
 	}
+	if (!opts->warn)
+		return import_now(f, name, format, opts, err);
+	struct hex_io_opts held_opts = *opts;
+	struct held h = {NULL, 0, 0, 0};
+	held_opts.warn = hold_warning, held_opts.warn_ctx = &h;
+	struct hex_mesh *m = import_now(f, name, format, &held_opts, err);
+	if (m && h.failed) {
+		hex_mesh_free(m);
+		m = NULL;
+		hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	for (size_t i = 0; m && i < h.len; i += strlen(h.text + i) + 1)
+		opts->warn(opts->warn_ctx, h.text + i);
+	free(h.text);
+	return m;
+}
+
+static struct hex_mesh *import_now(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
+                                   struct hex_err *err)
+{
 	name = name ? name : "<stdin>";
 	struct hex_err local;
 	err = err ? err : &local;

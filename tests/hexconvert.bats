@@ -450,3 +450,30 @@ stack() {
 		[[ "$output" == *$'\n'"2 2147483647"$'\n'* ]] || { echo "$t: entity lost"; return 1; }
 	done
 }
+
+@test "Abaqus/CalculiX decks as written: trailing commas, continuation lines, C3D8R and C3D20R corners, mixed types per count" {
+	f="$FIXTURES/abaqus/calculix_mixed.inp"
+	run --separate-stderr hexconvert "$f"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $f: mixed mesh: 2 non-hex cells (2 C3D6); use --drop-nonhex to drop them" ]
+	run --separate-stderr -0 hexconvert --drop-nonhex -a "$f"
+	[ "$(printf '%s\n' "$stderr" | wc -l)" -eq 3 ]
+	[[ "$stderr" == *"1 quadratic bricks (C3D20, C3D27) read as the hexes of their 8 corners"* ]]
+	[[ "$stderr" == *"skipped keywords without mesh data: *MATERIAL, *ELASTIC"* ]]
+	[[ "$stderr" == *"dropped 2 non-hex cells (2 C3D6)"* ]]
+	printf '%s\n' "$output" > "$TMP/c.hexmesh"
+	[ "$(counts "$TMP/c.hexmesh")" = "28 2" ]
+	[ "$(hexes "$TMP/c.hexmesh" | sed -n 3p)" = "5 6 7 8 13 14 15 16" ]
+	# Sets: the bricks, the wedges (now empty), the quadratic brick, ALL (GENERATE over every
+	# element type: the 2 hexes remain), TOP (GENERATE on nodes).
+	for s in "BRICKS hexid 1" "WEDGES hexid 0" "QUAD hexid 1" "ALL hexid 2" "TOP nodeid 4"; do
+		grep -q "^@set $s i32x1\$" "$TMP/c.hexmesh" || { echo "no @set $s"; return 1; }
+	done
+}
+
+@test "Abaqus *Include is refused with one clear line" {
+	printf '*Heading\n*Include, input=mesh.inp\n*Node\n1, 0, 0, 0\n' > "$TMP/i.inp"
+	run --separate-stderr hexconvert "$TMP/i.inp"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/i.inp:2: *Include, input=mesh.inp is not supported: merge the included file into the deck" ]
+}
