@@ -58,6 +58,9 @@ struct reader {
 	size_t nmem, capmem;
 	struct hexfmt_idmap map;
 	int have_map;
+	int bin;    /* binary file: the payloads of $Entities, $Nodes and $Elements */
+	int big;    /* binary: big-endian */
+	int dsize;  /* binary 4.1: bytes of a size_t (4 or 8) */
 };
 
 static int add_member(struct reader *r, int32_t dim, int32_t phys, int32_t id)
@@ -73,18 +76,90 @@ static int add_member(struct reader *r, int32_t dim, int32_t phys, int32_t id)
 	return 0;
 }
 
-static int get_count(struct hexfmt_lex *l, size_t *n, const char *what)
+/* Numbers as the file stores them: ASCII words, or in binary files 4-byte ints, size_t of the
+ * declared data size (4.1; ints in 2.2) and 8-byte doubles, in the file's byte order. */
+enum { N_INT, N_SIZE };
+
+static int get_raw(struct reader *r, unsigned char *b, size_t n, const char *what)
+{
+	if (hexfmt_bytes(r->l, b, n) != n)
+		return hexfmt_fail(r->l, "truncated binary MSH: expected %s", what);
+	if (!r->big)
+		for (size_t i = 0; i < n / 2; i++) {
+			unsigned char t = b[i];
+			b[i] = b[n - 1 - i], b[n - 1 - i] = t;
+		}
+	return 0; /* b is big-endian now */
+}
+
+static int get_num(struct reader *r, long long *v, int kind, int v41, const char *what)
+{
+	if (!r->bin)
+		return hexfmt_i64(r->l, v, what);
+	size_t n = kind == N_SIZE && v41 ? (size_t)r->dsize : 4;
+	unsigned char b[8];
+	if (get_raw(r, b, n, what))
+		return -1;
+	uint64_t u = 0;
+	for (size_t i = 0; i < n; i++)
+		u = u << 8 | b[i];
+	if (n == 4)
+		*v = kind == N_SIZE ? (long long)(uint32_t)u : (long long)(int32_t)(uint32_t)u;
+	else if (u > (uint64_t)INT64_MAX)
+		return hexfmt_fail(r->l, "%s %llu out of range", what, (unsigned long long)u);
+	else
+		*v = (long long)u;
+	return 0;
+}
+
+static int get_f64(struct reader *r, double *v, const char *what)
+{
+	if (!r->bin)
+		return hexfmt_f64(r->l, v, what);
+	unsigned char b[8];
+	if (get_raw(r, b, 8, what))
+		return -1;
+	uint64_t u = 0;
+	for (int i = 0; i < 8; i++)
+		u = u << 8 | b[i];
+	memcpy(v, &u, sizeof *v);
+	return 0;
+}
+
+static int get_count(struct reader *r, size_t *n, int v41, const char *what)
 {
 	long long v;
-	if (hexfmt_i64(l, &v, what))
+	if (get_num(r, &v, N_SIZE, v41, what))
 		return -1;
 	if (v < 0 || v > 2000000000)
-		return hexfmt_fail(l, "bad %s %lld", what, v);
+		return hexfmt_fail(r->l, "bad %s %lld", what, v);
 	*n = (size_t)v;
 	return 0;
 }
 
-static int get_int(struct hexfmt_lex *l, long long *v, const char *what) { return hexfmt_i64(l, v, what); }
+static int get_int(struct reader *r, long long *v, const char *what) { return get_num(r, v, N_INT, 1, what); }
+static int get_size(struct reader *r, long long *v, int v41, const char *what) { return get_num(r, v, N_SIZE, v41, what); }
+
+/* n numbers in a row: the fast ASCII path, value by value in binary. */
+static int get_sizes(struct reader *r, long long *v, size_t n, int v41, const char *what)
+{
+	if (!r->bin)
+		return hexfmt_i64s(r->l, v, n, what);
+	for (size_t i = 0; i < n; i++)
+		if (get_size(r, &v[i], v41, what))
+			return -1;
+	return 0;
+}
+
+static int get_f64s(struct reader *r, double *v, size_t n, const char *what)
+{
+	if (!r->bin)
+		return hexfmt_f64s(r->l, v, n, what);
+	for (size_t i = 0; i < n; i++)
+		if (get_f64(r, &v[i], what))
+			return -1;
+	return 0;
+}
 
 static int expect_end(struct hexfmt_lex *l, const char *section)
 {
@@ -102,11 +177,15 @@ static int read_physical_names(struct reader *r)
 {
 	struct hexfmt_lex *l = r->l;
 	size_t n = 0;
-	if (get_count(l, &n, "physical name count"))
+	long long v;
+	if (hexfmt_i64(l, &v, "physical name count")) /* ASCII in binary files too */
 		return -1;
+	if (v < 0 || v > 2000000000)
+		return hexfmt_fail(l, "bad physical name count %lld", v);
+	n = (size_t)v;
 	for (size_t i = 0; i < n; i++) {
 		long long dim, tag;
-		if (get_int(l, &dim, "a dimension") || get_int(l, &tag, "a physical tag"))
+		if (hexfmt_i64(l, &dim, "a dimension") || hexfmt_i64(l, &tag, "a physical tag"))
 			return -1;
 		if (dim < 0 || dim > 3)
 			return hexfmt_fail(l, "physical name: bad dimension %lld", dim);
@@ -125,23 +204,23 @@ static int read_entities(struct reader *r)
 	struct hexfmt_lex *l = r->l;
 	size_t cnt[4] = {0, 0, 0, 0};
 	for (int d = 0; d < 4; d++)
-		if (get_count(l, &cnt[d], "entity count"))
+		if (get_count(r, &cnt[d], 1, "entity count"))
 			return -1;
 	for (int d = 0; d < 4; d++)
 		for (size_t i = 0; i < cnt[d]; i++) {
 			long long tag, np, nb, v;
 			double box;
-			if (get_int(l, &tag, "an entity tag"))
+			if (get_int(r, &tag, "an entity tag"))
 				return -1;
 			for (int k = 0; k < (d == 0 ? 3 : 6); k++)
-				if (hexfmt_f64(l, &box, "a bounding box value"))
+				if (get_f64(r, &box, "a bounding box value"))
 					return -1;
-			if (get_int(l, &np, "a physical count"))
+			if (get_size(r, &np, 1, "a physical count"))
 				return -1;
 			if (np < 0 || np > 100000)
 				return hexfmt_fail(l, "entity %lld: bad physical count", tag);
 			for (long long k = 0; k < np; k++) {
-				if (get_int(l, &v, "a physical tag"))
+				if (get_int(r, &v, "a physical tag"))
 					return -1;
 				if (r->nent == r->capent) {
 					size_t cap = r->capent ? 2 * r->capent : 64;
@@ -153,12 +232,12 @@ static int read_entities(struct reader *r)
 				r->ent[r->nent++] = (struct phys){d, (int32_t)tag, (int32_t)(v < 0 ? -v : v)};
 			}
 			if (d > 0) {
-				if (get_int(l, &nb, "a bounding entity count"))
+				if (get_size(r, &nb, 1, "a bounding entity count"))
 					return -1;
 				if (nb < 0 || nb > 10000000)
 					return hexfmt_fail(l, "entity %lld: bad bounding count", tag);
 				for (long long k = 0; k < nb; k++)
-					if (get_int(l, &v, "a bounding entity tag"))
+					if (get_int(r, &v, "a bounding entity tag"))
 						return -1;
 			}
 		}
@@ -174,12 +253,19 @@ static int read_nodes(struct reader *r, int v41)
 	if (m->nnodes)
 		return hexfmt_fail(l, "a second $Nodes section");
 	if (v41) {
-		if (get_count(l, &nblocks, "entity block count") || get_count(l, &n, "node count") ||
-		    get_int(l, &t, "min tag") || get_int(l, &t, "max tag"))
+		if (get_count(r, &nblocks, 1, "entity block count") || get_count(r, &n, 1, "node count") ||
+		    get_size(r, &t, 1, "min tag") || get_size(r, &t, 1, "max tag"))
 			return -1;
-	} else if (get_count(l, &n, "node count"))
-		return -1;
-	if (hexfmt_claim(l, n, 8, "nodes")) /* a tag and 3 coordinates */
+	} else {
+		int bin = r->bin;
+		r->bin = 0; /* 2.2: the count is ASCII in binary files too */
+		int rc = get_count(r, &n, 0, "node count");
+		r->bin = bin;
+		if (rc)
+			return -1;
+		hexfmt_line(l, NULL);
+	}
+	if (hexfmt_claim(l, n, r->bin ? 28 : 8, "nodes")) /* a tag and 3 coordinates */
 		return -1;
 	long long *tags = malloc((n + 1) * sizeof *tags);
 	if (!tags || hex_mesh_reserve(m, n, 0)) {
@@ -190,18 +276,18 @@ static int read_nodes(struct reader *r, int v41)
 	for (size_t b = 0; b < nblocks; b++) {
 		long long edim = 0, etag, param = 0;
 		size_t nb = n;
-		if (v41 && (get_int(l, &edim, "entity dimension") || get_int(l, &etag, "entity tag") ||
-		            get_int(l, &param, "parametric flag") || get_count(l, &nb, "block node count")))
+		if (v41 && (get_int(r, &edim, "entity dimension") || get_int(r, &etag, "entity tag") ||
+		            get_int(r, &param, "parametric flag") || get_count(r, &nb, 1, "block node count")))
 			goto fail;
 		if (done + nb > n) {
 			hexfmt_fail(l, "node blocks hold more than the %zu nodes declared", n);
 			goto fail;
 		}
-		if (v41 && hexfmt_i64s(l, &tags[done], nb, "a node tag"))
+		if (v41 && get_sizes(r, &tags[done], nb, 1, "a node tag"))
 			goto fail;
 		if (v41 && !param) {
 			/* The common case in one sweep. */
-			if (hexfmt_f64s(l, m->xyz + 3 * done, 3 * nb, "a coordinate"))
+			if (get_f64s(r, m->xyz + 3 * done, 3 * nb, "a coordinate"))
 				goto fail;
 			for (size_t i = 0; i < 3 * nb; i++)
 				if (!isfinite(m->xyz[3 * done + i])) {
@@ -212,17 +298,17 @@ static int read_nodes(struct reader *r, int v41)
 			continue;
 		}
 		for (size_t i = 0; i < nb; i++) {
-			if (!v41 && get_int(l, &tags[done + i], "a node tag"))
+			if (!v41 && get_size(r, &tags[done + i], 0, "a node tag"))
 				goto fail;
 			double *p = m->xyz + 3 * (done + i), u;
-			if (hexfmt_f64s(l, p, 3, "a coordinate"))
+			if (get_f64s(r, p, 3, "a coordinate"))
 				goto fail;
 			if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
 				hexfmt_fail(l, "node %lld has a non-finite coordinate", tags[done + i]);
 				goto fail;
 			}
 			for (long long k = 0; param && k < edim; k++)
-				if (hexfmt_f64(l, &u, "a parametric coordinate"))
+				if (get_f64(r, &u, "a parametric coordinate"))
 					goto fail;
 		}
 		done += nb;
@@ -282,6 +368,45 @@ static int add_element(struct reader *r, long type, int edim, int32_t etag, cons
 	return 0;
 }
 
+/* MSH 2.2 binary elements: blocks of a header (type, count, tag count) and count records
+ * (number, tags, nodes), 4-byte ints. */
+static int read_elements22_binary(struct reader *r, size_t n)
+{
+	struct hexfmt_lex *l = r->l;
+	long long vt[128];
+	int32_t phys[1];
+	for (size_t done = 0; done < n;) {
+		long long type, follow, ntags, t;
+		if (get_int(r, &type, "element type") || get_int(r, &follow, "element count") ||
+		    get_int(r, &ntags, "tag count"))
+			return -1;
+		int nv = type_nodes(type);
+		if (!nv)
+			return hexfmt_fail(l, "unknown element type %lld", type);
+		if (follow < 1 || (size_t)follow > n - done || ntags < 0 || ntags > 64)
+			return hexfmt_fail(l, "bad element block header (%lld elements, %lld tags)", follow, ntags);
+		for (long long e = 0; e < follow; e++) {
+			int nphys = 0;
+			long long etag = 0;
+			if (get_int(r, &t, "an element number"))
+				return -1;
+			for (long long k = 0; k < ntags; k++) {
+				if (get_int(r, &t, "an element tag value"))
+					return -1;
+				if (k == 0 && t != 0)
+					phys[nphys++] = (int32_t)(t < 0 ? -t : t);
+				if (k == 1)
+					etag = t;
+			}
+			if (get_sizes(r, vt, (size_t)nv, 0, "a node tag") ||
+			    add_element(r, (long)type, 0, (int32_t)etag, phys, nphys, vt, nv))
+				return -1;
+		}
+		done += (size_t)follow;
+	}
+	return expect_end(l, "Elements");
+}
+
 static int read_elements(struct reader *r, int v41)
 {
 	struct hexfmt_lex *l = r->l;
@@ -291,19 +416,28 @@ static int read_elements(struct reader *r, int v41)
 	long long t, vt[128];
 	int32_t phys[64];
 	if (v41) {
-		if (get_count(l, &nblocks, "entity block count") || get_count(l, &n, "element count") ||
-		    get_int(l, &t, "min tag") || get_int(l, &t, "max tag"))
+		if (get_count(r, &nblocks, 1, "entity block count") || get_count(r, &n, 1, "element count") ||
+		    get_size(r, &t, 1, "min tag") || get_size(r, &t, 1, "max tag"))
 			return -1;
-	} else if (get_count(l, &n, "element count"))
-		return -1;
+	} else {
+		int bin = r->bin;
+		r->bin = 0; /* 2.2: the count is ASCII in binary files too */
+		int rc = get_count(r, &n, 0, "element count");
+		r->bin = bin;
+		if (rc)
+			return -1;
+		hexfmt_line(l, NULL);
+		if (bin)
+			return read_elements22_binary(r, n);
+	}
 	size_t done = 0;
 	for (size_t b = 0; b < nblocks; b++) {
 		long long edim = 0, etag = 0, type = 0;
 		size_t nb = n;
 		int nphys = 0;
 		if (v41) {
-			if (get_int(l, &edim, "entity dimension") || get_int(l, &etag, "entity tag") ||
-			    get_int(l, &type, "element type") || get_count(l, &nb, "block element count"))
+			if (get_int(r, &edim, "entity dimension") || get_int(r, &etag, "entity tag") ||
+			    get_int(r, &type, "element type") || get_count(r, &nb, 1, "block element count"))
 				return -1;
 			if (!type_nodes(type))
 				return hexfmt_fail(l, "unknown element type %lld", type);
@@ -316,17 +450,17 @@ static int read_elements(struct reader *r, int v41)
 		for (size_t i = 0; i < nb; i++) {
 			if (v41) {
 				/* Tag and nodes in one sweep. */
-				if (hexfmt_i64s(l, vt, (size_t)type_nodes(type) + 1, "an element tag or node tag"))
+				if (get_sizes(r, vt, (size_t)type_nodes(type) + 1, 1, "an element tag or node tag"))
 					return -1;
 				if (add_element(r, (long)type, (int)edim, (int32_t)etag, phys, nphys, vt + 1, type_nodes(type)))
 					return -1;
 				continue;
 			}
-			if (get_int(l, &t, "an element tag"))
+			if (get_int(r, &t, "an element tag"))
 				return -1;
 			if (!v41) {
 				long long ntags, tg;
-				if (get_int(l, &type, "element type") || get_int(l, &ntags, "tag count"))
+				if (get_int(r, &type, "element type") || get_int(r, &ntags, "tag count"))
 					return -1;
 				if (!type_nodes(type))
 					return hexfmt_fail(l, "unknown element type %lld", type);
@@ -334,7 +468,7 @@ static int read_elements(struct reader *r, int v41)
 					return hexfmt_fail(l, "bad tag count %lld", ntags);
 				nphys = 0, etag = 0;
 				for (long long k = 0; k < ntags; k++) {
-					if (get_int(l, &tg, "an element tag value"))
+					if (get_int(r, &tg, "an element tag value"))
 						return -1;
 					if (k == 0 && tg != 0)
 						phys[nphys++] = (int32_t)(tg < 0 ? -tg : tg);
@@ -343,7 +477,7 @@ static int read_elements(struct reader *r, int v41)
 				}
 			}
 			int nv = type_nodes(type);
-			if (hexfmt_i64s(l, vt, (size_t)nv, "a node tag"))
+			if (get_sizes(r, vt, (size_t)nv, 0, "a node tag"))
 				return -1;
 			if (add_element(r, (long)type, (int)edim, (int32_t)etag, phys, nphys, vt, nv))
 				return -1;
@@ -410,10 +544,10 @@ struct hex_mesh *hexfmt_read_msh(struct hexfmt_lex *l, struct hexfmt_extra *x)
 		if (strcmp(w, "$MeshFormat") == 0) {
 			double version;
 			long long ft, ds;
-			if (hexfmt_f64(l, &version, "a version") || get_int(l, &ft, "a file type") || get_int(l, &ds, "a data size"))
+			if (hexfmt_f64(l, &version, "a version") || hexfmt_i64(l, &ft, "a file type") || hexfmt_i64(l, &ds, "a data size"))
 				goto fail;
-			if (ft != 0) {
-				hexfmt_fail(l, "binary MSH is not supported (write ASCII: gmsh -save -format msh41 with Mesh.Binary=0)");
+			if (ft != 0 && ft != 1) {
+				hexfmt_fail(l, "file type %lld (want 0 ASCII or 1 binary)", ft);
 				goto fail;
 			}
 			if (version >= 4.1 && version < 5)
@@ -423,6 +557,23 @@ struct hex_mesh *hexfmt_read_msh(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				goto fail;
 			}
 			hexfmt_line(l, NULL);
+			if (ft == 1) {
+				/* Binary: the int 1 in the writer's byte order, then the payloads. */
+				unsigned char one[4];
+				if (hexfmt_bytes(l, one, 4) != 4) {
+					hexfmt_fail(l, "truncated binary MSH header");
+					goto fail;
+				}
+				if (ds != 8 && !(ds == 4 && v41)) {
+					hexfmt_fail(l, "binary MSH data size %lld (want 8%s)", ds, v41 ? " or 4" : "");
+					goto fail;
+				}
+				if ((one[0] == 1) + (one[3] == 1) != 1 || one[1] || one[2]) {
+					hexfmt_fail(l, "binary MSH: bad byte-order mark");
+					goto fail;
+				}
+				r.bin = 1, r.big = one[3] == 1, r.dsize = (int)ds;
+			}
 			if (expect_end(l, "MeshFormat"))
 				goto fail;
 			have_format = 1;
@@ -433,9 +584,13 @@ struct hex_mesh *hexfmt_read_msh(struct hexfmt_lex *l, struct hexfmt_extra *x)
 			if (read_physical_names(&r))
 				goto fail;
 		} else if (strcmp(w, "$Entities") == 0 && v41) {
+			if (r.bin)
+				hexfmt_line(l, NULL); /* the payload starts after the newline */
 			if (read_entities(&r))
 				goto fail;
 		} else if (strcmp(w, "$Nodes") == 0) {
+			if (r.bin)
+				hexfmt_line(l, NULL);
 			if (read_nodes(&r, v41))
 				goto fail;
 		} else if (strcmp(w, "$Elements") == 0) {
@@ -443,6 +598,8 @@ struct hex_mesh *hexfmt_read_msh(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				hexfmt_fail(l, "a second $Elements section");
 				goto fail;
 			}
+			if (r.bin)
+				hexfmt_line(l, NULL);
 			if (read_elements(&r, v41))
 				goto fail;
 			have_elements = 1;
@@ -541,6 +698,23 @@ static long spare_volume_tag(const int32_t *vols, size_t n)
 	}
 }
 
+/* Binary payloads: little-endian 4-byte ints, 8-byte size_t and doubles (data size 8). */
+static void bin_le(struct hexfmt_out *o, uint64_t v, int n)
+{
+	unsigned char b[8];
+	for (int i = 0; i < n; i++)
+		b[i] = (unsigned char)(v >> (8 * i));
+	hexfmt_out_bytes(o, b, (size_t)n);
+}
+static void bin_int(struct hexfmt_out *o, long long v) { bin_le(o, (uint32_t)(int32_t)v, 4); }
+static void bin_size(struct hexfmt_out *o, unsigned long long v) { bin_le(o, v, 8); }
+static void bin_f64(struct hexfmt_out *o, double v)
+{
+	uint64_t u;
+	memcpy(&u, &v, 8);
+	bin_le(o, u, 8);
+}
+
 int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct hex_io_opts *opts, struct hex_err *err)
 {
 	struct hexfmt_loss loss = {opts, v41 ? "MSH 4.1" : "MSH 2.2", "", 0};
@@ -589,7 +763,13 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 			qref[q] = free_tag, unknown = 1;
 	if (unknown)
 		nsurf = distinct(qref, nq, surfs, 1);
-	hexfmt_out_printf(&o, "$MeshFormat\n%s 0 8\n$EndMeshFormat\n", v41 ? "4.1" : "2.2");
+	int bin = opts->binary;
+	hexfmt_out_printf(&o, "$MeshFormat\n%s %d 8\n", v41 ? "4.1" : "2.2", bin);
+	if (bin) {
+		bin_int(&o, 1); /* the byte-order mark */
+		hexfmt_out_char(&o, '\n');
+	}
+	hexfmt_out_str(&o, "$EndMeshFormat\n");
 	/* With physical volumes, every block needs a physical group (meshio insists): surfaces get
 	 * "boundary<N>", which reads back as a node set. */
 	int tag_surfaces = names.n > 0;
@@ -617,6 +797,85 @@ int hexfmt_write_msh(FILE *f, const struct hex_mesh *m, int v41, const struct he
 		nblocks += q == 0 || qref[q] != qref[q - 1];
 	long spare = spare_volume_tag(vols, nvol);
 	long first_vol = m->nhexes ? volume_entity(ref[0], spare) : 1;
+	if (bin) {
+		/* The same sections, binary payloads between the ASCII markers. */
+		if (v41) {
+			hexfmt_out_str(&o, "$Entities\n");
+			bin_size(&o, 0), bin_size(&o, 0), bin_size(&o, nsurf), bin_size(&o, nvol);
+			for (int pass = 0; pass < 2; pass++)
+				for (size_t i = 0; i < (pass ? nvol : nsurf); i++) {
+					int32_t r = pass ? vols[i] : surfs[i];
+					bin_int(&o, pass ? volume_entity(r, spare) : r);
+					for (int c = 0; c < 6; c++)
+						bin_f64(&o, c < 3 ? lo[c] : hi[c - 3]);
+					int phys = (pass && r > 0) || (!pass && tag_surfaces);
+					bin_size(&o, (unsigned long long)phys);
+					if (phys)
+						bin_int(&o, r);
+					bin_size(&o, 0);
+				}
+			hexfmt_out_str(&o, "\n$EndEntities\n$Nodes\n");
+			bin_size(&o, 1), bin_size(&o, m->nnodes), bin_size(&o, 1), bin_size(&o, m->nnodes);
+			bin_int(&o, 3), bin_int(&o, first_vol), bin_int(&o, 0), bin_size(&o, m->nnodes);
+			for (size_t i = 0; i < m->nnodes; i++)
+				bin_size(&o, i + 1);
+			for (size_t i = 0; i < 3 * m->nnodes; i++)
+				bin_f64(&o, m->xyz[i]);
+		} else {
+			hexfmt_out_printf(&o, "$Nodes\n%zu\n", m->nnodes);
+			for (size_t i = 0; i < m->nnodes; i++) {
+				bin_int(&o, (long long)i + 1);
+				for (int c = 0; c < 3; c++)
+					bin_f64(&o, m->xyz[3 * i + (size_t)c]);
+			}
+		}
+		size_t total = m->nhexes + nq, id = 1;
+		hexfmt_out_str(&o, "\n$EndNodes\n$Elements\n");
+		if (v41) {
+			bin_size(&o, nblocks), bin_size(&o, total), bin_size(&o, 1), bin_size(&o, total);
+		} else {
+			hexfmt_out_printf(&o, "%zu\n", total);
+			if (m->nhexes)
+				bin_int(&o, 5), bin_int(&o, (long long)m->nhexes), bin_int(&o, 2);
+		}
+		for (size_t h = 0; h < m->nhexes; h++, id++) {
+			long ent = volume_entity(ref[h], spare);
+			if (v41 && (h == 0 || ref[h] != ref[h - 1])) {
+				size_t run = 1;
+				while (h + run < m->nhexes && ref[h + run] == ref[h])
+					run++;
+				bin_int(&o, 3), bin_int(&o, ent), bin_int(&o, 5), bin_size(&o, run);
+			}
+			if (v41)
+				bin_size(&o, id);
+			else
+				bin_int(&o, (long long)id), bin_int(&o, ref[h]), bin_int(&o, ent);
+			for (int k = 0; k < 8; k++)
+				v41 ? bin_size(&o, (unsigned long long)m->hex[8 * h + (size_t)k] + 1)
+				    : bin_int(&o, (long long)m->hex[8 * h + (size_t)k] + 1);
+		}
+		if (!v41 && nq)
+			bin_int(&o, 3), bin_int(&o, (long long)nq), bin_int(&o, 2);
+		for (size_t q = 0; q < nq; q++, id++) {
+			if (v41 && (q == 0 || qref[q] != qref[q - 1])) {
+				size_t run = 1;
+				while (q + run < nq && qref[q + run] == qref[q])
+					run++;
+				bin_int(&o, 2), bin_int(&o, qref[q]), bin_int(&o, 3), bin_size(&o, run);
+			}
+			if (v41)
+				bin_size(&o, id);
+			else
+				bin_int(&o, (long long)id), bin_int(&o, tag_surfaces ? qref[q] : 0), bin_int(&o, qref[q]);
+			for (int k = 0; k < 4; k++)
+				v41 ? bin_size(&o, (unsigned long long)quads[4 * q + (size_t)k] + 1)
+				    : bin_int(&o, (long long)quads[4 * q + (size_t)k] + 1);
+		}
+		hexfmt_out_str(&o, "\n$EndElements\n");
+		free(vols), free(surfs), free(ref), free(quads), free(qref);
+		hexfmt_names_free(&names);
+		return hexfmt_out_close(&o, err);
+	}
 	if (v41) {
 		hexfmt_out_printf(&o, "$Entities\n0 0 %zu %zu\n", nsurf, nvol);
 		for (int pass = 0; pass < 2; pass++)

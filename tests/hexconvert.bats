@@ -82,7 +82,7 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 }
 
 @test "round trips through every format keep counts, coordinates bit for bit and hexes" {
-	for t in vtk vtk:-b vtu vtu:-b medit msh22 msh41 abaqus mfem ovm ucd; do
+	for t in vtk vtk:-b vtu vtu:-b medit msh22 msh22:-b msh41 msh41:-b abaqus mfem ovm ucd; do
 		fmt=${t%%:*} flag=${t#*:}
 		[ "$flag" = "$t" ] && flag=
 		hexconvert -q $flag -t "$fmt" "$TMP/box.hexmesh" > "$TMP/x.$fmt"
@@ -241,7 +241,7 @@ P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
 	bad_case range.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 5 2 0 1 1 2 3 4 5 6 7 8\n$EndElements\n'
 	bad_case counts.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n$EndNodes\n'
 	bad_case nan.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 nan 0\n$EndNodes\n'
-	bad_case binary.msh '$MeshFormat\n4.1 1 8\n$EndMeshFormat\n'
+	bad_case binary.msh '$MeshFormat\n4.1 1 8\n\001\0\0\0\n$EndMeshFormat\n$Nodes\n\001\0\0'
 	bad_case type.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 99 2 0 1 1\n$EndElements\n'
 	bad_case version.msh '$MeshFormat\n3.0 0 8\n$EndMeshFormat\n'
 }
@@ -476,4 +476,29 @@ stack() {
 	run --separate-stderr hexconvert "$TMP/i.inp"
 	assert_clean_failure hexconvert
 	[ "$stderr" = "hexconvert: $TMP/i.inp:2: *Include, input=mesh.inp is not supported: merge the included file into the deck" ]
+}
+
+@test "Gmsh binary MSH 2.2 and 4.1 as gmsh writes them, big-endian and 4-byte size_t too, read like the ASCII" {
+	for f in cube_bin22 cube_bin41; do
+		run --separate-stderr -0 hexconvert -a "$FIXTURES/gmsh/$f.msh"
+		[ -z "$stderr" ]
+		printf '%s\n' "$output" > "$TMP/$f.hexmesh"
+		[ "$(counts "$TMP/$f.hexmesh")" = "27 8" ]
+		grep -q '^@set block hexid 8 i32x1$' "$TMP/$f.hexmesh"
+		grep -q '^@set bottom nodeid 9 i32x1$' "$TMP/$f.hexmesh"
+	done
+	[ "$(sed '/^@history/,$d' "$TMP/cube_bin22.hexmesh")" = "$(sed '/^@history/,$d' "$TMP/cube_bin41.hexmesh")" ]
+	# Written by a big-endian machine (tests/fixtures/gmsh/make_bigendian.py): the unit cube.
+	for f in cube_be22 cube_be41_ds4; do
+		run -0 hexconvert -q -a "$FIXTURES/gmsh/$f.msh"
+		[[ "$output" == *$'@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@set physical5 hexid 1 i32x1\n1\n'* ]] || { echo "$f: $output"; return 1; }
+		[[ "$output" == *$'\n0 1 1\n@hexes'* ]]
+	done
+	# What we write with -b is binary and reads back as what we write in ASCII.
+	for t in msh22 msh41; do
+		hexconvert -q -b -t $t "$TMP/cube_bin41.hexmesh" -o "$TMP/wb.msh"
+		hexconvert -q -t $t "$TMP/cube_bin41.hexmesh" -o "$TMP/wa.msh"
+		sed -n 2p "$TMP/wb.msh" | grep -q '^[24]\.[12] 1 8$'
+		[ "$(hexconvert -q -a "$TMP/wb.msh" | sed '/^@history/,$d')" = "$(hexconvert -q -a "$TMP/wa.msh" | sed '/^@history/,$d')" ]
+	done
 }
