@@ -940,8 +940,45 @@ static void write_header(struct out *o, const char *kw, const char *name, int at
 	out_str(o, tail);
 }
 
-/* What the reader would refuse in a section built through the API, or NULL. */
-static const char *check_section(const struct hex_section *s)
+static const char *check_section_syntax(const struct hex_section *s);
+
+/* Geometry values the reader refuses (see bad_geometry), or NULL. */
+static const char *geometry_values(const struct hex_section *s)
+{
+	for (size_t r = 0; r < s->count; r++)
+		if (s->i32[2 * r] < 0 || s->i32[2 * r] > 3 || s->i32[2 * r + 1] < 0)
+			return "a geometry record holds a dimension outside 0..3 or a negative entity id";
+	return NULL;
+}
+
+/* What the reader would refuse in a section built through the API, or NULL: the same rules
+ * (check_known for the known keywords, record counts, id ranges, geometry values). */
+static const char *check_section(const struct hex_mesh *m, const struct hex_section *s)
+{
+	const char *why = check_section_syntax(s);
+	if (why || (why = check_known(s->keyword, s->attach, s->type, s->ncomp)))
+		return why;
+	if ((s->attach == HEX_ATTACH_NODE && s->count != m->nnodes) || (s->attach == HEX_ATTACH_HEX && s->count != m->nhexes))
+		return "record count differs from the node or hex count";
+	int ids = s->attach == HEX_ATTACH_NODEID || s->attach == HEX_ATTACH_HEXID || s->attach == HEX_ATTACH_EDGE;
+	if (ids && s->type != HEX_I32)
+		return "id sections (nodeid, hexid, edge) must have layout i32xK";
+	if (ids) {
+		size_t limit = s->attach == HEX_ATTACH_HEXID ? m->nhexes : m->nnodes, per = (size_t)s->ncomp;
+		size_t nids = s->attach == HEX_ATTACH_EDGE ? 2 : per;
+		if (s->attach == HEX_ATTACH_EDGE && per < 2)
+			return "an edge section needs at least 2 values per record";
+		for (size_t r = 0; r < s->count; r++)
+			for (size_t c = 0; c < nids; c++)
+				if (s->i32[r * per + c] < 0 || (size_t)s->i32[r * per + c] >= limit)
+					return "an id is out of range";
+	}
+	if (strcmp(s->keyword, HEX_SEC_GEOMETRY) == 0)
+		return geometry_values(s);
+	return NULL;
+}
+
+static const char *check_section_syntax(const struct hex_section *s)
 {
 	if (!s->keyword || !valid_word(s->keyword, MAX_KEYWORD) || !s->name || !valid_word(s->name, MAX_NAME))
 		return "bad section keyword or name (at most 127 and 255 bytes, no spaces or control characters)";
@@ -1030,7 +1067,7 @@ int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *er
 	if (m->nnodes > MAX_COUNT || m->nhexes > MAX_COUNT)
 		return hex_err_set(err, HEX_EARG, "mesh too large for the hexmesh format");
 	for (size_t i = 0; i < m->nsections; i++) {
-		const char *why = check_section(&m->sections[i]);
+		const char *why = check_section(m, &m->sections[i]);
 		if (why)
 			return hex_err_set(err, HEX_EARG, "section %zu (@%.127s %.255s): %s", i + 1,
 			                   m->sections[i].keyword ? m->sections[i].keyword : "?",

@@ -317,6 +317,59 @@ TEST(writer_refuses_unreadable_sections)
 	hex_mesh_free(m);
 }
 
+/* The writer applies the reader's rules (one place): a global f64x3 "set", a geometry with
+ * dimension 7, a set with an id past the end, a node field of the wrong length are refused
+ * before anything is written; each was written before and then refused by hex_read. */
+TEST(writer_applies_the_readers_rules)
+{
+	struct hex_err err;
+	double size[3] = {1, 1, 1};
+	struct hex_mesh *m = hex_gen_box(2, 1, 1, size, 0, 1, &err);
+	CHECK(m != NULL);
+	if (!m)
+		return;
+	size_t len;
+	int rc;
+	char *out = write_mem(m, HEX_TEXT_VARIANT, &len, &rc);
+	CHECK_EQ(rc, HEX_OK);
+	struct hex_mesh *back = hex_read_buffer(out, len, "o", &err);
+	CHECK(back != NULL);
+	hex_mesh_free(back);
+	free(out);
+	struct hex_section *g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+	CHECK(g != NULL);
+	if (!g)
+		return;
+	for (int k = 0; k < 4; k++) {
+		struct hex_section *s = NULL;
+		if (k == 0)
+			s = hex_mesh_add_section(m, HEX_SEC_SET, "s", HEX_ATTACH_GLOBAL, HEX_F64, 3, 1);
+		else if (k == 1) {
+			s = hex_mesh_add_section(m, HEX_SEC_SET, "t", HEX_ATTACH_HEXID, HEX_I32, 1, 1);
+			s->i32[0] = 2; /* the hexes are 0 and 1 */
+		} else if (k == 2)
+			s = hex_mesh_add_section(m, HEX_SEC_FIELD, "f", HEX_ATTACH_NODE, HEX_F64, 1, m->nnodes - 1);
+		else
+			g->i32[0] = 7;
+		for (int t = 0; t < 2; t++) {
+			out = write_mem(m, t, &len, &rc);
+			CHECK_EQ(rc, HEX_EARG);
+			free(out);
+		}
+		if (s)
+			hex_mesh_remove_section(m, s);
+		g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+		g->i32[0] = 0;
+	}
+	out = write_mem(m, HEX_BINARY_VARIANT, &len, &rc);
+	CHECK_EQ(rc, HEX_OK);
+	back = hex_read_buffer(out, len, "o", &err);
+	CHECK(back != NULL);
+	hex_mesh_free(back);
+	free(out);
+	hex_mesh_free(m);
+}
+
 TEST(numbers_shortest_exact)
 {
 	struct hex_err err;
@@ -349,6 +402,7 @@ int main(void)
 	RUN(located_messages);
 	RUN(many_sections_and_duplicates);
 	RUN(writer_refuses_unreadable_sections);
+	RUN(writer_applies_the_readers_rules);
 	RUN(numbers_shortest_exact);
 	return DONE();
 }
