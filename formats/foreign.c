@@ -1229,6 +1229,25 @@ static int drop_degenerate(struct hex_mesh *m, int8_t *sign, const char *name, c
 	return rc;
 }
 
+/* --drop-degenerate on a native stream: the same drop, ids checked first. */
+static int drop_repeated_native(struct hex_mesh *m, const char *name, const struct hex_io_opts *o, struct hex_err *err)
+{
+	int8_t *sign = malloc(m->nhexes + 1);
+	if (!sign)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *v = m->hex + 8 * h;
+		int repeated = 0;
+		for (int a = 1; a < 8; a++)
+			for (int b = 0; b < a; b++)
+				repeated |= v[a] == v[b];
+		sign[h] = repeated ? 2 : 1;
+	}
+	int rc = drop_degenerate(m, sign, name, o, err);
+	free(sign);
+	return rc;
+}
+
 static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char *name,
                          const struct hex_io_opts *o, struct hex_err *err)
 {
@@ -1440,6 +1459,9 @@ static struct hex_mesh *import_now(FILE *f, const char *name, int format, const 
 			hex_mesh_free(m);
 			m = NULL;
 		}
+	} else if (m && opts->drop_degenerate && drop_repeated_native(m, name, opts, err)) {
+		hex_mesh_free(m);
+		m = NULL;
 	} else if (m && hex_mesh_check_basic(m, name, err)) {
 		/* A native stream is checked like a foreign one: ids, 8 distinct nodes, finite. */
 		hex_mesh_free(m);

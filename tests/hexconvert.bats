@@ -320,6 +320,9 @@ P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
 	run -0 hexconvert -a "$TMP/f.vtk"
 	# 1.1 as float32 is 1.10000002384185791015625
 	[[ "$output" == *$'\n'"0 1 1.100000023841858"$'\n'* ]]
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1.1</DataArray></Points><Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2 3 4 5 6 7</DataArray><DataArray type="Int64" Name="offsets" format="ascii">8</DataArray><DataArray type="UInt8" Name="types" format="ascii">12</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' > "$TMP/f.vtu"
+	run -0 hexconvert -a "$TMP/f.vtu"
+	[[ "$output" == *$'\n'"0 1 1.100000023841858"$'\n'* ]]
 	sed 's/FLOAT/double/' "$TMP/f.vtk" > "$TMP/d.vtk"
 	run -0 hexconvert -a "$TMP/d.vtk"
 	[[ "$output" == *$'\n'"0 1 1.1"$'\n'* ]]
@@ -401,6 +404,11 @@ stack() {
 	[ "$stderr" = "hexconvert: $TMP/deg.vtk: dropped 2 degenerate hexes (a repeated node): 2 4" ]
 	[ "$(counts "$TMP/d.hexmesh")" = "16 2" ]
 	[ "$(sed -n '/^@field id hex 2 f64x1$/,/^@/p' "$TMP/d.hexmesh" | sed -n '2,3p' | tr '\n' ' ')" = "10 30 " ]
+	# A native stream too (its sets follow).
+	printf 'hexmesh 1 text\n@nodes - node 9 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n5 5 5\n@hexes - nodeid 2 i32x8\n1 1 3 4 5 6 7 9\n1 2 3 4 5 6 7 8\n@set s hexid 1 i32x1\n2\n@end\n' > "$TMP/n.hexmesh"
+	run --separate-stderr -0 hexconvert --drop-degenerate "$TMP/n.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/n.hexmesh: dropped 1 degenerate hexes (a repeated node): 1" ]
+	[[ "$output" == *$'@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@set s hexid 1 i32x1\n1\n'* ]]
 }
 
 @test "MEDIT, Gmsh, MFEM, OVM, UCD and VTU header counts are checked against the input" {
