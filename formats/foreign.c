@@ -114,7 +114,7 @@ int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap)
 	size_t n = 0;
 	while (!is_delim(l, p[n]) || (p[n] == '<' && n == 0)) {
 		if (n + 1 >= cap)
-			return hexfmt_fail(l, "word too long: '%.40s...'", p);
+			return hexfmt_fail(l, "word too long: '%.40s'", p); /* cut and escaped */
 		out[n] = p[n];
 		n++;
 	}
@@ -123,14 +123,35 @@ int hexfmt_word(struct hexfmt_lex *l, char *out, size_t cap)
 	return 0;
 }
 
+void hexfmt_escape(char *out, size_t cap, const char *in)
+{
+	static const char hex[] = "0123456789abcdef";
+	size_t n = 0;
+	for (; *in && n + 8 < cap; in++) {
+		unsigned char c = (unsigned char)*in;
+		if (c >= ' ' && c < 127)
+			out[n++] = (char)c;
+		else if (c == '\n' || c == '\t' || c == '\r')
+			out[n++] = '\\', out[n++] = c == '\n' ? 'n' : c == '\t' ? 't' : 'r';
+		else
+			out[n++] = '\\', out[n++] = 'x', out[n++] = hex[c >> 4], out[n++] = hex[c & 15];
+	}
+	if (*in && cap >= 4)
+		n = n + 4 > cap ? cap - 4 : n, memcpy(out + n, "...", 3), n += 3;
+	if (cap)
+		out[n] = 0;
+}
+
+/* Messages quote input (words, attribute values): one printable line, escaped and cut. */
 int hexfmt_fail(struct hexfmt_lex *l, const char *fmt, ...)
 {
-	char msg[900];
+	char msg[900], esc[600];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	hex_err_set(l->err, HEX_EDATA, "%s:%ld: %s", l->name, l->line, msg);
+	hexfmt_escape(esc, sizeof esc, msg);
+	hex_err_set(l->err, HEX_EDATA, "%s:%ld: %s", l->name, l->line, esc);
 	return -1;
 }
 
@@ -138,13 +159,39 @@ void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
 {
 	if (!l->opts || !l->opts->warn)
 		return;
-	char msg[900], line[1024];
+	char msg[900], esc[600], line[1024];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	snprintf(line, sizeof line, "%s: warning: %s", l->name, msg);
+	hexfmt_escape(esc, sizeof esc, msg);
+	snprintf(line, sizeof line, "%s: warning: %s", l->name, esc);
 	l->opts->warn(l->opts->warn_ctx, line);
+}
+
+size_t hexfmt_remaining(struct hexfmt_lex *l)
+{
+	size_t buffered = l->len - l->pos;
+	if (l->eof)
+		return buffered;
+	long cur = ftell(l->f);
+	if (cur < 0 || fseek(l->f, 0, SEEK_END) != 0)
+		return SIZE_MAX; /* a pipe: allocations follow the data */
+	long end = ftell(l->f);
+	if (fseek(l->f, cur, SEEK_SET) != 0 || end < cur)
+		return SIZE_MAX;
+	return buffered + (size_t)(end - cur);
+}
+
+int hexfmt_claim(struct hexfmt_lex *l, size_t n, size_t min_bytes, const char *what)
+{
+	size_t rem = hexfmt_remaining(l);
+	if (rem == SIZE_MAX || min_bytes == 0)
+		return 0;
+	size_t most = (rem + 1) / min_bytes; /* the last item may lack its separator */
+	if (n <= most)
+		return 0;
+	return hexfmt_fail(l, "truncated: header claims %zu %s, the input holds at most %zu", n, what, most);
 }
 
 void hexfmt_unique_name(const struct hex_mesh *m, const char *keyword, const char *in, char *out, size_t cap)
@@ -1148,6 +1195,59 @@ static void orient_chunk(void *ctx, size_t begin, size_t end, size_t chunk)
 	}
 }
 
+/* Drop the hexes with a repeated node (sign 2) and list them, 1-based in the order of the
+ * input's hex cells, on one line; sign is compacted with the hexes. */
+static int drop_degenerate(struct hex_mesh *m, int8_t *sign, const char *name, const struct hex_io_opts *o,
+                           struct hex_err *err)
+{
+	size_t bad = 0, nh = m->nhexes;
+	for (size_t h = 0; h < nh; h++)
+		bad += sign[h] == 2;
+	if (!bad)
+		return HEX_OK;
+	int32_t *map = malloc(nh * sizeof *map);
+	size_t cap = 128 + 12 * bad;
+	char *msg = malloc(cap);
+	if (!map || !msg) {
+		free(map), free(msg);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	size_t kept = 0, len = (size_t)snprintf(msg, cap, "%s: dropped %zu degenerate hexes (a repeated node):", name, bad);
+	for (size_t h = 0; h < nh; h++) {
+		if (sign[h] == 2) {
+			map[h] = -1;
+			len += (size_t)snprintf(msg + len, cap - len, " %zu", h + 1);
+		} else
+			sign[kept] = sign[h], map[h] = (int32_t)kept++;
+	}
+	int rc = kept ? hex_mesh_renumber(m, NULL, m->nnodes, map, kept, err)
+	              : hex_err_set(err, HEX_EDATA, "%s: every hex has a repeated node", name);
+	free(map);
+	if (!rc && o->warn)
+		o->warn(o->warn_ctx, msg);
+	free(msg);
+	return rc;
+}
+
+/* --drop-degenerate on a native stream: the same drop, ids checked first. */
+static int drop_repeated_native(struct hex_mesh *m, const char *name, const struct hex_io_opts *o, struct hex_err *err)
+{
+	int8_t *sign = malloc(m->nhexes + 1);
+	if (!sign)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *v = m->hex + 8 * h;
+		int repeated = 0;
+		for (int a = 1; a < 8; a++)
+			for (int b = 0; b < a; b++)
+				repeated |= v[a] == v[b];
+		sign[h] = repeated ? 2 : 1;
+	}
+	int rc = drop_degenerate(m, sign, name, o, err);
+	free(sign);
+	return rc;
+}
+
 static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char *name,
                          const struct hex_io_opts *o, struct hex_err *err)
 {
@@ -1177,6 +1277,10 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 			free(c.sign);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
+		if (o->drop_degenerate && drop_degenerate(m, c.sign, name, o, err)) {
+			free(c.sign);
+			return err->status;
+		}
 		for (size_t h = 0; h < m->nhexes; h++)
 			if (c.sign[h] == 2) {
 				free(c.sign);
@@ -1193,23 +1297,25 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 		if (!merged)
 			break;
 	}
-	size_t left = 0, mixed = 0;
-	for (size_t h = 0; h < m->nhexes; h++) {
-		left += c.sign[h] < 0, mixed += c.sign[h] == 0;
-		if (c.sign[h] < 0 && !o->keep_orientation) {
-			int32_t *n = m->hex + 8 * h, t[4];
-			memcpy(t, n, sizeof t);
-			memcpy(n, n + 4, sizeof t);
-			memcpy(n + 4, t, sizeof t);
-		}
-	}
 	free(c.sign);
+	struct hex_orient_stats os;
+	if (hex_mesh_orient(m, !o->keep_orientation, &os, err))
+		return err->status;
+	size_t left = os.mirrored + os.renumbered;
+	char how[200] = "";
+	if (left)
+		snprintf(how, sizeof how, " (%zu in %zu component%s numbered left-handed throughout, mirrored; %zu disagreeing with their neighbours)",
+		         os.mirrored, os.mirrored_components, os.mirrored_components == 1 ? "" : "s", os.renumbered);
 	if (left && !o->keep_orientation)
-		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation", name, left);
+		warnf(o, "%s: %zu left-handed hexes reordered to positive orientation%s", name, left, how);
 	else if (left)
-		warnf(o, "%s: %zu left-handed hexes kept as they are", name, left);
-	if (mixed)
-		warnf(o, "%s: warning: %zu hexes are inverted or degenerate (corner Jacobians of mixed sign)", name, mixed);
+		warnf(o, "%s: %zu left-handed hexes kept as they are%s", name, left, how);
+	if (os.conflicts)
+		warnf(o, "%s: warning: %zu shared faces are oriented inconsistently whatever the numbering (non-orientable)", name,
+		      os.conflicts);
+	if (os.inverted)
+		warnf(o, "%s: warning: %zu hexes are inverted (%zu folded: all corner Jacobians negative, numbered like their neighbours; %zu of mixed sign)",
+		      name, os.inverted, os.folded, os.inverted - os.folded);
 	return HEX_OK;
 }
 
@@ -1245,6 +1351,33 @@ static struct hex_mesh *import_native(FILE *f, struct hexfmt_lex *l, const char 
 	return m;
 }
 
+/* Warnings are held until the import succeeds: a refused input gives its one error line only. */
+struct held {
+	char *text; /* messages, each NUL-terminated */
+	size_t len, cap;
+	int failed;
+};
+
+static void hold_warning(void *ctx, const char *msg)
+{
+	struct held *h = ctx;
+	size_t n = strlen(msg) + 1;
+	if (h->len + n > h->cap) {
+		size_t cap = 2 * (h->len + n) + 256;
+		char *t = realloc(h->text, cap);
+		if (!t) {
+			h->failed = 1;
+			return;
+		}
+		h->text = t, h->cap = cap;
+	}
+	memcpy(h->text + h->len, msg, n);
+	h->len += n;
+}
+
+static struct hex_mesh *import_now(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
+                                   struct hex_err *err);
+
 struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
                             struct hex_err *err)
 {
@@ -1253,6 +1386,26 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
 		hex_io_defaults(&defaults);
 		opts = &defaults;
 	}
+	if (!opts->warn)
+		return import_now(f, name, format, opts, err);
+	struct hex_io_opts held_opts = *opts;
+	struct held h = {NULL, 0, 0, 0};
+	held_opts.warn = hold_warning, held_opts.warn_ctx = &h;
+	struct hex_mesh *m = import_now(f, name, format, &held_opts, err);
+	if (m && h.failed) {
+		hex_mesh_free(m);
+		m = NULL;
+		hex_err_set(err, HEX_ENOMEM, "out of memory");
+	}
+	for (size_t i = 0; m && i < h.len; i += strlen(h.text + i) + 1)
+		opts->warn(opts->warn_ctx, h.text + i);
+	free(h.text);
+	return m;
+}
+
+static struct hex_mesh *import_now(FILE *f, const char *name, int format, const struct hex_io_opts *opts,
+                                   struct hex_err *err)
+{
 	name = name ? name : "<stdin>";
 	struct hex_err local;
 	err = err ? err : &local;
@@ -1306,6 +1459,9 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
 			hex_mesh_free(m);
 			m = NULL;
 		}
+	} else if (m && opts->drop_degenerate && drop_repeated_native(m, name, opts, err)) {
+		hex_mesh_free(m);
+		m = NULL;
 	} else if (m && hex_mesh_check_basic(m, name, err)) {
 		/* A native stream is checked like a foreign one: ids, 8 distinct nodes, finite. */
 		hex_mesh_free(m);

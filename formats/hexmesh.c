@@ -238,6 +238,9 @@ static const char *check_known(const char *kw, int attach, int type, int ncomp)
 
 /* ---------------------------------------------------------------- reader */
 
+struct reader;
+static int bad_geometry(struct reader *rd, const struct hex_section *g);
+
 struct reader {
 	struct in in;
 	struct hex_err *err;
@@ -264,6 +267,22 @@ static int failf(struct hex_err *err, const char *fmt, ...)
 	return -1;
 }
 #define FAIL(...) failf(rd->err, __VA_ARGS__)
+
+/* Geometry records: a dimension 0..3 and an entity id >= 0 (0: no entity known, what the
+ * importers give reference 0); anything else would index writers' tables out of range. */
+static int bad_geometry(struct reader *rd, const struct hex_section *g)
+{
+	for (size_t r = 0; r < g->count; r++) {
+		int32_t d = g->i32[2 * r], e = g->i32[2 * r + 1];
+		if (d < 0 || d > 3 || e < 0) {
+			FAIL("%s: section @geometry %s, record %zu (node %zu): %s %ld (want %s)", rd->in.name, g->name, r + 1,
+			     r + 1, d < 0 || d > 3 ? "dimension" : "entity id", (long)(d < 0 || d > 3 ? d : e),
+			     d < 0 || d > 3 ? "0 vertex, 1 curve, 2 surface or 3 volume" : "an id >= 0");
+			return -1;
+		}
+	}
+	return 0;
+}
 
 static int nomem(struct reader *rd)
 {
@@ -800,6 +819,8 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		free(*slot);
 		*slot = data;
 		sec->count = count;
+		if (strcmp(h.kw, HEX_SEC_GEOMETRY) == 0 && bad_geometry(rd, sec))
+			goto fail;
 	}
 	/* Anything after @end other than blank lines and comments is an error: a second stream
 	 * concatenated by mistake would otherwise be silently ignored. */
@@ -919,8 +940,45 @@ static void write_header(struct out *o, const char *kw, const char *name, int at
 	out_str(o, tail);
 }
 
-/* What the reader would refuse in a section built through the API, or NULL. */
-static const char *check_section(const struct hex_section *s)
+static const char *check_section_syntax(const struct hex_section *s);
+
+/* Geometry values the reader refuses (see bad_geometry), or NULL. */
+static const char *geometry_values(const struct hex_section *s)
+{
+	for (size_t r = 0; r < s->count; r++)
+		if (s->i32[2 * r] < 0 || s->i32[2 * r] > 3 || s->i32[2 * r + 1] < 0)
+			return "a geometry record holds a dimension outside 0..3 or a negative entity id";
+	return NULL;
+}
+
+/* What the reader would refuse in a section built through the API, or NULL: the same rules
+ * (check_known for the known keywords, record counts, id ranges, geometry values). */
+static const char *check_section(const struct hex_mesh *m, const struct hex_section *s)
+{
+	const char *why = check_section_syntax(s);
+	if (why || (why = check_known(s->keyword, s->attach, s->type, s->ncomp)))
+		return why;
+	if ((s->attach == HEX_ATTACH_NODE && s->count != m->nnodes) || (s->attach == HEX_ATTACH_HEX && s->count != m->nhexes))
+		return "record count differs from the node or hex count";
+	int ids = s->attach == HEX_ATTACH_NODEID || s->attach == HEX_ATTACH_HEXID || s->attach == HEX_ATTACH_EDGE;
+	if (ids && s->type != HEX_I32)
+		return "id sections (nodeid, hexid, edge) must have layout i32xK";
+	if (ids) {
+		size_t limit = s->attach == HEX_ATTACH_HEXID ? m->nhexes : m->nnodes, per = (size_t)s->ncomp;
+		size_t nids = s->attach == HEX_ATTACH_EDGE ? 2 : per;
+		if (s->attach == HEX_ATTACH_EDGE && per < 2)
+			return "an edge section needs at least 2 values per record";
+		for (size_t r = 0; r < s->count; r++)
+			for (size_t c = 0; c < nids; c++)
+				if (s->i32[r * per + c] < 0 || (size_t)s->i32[r * per + c] >= limit)
+					return "an id is out of range";
+	}
+	if (strcmp(s->keyword, HEX_SEC_GEOMETRY) == 0)
+		return geometry_values(s);
+	return NULL;
+}
+
+static const char *check_section_syntax(const struct hex_section *s)
 {
 	if (!s->keyword || !valid_word(s->keyword, MAX_KEYWORD) || !s->name || !valid_word(s->name, MAX_NAME))
 		return "bad section keyword or name (at most 127 and 255 bytes, no spaces or control characters)";
@@ -1009,7 +1067,7 @@ int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *er
 	if (m->nnodes > MAX_COUNT || m->nhexes > MAX_COUNT)
 		return hex_err_set(err, HEX_EARG, "mesh too large for the hexmesh format");
 	for (size_t i = 0; i < m->nsections; i++) {
-		const char *why = check_section(&m->sections[i]);
+		const char *why = check_section(m, &m->sections[i]);
 		if (why)
 			return hex_err_set(err, HEX_EARG, "section %zu (@%.127s %.255s): %s", i + 1,
 			                   m->sections[i].keyword ? m->sections[i].keyword : "?",
