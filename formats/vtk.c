@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "fmt_impl.h"
+#include "zcodec_impl.h"
 
 /* ---------------------------------------------------------------- shared */
 
@@ -1011,262 +1012,591 @@ static int b64val(int c)
 	return p ? (int)(p - b64) : -1;
 }
 
-/* The content of a DataArray: n values into d. */
-static int vtu_values(struct hexfmt_lex *l, const char *format, int t, int header64, size_t n, double *d,
-                      const char *name)
+/* Base64 decoded one 4-character group at a time, so that separately padded streams (VTK
+ * encodes a compression header and its blocks apart) concatenate as they were written.  White
+ * space is skipped; out needs n / 4 * 3 + 3 bytes. */
+static const char *b64_decode(const char *s, size_t n, unsigned char *out, size_t *len)
 {
-	if (strcmp(format, "ascii") == 0) {
-		for (size_t i = 0; i < n; i++)
-			if (hexfmt_f64(l, &d[i], name))
-				return -1;
+	int q[4], k = 0;
+	size_t o = 0;
+	for (size_t i = 0; i < n; i++) {
+		int c = (unsigned char)s[i];
+		if (c == ' ' || c == '\n' || c == '\r' || c == '\t')
+			continue;
+		int v = c == '=' ? 64 : b64val(c);
+		if (v < 0)
+			return "bad base64 character";
+		q[k++] = v;
+		if (k < 4)
+			continue;
+		k = 0;
+		if (q[0] == 64 || q[1] == 64 || (q[2] == 64 && q[3] != 64))
+			return "bad base64 padding";
+		out[o++] = (unsigned char)(q[0] << 2 | q[1] >> 4);
+		if (q[2] != 64)
+			out[o++] = (unsigned char)((q[1] & 15) << 4 | q[2] >> 2);
+		if (q[3] != 64)
+			out[o++] = (unsigned char)((q[2] & 3) << 6 | q[3]);
+	}
+	if (k) { /* unpadded tail */
+		if (k == 1 || q[0] == 64 || q[1] == 64 || (k == 3 && q[2] == 64))
+			return "truncated base64";
+		out[o++] = (unsigned char)(q[0] << 2 | q[1] >> 4);
+		if (k == 3)
+			out[o++] = (unsigned char)((q[1] & 15) << 4 | q[2] >> 2);
+	}
+	*len = o;
+	return NULL;
+}
+
+/* ---------------------------------------------------------------- VTU binary blocks */
+
+enum { VTU_NONE, VTU_ZLIB, VTU_LZ4, VTU_LZMA, VTU_UNKNOWN };
+
+static int vtu_compressor(const char *s)
+{
+	return strcmp(s, "vtkZLibDataCompressor") == 0 ? VTU_ZLIB
+	       : strcmp(s, "vtkLZ4DataCompressor") == 0 ? VTU_LZ4
+	       : strcmp(s, "vtkLZMADataCompressor") == 0 ? VTU_LZMA
+	                                                 : VTU_UNKNOWN;
+}
+
+static uint64_t load_le(const unsigned char *p, size_t n)
+{
+	uint64_t v = 0;
+	while (n--)
+		v = v << 8 | p[n];
+	return v;
+}
+
+/* The most a block of c compressed bytes can hold: deflate's densest code is a 1-bit length
+ * symbol plus a 1-bit distance per 258 bytes (1032:1); LZ4 adds 255 bytes per length byte. */
+static uint64_t max_expansion(int comp, uint64_t c)
+{
+	return comp == VTU_ZLIB ? 1032 * c + 1032 : 256 * c + 64;
+}
+
+/* One array's bytes from its stored form p[0..n): a byte count and the data, or VTK's
+ * compression header (number of blocks, block size, last block size or 0 when full, then the
+ * compressed size of each block) and the blocks.  Every size is checked against n before
+ * anything is allocated.  *data points into p or into *owned (the caller frees it). */
+static int vtu_payload(struct hexfmt_lex *l, int hs, int comp, const char *compname, const char *name,
+                       const unsigned char *p, size_t n, const unsigned char **data, unsigned char **owned,
+                       size_t *len)
+{
+	size_t h = (size_t)hs;
+	*owned = NULL;
+	if (comp == VTU_NONE) {
+		if (n < h)
+			return hexfmt_fail(l, "truncated: DataArray %s has no byte-count header", name);
+		uint64_t nb = load_le(p, h);
+		if (nb > n - h)
+			return hexfmt_fail(l, "truncated: DataArray %s claims %llu bytes, %zu present", name,
+			                   (unsigned long long)nb, n - h);
+		*data = p + h, *len = (size_t)nb;
 		return 0;
 	}
-	if (strcmp(format, "binary") != 0)
-		return hexfmt_fail(l, "DataArray %s: format '%s' is not supported (want ascii or binary)", name, format);
-	/* Decode base64 up to '<' into a growing byte buffer. */
-	size_t cap = 1024, len = 0;
-	unsigned char *buf = malloc(cap);
-	uint32_t acc = 0;
-	int bits = 0;
-	if (!buf)
+	if (comp == VTU_LZMA)
+		return hexfmt_fail(l, "LZMA-compressed VTU (vtkLZMADataCompressor) is not supported: save it with "
+		                      "zlib or LZ4 compression, or none");
+	if (comp == VTU_UNKNOWN)
+		return hexfmt_fail(l, "VTU compressor '%s' is not supported (zlib and LZ4 are)", compname);
+	if (n < 3 * h)
+		return hexfmt_fail(l, "truncated: DataArray %s compression header cut short", name);
+	uint64_t nblocks = load_le(p, h), bsize = load_le(p + h, h), last = load_le(p + 2 * h, h);
+	if (nblocks > (n - 3 * h) / h)
+		return hexfmt_fail(l, "truncated: DataArray %s claims %llu compressed blocks in %zu bytes", name,
+		                   (unsigned long long)nblocks, n);
+	if (last > bsize)
+		return hexfmt_fail(l, "DataArray %s: last block size %llu exceeds the block size %llu", name,
+		                   (unsigned long long)last, (unsigned long long)bsize);
+	const unsigned char *sizes = p + 3 * h, *blk = sizes + nblocks * h;
+	size_t avail = n - (size_t)(blk - p);
+	uint64_t csum = 0, total = 0;
+	for (uint64_t i = 0; i < nblocks; i++) {
+		uint64_t c = load_le(sizes + i * h, h), u = i + 1 < nblocks || !last ? bsize : last;
+		if (c > avail - csum)
+			return hexfmt_fail(l, "truncated: DataArray %s block %llu claims %llu compressed bytes, %llu remain", name,
+			                   (unsigned long long)i, (unsigned long long)c, (unsigned long long)(avail - csum));
+		if (u > max_expansion(comp, c))
+			return hexfmt_fail(l, "truncated: DataArray %s block %llu claims %llu bytes from %llu compressed", name,
+			                   (unsigned long long)i, (unsigned long long)u, (unsigned long long)c);
+		csum += c, total += u;
+	}
+	unsigned char *out = malloc(total ? (size_t)total : 1);
+	if (!out)
+		return hexfmt_nomem(l);
+	const unsigned char *src = blk;
+	size_t at = 0;
+	for (uint64_t i = 0; i < nblocks; i++) {
+		size_t c = (size_t)load_le(sizes + i * h, h), u = (size_t)(i + 1 < nblocks || !last ? bsize : last), got = 0;
+		const char *why = NULL;
+		int rc = comp == VTU_ZLIB ? hexz_inflate(src, c, out + at, u, &got, &why)
+		                          : hexz_lz4_decompress(src, c, out + at, u, &got, &why);
+		if (rc || got != u) {
+			free(out);
+			if (rc)
+				return hexfmt_fail(l, "DataArray %s block %llu: %s", name, (unsigned long long)i, why);
+			return hexfmt_fail(l, "DataArray %s block %llu holds %zu bytes, its header says %zu", name,
+			                   (unsigned long long)i, got, u);
+		}
+		src += c, at += u;
+	}
+	*data = out, *owned = out, *len = (size_t)total;
+	return 0;
+}
+
+/* ---------------------------------------------------------------- VTU reader */
+
+/* Where a DataArray goes: the points, one of the three cell arrays, or a point/cell data array. */
+enum { DST_POINTS, DST_CONN, DST_OFFSETS, DST_TYPES, DST_ARRAY };
+
+struct vtu_pending { /* an appended array, decoded once the AppendedData section is read */
+	int dst;
+	size_t idx, want;
+	int t;
+	uint64_t offset;
+	long line;
+	char name[256];
+};
+
+struct vtu_reader {
+	struct hexfmt_lex *l;
+	int hs, comp;     /* header integer bytes (4 UInt32, 8 UInt64); VTU_* compressor */
+	char compname[128];
+	struct arrays as;
+	double *xyz, *dconn, *doff, *dtypes;
+	size_t np, nc, nconn;
+	struct vtu_pending *pend;
+	size_t npend, cappend;
+	char skipped[700]; /* arrays the native format cannot hold, for one warning */
+	int nskipped;
+};
+
+static void vtu_skip(struct vtu_reader *r, const char *name, const char *why)
+{
+	size_t k = strlen(r->skipped);
+	if (k + strlen(name) + strlen(why) + 8 < sizeof r->skipped)
+		snprintf(r->skipped + k, sizeof r->skipped - k, "%s'%s' (%s)", r->nskipped ? ", " : "", name, why);
+	else if (k + 6 < sizeof r->skipped && !strstr(r->skipped, "..."))
+		snprintf(r->skipped + k, sizeof r->skipped - k, ", ...");
+	r->nskipped++;
+}
+
+static double **vtu_slot(struct vtu_reader *r, int dst, size_t idx)
+{
+	switch (dst) {
+	case DST_POINTS: return &r->xyz;
+	case DST_CONN: return &r->dconn;
+	case DST_OFFSETS: return &r->doff;
+	case DST_TYPES: return &r->dtypes;
+	}
+	return &r->as.a[idx].v;
+}
+
+/* Values of type t from bytes into their destination: want values, or for connectivity (whose
+ * length only its data tells) as many as the bytes hold. */
+static int vtu_store(struct vtu_reader *r, int dst, size_t idx, size_t want, int t, const char *name,
+                     const unsigned char *p, size_t len)
+{
+	size_t sz = type_size(t), n = dst == DST_CONN ? len / sz : want;
+	if (len / sz < n)
+		return hexfmt_fail(r->l, "truncated: DataArray %s holds %zu values, %zu expected", name, len / sz, n);
+	double **slot = vtu_slot(r, dst, idx), *d = malloc((n + 1) * sizeof *d);
+	if (!d)
+		return hexfmt_nomem(r->l);
+	for (size_t i = 0; i < n; i++)
+		d[i] = decode(p + i * sz, t, 0);
+	free(*slot);
+	*slot = d;
+	if (dst == DST_CONN)
+		r->nconn = n;
+	return 0;
+}
+
+/* ascii content: up to want values (connectivity: all until the closing tag), grown as read so
+ * a count claimed by the header costs memory only when the values are there. */
+static int vtu_ascii(struct vtu_reader *r, int dst, size_t idx, size_t want, const char *name)
+{
+	struct hexfmt_lex *l = r->l;
+	size_t cap = 1024, k = 0;
+	double *d = malloc(cap * sizeof *d);
+	if (!d)
+		return hexfmt_nomem(l);
+	while (dst == DST_CONN || k < want) {
+		int c = hexfmt_skip(l);
+		if (c < 0 || c == '<') {
+			if (dst == DST_CONN)
+				break;
+			free(d);
+			return hexfmt_fail(l, "truncated: DataArray %s has %zu values, %zu expected", name, k, want);
+		}
+		if (k + 1 >= cap) {
+			double *b = realloc(d, (cap *= 2) * sizeof *b);
+			if (!b) {
+				free(d);
+				return hexfmt_nomem(l);
+			}
+			d = b;
+		}
+		if (hexfmt_f64(l, &d[k++], name)) {
+			free(d);
+			return -1;
+		}
+	}
+	double **slot = vtu_slot(r, dst, idx);
+	free(*slot);
+	*slot = d;
+	if (dst == DST_CONN)
+		r->nconn = k;
+	return 0;
+}
+
+/* The character data up to the next '<' (inline base64), white space included. */
+static int vtu_text(struct hexfmt_lex *l, char **out, size_t *n)
+{
+	size_t cap = 4096, k = 0;
+	char *b = malloc(cap);
+	if (!b)
 		return hexfmt_nomem(l);
 	for (;;) {
-		int c = hexfmt_skip(l);
-		if (c < 0 || c == '<')
+		size_t av = hexfmt_avail(l, 1 << 16);
+		if (!av)
 			break;
-		l->pos++;
-		if (c == '=')
-			continue;
-		int v = b64val(c);
-		if (v < 0) {
-			free(buf);
-			return hexfmt_fail(l, "DataArray %s: bad base64 character", name);
-		}
-		acc = acc << 6 | (uint32_t)v, bits += 6;
-		if (bits >= 8) {
-			bits -= 8;
-			if (len == cap) {
-				unsigned char *b = realloc(buf, cap *= 2);
-				if (!b) {
-					free(buf);
-					return hexfmt_nomem(l);
-				}
-				buf = b;
+		const char *p = l->buf + l->pos, *lt = memchr(p, '<', av);
+		size_t seg = lt ? (size_t)(lt - p) : av;
+		if (k + seg + 1 > cap) {
+			while (k + seg + 1 > cap)
+				cap *= 2;
+			char *nb = realloc(b, cap);
+			if (!nb) {
+				free(b);
+				return hexfmt_nomem(l);
 			}
-			buf[len++] = (unsigned char)(acc >> bits);
+			b = nb;
+		}
+		memcpy(b + k, p, seg);
+		for (const char *q = p; (q = memchr(q, '\n', seg - (size_t)(q - p))); q++)
+			l->line++;
+		k += seg, l->pos += seg;
+		if (lt)
+			break;
+	}
+	*out = b, *n = k;
+	return 0;
+}
+
+/* Base64 text (inline, or one appended array) to values. */
+static int vtu_base64(struct vtu_reader *r, int dst, size_t idx, size_t want, int t, const char *name,
+                      const char *text, size_t n)
+{
+	unsigned char *bytes = malloc(n / 4 * 3 + 3), *owned = NULL;
+	const unsigned char *data;
+	size_t nb = 0, len = 0;
+	if (!bytes)
+		return hexfmt_nomem(r->l);
+	const char *why = b64_decode(text, n, bytes, &nb);
+	int rc = why ? hexfmt_fail(r->l, "DataArray %s: %s", name, why)
+	             : vtu_payload(r->l, r->hs, r->comp, r->compname, name, bytes, nb, &data, &owned, &len);
+	if (!rc)
+		rc = vtu_store(r, dst, idx, want, t, name, data, len);
+	free(owned), free(bytes);
+	return rc;
+}
+
+static int vtu_defer(struct vtu_reader *r, int dst, size_t idx, size_t want, int t, const char *name,
+                     const char *tag)
+{
+	char val[64], *e;
+	if (!attr(tag, "offset", val, sizeof val))
+		return hexfmt_fail(r->l, "appended DataArray %s without an offset", name);
+	unsigned long long off = strtoull(val, &e, 10);
+	if (*e || val[0] == '-')
+		return hexfmt_fail(r->l, "DataArray %s: bad offset '%s'", name, val);
+	if (r->npend == r->cappend) {
+		size_t cap = r->cappend ? 2 * r->cappend : 16;
+		struct vtu_pending *p = realloc(r->pend, cap * sizeof *p);
+		if (!p)
+			return hexfmt_nomem(r->l);
+		r->pend = p, r->cappend = cap;
+	}
+	struct vtu_pending *p = &r->pend[r->npend++];
+	p->dst = dst, p->idx = idx, p->want = want, p->t = t, p->offset = off, p->line = r->l->line;
+	snprintf(p->name, sizeof p->name, "%s", name);
+	return 0;
+}
+
+/* The AppendedData section: everything after the '_' marker up to the closing tag, then each
+ * deferred array at its offset (bytes for raw, base64 characters for base64). */
+static int vtu_appended(struct vtu_reader *r, const char *tag)
+{
+	struct hexfmt_lex *l = r->l;
+	char enc[32];
+	if (!attr(tag, "encoding", enc, sizeof enc))
+		snprintf(enc, sizeof enc, "raw");
+	int raw = strcmp(enc, "raw") == 0;
+	if (!raw && strcmp(enc, "base64"))
+		return hexfmt_fail(l, "AppendedData encoding '%s' is not supported (want raw or base64)", enc);
+	int c = hexfmt_skip(l);
+	if (c != '_')
+		return hexfmt_fail(l, "AppendedData without its '_' marker");
+	l->pos++;
+	long line = l->line;
+	size_t cap = 1 << 16, n = 0, k;
+	char *buf = malloc(cap);
+	if (!buf)
+		return hexfmt_nomem(l);
+	while ((k = hexfmt_avail(l, 1 << 16)) > 0) {
+		if (n + k > cap) {
+			while (n + k > cap)
+				cap *= 2;
+			char *b = realloc(buf, cap);
+			if (!b) {
+				free(buf);
+				return hexfmt_nomem(l);
+			}
+			buf = b;
+		}
+		memcpy(buf + n, l->buf + l->pos, k);
+		n += k, l->pos += k;
+	}
+	/* The section ends at the last closing tag (raw bytes may hold '<'); base64 at the first '<'. */
+	size_t end = n;
+	if (raw) {
+		for (size_t i = n; i-- > 0;)
+			if (buf[i] == '<' && n - i >= 15 && memcmp(buf + i, "</AppendedData", 14) == 0) {
+				end = i;
+				break;
+			}
+	} else {
+		char *lt = memchr(buf, '<', n);
+		end = lt ? (size_t)(lt - buf) : n;
+	}
+	int rc = 0;
+	for (size_t i = 0; i < r->npend && !rc; i++) {
+		struct vtu_pending *p = &r->pend[i];
+		l->line = p->line; /* messages name the DataArray's line */
+		if (p->offset > end) {
+			rc = hexfmt_fail(l, "truncated: DataArray %s at offset %llu, the appended data has %zu bytes", p->name,
+			                 (unsigned long long)p->offset, end);
+			break;
+		}
+		if (raw) {
+			const unsigned char *data, *src = (const unsigned char *)buf + p->offset;
+			unsigned char *owned = NULL;
+			size_t len;
+			rc = vtu_payload(l, r->hs, r->comp, r->compname, p->name, src, end - (size_t)p->offset, &data, &owned, &len);
+			if (!rc)
+				rc = vtu_store(r, p->dst, p->idx, p->want, p->t, p->name, data, len);
+			free(owned);
+		} else {
+			/* This array's text runs to the next larger offset. */
+			size_t stop = end;
+			for (size_t j = 0; j < r->npend; j++)
+				if (r->pend[j].offset > p->offset && r->pend[j].offset < stop)
+					stop = (size_t)r->pend[j].offset;
+			rc = vtu_base64(r, p->dst, p->idx, p->want, p->t, p->name, buf + p->offset, stop - (size_t)p->offset);
 		}
 	}
-	size_t hs = header64 ? 8 : 4, sz = type_size(t);
-	if (len < hs || len - hs < n * sz) {
-		free(buf);
-		return hexfmt_fail(l, "DataArray %s: binary block holds fewer than %zu values", name, n);
-	}
-	for (size_t i = 0; i < n; i++)
-		d[i] = decode(buf + hs + i * sz, t, 0);
+	l->line = line;
 	free(buf);
+	return rc;
+}
+
+/* One DataArray tag in context ctx (1 PointData 2 CellData 3 Points 4 Cells, else elsewhere). */
+static int vtu_dataarray(struct vtu_reader *r, const char *tag, int ctx)
+{
+	struct hexfmt_lex *l = r->l;
+	char val[64], name[256], fmt[32], type[32];
+	if (!attr(tag, "Name", name, sizeof name))
+		snprintf(name, sizeof name, "%s", ctx == 3 ? "Points" : "unnamed");
+	if (ctx < 1 || ctx > 4) {
+		vtu_skip(r, name, ctx == 5 ? "field data" : "outside point and cell data");
+		return 0;
+	}
+	if (!attr(tag, "type", type, sizeof type))
+		return hexfmt_fail(l, "DataArray %s without a type", name);
+	int t = vtu_type(type);
+	if (t < 0) {
+		if (ctx == 3 || ctx == 4)
+			return hexfmt_fail(l, "DataArray %s: type '%s' is not supported", name, type);
+		vtu_skip(r, name, type);
+		return 0;
+	}
+	if (!attr(tag, "format", fmt, sizeof fmt))
+		snprintf(fmt, sizeof fmt, "ascii");
+	int ncomp = 1;
+	if (attr(tag, "NumberOfComponents", val, sizeof val))
+		ncomp = atoi(val);
+	if (ncomp < 1 || ncomp > 64)
+		return hexfmt_fail(l, "DataArray %s: bad NumberOfComponents", name);
+	int dst;
+	size_t idx = 0, want = 0;
+	if (ctx == 3) {
+		if (ncomp != 3)
+			return hexfmt_fail(l, "Points must have 3 components");
+		dst = DST_POINTS, want = 3 * r->np;
+	} else if (ctx == 4) {
+		if (strcmp(name, "connectivity") == 0)
+			dst = DST_CONN;
+		else if (strcmp(name, "offsets") == 0)
+			dst = DST_OFFSETS, want = r->nc;
+		else if (strcmp(name, "types") == 0)
+			dst = DST_TYPES, want = r->nc;
+		else
+			return hexfmt_fail(l, "unexpected Cells array '%s'", name);
+	} else {
+		struct array *a = arrays_add(&r->as);
+		if (!a)
+			return hexfmt_nomem(l);
+		snprintf(a->name, sizeof a->name, "%s", name);
+		a->ncomp = ncomp, a->point = ctx == 1, a->n = ctx == 1 ? r->np : r->nc;
+		a->integer = t != T_F32 && t != T_F64;
+		dst = DST_ARRAY, idx = r->as.n - 1, want = a->n * (size_t)ncomp;
+	}
+	if (strcmp(fmt, "appended") == 0)
+		return vtu_defer(r, dst, idx, want, t, name, tag);
+	size_t tl = strlen(tag);
+	if (tl && tag[tl - 1] == '/') { /* <DataArray ... />: no content */
+		if (dst == DST_CONN || want == 0)
+			return vtu_store(r, dst, idx, want, t, name, (const unsigned char *)"", 0);
+		return hexfmt_fail(l, "truncated: DataArray %s is empty, %zu values expected", name, want);
+	}
+	if (strcmp(fmt, "ascii") == 0)
+		return vtu_ascii(r, dst, idx, want, name);
+	if (strcmp(fmt, "binary") != 0)
+		return hexfmt_fail(l, "DataArray %s: format '%s' is not supported (want ascii, binary or appended)", name, fmt);
+	char *text = NULL;
+	size_t n = 0;
+	if (vtu_text(l, &text, &n))
+		return -1;
+	int rc = vtu_base64(r, dst, idx, want, t, name, text, n);
+	free(text);
+	return rc;
+}
+
+static int tag_is(const char *tag, const char *name)
+{
+	size_t k = strlen(name);
+	return strncmp(tag, name, k) == 0 && (tag[k] == 0 || tag[k] == ' ' || tag[k] == '\t' || tag[k] == '\n' ||
+	                                      tag[k] == '\r' || tag[k] == '/');
+}
+
+/* The VTKFile element: grid type, byte order, header integer size, compressor. */
+static int vtu_header(struct vtu_reader *r, const char *tag)
+{
+	char val[128];
+	if (!attr(tag, "type", val, sizeof val) || strcmp(val, "UnstructuredGrid"))
+		return hexfmt_fail(r->l, "not a VTK UnstructuredGrid file");
+	if (attr(tag, "byte_order", val, sizeof val) && strcmp(val, "LittleEndian"))
+		return hexfmt_fail(r->l, "big-endian VTU is not supported");
+	r->hs = attr(tag, "header_type", val, sizeof val) && strcmp(val, "UInt64") == 0 ? 8 : 4;
+	if (attr(tag, "header_type", val, sizeof val) && strcmp(val, "UInt64") && strcmp(val, "UInt32"))
+		return hexfmt_fail(r->l, "VTU header_type '%s' is not supported (want UInt32 or UInt64)", val);
+	/* An ascii file may still name a compressor: it applies to binary data only. */
+	if (attr(tag, "compressor", r->compname, sizeof r->compname))
+		r->comp = vtu_compressor(r->compname);
 	return 0;
 }
 
 struct hex_mesh *hexfmt_read_vtu(struct hexfmt_lex *l, struct hexfmt_extra *x)
 {
-	char *tag = malloc(1 << 16), val[512], name[256], fmt[32], type[32];
-	struct arrays as = {0};
-	double *xyz = NULL, *dconn = NULL, *doff = NULL, *dtypes = NULL;
+	char *tag = malloc(1 << 16), val[512];
+	struct vtu_reader r = {0};
 	long long *conn = NULL, *off = NULL, *types = NULL;
 	int32_t *hexof = NULL;
 	struct hex_mesh *m = NULL;
-	size_t np = 0, nc = 0, nconn = 0;
-	int header64 = 0, ctx = 0, pieces = 0; /* ctx: 1 PointData 2 CellData 3 Points 4 Cells */
+	int ctx = 0, pieces = 0, appended = 0; /* ctx: 1 PointData 2 CellData 3 Points 4 Cells 5 FieldData */
+	r.l = l, r.hs = 4;
 	if (!tag) {
 		hexfmt_nomem(l);
 		return NULL;
 	}
 	while (next_tag(l, tag, 1 << 16) == 0) {
-		if (strncmp(tag, "VTKFile", 7) == 0) {
-			if (!attr(tag, "type", val, sizeof val) || strcmp(val, "UnstructuredGrid")) {
-				hexfmt_fail(l, "not a VTK UnstructuredGrid file");
+		if (tag_is(tag, "VTKFile")) {
+			if (vtu_header(&r, tag))
 				goto fail;
-			}
-			if (attr(tag, "compressor", val, sizeof val)) {
-				hexfmt_fail(l, "compressed VTU (%s) is not supported", val);
-				goto fail;
-			}
-			if (attr(tag, "byte_order", val, sizeof val) && strcmp(val, "LittleEndian")) {
-				hexfmt_fail(l, "big-endian VTU is not supported");
-				goto fail;
-			}
-			header64 = attr(tag, "header_type", val, sizeof val) && strcmp(val, "UInt64") == 0;
-		} else if (strncmp(tag, "Piece", 5) == 0) {
+		} else if (tag_is(tag, "Piece")) {
 			if (++pieces > 1) {
 				hexfmt_fail(l, "VTU files with several pieces are not supported");
 				goto fail;
 			}
 			char *e;
-			if (!attr(tag, "NumberOfPoints", val, sizeof val) || (np = strtoull(val, &e, 10), *e) ||
-			    !attr(tag, "NumberOfCells", val, sizeof val) || (nc = strtoull(val, &e, 10), *e) ||
-			    np > 2000000000u || nc > 2000000000u) {
+			if (!attr(tag, "NumberOfPoints", val, sizeof val) || (r.np = strtoull(val, &e, 10), *e) ||
+			    !attr(tag, "NumberOfCells", val, sizeof val) || (r.nc = strtoull(val, &e, 10), *e) ||
+			    r.np > 2000000000u || r.nc > 2000000000u) {
 				hexfmt_fail(l, "Piece without valid NumberOfPoints and NumberOfCells");
 				goto fail;
 			}
-		} else if (strcmp(tag, "PointData") == 0 || strncmp(tag, "PointData ", 10) == 0)
+		} else if (tag_is(tag, "PointData"))
 			ctx = 1;
-		else if (strcmp(tag, "CellData") == 0 || strncmp(tag, "CellData ", 9) == 0)
+		else if (tag_is(tag, "CellData"))
 			ctx = 2;
-		else if (strcmp(tag, "Points") == 0)
+		else if (tag_is(tag, "Points"))
 			ctx = 3;
-		else if (strcmp(tag, "Cells") == 0)
+		else if (tag_is(tag, "Cells"))
 			ctx = 4;
-		else if (tag[0] == '/' && strcmp(tag, "/DataArray"))
+		else if (tag_is(tag, "FieldData"))
+			ctx = 5;
+		else if (tag_is(tag, "/PointData") || tag_is(tag, "/CellData") || tag_is(tag, "/Points") ||
+		         tag_is(tag, "/Cells") || tag_is(tag, "/FieldData"))
 			ctx = 0;
-		else if (strncmp(tag, "DataArray", 9) == 0) {
-			if (!pieces) {
+		else if (tag_is(tag, "Array")) { /* field data strings (VTK writes them as Array) */
+			char name[256];
+			vtu_skip(&r, attr(tag, "Name", name, sizeof name) ? name : "unnamed", "field data");
+		} else if (tag_is(tag, "DataArray")) {
+			if (!pieces && ctx != 5) {
 				hexfmt_fail(l, "DataArray outside a Piece");
 				goto fail;
 			}
-			if (!attr(tag, "type", type, sizeof type) || vtu_type(type) < 0) {
-				hexfmt_fail(l, "DataArray without a supported type");
+			if (vtu_dataarray(&r, tag, ctx))
 				goto fail;
-			}
-			if (!attr(tag, "format", fmt, sizeof fmt))
-				snprintf(fmt, sizeof fmt, "ascii");
-			if (!attr(tag, "Name", name, sizeof name))
-				snprintf(name, sizeof name, "%s", ctx == 3 ? "Points" : "unnamed");
-			int ncomp = 1;
-			if (attr(tag, "NumberOfComponents", val, sizeof val))
-				ncomp = atoi(val);
-			if (ncomp < 1 || ncomp > 64) {
-				hexfmt_fail(l, "DataArray %s: bad NumberOfComponents", name);
+		} else if (tag_is(tag, "AppendedData")) {
+			if (vtu_appended(&r, tag))
 				goto fail;
-			}
-			int t = vtu_type(type);
-			size_t n = 0;
-			double **dst;
-			double *tmp = NULL;
-			struct array *a = NULL;
-			if (ctx == 3) {
-				if (ncomp != 3) {
-					hexfmt_fail(l, "Points must have 3 components");
-					goto fail;
-				}
-				n = 3 * np, dst = &xyz;
-			} else if (ctx == 4) {
-				if (strcmp(name, "connectivity") == 0) {
-					if (!attr(tag, "NumberOfTuples", val, sizeof val) && !off) {
-						/* The length is known from offsets, which may come later: count values. */
-						n = 0;
-					}
-					dst = &dconn, n = 0;
-				} else if (strcmp(name, "offsets") == 0)
-					dst = &doff, n = nc;
-				else if (strcmp(name, "types") == 0)
-					dst = &dtypes, n = nc;
-				else {
-					hexfmt_fail(l, "unexpected Cells array '%s'", name);
-					goto fail;
-				}
-			} else if (ctx == 1 || ctx == 2) {
-				if (!(a = arrays_add(&as))) {
-					hexfmt_nomem(l);
-					goto fail;
-				}
-				snprintf(a->name, sizeof a->name, "%s", name);
-				a->ncomp = ncomp, a->point = ctx == 1, a->n = ctx == 1 ? np : nc;
-				a->integer = t != T_F32 && t != T_F64;
-				n = a->n * (size_t)ncomp, dst = &a->v;
-			} else {
-				hexfmt_warn(l, "DataArray '%s' outside point and cell data ignored", name);
-				continue;
-			}
-			if (dst == &dconn && n == 0) {
-				/* Connectivity length: read into a growing array until the closing tag (ascii)
-				 * or the block length (binary). */
-				if (strcmp(fmt, "ascii") == 0) {
-					size_t cap = 8 * nc + 16, k = 0;
-					tmp = malloc(cap * sizeof *tmp);
-					if (!tmp) {
-						hexfmt_nomem(l);
-						goto fail;
-					}
-					while (hexfmt_skip(l) >= 0 && l->buf[l->pos] != '<') {
-						if (k == cap) {
-							double *b = realloc(tmp, (cap *= 2) * sizeof *b);
-							if (!b) {
-								free(tmp);
-								hexfmt_nomem(l);
-								goto fail;
-							}
-							tmp = b;
-						}
-						if (hexfmt_f64(l, &tmp[k++], "connectivity")) {
-							free(tmp);
-							goto fail;
-						}
-					}
-					dconn = tmp, nconn = k;
-					continue;
-				}
-				/* Binary: peek the header for the byte count. */
-				size_t save = l->pos;
-				long saveline = l->line;
-				hexfmt_skip(l);
-				hexfmt_avail(l, 16);
-				unsigned char hb[12];
-				int v[16], nv = 0;
-				for (size_t i = 0; i < 16 && nv < 16; i++) {
-					int b = b64val(l->buf[l->pos + i]);
-					if (b < 0)
-						break;
-					v[nv++] = b;
-				}
-				size_t nb = 0;
-				for (int i = 0; i + 3 < nv && nb < 12; i += 4) {
-					uint32_t w = (uint32_t)v[i] << 18 | (uint32_t)v[i + 1] << 12 | (uint32_t)v[i + 2] << 6 | (uint32_t)v[i + 3];
-					hb[nb++] = (unsigned char)(w >> 16), hb[nb++] = (unsigned char)(w >> 8), hb[nb++] = (unsigned char)w;
-				}
-				uint64_t bytes = 0;
-				for (int i = (header64 ? 8 : 4) - 1; i >= 0; i--)
-					bytes = bytes << 8 | hb[i];
-				l->pos = save, l->line = saveline;
-				n = (size_t)(bytes / type_size(t));
-				nconn = n;
-			}
-			if (!(*dst = malloc((n + 1) * sizeof **dst))) {
-				hexfmt_nomem(l);
-				goto fail;
-			}
-			if (vtu_values(l, fmt, t, header64, n, *dst, name))
-				goto fail;
+			appended = 1;
+			break;
 		}
 	}
 	if (l->err->status)
 		goto fail;
-	if (!pieces || (np && !xyz) || (nc && (!dconn || !doff || !dtypes))) {
-		hexfmt_fail(l, "truncated VTU: missing %s", !pieces ? "Piece" : !xyz ? "Points" : "Cells arrays");
+	if (r.npend && !appended) {
+		hexfmt_fail(l, "truncated VTU: appended arrays but no AppendedData section");
 		goto fail;
 	}
-	for (size_t i = 0; i < 3 * np; i++)
-		if (!isfinite(xyz[i])) {
+	if (!pieces || (r.np && !r.xyz) || (r.nc && (!r.dconn || !r.doff || !r.dtypes))) {
+		hexfmt_fail(l, "truncated VTU: missing %s", !pieces ? "Piece" : r.np && !r.xyz ? "Points" : "Cells arrays");
+		goto fail;
+	}
+	if (r.nskipped)
+		hexfmt_warn(l, "%d VTU array%s skipped (the native format cannot hold them): %s", r.nskipped,
+		            r.nskipped > 1 ? "s" : "", r.skipped);
+	for (size_t i = 0; i < 3 * r.np; i++)
+		if (!isfinite(r.xyz[i])) {
 			hexfmt_fail(l, "point %zu has a non-finite coordinate", i / 3);
 			goto fail;
 		}
-	conn = malloc((nconn + 1) * sizeof *conn), off = malloc((nc + 1) * sizeof *off), types = malloc((nc + 1) * sizeof *types);
+	conn = malloc((r.nconn + 1) * sizeof *conn), off = malloc((r.nc + 1) * sizeof *off);
+	types = malloc((r.nc + 1) * sizeof *types);
 	if (!conn || !off || !types) {
 		hexfmt_nomem(l);
 		goto fail;
 	}
-	for (size_t i = 0; i < nconn; i++)
-		conn[i] = (long long)dconn[i];
+	for (size_t i = 0; i < r.nconn; i++)
+		conn[i] = (long long)r.dconn[i];
 	off[0] = 0;
-	for (size_t j = 0; j < nc; j++)
-		off[j + 1] = (long long)doff[j], types[j] = (long long)dtypes[j];
-	if (!(m = build_mesh(l, x, &xyz, np, conn, nconn, off, types, nc, &hexof, 0)) || attach_arrays(l, m, &as, hexof, nc))
+	for (size_t j = 0; j < r.nc; j++)
+		off[j + 1] = (long long)r.doff[j], types[j] = (long long)r.dtypes[j];
+	if (!(m = build_mesh(l, x, &r.xyz, r.np, conn, r.nconn, off, types, r.nc, &hexof, 0)) ||
+	    attach_arrays(l, m, &r.as, hexof, r.nc))
 		goto fail;
 	goto done;
 fail:
 	hex_mesh_free(m);
 	m = NULL;
 done:
-	free(tag), free(xyz), free(dconn), free(doff), free(dtypes), free(conn), free(off), free(types), free(hexof);
-	arrays_free(&as);
+	free(tag), free(r.xyz), free(r.dconn), free(r.doff), free(r.dtypes), free(conn), free(off), free(types);
+	free(hexof), free(r.pend);
+	arrays_free(&r.as);
 	return m;
 }
