@@ -8,14 +8,14 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexconvert [-a | -b] [-f FORMAT] [-t FORMAT] [--merge-nodes TOL] [--keep-orientation]\n"
-	           "                  [--drop-nonhex] [--strict] [-q] [-o FILE] [FILE]\n");
+	           "                  [--drop-nonhex] [--strict] [--compress METHOD] [-q] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"from", 'f', 1, 'f'}, {"to", 't', 1, 't'},
 	{"merge-nodes", 0, 1, 'm'}, {"keep-orientation", 0, 0, 'k'}, {"drop-nonhex", 0, 0, 'd'},
 	{"strict", 0, 0, 's'}, {"quiet", 'q', 0, 'q'}, {"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'},
-	{"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
+	{"version", 0, 0, 'V'}, {"compress", 0, 1, 'z'}, {NULL, 0, 0, 0}};
 
 static void on_warn(void *ctx, const char *msg)
 {
@@ -48,7 +48,8 @@ int main(int argc, char **argv)
 		int strict;           /* --strict: refuse what the target cannot hold, default warn */
 		int quiet;            /* -q: no reports or warnings on stderr */
 		const char *out;      /* -o FILE, default stdout */
-	} o = {-1, HEX_FORMAT_AUTO, -1, -1, 0, 0, 0, 0, NULL};
+		int compress;         /* --compress zlib|lz4|none (VTU), default none */
+	} o = {-1, HEX_FORMAT_AUTO, -1, -1, 0, 0, 0, 0, NULL, -1};
 	struct optstate st = {argc, argv, 0, NULL};
 	const char *in = NULL;
 	/* Options may follow the operand (hexconvert in.vtk -o out.hexmesh); "--" ends them. */
@@ -95,12 +96,24 @@ int main(int argc, char **argv)
 		case 'o': o.out = st.arg; break;
 		case 'h': usage(stdout); return EXIT_OK;
 		case 'V': printf("hexconvert %s\n", hex_version()); return EXIT_OK;
+		case 'z':
+			o.compress = strcmp(st.arg, "zlib") == 0  ? HEX_COMPRESS_ZLIB
+			             : strcmp(st.arg, "lz4") == 0  ? HEX_COMPRESS_LZ4
+			             : strcmp(st.arg, "none") == 0 ? HEX_COMPRESS_NONE
+			                                           : -2;
+			if (o.compress == -2)
+				die(EXIT_USAGE, "unknown compression '%s' (want zlib, lz4 or none)", st.arg);
+			break;
 		}
 	}
 	if (o.to < 0)
 		o.to = o.out ? hex_format_from_path(o.out) : HEX_FORMAT_NATIVE;
 	if (o.to == HEX_FORMAT_UCD && o.variant == HEX_BINARY_VARIANT)
 		die(EXIT_USAGE, "-b: UCD output is text only");
+	if (o.compress >= 0 && o.to != HEX_FORMAT_VTU)
+		die(EXIT_USAGE, "--compress: only VTU output is compressed");
+	if (o.compress > 0 && o.variant == HEX_TEXT_VARIANT)
+		die(EXIT_USAGE, "--compress %s: compressed VTU is binary, not -a", o.compress == HEX_COMPRESS_ZLIB ? "zlib" : "lz4");
 
 	struct hex_io_opts io;
 	hex_io_defaults(&io);
@@ -131,7 +144,8 @@ int main(int argc, char **argv)
 	if (o.to == HEX_FORMAT_NATIVE)
 		write_output(m, variant, o.out);
 	else {
-		io.binary = o.variant == HEX_BINARY_VARIANT;
+		io.compress = o.compress > 0 ? o.compress : HEX_COMPRESS_NONE;
+		io.binary = o.variant == HEX_BINARY_VARIANT || io.compress != HEX_COMPRESS_NONE;
 		struct export_ctx c = {m, o.to, &io};
 		write_output_with(export, &c, io.binary, o.out);
 	}

@@ -1,6 +1,8 @@
 /*
  * VTK: legacy UNSTRUCTURED_GRID (ASCII and big-endian binary, versions 2.0 to 5.1) and XML
- * UnstructuredGrid .vtu (ascii and inline base64 binary, uncompressed).
+ * UnstructuredGrid .vtu: read ascii, inline base64 and appended (raw or base64) data, plain or
+ * in zlib / LZ4 blocks (formats/zcodec.c) with UInt32 or UInt64 headers; written ascii, inline
+ * base64, or inline base64 in zlib / LZ4 blocks.
  *
  * Point i -> node i+1, cell j -> hex j+1 among the hex cells (VTK_HEXAHEDRON 12, VTK_VOXEL 11
  * reordered).  Quads, lines and vertices become classification (reference 0); other cells are
@@ -767,29 +769,70 @@ int hexfmt_write_vtk(FILE *f, const struct hex_mesh *m, const struct hex_io_opts
 
 static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
-/* Base64 of a block with its UInt64 byte-count header, as VTK's "binary" format wants. */
+/* Base64 of p[0..n) as one padded stream. */
 static void put_base64(struct hexfmt_out *o, const unsigned char *p, size_t n)
 {
-	unsigned char *blk = malloc(n + 8);
-	if (!blk) {
+	char q[4];
+	for (size_t i = 0; i < n; i += 3) {
+		uint32_t v = (uint32_t)p[i] << 16 | (i + 1 < n ? (uint32_t)p[i + 1] << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
+		q[0] = b64[v >> 18 & 63], q[1] = b64[v >> 12 & 63];
+		q[2] = i + 1 < n ? b64[v >> 6 & 63] : '=';
+		q[3] = i + 2 < n ? b64[v & 63] : '=';
+		hexfmt_out_bytes(o, q, 4);
+	}
+}
+
+static void put_le64(unsigned char *p, uint64_t v)
+{
+	for (int i = 0; i < 8; i++)
+		p[i] = (unsigned char)(v >> (8 * i));
+}
+
+/* VTK's block size for compressed arrays (vtkDataCompressor's default). */
+#define VTU_BLOCK 32768
+
+/* A binary DataArray's content, as VTK's "binary" format wants: uncompressed, one base64
+ * stream of a UInt64 byte count and the bytes; compressed, the base64 of the compression
+ * header (blocks, block size, last block size, compressed sizes; UInt64 each), then the base64
+ * of the compressed blocks, each encoded apart as VTK does. */
+static void put_binary(struct hexfmt_out *o, int compress, const unsigned char *p, size_t n)
+{
+	if (compress == HEX_COMPRESS_NONE) {
+		unsigned char *blk = malloc(n + 8);
+		if (!blk) {
+			o->failed = 1;
+			return;
+		}
+		put_le64(blk, n);
+		memcpy(blk + 8, p, n);
+		put_base64(o, blk, n + 8);
+		free(blk);
+		return;
+	}
+	size_t nb = (n + VTU_BLOCK - 1) / VTU_BLOCK, bound = compress == HEX_COMPRESS_LZ4 ? hexz_lz4_bound(VTU_BLOCK)
+	                                                                                   : hexz_deflate_bound(VTU_BLOCK);
+	unsigned char *hdr = malloc(8 * (nb + 3)), *z = malloc(nb * bound + 1);
+	if (!hdr || !z) {
+		free(hdr), free(z);
 		o->failed = 1;
 		return;
 	}
-	uint64_t len = n;
-	for (int i = 0; i < 8; i++)
-		blk[i] = (unsigned char)(len >> (8 * i));
-	memcpy(blk + 8, p, n);
-	size_t total = n + 8;
-	char q[4];
-	for (size_t i = 0; i < total; i += 3) {
-		uint32_t v = (uint32_t)blk[i] << 16 | (i + 1 < total ? (uint32_t)blk[i + 1] << 8 : 0) |
-		             (i + 2 < total ? blk[i + 2] : 0);
-		q[0] = b64[v >> 18 & 63], q[1] = b64[v >> 12 & 63];
-		q[2] = i + 1 < total ? b64[v >> 6 & 63] : '=';
-		q[3] = i + 2 < total ? b64[v & 63] : '=';
-		hexfmt_out_bytes(o, q, 4);
+	put_le64(hdr, nb), put_le64(hdr + 8, VTU_BLOCK), put_le64(hdr + 16, n % VTU_BLOCK);
+	size_t at = 0;
+	for (size_t b = 0; b < nb; b++) {
+		size_t k = b + 1 < nb || n % VTU_BLOCK == 0 ? VTU_BLOCK : n % VTU_BLOCK;
+		size_t c = compress == HEX_COMPRESS_LZ4 ? hexz_lz4_compress(p + b * VTU_BLOCK, k, z + at)
+		                                        : hexz_deflate(p + b * VTU_BLOCK, k, z + at, 6);
+		if (!c) {
+			o->failed = 1;
+			break;
+		}
+		put_le64(hdr + 8 * (3 + b), c);
+		at += c;
 	}
-	free(blk);
+	put_base64(o, hdr, 8 * (nb + 3));
+	put_base64(o, z, at);
+	free(hdr), free(z);
 }
 
 static void put_xml_name(struct hexfmt_out *o, const char *s)
@@ -828,7 +871,7 @@ static double vtu_get(const struct vtu_src *s, size_t i)
 	return array_value(s->a, s->mask, i / (size_t)nc, (int)(i % (size_t)nc));
 }
 
-static void put_dataarray(struct hexfmt_out *o, int bin, const char *type, const char *name, int ncomp,
+static void put_dataarray(struct hexfmt_out *o, int bin, int compress, const char *type, const char *name, int ncomp,
                           size_t n, const struct vtu_src *src)
 {
 	hexfmt_out_printf(o, "        <DataArray type=\"%s\"", type);
@@ -859,7 +902,7 @@ static void put_dataarray(struct hexfmt_out *o, int bin, const char *type, const
 				buf[i * (size_t)size + (size_t)b] = (unsigned char)(u >> (8 * b));
 		}
 		hexfmt_out_str(o, "          ");
-		put_base64(o, buf, n * (size_t)size);
+		put_binary(o, compress, buf, n * (size_t)size);
 		hexfmt_out_char(o, '\n');
 		free(buf);
 	} else {
@@ -891,11 +934,15 @@ int hexfmt_write_vtu(FILE *f, const struct hex_mesh *m, const struct hex_io_opts
 		free(arr);
 		return rc ? rc : hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
-	int bin = opts->binary;
+	int comp = opts->compress, bin = opts->binary || comp != HEX_COMPRESS_NONE;
 	hexfmt_out_printf(&o, "<?xml version=\"1.0\"?>\n<!-- hexkit %s -->\n"
-	                      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+	                      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"%s>\n"
 	                      "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"%zu\" NumberOfCells=\"%zu\">\n",
-	                  HEX_VERSION, m->nnodes, m->nhexes);
+	                  HEX_VERSION,
+	                  comp == HEX_COMPRESS_ZLIB  ? " compressor=\"vtkZLibDataCompressor\""
+	                  : comp == HEX_COMPRESS_LZ4 ? " compressor=\"vtkLZ4DataCompressor\""
+	                                             : "",
+	                  m->nnodes, m->nhexes);
 	for (int pass = 1; pass >= 0; pass--) {
 		hexfmt_out_str(&o, pass ? "      <PointData>\n" : "      <CellData>\n");
 		for (size_t i = 0; i < na; i++) {
@@ -907,21 +954,21 @@ int hexfmt_write_vtu(FILE *f, const struct hex_mesh *m, const struct hex_io_opts
 			array_name(&arr[i], name, sizeof name);
 			struct vtu_src src = {m, &arr[i], mask, 4};
 			int nc = array_ncomp(&arr[i]);
-			put_dataarray(&o, bin, arr[i].kind ? "Int32" : "Float64", name, nc, n * (size_t)nc, &src);
+			put_dataarray(&o, bin, comp, arr[i].kind ? "Int32" : "Float64", name, nc, n * (size_t)nc, &src);
 			free(mask);
 		}
 		hexfmt_out_str(&o, pass ? "      </PointData>\n" : "      </CellData>\n");
 	}
 	struct vtu_src src = {m, NULL, NULL, 0};
 	hexfmt_out_str(&o, "      <Points>\n");
-	put_dataarray(&o, bin, "Float64", "Points", 3, 3 * m->nnodes, &src);
+	put_dataarray(&o, bin, comp, "Float64", "Points", 3, 3 * m->nnodes, &src);
 	hexfmt_out_str(&o, "      </Points>\n      <Cells>\n");
 	src.what = 1;
-	put_dataarray(&o, bin, "Int64", "connectivity", 1, 8 * m->nhexes, &src);
+	put_dataarray(&o, bin, comp, "Int64", "connectivity", 1, 8 * m->nhexes, &src);
 	src.what = 2;
-	put_dataarray(&o, bin, "Int64", "offsets", 1, m->nhexes, &src);
+	put_dataarray(&o, bin, comp, "Int64", "offsets", 1, m->nhexes, &src);
 	src.what = 3;
-	put_dataarray(&o, bin, "UInt8", "types", 1, m->nhexes, &src);
+	put_dataarray(&o, bin, comp, "UInt8", "types", 1, m->nhexes, &src);
 	hexfmt_out_str(&o, "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
 	free(arr);
 	return hexfmt_out_close(&o, err);

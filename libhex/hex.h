@@ -609,7 +609,10 @@ struct hex_io_opts {
 	/* Warnings and reports (one line each, "where: what"); NULL ignores them. */
 	void (*warn)(void *ctx, const char *msg);
 	void *warn_ctx;
+	/* export: VTU binary data compressed in VTK's 32 KB blocks (HEX_COMPRESS_*); implies binary */
+	int compress;
 };
+enum { HEX_COMPRESS_NONE, HEX_COMPRESS_ZLIB, HEX_COMPRESS_LZ4 };
 void hex_io_defaults(struct hex_io_opts *o);
 
 /* Format by name ("vtk", "vtu", "medit", "msh", "msh22", "msh41", "abaqus", "mfem", "ovm",
