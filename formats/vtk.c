@@ -1515,9 +1515,14 @@ static int vtu_dataarray(struct vtu_reader *r, const char *tag, int ctx)
 		return hexfmt_fail(l, "DataArray %s: format '%s' is not supported (want ascii, binary or appended)", name, fmt);
 	char *text = NULL;
 	size_t n = 0;
+	long tagline = l->line;
 	if (vtu_text(l, &text, &n))
 		return -1;
+	long endline = l->line;
+	l->line = tagline; /* messages about the content name the DataArray's line */
 	int rc = vtu_base64(r, dst, idx, want, t, name, text, n);
+	if (!rc)
+		l->line = endline;
 	free(text);
 	return rc;
 }
