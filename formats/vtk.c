@@ -791,10 +791,30 @@ static void put_le64(unsigned char *p, uint64_t v)
 /* VTK's block size for compressed arrays (vtkDataCompressor's default). */
 #define VTU_BLOCK 32768
 
+/* Blocks compressed on all cores: block b is chunk b of a hex_parallel_for over
+ * nb * HEX_CHUNK items, into its own slot, so the output does not depend on the threads. */
+struct zjob {
+	const unsigned char *p;
+	size_t n, bound;
+	int compress;
+	unsigned char *z;
+	size_t *zs;
+};
+
+static void compress_block(void *ctx, size_t begin, size_t end, size_t b)
+{
+	(void)begin, (void)end;
+	const struct zjob *j = ctx;
+	size_t k = (b + 1) * VTU_BLOCK <= j->n ? VTU_BLOCK : j->n - b * VTU_BLOCK;
+	unsigned char *dst = j->z + b * j->bound;
+	j->zs[b] = j->compress == HEX_COMPRESS_LZ4 ? hexz_lz4_compress(j->p + b * VTU_BLOCK, k, dst)
+	                                           : hexz_deflate(j->p + b * VTU_BLOCK, k, dst, 6);
+}
+
 /* A binary DataArray's content, as VTK's "binary" format wants: uncompressed, one base64
  * stream of a UInt64 byte count and the bytes; compressed, the base64 of the compression
  * header (blocks, block size, last block size, compressed sizes; UInt64 each), then the base64
- * of the compressed blocks, each encoded apart as VTK does. */
+ * of the compressed blocks, each encoded apart as VTK does.  Level 6 zlib, as zlib's default. */
 static void put_binary(struct hexfmt_out *o, int compress, const unsigned char *p, size_t n)
 {
 	if (compress == HEX_COMPRESS_NONE) {
@@ -809,30 +829,31 @@ static void put_binary(struct hexfmt_out *o, int compress, const unsigned char *
 		free(blk);
 		return;
 	}
-	size_t nb = (n + VTU_BLOCK - 1) / VTU_BLOCK, bound = compress == HEX_COMPRESS_LZ4 ? hexz_lz4_bound(VTU_BLOCK)
-	                                                                                   : hexz_deflate_bound(VTU_BLOCK);
-	unsigned char *hdr = malloc(8 * (nb + 3)), *z = malloc(nb * bound + 1);
-	if (!hdr || !z) {
-		free(hdr), free(z);
+	size_t nb = (n + VTU_BLOCK - 1) / VTU_BLOCK;
+	struct zjob j = {p, n, compress == HEX_COMPRESS_LZ4 ? hexz_lz4_bound(VTU_BLOCK) : hexz_deflate_bound(VTU_BLOCK),
+	                 compress, NULL, NULL};
+	unsigned char *hdr = malloc(8 * (nb + 3));
+	j.z = malloc(nb * j.bound + 1), j.zs = malloc((nb + 1) * sizeof *j.zs);
+	if (!hdr || !j.z || !j.zs) {
+		free(hdr), free(j.z), free(j.zs);
 		o->failed = 1;
 		return;
 	}
+	hex_parallel_for(nb * (size_t)HEX_CHUNK, compress_block, &j);
 	put_le64(hdr, nb), put_le64(hdr + 8, VTU_BLOCK), put_le64(hdr + 16, n % VTU_BLOCK);
 	size_t at = 0;
 	for (size_t b = 0; b < nb; b++) {
-		size_t k = b + 1 < nb || n % VTU_BLOCK == 0 ? VTU_BLOCK : n % VTU_BLOCK;
-		size_t c = compress == HEX_COMPRESS_LZ4 ? hexz_lz4_compress(p + b * VTU_BLOCK, k, z + at)
-		                                        : hexz_deflate(p + b * VTU_BLOCK, k, z + at, 6);
-		if (!c) {
+		if (!j.zs[b]) {
 			o->failed = 1;
 			break;
 		}
-		put_le64(hdr + 8 * (3 + b), c);
-		at += c;
+		put_le64(hdr + 8 * (3 + b), j.zs[b]);
+		memmove(j.z + at, j.z + b * j.bound, j.zs[b]);
+		at += j.zs[b];
 	}
 	put_base64(o, hdr, 8 * (nb + 3));
-	put_base64(o, z, at);
-	free(hdr), free(z);
+	put_base64(o, j.z, at);
+	free(hdr), free(j.z), free(j.zs);
 }
 
 static void put_xml_name(struct hexfmt_out *o, const char *s)

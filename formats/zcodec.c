@@ -340,6 +340,8 @@ int hexz_inflate(const unsigned char *src, size_t n, unsigned char *dst, size_t 
 #define MAX_DIST (WSIZE - 1) /* one short of the format's limit: the chain ring stays valid */
 #define HASH_BITS 15
 #define BLOCK_SYMS 16384
+#define LAZY_MAX 16 /* zlib level 6: no lazy search after a match this long */
+#define GOOD_LEN 8  /* ... and a quarter of the chain after one this long */
 
 struct sym {
 	uint16_t len; /* literal byte when dist == 0, else match length 3..258 */
@@ -476,26 +478,43 @@ static void insert_upto(struct deflater *z, size_t end)
 	}
 }
 
-/* Longest match for pos among earlier positions in the window (candidates already inserted). */
-static unsigned find_match(const struct deflater *z, size_t pos, unsigned *dist)
+/* Common prefix length of a and b, at most max: 8 bytes at a time while they agree. */
+static unsigned match_len(const unsigned char *a, const unsigned char *b, size_t max)
+{
+	size_t l = 0;
+	while (l + 8 <= max) {
+		uint64_t x, y;
+		memcpy(&x, a + l, 8), memcpy(&y, b + l, 8);
+		if (x != y)
+			break;
+		l += 8;
+	}
+	while (l < max && a[l] == b[l])
+		l++;
+	return (unsigned)l;
+}
+
+/* Longest match for pos among earlier positions in the window (candidates already inserted)
+ * that is longer than best (3 or more); chain bounds the candidates tried. */
+static unsigned find_match(const struct deflater *z, size_t pos, unsigned best, int chain, unsigned *dist)
 {
 	if (pos + 3 > z->n)
 		return 0;
 	const unsigned char *s = z->src, *cur = s + pos;
 	size_t maxlen = z->n - pos < 258 ? z->n - pos : 258;
-	unsigned best = 2, bestd = 0;
+	unsigned found = best < 2 ? 2 : best, bestd = 0;
+	if (found >= maxlen)
+		return 0;
 	uint32_t c = z->head[hash3(cur)];
-	for (int chain = z->max_chain; c && chain > 0; chain--) {
+	for (; c && chain > 0; chain--) {
 		size_t q = c - 1;
 		if (pos - q > MAX_DIST)
 			break;
 		const unsigned char *m = s + q;
-		if (m[best] == cur[best] && m[0] == cur[0] && m[1] == cur[1]) {
-			unsigned l = 0;
-			while (l < maxlen && m[l] == cur[l])
-				l++;
-			if (l > best) {
-				best = l, bestd = (unsigned)(pos - q);
+		if (m[found] == cur[found] && m[0] == cur[0] && m[1] == cur[1]) {
+			unsigned l = match_len(m, cur, maxlen);
+			if (l > found) {
+				found = l, bestd = (unsigned)(pos - q);
 				if (l >= (unsigned)z->nice || l >= maxlen)
 					break;
 			}
@@ -505,10 +524,10 @@ static unsigned find_match(const struct deflater *z, size_t pos, unsigned *dist)
 			break;
 		c = nx;
 	}
-	if (best < 3 || (best == 3 && bestd > 4096)) /* a far 3-byte match costs more than literals */
+	if (!bestd || found < 3 || (found == 3 && bestd > 4096)) /* a far 3-byte match costs more than literals */
 		return 0;
 	*dist = bestd;
-	return best;
+	return found;
 }
 
 /* Bits of the block's symbols under the given lengths (extra bits included). */
@@ -694,10 +713,12 @@ size_t hexz_deflate(const unsigned char *src, size_t n, unsigned char *dst, int 
 				if (have_next)
 					len = next_len, dist = next_dist, have_next = 0;
 				else
-					len = find_match(&z, pos, &dist);
+					len = find_match(&z, pos, 0, z.max_chain, &dist);
 				insert_upto(&z, pos + 1);
-				if (z.lazy && len && len < (unsigned)z.nice && pos + 1 < n) {
-					unsigned d2 = 0, l2 = find_match(&z, pos + 1, &d2);
+				/* Lazy matching as zlib does it: only after a short match, with a shorter chain
+				 * once the match is good, and only for a longer one. */
+				if (z.lazy && len && len < LAZY_MAX && pos + 1 < n) {
+					unsigned d2 = 0, l2 = find_match(&z, pos + 1, len, len >= GOOD_LEN ? z.max_chain / 4 : z.max_chain, &d2);
 					if (l2 > len) {
 						z.syms[z.nsyms++] = (struct sym){src[pos], 0};
 						pos++;

@@ -39,10 +39,14 @@ body() { grep -v '^hexconvert ' "$1" | sed '/^@history /,/^@/{/^@history /d;/^@e
 	grep -q 'compressor="vtkLZ4DataCompressor"' "$TMP/l.vtu"
 }
 
-@test "compressed output is deterministic" {
-	hexconvert -q --compress zlib "$TMP/part.hexmesh" -o "$TMP/a.vtu"
-	hexconvert -q --compress zlib "$TMP/part.hexmesh" -o "$TMP/b.vtu"
-	cmp "$TMP/a.vtu" "$TMP/b.vtu"
+@test "compressed output is deterministic, for any thread count" {
+	hexgen box 30 30 30 --jitter 0.3 --seed 2 > "$TMP/big.hexmesh"
+	for c in zlib lz4; do
+		HEXKIT_THREADS=1 hexconvert -q --compress $c "$TMP/big.hexmesh" -o "$TMP/a.vtu"
+		HEXKIT_THREADS=2 hexconvert -q --compress $c "$TMP/big.hexmesh" -o "$TMP/b.vtu"
+		HEXKIT_THREADS=7 hexconvert -q --compress $c "$TMP/big.hexmesh" -o "$TMP/c.vtu"
+		cmp "$TMP/a.vtu" "$TMP/b.vtu" && cmp "$TMP/a.vtu" "$TMP/c.vtu"
+	done
 }
 
 # Decode each DataArray of a VTU written by hexconvert with Python alone (base64, VTK's block
