@@ -33,7 +33,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
 .PRECIOUS: build/%.o
-.PHONY: demo all check unit bats bench install clean interop study lint fuzz
+.PHONY: demo all check unit bats bench install clean interop study lint fuzz fuzz-vtu
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -86,6 +86,16 @@ fuzz: build/fuzz_read
 	@mkdir -p bench-out/fuzz-corpus
 	build/fuzz_read -max_total_time=$(FUZZ_TIME) -max_len=4096 -artifact_prefix=bench-out/ \
 		bench-out/fuzz-corpus tests/fixtures/bad tests/fixtures/fuzz tests/fuzz/seeds
+
+# The same for the block codecs and the VTU reader (tests/fuzz/fuzz_vtu.c).
+build/fuzz_vtu: tests/fuzz/fuzz_vtu.c $(LIBSRC) libhex/hex.h libhex/zcodec_impl.h
+	@mkdir -p build
+	clang $(WARN) $(FPFLAGS) $(CPPFLAGS) -g -O1 -fsanitize=fuzzer,address,undefined $(filter %.c,$^) $(LDLIBS) -o $@
+
+fuzz-vtu: build/fuzz_vtu
+	@mkdir -p bench-out/fuzz-vtu-corpus
+	build/fuzz_vtu -max_total_time=$(FUZZ_TIME) -max_len=4096 -artifact_prefix=bench-out/ \
+		bench-out/fuzz-vtu-corpus tests/fuzz/vtu-seeds
 
 interop: all
 	@sh tests/interop/run

@@ -205,3 +205,47 @@ le64() { printf "$(printf '%016x' "$1" | sed 's/\(..\)/\1 /g' | awk '{for(i=8;i>
 		[[ "$stderr" == *"hex 25393: node 17883 appears twice"* ]] || { echo "$stderr"; return 1; }
 	fi
 }
+
+# A one-hex VTU whose Points are appended (raw) with the given bytes, offset and attributes.
+appended_vtu() {
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" %s>\n' "$1"
+	printf '<UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1">\n<Points>\n'
+	printf '<DataArray type="Float64" Name="Points" NumberOfComponents="3" format="appended" offset="%s"/>\n' "$2"
+	printf '</Points><Cells>\n<DataArray type="Int64" Name="connectivity" format="ascii">0 1 2 3 4 5 6 7</DataArray>\n'
+	printf '<DataArray type="Int64" Name="offsets" format="ascii">8</DataArray>\n'
+	printf '<DataArray type="UInt8" Name="types" format="ascii">12</DataArray>\n</Cells></Piece></UnstructuredGrid>\n'
+	[ "$3" = none ] && { printf '</VTKFile>\n'; return; }
+	printf '<AppendedData encoding="raw">\n   _'
+	cat
+	printf '\n</AppendedData>\n</VTKFile>\n'
+}
+
+@test "appended data: a valid raw block reads; lying sizes and offsets fail as truncated in one line" {
+	z='header_type="UInt64" compressor="vtkZLibDataCompressor"'
+	# A good uncompressed block: the unit cube's corners in VTK order.
+	{ le64 192; for p in "0 0 0" "1 0 0" "1 1 0" "0 1 0" "0 0 1" "1 0 1" "1 1 1" "0 1 1"; do
+		for c in $p; do [ "$c" = 1 ] && printf '\0\0\0\0\0\0\360\077' || printf '\0\0\0\0\0\0\0\0'; done
+	done; } > "$TMP/cube.bin"
+	appended_vtu 'header_type="UInt64"' 0 < "$TMP/cube.bin" > "$TMP/good.vtu"
+	run -0 hexconvert -q -a "$TMP/good.vtu"
+	[[ "$output" == *"@hexes - nodeid 1 i32x8"* && "$output" == *$'\n1 1 1\n'* ]] || { echo "$output"; return 1; }
+	appended_vtu 'header_type="UInt64"' 5000 < "$TMP/cube.bin" > "$TMP/offset.vtu"
+	{ le64 17592186044416; head -c 100 /dev/zero; } | appended_vtu 'header_type="UInt64"' 0 > "$TMP/plain16tb.vtu"
+	{ le64 1; le64 17592186044416; le64 0; le64 16; head -c 16 /dev/zero; } | appended_vtu "$z" 0 > "$TMP/z16tb.vtu"
+	{ le64 4294967296; le64 32768; le64 0; } | appended_vtu "$z" 0 > "$TMP/zblocks.vtu"
+	for f in offset plain16tb z16tb zblocks; do
+		run --separate-stderr hexconvert "$TMP/$f.vtu" -o "$TMP/out.hexmesh"
+		assert_clean_failure hexconvert
+		[[ "$stderr" == *"$f.vtu:5: truncated: "* ]] || { echo "$f: $stderr"; return 1; }
+		[ ! -e "$TMP/out.hexmesh" ]
+	done
+	# Appended arrays with no AppendedData section, and a section without its '_' marker.
+	appended_vtu 'header_type="UInt64"' 0 none > "$TMP/nosection.vtu"
+	run --separate-stderr hexconvert "$TMP/nosection.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *"no AppendedData section"* ]]
+	sed 's/   _/   X/' "$TMP/good.vtu" > "$TMP/nomarker.vtu"
+	run --separate-stderr hexconvert "$TMP/nomarker.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *"'_' marker"* ]]
+}
