@@ -1074,11 +1074,25 @@ static int vtu_type(const char *s)
 	return -1;
 }
 
-static int b64val(int c)
-{
-	const char *p = c ? strchr(b64, c) : NULL;
-	return p ? (int)(p - b64) : -1;
-}
+/* Base64 digit values; 64 '=', 65 white space, -1 anything else. */
+static const signed char b64_digit[256] = {
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, 65, 65, -1, -1, 65, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	65, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 62, -1, -1, -1, 63,
+	52, 53, 54, 55, 56, 57, 58, 59, 60, 61, -1, -1, -1, 64, -1, -1,
+	-1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14,
+	15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, -1, -1, -1, -1, -1,
+	-1, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40,
+	41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+	-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+};
 
 /* Base64 decoded one 4-character group at a time, so that separately padded streams (VTK
  * encodes a compression header and its blocks apart) concatenate as they were written.  White
@@ -1088,10 +1102,9 @@ static const char *b64_decode(const char *s, size_t n, unsigned char *out, size_
 	int q[4], k = 0;
 	size_t o = 0;
 	for (size_t i = 0; i < n; i++) {
-		int c = (unsigned char)s[i];
-		if (c == ' ' || c == '\n' || c == '\r' || c == '\t')
+		int v = b64_digit[(unsigned char)s[i]];
+		if (v == 65)
 			continue;
-		int v = c == '=' ? 64 : b64val(c);
 		if (v < 0)
 			return "bad base64 character";
 		q[k++] = v;
@@ -1273,8 +1286,17 @@ static int vtu_store(struct vtu_reader *r, int dst, size_t idx, size_t want, int
 	double **slot = vtu_slot(r, dst, idx), *d = malloc((n + 1) * sizeof *d);
 	if (!d)
 		return hexfmt_nomem(r->l);
-	for (size_t i = 0; i < n; i++)
-		d[i] = decode(p + i * sz, t, 0);
+	if (t == T_F64) /* the common types without decode()'s generic byte loop */
+		for (size_t i = 0; i < n; i++) {
+			uint64_t u = load_le(p + 8 * i, 8);
+			memcpy(&d[i], &u, 8);
+		}
+	else if (t == T_I64)
+		for (size_t i = 0; i < n; i++)
+			d[i] = (double)(int64_t)load_le(p + 8 * i, 8);
+	else
+		for (size_t i = 0; i < n; i++)
+			d[i] = decode(p + i * sz, t, 0);
 	free(*slot);
 	*slot = d;
 	if (dst == DST_CONN)
