@@ -1050,8 +1050,8 @@ static const char *attr(const char *tag, const char *key, char *out, size_t cap)
 						i += strlen(ent[t][0]) - 1;
 						done = 1;
 					}
-				if (!done)
-					out[j++] = v[i];
+				if (!done) /* XML normalizes white space in values; control bytes too, for messages */
+					out[j++] = (unsigned char)v[i] < ' ' ? ' ' : v[i];
 			}
 			out[j] = 0;
 			return out;

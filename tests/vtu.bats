@@ -249,3 +249,11 @@ appended_vtu() {
 	assert_clean_failure hexconvert
 	[[ "$stderr" == *"'_' marker"* ]]
 }
+
+@test "an attribute value spanning lines still gives a one-line message (fuzz regression)" {
+	hexconvert -q -a "$TMP/part.hexmesh" -o "$TMP/part.vtu"
+	awk '!d && /format="ascii"/ { sub(/format="ascii"/, "format=\"asc\nii\""); d = 1 } { print }' "$TMP/part.vtu" > "$TMP/split.vtu"
+	run --separate-stderr hexconvert "$TMP/split.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *"format 'asc ii' is not supported"* ]]
+}

@@ -3,7 +3,8 @@
 # the mesh's own array bytes (points, connectivity, offsets, types as the VTU writer lays them
 # out) against Python's zlib (the C zlib, level 6) and python3-lz4; hexconvert writing and
 # reading zlib / LZ4 / uncompressed VTU against VTK 9 reading our file and writing and reading
-# its own (zlib appended, its default).  Best of RUNS (default 3).  "key value" lines.
+# its own (zlib appended, its default).  Best of RUNS (default 3), CPU seconds and MB per CPU
+# second (the machine is shared).  "key value" lines.
 # Usage: sh tests/bench/vtu.sh [N [RUNS]]
 cd "$(dirname "$0")/../.." || exit 2
 n=${1:-100} runs=${2:-3}
@@ -32,7 +33,7 @@ blocks = [d[i:i + B] for i in range(0, len(d), B)]
 def best(f):
     t = 1e30
     for _ in range(runs):
-        t0 = time.perf_counter(); r = f(); t = min(t, time.perf_counter() - t0)
+        t0 = time.process_time(); r = f(); t = min(t, time.process_time() - t0)
     return t, r
 tc, z = best(lambda: [zlib.compress(b, 6) for b in blocks])
 td, _ = best(lambda: [zlib.decompress(c) for c in z])
@@ -47,19 +48,18 @@ try:
 except ImportError:
     pass
 PYEOF
-# best wall seconds of a command
+# best CPU seconds (user + system) of a command: the machine is shared, wall time would
+# measure the other jobs.
 best() {
 	b=
 	i=0
 	while [ $i -lt "$runs" ]; do
-		s=$(date +%s.%N)
-		"$@" > /dev/null 2>&1 || { echo failed; return; }
-		e=$(date +%s.%N)
-		t=$(echo "$e - $s" | bc)
+		/usr/bin/time -f "%U %S" -o "$tmp/t" "$@" > /dev/null 2>&1 || { echo failed; return; }
+		t=$(awk '{ print $1 + $2 }' "$tmp/t")
 		if [ -z "$b" ] || [ "$(echo "$t < $b" | bc)" = 1 ]; then b=$t; fi
 		i=$((i + 1))
 	done
-	printf '%.3f\n' "$b"
+	printf '%.2f\n' "$b"
 }
 for c in zlib lz4 none; do
 	echo "hexconvert_write_${c}_s $(best hexconvert -q --compress $c "$tmp/box.hexmesh" -o "$tmp/$c.vtu")"

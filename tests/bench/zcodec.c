@@ -1,6 +1,6 @@
 /* Codec throughput: reads a file, then deflates (level 6, VTK's 32 KB blocks), inflates, LZ4
  * compresses and decompresses it block by block, REPS times each; prints "key value" lines
- * (MB/s of uncompressed data, best run) and checks every round trip. */
+ * (MB/s of uncompressed data per CPU second, best run) and checks every round trip. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,10 +9,11 @@
 #include "zcodec_impl.h"
 
 #define BLK 32768
+/* CPU seconds of this process: the machine is shared, wall time would measure the others. */
 static double now(void)
 {
 	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
