@@ -112,8 +112,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "-b: UCD output is text only");
 	if (o.compress >= 0 && o.to != HEX_FORMAT_VTU)
 		die(EXIT_USAGE, "--compress: only VTU output is compressed");
-	if (o.compress > 0 && o.variant == HEX_TEXT_VARIANT)
-		die(EXIT_USAGE, "--compress %s: compressed VTU is binary, not -a", o.compress == HEX_COMPRESS_ZLIB ? "zlib" : "lz4");
+	if (o.compress >= 0 && o.variant == HEX_TEXT_VARIANT)
+		die(EXIT_USAGE, "--compress: VTU blocks are binary, not -a");
 
 	struct hex_io_opts io;
 	hex_io_defaults(&io);
@@ -145,7 +145,7 @@ int main(int argc, char **argv)
 		write_output(m, variant, o.out);
 	else {
 		io.compress = o.compress > 0 ? o.compress : HEX_COMPRESS_NONE;
-		io.binary = o.variant == HEX_BINARY_VARIANT || io.compress != HEX_COMPRESS_NONE;
+		io.binary = o.variant == HEX_BINARY_VARIANT || o.compress >= 0;
 		struct export_ctx c = {m, o.to, &io};
 		write_output_with(export, &c, io.binary, o.out);
 	}

@@ -772,14 +772,17 @@ static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0
 /* Base64 of p[0..n) as one padded stream. */
 static void put_base64(struct hexfmt_out *o, const unsigned char *p, size_t n)
 {
-	char q[4];
+	char q[4096];
+	size_t k = 0;
 	for (size_t i = 0; i < n; i += 3) {
 		uint32_t v = (uint32_t)p[i] << 16 | (i + 1 < n ? (uint32_t)p[i + 1] << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
-		q[0] = b64[v >> 18 & 63], q[1] = b64[v >> 12 & 63];
-		q[2] = i + 1 < n ? b64[v >> 6 & 63] : '=';
-		q[3] = i + 2 < n ? b64[v & 63] : '=';
-		hexfmt_out_bytes(o, q, 4);
+		q[k] = b64[v >> 18 & 63], q[k + 1] = b64[v >> 12 & 63];
+		q[k + 2] = i + 1 < n ? b64[v >> 6 & 63] : '=';
+		q[k + 3] = i + 2 < n ? b64[v & 63] : '=';
+		if ((k += 4) == sizeof q)
+			hexfmt_out_bytes(o, q, k), k = 0;
 	}
+	hexfmt_out_bytes(o, q, k);
 }
 
 static void put_le64(unsigned char *p, uint64_t v)

@@ -251,7 +251,13 @@ static int inflate_codes(struct bitin *b, const struct huff *lit, const struct h
 		unsigned char *q = dst + k, *from = q - dd;
 		if (dd >= len)
 			memcpy(q, from, len);
-		else
+		else if (dd >= 8) { /* overlapping, but each 8 bytes come from bytes already written */
+			size_t i = 0;
+			for (; i + 8 <= len; i += 8)
+				memcpy(q + i, from + i, 8);
+			for (; i < len; i++)
+				q[i] = from[i];
+		} else
 			for (size_t i = 0; i < len; i++)
 				q[i] = from[i];
 		k += len;
@@ -852,13 +858,11 @@ size_t hexz_lz4_compress(const unsigned char *src, size_t n, unsigned char *dst)
 		table[h] = (uint32_t)ip + 1;
 		if (ref && ip - (ref - 1) <= 65535 && memcmp(src + ref - 1, src + ip, 4) == 0) {
 			ref--;
-			size_t ml = 4;
-			while (ip + ml < n - 5 && src[ref + ml] == src[ip + ml])
-				ml++;
+			size_t ml = 4 + match_len(src + ref + 4, src + ip + 4, n - 5 - ip - 4);
 			o = lz4_sequence(o, src + anchor, ip - anchor, ip - ref, ml);
 			ip += ml, anchor = ip;
 		} else
-			ip++;
+			ip += 1 + ((ip - anchor) >> 6); /* LZ4's acceleration: skip faster through literals */
 	}
 	o = lz4_sequence(o, src + anchor, n - anchor, 0, 0);
 	free(table);

@@ -185,6 +185,13 @@ le64() { printf "$(printf '%016x' "$1" | sed 's/\(..\)/\1 /g' | awk '{for(i=8;i>
 	[ "$status" -eq 2 ]
 	run --separate-stderr hexconvert -a --compress lz4 "$TMP/part.hexmesh" -o "$TMP/x.vtu"
 	[ "$status" -eq 2 ]
+	run --separate-stderr hexconvert -a --compress none "$TMP/part.hexmesh" -o "$TMP/x.vtu"
+	[ "$status" -eq 2 ]
+	# none is binary without compression, like -b.
+	hexconvert -q --compress none "$TMP/part.hexmesh" -o "$TMP/n.vtu"
+	hexconvert -q -b "$TMP/part.hexmesh" -o "$TMP/b.vtu"
+	cmp "$TMP/n.vtu" "$TMP/b.vtu"
+	rm "$TMP/n.vtu" "$TMP/b.vtu"
 	[ ! -e "$TMP/x.vtu" ] && [ ! -e "$TMP/x.vtk" ]
 }
 

@@ -9,6 +9,7 @@
 #include "zcodec_impl.h"
 
 #define BLK 32768
+#define SLOT (hexz_lz4_bound(BLK) > hexz_deflate_bound(BLK) ? hexz_lz4_bound(BLK) : hexz_deflate_bound(BLK))
 /* CPU seconds of this process: the machine is shared, wall time would measure the others. */
 static double now(void)
 {
@@ -26,7 +27,7 @@ int main(int argc, char **argv)
 	fseek(f, 0, SEEK_END);
 	size_t n = (size_t)ftell(f), nb = (n + BLK - 1) / BLK;
 	rewind(f);
-	unsigned char *src = malloc(n), *z = malloc(nb * hexz_deflate_bound(BLK)), *out = malloc(n);
+	unsigned char *src = malloc(n), *z = malloc(nb * SLOT), *out = malloc(n);
 	size_t *zs = malloc(nb * sizeof *zs);
 	if (!src || !z || !out || !zs || fread(src, 1, n, f) != n)
 		return 2;
@@ -39,14 +40,14 @@ int main(int argc, char **argv)
 			total = 0;
 			for (size_t b = 0; b < nb; b++) {
 				size_t k = b + 1 < nb ? BLK : n - b * BLK;
-				unsigned char *dst = z + b * hexz_deflate_bound(BLK);
+				unsigned char *dst = z + b * SLOT;
 				zs[b] = codec ? hexz_lz4_compress(src + b * BLK, k, dst) : hexz_deflate(src + b * BLK, k, dst, 6);
 				total += zs[b];
 			}
 			double t1 = now();
 			for (size_t b = 0; b < nb; b++) {
 				size_t k = b + 1 < nb ? BLK : n - b * BLK, got;
-				unsigned char *dst = z + b * hexz_deflate_bound(BLK);
+				unsigned char *dst = z + b * SLOT;
 				int rc = codec ? hexz_lz4_decompress(dst, zs[b], out + b * BLK, k, &got, NULL)
 				               : hexz_inflate(dst, zs[b], out + b * BLK, k, &got, NULL);
 				if (rc || got != k)
