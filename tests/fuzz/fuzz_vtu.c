@@ -2,7 +2,8 @@
  * picks the target: inflate, LZ4 block decompression (into a buffer of a size the second byte
  * scales), or hex_import of the rest as a VTU file.  Every input must be decoded or refused
  * cleanly (one-line message), never read or write out of bounds; what inflate accepts must
- * match its adler32 (checked inside) and re-deflate to a stream that inflates to the same. */
+ * match its adler32 (checked inside) and re-encode (deflate at a level the second byte picks,
+ * and LZ4) to streams that decode to the same. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,10 +29,14 @@ int LLVMFuzzerTestOneInput(const unsigned char *data, size_t size)
 			abort();
 		if (got > cap)
 			abort();
-		if (!rc) {
-			unsigned char *z = malloc(hexz_deflate_bound(got)), *back = malloc(got + 1);
-			size_t nz = hexz_deflate(out, got, z, 6), got2 = 0;
+		if (!rc) { /* what decoded re-encodes, with both codecs, to the same bytes */
+			size_t bound = hexz_deflate_bound(got) > hexz_lz4_bound(got) ? hexz_deflate_bound(got) : hexz_lz4_bound(got);
+			unsigned char *z = malloc(bound), *back = malloc(got + 1);
+			size_t nz = hexz_deflate(out, got, z, data[1] % 10), got2 = 0;
 			if (!nz || hexz_inflate(z, nz, back, got, &got2, &why) || got2 != got || memcmp(back, out, got))
+				abort();
+			nz = hexz_lz4_compress(out, got, z);
+			if (!nz || hexz_lz4_decompress(z, nz, back, got, &got2, &why) || got2 != got || memcmp(back, out, got))
 				abort();
 			free(z), free(back);
 		}
