@@ -610,7 +610,10 @@ struct hex_io_opts {
 	void (*warn)(void *ctx, const char *msg);
 	void *warn_ctx;
 	int drop_degenerate;  /* import: drop hexes with a repeated node, listed by id (default: refuse) */
+	/* export: VTU binary data compressed in VTK's 32 KB blocks (HEX_COMPRESS_*); implies binary */
+	int compress;
 };
+enum { HEX_COMPRESS_NONE, HEX_COMPRESS_ZLIB, HEX_COMPRESS_LZ4 };
 void hex_io_defaults(struct hex_io_opts *o);
 
 /* Format by name ("vtk", "vtu", "medit", "msh", "msh22", "msh41", "abaqus", "mfem", "ovm",
