@@ -8,8 +8,8 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexpillow (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME | --ids FILE |\n"
-	           "                 --field NAME --min A --max B) [--along-boundary] [--fill]\n"
-	           "                 [--offset F] [--region-name NAME] [--pillow-name NAME] [-a | -b] [-o FILE] [FILE]\n");
+	           "                 --field NAME --min A --max B) [--along-boundary]\n"
+	           "                 [--exact | --fill] [--offset F] [--region-name NAME] [--pillow-name NAME] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 enum { SEL_NONE, SEL_BOX, SEL_SPHERE, SEL_SET, SEL_IDS, SEL_FIELD };
@@ -17,7 +17,7 @@ enum { SEL_NONE, SEL_BOX, SEL_SPHERE, SEL_SET, SEL_IDS, SEL_FIELD };
 static const struct opt opts[] = {
 	{"box", 0, 1, 'x'},         {"sphere", 0, 1, 's'},      {"set", 0, 1, 'S'},
 	{"ids", 0, 1, 'i'},         {"field", 0, 1, 'f'},       {"min", 0, 1, 'm'},
-	{"max", 0, 1, 'M'},         {"along-boundary", 0, 0, 'A'}, {"fill", 0, 0, 'F'},
+	{"max", 0, 1, 'M'},         {"along-boundary", 0, 0, 'A'}, {"fill", 0, 0, 'F'}, {"exact", 0, 0, 'E'},
 	{"offset", 0, 1, 'O'},      {"region-name", 0, 1, 'r'}, {"pillow-name", 0, 1, 'p'},
 	{"text", 'a', 0, 'a'},      {"binary", 'b', 0, 'b'},    {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {NULL, 0, 0, 0}};
@@ -72,7 +72,8 @@ int main(int argc, char **argv)
 		const char *ids;       /* --ids FILE */
 		double lo, hi;         /* --min A --max B: field values in [A, B]; needed with --field */
 		int have_lo, have_hi;
-		int fill;              /* --fill: repair a non-manifold interface by filling, default off */
+		int fill;              /* --fill: adjust the region only by adding hexes */
+		int exact;             /* --exact: pillow the region as selected or refuse */
 		struct hex_pillow_opts po; /* --along-boundary, --offset F (0.3), --region-name, --pillow-name */
 		int variant;           /* -a / -b, default the input's variant */
 		const char *out;       /* -o FILE, default stdout */
@@ -93,6 +94,7 @@ int main(int argc, char **argv)
 		case 'M': o.hi = parse_double(st.arg, "max"), o.have_hi = 1; break;
 		case 'A': o.po.along_boundary = 1; break;
 		case 'F': o.fill = 1; break;
+		case 'E': o.exact = 1; break;
 		case 'O': o.po.offset = parse_double(st.arg, "offset"); break;
 		case 'r': o.po.region_name = st.arg; break;
 		case 'p': o.po.pillow_name = st.arg; break;
@@ -103,6 +105,8 @@ int main(int argc, char **argv)
 		case 'V': printf("hexpillow %s\n", hex_version()); return EXIT_OK;
 		}
 	}
+	if (o.fill && o.exact)
+		die(EXIT_USAGE, "--exact and --fill exclude each other");
 	if (nsel != 1)
 		die(EXIT_USAGE, nsel ? "give exactly one of --box, --sphere, --set, --ids, --field"
 		                     : "no selection: give one of --box, --sphere, --set, --ids, --field");
@@ -166,10 +170,36 @@ int main(int argc, char **argv)
 		nsel_hex += mask[h] != 0;
 	if (nsel_hex == 0)
 		die(EXIT_FAIL, "%s: the selection is empty (no hex matched)", inname);
-	if (o.fill && hex_pillow_repair(m, mask, o.po.along_boundary, 16, NULL, &err))
-		die(EXIT_FAIL, "%s: %s", inname, err.msg);
+	/* Classification when missing: hexclassify's defaults, said on stderr, recorded. */
+	if (!hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL)) {
+		char *hist[] = {"hexclassify", NULL};
+		if (hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err))
+			die(EXIT_FAIL, "%s: %s", inname, err.msg);
+		if (hex_mesh_add_history(m, "hexclassify", 1, hist))
+			die(EXIT_FAIL, "out of memory");
+		fprintf(stderr, "hexpillow: %s: no geometry section: classified the boundary as hexclassify does "
+		                "(feature angle %g degrees)\n", inname, HEX_FEATURE_ANGLE_DEFAULT);
+	}
+	if (!o.exact) {
+		struct hex_pillow_adjustment adj;
+		if (hex_pillow_adjust(m, mask, &o.po, o.fill, &adj, &err))
+			die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", inname, err.msg);
+		char line[512];
+		int len = 0;
+		for (int r = 0; r < HEX_PILLOW_NREASONS; r++) {
+			if (adj.added[r])
+				len += snprintf(line + len, sizeof line - (size_t)len, "%s+%zu hexes (%s)", len ? ", " : "",
+				                adj.added[r], hex_pillow_reason_names[r]);
+			if (adj.dropped[r])
+				len += snprintf(line + len, sizeof line - (size_t)len, "%s-%zu hexes (%s)", len ? ", " : "",
+				                adj.dropped[r], hex_pillow_reason_names[r]);
+		}
+		if (len)
+			fprintf(stderr, "hexpillow: %s: adjusted the region: %s\n", inname, line);
+	}
 	if (hex_pillow(m, mask, &o.po, &err))
-		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", inname, err.msg);
+		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s", inname, err.msg,
+		    o.exact && err.status == HEX_EREFUSED ? " (without --exact hexpillow adjusts the region)" : "");
 	free(mask);
 	if (hex_mesh_add_history(m, "hexpillow", argc, argv))
 		die(EXIT_FAIL, "out of memory");

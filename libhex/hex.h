@@ -431,6 +431,26 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_boundary, int max_rounds,
                       size_t *added, struct hex_err *err);
 
+/* Adjusting a shrink set until it pillows (hexpillow's default).  Each round plans the pillow;
+ * when it is refused for something a change of the set can remove (a non-manifold interface
+ * edge, a pinched node, a boundary node whose twin has no single curve or surface to move
+ * along, a node where no placement keeps the hexes valid), every such element is taken off
+ * the interface: the hexes around it outside the set join it, or the hexes of the set around
+ * it leave it, whichever changes fewer hexes (ties: join; fill_only: always join).  Within
+ * one ring: a hex may join only if it shares a node with the given set, leave only if it
+ * shares a node with a hex outside it, and a hex changes at most once.  At most 64 rounds.
+ * Refuses (HEX_EREFUSED) naming the element when no change is allowed. */
+enum hex_pillow_reason {
+	HEX_PILLOW_NONMANIFOLD, HEX_PILLOW_PINCHED, HEX_PILLOW_BOUNDARY, HEX_PILLOW_FOLD, HEX_PILLOW_NREASONS
+};
+extern const char *const hex_pillow_reason_names[HEX_PILLOW_NREASONS]; /* "non-manifold edges", ... */
+struct hex_pillow_adjustment {
+	size_t added[HEX_PILLOW_NREASONS], dropped[HEX_PILLOW_NREASONS]; /* hexes, by reason */
+	int rounds;
+};
+int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
+                      struct hex_pillow_adjustment *adj, struct hex_err *err);
+
 /* ------------------------------------------------------------------ collapse and extraction */
 
 /* A coarsening layout as it travels in the stream: column collapses ("collapse", nodeid

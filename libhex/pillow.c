@@ -369,6 +369,10 @@ struct twin {
 	int32_t dim, entity;
 	int same; /* the twin stays on its original's entity (interior, surface, curve): it then
 	             joins the original's node sets */
+	int move;      /* how the optimisation may move it: 3 freely, 2 within the boundary faces
+	                  of K at the original, 1 along the curve edge to `along` */
+	int32_t along; /* move 1: the other end of the curve edge */
+	double normal[3]; /* move 2: mean normal of those faces */
 };
 
 static int node_on_boundary(const struct hex_adj *a, int32_t n)
@@ -593,6 +597,7 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 		memcpy(t->target, hc, sizeof hc);
 		t->dim = 3, t->entity = dim == 3 ? ent : vol;
 		t->same = !node_on_boundary(a, n);
+		t->move = 3;
 		return HEX_OK;
 	}
 	for (int x = 0; x < 3; x++)
@@ -607,9 +612,11 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 		const double *p = m->xyz + 3 * (size_t)n;
 		double h = sqrt((fcen[0] - p[0]) * (fcen[0] - p[0]) + (fcen[1] - p[1]) * (fcen[1] - p[1]) +
 		                (fcen[2] - p[2]) * (fcen[2] - p[2]));
+		t->move = 2;
+		memcpy(t->normal, nsum, sizeof nsum);
 		if (l > 0) {
 			for (int x = 0; x < 3; x++)
-				nsum[x] /= l;
+				nsum[x] /= l, t->normal[x] = nsum[x];
 			if (cone_direction(m, fc_, ni, nsum, d))
 				for (int x = 0; x < 3; x++)
 					ftarget[x] = p[x] + h * d[x];
@@ -636,7 +643,7 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 	}
 	/* Curve or vertex: look for boundary edges of K along a curve with only K hexes. */
 	int ncand = 0;
-	int32_t cx = -1, ccurve = 0;
+	int32_t cx = -1, ccurve = 0, seen[64];
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
 		int32_t h = a->list[j];
 		if (!in[h])
@@ -652,7 +659,10 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 				curve = ent;
 			else if (dim == 0 && xd == 1)
 				curve = xe;
-			if (!curve || x == cx)
+			int dup = 0;
+			for (int i = 0; i < ncand && i < 64; i++)
+				dup |= seen[i] == x;
+			if (!curve || dup)
 				continue;
 			int32_t hs[64];
 			int k = hex_adj_edge_hexes(a, n, x, hs, 64), allk = k <= 64;
@@ -662,6 +672,8 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 			hex_edge_valence(a, n, x, NULL, &bnd);
 			if (!allk || !bnd)
 				continue;
+			if (ncand < 64)
+				seen[ncand] = x;
 			ncand++;
 			cx = x, ccurve = curve;
 		}
@@ -669,6 +681,7 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 	if (ncand == 1) {
 		for (int c = 0; c < 3; c++)
 			t->target[c] = 0.5 * (m->xyz[3 * (size_t)n + c] + m->xyz[3 * (size_t)cx + c]);
+		t->move = 1, t->along = cx;
 		t->dim = 1, t->entity = ccurve;
 		t->same = dim == 1 && ccurve == ent;
 		return HEX_OK;
@@ -734,8 +747,457 @@ static int write_hexset(struct hex_mesh *m, const char *name, const int32_t *ids
 	return HEX_OK;
 }
 
-/* 1 when all 8 corner determinants are positive. */
-static int positive(const double p[24]) { return hex_corner_orientation(p) == 1; }
+/* ---------------------------------------------------------------- twin placement */
+
+/* Scaled Jacobian as Verdict defines it for a hex: the minimum over the 8 corners and the
+ * centre of the normalised determinant of the three edge (or principal axis) vectors;
+ * -1 when one of them vanishes.  The objective of the twin optimisation. */
+static double sj9(const double p[24])
+{
+	static const int cn[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+	                             {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+	double best = HUGE_VAL;
+	for (int k = 0; k < 9; k++) {
+		double v[3][3];
+		if (k < 8)
+			for (int j = 0; j < 3; j++)
+				for (int x = 0; x < 3; x++)
+					v[j][x] = p[3 * cn[k][j] + x] - p[3 * k + x];
+		else
+			for (int x = 0; x < 3; x++) {
+				const double *q = p + x;
+				v[0][x] = (q[3] + q[6] + q[15] + q[18]) - (q[0] + q[9] + q[12] + q[21]);
+				v[1][x] = (q[6] + q[9] + q[18] + q[21]) - (q[0] + q[3] + q[12] + q[15]);
+				v[2][x] = (q[12] + q[15] + q[18] + q[21]) - (q[0] + q[3] + q[6] + q[9]);
+			}
+		double l0 = sqrt(v[0][0] * v[0][0] + v[0][1] * v[0][1] + v[0][2] * v[0][2]);
+		double l1 = sqrt(v[1][0] * v[1][0] + v[1][1] * v[1][1] + v[1][2] * v[1][2]);
+		double l2 = sqrt(v[2][0] * v[2][0] + v[2][1] * v[2][1] + v[2][2] * v[2][2]);
+		if (!(l0 > 0 && l1 > 0 && l2 > 0))
+			return -1;
+		double d = v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1]) - v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0]) +
+		           v[0][2] * (v[1][0] * v[2][1] - v[1][1] * v[2][0]);
+		d /= l0 * l1 * l2;
+		best = d < best ? d : best;
+	}
+	return best;
+}
+
+/* A hex is acceptable when hexquality would count it neither inverted nor degenerate. */
+static int valid_hex(const double p[24])
+{
+	struct hex_metrics x;
+	return hex_metrics_eval(p, 0, &x) == 0;
+}
+
+/* Everything the pillow of one shrink set needs, computed before the mesh changes. */
+struct plan {
+	struct hex_adj a;
+	struct ivec K;
+	struct iface f;
+	struct twin *tw;
+	double *pos;     /* twin coordinates */
+	int32_t *newhex; /* 8 per quad: twins as nn0 + twin index, then the originals */
+	int has_geom;
+	/* hexes around each twin (CSR): ref >= 0 a hex of K, ref < 0 new hex -(ref + 1) */
+	int32_t *toff, *tref;
+	/* why it was refused: blocker kinds (enum hex_pillow_reason) and elements (n1 = -1: node) */
+	struct ivec bkind, bn0, bn1;
+};
+
+static void plan_free(struct plan *p)
+{
+	iface_free(&p->f);
+	hex_adj_free(&p->a);
+	free(p->K.v), free(p->tw), free(p->pos), free(p->newhex), free(p->toff), free(p->tref);
+	free(p->bkind.v), free(p->bn0.v), free(p->bn1.v);
+	memset(p, 0, sizeof *p);
+}
+
+static int blocker(struct plan *p, int kind, int32_t n0, int32_t n1)
+{
+	return ivec_push(&p->bkind, kind) || ivec_push(&p->bn0, n0) || ivec_push(&p->bn1, n1);
+}
+
+/* Corner coordinates of a hex around a twin with the twins at their planned positions. */
+static void plan_corners(const struct hex_mesh *m, const struct plan *p, int32_t ref, double out[24])
+{
+	size_t nn0 = m->nnodes;
+	for (int c = 0; c < 8; c++) {
+		const double *x;
+		if (ref < 0) {
+			int32_t n = p->newhex[8 * (size_t)(-(ref + 1)) + c];
+			x = (size_t)n >= nn0 ? p->pos + 3 * ((size_t)n - nn0) : m->xyz + 3 * (size_t)n;
+		} else {
+			int32_t n = m->hex[8 * (size_t)ref + c], ti = hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+			x = ti >= 0 ? p->pos + 3 * (size_t)ti : m->xyz + 3 * (size_t)n;
+		}
+		memcpy(out + 3 * c, x, 3 * sizeof *out);
+	}
+}
+
+/* The worst scaled Jacobian of the hexes around twin ti. */
+static double twin_objective(const struct hex_mesh *m, const struct plan *p, int32_t ti)
+{
+	double worst = HUGE_VAL, c[24];
+	for (int32_t j = p->toff[ti]; j < p->toff[ti + 1]; j++) {
+		plan_corners(m, p, p->tref[j], c);
+		double s = sj9(c);
+		worst = s < worst ? s : worst;
+	}
+	return worst;
+}
+
+/* Boundary faces of K at node n (flat, 12 doubles each), at most max. */
+static int k_faces_at(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *in, int32_t n,
+                      double *qs, int max)
+{
+	int nf = 0;
+	for (int32_t j = a->off[n]; j < a->off[n + 1] && nf < max; j++) {
+		int32_t h = a->list[j];
+		if (!in[h])
+			continue;
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		for (int fc = 0; fc < 6 && nf < max; fc++) {
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[fc][c]];
+			if (!quad_has(q, n) || hex_adj_neighbor(a, h, fc) != -1)
+				continue;
+			for (int c = 0; c < 4; c++)
+				memcpy(qs + 12 * nf + 3 * c, m->xyz + 3 * (size_t)q[c], 3 * sizeof *qs);
+			nf++;
+		}
+	}
+	return nf;
+}
+
+/* Pattern search for one twin: raise the worst scaled Jacobian of its hexes by moving it
+ * within its entity (freely inside, within the boundary faces of K on a surface, along the
+ * curve edge on a curve).  Steps along fixed directions, halved when none improves;
+ * deterministic. */
+static void twin_optimise(const struct hex_mesh *m, struct plan *p, const uint8_t *in, int32_t ti, double step)
+{
+	struct twin *t = &p->tw[ti];
+	int32_t n = p->f.qnode.v[ti];
+	const double *o = m->xyz + 3 * (size_t)n;
+	double *x = p->pos + 3 * (size_t)ti;
+	double dir[6][3], qs[12 * 32];
+	int nd = 0, nf = 0;
+	if (t->move == 1) {
+		const double *b = m->xyz + 3 * (size_t)t->along;
+		double l = sqrt((b[0] - o[0]) * (b[0] - o[0]) + (b[1] - o[1]) * (b[1] - o[1]) + (b[2] - o[2]) * (b[2] - o[2]));
+		if (!(l > 0))
+			return;
+		for (int c = 0; c < 3; c++)
+			dir[0][c] = (b[c] - o[c]) / l, dir[1][c] = -dir[0][c];
+		nd = 2;
+	} else if (t->move == 2) {
+		const double *nr = t->normal;
+		double u[3] = {1, 0, 0};
+		if (fabs(nr[0]) > 0.6)
+			u[0] = 0, u[1] = 1;
+		double d = u[0] * nr[0] + u[1] * nr[1] + u[2] * nr[2];
+		for (int c = 0; c < 3; c++)
+			u[c] -= d * nr[c];
+		double l = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+		if (!(l > 0))
+			return;
+		double v[3] = {nr[1] * u[2] - nr[2] * u[1], nr[2] * u[0] - nr[0] * u[2], nr[0] * u[1] - nr[1] * u[0]};
+		double lv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+		for (int c = 0; c < 3; c++) {
+			dir[0][c] = u[c] / l, dir[1][c] = -u[c] / l;
+			dir[2][c] = v[c] / lv, dir[3][c] = -v[c] / lv;
+		}
+		nd = 4;
+		nf = k_faces_at(m, &p->a, in, n, qs, 32);
+	} else {
+		memset(dir, 0, sizeof dir);
+		for (int c = 0; c < 3; c++)
+			dir[2 * c][c] = 1, dir[2 * c + 1][c] = -1;
+		nd = 6;
+	}
+	double best = twin_objective(m, p, ti), cur[3], h = step;
+	memcpy(cur, x, sizeof cur);
+	for (int it = 0; it < 40 && h > 1e-3 * step; it++) {
+		int bd = -1;
+		double bx[3], bv = best;
+		for (int d = 0; d < nd; d++) {
+			double y[3];
+			for (int c = 0; c < 3; c++)
+				y[c] = cur[c] + h * dir[d][c];
+			if (t->move == 1) { /* stay strictly inside the edge */
+				const double *b = m->xyz + 3 * (size_t)t->along;
+				double l2 = 0, s = 0;
+				for (int c = 0; c < 3; c++)
+					l2 += (b[c] - o[c]) * (b[c] - o[c]), s += (y[c] - o[c]) * (b[c] - o[c]);
+				if (!(s > 0.02 * l2 && s < 0.98 * l2))
+					continue;
+			} else if (t->move == 2 && nf) {
+				project_quads(qs, nf, y);
+			}
+			memcpy(x, y, sizeof y);
+			double v = twin_objective(m, p, ti);
+			if (v > bv + 1e-12)
+				bv = v, bd = d, memcpy(bx, y, sizeof bx);
+		}
+		if (bd >= 0)
+			best = bv, memcpy(cur, bx, sizeof cur);
+		else
+			h *= 0.5;
+	}
+	memcpy(x, cur, sizeof cur);
+}
+
+/* Twins whose hexes are worse than this are improved by the optimisation too. */
+#define HEX_PILLOW_SJ_GOAL 0.1
+
+/* The hexes a placement must keep valid that it does not: new hexes, and hexes of K touching a
+ * twin that were valid before.  Lists them as refs; returns the count. */
+static int plan_bad_hexes(const struct hex_mesh *m, struct plan *p, struct ivec *bad)
+{
+	bad->n = 0;
+	for (size_t i = 0; i < p->f.qhex.n; i++) {
+		double c[24];
+		plan_corners(m, p, -(int32_t)i - 1, c);
+		if (!valid_hex(c) && ivec_push(bad, -(int32_t)i - 1))
+			return -1;
+	}
+	for (size_t i = 0; i < p->K.n; i++) {
+		int32_t h = p->K.v[i];
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		int touched = 0;
+		for (int c = 0; c < 8; c++)
+			touched |= hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)hn[c]) >= 0;
+		if (!touched)
+			continue;
+		double c[24], c0[24];
+		plan_corners(m, p, h, c);
+		hex_corners(m, h, c0);
+		if (!valid_hex(c) && valid_hex(c0) && ivec_push(bad, h))
+			return -1;
+	}
+	return 0;
+}
+
+/* Place the twins: the offset rule, halving the moves of the twins of a hex that would not be
+ * valid (16 rounds); where that is not enough, the pattern search on the twins of the hexes
+ * still invalid and, round by round, of the hexes that become invalid.  On failure lists
+ * fold blockers: for each invalid hex, its twin with the worst hexes. */
+static int plan_place(const struct hex_mesh *m, struct plan *p, const uint8_t *in, double offset,
+                      struct hex_err *err)
+{
+	size_t nt = p->f.qnode.n, nn0 = m->nnodes, nh0 = m->nhexes;
+	double *scale = malloc((nt + 1) * sizeof *scale);
+	uint8_t *halve = calloc(nt + 1, 1), *active = calloc(nt + 1, 1);
+	struct ivec bad = {0};
+	int rc = HEX_OK;
+	if (!scale || !halve || !active)
+		goto oom;
+	for (size_t i = 0; i < nt; i++)
+		scale[i] = offset;
+	for (int attempt = 0; attempt < 16; attempt++) {
+		for (size_t i = 0; i < nt; i++) {
+			const double *o = m->xyz + 3 * (size_t)p->f.qnode.v[i];
+			if (halve[i])
+				scale[i] *= 0.5, halve[i] = 0;
+			for (int c = 0; c < 3; c++)
+				p->pos[3 * i + c] = o[c] + scale[i] * (p->tw[i].target[c] - o[c]);
+		}
+		if (plan_bad_hexes(m, p, &bad))
+			goto oom;
+		if (!bad.n)
+			break;
+		for (size_t b = 0; b < bad.n; b++) {
+			int32_t ref = bad.v[b];
+			for (int c = 0; c < 8; c++) {
+				int32_t n = ref < 0 ? p->newhex[8 * (size_t)(-(ref + 1)) + c] : m->hex[8 * (size_t)ref + c];
+				int32_t ti = ref < 0 ? ((size_t)n >= nn0 ? (int32_t)((size_t)n - nn0) : -1)
+				                     : hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+				if (ti >= 0)
+					halve[ti] = 1;
+			}
+		}
+	}
+	/* The optimisation, from where the halving left the twins: the twins whose moves were
+	 * halved (their hexes are thin or skewed) and those of hexes still invalid. */
+	size_t nactive = 0;
+	for (size_t i = 0; i < nt; i++)
+		nactive += active[i] = scale[i] < offset || twin_objective(m, p, (int32_t)i) < HEX_PILLOW_SJ_GOAL;
+	for (int sweep = 0; sweep < 12 && (bad.n || (nactive && sweep < 2)); sweep++) {
+		for (size_t b = 0; b < bad.n; b++) {
+			int32_t ref = bad.v[b];
+			for (int c = 0; c < 8; c++) {
+				int32_t n = ref < 0 ? p->newhex[8 * (size_t)(-(ref + 1)) + c] : m->hex[8 * (size_t)ref + c];
+				int32_t ti = ref < 0 ? ((size_t)n >= nn0 ? (int32_t)((size_t)n - nn0) : -1)
+				                     : hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+				if (ti >= 0)
+					active[ti] = 1;
+			}
+		}
+		for (size_t i = 0; i < nt; i++) {
+			if (!active[i])
+				continue;
+			const double *o = m->xyz + 3 * (size_t)p->f.qnode.v[i];
+			double d = 0;
+			for (int c = 0; c < 3; c++)
+				d += (p->tw[i].target[c] - o[c]) * (p->tw[i].target[c] - o[c]);
+			twin_optimise(m, p, in, (int32_t)i, 0.5 * offset * sqrt(d));
+		}
+		if (plan_bad_hexes(m, p, &bad))
+			goto oom;
+	}
+	if (!bad.n)
+		goto done;
+	for (size_t b = 0; b < bad.n; b++) {
+		int32_t ref = bad.v[b], worst = -1;
+		double wv = HUGE_VAL;
+		for (int c = 0; c < 8; c++) {
+			int32_t n = ref < 0 ? p->newhex[8 * (size_t)(-(ref + 1)) + c] : m->hex[8 * (size_t)ref + c];
+			int32_t ti = ref < 0 ? ((size_t)n >= nn0 ? (int32_t)((size_t)n - nn0) : -1)
+			                     : hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+			if (ti < 0)
+				continue;
+			/* a node where no direction enters K on the positive side of every interface
+			 * quad (a fold of the interface itself) goes first, then the worst hexes */
+			double d[3], v = twin_objective(m, p, ti) + (cone_direction(m, &p->f, ti, NULL, d) ? 4 : 0);
+			if (v < wv)
+				wv = v, worst = ti;
+		}
+		if (worst >= 0 && blocker(p, HEX_PILLOW_FOLD, p->f.qnode.v[worst], -1))
+			goto oom;
+	}
+	{
+		int32_t ref = bad.v[0];
+		long hid = ref < 0 ? (long)(nh0 + (size_t)(-(ref + 1))) + 1 : (long)ref + 1;
+		rc = hex_err_set(err, HEX_EREFUSED,
+		                 "pillow: no placement of the new nodes keeps %s hex %ld valid: the interface "
+		                 "folds at node %ld (%zu such hexes)",
+		                 ref < 0 ? "new" : "region", hid, p->bn0.n ? (long)p->bn0.v[0] + 1 : 0L, bad.n);
+	}
+	goto out;
+oom:
+	rc = nomem(err);
+	goto out;
+done:
+	rc = HEX_OK;
+out:
+	free(scale), free(halve), free(active), free(bad.v);
+	return rc;
+}
+
+/* Plan the pillow of the shrink set: the interface, its validity, the twins and their
+ * positions.  HEX_EREFUSED with blockers listed when an adjustment of the set could help. */
+static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along, double offset, struct plan *p,
+                      struct hex_err *err)
+{
+	struct ivec be = {0}, bn = {0};
+	memset(p, 0, sizeof *p);
+	int rc = k_from_mask(m, shrink, &p->K, err);
+	if (rc)
+		return rc;
+	if (p->K.n == 0)
+		return hex_err_set(err, HEX_EARG, "pillow: the shrink set is empty");
+	if ((rc = local_adj(m, &p->K, &p->a, err)))
+		return rc;
+	if ((rc = iface_build(&p->a, shrink, &p->K, along, &p->f, err)))
+		return rc;
+	struct iface *f = &p->f;
+	size_t nq = f->qhex.n, nt = f->qnode.n;
+	if (nq == 0)
+		return hex_err_set(err, HEX_EREFUSED,
+		                   "pillow: the set has no interface (it is the whole mesh; use --along-boundary)");
+	if (iface_problems(f, along, &be, &bn))
+		goto oom;
+	if (be.n || bn.n) {
+		for (size_t i = 0; i < be.n; i++)
+			if (blocker(p, HEX_PILLOW_NONMANIFOLD, f->enodes.v[2 * (size_t)be.v[i]],
+			            f->enodes.v[2 * (size_t)be.v[i] + 1]))
+				goto oom;
+		for (size_t i = 0; i < bn.n; i++)
+			if (blocker(p, HEX_PILLOW_PINCHED, bn.v[i], -1))
+				goto oom;
+		if (be.n) {
+			int32_t e = be.v[0];
+			const int32_t *q = f->quad.v + 4 * (size_t)f->equad.v[e];
+			rc = hex_err_set(err, HEX_EREFUSED,
+			                 "pillow: the interface is not a manifold surface: edge %ld,%ld lies in %d "
+			                 "interface faces (one is %ld,%ld,%ld,%ld); %zu such edges, %zu pinched nodes",
+			                 (long)f->enodes.v[2 * (size_t)e] + 1, (long)f->enodes.v[2 * (size_t)e + 1] + 1,
+			                 f->ecount.v[e], (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1,
+			                 be.n, bn.n);
+		} else {
+			int32_t n = bn.v[0], ni = hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)n);
+			const int32_t *q = f->quad.v + 4 * (size_t)f->nlist[f->noff[ni]];
+			rc = hex_err_set(err, HEX_EREFUSED,
+			                 "pillow: the interface is not a manifold surface: it is pinched at node %ld "
+			                 "(its interface faces, e.g. %ld,%ld,%ld,%ld, form %d separate pieces); %zu such nodes",
+			                 (long)n + 1, (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1,
+			                 node_pieces(f, ni), bn.n);
+		}
+		goto out;
+	}
+	const struct hex_section *geom = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
+	p->has_geom = geom && geom->attach == HEX_ATTACH_NODE && geom->type == HEX_I32 && geom->ncomp >= 2 &&
+	              geom->count == m->nnodes;
+	p->tw = calloc(nt + 1, sizeof *p->tw);
+	p->pos = malloc((3 * nt + 1) * sizeof *p->pos);
+	p->newhex = malloc((8 * nq + 1) * sizeof *p->newhex);
+	p->toff = calloc(nt + 2, sizeof *p->toff);
+	if (!p->tw || !p->pos || !p->newhex || !p->toff)
+		goto oom;
+	struct hex_err first = {0};
+	for (size_t i = 0; i < nt; i++) {
+		struct hex_err e1 = {0};
+		if (twin_place(m, &p->a, shrink, along, f, (int32_t)i, p->has_geom, &p->tw[i], &e1) == HEX_OK)
+			continue;
+		if (!p->bkind.n)
+			first = e1;
+		if (blocker(p, HEX_PILLOW_BOUNDARY, f->qnode.v[i], -1))
+			goto oom;
+	}
+	if (p->bkind.n) {
+		*err = first;
+		rc = HEX_EREFUSED;
+		goto out;
+	}
+	size_t nn0 = m->nnodes;
+	for (size_t i = 0; i < nq; i++) {
+		const int32_t *q = f->quad.v + 4 * i;
+		for (int c = 0; c < 4; c++) {
+			p->newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)q[c]));
+			p->newhex[8 * i + 4 + c] = q[c];
+		}
+	}
+	/* Hexes around each twin: its new hexes (one per interface quad at the node) and the
+	 * hexes of K at the node. */
+	for (size_t i = 0; i < nt; i++) {
+		int32_t n = f->qnode.v[i], k = f->noff[i + 1] - f->noff[i];
+		for (int32_t j = p->a.off[n]; j < p->a.off[n + 1]; j++)
+			k += shrink[p->a.list[j]] != 0;
+		p->toff[i + 1] = p->toff[i] + k;
+	}
+	if (!(p->tref = malloc(((size_t)p->toff[nt] + 1) * sizeof *p->tref)))
+		goto oom;
+	for (size_t i = 0; i < nt; i++) {
+		int32_t n = f->qnode.v[i], k = p->toff[i];
+		for (int32_t j = f->noff[i]; j < f->noff[i + 1]; j++)
+			p->tref[k++] = -f->nlist[j] - 1;
+		for (int32_t j = p->a.off[n]; j < p->a.off[n + 1]; j++)
+			if (shrink[p->a.list[j]])
+				p->tref[k++] = p->a.list[j];
+	}
+	rc = plan_place(m, p, shrink, offset, err);
+	goto out;
+oom:
+	rc = nomem(err);
+out:
+	free(be.v), free(bn.v);
+	return rc;
+}
+
+const char *const hex_pillow_reason_names[HEX_PILLOW_NREASONS] = {"non-manifold edges", "pinched nodes",
+                                                                   "boundary feature", "fold"};
 
 int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
                struct hex_err *err)
@@ -751,156 +1213,19 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	const char *pname = o->pillow_name && *o->pillow_name ? o->pillow_name : "pillow";
 	if (strcmp(rname, pname) == 0)
 		return hex_err_set(err, HEX_EARG, "pillow: the region and pillow sets need different names");
-	int along = o->along_boundary != 0;
-	struct hex_adj a;
-	struct ivec K = {0}, be = {0}, bn = {0};
-	struct iface f;
-	struct twin *tw = NULL;
-	double *pos = NULL;
-	int32_t *newhex = NULL, *kmap = NULL;
-	double *scale = NULL;
-	uint8_t *halve = NULL;
-	memset(&f, 0, sizeof f);
-	memset(&a, 0, sizeof a);
-	int rc = k_from_mask(m, shrink, &K, err);
-	if (rc)
-		goto out;
-	if (K.n == 0) {
-		rc = hex_err_set(err, HEX_EARG, "pillow: the shrink set is empty");
-		goto out;
-	}
-	if ((rc = local_adj(m, &K, &a, err)))
-		goto out;
 	for (int w = 0; w < 2; w++) {
 		struct hex_section *s = find_hexset(m, w ? pname : rname);
-		if (s && (s->type != HEX_I32 || s->ncomp != 1)) {
-			rc = hex_err_set(err, HEX_EDATA, "pillow: hex set '%s' is not i32x1", s->name);
-			goto out;
-		}
+		if (s && (s->type != HEX_I32 || s->ncomp != 1))
+			return hex_err_set(err, HEX_EDATA, "pillow: hex set '%s' is not i32x1", s->name);
 	}
-	if ((rc = iface_build(&a, shrink, &K, along, &f, err)))
+	struct plan p;
+	int32_t *kmap = NULL;
+	int rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, &p, err);
+	if (rc)
 		goto out;
-	size_t nq = f.qhex.n, nt = f.qnode.n;
-	if (nq == 0) {
-		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: the set has no interface (it is the whole mesh; use --along-boundary)");
-		goto out;
-	}
-	if (iface_problems(&f, along, &be, &bn)) {
-		rc = nomem(err);
-		goto out;
-	}
-	if (be.n) {
-		int32_t e = be.v[0];
-		const int32_t *q = f.quad.v + 4 * (size_t)f.equad.v[e];
-		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: the interface is not a manifold surface: edge %ld,%ld lies in %d "
-		                 "interface faces (one is %ld,%ld,%ld,%ld); %zu such edges, %zu pinched nodes; "
-		                 "fill the set (--fill) or change it",
-		                 (long)f.enodes.v[2 * (size_t)e] + 1, (long)f.enodes.v[2 * (size_t)e + 1] + 1,
-		                 f.ecount.v[e], (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1, be.n, bn.n);
-		goto out;
-	}
-	if (bn.n) {
-		int32_t n = bn.v[0], ni = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)n);
-		const int32_t *q = f.quad.v + 4 * (size_t)f.nlist[f.noff[ni]];
-		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: the interface is not a manifold surface: it is pinched at node %ld "
-		                 "(its interface faces, e.g. %ld,%ld,%ld,%ld, form %d separate pieces); %zu such "
-		                 "nodes; fill the set (--fill) or change it",
-		                 (long)n + 1, (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1,
-		                 node_pieces(&f, ni), bn.n);
-		goto out;
-	}
-	/* Placement of twins. */
-	const struct hex_section *geom = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
-	int has_geom = geom && geom->attach == HEX_ATTACH_NODE && geom->type == HEX_I32 && geom->ncomp >= 2 &&
-	               geom->count == m->nnodes;
-	tw = malloc((nt + 1) * sizeof *tw);
-	pos = malloc((3 * nt + 1) * sizeof *pos);
-	newhex = malloc((8 * nq + 1) * sizeof *newhex);
-	if (!tw || !pos || !newhex) {
-		rc = nomem(err);
-		goto out;
-	}
-	for (size_t i = 0; i < nt; i++)
-		if ((rc = twin_place(m, &a, shrink, along, &f, (int32_t)i, has_geom, &tw[i], err)))
-			goto out;
-	size_t nn0 = m->nnodes, nh0 = m->nhexes;
-	for (size_t i = 0; i < nq; i++) {
-		const int32_t *q = f.quad.v + 4 * i;
-		for (int c = 0; c < 4; c++) {
-			newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)q[c]));
-			newhex[8 * i + 4 + c] = q[c];
-		}
-	}
-	/* Try the offset; where a touched hex is not positive, halve the move of the twins of that
-	 * hex only, and try again (at most 16 rounds).  Deterministic: fixed order, no
-	 * tolerance games. */
-	scale = malloc((nt + 1) * sizeof *scale);
-	halve = calloc(nt + 1, 1);
-	if (!scale || !halve) {
-		rc = nomem(err);
-		goto out;
-	}
-	for (size_t i = 0; i < nt; i++)
-		scale[i] = o->offset;
-	int ok = 0;
-	int32_t bad = -1;
-	for (int attempt = 0; attempt < 16 && !ok; attempt++) {
-		for (size_t i = 0; i < nt; i++) {
-			const double *p = m->xyz + 3 * (size_t)f.qnode.v[i];
-			if (halve[i])
-				scale[i] *= 0.5, halve[i] = 0;
-			for (int c = 0; c < 3; c++)
-				pos[3 * i + c] = p[c] + scale[i] * (tw[i].target[c] - p[c]);
-		}
-		ok = 1;
-		/* New hexes. */
-		for (size_t i = 0; i < nq; i++) {
-			double p[24];
-			for (int c = 0; c < 8; c++) {
-				int32_t n = newhex[8 * i + c];
-				const double *x = (size_t)n >= nn0 ? pos + 3 * ((size_t)n - nn0) : m->xyz + 3 * (size_t)n;
-				memcpy(p + 3 * c, x, 3 * sizeof *p);
-			}
-			if (!positive(p)) {
-				if (ok)
-					bad = (int32_t)(nh0 + i);
-				ok = 0;
-				for (int c = 0; c < 4; c++)
-					halve[newhex[8 * i + c] - (int32_t)nn0] = 1;
-			}
-		}
-		/* K hexes that touch a twin and were positive before. */
-		for (size_t i = 0; i < K.n; i++) {
-			const int32_t *hn = m->hex + 8 * (size_t)K.v[i];
-			double p[24], p0[24];
-			int32_t ti[8];
-			int touched = 0;
-			for (int c = 0; c < 8; c++) {
-				ti[c] = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
-				memcpy(p0 + 3 * c, m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
-				memcpy(p + 3 * c, ti[c] >= 0 ? pos + 3 * (size_t)ti[c] : m->xyz + 3 * (size_t)hn[c], 3 * sizeof *p);
-				touched |= ti[c] >= 0;
-			}
-			if (touched && !positive(p) && positive(p0)) {
-				if (ok)
-					bad = K.v[i];
-				ok = 0;
-				for (int c = 0; c < 8; c++)
-					if (ti[c] >= 0)
-						halve[ti[c]] = 1;
-			}
-		}
-	}
-	if (!ok) {
-		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: no placement of the new nodes keeps hex %ld positive (its moves halved 15 "
-		                 "times); the interface folds there: fill the set (--fill) or change it",
-		                 (long)bad + 1);
-		goto out;
-	}
+	struct iface *fp = &p.f;
+	struct twin *tw = p.tw;
+	size_t nq = fp->qhex.n, nt = fp->qnode.n, nn0 = m->nnodes, nh0 = m->nhexes;
 	/* Everything is decided: change the mesh. */
 	if (hex_mesh_reserve(m, nn0 + nt, nh0 + nq)) {
 		rc = nomem(err);
@@ -912,7 +1237,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		goto out;
 	}
 	for (size_t i = 0; i < nt; i++)
-		kmap[i] = f.qnode.v[i];
+		kmap[i] = fp->qnode.v[i];
 	for (size_t s = 0; s < m->nsections; s++) {
 		struct hex_section *sec = &m->sections[s];
 		if (sec->attach == HEX_ATTACH_NODE && extend_section(sec, nn0, kmap, nt)) {
@@ -922,7 +1247,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	}
 	for (size_t s = 0; s < m->nsections; s++) {
 		struct hex_section *sec = &m->sections[s];
-		if (sec->attach == HEX_ATTACH_HEX && extend_section(sec, nh0, f.qhex.v, nq)) {
+		if (sec->attach == HEX_ATTACH_HEX && extend_section(sec, nh0, fp->qhex.v, nq)) {
 			rc = nomem(err);
 			goto out;
 		}
@@ -936,9 +1261,8 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		    sec->ncomp != 1)
 			continue;
 		size_t n0 = sec->count, extra = 0;
-		for (size_t i = 0; i < n0; i++)
-		{
-			int32_t ti = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
+		for (size_t i = 0; i < n0; i++) {
+			int32_t ti = hex_kmap_find(&fp->nodes, (uint64_t)(uint32_t)sec->i32[i]);
 			extra += ti >= 0 && tw[ti].same;
 		}
 		if (!extra)
@@ -949,12 +1273,12 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		}
 		size_t k = n0;
 		for (size_t i = 0; i < n0; i++) {
-			int32_t ti = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			int32_t ti = hex_kmap_find(&fp->nodes, (uint64_t)(uint32_t)sec->i32[i]);
 			if (ti >= 0 && tw[ti].same)
 				sec->i32[k++] = (int32_t)(nn0 + (size_t)ti);
 		}
 	}
-	if (has_geom) {
+	if (p.has_geom) {
 		struct hex_section *g = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 		for (size_t i = 0; i < nt; i++) {
 			g->i32[(size_t)g->ncomp * (nn0 + i)] = tw[i].dim;
@@ -962,18 +1286,18 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		}
 	}
 	for (size_t i = 0; i < nt; i++)
-		hex_mesh_add_node(m, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-	for (size_t i = 0; i < K.n; i++) {
-		int32_t *hn = m->hex + 8 * (size_t)K.v[i];
+		hex_mesh_add_node(m, p.pos[3 * i], p.pos[3 * i + 1], p.pos[3 * i + 2]);
+	for (size_t i = 0; i < p.K.n; i++) {
+		int32_t *hn = m->hex + 8 * (size_t)p.K.v[i];
 		for (int c = 0; c < 8; c++) {
-			int32_t ti = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)hn[c]);
+			int32_t ti = hex_kmap_find(&fp->nodes, (uint64_t)(uint32_t)hn[c]);
 			if (ti >= 0)
 				hn[c] = (int32_t)(nn0 + (size_t)ti);
 		}
 	}
 	for (size_t i = 0; i < nq; i++)
-		hex_mesh_add_hex(m, newhex + 8 * i);
-	if (write_hexset(m, rname, K.v, K.n, 0) || write_hexset(m, pname, NULL, nq, (int32_t)nh0)) {
+		hex_mesh_add_hex(m, p.newhex + 8 * i);
+	if (write_hexset(m, rname, p.K.v, p.K.n, 0) || write_hexset(m, pname, NULL, nq, (int32_t)nh0)) {
 		rc = hex_err_set(err, HEX_EDATA, "pillow: cannot write the hex sets '%s' and '%s'", rname, pname);
 		goto out;
 	}
@@ -984,13 +1308,137 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 			rc = nomem(err);
 			goto out;
 		}
-		c->i32[0] = (int32_t)K.n, c->i32[1] = (int32_t)nh0;
+		c->i32[0] = (int32_t)p.K.n, c->i32[1] = (int32_t)nh0;
 	}
 	rc = HEX_OK;
 out:
-	iface_free(&f);
-	free(K.v), free(be.v), free(bn.v);
-	free(tw), free(pos), free(newhex), free(kmap), free(scale), free(halve);
-	hex_adj_free(&a);
+	plan_free(&p);
+	free(kmap);
+	return rc;
+}
+
+/* ---------------------------------------------------------------- adjusting the set */
+
+/* Hexes around a blocker: around edge n0,n1 when n1 >= 0, else around node n0. */
+static int blocker_hexes(const struct plan *p, int32_t n0, int32_t n1, struct ivec *out)
+{
+	out->n = 0;
+	if (n1 >= 0) {
+		int32_t hs[256];
+		int k = hex_adj_edge_hexes(&p->a, n0, n1, hs, 256);
+		for (int i = 0; i < k && i < 256; i++)
+			if (ivec_push(out, hs[i]))
+				return -1;
+		return 0;
+	}
+	for (int32_t j = p->a.off[n0]; j < p->a.off[n0 + 1]; j++)
+		if (ivec_push(out, p->a.list[j]))
+			return -1;
+	return 0;
+}
+
+int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
+                      struct hex_pillow_adjustment *adj, struct hex_err *err)
+{
+	struct hex_pillow_opts def;
+	if (!o) {
+		hex_pillow_defaults(&def);
+		o = &def;
+	}
+	if (!(o->offset > 0 && o->offset < 1))
+		return hex_err_set(err, HEX_EARG, "pillow: offset %g out of range (want 0 < F < 1)", o->offset);
+	struct hex_pillow_adjustment local;
+	if (!adj)
+		adj = &local;
+	memset(adj, 0, sizeof *adj);
+	/* One ring: an added hex shares a node with the given set K0, a dropped hex is a hex of K0
+	 * sharing a node with a hex outside it.  A hex changes at most once (no oscillation). */
+	uint8_t *nk0 = calloc(m->nnodes + 1, 1), *nout0 = calloc(m->nnodes + 1, 1);
+	uint8_t *state = calloc(m->nhexes + 1, 1); /* 1 added, 2 dropped */
+	struct ivec around = {0};
+	struct plan p;
+	memset(&p, 0, sizeof p);
+	int rc;
+	if (!nk0 || !nout0 || !state) {
+		rc = nomem(err);
+		goto out;
+	}
+	size_t nk = 0;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		uint8_t *mk = shrink[h] ? nk0 : nout0;
+		nk += shrink[h] != 0;
+		for (int c = 0; c < 8; c++)
+			mk[m->hex[8 * h + c]] = 1;
+	}
+	for (int round = 0;; round++) {
+		plan_free(&p);
+		rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, &p, err);
+		if (rc != HEX_EREFUSED || !p.bkind.n)
+			break;
+		if (round == 64) {
+			char msg[sizeof err->msg];
+			snprintf(msg, sizeof msg, "%s", err->msg);
+			rc = hex_err_set(err, HEX_EREFUSED, "%s; still so after 64 rounds of adjusting the region", msg);
+			break;
+		}
+		adj->rounds = round + 1;
+		size_t changed = 0;
+		int32_t stuck = -1;
+		for (size_t b = 0; b < p.bkind.n; b++) {
+			int kind = p.bkind.v[b];
+			if (blocker_hexes(&p, p.bn0.v[b], p.bn1.v[b], &around)) {
+				rc = nomem(err);
+				goto out;
+			}
+			size_t nin = 0, nout = 0;
+			int can_add = 1, can_drop = !fill_only;
+			for (size_t i = 0; i < around.n; i++) {
+				int32_t h = around.v[i];
+				const int32_t *hn = m->hex + 8 * (size_t)h;
+				int near = 0, rim = 0;
+				for (int c = 0; c < 8; c++)
+					near |= nk0[hn[c]], rim |= nout0[hn[c]];
+				if (shrink[h]) {
+					nin++;
+					can_drop &= state[h] != 1 && rim;
+				} else {
+					nout++;
+					can_add &= state[h] != 2 && near;
+				}
+			}
+			if (!nin || !nout)
+				continue; /* an earlier change this round took it off the interface */
+			if (nin >= nk)
+				can_drop = 0;
+			int add = can_add && (!can_drop || nout <= nin);
+			if (!add && !can_drop) {
+				if (stuck < 0)
+					stuck = (int32_t)b;
+				continue;
+			}
+			for (size_t i = 0; i < around.n; i++) {
+				int32_t h = around.v[i];
+				if (add && !shrink[h])
+					shrink[h] = 1, state[h] = 1, adj->added[kind]++, nk++, changed++;
+				else if (!add && shrink[h])
+					shrink[h] = 0, state[h] = 2, adj->dropped[kind]++, nk--, changed++;
+			}
+		}
+		if (!changed) {
+			int32_t b = stuck >= 0 ? stuck : 0;
+			char msg[sizeof err->msg];
+			snprintf(msg, sizeof msg, "%s", err->msg);
+			if (p.bn1.v[b] >= 0)
+				rc = hex_err_set(err, HEX_EREFUSED, "%s; the region cannot be adjusted at edge %ld,%ld within one ring of it",
+				                 msg, (long)p.bn0.v[b] + 1, (long)p.bn1.v[b] + 1);
+			else
+				rc = hex_err_set(err, HEX_EREFUSED, "%s; the region cannot be adjusted at node %ld within one ring of it",
+				                 msg, (long)p.bn0.v[b] + 1);
+			break;
+		}
+	}
+out:
+	plan_free(&p);
+	free(nk0), free(nout0), free(state), free(around.v);
 	return rc;
 }

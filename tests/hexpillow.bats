@@ -76,15 +76,48 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	[ "$(awk '$1 == "@field" { on = 1; next } /^@/ { on = 0 } on' "$TMP/p.hm" | tail -n 6 | sort -u)" = "14" ]
 }
 
-@test "two cubes touching at an edge are refused, naming the edge; --fill repairs" {
-	# cells (1,1,1) and (2,2,1) of an 8^3 box: ids 1 + 1 + 8 + 64 and 1 + 2 + 16 + 64
+@test "two cubes touching at an edge: adjusted by default (+2 hexes), refused with --exact" {
+	# cells (1,1,1) and (2,2,1) of an 8^3 box: ids 1 + 1 + 8 + 64 and 1 + 2 + 16 + 64; the
+	# other two hexes at their shared edge join: a 2x2x1 block, 2*4 + 4*2 = 16 new hexes
 	printf '74\n83\n' > "$TMP/ids"
-	run --separate-stderr hexpillow --ids "$TMP/ids" "$TMP/b8.hm"
+	run --separate-stderr hexpillow --exact --ids "$TMP/ids" "$TMP/b8.hm"
 	assert_clean_failure hexpillow
 	[ "$status" -eq 1 ]
 	[[ "$stderr" == *"not a manifold surface: edge 102,183 "* ]]
-	run -0 sh -c "hexpillow --fill --ids '$TMP/ids' '$TMP/b8.hm' | awk '\$1 == \"@set\" && \$2 == \"region\" { print \$4 }'"
+	[[ "$stderr" == *"(without --exact hexpillow adjusts the region)" ]]
+	[[ "$stderr" != *"--fill"* ]]
+	run --separate-stderr hexpillow --ids "$TMP/ids" -o "$TMP/p.hm" "$TMP/b8.hm"
+	[ "$status" -eq 0 ] && [ -z "$output" ]
+	[ "$stderr" = "hexpillow: $TMP/b8.hm: adjusted the region: +2 hexes (non-manifold edges)" ]
+	[ "$(count set region "$TMP/p.hm")" -eq 4 ]
+	[ "$(count hexes - "$TMP/p.hm")" -eq $((512 + 16)) ]
+	grep -qx '4 512' "$TMP/p.hm"
+	run -0 sh -c "hexpillow --fill --ids '$TMP/ids' '$TMP/b8.hm' 2> /dev/null | awk '\$1 == \"@set\" && \$2 == \"region\" { print \$4 }'"
 	[ "$output" -eq 4 ]
+	run --separate-stderr hexpillow --fill --exact --ids "$TMP/ids" "$TMP/b8.hm"
+	[ "$status" -eq 2 ]
+}
+
+@test "a hex pinched to a block at a node: dropped with the block's corner (-2), --fill adds 6 instead" {
+	# the 2x2x2 block of cells [2,4)^3 of the 8^3 box and cell (4,4,4) touching it at one node:
+	# 2 of the 8 hexes at the node are in the set, dropping them beats adding 6; the block
+	# without its corner keeps 24 - 3 + 3 = 24 interface quads
+	for k in 2 3; do for j in 2 3; do for i in 2 3; do echo $((k * 64 + j * 8 + i + 1)); done; done; done > "$TMP/ids"
+	echo $((4 * 64 + 4 * 8 + 4 + 1)) >> "$TMP/ids"
+	run --separate-stderr hexpillow --ids "$TMP/ids" -o "$TMP/p.hm" "$TMP/b8.hm"
+	[ "$status" -eq 0 ]
+	[ "$stderr" = "hexpillow: $TMP/b8.hm: adjusted the region: -2 hexes (pinched nodes)" ]
+	[ "$(count set region "$TMP/p.hm")" -eq 7 ]
+	[ "$(count hexes - "$TMP/p.hm")" -eq $((512 + 24)) ]
+	hexquality --check "$TMP/p.hm" > /dev/null
+	# adding only: the other 6 hexes at the node join, the union of the blocks [2,4)^3 and
+	# [3,5)^3 (8 + 8 - 1 = 15 hexes), whose faces to the outside are 6 * 4 + 6 * 4 - 6 = 42
+	run --separate-stderr hexpillow --fill --ids "$TMP/ids" -o "$TMP/f.hm" "$TMP/b8.hm"
+	[ "$status" -eq 0 ]
+	[ "$stderr" = "hexpillow: $TMP/b8.hm: adjusted the region: +6 hexes (pinched nodes)" ]
+	[ "$(count set region "$TMP/f.hm")" -eq 15 ]
+	[ "$(count hexes - "$TMP/f.hm")" -eq $((512 + 42)) ]
+	hexquality --check "$TMP/f.hm" > /dev/null
 }
 
 @test "selection conflicts and bad options are usage errors before reading input" {
@@ -181,15 +214,20 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	done
 }
 
-@test "without a geometry section a bent boundary is refused with a hint, hexclassify fixes it" {
+@test "without a geometry section the boundary is classified first, and a block at a corner pillows" {
 	hexgen box 6 6 6 | awk '/^@geometry/ { skip = 1; next } /^@/ { skip = 0 } !skip' > "$TMP/bare.hm"
-	run --separate-stderr hexpillow --box 0,0,0,2,2,2 "$TMP/bare.hm"
-	assert_clean_failure hexpillow
-	[[ "$stderr" == *"hexclassify"* ]]
-	# a flat boundary patch needs no classification
-	run -0 sh -c "hexpillow --box 2,2,0,4,4,2 '$TMP/bare.hm' > /dev/null"
-	run -0 sh -c "hexclassify '$TMP/bare.hm' | hexpillow --box 0,0,0,2,2,2 | awk '\$1 == \"@set\" && \$2 == \"pillow\" { print \$4 }'"
-	[ "$output" -eq 12 ]
+	# the 2x2x2 block at a corner meets three surfaces, three curves and the vertex; through the
+	# boundary its pillow has its three inner sides: 3 * 4 = 12 hexes
+	run --separate-stderr hexpillow --box 0,0,0,2,2,2 -o "$TMP/p.hm" "$TMP/bare.hm"
+	[ "$status" -eq 0 ]
+	[ "$stderr" = "hexpillow: $TMP/bare.hm: no geometry section: classified the boundary as hexclassify does (feature angle 30 degrees)" ]
+	[ "$(count set pillow "$TMP/p.hm")" -eq 12 ]
+	[ "$(count geometry - "$TMP/p.hm")" -eq "$(count nodes - "$TMP/p.hm")" ]
+	grep -q '^hexclassify 0.1.0$' "$TMP/p.hm"
+	hexquality --check "$TMP/p.hm" > /dev/null
+	# the same as classifying first
+	hexclassify "$TMP/bare.hm" | hexpillow --box 0,0,0,2,2,2 > "$TMP/q.hm"
+	[ "$(count set pillow "$TMP/q.hm")" -eq 12 ]
 }
 
 @test "the man page examples run" {

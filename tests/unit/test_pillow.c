@@ -308,7 +308,7 @@ TEST(a_staircase_that_folds_at_a_node_is_refused_then_filled)
 	mask[21] = mask[22] = mask[26] = mask[42] = 1;
 	struct hex_err err = {0};
 	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_EREFUSED);
-	CHECK(strstr(err.msg, "positive") != NULL);
+	CHECK(strstr(err.msg, "folds at node") != NULL);
 	CHECK_EQ(m->nhexes, orig->nhexes);
 	CHECK_EQ(m->nnodes, orig->nnodes);
 	size_t added = 0;
@@ -376,6 +376,105 @@ TEST(an_empty_or_whole_mesh_set_is_an_error)
 	hex_mesh_free(m);
 }
 
+static size_t adj_total(const struct hex_pillow_adjustment *a, int dropped)
+{
+	size_t t = 0;
+	for (int r = 0; r < HEX_PILLOW_NREASONS; r++)
+		t += dropped ? a->dropped[r] : a->added[r];
+	return t;
+}
+
+TEST(adjusting_two_cubes_sharing_an_edge_adds_the_other_two_hexes_at_it)
+{
+	/* Cells (1,1,1) and (2,2,1) of a 4^3 box share the edge x = y = 2: 4 hexes around it, 2
+	 * in the set, so adding 2 (a tie with dropping 2 goes to adding) makes the 2x2x1 block,
+	 * whose pillow has 2*4 + 4*2 = 16 quads. */
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0);
+	uint8_t *mask = calloc((size_t)n * n * n, 1);
+	mask[21] = mask[26] = 1;
+	struct hex_err err = {0};
+	struct hex_pillow_adjustment a;
+	CHECK_EQ(hex_pillow_adjust(m, mask, NULL, 0, &a, &err), HEX_OK);
+	CHECK_EQ(a.added[HEX_PILLOW_NONMANIFOLD], 2);
+	CHECK_EQ(adj_total(&a, 0), 2);
+	CHECK_EQ(adj_total(&a, 1), 0);
+	CHECK(mask[22] && mask[25]);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 64 + 16);
+	check_valid(m);
+	free(mask);
+	hex_mesh_free(m);
+}
+
+TEST(adjusting_a_hex_pinched_to_a_block_drops_the_two_hexes_at_the_node)
+{
+	/* The 2x2x2 block of cells [1,3)^3 of a 6^3 box and cell (3,3,3) touching it at node
+	 * (3,3,3) only: the interface is pinched there.  2 of the 8 hexes at the node are in the
+	 * set: dropping 2 beats adding 6.  What is left, the block without its corner cell, has
+	 * 24 - 3 + 3 = 24 interface quads and needs nothing else (a concave corner pillows). */
+	int n = 6;
+	struct hex_mesh *m = box(n, 0.0);
+	uint8_t *mask = block(n, 1, 3, 1, 3, 1, 3);
+	mask[(3 * 6 + 3) * 6 + 3] = 1;
+	struct hex_err err = {0};
+	struct hex_pillow_adjustment a;
+	CHECK_EQ(hex_pillow_adjust(m, mask, NULL, 0, &a, &err), HEX_OK);
+	CHECK_EQ(a.dropped[HEX_PILLOW_PINCHED], 2);
+	CHECK_EQ(adj_total(&a, 1), 2);
+	CHECK_EQ(adj_total(&a, 0), 0);
+	CHECK(!mask[(3 * 6 + 3) * 6 + 3] && !mask[(2 * 6 + 2) * 6 + 2]);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 216 + 24);
+	check_valid(m);
+	free(mask);
+	/* fill_only: the other 6 hexes at the node join instead: two blocks sharing a 2x2x2
+	 * corner block... (8 + 1 + 6 = 15 hexes). */
+	hex_mesh_free(m);
+}
+
+TEST(a_concave_region_pillows_as_given)
+{
+	/* A 3x3x3 block without one corner cell: at the notch the interface is concave, and the
+	 * twins still have a direction into the set, so nothing is adjusted: 54 - 3 + 3 = 54
+	 * new hexes. */
+	int n = 7;
+	struct hex_mesh *m = box(n, 0.0);
+	uint8_t *mask = block(n, 2, 5, 2, 5, 2, 5);
+	mask[(4 * 7 + 4) * 7 + 4] = 0;
+	struct hex_err err = {0};
+	struct hex_pillow_adjustment a;
+	CHECK_EQ(hex_pillow_adjust(m, mask, NULL, 0, &a, &err), HEX_OK);
+	CHECK_EQ(adj_total(&a, 0) + adj_total(&a, 1), 0);
+	CHECK_EQ(a.rounds, 0);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 343 + 54);
+	check_valid(m);
+	free(mask);
+	hex_mesh_free(m);
+}
+
+TEST(adjusting_a_staircase_fills_the_fold)
+{
+	/* The staircase of a_staircase_that_folds...: 4 of the 8 hexes at the folding node are
+	 * in the set; adding the other 4 (the tie goes to adding) gives the 2x2x2 block. */
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0);
+	uint8_t *mask = calloc((size_t)n * n * n, 1);
+	mask[21] = mask[22] = mask[26] = mask[42] = 1;
+	struct hex_err err = {0};
+	struct hex_pillow_adjustment a;
+	CHECK_EQ(hex_pillow_adjust(m, mask, NULL, 0, &a, &err), HEX_OK);
+	CHECK_EQ(a.added[HEX_PILLOW_FOLD], 4);
+	CHECK_EQ(adj_total(&a, 0), 4);
+	CHECK_EQ(adj_total(&a, 1), 0);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 64 + 24);
+	check_valid(m);
+	free(mask);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(interior_block_adds_6k2_hexes_and_the_block_surface_nodes);
@@ -388,5 +487,9 @@ int main(void)
 	RUN(a_staircase_that_folds_at_a_node_is_refused_then_filled);
 	RUN(random_sets_filled_then_pillowed_are_valid);
 	RUN(an_empty_or_whole_mesh_set_is_an_error);
+	RUN(adjusting_two_cubes_sharing_an_edge_adds_the_other_two_hexes_at_it);
+	RUN(adjusting_a_hex_pinched_to_a_block_drops_the_two_hexes_at_the_node);
+	RUN(a_concave_region_pillows_as_given);
+	RUN(adjusting_a_staircase_fills_the_fold);
 	return DONE();
 }
