@@ -13,6 +13,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
 
 #include "hex.h"
 #include "kmap_impl.h"
@@ -783,11 +784,14 @@ static double sj9(const double p[24])
 	return best;
 }
 
-/* A hex is acceptable when hexquality would count it neither inverted nor degenerate. */
+/* A hex is acceptable when hexquality would count it neither inverted nor degenerate and its
+ * scaled Jacobian is clearly positive: a corner flat up to rounding (a twin moved along a
+ * curve that an interface quad continues) passes the sign tests by luck. */
+#define HEX_PILLOW_SJ_MIN 1e-3
 static int valid_hex(const double p[24])
 {
 	struct hex_metrics x;
-	return hex_metrics_eval(p, 0, &x) == 0;
+	return hex_metrics_eval(p, 0, &x) == 0 && sj9(p) > HEX_PILLOW_SJ_MIN;
 }
 
 /* Everything the pillow of one shrink set needs, computed before the mesh changes. */
@@ -1351,22 +1355,24 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 	if (!adj)
 		adj = &local;
 	memset(adj, 0, sizeof *adj);
-	/* One ring: an added hex shares a node with the given set K0, a dropped hex is a hex of K0
-	 * sharing a node with a hex outside it.  A hex changes at most once (no oscillation). */
+	/* One ring: a hex may join only if it shares a node with the given set K0, leave only if
+	 * it shares a node with a hex outside K0; either way it may go back to its given state,
+	 * and it changes at most twice, so the rounds cannot cycle for long. */
 	uint8_t *nk0 = calloc(m->nnodes + 1, 1), *nout0 = calloc(m->nnodes + 1, 1);
-	uint8_t *state = calloc(m->nhexes + 1, 1); /* 1 added, 2 dropped */
+	uint8_t *k0 = malloc(m->nhexes + 1), *changes = calloc(m->nhexes + 1, 1), *why = calloc(m->nhexes + 1, 1);
 	struct ivec around = {0};
 	struct plan p;
 	memset(&p, 0, sizeof p);
 	int rc;
-	if (!nk0 || !nout0 || !state) {
+	if (!nk0 || !nout0 || !k0 || !changes || !why) {
 		rc = nomem(err);
 		goto out;
 	}
 	size_t nk = 0;
 	for (size_t h = 0; h < m->nhexes; h++) {
 		uint8_t *mk = shrink[h] ? nk0 : nout0;
-		nk += shrink[h] != 0;
+		k0[h] = shrink[h] != 0;
+		nk += k0[h];
 		for (int c = 0; c < 8; c++)
 			mk[m->hex[8 * h + c]] = 1;
 	}
@@ -1391,7 +1397,9 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 				goto out;
 			}
 			size_t nin = 0, nout = 0;
-			int can_add = 1, can_drop = !fill_only;
+			/* first choice: hexes not changed yet, within the ring; else a hex may also go
+			 * back to its given state, once */
+			int can_add = 1, can_drop = !fill_only, back_add = 1, back_drop = !fill_only;
 			for (size_t i = 0; i < around.n; i++) {
 				int32_t h = around.v[i];
 				const int32_t *hn = m->hex + 8 * (size_t)h;
@@ -1400,16 +1408,20 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 					near |= nk0[hn[c]], rim |= nout0[hn[c]];
 				if (shrink[h]) {
 					nin++;
-					can_drop &= state[h] != 1 && rim;
+					can_drop &= !changes[h] && rim;
+					back_drop &= changes[h] < 2 && (!k0[h] || rim);
 				} else {
 					nout++;
-					can_add &= state[h] != 2 && near;
+					can_add &= !changes[h] && near;
+					back_add &= changes[h] < 2 && (k0[h] || near);
 				}
 			}
 			if (!nin || !nout)
 				continue; /* an earlier change this round took it off the interface */
 			if (nin >= nk)
-				can_drop = 0;
+				can_drop = back_drop = 0;
+			if (!can_add && !can_drop)
+				can_add = back_add, can_drop = back_drop;
 			int add = can_add && (!can_drop || nout <= nin);
 			if (!add && !can_drop) {
 				if (stuck < 0)
@@ -1418,10 +1430,10 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			}
 			for (size_t i = 0; i < around.n; i++) {
 				int32_t h = around.v[i];
-				if (add && !shrink[h])
-					shrink[h] = 1, state[h] = 1, adj->added[kind]++, nk++, changed++;
-				else if (!add && shrink[h])
-					shrink[h] = 0, state[h] = 2, adj->dropped[kind]++, nk--, changed++;
+				if (!shrink[h] == !add)
+					continue;
+				shrink[h] = (uint8_t)add, changes[h]++, why[h] = (uint8_t)kind, changed++;
+				nk += add ? 1 : (size_t)-1;
 			}
 		}
 		if (!changed) {
@@ -1437,8 +1449,16 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			break;
 		}
 	}
+	/* What changed, net, by the reason of each hex's last change. */
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (!shrink[h] != !k0[h]) {
+			if (shrink[h])
+				adj->added[why[h]]++;
+			else
+				adj->dropped[why[h]]++;
+		}
 out:
 	plan_free(&p);
-	free(nk0), free(nout0), free(state), free(around.v);
+	free(nk0), free(nout0), free(k0), free(changes), free(why), free(around.v);
 	return rc;
 }
