@@ -72,6 +72,10 @@ demo: all
 check: all $(UNITBIN)
 	@HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)' sh tests/run $(UNITBIN)
 
+# The long tests (real-mesh sweeps): make check, then every bats file in tests/full.
+check-full: check
+	@bats tests/full
+
 bench: all
 	@sh tests/bench/run
 
