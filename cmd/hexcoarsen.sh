@@ -57,9 +57,11 @@ in=${1:--}
 name=$in
 [ "$in" != - ] || name="<stdin>"
 # A stage's one-line message, told as this tool's: the first stage reads the input as it
-# is, so its locations name the input; later stages' messages keep the stage's name.
+# is, so its locations name the input; later stages' messages keep the stage's name.  The
+# failing stage's message is the last line (hexpillow may have said before it how it
+# classified the boundary or adjusted the region).
 fail() {
-	sed -e "s|^hexpillow: <stdin>|$prog: $name|" -e t -e "s|^|$prog: |" "$tmp/err" | head -n 1 >&2
+	tail -n 1 "$tmp/err" | sed -e "s|^hexpillow: <stdin>|$prog: $name|" -e t -e "s|^|$prog: |" >&2
 	exit 1
 }
 

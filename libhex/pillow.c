@@ -787,7 +787,7 @@ static double sj9(const double p[24])
 /* A hex is acceptable when hexquality would count it neither inverted nor degenerate and its
  * scaled Jacobian is clearly positive: a corner flat up to rounding (a twin moved along a
  * curve that an interface quad continues) passes the sign tests by luck. */
-#define HEX_PILLOW_SJ_MIN 1e-3
+#define HEX_PILLOW_SJ_MIN 1e-6
 static int valid_hex(const double p[24])
 {
 	struct hex_metrics x;
@@ -953,9 +953,6 @@ static void twin_optimise(const struct hex_mesh *m, struct plan *p, const uint8_
 	memcpy(x, cur, sizeof cur);
 }
 
-/* Twins whose hexes are worse than this are improved by the optimisation too. */
-#define HEX_PILLOW_SJ_GOAL 0.1
-
 /* The hexes a placement must keep valid that it does not: new hexes, and hexes of K touching a
  * twin that were valid before.  Lists them as refs; returns the count. */
 static int plan_bad_hexes(const struct hex_mesh *m, struct plan *p, struct ivec *bad)
@@ -1023,12 +1020,11 @@ static int plan_place(const struct hex_mesh *m, struct plan *p, const uint8_t *i
 			}
 		}
 	}
-	/* The optimisation, from where the halving left the twins: the twins whose moves were
-	 * halved (their hexes are thin or skewed) and those of hexes still invalid. */
-	size_t nactive = 0;
-	for (size_t i = 0; i < nt; i++)
-		nactive += active[i] = scale[i] < offset || twin_objective(m, p, (int32_t)i) < HEX_PILLOW_SJ_GOAL;
-	for (int sweep = 0; sweep < 12 && (bad.n || (nactive && sweep < 2)); sweep++) {
+	/* The optimisation, from where the halving left the twins, when the offset rule could not
+	 * keep every hex valid: the twins of the hexes still invalid and, sweep by sweep, of the
+	 * hexes that become so.  (Where the rule works its placement stands: the downstream
+	 * smoothing evens the layer out.) */
+	for (int sweep = 0; sweep < 12 && bad.n; sweep++) {
 		for (size_t b = 0; b < bad.n; b++) {
 			int32_t ref = bad.v[b];
 			for (int c = 0; c < 8; c++) {

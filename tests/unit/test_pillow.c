@@ -475,6 +475,55 @@ TEST(adjusting_a_staircase_fills_the_fold)
 	hex_mesh_free(m);
 }
 
+TEST(random_sets_adjusted_then_pillowed_are_valid_with_positive_new_hexes)
+{
+	/* Random sparse subsets of a strongly jittered box (isolated hexes, hexes touching at
+	 * edges and nodes, folds everywhere): the adjustment makes each pillow; the result is
+	 * valid, the counts add up, the region is the set plus what was added minus what was
+	 * dropped, and every new hex has a scaled Jacobian above 0. */
+	int done = 0;
+	for (uint64_t seed = 1; seed <= 12; seed++) {
+		int n = 6;
+		struct hex_mesh *m = box(n, 0.35);
+		uint64_t st = seed + 100;
+		uint8_t *mask = calloc((size_t)n * n * n, 1);
+		size_t given = 0;
+		for (size_t h = 0; h < (size_t)n * n * n; h++)
+			given += mask[h] = hex_random_unit(&st) < 0.25;
+		struct hex_err err = {0};
+		struct hex_pillow_adjustment a;
+		struct hex_mesh *c = hex_mesh_clone(m);
+		int rc = hex_pillow_adjust(c, mask, NULL, 0, &a, &err);
+		if (rc == HEX_OK) {
+			size_t k = 0;
+			for (size_t h = 0; h < (size_t)n * n * n; h++)
+				k += mask[h] != 0;
+			CHECK_EQ(k, given + adj_total(&a, 0) - adj_total(&a, 1));
+			CHECK_EQ(hex_pillow(c, mask, NULL, &err), HEX_OK);
+			check_valid(c);
+			check_outside(m, c, mask);
+			CHECK_EQ(c->nhexes - m->nhexes, set_size(c, "pillow"));
+			double worst = 1;
+			for (size_t h = m->nhexes; h < c->nhexes; h++) {
+				double p[24];
+				struct hex_metrics x;
+				hex_corners(c, (int32_t)h, p);
+				hex_metrics_compute(p, 0, &x);
+				worst = x.scaled_jacobian < worst ? x.scaled_jacobian : worst;
+			}
+			CHECK(worst > 0);
+			done++;
+		} else {
+			CHECK_EQ(rc, HEX_EREFUSED); /* a refusal names what blocks it */
+			CHECK(strstr(err.msg, "node ") != NULL || strstr(err.msg, "edge ") != NULL);
+		}
+		hex_mesh_free(c);
+		free(mask);
+		hex_mesh_free(m);
+	}
+	CHECK(done >= 9); /* three in four at least */
+}
+
 int main(void)
 {
 	RUN(interior_block_adds_6k2_hexes_and_the_block_surface_nodes);
@@ -491,5 +540,6 @@ int main(void)
 	RUN(adjusting_a_hex_pinched_to_a_block_drops_the_two_hexes_at_the_node);
 	RUN(a_concave_region_pillows_as_given);
 	RUN(adjusting_a_staircase_fills_the_fold);
+	RUN(random_sets_adjusted_then_pillowed_are_valid_with_positive_new_hexes);
 	return DONE();
 }
