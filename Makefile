@@ -33,7 +33,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
 .PRECIOUS: build/%.o
-.PHONY: demo all check unit bats bench install clean interop study lint fuzz
+.PHONY: demo all check check-full unit bats bench install clean interop study lint fuzz
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
