@@ -687,6 +687,26 @@ static int twin_place(const struct hex_mesh *m, const struct hex_adj *a, const u
 		t->same = dim == 1 && ccurve == ent;
 		return HEX_OK;
 	}
+	if (ncand == 0 && !mixed && surf <= 0 && !curved) {
+		/* The boundary faces of K at the node have no surface node (a thin feature: all
+		 * their nodes lie on curves) but are flat: the surface is the one the other
+		 * boundary faces at the node name, when they name exactly one. */
+		for (int32_t j = a->off[n]; j < a->off[n + 1] && surf != -2; j++) {
+			const int32_t *hn = m->hex + 8 * (size_t)a->list[j];
+			for (int fc = 0; fc < 6; fc++) {
+				int32_t q[4];
+				for (int c = 0; c < 4; c++)
+					q[c] = hn[hex_face_nodes[fc][c]];
+				if (!quad_has(q, n) || hex_adj_neighbor(a, a->list[j], fc) != -1)
+					continue;
+				int32_t sf = face_surface(m, q);
+				if (sf > 0 && surf > 0 && sf != surf)
+					surf = -2;
+				else if (sf > 0 && surf != -2)
+					surf = sf;
+			}
+		}
+	}
 	if (ncand == 0 && !mixed && surf > 0) {
 		memcpy(t->target, ftarget, sizeof ftarget);
 		t->dim = 2, t->entity = surf;
