@@ -253,9 +253,39 @@ void json_valence_hist(const size_t *h)
 	putchar('}');
 }
 
+/* A merged node sits at the midpoint (or on its entity), which can fold the hexes around it:
+ * smooth the inverted and degenerate hexes and one ring around them (hex_smooth, which
+ * untangles first) so the written result is valid; a mesh without such hexes is untouched. */
+static void untangle_result(struct hex_mesh *m, const char *name)
+{
+	uint8_t *mask = calloc(m->nhexes + 1, 1);
+	if (!mask)
+		die_free(m, EXIT_FAIL, "out of memory");
+	size_t bad = 0;
+	double p[24];
+	for (size_t h = 0; h < m->nhexes; h++) {
+		struct hex_metrics x;
+		hex_corners(m, (int32_t)h, p);
+		if (hex_metrics_eval(p, 0, &x))
+			mask[h] = 1, bad++;
+	}
+	struct hex_err err = {0};
+	struct hex_smooth_opts so;
+	hex_smooth_defaults(&so);
+	struct hex_smooth_stats ss = {0};
+	ss.inverted_after = bad;
+	/* Wider rings only while hexes stay folded: 1, 2, then 4 rings. */
+	for (so.layers = 1; bad && ss.inverted_after && so.layers <= 4; so.layers *= 2)
+		if (hex_smooth(m, mask, &so, &ss, &err)) {
+			free(mask);
+			die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+		}
+	free(mask);
+}
+
 void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned which, const char *keyword,
                         struct hex_err *err, const char *name, int argc, char **argv, int variant,
-                        const char *out)
+                        const char *out, int check)
 {
 	if (!have_step) {
 		struct hex_layout l;
@@ -269,8 +299,53 @@ void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned whic
 	}
 	if (rc)
 		die_free(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err->msg);
+	if (check) {
+		untangle_result(m, name);
+		gate_output(m, name, HEX_CHECK_ALL);
+	}
 	if (hex_mesh_add_history(m, progname, argc, argv))
 		die_free(m, EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(variant, m), out);
 	hex_mesh_free(m);
+}
+
+/* ---------------------------------------------------------------- validity gates */
+
+static void run_gate_check(struct hex_mesh *m, const char *name, unsigned what, struct hex_gate_check *c, int code)
+{
+	struct hex_err err = {0};
+	if (hex_mesh_check(m, NULL, what, c, &err))
+		die_free(m, code, "%s: %s", name, err.msg);
+}
+
+void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
+{
+	struct hex_gate_check c;
+	run_gate_check(m, name, what, &c, code);
+	if (!hex_check_total(&c))
+		return;
+	char msg[512], fix[256] = "";
+	hex_check_describe(&c, msg, sizeof msg);
+	int self = strcmp(progname, "hexsmooth") == 0;
+	if (c.count[HEX_CK_INVERTED] + c.count[HEX_CK_DEGENERATE])
+		snprintf(fix, sizeof fix, "%s", self ? "untangle it with --untangle" : "untangle it first (hexsmooth --untangle)");
+	if (c.count[HEX_CK_COINCIDENT]) {
+		size_t len = strlen(fix);
+		snprintf(fix + len, sizeof fix - len, "%smerge the coinciding nodes first (hexconvert --merge-nodes TOL)",
+		         len ? ", " : "");
+	}
+	size_t len = strlen(fix);
+	snprintf(fix + len, sizeof fix - len, "%s--no-check to go on anyway", len ? "; or " : "");
+	die_free(m, code, "%s: invalid input: %s; %s", name, msg, fix);
+}
+
+void gate_output(struct hex_mesh *m, const char *name, unsigned what)
+{
+	struct hex_gate_check c;
+	run_gate_check(m, name, what, &c, EXIT_FAIL);
+	if (!hex_check_total(&c))
+		return;
+	char msg[512];
+	hex_check_describe(&c, msg, sizeof msg);
+	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s); nothing written", name, msg);
 }

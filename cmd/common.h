@@ -76,10 +76,18 @@ _Noreturn void die_free(struct hex_mesh *m, int code, const char *fmt, ...)
 void json_valence_hist(const size_t *h);
 /* The tail of hexcollapse and hexextract: with have_step the single operation's status rc,
  * else the stream's layout steps of kind which (HEX_LAYOUT_*) carried out and the layout
- * sections named keyword dropped; then the history record and the output.  Dies with one
+ * sections named keyword dropped; then (check) the output gate, the history record and the output.  Dies with one
  * located line on a refusal. */
 void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned which, const char *keyword,
                         struct hex_err *err, const char *name, int argc, char **argv, int variant,
-                        const char *out);
+                        const char *out, int check);
 
 #endif
+
+/* Validity gates (hexquality --check's checks, hex_mesh_check).  gate_input dies with one line
+ * "FILE: invalid input: WHAT; REPAIR" (code, normally EXIT_FAIL) naming the first offenders, the
+ * repair (hexsmooth --untangle, hexconvert --merge-nodes TOL) and --no-check.  gate_output
+ * dies (exit 1) when the result the tool is about to write fails a check its input passed:
+ * nothing is written.  what: HEX_CHECK_* (HEX_CHECK_ALL for a topology change). */
+void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code);
+void gate_output(struct hex_mesh *m, const char *name, unsigned what);

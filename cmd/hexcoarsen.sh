@@ -1,48 +1,56 @@
 #!/bin/sh
 # hexcoarsen - localized coarsening in one command: pillow, layout, predict, collapse, extract,
-# smooth, as many direction passes as the target needs, then the hexquality report.
+# smooth, as many direction passes as the target needs.  A stage like every other: the
+# coarsened mesh on stdout (or -o FILE), the hexquality report on request (-v, --report, --json).
 usage() {
 	echo "usage: hexcoarsen (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME) [--ratio R]"
-	echo "                  [--woodbury] [--passes N] [--along-boundary] [--offset F] [--min-quality Q]"
-	echo "                  [--layers N]"
-	echo "                  [--json] [-v] [-o FILE] [FILE]"
+	echo "                  [--woodbury] [--passes N] [--along-boundary] [--fill] [--offset F]"
+	echo "                  [--min-quality Q] [--layers N] [--no-check]"
+	echo "                  [--report FILE] [--json FILE] [-v] [-o FILE] [FILE]"
 }
 prog=hexcoarsen
 die() { echo "$prog: $2" >&2; exit "$1"; }
 # The stages are this script's siblings: find them beside it before anything on PATH.
 case "$0" in */*) PATH="$(cd "$(dirname "$0")" && pwd):$PATH" ;; esac
 
-select=""    # the hexpillow shrink-set option of the first pass
+select=""    # the hexpillow shrink-set option of the first pass (two words)
 ratio=0.5    # --ratio R: target region coarsening
 mode=--all   # --woodbury: greedy layout, no prediction
 passes=8     # --passes N: at most N direction passes (one pillow each)
 along=""     # --along-boundary: passed to hexpillow
-minq=""      # --min-quality Q: hexlayout look-ahead quality floor (8 candidates)
+fill=""      # --fill: passed to hexpillow
+minq=""      # --min-quality Q: hexlayout look-ahead floor (8 candidates) and the pass floor
 offset=""    # --offset F: passed to hexpillow (its default when not given)
-report=""    # --json: hexquality --json instead of the text report
-out=""       # -o FILE: also keep the coarsened mesh
-verbose=""   # -v: one line per pass on stderr
+check=1      # --no-check: no validity gates (input, every pass)
+report=""    # --report FILE: the text report into FILE ("-": stdout)
+json=""      # --json FILE: the JSON report into FILE ("-": stdout)
+out=""       # -o FILE: the coarsened mesh into FILE (atomic) instead of stdout
+verbose=""   # -v: one line per pass and the text report on stderr
 layers=2     # --layers N: hexsmooth --layers after each pass, and the look-ahead's rings
+need() { [ "$2" -ge 2 ] || die 2 "$1 needs an argument"; }
 while [ $# -gt 0 ]; do
 	case "$1" in
 	--box | --sphere | --set)
-		[ $# -ge 2 ] || die 2 "$1 needs an argument"
+		need "$1" $#
 		[ -z "$select" ] || die 2 "give one of --box, --sphere, --set"
-		select="$1 $2"; shift 2 ;;
-	--ratio) [ $# -ge 2 ] || die 2 "--ratio needs an argument"; ratio=$2; shift 2 ;;
-	--passes) [ $# -ge 2 ] || die 2 "--passes needs an argument"; passes=$2; shift 2 ;;
+		selopt=$1 selarg=$2 select=1; shift 2 ;;
+	--ratio) need "$1" $#; ratio=$2; shift 2 ;;
+	--passes) need "$1" $#; passes=$2; shift 2 ;;
 	--woodbury) mode=--woodbury; shift ;;
 	--along-boundary) along=--along-boundary; shift ;;
-	--min-quality) [ $# -ge 2 ] || die 2 "--min-quality needs an argument"; minq="--lookahead 8 --min-quality $2"; shift 2 ;;
-	--layers) [ $# -ge 2 ] || die 2 "--layers needs an argument"; layers=$2; shift 2 ;;
-	--offset) [ $# -ge 2 ] || die 2 "--offset needs an argument"; offset="--offset $2"; shift 2 ;;
-	--json) report=--json; shift ;;
+	--fill) fill=--fill; shift ;;
+	--min-quality) need "$1" $#; minq=$2; shift 2 ;;
+	--layers) need "$1" $#; layers=$2; shift 2 ;;
+	--offset) need "$1" $#; offset=$2; shift 2 ;;
+	--no-check) check=""; shift ;;
+	--report) need "$1" $#; report=$2; shift 2 ;;
+	--json) need "$1" $#; json=$2; shift 2 ;;
 	-v) verbose=1; shift ;;
-	-o) [ $# -ge 2 ] || die 2 "-o needs an argument"; out=$2; shift 2 ;;
+	-o) need "$1" $#; out=$2; shift 2 ;;
 	-h | --help) usage; exit 0 ;;
 	--version) echo "hexcoarsen $(hexlayout --version | cut -d' ' -f2)"; exit 0 ;;
 	--) shift; break ;;
-	-*) die 2 "unknown option '$1'" ;;
+	-*) die 2 "unknown option '$1' (see $prog --help)" ;;
 	*) break ;;
 	esac
 done
@@ -51,52 +59,112 @@ done
 case "$passes" in '' | *[!0-9]*) die 2 "bad passes '$passes'" ;; esac
 [ "$passes" -ge 1 ] || die 2 "bad passes '$passes'"
 case "$layers" in '' | *[!0-9]*) die 2 "bad layers '$layers'" ;; esac
-[ "$mode" = --all ] || minq=""
+awk -v r="$ratio" 'BEGIN { exit !(r ~ /^[0-9.eE+-]+$/ && r + 0 > 0 && r + 0 < 1) }' ||
+	die 2 "bad ratio '$ratio' (want 0 < R < 1)"
+[ -z "$minq" ] || awk -v q="$minq" 'BEGIN { exit !(q ~ /^[0-9.eE+-]+$/ && q + 0 <= 1) }' ||
+	die 2 "bad min-quality '$minq' (want a number up to 1)"
+[ -z "$out" ] || [ "$out" != - ] || out=""
 in=${1:--}
 [ "$in" = - ] || [ -r "$in" ] || die 1 "$in: cannot read"
 name=$in
 [ "$in" != - ] || name="<stdin>"
+# The name as a sed replacement (|, & and \ are special there).
+sedname=$(printf '%s\n' "$name" | sed 's/[|&\\]/\\&/g')
+
+tmp=$(mktemp -d) || die 1 "cannot make a temporary directory"
+# Temporary files go on every exit, a signal included (the EXIT trap runs on exit).
+trap 'rm -rf "$tmp"' EXIT
+trap 'exit 129' HUP
+trap 'exit 130' INT
+trap 'exit 143' TERM
+
 # A stage's one-line message, told as this tool's: the first stage reads the input as it
 # is, so its locations name the input; later stages' messages keep the stage's name.
 fail() {
-	sed -e "s|^hexpillow: <stdin>|$prog: $name|" -e t -e "s|^|$prog: |" "$tmp/err" | head -n 1 >&2
+	sed -e "s|^hexpillow: <stdin>|$prog: $sedname|" -e t -e "s|^|$prog: |" "$tmp/err" | head -n 1 >&2
 	exit 1
 }
+# jnum KEY FILE: a number of hexquality --json; jmin FILE: the minimum scaled Jacobian.
+jnum() { sed -n "s/.*\"$1\": *\([-0-9.eE+]*\).*/\1/p" "$2"; }
+jmin() { sed -n 's/.*"scaled_jacobian": {"min": \([-0-9.eE+]*\),.*/\1/p' "$1"; }
 
-tmp=$(mktemp -d) || die 1 "cannot make a temporary directory"
-trap 'rm -rf "$tmp"' EXIT
-# Each stage reads the previous file; a failing stage has printed its own one-line message.
-cat "$in" > "$tmp/mesh" || exit 1
+cat -- "$in" > "$tmp/mesh" || exit 1
+nocheck=""
+[ -n "$check" ] || nocheck=--no-check
+look=""
+[ -z "$minq" ] || [ "$mode" != --all ] || look="--lookahead 8 --min-quality $minq"
+# The pass floor: no pass may leave the minimum scaled Jacobian below --min-quality, or below
+# the input's own minimum when that is lower already (a pass cannot raise what it leaves alone).
+floor=""
+if [ -n "$minq" ]; then
+	hexquality --json "$tmp/mesh" > "$tmp/q0" 2> "$tmp/err" || fail
+	floor=$(awk -v q="$minq" -v m="$(jmin "$tmp/q0")" 'BEGIN { print (m != "" && m + 0 < q + 0) ? m : q }')
+fi
 pass=1
-sel=$select
+set -- "$selopt" "$selarg"
 while [ "$pass" -le "$passes" ]; do
-	if [ "$pass" -gt 1 ]; then
-		# A later pass that cannot pillow, find or carry out a layout leaves the previous
-		# pass's mesh as the result (its reason goes to stderr with -v only: see hexcoarsen(1)).
-		{ hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode $minq --smooth-layers "$layers" --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
-			grep -q '^@collapse' "$tmp/l" &&
-			if [ "$mode" = --all ]; then hexpredict < "$tmp/l" > "$tmp/q"; else mv "$tmp/l" "$tmp/q"; fi &&
-			hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
-			hexsmooth --layers "$layers" < "$tmp/e" > "$tmp/next"; } 2> "$tmp/err" || {
-			[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
-			break
-		}
-		mv "$tmp/next" "$tmp/mesh"
-	else
-		{ hexpillow $sel $along $offset < "$tmp/mesh" > "$tmp/p" &&
-			hexlayout $mode $minq --smooth-layers "$layers" --ratio "$ratio" < "$tmp/p" > "$tmp/l" &&
-			if [ "$mode" = --all ]; then hexpredict < "$tmp/l" > "$tmp/q"; else mv "$tmp/l" "$tmp/q"; fi &&
-			hexcollapse < "$tmp/q" > "$tmp/c" && hexextract < "$tmp/c" > "$tmp/e" &&
-			hexsmooth --layers "$layers" < "$tmp/e" > "$tmp/mesh"; } 2> "$tmp/err" || fail
+	# One pass.  Its collapse and extraction run without their gates: a collapse may fold hexes
+	# that the extraction and the smoothing (--untangle) of the same pass unfold; the pass's
+	# result is what is checked, below.
+	{ hexpillow "$@" $along $fill ${offset:+--offset "$offset"} $nocheck < "$tmp/mesh" > "$tmp/p" &&
+		hexlayout $mode $look --smooth-layers "$layers" --ratio "$ratio" --no-check < "$tmp/p" > "$tmp/l" &&
+		{ [ "$pass" -eq 1 ] || grep -q '^@collapse' "$tmp/l"; } &&
+		if [ "$mode" = --all ]; then hexpredict --no-check < "$tmp/l" > "$tmp/q"; else mv "$tmp/l" "$tmp/q"; fi &&
+		hexcollapse --no-check < "$tmp/q" > "$tmp/c" && hexextract --no-check < "$tmp/c" > "$tmp/e" &&
+		hexsmooth ${check:+--untangle} $nocheck --layers "$layers" < "$tmp/e" > "$tmp/next"; } 2> "$tmp/err" || {
+		# The first pass must succeed; a later pass that cannot pillow, find or carry out a
+		# layout leaves the previous pass's mesh as the result (its reason on stderr with -v).
+		[ "$pass" -gt 1 ] || fail
+		[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
+		break
+	}
+	# The pass's result must be valid and keep the floor; else it is rolled back.
+	why=""
+	if [ -n "$check" ] && ! hexquality --check "$tmp/next" 2> "$tmp/err"; then
+		why=$(sed 's/^hexquality: [^:]*: //' "$tmp/err" | head -n 1)
+	elif [ -n "$floor" ]; then
+		hexquality --json "$tmp/next" > "$tmp/qn" 2> "$tmp/err" || fail
+		mn=$(jmin "$tmp/qn")
+		awk -v m="$mn" -v f="$floor" 'BEGIN { exit !(m + 0 < f + 0) }' &&
+			why="with a minimum scaled Jacobian of $mn, below the floor $floor (--min-quality)"
 	fi
-	[ -z "$verbose" ] || echo "$prog: pass $pass: $(hexquality "$tmp/mesh" | grep 'Actual coarsening')" >&2
-	rc=$(hexquality --json "$tmp/mesh" | sed -n 's/.*"region_coarsening": *\([0-9.eE+-]*\).*/\1/p')
+	if [ -n "$why" ]; then
+		[ "$pass" -gt 1 ] || die 1 "$name: pass 1 rolled back: it leaves the mesh $why; nothing written"
+		[ -z "$verbose" ] || echo "$prog: pass $pass rolled back: $why" >&2
+		break
+	fi
+	mv "$tmp/next" "$tmp/mesh"
+	hexquality --json "$tmp/mesh" > "$tmp/qj" 2> "$tmp/err" || fail
+	rc=$(jnum region_coarsening "$tmp/qj")
+	[ -z "$verbose" ] || printf '%s: pass %s: region coarsening %s\n' "$prog" "$pass" \
+		"$(awk -v x="$rc" 'BEGIN { printf "%.1f%%", 100 * x }')" >&2
 	# Done when within half a point of the target.
 	awk -v a="$rc" -v t="$ratio" 'BEGIN { exit !(a + 0.005 >= t) }' && break
 	pass=$((pass + 1))
-	sel="--set region"
+	set -- --set region
 done
-hexquality $report < "$tmp/mesh" > "$tmp/report" 2> "$tmp/err" || fail
-if [ -n "$out" ]; then cp "$tmp/mesh" "$out" || die 1 "$out: cannot write"; fi
-cat "$tmp/report"
+# Reports first (they can fail), then the mesh.
+if [ -n "$report" ] || [ -n "$verbose" ]; then
+	hexquality < "$tmp/mesh" > "$tmp/report" 2> "$tmp/err" || fail
+fi
+[ -z "$json" ] || hexquality --json < "$tmp/mesh" > "$tmp/json" 2> "$tmp/err" || fail
+[ -z "$verbose" ] || cat "$tmp/report" >&2
+# put SRC DEST: DEST "-" is stdout; a file is written beside and renamed (atomic).
+put() {
+	if [ "$2" = - ]; then
+		cat "$1" || die 1 "<stdout>: write error"
+	else
+		[ ! -d "$2" ] || die 1 "$2: is a directory"
+		cp "$1" "$2.tmp$$" 2> /dev/null && mv -f "$2.tmp$$" "$2" 2> /dev/null || {
+			rm -f "$2.tmp$$"
+			die 1 "$2: cannot write"
+		}
+	fi
+}
+[ -z "$report" ] || put "$tmp/report" "$report"
+[ -z "$json" ] || put "$tmp/json" "$json"
+if [ -n "$out" ]; then
+	put "$tmp/mesh" "$out"
+elif [ "$report" != - ] && [ "$json" != - ]; then
+	put "$tmp/mesh" -
+fi

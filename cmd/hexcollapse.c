@@ -6,11 +6,11 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexcollapse [--quad A,B,C,D [--merge A,C | --merge B,D]] [-a | -b] [-o FILE] [FILE]\n");
+	fprintf(f, "usage: hexcollapse [--quad A,B,C,D [--merge A,C | --merge B,D]] [--no-check] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
-	{"quad", 'q', 1, 'q'}, {"merge", 'm', 1, 'm'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'},
+	{"quad", 'q', 1, 'q'}, {"merge", 'm', 1, 'm'}, {"no-check", 0, 0, 'C'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'},
 	{"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
 int main(int argc, char **argv)
@@ -20,15 +20,17 @@ int main(int argc, char **argv)
 		int32_t quad[4];   /* --quad A,B,C,D (1-based), default: the stream's collapse records */
 		int32_t merge[2];  /* --merge A,C or B,D: the diagonal merged, default A,C */
 		int have_quad, have_merge;
+		int nocheck;       /* --no-check: skip the validity gates on input and output */
 		int variant;       /* -a text / -b binary, default the input's variant */
 		const char *out;   /* -o FILE, default stdout */
 		const char *in;    /* FILE operand, default stdin */
-	} o = {{0}, {0}, 0, 0, -1, NULL, NULL};
+	} o = {{0}, {0}, 0, 0, 0, -1, NULL, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
 	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'q': parse_ids(st.arg, o.quad, 4, "quad"); o.have_quad = 1; break;
 		case 'm': parse_ids(st.arg, o.merge, 2, "merge"); o.have_merge = 1; break;
+		case 'C': o.nocheck = 1; break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
 		case 'b': o.variant = HEX_BINARY_VARIANT; break;
 		case 'o': o.out = st.arg; break;
@@ -56,9 +58,11 @@ int main(int argc, char **argv)
 	}
 	struct hex_mesh *m = read_input(o.in);
 	const char *name = input_name(o.in);
+	if (!o.nocheck)
+		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL);
 	struct hex_err err = {0};
 	int rc = o.have_quad ? hex_collapse_column(m, q, &err) : HEX_OK;
 	finish_layout_tool(m, o.have_quad, rc, HEX_LAYOUT_COLLAPSE, HEX_SEC_COLLAPSE, &err, name, argc, argv,
-	                   o.variant, o.out);
+	                   o.variant, o.out, !o.nocheck);
 	return EXIT_OK;
 }

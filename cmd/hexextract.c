@@ -6,11 +6,11 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexextract [--edge A,B] [-a | -b] [-o FILE] [FILE]\n");
+	fprintf(f, "usage: hexextract [--edge A,B] [--no-check] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
-	{"edge", 'e', 1, 'e'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
+	{"edge", 'e', 1, 'e'}, {"no-check", 0, 0, 'C'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
 int main(int argc, char **argv)
@@ -19,14 +19,16 @@ int main(int argc, char **argv)
 	struct {
 		int32_t edge[2];  /* --edge A,B (1-based), default: the stream's extract records */
 		int have_edge;
+		int nocheck;      /* --no-check: skip the validity gates on input and output */
 		int variant;      /* -a text / -b binary, default the input's variant */
 		const char *out;  /* -o FILE, default stdout */
 		const char *in;   /* FILE operand, default stdin */
-	} o = {{0}, 0, -1, NULL, NULL};
+	} o = {{0}, 0, 0, -1, NULL, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
 	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
 		case 'e': parse_ids(st.arg, o.edge, 2, "edge"); o.have_edge = 1; break;
+		case 'C': o.nocheck = 1; break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
 		case 'b': o.variant = HEX_BINARY_VARIANT; break;
 		case 'o': o.out = st.arg; break;
@@ -42,9 +44,11 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "--edge %ld,%ld: the two nodes must differ", (long)o.edge[0] + 1, (long)o.edge[1] + 1);
 	struct hex_mesh *m = read_input(o.in);
 	const char *name = input_name(o.in);
+	if (!o.nocheck)
+		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL);
 	struct hex_err err = {0};
 	int rc = o.have_edge ? hex_extract_sheet(m, o.edge[0], o.edge[1], &err) : HEX_OK;
 	finish_layout_tool(m, o.have_edge, rc, HEX_LAYOUT_EXTRACT, HEX_SEC_EXTRACT, &err, name, argc, argv,
-	                   o.variant, o.out);
+	                   o.variant, o.out, !o.nocheck);
 	return EXIT_OK;
 }

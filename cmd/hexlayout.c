@@ -9,13 +9,13 @@ static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexlayout [--ratio R] [--all | --woodbury] [--family K] [--set NAME] [--pillow NAME]\n"
 	           "                 [--no-predict] [--lookahead K] [--min-quality Q]\n"
-	           "                 [--smooth-layers N] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
+	           "                 [--smooth-layers N] [--no-check] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"ratio", 0, 1, 'r'}, {"all", 0, 0, 'A'}, {"woodbury", 0, 0, 'W'}, {"family", 0, 1, 'f'},
 	{"set", 0, 1, 's'}, {"pillow", 0, 1, 'p'}, {"no-predict", 0, 0, 'N'}, {"lookahead", 0, 1, 'L'}, {"min-quality", 0, 1, 'Q'},
-	{"smooth-layers", 0, 1, 'S'}, {"json", 0, 0, 'j'},
+	{"smooth-layers", 0, 1, 'S'}, {"json", 0, 0, 'j'}, {"no-check", 0, 0, 'C'},
 	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
@@ -59,11 +59,12 @@ int main(int argc, char **argv)
 		long lookahead;     /* --lookahead K: candidates carried out and smoothed, default 2 */
 		double minq;        /* --min-quality Q: look-ahead quality floor, default 0 (off) */
 		long layers;        /* --smooth-layers N: look-ahead smoothing rings, default 1 */
+		int nocheck;        /* --no-check: skip the input validity gate */
 		int json;           /* --json: print the report instead of the stream */
 		int verbose;        /* -v: one report line on stderr */
 		int variant;        /* -a / -b, default the input's */
 		const char *out;    /* -o FILE, default stdout */
-	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 2, 0, 1, 0, 0, -1, NULL};
+	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 2, 0, 1, 0, 0, 0, -1, NULL};
 	struct optstate st = {argc, argv, 1, NULL};
 	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
@@ -78,6 +79,7 @@ int main(int argc, char **argv)
 		case 'Q': o.minq = parse_double(st.arg, "min-quality"); break;
 		case 'S': o.layers = parse_long(st.arg, "smooth-layers", 0, 1000); break;
 		case 'j': o.json = 1; break;
+		case 'C': o.nocheck = 1; break;
 		case 'v': o.verbose = 1; break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
 		case 'b': o.variant = HEX_BINARY_VARIANT; break;
@@ -96,6 +98,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "--json prints a report: -o, -a and -b do not apply");
 	const char *in = st.ind < st.argc ? st.argv[st.ind] : NULL;
 	struct hex_mesh *m = read_input(in);
+	if (!o.nocheck)
+		gate_input(m, input_name(in), HEX_CHECK_ALL, EXIT_FAIL);
 	struct hex_layout_opts lo;
 	hex_layout_defaults(&lo);
 	lo.ratio = o.ratio, lo.mode = o.mode, lo.family = (int)o.family - 1;

@@ -9,7 +9,8 @@ static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexpillow (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME | --ids FILE |\n"
 	           "                 --field NAME --min A --max B) [--along-boundary] [--fill]\n"
-	           "                 [--offset F] [--region-name NAME] [--pillow-name NAME] [-a | -b] [-o FILE] [FILE]\n");
+	           "                 [--offset F] [--region-name NAME] [--pillow-name NAME] [--no-check]\n"
+	           "                 [-a | -b] [-o FILE] [FILE]\n");
 }
 
 enum { SEL_NONE, SEL_BOX, SEL_SPHERE, SEL_SET, SEL_IDS, SEL_FIELD };
@@ -20,7 +21,8 @@ static const struct opt opts[] = {
 	{"max", 0, 1, 'M'},         {"along-boundary", 0, 0, 'A'}, {"fill", 0, 0, 'F'},
 	{"offset", 0, 1, 'O'},      {"region-name", 0, 1, 'r'}, {"pillow-name", 0, 1, 'p'},
 	{"text", 'a', 0, 'a'},      {"binary", 'b', 0, 'b'},    {"output", 'o', 1, 'o'},
-	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {NULL, 0, 0, 0}};
+	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {"no-check", 0, 0, 'C'},
+	{NULL, 0, 0, 0}};
 
 static void centroid(const struct hex_mesh *m, size_t h, double c[3])
 {
@@ -74,6 +76,7 @@ int main(int argc, char **argv)
 		int have_lo, have_hi;
 		int fill;              /* --fill: repair a non-manifold interface by filling, default off */
 		struct hex_pillow_opts po; /* --along-boundary, --offset F (0.3), --region-name, --pillow-name */
+		int nocheck;           /* --no-check: skip the validity gates on input and output */
 		int variant;           /* -a / -b, default the input's variant */
 		const char *out;       /* -o FILE, default stdout */
 	} o;
@@ -93,6 +96,7 @@ int main(int argc, char **argv)
 		case 'M': o.hi = parse_double(st.arg, "max"), o.have_hi = 1; break;
 		case 'A': o.po.along_boundary = 1; break;
 		case 'F': o.fill = 1; break;
+		case 'C': o.nocheck = 1; break;
 		case 'O': o.po.offset = parse_double(st.arg, "offset"); break;
 		case 'r': o.po.region_name = st.arg; break;
 		case 'p': o.po.pillow_name = st.arg; break;
@@ -126,6 +130,8 @@ int main(int argc, char **argv)
 	const char *inname = input_name(in);
 
 	struct hex_mesh *m = read_input(in);
+	if (!o.nocheck)
+		gate_input(m, inname, HEX_CHECK_ALL, EXIT_FAIL);
 	struct hex_err err = {0};
 	uint8_t *mask = calloc(m->nhexes + 1, 1);
 	if (!mask)
@@ -171,6 +177,8 @@ int main(int argc, char **argv)
 	if (hex_pillow(m, mask, &o.po, &err))
 		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", inname, err.msg);
 	free(mask);
+	if (!o.nocheck)
+		gate_output(m, inname, HEX_CHECK_ALL);
 	if (hex_mesh_add_history(m, "hexpillow", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);

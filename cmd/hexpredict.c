@@ -6,11 +6,11 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexpredict [--interior LO,HI] [--boundary-band LO,HI] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
+	fprintf(f, "usage: hexpredict [--interior LO,HI] [--boundary-band LO,HI] [--no-check] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
-	{"interior", 0, 1, 'i'}, {"boundary-band", 0, 1, 'B'}, {"json", 0, 0, 'j'},
+	{"interior", 0, 1, 'i'}, {"boundary-band", 0, 1, 'B'}, {"json", 0, 0, 'j'}, {"no-check", 0, 0, 'C'},
 	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'},       {"binary", 'b', 0, 'b'},
 	{"output", 'o', 1, 'o'},  {"help", 'h', 0, 'h'},       {"version", 0, 0, 'V'},
 	{NULL, 0, 0, 0}};
@@ -54,12 +54,13 @@ int main(int argc, char **argv)
 	tool_init("hexpredict");
 	struct {
 		struct hex_predict_opts p; /* --interior LO,HI (3,5); --boundary-band LO,HI degrees per hex (72,120) */
+		int nocheck;               /* --no-check: skip the input validity gate */
 		int json;                  /* --json: one JSON object instead of the stream */
 		int verbose;               /* -v: the valence tables on stderr */
 		int variant;               /* -a text / -b binary, default the input's variant */
 		const char *out;           /* -o FILE, default stdout */
 		const char *in;            /* FILE operand, default stdin */
-	} o = {{0}, 0, 0, -1, NULL, NULL};
+	} o = {{0}, 0, 0, 0, -1, NULL, NULL};
 	hex_predict_defaults(&o.p);
 	struct optstate st = {argc, argv, 0, NULL};
 	for (int c; (c = opt_next(&st, opts));) {
@@ -78,6 +79,7 @@ int main(int argc, char **argv)
 			o.p.band_lo = v[0], o.p.band_hi = v[1];
 			break;
 		case 'j': o.json = 1; break;
+		case 'C': o.nocheck = 1; break;
 		case 'v': o.verbose = 1; break;
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
 		case 'b': o.variant = HEX_BINARY_VARIANT; break;
@@ -94,6 +96,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "--json writes no stream: -a and -b do not apply");
 	struct hex_mesh *m = read_input_code(o.in, EXIT_USAGE); /* exit 1 means rejected */
 	const char *name = input_name(o.in);
+	if (!o.nocheck)
+		gate_input(m, name, HEX_CHECK_ALL, EXIT_USAGE);
 	struct hex_err err = {0};
 	struct hex_layout l;
 	if (hex_layout_from_mesh(m, &l, &err))

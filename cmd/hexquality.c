@@ -302,23 +302,6 @@ static void write_per_hex(const struct hex_mesh *m, const uint8_t *mask, unsigne
 
 /* ---------------------------------------------------------------- check mode */
 
-/* Offending hexes of one kind: how many, and the first ones by 1-based id. */
-struct offenders {
-	const char *what;
-	size_t n;
-	char ids[160];
-};
-
-static void offender_add(struct offenders *o, size_t h)
-{
-	size_t len = strlen(o->ids);
-	if (len + 24 < sizeof o->ids)
-		snprintf(o->ids + len, sizeof o->ids - len, "%s%zu", len ? " " : "", h + 1);
-	else if (!strstr(o->ids, "..."))
-		snprintf(o->ids + len, sizeof o->ids - len, " ...");
-	o->n++;
-}
-
 static void append(char *msg, size_t cap, const char *fmt, size_t n, const char *what, const char *ids)
 {
 	size_t len = strlen(msg);
@@ -329,65 +312,16 @@ static void append(char *msg, size_t cap, const char *fmt, size_t n, const char 
 	}
 }
 
-/* hex_metrics_eval's classification (inverted, degenerate) of every hex, on all cores. */
-struct classify_ctx {
-	const struct hex_mesh *m;
-	uint8_t *st;
-};
-
-static void classify_range(void *vc, size_t b, size_t e, size_t chunk)
-{
-	(void)chunk;
-	struct classify_ctx *c = vc;
-	double p[24];
-	for (size_t h = b; h < e; h++) {
-		struct hex_metrics x;
-		hex_corners(c->m, (int32_t)h, p);
-		c->st[h] = (uint8_t)hex_metrics_eval(p, 0, &x);
-	}
-}
-
-/* Exit 0 valid, 1 invalid (one stderr line naming the elements), 2 error. */
+/* Exit 0 valid, 1 invalid (one stderr line naming the elements), 2 error.  The checks are
+ * hex_mesh_check's, the same as every tool's validity gates, plus the predictions. */
 static int run_check(struct hex_mesh *m, const struct hex_adj *a, const struct results *r)
 {
 	struct hex_err err = {0};
-	struct hex_validity v;
-	if (hex_mesh_validate_adj(m, a, &v, &err))
+	struct hex_gate_check c;
+	if (hex_mesh_check(m, a, HEX_CHECK_ALL, &c, &err))
 		die(EXIT_USAGE, "%s: %s", r->name, err.msg);
-	enum { INV, DEG, DUP, FACE, EDGE, NONMAN, NKINDS };
-	struct offenders o[NKINDS] = {{"inverted", 0, ""},      {"degenerate", 0, ""},
-	                              {"duplicate", 0, ""},     {"in a face doublet", 0, ""},
-	                              {"in an edge doublet", 0, ""}, {"non-manifold", 0, ""}};
-	/* Inverted and degenerate hexes (the default, scale-invariant classification). */
-	struct classify_ctx cc = {m, malloc(m->nhexes + 1)};
-	if (!cc.st || hex_parallel_for(m->nhexes, classify_range, &cc))
-		die(EXIT_USAGE, "%s: out of memory", r->name);
-	for (size_t h = 0; h < m->nhexes; h++)
-		if (cc.st[h])
-			offender_add(&o[cc.st[h] & HEX_DEGENERATE ? DEG : INV], h);
-	free(cc.st);
-	/* Topological offenders are named only when there are some: the search costs more. */
-	if (v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
-		uint8_t *flags = malloc(m->nhexes + 1);
-		if (!flags || hex_mesh_offenders(m, a, flags, &err))
-			die(EXIT_USAGE, "%s: out of memory", r->name);
-		for (size_t h = 0; h < m->nhexes; h++) {
-			if (flags[h] & HEX_OFFENCE_DUPLICATE)
-				offender_add(&o[DUP], h);
-			if (flags[h] & HEX_OFFENCE_FACE_DOUBLET)
-				offender_add(&o[FACE], h);
-			if (flags[h] & HEX_OFFENCE_EDGE_DOUBLET)
-				offender_add(&o[EDGE], h);
-			if (flags[h] & HEX_OFFENCE_NONMANIFOLD)
-				offender_add(&o[NONMAN], h);
-		}
-		free(flags);
-	}
 	char msg[1024] = "";
-	for (int k = 0; k < NKINDS; k++)
-		if (o[k].n)
-			append(msg, sizeof msg, o[k].n > 1 ? "%zu hexes %s: %s" : "%zu hex %s: %s", o[k].n, o[k].what,
-			       o[k].ids);
+	hex_check_describe(&c, msg, sizeof msg);
 	if (r->mismatches)
 		append(msg, sizeof msg, "%zu %s: %s", r->mismatches, "prediction mismatches at edges",
 		       r->mismatch_list);

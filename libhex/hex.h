@@ -672,4 +672,38 @@ size_t hex_nchunks(size_t n);
 int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
 int hex_threads(void); /* HEXKIT_THREADS or the number of online cores */
 
+
+/* ------------------------------------------------------------------ validity gates */
+
+/* What hexquality --check rejects, by kind, with the first offenders: the one check behind
+ * every tool's input and output gate.  Inverted and degenerate hexes as hex_metrics_eval
+ * classifies them; duplicate hexes, face and edge doublets and non-manifold hexes as
+ * hex_mesh_validate_adj counts them (named by hex_mesh_offenders); coinciding nodes: nodes of
+ * some hex at exactly the position of a lower-numbered node of some hex (the faces between
+ * them are not shared).  Linear: one metric pass, one hash of the node positions, the
+ * adjacency checks. */
+enum hex_check_kind {
+	HEX_CK_INVERTED, HEX_CK_DEGENERATE, HEX_CK_DUPLICATE, HEX_CK_FACE_DOUBLET, HEX_CK_EDGE_DOUBLET,
+	HEX_CK_NONMANIFOLD, HEX_CK_COINCIDENT, HEX_CK_NKINDS
+};
+extern const char *const hex_check_names[HEX_CK_NKINDS]; /* "inverted", ..., "coinciding" */
+#define HEX_CHECK_IDS 8
+#define HEX_CHECK_GEOMETRY 1u /* inverted, degenerate */
+#define HEX_CHECK_TOPOLOGY 2u /* duplicates, doublets, non-manifold */
+#define HEX_CHECK_NODES 4u    /* coinciding nodes */
+#define HEX_CHECK_ALL 7u
+struct hex_gate_check {
+	size_t count[HEX_CK_NKINDS];                 /* offending hexes (nodes for coinciding) */
+	int32_t first[HEX_CK_NKINDS][HEX_CHECK_IDS]; /* the first ones in id order, -1 beyond count */
+	int32_t pair[2];                             /* first coinciding pair: lower node, higher */
+};
+/* Fills c for the checks in what (HEX_CHECK_*); a is the node-to-hex adjacency of m or NULL
+ * (built when the topology is checked).  Returns an error only for out of memory or ids out
+ * of range (hex_mesh_check_basic): an invalid mesh is HEX_OK with counts. */
+int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *a, unsigned what, struct hex_gate_check *c,
+                   struct hex_err *err);
+size_t hex_check_total(const struct hex_gate_check *c);
+/* "2 hexes inverted: 5 9; 1 node coinciding: 7 (at node 3)" (1-based ids), at most cap bytes. */
+void hex_check_describe(const struct hex_gate_check *c, char *buf, size_t cap);
+
 #endif

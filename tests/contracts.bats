@@ -224,7 +224,8 @@ commands() {
 	hexcollapse --quad 15,16,29,28 $T/s0.hexmesh
 	hexextract $T/collapsed.hexmesh
 	hexextract --edge 2,3 -b $T/s0.hexmesh
-	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 --json -o /dev/stdout $T/s0.hexmesh
+	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 $T/s0.hexmesh
+	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 --json - $T/s0.hexmesh
 	EOF
 }
 
@@ -253,8 +254,9 @@ commands() {
 
 @test "(f) determinism: hexcoarsen's text report" {
 	cp "$S"/*.hexmesh "$T"/
-	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/one"
-	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/two"
+	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 --report - "$T/s0.hexmesh" > "$T/one"
+	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 --report - "$T/s0.hexmesh" > "$T/two"
+	grep -q '^Min. scaled Jacobian' "$T/one"
 	cmp "$T/one" "$T/two"
 }
 

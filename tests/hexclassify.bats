@@ -3,6 +3,7 @@
 # variants, bad input, usage = man SYNOPSIS, man page examples.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 load gen_helper
 
 setup() { TMP="$BATS_TEST_TMPDIR"; }
@@ -93,4 +94,8 @@ setup() { TMP="$BATS_TEST_TMPDIR"; }
 	run_examples hexclassify
 	[ "$(entities "$TMP/ex/box8-classified.hexmesh" 1)" -eq 12 ]
 	[ "$(entities "$TMP/ex/smooth.hexmesh" 2)" -eq 1 ]
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexclassify 
 }

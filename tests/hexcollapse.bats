@@ -2,6 +2,7 @@
 # hexcollapse: exact counts, both diagonals, refusals, layout records, man page.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 load ops_helper
 
 setup() { T="$BATS_TEST_TMPDIR"; }
@@ -55,12 +56,18 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 	hexgen box 4 4 4 > "$T/b.hexmesh"
 	# Two columns in different rows, then the sheet through (1,0,0)-(2,0,0).
 	with_layout "$T/b.hexmesh" "collapse 4" "32 33 38 37" "34 35 40 39" "extract 2" "2 3" > "$T/l.hexmesh"
-	hexcollapse "$T/l.hexmesh" > "$T/c.hexmesh"
+	# The two collapses flatten 4 hexes at the box's edges (their corners on curves cannot move):
+	# the output gate refuses; --no-check writes them.
+	run --separate-stderr hexcollapse "$T/l.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcollapse
+	[ "$stderr" = "hexcollapse: $T/l.hexmesh: refused: the result would be invalid (4 hexes inverted: 4 18 32 46); nothing written" ]
+	hexcollapse --no-check "$T/l.hexmesh" > "$T/c.hexmesh"
 	[ "$(count hexes < "$T/c.hexmesh")" -eq 56 ]
 	! grep -q '^@collapse' "$T/c.hexmesh"
 	grep -q '^@extract - nodeid 1 i32x2' "$T/c.hexmesh"
 	grep -q '^hexcollapse ' "$T/c.hexmesh"
-	hexextract "$T/c.hexmesh" > "$T/e.hexmesh"
+	hexextract --no-check "$T/c.hexmesh" > "$T/e.hexmesh"
 	! grep -q '^@extract' "$T/e.hexmesh"
 	[ "$(count hexes < "$T/e.hexmesh")" -lt 56 ]
 }
@@ -93,13 +100,13 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 		done
 		printf '@hexes - nodeid 4 i32x8\n1 2 3 4 9 10 11 12\n2 5 6 3 10 13 14 11\n5 7 8 6 13 15 16 14\n7 4 3 8 15 12 11 16\n@end\n'
 	} > "$T/s.hexmesh"
-	run --separate-stderr hexcollapse --quad 1,4,12,9 "$T/s.hexmesh"
+	run --separate-stderr hexcollapse --no-check --quad 1,4,12,9 "$T/s.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexcollapse
 	[[ "$stderr" == *"self-intersecting"* ]]
 	# hexpredict sees it too.
 	with_layout "$T/s.hexmesh" "collapse 4" "1 4 12 9" > "$T/l.hexmesh"
-	run --separate-stderr hexpredict --json "$T/l.hexmesh"
+	run --separate-stderr hexpredict --no-check --json "$T/l.hexmesh"
 	[ "$status" -eq 1 ]
 	[[ "$stderr" == *"self-intersecting"* ]]
 }
@@ -130,4 +137,8 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 		done
 	done
 	[ "$done" -ge 3 ]
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexcollapse 
 }

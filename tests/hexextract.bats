@@ -2,6 +2,7 @@
 # hexextract: exact counts, refusals, layout records, preserved data, man page.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 load ops_helper
 
 setup() { T="$BATS_TEST_TMPDIR"; }
@@ -130,4 +131,8 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 
 @test "the man page examples run" {
 	run_examples hexextract
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexextract 
 }

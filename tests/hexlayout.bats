@@ -2,6 +2,7 @@
 # hexlayout: the layout search, its element accounting, its rules, refusals and determinism.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 load layout_helper
 
 setup() {
@@ -152,4 +153,8 @@ pillowed() {
 	run --separate-stderr hexlayout --smooth-layers -1 "$T/p.hm"
 	assert_clean_failure hexlayout
 	[ "$status" -eq 2 ]
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexlayout 
 }

@@ -2,6 +2,7 @@
 # hexpillow: exact counts, sets, locality, selections, refusals, data, man page examples.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 
 setup() {
 	TMP="$BATS_TEST_TMPDIR"
@@ -197,4 +198,8 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	awk '/^\.Sh EXAMPLES/ { on = 1; next } /^\.Sh/ { on = 0 } on && /^\$ / { sub(/^\$ /, ""); gsub(/\\e/, "\\"); print }' man/hexpillow.1 > "$TMP/ex.sh"
 	[ -s "$TMP/ex.sh" ]
 	run -0 sh -e "$TMP/ex.sh"
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexpillow --box -1,-1,-1,9,9,9
 }

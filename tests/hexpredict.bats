@@ -2,6 +2,7 @@
 # hexpredict: acceptance, exit codes, sections written, JSON shape, predicted == actual.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 load ops_helper
 
 setup() {
@@ -111,4 +112,8 @@ json() { python3 -c "import json,sys; d=json.load(sys.stdin); print($1)"; }
 
 @test "the man page examples run" {
 	run_examples hexpredict
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 2 hexpredict 
 }

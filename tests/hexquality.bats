@@ -104,7 +104,8 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 	cube_mesh "1 2 3 4 5 10 11 8" > "$T/deg.hexmesh"
 	run --separate-stderr hexquality --check "$T/deg.hexmesh"
 	assert_clean_failure hexquality
-	[ "$status" -eq 1 ] && [[ "$stderr" == *"1 hex degenerate: 1" ]]
+	# nodes 10 and 11 sit on nodes 5 and 8
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"invalid: 1 hex degenerate: 1; 2 nodes coinciding: 10 (at node 5) ..." ]]
 	cube_mesh "1 2 3 4 5 6 7 8" "1 2 3 4 5 6 7 8" > "$T/dup.hexmesh"
 	run --separate-stderr hexquality --check "$T/dup.hexmesh"
 	assert_clean_failure hexquality

@@ -2,6 +2,7 @@
 # hexsmooth: quality never drops, boundary nodes stay on their surface, outside untouched.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 
 setup() {
 	TMP="$BATS_TEST_TMPDIR"
@@ -110,4 +111,25 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes"); next } on' "$1"; }
 	awk '/^\.Sh EXAMPLES/ { on = 1; next } /^\.Sh/ { on = 0 } on && /^\$ / { sub(/^\$ /, ""); gsub(/\\e/, "\\"); print }' man/hexsmooth.1 > "$TMP/ex.sh"
 	[ -s "$TMP/ex.sh" ]
 	run -0 sh -e "$TMP/ex.sh"
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexsmooth 
+}
+
+@test "--untangle repairs an inverted input that the gate refuses; --no-check passes it on" {
+	make_invalid "$T"
+	run --separate-stderr hexsmooth "$T/inverted.hexmesh"
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"untangle it with --untangle; or --no-check to go on anyway" ]]
+	run -0 --separate-stderr hexsmooth --untangle -v -o "$T/u.hexmesh" "$T/inverted.hexmesh"
+	[[ "$stderr" == *"inverted 1 -> 0" ]]
+	run -0 hexquality --check "$T/u.hexmesh"
+	# what cannot untangle is refused: a single twisted hex has no free node
+	run --separate-stderr hexsmooth --untangle "$T/twisted.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexsmooth
+	[[ "$stderr" == *"refused: the result would be invalid (1 hex inverted: 1); nothing written" ]]
+	run -0 hexsmooth --no-check "$T/twisted.hexmesh"
+	run --separate-stderr hexsmooth --untangle --no-check "$T/twisted.hexmesh"
+	[ "$status" -eq 2 ]
 }

@@ -19,6 +19,13 @@ pipe() {
 	hexpillow $2 < "$1" | hexlayout --ratio "$3" --smooth-layers "${5:-1}" | hexpredict | hexcollapse |
 		hexextract | hexsmooth --layers "${5:-1}" > "$4"
 }
+# pass IN SELECT RATIO OUT [LAYERS]: one pass as hexcoarsen runs it (LAYERS smoothing rings,
+# default 2; the collapse and the extraction without their gates, the smoothing untangling
+# what they fold)
+pass() {
+	hexpillow $2 < "$1" | hexlayout --ratio "$3" --smooth-layers "${5:-2}" | hexpredict | hexcollapse --no-check |
+		hexextract --no-check | hexsmooth --untangle --layers "${5:-2}" > "$4"
+}
 
 @test "box: valid, interior valences 3..5, predicted == actual, exact hex counts" {
 	# n = 16 interior region in a 20^3 box, one pass, every other sheet (n/4 = 4 pairs):
@@ -60,24 +67,26 @@ pipe() {
 	done
 }
 
-@test "hexcoarsen: two passes reach 75% on a box, with the same result as the pipeline by hand" {
+@test "hexcoarsen: two passes reach 75% on a box, with the same result as the passes by hand" {
 	hexgen box 16 16 16 > "$T/b.hexmesh"
-	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 --json -o "$T/c.hexmesh" "$T/b.hexmesh"
-	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.75 ]
-	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/1.hexmesh" 2
-	pipe "$T/1.hexmesh" "--set region" 0.75 "$T/2.hexmesh" 2
-	cmp <(hexquality --json "$T/2.hexmesh") <(hexquality --json "$T/c.hexmesh")
+	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 --json "$T/j" -o "$T/c.hexmesh" "$T/b.hexmesh"
+	[ -z "$output" ]
+	[ "$(jget '["region_coarsening"]' < "$T/j")" = 0.75 ]
+	pass "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/1.hexmesh"
+	pass "$T/1.hexmesh" "--set region" 0.75 "$T/2.hexmesh"
+	cmp <(hexquality --json "$T/2.hexmesh") "$T/j"
 	[ "$(interior_valences "$T/c.hexmesh")" = "3 4 5" ]
-	# --layers 1 is the pipeline with every tool's defaults
-	run -0 hexcoarsen --layers 1 --box 2,2,2,14,14,14 --ratio 0.75 --json -o "$T/c1.hexmesh" "$T/b.hexmesh"
-	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.75 ]
-	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/3.hexmesh"
-	pipe "$T/3.hexmesh" "--set region" 0.75 "$T/4.hexmesh"
+	run -0 hexquality --check "$T/c.hexmesh"
+	# --layers 1: every tool's default rings; the mesh goes to stdout
+	hexcoarsen --layers 1 --box 2,2,2,14,14,14 --ratio 0.75 "$T/b.hexmesh" > "$T/c1.hexmesh"
+	[ "$(hexquality --json "$T/c1.hexmesh" | jget '["region_coarsening"]')" = 0.75 ]
+	pass "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/3.hexmesh" 1
+	pass "$T/3.hexmesh" "--set region" 0.75 "$T/4.hexmesh" 1
 	cmp <(hexquality --json "$T/4.hexmesh") <(hexquality --json "$T/c1.hexmesh")
 }
 
 @test "hexcoarsen: the mechanical part at 75% meets the study's goals (fallback candidates, two smoothing rings)" {
-	run -0 hexcoarsen --set region --offset 0.9 --min-quality 0.45 --ratio 0.75 --json -o "$T/p.hexmesh" \
+	run -0 hexcoarsen --set region --offset 0.9 --min-quality 0.45 --ratio 0.75 --json - -o "$T/p.hexmesh" \
 		"$HEXKIT_ROOT/samples/part.hexmesh"
 	j=$output
 	# within 10 points of the target, above the 0.45 floor, every interior edge 3..5, as predicted

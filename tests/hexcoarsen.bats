@@ -1,0 +1,116 @@
+#!/usr/bin/env bats
+# hexcoarsen as a pipeline stage: the mesh on stdout (or -o, atomic), reports with -v,
+# --report FILE and --json FILE, its validity gates and pass roll-back, a robust script.
+bats_require_minimum_version 1.5.0
+load test_helper
+load layout_helper
+load invalid_helper
+
+setup() {
+	T="$BATS_TEST_TMPDIR"
+	hexgen box 12 12 12 > "$T/b.hexmesh"
+}
+
+@test "the coarsened mesh goes to stdout, into the next stage" {
+	hexcoarsen --box 2,2,2,10,10,10 "$T/b.hexmesh" > "$T/c.hexmesh"
+	run -0 hexquality --check "$T/c.hexmesh"
+	[ "$(hexquality --json "$T/c.hexmesh" | jget '["region_coarsening"]')" = 0.5 ]
+	# a stage: piped on, and read from stdin
+	hexcoarsen --box 2,2,2,10,10,10 < "$T/b.hexmesh" | hexconvert -o "$T/c.vtu"
+	head -c 200 "$T/c.vtu" | grep -q VTKFile
+	# -o FILE writes the same mesh and nothing on stdout
+	run -0 --separate-stderr hexcoarsen --box 2,2,2,10,10,10 -o "$T/o.hexmesh" "$T/b.hexmesh"
+	[ -z "$output" ] && [ -z "$stderr" ]
+	cmp "$T/o.hexmesh" <(hexcoarsen --box 2,2,2,10,10,10 "$T/b.hexmesh")
+}
+
+@test "reports: -v on stderr, --report FILE (text), --json FILE, '-' for stdout" {
+	run -0 --separate-stderr hexcoarsen -v --box 2,2,2,10,10,10 "$T/b.hexmesh"
+	[[ "$output" == "hexmesh 1 text"* ]]
+	[[ "$stderr" == *"hexcoarsen: pass 1: region coarsening 50.0%"* ]]
+	[[ "$stderr" == *"Min. scaled Jacobian"* ]]
+	hexcoarsen --box 2,2,2,10,10,10 --report "$T/r.txt" --json "$T/r.json" "$T/b.hexmesh" > "$T/c.hexmesh"
+	cmp "$T/r.txt" <(hexquality < "$T/c.hexmesh")
+	cmp "$T/r.json" <(hexquality --json < "$T/c.hexmesh")
+	# --report - puts the report on stdout (the mesh only with -o)
+	run -0 --separate-stderr hexcoarsen --box 2,2,2,10,10,10 --report - "$T/b.hexmesh"
+	[ "$output" = "$(cat "$T/r.txt")" ]
+	hexcoarsen --box 2,2,2,10,10,10 --json - -o "$T/m.hexmesh" "$T/b.hexmesh" > "$T/j"
+	cmp "$T/j" "$T/r.json"
+	cmp "$T/m.hexmesh" "$T/c.hexmesh"
+}
+
+@test "-o is atomic: a failing run leaves no file and no temporary beside it" {
+	run --separate-stderr hexcoarsen --box 2,2,2,6,6,6 -o "$T/out.hexmesh" "$HEXKIT_ROOT/samples/box8.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcoarsen
+	[ ! -e "$T/out.hexmesh" ]
+	! ls "$T" | grep -q '^out'
+	run -0 sh -c "ls '$T' | grep -c '^out' || true"
+	[ "$output" = 0 ]
+	# an unwritable destination: exit 1, one line, the old file kept
+	echo keep > "$T/ro.hexmesh"
+	mkdir "$T/dir"
+	run --separate-stderr hexcoarsen --box 2,2,2,10,10,10 -o "$T/dir" "$T/b.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcoarsen
+	[ -d "$T/dir" ] && [ -z "$(ls -A "$T/dir")" ]
+}
+
+@test "signals: the temporary directory goes on TERM and INT" {
+	mkdir "$T/tmp"
+	hexgen box 30 30 30 > "$T/big.hexmesh"
+	for sig in TERM INT; do
+		TMPDIR="$T/tmp" hexcoarsen --box 2,2,2,28,28,28 --ratio 0.75 "$T/big.hexmesh" > /dev/null 2>&1 &
+		pid=$!
+		# wait until the run has made its directory, then signal it
+		for i in $(seq 100); do [ -n "$(ls -A "$T/tmp")" ] && break; sleep 0.05; done
+		[ -n "$(ls -A "$T/tmp")" ]
+		kill -s "$sig" "$pid"
+		wait "$pid" || true
+		[ -z "$(ls -A "$T/tmp")" ] || { echo "$sig left $(ls "$T/tmp")"; return 1; }
+	done
+}
+
+@test "a file name with sed's special characters is named as given" {
+	d="$T/a|b&c"
+	mkdir "$d"
+	printf 'hexmesh 1 text\n@nodes - node 1 f64x3\n0 0\n@end\n' > "$d/bad.hexmesh"
+	run --separate-stderr hexcoarsen --box 0,0,0,1,1,1 "$d/bad.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcoarsen
+	[[ "$stderr" == "hexcoarsen: $d/bad.hexmesh:"* ]]
+}
+
+@test "invalid input is refused with one line naming the offender and the repair" {
+	refuses_invalid 1 hexcoarsen --box -1,-1,-1,9,9,9
+}
+
+@test "a pass that falls below --min-quality is rolled back; the first one fails the run" {
+	hexgen box 16 16 16 > "$T/b16.hexmesh"
+	# pass 1 alone reaches 50%; its minimum scaled Jacobian is the floor's test
+	hexcoarsen --box 2,2,2,14,14,14 --passes 1 --json "$T/one.json" "$T/b16.hexmesh" > /dev/null
+	m1=$(jget '["scaled_jacobian"]["min"]' < "$T/one.json")
+	run --separate-stderr hexcoarsen --box 2,2,2,14,14,14 --min-quality 0.99 -o "$T/x" "$T/b16.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcoarsen
+	[[ "$stderr" == *"pass 1 rolled back: it leaves the mesh with a minimum scaled Jacobian of $m1, below the floor 0.99 (--min-quality); nothing written" ]]
+	[ ! -e "$T/x" ]
+	# a floor below what the input has: the input's own minimum (1 here) is not the floor
+	run -0 hexcoarsen --box 2,2,2,14,14,14 --passes 1 --min-quality 0.1 --json - -o "$T/y" "$T/b16.hexmesh"
+}
+
+@test "a pass whose collapse folds hexes ends valid: the pass's smoothing untangles them" {
+	# On a 16^3 box the second pass's column collapses invert 27 hexes (hexcollapse
+	# --no-check writes them); hexcollapse itself untangles them, and hexcoarsen's result is valid.
+	hexgen box 16 16 16 > "$T/b16.hexmesh"
+	hexpillow --box 2,2,2,14,14,14 "$T/b16.hexmesh" | hexlayout --ratio 0.75 --smooth-layers 2 | hexpredict |
+		hexcollapse | hexextract | hexsmooth --layers 2 | hexpillow --set region |
+		hexlayout --ratio 0.75 --smooth-layers 2 | hexpredict > "$T/l.hexmesh"
+	run --separate-stderr hexquality --check <(hexcollapse --no-check "$T/l.hexmesh")
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"27 hexes inverted: 3708 3709"* ]]
+	hexcollapse "$T/l.hexmesh" | hexextract > "$T/e.hexmesh"
+	hexquality --check "$T/e.hexmesh"
+	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 -o "$T/c.hexmesh" "$T/b16.hexmesh"
+	run -0 hexquality --check "$T/c.hexmesh"
+}
