@@ -55,24 +55,38 @@ static uint64_t node_hash(const double *p)
 	return h;
 }
 
-/* Nodes used by some hex that sit exactly where a lower used node sits (an open-addressing
- * hash of the coordinate bits: linear).  Such nodes make the mesh non-conformal: the faces on
- * either side are not shared. */
-static int check_coincident(const struct hex_mesh *m, struct hex_gate_check *c)
+static int cmp_face(const void *x, const void *y)
 {
-	uint8_t *used = calloc(m->nnodes + 1, 1);
-	size_t cap = 16;
-	while (cap < 2 * m->nnodes)
+	const int32_t *a = x, *b = y;
+	for (int i = 0; i < 5; i++)
+		if (a[i] != b[i])
+			return a[i] < b[i] ? -1 : 1;
+	return 0;
+}
+
+/* Unmerged coinciding nodes: boundary faces of two hexes whose nodes sit at the same four
+ * positions, so the face between them is not shared (a crack the mesh does not mean: the
+ * repair is to merge the nodes).  Bodies that only touch at a node or along an edge are
+ * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
+ * the boundary faces all of whose nodes coincide with another node are sorted. */
+static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, struct hex_gate_check *c)
+{
+	struct hex_adj own = {0};
+	const struct hex_adj *a = given;
+	size_t nn = m->nnodes, cap = 16, k = 0, nf = 0;
+	while (cap < 2 * nn)
 		cap *= 2;
-	int32_t *slot = malloc(cap * sizeof *slot);
-	if (!used || !slot) {
-		free(used), free(slot);
-		return -1;
-	}
+	int32_t *rep = malloc((nn + 1) * sizeof *rep), *slot = malloc(cap * sizeof *slot), *faces = NULL;
+	uint8_t *used = calloc(nn + 1, 1);
+	int rc = -1;
+	if (!rep || !slot || !used)
+		goto out;
 	memset(slot, 0xff, cap * sizeof *slot);
 	for (size_t i = 0; i < 8 * m->nhexes; i++)
 		used[m->hex[i]] = 1;
-	for (size_t n = 0; n < m->nnodes; n++) {
+	size_t ncoinc = 0;
+	for (size_t n = 0; n < nn; n++) {
+		rep[n] = (int32_t)n;
 		if (!used[n])
 			continue;
 		const double *p = m->xyz + 3 * n;
@@ -83,15 +97,70 @@ static int check_coincident(const struct hex_mesh *m, struct hex_gate_check *c)
 			}
 			const double *q = m->xyz + 3 * (size_t)slot[s];
 			if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
-				if (c->count[HEX_CK_COINCIDENT] == 0)
-					c->pair[0] = slot[s], c->pair[1] = (int32_t)n;
-				note(c, HEX_CK_COINCIDENT, n);
+				rep[n] = slot[s], used[slot[s]] = 2, used[n] = 2, ncoinc++;
 				break;
 			}
 		}
 	}
-	free(used), free(slot);
-	return 0;
+	if (!ncoinc) {
+		rc = 0;
+		goto out;
+	}
+	if (!a) { /* only now: a mesh without coinciding nodes needs no adjacency */
+		if (hex_adj_build(&own, m, NULL))
+			goto out;
+		a = &own;
+	}
+	/* Boundary faces on coinciding nodes only, keyed by their sorted representatives. */
+	for (int pass = 0; pass < 2; pass++) {
+		for (size_t h = 0; h < m->nhexes; h++)
+			for (int f = 0; f < 6; f++) {
+				const int32_t *hn = m->hex + 8 * h;
+				int all = 1;
+				for (int j = 0; j < 4; j++)
+					all &= used[hn[hex_face_nodes[f][j]]] == 2;
+				if (!all || hex_adj_neighbor(a, (int32_t)h, f) != -1)
+					continue;
+				if (pass) {
+					int32_t *r = faces + 6 * k++;
+					for (int j = 0; j < 4; j++)
+						r[j] = rep[hn[hex_face_nodes[f][j]]];
+					for (int i = 1; i < 4; i++) /* insertion sort of 4 */
+						for (int j = i; j > 0 && r[j - 1] > r[j]; j--) {
+							int32_t t = r[j];
+							r[j] = r[j - 1], r[j - 1] = t;
+						}
+					r[4] = 0, r[5] = (int32_t)(6 * h + (size_t)f);
+				} else
+					nf++;
+			}
+		if (!pass && !(faces = malloc((6 * nf + 1) * sizeof *faces)))
+			goto out;
+	}
+	qsort(faces, nf, 6 * sizeof *faces, cmp_face);
+	/* Nodes of the faces that meet another face at the same positions: flagged in used (3). */
+	for (size_t i = 0; i + 1 < nf; i++)
+		if (!memcmp(faces + 6 * i, faces + 6 * (i + 1), 4 * sizeof *faces))
+			for (size_t t = i; t <= i + 1; t++) {
+				int32_t h = faces[6 * t + 5] / 6, f = faces[6 * t + 5] % 6;
+				for (int j = 0; j < 4; j++) {
+					int32_t v = m->hex[8 * (size_t)h + (size_t)hex_face_nodes[f][j]];
+					if (rep[v] != v)
+						used[v] = 3;
+				}
+			}
+	for (size_t n = 0; n < nn; n++)
+		if (used[n] == 3) {
+			if (!c->count[HEX_CK_COINCIDENT])
+				c->pair[0] = rep[n], c->pair[1] = (int32_t)n;
+			note(c, HEX_CK_COINCIDENT, n);
+		}
+	rc = 0;
+out:
+	free(rep), free(slot), free(used), free(faces);
+	if (a == &own)
+		hex_adj_free(&own);
+	return rc;
 }
 
 int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, struct hex_gate_check *c,
@@ -116,8 +185,8 @@ int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsign
 				note(c, g.st[h] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED, h);
 		free(g.st);
 	}
-	if (what & HEX_CHECK_NODES && check_coincident(m, c))
-		return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
+	if (what & HEX_CHECK_NODES && !(what & HEX_CHECK_TOPOLOGY))
+		return check_coincident(m, given, c) ? hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh") : HEX_OK;
 	if (!(what & HEX_CHECK_TOPOLOGY))
 		return HEX_OK;
 	struct hex_adj own;
@@ -127,8 +196,13 @@ int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsign
 			return err ? err->status : HEX_ENOMEM;
 		a = &own;
 	}
+	int rc = HEX_OK;
+	if (what & HEX_CHECK_NODES && check_coincident(m, a, c))
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 	struct hex_validity v;
-	int rc = hex_mesh_validate_adj(m, a, &v, err);
+	memset(&v, 0, sizeof v);
+	if (!rc && what & HEX_CHECK_TOPOLOGY)
+		rc = hex_mesh_validate_adj(m, a, &v, err);
 	/* The offender search costs more than the counts: only when there is something to name. */
 	if (!rc && v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
 		uint8_t *flags = malloc(m->nhexes + 1);

@@ -678,10 +678,10 @@ int hex_threads(void); /* HEXKIT_THREADS or the number of online cores */
 /* What hexquality --check rejects, by kind, with the first offenders: the one check behind
  * every tool's input and output gate.  Inverted and degenerate hexes as hex_metrics_eval
  * classifies them; duplicate hexes, face and edge doublets and non-manifold hexes as
- * hex_mesh_validate_adj counts them (named by hex_mesh_offenders); coinciding nodes: nodes of
- * some hex at exactly the position of a lower-numbered node of some hex (the faces between
- * them are not shared).  Linear: one metric pass, one hash of the node positions, the
- * adjacency checks. */
+ * hex_mesh_validate_adj counts them (named by hex_mesh_offenders); coinciding nodes: nodes at
+ * exactly the position of a lower-numbered node, on a boundary face that sits on another
+ * boundary face (an unmerged crack; bodies touching at a node or an edge are valid).  Linear:
+ * one metric pass, one hash of the node positions, the adjacency checks. */
 enum hex_check_kind {
 	HEX_CK_INVERTED, HEX_CK_DEGENERATE, HEX_CK_DUPLICATE, HEX_CK_FACE_DOUBLET, HEX_CK_EDGE_DOUBLET,
 	HEX_CK_NONMANIFOLD, HEX_CK_COINCIDENT, HEX_CK_NKINDS
