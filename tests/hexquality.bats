@@ -104,8 +104,7 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 	cube_mesh "1 2 3 4 5 10 11 8" > "$T/deg.hexmesh"
 	run --separate-stderr hexquality --check "$T/deg.hexmesh"
 	assert_clean_failure hexquality
-	# nodes 10 and 11 sit on nodes 5 and 8
-	[ "$status" -eq 1 ] && [[ "$stderr" == *"invalid: 1 hex degenerate: 1; 2 nodes coinciding: 10 (at node 5) ..." ]]
+	[ "$status" -eq 1 ] && [[ "$stderr" == *"invalid: 1 hex degenerate: 1" ]]
 	cube_mesh "1 2 3 4 5 6 7 8" "1 2 3 4 5 6 7 8" > "$T/dup.hexmesh"
 	run --separate-stderr hexquality --check "$T/dup.hexmesh"
 	assert_clean_failure hexquality
@@ -247,4 +246,18 @@ print(good, inv, bad)
 sys.exit(1 if bad or not good or not inv else 0)
 PY
 	[ "$status" -eq 0 ] || { echo "$output"; false; }
+}
+
+@test "--check names unmerged coinciding nodes (a crack), not bodies that touch at a node" {
+	load invalid_helper
+	make_invalid "$T"
+	run --separate-stderr hexquality --check "$T/coinciding.hexmesh"
+	[ "$status" -eq 1 ] && [ "$stderr" = "hexquality: $T/coinciding.hexmesh: invalid: 4 nodes coinciding: 13 (at node 2) ..." ]
+	# merged, the two hexes share their face and the mesh is valid
+	hexconvert --merge-nodes 0 "$T/coinciding.hexmesh" -o "$T/merged.hexmesh" 2> /dev/null
+	run -0 hexquality --check "$T/merged.hexmesh"
+	# two cubes touching at one corner (node 9 on node 7): valid
+	printf 'hexmesh 1 text\n@nodes - node 16 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n' > "$T/touch.hexmesh"
+	printf '1 1 1\n2 1 1\n2 2 1\n1 2 1\n1 1 2\n2 1 2\n2 2 2\n1 2 2\n@hexes - nodeid 2 i32x8\n1 2 3 4 5 6 7 8\n9 10 11 12 13 14 15 16\n@end\n' >> "$T/touch.hexmesh"
+	run -0 hexquality --check "$T/touch.hexmesh"
 }
