@@ -349,3 +349,21 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 	hex_check_describe(&c, msg, sizeof msg);
 	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s); nothing written", name, msg);
 }
+
+/* ---------------------------------------------------------------- classification when missing */
+
+void classify_missing(struct hex_mesh *m, const char *name)
+{
+	if (hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL))
+		return;
+	struct hex_err err = {0};
+	if (hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err))
+		die_free(m, err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err.msg);
+	char angle[32], tool[] = "hexclassify", opt[] = "--angle";
+	snprintf(angle, sizeof angle, "%g", HEX_FEATURE_ANGLE_DEFAULT);
+	char *av[] = {tool, opt, angle, NULL};
+	if (hex_mesh_add_history(m, "hexclassify", 3, av))
+		die_free(m, EXIT_FAIL, "out of memory");
+	warnx("%s: no geometry section: classified the boundary as hexclassify does by default (feature angle %s degrees)",
+	      name, angle);
+}

@@ -91,3 +91,8 @@ void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned whic
  * nothing is written.  what: HEX_CHECK_* (HEX_CHECK_ALL for a topology change). */
 void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code);
 void gate_output(struct hex_mesh *m, const char *name, unsigned what);
+
+/* A tool that needs the geometric classification and finds none computes it as hexclassify
+ * does by default (hex_classify_features, HEX_FEATURE_ANGLE_DEFAULT), says so in one stderr
+ * line and records "hexclassify VERSION --angle DEG" in the history. */
+void classify_missing(struct hex_mesh *m, const char *name);

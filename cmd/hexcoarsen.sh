@@ -118,6 +118,8 @@ while [ "$pass" -le "$passes" ]; do
 		[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
 		break
 	}
+	# What the stages said about the input (the classification they computed) is this tool's.
+	[ "$pass" -gt 1 ] || sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p" "$tmp/err" >&2
 	# The pass's result must be valid and keep the floor; else it is rolled back.
 	why=""
 	if [ -n "$check" ] && ! hexquality --check "$tmp/next" 2> "$tmp/err"; then
@@ -126,7 +128,7 @@ while [ "$pass" -le "$passes" ]; do
 		hexquality --json "$tmp/next" > "$tmp/qn" 2> "$tmp/err" || fail
 		mn=$(jmin "$tmp/qn")
 		awk -v m="$mn" -v f="$floor" 'BEGIN { exit !(m + 0 < f + 0) }' &&
-			why="with a minimum scaled Jacobian of $mn, below the floor $floor (--min-quality)"
+			why="with a minimum scaled Jacobian of $(awk -v m="$mn" 'BEGIN { printf "%.3f", m }'), below the floor $floor (--min-quality)"
 	fi
 	if [ -n "$why" ]; then
 		[ "$pass" -gt 1 ] || die 1 "$name: pass 1 rolled back: it leaves the mesh $why; nothing written"

@@ -132,6 +132,8 @@ int main(int argc, char **argv)
 	struct hex_mesh *m = read_input(in);
 	if (!o.nocheck)
 		gate_input(m, inname, HEX_CHECK_ALL, EXIT_FAIL);
+	/* Twins move along the boundary's curves and surfaces: the classification says which. */
+	classify_missing(m, inname);
 	struct hex_err err = {0};
 	uint8_t *mask = calloc(m->nhexes + 1, 1);
 	if (!mask)

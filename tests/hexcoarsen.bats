@@ -90,7 +90,7 @@ setup() {
 	hexgen box 16 16 16 > "$T/b16.hexmesh"
 	# pass 1 alone reaches 50%; its minimum scaled Jacobian is the floor's test
 	hexcoarsen --box 2,2,2,14,14,14 --passes 1 --json "$T/one.json" "$T/b16.hexmesh" > /dev/null
-	m1=$(jget '["scaled_jacobian"]["min"]' < "$T/one.json")
+	m1=$(jget '["scaled_jacobian"]["min"]' < "$T/one.json" | awk '{ printf "%.3f", $1 }')
 	run --separate-stderr hexcoarsen --box 2,2,2,14,14,14 --min-quality 0.99 -o "$T/x" "$T/b16.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexcoarsen

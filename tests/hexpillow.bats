@@ -182,15 +182,21 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	done
 }
 
-@test "without a geometry section a bent boundary is refused with a hint, hexclassify fixes it" {
+@test "without a geometry section hexpillow classifies as hexclassify does, says so and records it" {
 	hexgen box 6 6 6 | awk '/^@geometry/ { skip = 1; next } /^@/ { skip = 0 } !skip' > "$TMP/bare.hm"
-	run --separate-stderr hexpillow --box 0,0,0,2,2,2 "$TMP/bare.hm"
-	assert_clean_failure hexpillow
-	[[ "$stderr" == *"hexclassify"* ]]
-	# a flat boundary patch needs no classification
-	run -0 sh -c "hexpillow --box 2,2,0,4,4,2 '$TMP/bare.hm' > /dev/null"
-	run -0 sh -c "hexclassify '$TMP/bare.hm' | hexpillow --box 0,0,0,2,2,2 | awk '\$1 == \"@set\" && \$2 == \"pillow\" { print \$4 }'"
-	[ "$output" -eq 12 ]
+	run -0 --separate-stderr hexpillow --box 0,0,0,2,2,2 -o "$TMP/p.hm" "$TMP/bare.hm"
+	[ "$stderr" = "hexpillow: $TMP/bare.hm: no geometry section: classified the boundary as hexclassify does by default (feature angle 30 degrees)" ]
+	grep -qx 'hexclassify [0-9.]* --angle 30' "$TMP/p.hm"
+	# the same mesh as classifying first (the history apart)
+	hexclassify "$TMP/bare.hm" | hexpillow --box 0,0,0,2,2,2 > "$TMP/q.hm"
+	cmp <(grep -v '^hex[a-z]* [0-9]' "$TMP/p.hm") <(grep -v '^hex[a-z]* [0-9]' "$TMP/q.hm")
+	[ "$(awk '$1 == "@set" && $2 == "pillow" { print $4 }' "$TMP/p.hm")" -eq 12 ]
+	# a classified stream is left as it is, silently
+	run -0 --separate-stderr hexpillow --box 0,0,0,2,2,2 "$HEXKIT_ROOT/samples/box8.hexmesh"
+	[ -z "$stderr" ]
+	# hexcoarsen tells it as its own
+	run -0 --separate-stderr hexcoarsen --box 0,0,0,4,4,4 -o "$TMP/c.hm" "$TMP/bare.hm"
+	[ "$stderr" = "hexcoarsen: $TMP/bare.hm: no geometry section: classified the boundary as hexclassify does by default (feature angle 30 degrees)" ]
 }
 
 @test "the man page examples run" {
