@@ -81,7 +81,8 @@ trap 'exit 143' TERM
 # A stage's one-line message, told as this tool's: the first stage reads the input as it
 # is, so its locations name the input; later stages' messages keep the stage's name.
 fail() {
-	sed -e "s|^hexpillow: <stdin>|$prog: $sedname|" -e t -e "s|^|$prog: |" "$tmp/err" | head -n 1 >&2
+	# The failing stage's line is the last one (an earlier stage may have noted something).
+	tail -n 1 "$tmp/err" | sed -e "s|^hexpillow: <stdin>|$prog: $sedname|" -e t -e "s|^|$prog: |" >&2
 	exit 1
 }
 # jnum KEY FILE: a number of hexquality --json; jmin FILE: the minimum scaled Jacobian.

@@ -123,7 +123,7 @@ int main(int argc, char **argv)
 	if (f != stdin)
 		fclose(f);
 	if (!m)
-		die(EXIT_FAIL, "%s", err.msg);
+		die(EXIT_FAIL, "%s%s", err.msg, err.hint == HEX_HINT_DROP_NONHEX ? "; use --drop-nonhex to drop them" : "");
 	/* History is a hexmesh notion: a foreign target would only have to drop it again. */
 	if (o.to == HEX_FORMAT_NATIVE && hex_mesh_add_history(m, "hexconvert", argc, argv))
 		die(EXIT_FAIL, "out of memory");

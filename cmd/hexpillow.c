@@ -63,6 +63,16 @@ static void read_ids(const char *path, const struct hex_mesh *m, uint8_t *mask)
 	fclose(f);
 }
 
+/* The library's hint in this tool's options; nothing for an option already given. */
+static const char *hint(const struct hex_err *err, const struct hex_pillow_opts *po, int fill)
+{
+	if (err->hint == HEX_HINT_FILL)
+		return fill ? "; change the set (--fill could not repair it)" : "; fill the set (--fill) or change it";
+	if (err->hint == HEX_HINT_ALONG_BOUNDARY && !po->along_boundary)
+		return "; use --along-boundary";
+	return "";
+}
+
 int main(int argc, char **argv)
 {
 	tool_init("hexpillow");
@@ -175,9 +185,9 @@ int main(int argc, char **argv)
 	if (nsel_hex == 0)
 		die(EXIT_FAIL, "%s: the selection is empty (no hex matched)", inname);
 	if (o.fill && hex_pillow_repair(m, mask, o.po.along_boundary, 16, NULL, &err))
-		die(EXIT_FAIL, "%s: %s", inname, err.msg);
+		die(EXIT_FAIL, "%s: %s%s", inname, err.msg, hint(&err, &o.po, o.fill));
 	if (hex_pillow(m, mask, &o.po, &err))
-		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", inname, err.msg);
+		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s", inname, err.msg, hint(&err, &o.po, o.fill));
 	free(mask);
 	if (!o.nocheck)
 		gate_output(m, inname, HEX_CHECK_ALL);

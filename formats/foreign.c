@@ -1159,7 +1159,7 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 			         x->types[i].name);
 		}
 		if (!o->drop_nonhex)
-			return hex_err_set(err, HEX_EREFUSED, "%s: mixed mesh: %zu non-hex cells (%s); use --drop-nonhex to drop them",
+			return hex_err_hint(err, HEX_EREFUSED, HEX_HINT_DROP_NONHEX, "%s: mixed mesh: %zu non-hex cells (%s)",
 			                   name, x->nonhex, desc);
 		warnf(o, "%s: dropped %zu non-hex cells (%s)", name, x->nonhex, desc);
 	}

@@ -35,7 +35,23 @@ enum hex_status {
 struct hex_err {
 	int status;
 	char msg[1024]; /* "where: what", no program name, no newline */
+	int hint;       /* enum hex_hint: what the caller may suggest (hex_err_set clears it) */
 };
+
+/* Library messages name no command-line option: a refusal that a tool's option can overcome
+ * carries a hint, and each tool phrases it with its own options. */
+enum hex_hint {
+	HEX_HINT_NONE = 0,
+	HEX_HINT_FILL,           /* the set's interface is not a manifold surface or folds: fill the set */
+	HEX_HINT_ALONG_BOUNDARY, /* the set is the whole mesh: pillow along the boundary */
+	HEX_HINT_DROP_NONHEX     /* a mixed mesh: drop the non-hex cells */
+};
+/* hex_err_set, then the hint; returns status. */
+int hex_err_hint(struct hex_err *err, int status, int hint, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 4, 5)))
+#endif
+	;
 
 /* Records a message (printf format) and returns status; a later call overwrites. */
 int hex_err_set(struct hex_err *err, int status, const char *fmt, ...)

@@ -1663,7 +1663,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	if (best < 0) {
 		rc = hex_err_set(err, HEX_EREFUSED,
 		                 "no coarsening layout: %zu sheets cross the region, %zu usable in %zu families; "
-		                 "none can be paired with a band between (enlarge the region or lower --ratio)",
+		                 "none can be paired with a band between (enlarge the region or lower the ratio)",
 		                 r->nsheets, r->nusable, r->nfamilies);
 		goto out;
 	}

@@ -782,8 +782,8 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		goto out;
 	size_t nq = f.qhex.n, nt = f.qnode.n;
 	if (nq == 0) {
-		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "pillow: the set has no interface (it is the whole mesh; use --along-boundary)");
+		rc = hex_err_hint(err, HEX_EREFUSED, HEX_HINT_ALONG_BOUNDARY,
+		                 "pillow: the set has no interface (it is the whole mesh)");
 		goto out;
 	}
 	if (iface_problems(&f, along, &be, &bn)) {
@@ -793,10 +793,9 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	if (be.n) {
 		int32_t e = be.v[0];
 		const int32_t *q = f.quad.v + 4 * (size_t)f.equad.v[e];
-		rc = hex_err_set(err, HEX_EREFUSED,
+		rc = hex_err_hint(err, HEX_EREFUSED, HEX_HINT_FILL,
 		                 "pillow: the interface is not a manifold surface: edge %ld,%ld lies in %d "
-		                 "interface faces (one is %ld,%ld,%ld,%ld); %zu such edges, %zu pinched nodes; "
-		                 "fill the set (--fill) or change it",
+		                 "interface faces (one is %ld,%ld,%ld,%ld); %zu such edges, %zu pinched nodes",
 		                 (long)f.enodes.v[2 * (size_t)e] + 1, (long)f.enodes.v[2 * (size_t)e + 1] + 1,
 		                 f.ecount.v[e], (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1, be.n, bn.n);
 		goto out;
@@ -804,10 +803,10 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	if (bn.n) {
 		int32_t n = bn.v[0], ni = hex_kmap_find(&f.nodes, (uint64_t)(uint32_t)n);
 		const int32_t *q = f.quad.v + 4 * (size_t)f.nlist[f.noff[ni]];
-		rc = hex_err_set(err, HEX_EREFUSED,
+		rc = hex_err_hint(err, HEX_EREFUSED, HEX_HINT_FILL,
 		                 "pillow: the interface is not a manifold surface: it is pinched at node %ld "
 		                 "(its interface faces, e.g. %ld,%ld,%ld,%ld, form %d separate pieces); %zu such "
-		                 "nodes; fill the set (--fill) or change it",
+		                 "nodes",
 		                 (long)n + 1, (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1,
 		                 node_pieces(&f, ni), bn.n);
 		goto out;
@@ -895,9 +894,9 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		}
 	}
 	if (!ok) {
-		rc = hex_err_set(err, HEX_EREFUSED,
+		rc = hex_err_hint(err, HEX_EREFUSED, HEX_HINT_FILL,
 		                 "pillow: no placement of the new nodes keeps hex %ld positive (its moves halved 15 "
-		                 "times); the interface folds there: fill the set (--fill) or change it",
+		                 "times); the interface folds there",
 		                 (long)bad + 1);
 		goto out;
 	}
