@@ -1,0 +1,49 @@
+#!/usr/bin/env bats
+# The study as a reader sees it (issue 9): every SVG and HTML page study/run writes is
+# well-formed XML, numbers are formatted for people, histograms come side by side.
+# (The browser rendering is in tests/full/browser.bats, make check-full.)
+bats_require_minimum_version 1.5.0
+load test_helper
+
+setup() { T="$BATS_TEST_TMPDIR"; cd "$HEXKIT_ROOT"; }
+
+xml_ok() { python3 -c 'import sys, xml.etree.ElementTree as E
+for f in sys.argv[1:]: E.parse(f)' "$@"; }
+
+@test "hist.awk: well-formed SVG with negative values and markup in the title, two panels" {
+	printf '1 -0.2\n1 0.5\n1 0.97\n2 0.3\n2 1\n' |
+		awk -v title='a <b> & "c"' -v label1='with <x>' -v label2='without & y' -f study/hist.awk > "$T/h.svg"
+	run -0 xml_ok "$T/h.svg"
+	grep -q '&lt;0' "$T/h.svg"
+	grep -q 'a &lt;b&gt; &amp; &quot;c&quot;' "$T/h.svg"
+	# one panel per series, each with its count; bars share one scale
+	grep -q 'without &amp; y (2 hexes)' "$T/h.svg" && grep -q 'with &lt;x&gt; (3 hexes)' "$T/h.svg"
+	python3 - "$T/h.svg" <<'PY'
+import sys, xml.etree.ElementTree as E
+r = E.parse(sys.argv[1]).getroot()
+ns = "{http://www.w3.org/2000/svg}"
+bars = [b for b in r.iter(ns + "rect") if b.find(ns + "title") is not None]
+# 21 bins per panel, every bar's title says its bin, count and share
+assert len(bars) == 42, len(bars)
+left = [b for b in bars if float(b.get("x")) < 420]
+right = [b for b in bars if float(b.get("x")) >= 420]
+assert len(left) == len(right) == 21
+full = [b for b in bars if b.find(ns + "title").text.endswith("(50.0%)")]
+assert len(full) == 2, [b.find(ns + "title").text for b in bars]  # without: 0.3 and 1.0 each half
+h = {round(float(b.get("height")), 1) for b in full}
+assert len(h) == 1, h  # the same share, the same height in both panels
+PY
+}
+
+@test "study/run: every page is well-formed XML, numbers for people, a place for unstructured cases" {
+	STUDY_CASES="blocks:0.66 cylinder:0.50" STUDY_OUT="$T/out" STUDY_PASSES=2 run -0 sh study/run
+	ls "$T/out"/*.svg "$T/out"/index.html
+	run -0 xml_ok "$T/out"/*.svg "$T/out"/index.html
+	# no raw fractions: percentages with one decimal, scaled Jacobians with three
+	! grep -E '[0-9]\.[0-9]{5,}' "$T/out/index.html" "$T/out"/*.md "$T/out/goals.md"
+	grep -qE '<td>[0-9]+\.[0-9]%</td>' "$T/out/index.html"
+	grep -qE '<td>0\.[0-9]{3}</td>' "$T/out/index.html"
+	grep -q 'img src="cylinder-50.svg"' "$T/out/index.html"
+	# the unstructured list is read (its mesh is under the test data; absent: skipped)
+	grep -q "^mount	" study/unstructured.tsv
+}
