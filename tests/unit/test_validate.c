@@ -93,9 +93,71 @@ TEST(a_clean_box_validates_clean_on_its_adjacency)
 	hex_mesh_free(m);
 }
 
+/* The gate check (hex_mesh_check): counts and first ids from first principles on crafted
+ * meshes, and the spoiled box's duplicates and doublet named as hex_mesh_offenders names them. */
+TEST(the_gate_check_names_what_hexquality_check_names)
+{
+	double size[3] = {4, 4, 4};
+	struct hex_err err;
+	struct hex_gate_check c;
+	struct hex_mesh *m = hex_gen_box(4, 4, 4, size, 0, 1, &err);
+	CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_ALL, &c, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	/* Node (2,2,2) (id 62) pushed to (2.9,2.9,2.9), near the far corner of hex (2,2,2) (id 42)
+	 * whose corner 0 it is: that hex's corner Jacobian there turns negative. */
+	m->xyz[3 * 62] = m->xyz[3 * 62 + 1] = m->xyz[3 * 62 + 2] = 2.9;
+	CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_ALL, &c, &err), HEX_OK);
+	CHECK_EQ(c.count[HEX_CK_INVERTED], 1);
+	CHECK_EQ(c.first[HEX_CK_INVERTED][0], 42);
+	CHECK_EQ(hex_check_total(&c), 1);
+	char msg[256];
+	hex_check_describe(&c, msg, sizeof msg);
+	CHECK(strcmp(msg, "1 hex inverted: 43") == 0);
+	/* geometry only: the same; topology only: nothing */
+	CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_TOPOLOGY, &c, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	hex_mesh_free(m);
+	/* Two unit cubes side by side that do not share their face: 4 coinciding nodes, the first
+	 * (node 9, 0-based 8) on node 2 (0-based 1); the same cubes touching at one corner only
+	 * are valid. */
+	for (int touch = 0; touch < 2; touch++) {
+		m = hex_mesh_new();
+		for (int k = 0; k < 2; k++)
+			for (int z = 0; z < 2; z++)
+				for (int y = 0; y < 2; y++)
+					for (int x = 0; x < 2; x++)
+						hex_mesh_add_node(m, x + k, y + (touch ? k : 0), z + (touch ? k : 0));
+		for (int k = 0; k < 2; k++) {
+			int32_t b = 8 * k, q[8] = {b, b + 1, b + 3, b + 2, b + 4, b + 5, b + 7, b + 6};
+			hex_mesh_add_hex(m, q);
+		}
+		CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_ALL, &c, &err), HEX_OK);
+		CHECK_EQ(c.count[HEX_CK_COINCIDENT], touch ? 0 : 4);
+		if (!touch) {
+			CHECK_EQ(c.first[HEX_CK_COINCIDENT][0], 8);
+			CHECK_EQ(c.pair[0], 1);
+			CHECK_EQ(c.pair[1], 8);
+			/* nodes only: the adjacency is built for the crack faces on the way */
+			CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_NODES, &c, &err), HEX_OK);
+			CHECK_EQ(c.count[HEX_CK_COINCIDENT], 4);
+		}
+		CHECK_EQ(hex_check_total(&c) - c.count[HEX_CK_COINCIDENT], 0);
+		hex_mesh_free(m);
+	}
+	/* The spoiled box: 2 duplicate pairs (4 hexes) and one face doublet (2 hexes). */
+	m = spoiled_box(100, 90000, 0);
+	CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_ALL, &c, &err), HEX_OK);
+	CHECK_EQ(c.count[HEX_CK_DUPLICATE], 4);
+	CHECK_EQ(c.first[HEX_CK_DUPLICATE][0], 100);
+	CHECK_EQ(c.count[HEX_CK_FACE_DOUBLET], 2);
+	CHECK_EQ(c.first[HEX_CK_FACE_DOUBLET][0], 0);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(validate_on_a_given_adjacency_equals_validate_for_any_thread_count);
 	RUN(a_clean_box_validates_clean_on_its_adjacency);
+	RUN(the_gate_check_names_what_hexquality_check_names);
 	return DONE();
 }
