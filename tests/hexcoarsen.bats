@@ -114,3 +114,17 @@ setup() {
 	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 -o "$T/c.hexmesh" "$T/b16.hexmesh"
 	run -0 hexquality --check "$T/c.hexmesh"
 }
+
+@test "real meshes: an unmerged crack is refused naming the repair, and passes once merged" {
+	[ -f "$DATA/real/gmds_hexa.vtk" ] || skip "no test meshes in $DATA"
+	hexconvert -q -o "$T/g.hexmesh" "$DATA/real/gmds_hexa.vtk"
+	run --separate-stderr hexcoarsen --box 0,0,0,1,1,1 "$T/g.hexmesh"
+	[ "$status" -eq 1 ]
+	assert_clean_failure hexcoarsen
+	[[ "$stderr" == "hexcoarsen: $T/g.hexmesh: invalid input: 666 nodes coinciding: "*"(hexconvert --merge-nodes TOL); or --no-check to go on anyway" ]]
+	hexconvert -q --merge-nodes 0 -o "$T/m.hexmesh" "$DATA/real/gmds_hexa.vtk"
+	run -0 hexquality --check "$T/m.hexmesh"
+	# bodies that touch at nodes (a contact problem) are valid
+	[ -f "$DATA/real/mfem_beam-sphere.mesh" ] || skip "no mfem_beam-sphere.mesh"
+	hexconvert -q "$DATA/real/mfem_beam-sphere.mesh" | hexquality --check
+}
