@@ -72,9 +72,9 @@ demo: all
 check: all $(UNITBIN)
 	@HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)' sh tests/run $(UNITBIN)
 
-# The long tests (real-mesh sweeps): make check, then every bats file in tests/full.
-check-full: check
-	@bats tests/full
+# Long runs: the whole study rendered in a browser and the other tests/full/*.bats.
+check-full: all
+	@bats tests/full/*.bats
 
 bench: all
 	@sh tests/bench/run

@@ -9,7 +9,8 @@ static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexpillow (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME | --ids FILE |\n"
 	           "                 --field NAME --min A --max B) [--along-boundary]\n"
-	           "                 [--exact | --fill] [--offset F] [--region-name NAME] [--pillow-name NAME] [-a | -b] [-o FILE] [FILE]\n");
+	           "                 [--exact | --fill] [--offset F] [--region-name NAME] [--pillow-name NAME]\n"
+	           "                 [--no-check] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 enum { SEL_NONE, SEL_BOX, SEL_SPHERE, SEL_SET, SEL_IDS, SEL_FIELD };
@@ -20,7 +21,8 @@ static const struct opt opts[] = {
 	{"max", 0, 1, 'M'},         {"along-boundary", 0, 0, 'A'}, {"fill", 0, 0, 'F'}, {"exact", 0, 0, 'E'},
 	{"offset", 0, 1, 'O'},      {"region-name", 0, 1, 'r'}, {"pillow-name", 0, 1, 'p'},
 	{"text", 'a', 0, 'a'},      {"binary", 'b', 0, 'b'},    {"output", 'o', 1, 'o'},
-	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {NULL, 0, 0, 0}};
+	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {"no-check", 0, 0, 'C'},
+	{NULL, 0, 0, 0}};
 
 static void centroid(const struct hex_mesh *m, size_t h, double c[3])
 {
@@ -61,6 +63,15 @@ static void read_ids(const char *path, const struct hex_mesh *m, uint8_t *mask)
 	fclose(f);
 }
 
+/* The library's hint in this tool's options; nothing for an option already given (the region
+ * is adjusted unless --exact, so filling is never worth suggesting). */
+static const char *hint(const struct hex_err *err, const struct hex_pillow_opts *po)
+{
+	if (err->hint == HEX_HINT_ALONG_BOUNDARY && !po->along_boundary)
+		return "; use --along-boundary";
+	return "";
+}
+
 int main(int argc, char **argv)
 {
 	tool_init("hexpillow");
@@ -75,6 +86,7 @@ int main(int argc, char **argv)
 		int fill;              /* --fill: adjust the region only by adding hexes */
 		int exact;             /* --exact: pillow the region as selected or refuse */
 		struct hex_pillow_opts po; /* --along-boundary, --offset F (0.3), --region-name, --pillow-name */
+		int nocheck;           /* --no-check: skip the validity gates on input and output */
 		int variant;           /* -a / -b, default the input's variant */
 		const char *out;       /* -o FILE, default stdout */
 	} o;
@@ -95,6 +107,7 @@ int main(int argc, char **argv)
 		case 'A': o.po.along_boundary = 1; break;
 		case 'F': o.fill = 1; break;
 		case 'E': o.exact = 1; break;
+		case 'C': o.nocheck = 1; break;
 		case 'O': o.po.offset = parse_double(st.arg, "offset"); break;
 		case 'r': o.po.region_name = st.arg; break;
 		case 'p': o.po.pillow_name = st.arg; break;
@@ -130,6 +143,10 @@ int main(int argc, char **argv)
 	const char *inname = input_name(in);
 
 	struct hex_mesh *m = read_input(in);
+	if (!o.nocheck)
+		gate_input(m, inname, HEX_CHECK_ALL, EXIT_FAIL);
+	/* Twins move along the boundary's curves and surfaces: the classification says which. */
+	classify_missing(m, inname);
 	struct hex_err err = {0};
 	uint8_t *mask = calloc(m->nhexes + 1, 1);
 	if (!mask)
@@ -170,20 +187,10 @@ int main(int argc, char **argv)
 		nsel_hex += mask[h] != 0;
 	if (nsel_hex == 0)
 		die(EXIT_FAIL, "%s: the selection is empty (no hex matched)", inname);
-	/* Classification when missing: hexclassify's defaults, said on stderr, recorded. */
-	if (!hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL)) {
-		char *hist[] = {"hexclassify", NULL};
-		if (hex_classify_features(m, HEX_FEATURE_ANGLE_DEFAULT, &err))
-			die(EXIT_FAIL, "%s: %s", inname, err.msg);
-		if (hex_mesh_add_history(m, "hexclassify", 1, hist))
-			die(EXIT_FAIL, "out of memory");
-		fprintf(stderr, "hexpillow: %s: no geometry section: classified the boundary as hexclassify does "
-		                "(feature angle %g degrees)\n", inname, HEX_FEATURE_ANGLE_DEFAULT);
-	}
 	if (!o.exact) {
 		struct hex_pillow_adjustment adj;
 		if (hex_pillow_adjust(m, mask, &o.po, o.fill, &adj, &err))
-			die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", inname, err.msg);
+			die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s", inname, err.msg, hint(&err, &o.po));
 		char line[512];
 		int len = 0;
 		for (int r = 0; r < HEX_PILLOW_NREASONS; r++) {
@@ -198,9 +205,11 @@ int main(int argc, char **argv)
 			fprintf(stderr, "hexpillow: %s: adjusted the region: %s\n", inname, line);
 	}
 	if (hex_pillow(m, mask, &o.po, &err))
-		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s", inname, err.msg,
+		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s%s", inname, err.msg, hint(&err, &o.po),
 		    o.exact && err.status == HEX_EREFUSED ? " (without --exact hexpillow adjusts the region)" : "");
 	free(mask);
+	if (!o.nocheck)
+		gate_output(m, inname, HEX_CHECK_ALL);
 	if (hex_mesh_add_history(m, "hexpillow", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);

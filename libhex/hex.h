@@ -35,7 +35,23 @@ enum hex_status {
 struct hex_err {
 	int status;
 	char msg[1024]; /* "where: what", no program name, no newline */
+	int hint;       /* enum hex_hint: what the caller may suggest (hex_err_set clears it) */
 };
+
+/* Library messages name no command-line option: a refusal that a tool's option can overcome
+ * carries a hint, and each tool phrases it with its own options. */
+enum hex_hint {
+	HEX_HINT_NONE = 0,
+	HEX_HINT_FILL,           /* the set's interface is not a manifold surface or folds: fill the set */
+	HEX_HINT_ALONG_BOUNDARY, /* the set is the whole mesh: pillow along the boundary */
+	HEX_HINT_DROP_NONHEX     /* a mixed mesh: drop the non-hex cells */
+};
+/* hex_err_set, then the hint; returns status. */
+int hex_err_hint(struct hex_err *err, int status, int hint, const char *fmt, ...)
+#if defined(__GNUC__)
+	__attribute__((format(printf, 4, 5)))
+#endif
+	;
 
 /* Records a message (printf format) and returns status; a later call overwrites. */
 int hex_err_set(struct hex_err *err, int status, const char *fmt, ...)
@@ -828,5 +844,38 @@ struct hex_mesh *hex_gen_ljunction(int n, double unit, double jitter, uint64_t s
  * 33 components.  jitter: hex_gen_box's, before pillowing.  "region": the pillowed region and
  * its pillow. */
 struct hex_mesh *hex_gen_pillowbox(int n, int k, double jitter, uint64_t seed, struct hex_err *err);
+
+/* ------------------------------------------------------------------ validity gates */
+
+/* What hexquality --check rejects, by kind, with the first offenders: the one check behind
+ * every tool's input and output gate.  Inverted and degenerate hexes as hex_metrics_eval
+ * classifies them; duplicate hexes, face and edge doublets and non-manifold hexes as
+ * hex_mesh_validate_adj counts them (named by hex_mesh_offenders); coinciding nodes: nodes at
+ * exactly the position of a lower-numbered node, on a boundary face that sits on another
+ * boundary face (an unmerged crack; bodies touching at a node or an edge are valid).  Linear:
+ * one metric pass, one hash of the node positions, the adjacency checks. */
+enum hex_check_kind {
+	HEX_CK_INVERTED, HEX_CK_DEGENERATE, HEX_CK_DUPLICATE, HEX_CK_FACE_DOUBLET, HEX_CK_EDGE_DOUBLET,
+	HEX_CK_NONMANIFOLD, HEX_CK_COINCIDENT, HEX_CK_NKINDS
+};
+extern const char *const hex_check_names[HEX_CK_NKINDS]; /* "inverted", ..., "coinciding" */
+#define HEX_CHECK_IDS 8
+#define HEX_CHECK_GEOMETRY 1u /* inverted, degenerate */
+#define HEX_CHECK_TOPOLOGY 2u /* duplicates, doublets, non-manifold */
+#define HEX_CHECK_NODES 4u    /* coinciding nodes */
+#define HEX_CHECK_ALL 7u
+struct hex_gate_check {
+	size_t count[HEX_CK_NKINDS];                 /* offending hexes (nodes for coinciding) */
+	int32_t first[HEX_CK_NKINDS][HEX_CHECK_IDS]; /* the first ones in id order, -1 beyond count */
+	int32_t pair[2];                             /* first coinciding pair: lower node, higher */
+};
+/* Fills c for the checks in what (HEX_CHECK_*); a is the node-to-hex adjacency of m or NULL
+ * (built when the topology is checked).  Returns an error only for out of memory or ids out
+ * of range (hex_mesh_check_basic): an invalid mesh is HEX_OK with counts. */
+int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *a, unsigned what, struct hex_gate_check *c,
+                   struct hex_err *err);
+size_t hex_check_total(const struct hex_gate_check *c);
+/* "2 hexes inverted: 5 9; 1 node coinciding: 7 (at node 3)" (1-based ids), at most cap bytes. */
+void hex_check_describe(const struct hex_gate_check *c, char *buf, size_t cap);
 
 #endif

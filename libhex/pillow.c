@@ -1125,8 +1125,8 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 	struct iface *f = &p->f;
 	size_t nq = f->qhex.n, nt = f->qnode.n;
 	if (nq == 0)
-		return hex_err_set(err, HEX_EREFUSED,
-		                   "pillow: the set has no interface (it is the whole mesh; use --along-boundary)");
+		return hex_err_hint(err, HEX_EREFUSED, HEX_HINT_ALONG_BOUNDARY,
+		                    "pillow: the set has no interface (it is the whole mesh)");
 	if (iface_problems(f, along, &be, &bn))
 		goto oom;
 	if (be.n || bn.n) {

@@ -2,6 +2,7 @@
 # hexpillow: exact counts, sets, locality, selections, refusals, data, man page examples.
 bats_require_minimum_version 1.5.0
 load test_helper
+load invalid_helper
 
 setup() {
 	TMP="$BATS_TEST_TMPDIR"
@@ -214,20 +215,21 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	done
 }
 
-@test "without a geometry section the boundary is classified first, and a block at a corner pillows" {
+@test "without a geometry section hexpillow classifies as hexclassify does, says so and records it" {
 	hexgen box 6 6 6 | awk '/^@geometry/ { skip = 1; next } /^@/ { skip = 0 } !skip' > "$TMP/bare.hm"
-	# the 2x2x2 block at a corner meets three surfaces, three curves and the vertex; through the
-	# boundary its pillow has its three inner sides: 3 * 4 = 12 hexes
-	run --separate-stderr hexpillow --box 0,0,0,2,2,2 -o "$TMP/p.hm" "$TMP/bare.hm"
-	[ "$status" -eq 0 ]
-	[ "$stderr" = "hexpillow: $TMP/bare.hm: no geometry section: classified the boundary as hexclassify does (feature angle 30 degrees)" ]
-	[ "$(count set pillow "$TMP/p.hm")" -eq 12 ]
-	[ "$(count geometry - "$TMP/p.hm")" -eq "$(count nodes - "$TMP/p.hm")" ]
-	grep -q '^hexclassify 0.1.0$' "$TMP/p.hm"
-	hexquality --check "$TMP/p.hm" > /dev/null
-	# the same as classifying first
+	run -0 --separate-stderr hexpillow --box 0,0,0,2,2,2 -o "$TMP/p.hm" "$TMP/bare.hm"
+	[ "$stderr" = "hexpillow: $TMP/bare.hm: no geometry section: classified the boundary as hexclassify does by default (feature angle 30 degrees)" ]
+	grep -qx 'hexclassify [0-9.]* --angle 30' "$TMP/p.hm"
+	# the same mesh as classifying first (the history apart)
 	hexclassify "$TMP/bare.hm" | hexpillow --box 0,0,0,2,2,2 > "$TMP/q.hm"
-	[ "$(count set pillow "$TMP/q.hm")" -eq 12 ]
+	cmp <(grep -v '^hex[a-z]* [0-9]' "$TMP/p.hm") <(grep -v '^hex[a-z]* [0-9]' "$TMP/q.hm")
+	[ "$(awk '$1 == "@set" && $2 == "pillow" { print $4 }' "$TMP/p.hm")" -eq 12 ]
+	# a classified stream is left as it is, silently
+	run -0 --separate-stderr hexpillow --box 0,0,0,2,2,2 "$HEXKIT_ROOT/samples/box8.hexmesh"
+	[ -z "$stderr" ]
+	# hexcoarsen tells it as its own
+	run -0 --separate-stderr hexcoarsen --box 0,0,0,4,4,4 -o "$TMP/c.hm" "$TMP/bare.hm"
+	[ "$stderr" = "hexcoarsen: $TMP/bare.hm: no geometry section: classified the boundary as hexclassify does by default (feature angle 30 degrees)" ]
 }
 
 @test "the man page examples run" {
@@ -235,4 +237,8 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	awk '/^\.Sh EXAMPLES/ { on = 1; next } /^\.Sh/ { on = 0 } on && /^\$ / { sub(/^\$ /, ""); gsub(/\\e/, "\\"); print }' man/hexpillow.1 > "$TMP/ex.sh"
 	[ -s "$TMP/ex.sh" ]
 	run -0 sh -e "$TMP/ex.sh"
+}
+
+@test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
+	refuses_invalid 1 hexpillow --box -1,-1,-1,9,9,9
 }
