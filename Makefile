@@ -1,5 +1,5 @@
 # hexkit - all-hexahedral mesh adaptation tools over one format.
-# Targets: all check bench install clean (plus interop, study, lint).
+# Targets: all check check-full bench install clean (plus interop, study, lint, fuzz).
 # Variables: CC, CFLAGS, PREFIX (/usr/local), DESTDIR, SANITIZE=1 (ASan + UBSan).
 
 PREFIX  ?= /usr/local
@@ -33,7 +33,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
 .PRECIOUS: build/%.o
-.PHONY: demo all check unit bats bench install clean interop study lint fuzz
+.PHONY: demo all check check-full unit bats bench install clean interop study lint fuzz
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -68,9 +68,14 @@ demo: all
 	bin/hexpillow --set region samples/part.hexmesh | bin/hexlayout --ratio 0.5 | bin/hexpredict | \
 		bin/hexcollapse | bin/hexextract | bin/hexsmooth | bin/hexquality
 
-# The test command: unit tests and bats tests, one closing line "N passed, N failed".
+# The test command: unit tests and bats tests, one closing line "N passed, N failed, N skipped".
+# check-full adds tests/full/*.bats: the long real-mesh sweeps, corpus and study runs.
+TESTENV = HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)'
 check: all $(UNITBIN)
-	@HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)' sh tests/run $(UNITBIN)
+	@$(TESTENV) sh tests/run $(UNITBIN)
+
+check-full: all $(UNITBIN)
+	@$(TESTENV) sh tests/run --full $(UNITBIN)
 
 bench: all
 	@sh tests/bench/run

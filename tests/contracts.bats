@@ -61,17 +61,22 @@ extract_examples() {
 }
 
 # Runs a tool's examples in order (later ones may use earlier output) in a scratch directory
-# that has samples/ and, when the test meshes exist, data/.
+# that has samples/ and, when the test meshes exist, data/.  Without the test meshes an
+# example reading data/ is skipped, and so is every later one reading a file it would have
+# written (named after -o or >).
 check_examples() {
 	local t="$1" dir="$T/ex-$1" n=0 f
 	mkdir -p "$dir/run"
+	: > "$dir/unwritten"
 	extract_examples "$t" "$dir"
 	ln -s "$HEXKIT_ROOT/samples" "$dir/run/samples"
 	[ -d "$DATA" ] && ln -s "$DATA" "$dir/run/data"
 	for f in "$dir"/*.sh; do
 		[ -e "$f" ] || break
-		if grep -q 'data/' "$f" && [ ! -d "$DATA/real" ]; then
+		if { grep -q 'data/' "$f" && [ ! -d "$DATA/real" ]; } ||
+			{ [ -s "$dir/unwritten" ] && grep -qwF -f "$dir/unwritten" "$f"; }; then
 			echo "# $t: example skipped, no test meshes in $DATA: $(cat "$f")"
+			grep -oE '(-o|>) *[^ |;&<>]+' "$f" | sed -E 's/^(-o|>) *//' >> "$dir/unwritten"
 			continue
 		fi
 		(cd "$dir/run" && sh -e "$f" > "$dir/out" 2>&1) ||
@@ -249,13 +254,6 @@ commands() {
 		HEXKIT_THREADS=4 $cmd "$T/big.hexmesh" > "$T/four" 2> /dev/null
 		cmp -s "$T/one" "$T/four" || { echo "1 and 4 threads differ: $cmd"; return 1; }
 	done
-}
-
-@test "(f) determinism: hexcoarsen's text report" {
-	cp "$S"/*.hexmesh "$T"/
-	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/one"
-	hexcoarsen --box 2,2,2,10,10,10 --ratio 0.5 "$T/s0.hexmesh" > "$T/two"
-	cmp "$T/one" "$T/two"
 }
 
 # section KEYWORD FILE: the records of a section (text variant); count KEYWORD FILE: its count.

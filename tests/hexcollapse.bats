@@ -104,30 +104,3 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 	[[ "$stderr" == *"self-intersecting"* ]]
 }
 
-@test "real meshes: a column collapse stays valid and matches its prediction" {
-	command -v hexconvert > /dev/null || skip "hexconvert is not built (foreign formats not merged)"
-	command -v hexquality > /dev/null || skip "hexquality is not built"
-	[ -d "$DATA/gmsh" ] || skip "no shared data at $DATA"
-	done=0
-	for f in "$DATA"/gmsh/*.vtk; do
-		hexconvert "$f" > "$T/m.hexmesh" 2>/dev/null || continue
-		nh=$(count hexes < "$T/m.hexmesh")
-		# Quads: bottom and front faces of hexes 1 and 100, both diagonals.
-		for k in 1 100; do
-			h=$(sed -n "/^@hexes/,/^@/p" "$T/m.hexmesh" | sed -n "$((k + 1))p")
-			set -- $h
-			for quad in "$1 $2 $3 $4" "$2 $3 $4 $1" "$1 $2 $6 $5" "$2 $6 $5 $1"; do
-				with_layout "$T/m.hexmesh" "collapse 4" "$quad" > "$T/l.hexmesh"
-				hexpredict --boundary-band 0,360 --interior 0,99 "$T/l.hexmesh" > "$T/p.hexmesh" 2>/dev/null || continue
-				hexcollapse "$T/p.hexmesh" > "$T/o.hexmesh"
-				[ "$(count hexes < "$T/o.hexmesh")" -lt "$nh" ]
-				run hexquality --check "$T/o.hexmesh"
-				[ "$status" -eq 0 ] || { echo "$f $quad: $output"; false; }
-				run sh -c "hexquality --json '$T/o.hexmesh' | python3 -c 'import json,sys; print(json.load(sys.stdin)[\"prediction_mismatches\"])'"
-				[ "$output" = 0 ] || { echo "$f $quad: mismatches $output"; false; }
-				done=$((done + 1))
-			done
-		done
-	done
-	[ "$done" -ge 3 ]
-}

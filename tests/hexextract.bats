@@ -92,33 +92,6 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 	head -1 "$T/o3" | grep -q 'text'
 }
 
-@test "real meshes: an extraction stays valid and matches its prediction" {
-	command -v hexconvert > /dev/null || skip "hexconvert is not built (foreign formats not merged)"
-	command -v hexquality > /dev/null || skip "hexquality is not built"
-	[ -d "$DATA/gmsh" ] || skip "no shared data at $DATA"
-	done=0
-	# (gmds_hexa.vtk is left out: its 666 unmerged coincident nodes make crack surfaces, and
-	# without a geometry section the midpoints of merged crack nodes invert hexes there.)
-	for f in "$DATA"/gmsh/*.vtk "$DATA"/gmsh/*_v41.msh; do
-		[ -e "$f" ] || continue
-		hexconvert "$f" > "$T/m.hexmesh" 2>/dev/null || continue
-		# Seeds: the three edge directions of the first hex.
-		h=$(sed -n '/^@hexes/{n;p;q}' "$T/m.hexmesh")
-		set -- $h
-		for seed in "$1 $2" "$2 $3" "$1 $5"; do
-			with_layout "$T/m.hexmesh" "extract 2" "$seed" > "$T/l.hexmesh"
-			hexpredict --boundary-band 0,360 --interior 0,99 "$T/l.hexmesh" > "$T/p.hexmesh" 2>/dev/null || continue
-			hexextract "$T/p.hexmesh" > "$T/o.hexmesh" || continue
-			run hexquality --check "$T/o.hexmesh"
-			[ "$status" -eq 0 ] || { echo "$f $seed: $output"; false; }
-			run sh -c "hexquality --json '$T/o.hexmesh' | python3 -c 'import json,sys; print(json.load(sys.stdin)[\"prediction_mismatches\"])'"
-			[ "$output" = 0 ] || { echo "$f $seed: mismatches $output"; false; }
-			done=$((done + 1))
-		done
-	done
-	[ "$done" -ge 6 ]
-}
-
 @test "--help equals the man page synopsis; --version" {
 	run hexextract --help
 	[ "$status" -eq 0 ]

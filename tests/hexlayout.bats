@@ -20,10 +20,6 @@ pillowed() {
 	[ "$status" -eq 0 ] && [ -z "$output" ]
 }
 
-@test "the man page EXAMPLES run" {
-	run_example_blocks hexlayout 3
-}
-
 @test "one pass on an interior 8^3 region: every other sheet, counts from first principles" {
 	pillowed 8 > "$T/p.hexmesh"
 	run -0 hexlayout --json "$T/p.hexmesh"

@@ -1,5 +1,6 @@
-# Shared setup for the bats tests: the freshly built tools come first on PATH.
-HEXKIT_ROOT="$(cd "$BATS_TEST_DIRNAME/.." && pwd)"
+# Shared setup for the bats tests: the freshly built tools come first on PATH.  The root is
+# found from this file (tests/), so tests/full/*.bats load it as ../test_helper.
+HEXKIT_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PATH="$HEXKIT_ROOT/bin:$PATH"
 DATA="${HEXKIT_DATA:-$HEXKIT_ROOT/../shared/data}"
 FIXTURES="$HEXKIT_ROOT/tests/fixtures"

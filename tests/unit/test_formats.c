@@ -297,7 +297,7 @@ TEST(real_meshes_match_manifest)
 	struct row rows[64];
 	int n = manifest(rows, 64);
 	if (n < 0) {
-		printf("# skip: no %s/real/MANIFEST.tsv\n", data_dir());
+		SKIP("no %s/real/MANIFEST.tsv", data_dir());
 		return;
 	}
 	CHECK(n >= 11);
@@ -349,7 +349,7 @@ TEST(gmsh_meshes_in_every_format)
 			hex_io_defaults(&o);
 			struct hex_mesh *m = import_file(path, &o, &err);
 			if (!m && !err.msg[0]) {
-				printf("# skip: no %s\n", path);
+				SKIP("no %s", path);
 				return;
 			}
 			CHECK(m != NULL);
@@ -373,7 +373,7 @@ TEST(merge_nodes_of_gmds)
 	struct hex_err err = {0};
 	struct hex_mesh *m = import_file(path, &o, &err);
 	if (!m) {
-		printf("# skip: %s\n", path);
+		SKIP("no %s", path);
 		return;
 	}
 	struct hex_mesh *c = hex_mesh_clone(m);

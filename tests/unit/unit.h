@@ -6,6 +6,7 @@
 #include <string.h>
 
 static int unit_failed, unit_count, unit_case_failed;
+static char unit_skip_reason[1024]; /* set by SKIP: the case is reported "ok N name # skip why" */
 
 #define CHECK(cond)                                                                           \
 	do {                                                                                      \
@@ -34,15 +35,21 @@ static int unit_failed, unit_count, unit_case_failed;
 		}                                                                                     \
 	} while (0)
 
+/* SKIP("why %s", ...): the case cannot run here (missing test data); follow it with return. */
+#define SKIP(...) snprintf(unit_skip_reason, sizeof unit_skip_reason, __VA_ARGS__)
+
 #define TEST(name) static void name(void)
 #define RUN(name)                                                                             \
 	do {                                                                                      \
 		unit_case_failed = 0;                                                                 \
+		unit_skip_reason[0] = 0;                                                              \
 		name();                                                                               \
 		unit_count++;                                                                         \
 		if (unit_case_failed)                                                                 \
 			unit_failed++;                                                                    \
-		printf("%s %d %s\n", unit_case_failed ? "not ok" : "ok", unit_count, #name);          \
+		printf("%s %d %s%s%s\n", unit_case_failed ? "not ok" : "ok", unit_count, #name,       \
+		       unit_skip_reason[0] && !unit_case_failed ? " # skip " : "",                    \
+		       unit_case_failed ? "" : unit_skip_reason);                                     \
 		fflush(stdout);                                                                       \
 	} while (0)
 #define DONE() (printf("1..%d\n", unit_count), unit_failed ? 1 : 0)

@@ -1,0 +1,39 @@
+#!/usr/bin/env bats
+# make check-full: the long pipeline runs (hexcoarsen's passes against the pipeline by hand,
+# the mechanical part at the study's target).
+bats_require_minimum_version 1.5.0
+load ../test_helper
+load ../layout_helper
+load ../pipeline_helper
+
+setup() {
+	T="$BATS_TEST_TMPDIR"
+}
+
+@test "hexcoarsen: two passes reach 75% on a box, with the same result as the pipeline by hand" {
+	hexgen box 16 16 16 > "$T/b.hexmesh"
+	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 --json -o "$T/c.hexmesh" "$T/b.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.75 ]
+	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/1.hexmesh" 2
+	pipe "$T/1.hexmesh" "--set region" 0.75 "$T/2.hexmesh" 2
+	cmp <(hexquality --json "$T/2.hexmesh") <(hexquality --json "$T/c.hexmesh")
+	[ "$(interior_valences "$T/c.hexmesh")" = "3 4 5" ]
+	# --layers 1 is the pipeline with every tool's defaults
+	run -0 hexcoarsen --layers 1 --box 2,2,2,14,14,14 --ratio 0.75 --json -o "$T/c1.hexmesh" "$T/b.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["region_coarsening"]')" = 0.75 ]
+	pipe "$T/b.hexmesh" "--box 2,2,2,14,14,14" 0.75 "$T/3.hexmesh"
+	pipe "$T/3.hexmesh" "--set region" 0.75 "$T/4.hexmesh"
+	cmp <(hexquality --json "$T/4.hexmesh") <(hexquality --json "$T/c1.hexmesh")
+}
+
+@test "hexcoarsen: the mechanical part at 75% meets the study's goals (fallback candidates, two smoothing rings)" {
+	run -0 hexcoarsen --set region --offset 0.9 --min-quality 0.45 --ratio 0.75 --json -o "$T/p.hexmesh" \
+		"$HEXKIT_ROOT/samples/part.hexmesh"
+	j=$output
+	# within 10 points of the target, above the 0.45 floor, every interior edge 3..5, as predicted
+	awk -v a="$(printf '%s' "$j" | jget '["region_coarsening"]')" 'BEGIN { exit !(a >= 0.65) }'
+	awk -v q="$(printf '%s' "$j" | jget '["scaled_jacobian"]["min"]')" 'BEGIN { exit !(q >= 0.45) }'
+	[ "$(interior_valences "$T/p.hexmesh")" = "3 4 5" ]
+	[ "$(printf '%s' "$j" | jget '["prediction_mismatches"]')" = 0 ]
+	run -0 hexquality --check "$T/p.hexmesh"
+}
