@@ -5,13 +5,30 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "common.h"
 
 const char *progname = "hexkit";
+static int dying; /* die() has reported; the exit-time stdout check stays quiet */
 
-void tool_init(const char *name) { progname = name; }
+/* At exit, stdout must have reached its destination: a report or --help written to a full
+ * disk or a closed pipe fails the tool (exit status 1, one line) instead of exiting 0. */
+static void check_stdout_at_exit(void)
+{
+	if ((fflush(stdout) != 0 || ferror(stdout)) && !dying) {
+		fprintf(stderr, "%s: <stdout>: write error: %s\n", progname, strerror(errno ? errno : EIO));
+		_exit(EXIT_FAIL);
+	}
+}
+
+void tool_init(const char *name)
+{
+	progname = name;
+	atexit(check_stdout_at_exit);
+}
 
 static void vmsg(const char *fmt, va_list ap)
 {
@@ -26,6 +43,7 @@ void die(int code, const char *fmt, ...)
 	va_start(ap, fmt);
 	vmsg(fmt, ap);
 	va_end(ap);
+	dying = 1;
 	exit(code);
 }
 
@@ -141,17 +159,26 @@ void parse_ids(const char *s, int32_t *out, int n, const char *what)
 
 struct hex_mesh *read_input(const char *path) { return read_input_code(path, EXIT_FAIL); }
 
+FILE *open_input(const char *path, int fail_code)
+{
+	if (!path || strcmp(path, "-") == 0)
+		return stdin;
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		die(fail_code, "%s: %s", path, strerror(errno));
+	struct stat st;
+	if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+		fclose(f);
+		die(fail_code, "%s: is a directory (want a mesh file)", path);
+	}
+	return f;
+}
+
 struct hex_mesh *read_input_code(const char *path, int fail_code)
 {
 	struct hex_err err = {0};
-	FILE *f = stdin;
-	const char *name = "<stdin>";
-	if (path && strcmp(path, "-") != 0) {
-		f = fopen(path, "rb");
-		if (!f)
-			die(fail_code, "%s: %s", path, strerror(errno));
-		name = path;
-	}
+	FILE *f = open_input(path, fail_code);
+	const char *name = input_name(path);
 	struct hex_mesh *m = hex_read(f, name, &err);
 	if (f != stdin)
 		fclose(f);
@@ -187,6 +214,70 @@ void write_output(const struct hex_mesh *m, int variant, const char *path)
 	write_output_with(write_native, &c, variant == HEX_BINARY_VARIANT, path);
 }
 
+/* The file a path names after following symbolic links (a dangling link names the file it
+ * would create); malloc'd.  -o LINK then replaces the link's target, not the link. */
+static char *follow_links(const char *path)
+{
+	char *cur = strdup(path);
+	if (!cur)
+		die(EXIT_FAIL, "out of memory");
+	for (int hops = 0; hops < 40; hops++) {
+		struct stat st;
+		if (lstat(cur, &st) != 0 || !S_ISLNK(st.st_mode))
+			return cur;
+		/* A link whose target exists is opened through the link: /dev/stdout and the
+		 * /proc/self/fd links name pipes as "pipe:[N]", which is no path. */
+		if (stat(cur, &st) == 0 && !S_ISREG(st.st_mode))
+			return cur;
+		char link[PATH_MAX];
+		ssize_t n = readlink(cur, link, sizeof link - 1);
+		if (n < 0)
+			return cur;
+		link[n] = 0;
+		/* A relative link is relative to the directory holding it. */
+		const char *slash = strrchr(cur, '/');
+		size_t dirlen = link[0] == '/' || !slash ? 0 : (size_t)(slash - cur) + 1;
+		char *next = malloc(dirlen + (size_t)n + 1);
+		if (!next) {
+			free(cur);
+			die(EXIT_FAIL, "out of memory");
+		}
+		memcpy(next, cur, dirlen);
+		memcpy(next + dirlen, link, (size_t)n + 1);
+		free(cur);
+		cur = next;
+	}
+	free(cur);
+	die(EXIT_FAIL, "%s: %s", path, strerror(ELOOP));
+}
+
+/* Whether a file is the one stdout or stderr is open on. */
+static int is_std_stream(const struct stat *st)
+{
+	struct stat fd;
+	for (int i = 1; i <= 2; i++)
+		if (fstat(i, &fd) == 0 && fd.st_dev == st->st_dev && fd.st_ino == st->st_ino)
+			return 1;
+	return 0;
+}
+
+/* Writes straight into an existing file that is not a regular one (nothing to rename over). */
+static void write_direct(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, const char *path, char *target)
+{
+	struct hex_err err = {0};
+	FILE *f = fopen(target, "wb");
+	free(target);
+	if (!f)
+		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+	int rc = fn(f, ctx, &err);
+	if (fclose(f) != 0 && !rc)
+		rc = hex_err_set(&err, HEX_EIO, "write error: %s", strerror(errno));
+	if (rc && err.status != HEX_EIO)
+		die(EXIT_FAIL, "%s", err.msg);
+	if (rc)
+		die(EXIT_FAIL, "%s: %s", path, err.msg);
+}
+
 void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, int binary, const char *path)
 {
 	struct hex_err err = {0};
@@ -198,25 +289,62 @@ void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, i
 		finish_stdout();
 		return;
 	}
-	/* Write beside the target, then rename: a failure never leaves a half-written file. */
-	size_t len = strlen(path) + 32;
-	char *tmp = malloc(len);
-	if (!tmp)
-		die(EXIT_FAIL, "out of memory");
-	snprintf(tmp, len, "%s.tmp%ld", path, (long)getpid());
-	FILE *f = fopen(tmp, "wb");
-	if (!f)
-		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+	char *target = follow_links(path);
+	struct stat st;
+	int exists = stat(target, &st) == 0;
+	if (exists && (!S_ISREG(st.st_mode) || is_std_stream(&st))) {
+		/* A device, a fifo, a terminal, or what the shell opened as stdout or stderr
+		 * (-o /dev/stdout): there is nothing to replace, write to it. */
+		write_direct(fn, ctx, path, target);
+		return;
+	}
+	/* Write beside the target, then rename: a failure never leaves a half-written file, and
+	 * readers of the old file never see a partial one.  The new file keeps the old one's mode. */
+	char *tmp = NULL;
+	int fd = -1;
+	for (int attempt = 0; fd < 0 && attempt < 100; attempt++) {
+		free(tmp);
+		size_t len = strlen(target) + 48;
+		if (!(tmp = malloc(len))) {
+			free(target);
+			die(EXIT_FAIL, "out of memory");
+		}
+		snprintf(tmp, len, "%s.tmp%ld.%d", target, (long)getpid(), attempt);
+		fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
+		if (fd < 0 && errno != EEXIST)
+			break;
+	}
+	if (fd < 0) {
+		int e = errno;
+		free(tmp);
+		free(target);
+		die(EXIT_FAIL, "%s: %s", path, strerror(e));
+	}
+	if (exists && fchmod(fd, st.st_mode & 07777) != 0) {
+		int e = errno;
+		close(fd), remove(tmp), free(tmp), free(target);
+		die(EXIT_FAIL, "%s: %s", path, strerror(e));
+	}
+	FILE *f = fdopen(fd, "wb");
+	if (!f) {
+		int e = errno;
+		close(fd), remove(tmp), free(tmp), free(target);
+		die(EXIT_FAIL, "%s: %s", path, strerror(e));
+	}
 	int rc = fn(f, ctx, &err);
 	if (fclose(f) != 0 && !rc)
 		rc = hex_err_set(&err, HEX_EIO, "write error: %s", strerror(errno));
-	if (rc || rename(tmp, path) != 0) {
+	if (rc || rename(tmp, target) != 0) {
+		int e = errno;
 		remove(tmp);
+		free(tmp);
+		free(target);
 		if (rc && err.status != HEX_EIO)
 			die(EXIT_FAIL, "%s", err.msg);
-		die(EXIT_FAIL, "%s: %s", path, rc ? err.msg : strerror(errno));
+		die(EXIT_FAIL, "%s: %s", path, rc ? err.msg : strerror(e));
 	}
 	free(tmp);
+	free(target);
 }
 
 void finish_stdout(void)

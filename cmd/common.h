@@ -49,13 +49,18 @@ long parse_long(const char *s, const char *what, long lo, long hi);
 void parse_doubles(const char *s, double *out, int n, const char *what);
 void parse_ids(const char *s, int32_t *out, int n, const char *what); /* 1-based in, 0-based out */
 
+/* Open an input (NULL or "-" = stdin); dies with one line (exit fail_code) when it cannot be
+ * opened or is a directory. */
+FILE *open_input(const char *path, int fail_code);
 /* Read the input mesh from path (NULL or "-" = stdin) and run hex_mesh_check_basic; dies with
  * a located message and exit 1 (read_input_code: the given code). */
 struct hex_mesh *read_input(const char *path);
 struct hex_mesh *read_input_code(const char *path, int fail_code);
 /* Output variant: -a / -b choose, else the input's variant. */
 int output_variant(int forced, const struct hex_mesh *in);
-/* Write the mesh to path (NULL = stdout) atomically; refuses binary to a terminal. */
+/* Write the mesh to path (NULL = stdout); refuses binary to a terminal.  A regular file (or a
+ * new one) is replaced atomically keeping its mode, through symbolic links to their target;
+ * anything else (a device, a fifo) is written directly.  Nothing is left behind on failure. */
 void write_output(const struct hex_mesh *m, int variant, const char *path);
 /* The same for any writer fn(f, ctx, err) (a foreign format): atomic -o FILE, stdout checked;
  * binary refuses a terminal.  A refusal (non-I/O error) is reported without the path. */

@@ -112,13 +112,8 @@ int main(int argc, char **argv)
 	io.warn_ctx = &o.quiet;
 
 	struct hex_err err = {0};
-	FILE *f = stdin;
-	const char *name = "<stdin>";
-	if (in && strcmp(in, "-") != 0) {
-		if (!(f = fopen(in, "rb")))
-			die(EXIT_FAIL, "%s: %s", in, strerror(errno));
-		name = in;
-	}
+	FILE *f = open_input(in, EXIT_FAIL);
+	const char *name = input_name(in);
 	struct hex_mesh *m = hex_import(f, name, o.from, &io, &err);
 	if (f != stdin)
 		fclose(f);

@@ -437,9 +437,7 @@ int main(int argc, char **argv)
 	memset(&r, 0, sizeof r);
 	r.name = input_name(o.in);
 	struct hex_err err = {0};
-	FILE *f = stdin;
-	if (o.in && strcmp(o.in, "-") != 0 && !(f = fopen(o.in, "rb")))
-		die(code, "%s: %s", o.in, strerror(errno));
+	FILE *f = open_input(o.in, code);
 	struct hex_mesh *m = hex_read(f, r.name, &err);
 	if (f != stdin)
 		fclose(f);
