@@ -1,6 +1,6 @@
 # hexkit - all-hexahedral mesh adaptation tools over one format.
 # Targets: all check check-full bench install clean (plus interop, study, lint, fuzz).
-# Variables: CC, CFLAGS, PREFIX (/usr/local), DESTDIR, SANITIZE=1 (ASan + UBSan).
+# Variables: CC, CFLAGS, PREFIX (/usr/local), DESTDIR, SANITIZE=1 (ASan + UBSan), SANITIZE=thread.
 
 PREFIX  ?= /usr/local
 DESTDIR ?=
@@ -13,6 +13,11 @@ LDLIBS   = -lm -lpthread
 ifeq ($(SANITIZE),1)
 CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 LDFLAGS += -fsanitize=address,undefined
+endif
+# ThreadSanitizer: tests/unit/test_threads.c runs the library from 4 threads at once.
+ifeq ($(SANITIZE),thread)
+CFLAGS  += -fsanitize=thread -fno-omit-frame-pointer
+LDFLAGS += -fsanitize=thread
 endif
 ALLFLAGS = $(WARN) $(FPFLAGS) $(CPPFLAGS) $(CFLAGS)
 

@@ -1,6 +1,7 @@
 /* Column collapse and sheet extraction on a virtual mesh overlay (see ops_impl.h), the
  * layout sections of the stream, and carrying a layout out.  Everything but the final
  * renumbering costs time proportional to the touched region. */
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,18 +44,18 @@ static int cmp_i32(const void *x, const void *y)
 
 /* Local tables: the edge between two corners and the class of each face's edges. */
 static int8_t corner_edge[8][8];
-static int tables_ready;
-static void init_tables(void)
+static void build_tables(void)
 {
-	if (tables_ready)
-		return;
 	memset(corner_edge, -1, sizeof corner_edge);
 	for (int e = 0; e < 12; e++) {
 		int i = hex_edge_nodes[e][0], j = hex_edge_nodes[e][1];
 		corner_edge[i][j] = corner_edge[j][i] = (int8_t)e;
 	}
-	tables_ready = 1;
 }
+
+/* Built once, whichever thread calls first: libhex may be called from several threads. */
+static pthread_once_t tables_once = PTHREAD_ONCE_INIT;
+static void init_tables(void) { pthread_once(&tables_once, build_tables); }
 
 /* Does local face f contain an edge of class cls? */
 static int face_has_class(int f, int cls)

@@ -2,6 +2,7 @@
  * Everything is built from the node-to-hex adjacency with node-local work, so cost is linear
  * in the mesh and the edge and face numbering is deterministic. */
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,12 +23,9 @@ static int8_t diag_face[8][8], diag_other[8][8][2];
  * face's corner next to l other than o, and the one next to o other than l.  With the edge's
  * end nodes these name the face the same way from every hex that has it. */
 static int8_t edge_face_cd[8][3][2][2];
-static int tables_ready;
 
-static void init_tables(void)
+static void build_tables(void)
 {
-	if (tables_ready)
-		return;
 	memset(corner_edge, -1, sizeof corner_edge);
 	int nnb[8] = {0};
 	memset(diag_face, -1, sizeof diag_face);
@@ -73,8 +71,11 @@ static void init_tables(void)
 				}
 			}
 		}
-	tables_ready = 1;
 }
+
+/* Built once, whichever thread calls first: libhex may be called from several threads. */
+static pthread_once_t tables_once = PTHREAD_ONCE_INIT;
+static void init_tables(void) { pthread_once(&tables_once, build_tables); }
 
 /* ---------------------------------------------------------------- geometry checks */
 
