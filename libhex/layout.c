@@ -17,6 +17,7 @@
  * side, which is what makes E local.  Everything here is local: cost grows with R and P and
  * the sheets through them, never with a mesh-sized loop beyond the masks. */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -124,7 +125,7 @@ struct state {
 
 static int face_perp[6]; /* the edge class with no edge on each local face */
 
-static void init_face_perp(void)
+static void build_face_perp(void)
 {
 	for (int f = 0; f < 6; f++) {
 		int seen[3] = {0, 0, 0};
@@ -140,6 +141,9 @@ static void init_face_perp(void)
 				face_perp[f] = c;
 	}
 }
+/* Built once, whichever thread calls first: libhex may be called from several threads. */
+static pthread_once_t face_perp_once = PTHREAD_ONCE_INIT;
+static void init_face_perp(void) { pthread_once(&face_perp_once, build_face_perp); }
 
 static int nomem(struct state *st)
 {
