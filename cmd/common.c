@@ -47,7 +47,7 @@ void die(int code, const char *fmt, ...)
 	exit(code);
 }
 
-void warnx(const char *fmt, ...)
+void warn_msg(const char *fmt, ...)
 {
 	va_list ap;
 	va_start(ap, fmt);
@@ -60,48 +60,116 @@ void die_err(const struct hex_err *err)
 	die(err->status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s", err->msg[0] ? err->msg : "failed");
 }
 
+static const struct opt *find_short(const struct opt *opts, char c)
+{
+	for (const struct opt *p = opts; p->key; p++)
+		if (p->short_name && p->short_name == c)
+			return p;
+	return NULL;
+}
+
+static const struct opt *find_long(const struct opt *opts, const char *name, size_t len)
+{
+	for (const struct opt *p = opts; p->key; p++)
+		if (p->name && strlen(p->name) == len && strncmp(p->name, name, len) == 0)
+			return p;
+	return NULL;
+}
+
+static int is_option(const char *a) { return a[0] == '-' && a[1] != 0; }
+
+/* How many argv words the option word a takes with its argument: 2 when the argument is the
+ * next word (--name ARG, -xo ARG), else 1 (unknown options too: parsing them dies). */
+static int option_words(const struct opt *opts, const char *a)
+{
+	if (a[1] == '-') {
+		const char *eq = strchr(a + 2, '=');
+		const struct opt *o = find_long(opts, a + 2, eq ? (size_t)(eq - a - 2) : strlen(a + 2));
+		return o && o->has_arg && !eq ? 2 : 1;
+	}
+	for (const char *c = a + 1; *c; c++) {
+		const struct opt *o = find_short(opts, *c);
+		if (!o)
+			return 1;
+		if (o->has_arg)
+			return c[1] ? 1 : 2;
+	}
+	return 1;
+}
+
+/* The rest of the bundle of short options being parsed (-abc), or NULL.  A tool parses one
+ * command line, so this lives here rather than in every caller's struct optstate. */
+static const char *bundle;
+
 int opt_next(struct optstate *st, const struct opt *opts)
 {
 	if (st->ind == 0)
 		st->ind = 1;
+	st->arg = NULL;
+	/* Inside a bundle of short options (-ab): the next letter. */
+	if (bundle && *bundle) {
+		const char *c = bundle;
+		const struct opt *o = find_short(opts, *c);
+		if (!o)
+			die(EXIT_USAGE, "unknown option '-%c' (see %s --help)", *c, progname);
+		bundle = c + 1;
+		if (o->has_arg) {
+			if (*bundle)
+				st->arg = bundle;
+			else if (st->ind < st->argc)
+				st->arg = st->argv[st->ind++];
+			else
+				die(EXIT_USAGE, "option '-%c' needs an argument", *c);
+			bundle = NULL;
+		}
+		return o->key;
+	}
+	bundle = NULL;
 	if (st->ind >= st->argc)
 		return 0;
+	/* Options may follow operands: move the next option (and its argument) in front of the
+	 * operands before it, keeping both in order, so operands end up after the options. */
+	if (!is_option(st->argv[st->ind])) {
+		int j = st->ind;
+		while (j < st->argc && !is_option(st->argv[j]))
+			j++;
+		if (j >= st->argc || strcmp(st->argv[j], "--") == 0) {
+			if (j < st->argc) { /* "--" among operands: drop it, the rest are operands */
+				for (int k = j; k > st->ind; k--)
+					st->argv[k] = st->argv[k - 1];
+				st->ind++;
+			}
+			return 0;
+		}
+		int w = option_words(opts, st->argv[j]);
+		if (j + w > st->argc) /* its argument missing: an operand must not stand in for it */
+			die(EXIT_USAGE, "option '%s' needs an argument", st->argv[j]);
+		for (int t = 0; t < w; t++) {
+			char *moved = st->argv[j + t];
+			for (int k = j + t; k > st->ind + t; k--)
+				st->argv[k] = st->argv[k - 1];
+			st->argv[st->ind + t] = moved;
+		}
+	}
 	const char *a = st->argv[st->ind];
 	if (strcmp(a, "--") == 0) {
 		st->ind++;
 		return 0;
 	}
-	if (a[0] != '-' || a[1] == 0)
-		return 0;
 	st->ind++;
-	const struct opt *o = NULL;
-	const char *inline_arg = NULL;
-	if (a[1] == '-') {
-		const char *name = a + 2, *eq = strchr(name, '=');
-		size_t len = eq ? (size_t)(eq - name) : strlen(name);
-		for (const struct opt *p = opts; p->key; p++)
-			if (p->name && strlen(p->name) == len && strncmp(p->name, name, len) == 0)
-				o = p;
-		if (!o)
-			die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
-		if (eq) {
-			if (!o->has_arg)
-				die(EXIT_USAGE, "option '--%s' takes no argument", o->name);
-			inline_arg = eq + 1;
-		}
-	} else {
-		for (const struct opt *p = opts; p->key; p++)
-			if (p->short_name && p->short_name == a[1])
-				o = p;
-		if (!o || (a[2] && !o->has_arg))
-			die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
-		if (a[2])
-			inline_arg = a + 2;
+	if (a[1] != '-') {
+		bundle = a + 1;
+		return opt_next(st, opts);
 	}
-	st->arg = NULL;
+	const char *name = a + 2, *eq = strchr(name, '=');
+	const struct opt *o = find_long(opts, name, eq ? (size_t)(eq - name) : strlen(name));
+	if (!o)
+		die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
+	if (eq && !o->has_arg)
+		die(EXIT_USAGE, "option '--%s' takes no argument", o->name);
 	if (o->has_arg) {
-		if (inline_arg)
-			st->arg = inline_arg;
+		if (eq)
+			st->arg = eq + 1;
 		else if (st->ind < st->argc)
 			st->arg = st->argv[st->ind++];
 		else

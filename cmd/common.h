@@ -16,7 +16,8 @@ _Noreturn void die(int code, const char *fmt, ...)
 	__attribute__((format(printf, 2, 3)))
 #endif
 	;
-void warnx(const char *fmt, ...)
+/* "prog: message" on stderr (not libc's warnx, which it would shadow). */
+void warn_msg(const char *fmt, ...)
 #if defined(__GNUC__)
 	__attribute__((format(printf, 1, 2)))
 #endif
@@ -24,8 +25,9 @@ void warnx(const char *fmt, ...)
 /* die(EXIT_FAIL) with a library error message (exit 2 for argument errors). */
 _Noreturn void die_err(const struct hex_err *err);
 
-/* A small long/short option parser (no GNU extensions needed).  Options end at "--" or at
- * the first operand; operands may not be interleaved. */
+/* A small long/short option parser: POSIX short options, bundled (-ao FILE, -oFILE), long
+ * options (--name ARG, --name=ARG), and options after operands (the operands are moved
+ * behind the options, in order).  Options end at "--". */
 struct opt {
 	const char *name; /* long name without "--", or NULL */
 	char short_name;  /* 0 when none */

@@ -20,7 +20,7 @@ static const struct opt opts[] = {
 static void on_warn(void *ctx, const char *msg)
 {
 	if (!*(int *)ctx)
-		warnx("%s", msg);
+		warn_msg("%s", msg);
 }
 
 struct export_ctx {

@@ -119,7 +119,7 @@ int main(int argc, char **argv)
 		       p.invalid);
 		finish_stdout();
 		if (!p.accepted)
-			warnx("%s: layout rejected: %s", name, p.msg);
+			warn_msg("%s: layout rejected: %s", name, p.msg);
 	} else {
 		if (!p.accepted) {
 			char why[700];

@@ -88,7 +88,7 @@ int main(int argc, char **argv)
 		die_err(&err);
 	free(mask);
 	if (o.verbose)
-		warnx("%zu hexes, %zu free nodes, %zu moved; min scaled Jacobian %.6g -> %.6g, inverted %zu -> %zu",
+		warn_msg("%zu hexes, %zu free nodes, %zu moved; min scaled Jacobian %.6g -> %.6g, inverted %zu -> %zu",
 		      ss.hexes, ss.free_nodes, ss.moved, ss.min_before, ss.min_after, ss.inverted_before,
 		      ss.inverted_after);
 	if (hex_mesh_add_history(m, "hexsmooth", argc, argv))
