@@ -74,7 +74,8 @@ demo: all
 		bin/hexcollapse | bin/hexextract | bin/hexsmooth | bin/hexquality
 
 # The test command: unit tests and bats tests, one closing line "N passed, N failed, N skipped".
-# check-full adds tests/full/*.bats: the long real-mesh sweeps, corpus and study runs.
+# check-full adds tests/full/*.bats: the long real-mesh sweeps, corpus and study runs, and the
+# allocation-failure sweep (tests/full/fault.bats relinks the tools with tests/fault/fail_alloc.c).
 TESTENV = HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)'
 check: all $(UNITBIN)
 	@$(TESTENV) sh tests/run $(UNITBIN)
