@@ -10,6 +10,23 @@
  *    writes one located message ("where: what") into a struct hex_err.
  *  - Valence means the number of quad faces around an edge (the thesis convention); hex
  *    counts are stored beside it where both matter.
+ *
+ * Who owns and frees what
+ *  - A struct hex_mesh * returned by the library (hex_mesh_new, hex_mesh_clone, hex_read,
+ *    hex_read_buffer, hex_import, the hex_gen_* generators) belongs to the caller, who frees
+ *    it with hex_mesh_free (NULL is fine).  The mesh owns everything it points to: xyz, hex,
+ *    its sections and their keyword, name and records (hex_mesh_add_section copies keyword
+ *    and name); never free those separately, and do not keep pointers into them across a call
+ *    that may add, remove or resize sections or nodes (the arrays may move).
+ *  - Structs the caller provides and the library fills (hex_adj, hex_topo, hex_sheet,
+ *    hex_column, hex_layout, hex_prediction) own their arrays: release them with the matching
+ *    *_free (hex_adj_free, ...), which frees the contents, not the struct, and leaves it
+ *    empty.  A failed call frees what it built, so *_free is needed only after success (and
+ *    harmless after a failure).
+ *  - Plain arrays the library allocates and returns (hex_mesh_set_mask) are freed with free().
+ *  - Pointers passed in (option strings, masks, meshes marked const, FILE *) are borrowed for
+ *    the duration of the call and never freed or kept; the caller opens and closes files.
+ *  - struct hex_err holds its message inline: nothing to free.
  */
 #ifndef HEX_H
 #define HEX_H
