@@ -37,8 +37,8 @@ MAN5    = $(sort $(wildcard man/*.5))
 
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
-.PRECIOUS: build/%.o
-.PHONY: demo all check check-full unit bats bench install clean interop study lint fuzz
+.PRECIOUS: build/%.o build/fuzz/obj/%.o
+.PHONY: demo all check check-full fuzz-build unit bats bench install clean interop study lint fuzz
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -86,17 +86,33 @@ check-full: all $(UNITBIN)
 bench: all
 	@sh tests/bench/run
 
-# libFuzzer target for the hexmesh reader (needs clang with libclang_rt.fuzzer); runs FUZZ_TIME
-# seconds from the fixture corpus, new inputs in bench-out/fuzz-corpus, crashes in bench-out/.
+# libFuzzer targets (clang with libclang_rt.fuzzer): fuzz_read (the hexmesh reader and its
+# round trips), fuzz_layout (the layout and prediction streams) and fuzz_<format> (each foreign
+# reader, with an export/import round-trip oracle).  make fuzz builds them all and runs each
+# FUZZ_TIME seconds from its saved corpus tests/fuzz/corpus/NAME (new inputs go to
+# bench-out/fuzz/NAME, crashes to bench-out/); make check-full replays the saved corpora.
 FUZZ_TIME ?= 60
-build/fuzz_read: tests/fuzz/fuzz_read.c $(LIBSRC) libhex/hex.h
-	@mkdir -p build
-	clang $(WARN) $(FPFLAGS) $(CPPFLAGS) -g -O1 -fsanitize=fuzzer,address,undefined $(filter %.c,$^) $(LDLIBS) -o $@
+FUZZ_FORMATS = vtk vtu medit msh22 msh41 abaqus mfem ovm ucd
+FUZZERS = build/fuzz/fuzz_read build/fuzz/fuzz_layout $(FUZZ_FORMATS:%=build/fuzz/fuzz_%)
+FUZZCC = clang $(WARN) $(FPFLAGS) $(CPPFLAGS) -g -O1
+FUZZOBJ = $(LIBSRC:%.c=build/fuzz/obj/%.o)
+build/fuzz/obj/%.o: %.c libhex/hex.h $(wildcard libhex/*_impl.h)
+	@mkdir -p $(dir $@)
+	$(FUZZCC) -fsanitize=fuzzer-no-link,address,undefined -c $< -o $@
+build/fuzz/libhex.a: $(FUZZOBJ)
+	rm -f $@ && ar rcs $@ $^
+build/fuzz/fuzz_read build/fuzz/fuzz_layout: build/fuzz/%: tests/fuzz/%.c build/fuzz/libhex.a
+	$(FUZZCC) -fsanitize=fuzzer,address,undefined $^ $(LDLIBS) -o $@
+build/fuzz/fuzz_%: tests/fuzz/fuzz_import.c build/fuzz/libhex.a
+	$(FUZZCC) -fsanitize=fuzzer,address,undefined -DFUZZ_FORMAT=HEX_FORMAT_$$(echo $* | tr a-z A-Z) $^ $(LDLIBS) -o $@
 
-fuzz: build/fuzz_read
-	@mkdir -p bench-out/fuzz-corpus
-	build/fuzz_read -max_total_time=$(FUZZ_TIME) -max_len=4096 -artifact_prefix=bench-out/ \
-		bench-out/fuzz-corpus tests/fixtures/bad tests/fixtures/fuzz tests/fuzz/seeds
+fuzz-build: $(FUZZERS)
+
+fuzz: $(FUZZERS)
+	@for f in $(FUZZERS); do n=$${f#build/fuzz/}; mkdir -p bench-out/fuzz/$$n tests/fuzz/corpus/$$n; \
+		echo "# $$n: $(FUZZ_TIME) s"; \
+		$$f -max_total_time=$(FUZZ_TIME) -max_len=8192 -artifact_prefix=bench-out/ \
+			bench-out/fuzz/$$n tests/fuzz/corpus/$$n || exit 1; done
 
 interop: all
 	@sh tests/interop/run
