@@ -5,13 +5,30 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "common.h"
 
 const char *progname = "hexkit";
+static int dying; /* die() has reported; the exit-time stdout check stays quiet */
 
-void tool_init(const char *name) { progname = name; }
+/* At exit, stdout must have reached its destination: a report or --help written to a full
+ * disk or a closed pipe fails the tool (exit status 1, one line) instead of exiting 0. */
+static void check_stdout_at_exit(void)
+{
+	if ((fflush(stdout) != 0 || ferror(stdout)) && !dying) {
+		fprintf(stderr, "%s: <stdout>: write error: %s\n", progname, strerror(errno ? errno : EIO));
+		_exit(EXIT_FAIL);
+	}
+}
+
+void tool_init(const char *name)
+{
+	progname = name;
+	atexit(check_stdout_at_exit);
+}
 
 static void vmsg(const char *fmt, va_list ap)
 {
@@ -26,10 +43,11 @@ void die(int code, const char *fmt, ...)
 	va_start(ap, fmt);
 	vmsg(fmt, ap);
 	va_end(ap);
+	dying = 1;
 	exit(code);
 }
 
-void warnx(const char *fmt, ...)
+void warn_msg(const char *fmt, ...)
 {
 	va_list ap;
 	va_start(ap, fmt);
@@ -42,48 +60,116 @@ void die_err(const struct hex_err *err)
 	die(err->status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s", err->msg[0] ? err->msg : "failed");
 }
 
+static const struct opt *find_short(const struct opt *opts, char c)
+{
+	for (const struct opt *p = opts; p->key; p++)
+		if (p->short_name && p->short_name == c)
+			return p;
+	return NULL;
+}
+
+static const struct opt *find_long(const struct opt *opts, const char *name, size_t len)
+{
+	for (const struct opt *p = opts; p->key; p++)
+		if (p->name && strlen(p->name) == len && strncmp(p->name, name, len) == 0)
+			return p;
+	return NULL;
+}
+
+static int is_option(const char *a) { return a[0] == '-' && a[1] != 0; }
+
+/* How many argv words the option word a takes with its argument: 2 when the argument is the
+ * next word (--name ARG, -xo ARG), else 1 (unknown options too: parsing them dies). */
+static int option_words(const struct opt *opts, const char *a)
+{
+	if (a[1] == '-') {
+		const char *eq = strchr(a + 2, '=');
+		const struct opt *o = find_long(opts, a + 2, eq ? (size_t)(eq - a - 2) : strlen(a + 2));
+		return o && o->has_arg && !eq ? 2 : 1;
+	}
+	for (const char *c = a + 1; *c; c++) {
+		const struct opt *o = find_short(opts, *c);
+		if (!o)
+			return 1;
+		if (o->has_arg)
+			return c[1] ? 1 : 2;
+	}
+	return 1;
+}
+
+/* The rest of the bundle of short options being parsed (-abc), or NULL.  A tool parses one
+ * command line, so this lives here rather than in every caller's struct optstate. */
+static const char *bundle;
+
 int opt_next(struct optstate *st, const struct opt *opts)
 {
 	if (st->ind == 0)
 		st->ind = 1;
+	st->arg = NULL;
+	/* Inside a bundle of short options (-ab): the next letter. */
+	if (bundle && *bundle) {
+		const char *c = bundle;
+		const struct opt *o = find_short(opts, *c);
+		if (!o)
+			die(EXIT_USAGE, "unknown option '-%c' (see %s --help)", *c, progname);
+		bundle = c + 1;
+		if (o->has_arg) {
+			if (*bundle)
+				st->arg = bundle;
+			else if (st->ind < st->argc)
+				st->arg = st->argv[st->ind++];
+			else
+				die(EXIT_USAGE, "option '-%c' needs an argument", *c);
+			bundle = NULL;
+		}
+		return o->key;
+	}
+	bundle = NULL;
 	if (st->ind >= st->argc)
 		return 0;
+	/* Options may follow operands: move the next option (and its argument) in front of the
+	 * operands before it, keeping both in order, so operands end up after the options. */
+	if (!is_option(st->argv[st->ind])) {
+		int j = st->ind;
+		while (j < st->argc && !is_option(st->argv[j]))
+			j++;
+		if (j >= st->argc || strcmp(st->argv[j], "--") == 0) {
+			if (j < st->argc) { /* "--" among operands: drop it, the rest are operands */
+				for (int k = j; k > st->ind; k--)
+					st->argv[k] = st->argv[k - 1];
+				st->ind++;
+			}
+			return 0;
+		}
+		int w = option_words(opts, st->argv[j]);
+		if (j + w > st->argc) /* its argument missing: an operand must not stand in for it */
+			die(EXIT_USAGE, "option '%s' needs an argument", st->argv[j]);
+		for (int t = 0; t < w; t++) {
+			char *moved = st->argv[j + t];
+			for (int k = j + t; k > st->ind + t; k--)
+				st->argv[k] = st->argv[k - 1];
+			st->argv[st->ind + t] = moved;
+		}
+	}
 	const char *a = st->argv[st->ind];
 	if (strcmp(a, "--") == 0) {
 		st->ind++;
 		return 0;
 	}
-	if (a[0] != '-' || a[1] == 0)
-		return 0;
 	st->ind++;
-	const struct opt *o = NULL;
-	const char *inline_arg = NULL;
-	if (a[1] == '-') {
-		const char *name = a + 2, *eq = strchr(name, '=');
-		size_t len = eq ? (size_t)(eq - name) : strlen(name);
-		for (const struct opt *p = opts; p->key; p++)
-			if (p->name && strlen(p->name) == len && strncmp(p->name, name, len) == 0)
-				o = p;
-		if (!o)
-			die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
-		if (eq) {
-			if (!o->has_arg)
-				die(EXIT_USAGE, "option '--%s' takes no argument", o->name);
-			inline_arg = eq + 1;
-		}
-	} else {
-		for (const struct opt *p = opts; p->key; p++)
-			if (p->short_name && p->short_name == a[1])
-				o = p;
-		if (!o || (a[2] && !o->has_arg))
-			die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
-		if (a[2])
-			inline_arg = a + 2;
+	if (a[1] != '-') {
+		bundle = a + 1;
+		return opt_next(st, opts);
 	}
-	st->arg = NULL;
+	const char *name = a + 2, *eq = strchr(name, '=');
+	const struct opt *o = find_long(opts, name, eq ? (size_t)(eq - name) : strlen(name));
+	if (!o)
+		die(EXIT_USAGE, "unknown option '%s' (see %s --help)", a, progname);
+	if (eq && !o->has_arg)
+		die(EXIT_USAGE, "option '--%s' takes no argument", o->name);
 	if (o->has_arg) {
-		if (inline_arg)
-			st->arg = inline_arg;
+		if (eq)
+			st->arg = eq + 1;
 		else if (st->ind < st->argc)
 			st->arg = st->argv[st->ind++];
 		else
@@ -141,17 +227,26 @@ void parse_ids(const char *s, int32_t *out, int n, const char *what)
 
 struct hex_mesh *read_input(const char *path) { return read_input_code(path, EXIT_FAIL); }
 
+FILE *open_input(const char *path, int fail_code)
+{
+	if (!path || strcmp(path, "-") == 0)
+		return stdin;
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		die(fail_code, "%s: %s", path, strerror(errno));
+	struct stat st;
+	if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+		fclose(f);
+		die(fail_code, "%s: is a directory (want a mesh file)", path);
+	}
+	return f;
+}
+
 struct hex_mesh *read_input_code(const char *path, int fail_code)
 {
 	struct hex_err err = {0};
-	FILE *f = stdin;
-	const char *name = "<stdin>";
-	if (path && strcmp(path, "-") != 0) {
-		f = fopen(path, "rb");
-		if (!f)
-			die(fail_code, "%s: %s", path, strerror(errno));
-		name = path;
-	}
+	FILE *f = open_input(path, fail_code);
+	const char *name = input_name(path);
 	struct hex_mesh *m = hex_read(f, name, &err);
 	if (f != stdin)
 		fclose(f);
@@ -187,6 +282,70 @@ void write_output(const struct hex_mesh *m, int variant, const char *path)
 	write_output_with(write_native, &c, variant == HEX_BINARY_VARIANT, path);
 }
 
+/* The file a path names after following symbolic links (a dangling link names the file it
+ * would create); malloc'd.  -o LINK then replaces the link's target, not the link. */
+static char *follow_links(const char *path)
+{
+	char *cur = strdup(path);
+	if (!cur)
+		die(EXIT_FAIL, "out of memory");
+	for (int hops = 0; hops < 40; hops++) {
+		struct stat st;
+		if (lstat(cur, &st) != 0 || !S_ISLNK(st.st_mode))
+			return cur;
+		/* A link whose target exists is opened through the link: /dev/stdout and the
+		 * /proc/self/fd links name pipes as "pipe:[N]", which is no path. */
+		if (stat(cur, &st) == 0 && !S_ISREG(st.st_mode))
+			return cur;
+		char link[PATH_MAX];
+		ssize_t n = readlink(cur, link, sizeof link - 1);
+		if (n < 0)
+			return cur;
+		link[n] = 0;
+		/* A relative link is relative to the directory holding it. */
+		const char *slash = strrchr(cur, '/');
+		size_t dirlen = link[0] == '/' || !slash ? 0 : (size_t)(slash - cur) + 1;
+		char *next = malloc(dirlen + (size_t)n + 1);
+		if (!next) {
+			free(cur);
+			die(EXIT_FAIL, "out of memory");
+		}
+		memcpy(next, cur, dirlen);
+		memcpy(next + dirlen, link, (size_t)n + 1);
+		free(cur);
+		cur = next;
+	}
+	free(cur);
+	die(EXIT_FAIL, "%s: %s", path, strerror(ELOOP));
+}
+
+/* Whether a file is the one stdout or stderr is open on. */
+static int is_std_stream(const struct stat *st)
+{
+	struct stat fd;
+	for (int i = 1; i <= 2; i++)
+		if (fstat(i, &fd) == 0 && fd.st_dev == st->st_dev && fd.st_ino == st->st_ino)
+			return 1;
+	return 0;
+}
+
+/* Writes straight into an existing file that is not a regular one (nothing to rename over). */
+static void write_direct(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, const char *path, char *target)
+{
+	struct hex_err err = {0};
+	FILE *f = fopen(target, "wb");
+	free(target);
+	if (!f)
+		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+	int rc = fn(f, ctx, &err);
+	if (fclose(f) != 0 && !rc)
+		rc = hex_err_set(&err, HEX_EIO, "write error: %s", strerror(errno));
+	if (rc && err.status != HEX_EIO)
+		die(EXIT_FAIL, "%s", err.msg);
+	if (rc)
+		die(EXIT_FAIL, "%s: %s", path, err.msg);
+}
+
 void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, int binary, const char *path)
 {
 	struct hex_err err = {0};
@@ -198,25 +357,62 @@ void write_output_with(int (*fn)(FILE *, void *, struct hex_err *), void *ctx, i
 		finish_stdout();
 		return;
 	}
-	/* Write beside the target, then rename: a failure never leaves a half-written file. */
-	size_t len = strlen(path) + 32;
-	char *tmp = malloc(len);
-	if (!tmp)
-		die(EXIT_FAIL, "out of memory");
-	snprintf(tmp, len, "%s.tmp%ld", path, (long)getpid());
-	FILE *f = fopen(tmp, "wb");
-	if (!f)
-		die(EXIT_FAIL, "%s: %s", path, strerror(errno));
+	char *target = follow_links(path);
+	struct stat st;
+	int exists = stat(target, &st) == 0;
+	if (exists && (!S_ISREG(st.st_mode) || is_std_stream(&st))) {
+		/* A device, a fifo, a terminal, or what the shell opened as stdout or stderr
+		 * (-o /dev/stdout): there is nothing to replace, write to it. */
+		write_direct(fn, ctx, path, target);
+		return;
+	}
+	/* Write beside the target, then rename: a failure never leaves a half-written file, and
+	 * readers of the old file never see a partial one.  The new file keeps the old one's mode. */
+	char *tmp = NULL;
+	int fd = -1;
+	for (int attempt = 0; fd < 0 && attempt < 100; attempt++) {
+		free(tmp);
+		size_t len = strlen(target) + 48;
+		if (!(tmp = malloc(len))) {
+			free(target);
+			die(EXIT_FAIL, "out of memory");
+		}
+		snprintf(tmp, len, "%s.tmp%ld.%d", target, (long)getpid(), attempt);
+		fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
+		if (fd < 0 && errno != EEXIST)
+			break;
+	}
+	if (fd < 0) {
+		int e = errno;
+		free(tmp);
+		free(target);
+		die(EXIT_FAIL, "%s: %s", path, strerror(e));
+	}
+	if (exists && fchmod(fd, st.st_mode & 07777) != 0) {
+		int e = errno;
+		close(fd), remove(tmp), free(tmp), free(target);
+		die(EXIT_FAIL, "%s: %s", path, strerror(e));
+	}
+	FILE *f = fdopen(fd, "wb");
+	if (!f) {
+		int e = errno;
+		close(fd), remove(tmp), free(tmp), free(target);
+		die(EXIT_FAIL, "%s: %s", path, strerror(e));
+	}
 	int rc = fn(f, ctx, &err);
 	if (fclose(f) != 0 && !rc)
 		rc = hex_err_set(&err, HEX_EIO, "write error: %s", strerror(errno));
-	if (rc || rename(tmp, path) != 0) {
+	if (rc || rename(tmp, target) != 0) {
+		int e = errno;
 		remove(tmp);
+		free(tmp);
+		free(target);
 		if (rc && err.status != HEX_EIO)
 			die(EXIT_FAIL, "%s", err.msg);
-		die(EXIT_FAIL, "%s: %s", path, rc ? err.msg : strerror(errno));
+		die(EXIT_FAIL, "%s: %s", path, rc ? err.msg : strerror(e));
 	}
 	free(tmp);
+	free(target);
 }
 
 void finish_stdout(void)
@@ -364,6 +560,6 @@ void classify_missing(struct hex_mesh *m, const char *name)
 	char *av[] = {tool, opt, angle, NULL};
 	if (hex_mesh_add_history(m, "hexclassify", 3, av))
 		die_free(m, EXIT_FAIL, "out of memory");
-	warnx("%s: no geometry section: classified the boundary as hexclassify does by default (feature angle %s degrees)",
+	warn_msg("%s: no geometry section: classified the boundary as hexclassify does by default (feature angle %s degrees)",
 	      name, angle);
 }
