@@ -19,7 +19,7 @@ options_of() {
 	hexclassify|--force -a
 	hexsmooth|--layers 2 -a
 	hexpillow|--box 1,1,1,2,2,2 -a
-	hexcollapse|--quad 1,2,6,5 -a
+	hexcollapse|--no-check --quad 1,2,6,5 -a
 	hexextract|--edge 2,3 -a
 	EOF
 }

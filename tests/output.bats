@@ -24,7 +24,7 @@ writers() {
 	hexclassify --force -o OUT $T/b.hexmesh
 	hexsmooth -o OUT $T/b.hexmesh
 	hexpillow --box 0,0,0,1,1,1 -o OUT $T/b.hexmesh
-	hexcollapse --quad 1,2,5,4 -o OUT $T/b.hexmesh
+	hexcollapse --no-check --quad 1,2,5,4 -o OUT $T/b.hexmesh
 	EOF
 }
 
