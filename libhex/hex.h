@@ -609,6 +609,7 @@ struct hex_io_opts {
 	/* Warnings and reports (one line each, "where: what"); NULL ignores them. */
 	void (*warn)(void *ctx, const char *msg);
 	void *warn_ctx;
+	int drop_degenerate;  /* import: drop hexes with a repeated node, listed by id (default: refuse) */
 	/* export: VTU binary data compressed in VTK's 32 KB blocks (HEX_COMPRESS_*); implies binary */
 	int compress;
 };
@@ -633,6 +634,24 @@ struct hex_mesh *hex_import(FILE *f, const char *name, int format, const struct 
  * under opts->strict before anything is written. */
 int hex_export(FILE *f, const struct hex_mesh *m, int format, const struct hex_io_opts *opts,
                struct hex_err *err);
+
+/* ------------------------------------------------------------------ orientation by consistency */
+
+/* Decides mis-numbering from the shared faces, propagated over each face-connected component
+ * (libhex/orient.c): a component numbered left-handed throughout is mirrored, hexes whose
+ * numbering disagrees with their neighbours are renumbered (top and bottom quads swapped), a
+ * folded hex numbered like its neighbours stays and counts as inverted.  apply = 0 only
+ * counts what would be done.  Nodes must not repeat within a hex. */
+struct hex_orient_stats {
+	size_t components;          /* face-connected components */
+	size_t mirrored_components; /* components numbered left-handed throughout ... */
+	size_t mirrored;            /* ... and their hexes */
+	size_t renumbered;          /* hexes disagreeing with their neighbours */
+	size_t inverted;            /* hexes whose 8 corner Jacobians are not all positive afterwards */
+	size_t folded;              /* of which all 8 are negative (numbered like their neighbours) */
+	size_t conflicts;           /* shared faces no numbering satisfies (non-orientable) */
+};
+int hex_mesh_orient(struct hex_mesh *m, int apply, struct hex_orient_stats *st, struct hex_err *err);
 
 /* Merge nodes whose coordinates differ by at most tol in every axis (deterministic: the lowest
  * id survives, the others map to it, transitively), with a grid hash over sorted cells.
@@ -674,5 +693,120 @@ typedef void (*hex_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk);
 size_t hex_nchunks(size_t n);
 int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
 int hex_threads(void); /* HEXKIT_THREADS or the number of online cores */
+
+/* ------------------------------------------------------------------ singularity structure */
+
+/* Singular edges, singular curves and nodes, and the base complex (Gao, Deng and Chen 2015;
+ * Gao et al. 2017), built in linear time from the derived topology.
+ *
+ * An interior edge is singular when its valence (quad faces = hexes) is not 4.  A boundary
+ * edge is singular when its hex count differs from the ideal for its material dihedral angle
+ * theta (the sum over its hexes of each hex's angle at the edge): max(1, round(theta / 90
+ * degrees)) (ALGORITHMS.md 3.2), so flat boundary edges want 2 hexes, convex features 1 and
+ * reentrant ones 3; a padded (pillowed) feature, 2 hexes at 90 degrees, is singular.
+ * Non-manifold edges are left out (counted).
+ *
+ * Singular edges of one kind (interior or boundary, valence) chain into curves through nodes
+ * where exactly two of them meet; every other meeting point is a singular node: 3 or more
+ * singular edges, or 2 of different kinds.  A curve ends at a singular node, on the boundary
+ * (an interior curve ending at a boundary node, or a boundary curve at a dead end), or is a
+ * closed loop.
+ *
+ * Separatrices: every interior face at a singular edge, or at a boundary edge with 3 or more
+ * hexes (a reentrant feature), is traced through regular interior edges (4 hexes), crossing to
+ * the face opposite it (the one sharing no hex), until it reaches a singular or boundary edge.
+ * Components are the hex sets joined across the other interior faces.  Inside a component the
+ * three edge directions of its hexes are matched across faces; base-complex sheets are the
+ * classes of (component, direction) joined by mesh edges (a mesh sheet carries its direction
+ * into every component it crosses), base-complex chords the classes joined by mesh faces
+ * (a column runs through opposite faces).  A structured box: no singular edges, 1 component, 3
+ * sheets, 3 chords. */
+enum hex_sing_end {
+	HEX_SING_END_NODE = 0,     /* at a singular node */
+	HEX_SING_END_BOUNDARY = 1, /* on the boundary: an interior curve reaching a boundary node,
+	                              or a boundary curve stopping there */
+	HEX_SING_END_FREE = 2,     /* an interior curve stopping inside the mesh (invalid mesh) */
+	HEX_SING_END_LOOP = 3      /* a closed curve has no ends */
+};
+struct hex_sing_curve {
+	int32_t first, nedges; /* edges s->curve_edge[first .. first + nedges - 1], in order */
+	int32_t faces, hexes;  /* valence (quad faces) and hexes of every edge of the curve */
+	int boundary;          /* 1: a curve of boundary edges */
+	int closed;            /* 1: a loop (node[0] == node[1], ends HEX_SING_END_LOOP) */
+	int32_t node[2];       /* end nodes, along the curve's order */
+	int end[2];            /* enum hex_sing_end of each end */
+};
+struct hex_singularity {
+	size_t nedges;            /* singular edges, ascending node pairs */
+	int32_t *edge;            /* 2*nedges: nodes a < b */
+	int32_t *edge_faces, *edge_hexes;
+	uint8_t *edge_boundary;   /* 1 for boundary edges */
+	int32_t *edge_curve;      /* curve of each singular edge */
+	size_t interior_edges, boundary_edges;
+	size_t ncurves, interior_curves, boundary_curves, closed_curves;
+	struct hex_sing_curve *curves; /* ordered by their first edge's position */
+	int32_t *curve_edge;      /* nedges indices into edge[], curve by curve */
+	size_t nnodes;            /* singular nodes, ascending */
+	int32_t *node;
+	size_t ncomponents, nsheets, nchords;
+	int32_t *hex_component;   /* nhexes: component of every hex, 0-based, numbered in order of
+	                             their lowest hex */
+	size_t separatrix_faces;  /* interior faces on separatrices */
+	size_t nonmanifold_edges; /* left out of the analysis */
+	size_t twisted;           /* faces where a component's directions do not match (a
+	                             component that is not a block, e.g. a twisted ring) */
+};
+/* Build the structure of m (a: its node-to-hex adjacency, NULL builds one). */
+int hex_singularity_build(const struct hex_mesh *m, const struct hex_adj *a, struct hex_singularity *s,
+                          struct hex_err *err);
+/* The same on the derived topology of m the caller already has (hex_topo_build): most of the
+ * cost of hex_singularity_build is building that topology. */
+int hex_singularity_build_topo(const struct hex_mesh *m, const struct hex_topo *t, struct hex_singularity *s,
+                               struct hex_err *err);
+void hex_singularity_free(struct hex_singularity *s);
+/* Index (into edge[]) of the singular edge joining nodes a and b, -1 when that edge is not
+ * singular; binary search. */
+int32_t hex_singularity_find_edge(const struct hex_singularity *s, int32_t a, int32_t b);
+/* The curves of a region: counts[c] (ncurves entries) gets the number of edges of curve c
+ * that have a hex in mask; returns how many curves have at least one. */
+size_t hex_singularity_curves_in(const struct hex_singularity *s, const struct hex_adj *a, const uint8_t *mask,
+                                 int32_t *counts);
+
+/* Unstructured sample families with a singularity structure known from their construction
+ * (libhex/gen_unstructured.c).  Deterministic, right-handed, classified by the dihedral
+ * classifier (the construction's right angles are features, its smooth surfaces are not),
+ * smoothed (hex_smooth defaults), with a hex set "region" for coarsening studies.  jitter in [0, 0.5) moves interior nodes
+ * only, by that fraction of their shortest edge (a jitter that would invert a hex: HEX_EARG).
+ *
+ * Cube-sphere: an inner cube of half-size 0.4 radius (n^3 cells) and 6 blocks (n x n x nr)
+ * from its faces to the sphere.  Its 12 edges and the 8 radial edges from its corners are
+ * valence-3 curves (lengths n and nr) meeting at the 8 corners; 7 components, 4 base-complex
+ * sheets, 6 chords.  1 surface.  (From n = 3 on: coarser spheres bend by more than 45 degrees
+ * across the blocks' outer edges, whose 2 hexes the dihedral rule then calls singular.)  "region": the inner cube and the inner nr/2 radial layers. */
+struct hex_mesh *hex_gen_cubesphere(double radius, int n, int nr, double jitter, uint64_t seed,
+                                    struct hex_err *err);
+/* Butterfly cylinder: the same 7 blocks fitted to a cylinder of radius and height standing on
+ * z = 0: an inner box (n x n x nz cells) leaving a gap of 0.55 min(radius, height / 2) to the
+ * wall and to the ends, 4 blocks to the wall and 2 to the ends, nr cells deep.  The O-grid wraps the ends too, unlike
+ * hex_gen_cylinder's swept one: 12 valence-3 curves on the box edges (lengths n and nz), 8
+ * valence-3 curves from its corners to the two rims, where the rim edges (2 hexes at 90
+ * degrees) are boundary-singular.  3 surfaces, 2 curves.  "region" as the cube-sphere's. */
+struct hex_mesh *hex_gen_butterfly(double radius, double height, int n, int nz, int nr, double jitter,
+                                   uint64_t seed, struct hex_err *err);
+/* Padded L junction (polycube-like): three unit cubes of n^3 cells, (0,0), (1,0) and (0,1) in
+ * the xy plane, with one layer of hexes on the whole boundary.  The former feature curves are
+ * inside: 17 convex ones of valence 3 and the reentrant one of valence 5, lengths n or 2n;
+ * the 12 edges from the corners inward are valence 3 (10 convex corners) or 5 (2 reentrant
+ * corners), length 1.  Every boundary feature edge has 2 hexes (boundary-singular).  8
+ * surfaces, 18 curves, 12 vertices.  "region": hexes centred within 1.5 units of the corner
+ * (x and y). */
+struct hex_mesh *hex_gen_ljunction(int n, double unit, double jitter, uint64_t seed, struct hex_err *err);
+/* Pillowed box: an n^3 box of unit cells whose centred k^3 region is pillowed (hex_pillow
+ * defaults) and smoothed (hex_smooth defaults); n - k even, 1 <= k <= n - 2.  12 valence-3
+ * curves on the shrunk region's edges (length k), 12 valence-5 curves on the old interface's
+ * edges (length k), 8 valence-3 curves of length 1 joining their corners; 16 singular nodes;
+ * 33 components.  jitter: hex_gen_box's, before pillowing.  "region": the pillowed region and
+ * its pillow. */
+struct hex_mesh *hex_gen_pillowbox(int n, int k, double jitter, uint64_t seed, struct hex_err *err);
 
 #endif

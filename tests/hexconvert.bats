@@ -46,9 +46,9 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 @test "left-handed hexes are reordered and reported with the MANIFEST's counts" {
 	need_data
 	run --separate-stderr -0 hexconvert "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/d.hexmesh"
-	[ "$stderr" = "hexconvert: $DATA/real/dealii_grid_in_msh_01.3da.v41.msh: 200 left-handed hexes reordered to positive orientation" ]
+	[ "$stderr" = "hexconvert: $DATA/real/dealii_grid_in_msh_01.3da.v41.msh: 200 left-handed hexes reordered to positive orientation (200 in 1 component numbered left-handed throughout, mirrored; 0 disagreeing with their neighbours)" ]
 	run --separate-stderr -0 hexconvert "$DATA/real/gmds_hexa.vtk" -o "$TMP/g.hexmesh"
-	[[ "$stderr" == *": 3003 left-handed hexes reordered to positive orientation"* ]]
+	[[ "$stderr" == *": 3003 left-handed hexes reordered to positive orientation ("* ]]
 	# Afterwards no hex is inverted: re-importing reports nothing.
 	for f in d g; do
 		run --separate-stderr -0 sh -c "hexconvert -q -t vtk '$TMP/$f.hexmesh' | hexconvert -f vtk -o '$TMP/$f.again.hexmesh'"
@@ -73,7 +73,7 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 @test "--keep-orientation leaves left-handed hexes and says so" {
 	need_data
 	run --separate-stderr -0 hexconvert --keep-orientation "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/k.hexmesh"
-	[[ "$stderr" == *"200 left-handed hexes kept as they are" ]]
+	[[ "$stderr" == *"200 left-handed hexes kept as they are ("* ]]
 	run --separate-stderr -0 hexconvert "$DATA/real/dealii_grid_in_msh_01.3da.v41.msh" -o "$TMP/f.hexmesh"
 	# Same corners, top and bottom swapped.
 	a=$(hexes "$TMP/k.hexmesh" | sed -n 2p) b=$(hexes "$TMP/f.hexmesh" | sed -n 2p)
@@ -82,7 +82,7 @@ hexes() { sed -n '/^@hexes /,/^@/p' "$1" | sed '$d'; }
 }
 
 @test "round trips through every format keep counts, coordinates bit for bit and hexes" {
-	for t in vtk vtk:-b vtu vtu:-b medit msh22 msh41 abaqus mfem ovm ucd; do
+	for t in vtk vtk:-b vtu vtu:-b medit msh22 msh22:-b msh41 msh41:-b abaqus mfem ovm ucd; do
 		fmt=${t%%:*} flag=${t#*:}
 		[ "$flag" = "$t" ] && flag=
 		hexconvert -q $flag -t "$fmt" "$TMP/box.hexmesh" > "$TMP/x.$fmt"
@@ -241,7 +241,7 @@ P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
 	bad_case range.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 5 2 0 1 1 2 3 4 5 6 7 8\n$EndElements\n'
 	bad_case counts.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n$EndNodes\n'
 	bad_case nan.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 nan 0\n$EndNodes\n'
-	bad_case binary.msh '$MeshFormat\n4.1 1 8\n$EndMeshFormat\n'
+	bad_case binary.msh '$MeshFormat\n4.1 1 8\n\001\0\0\0\n$EndMeshFormat\n$Nodes\n\001\0\0'
 	bad_case type.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 99 2 0 1 1\n$EndElements\n'
 	bad_case version.msh '$MeshFormat\n3.0 0 8\n$EndMeshFormat\n'
 }
@@ -290,4 +290,223 @@ P8='POINTS 8 float\\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\\n'
 		run sh -c "$cmd"
 		[ "$status" -eq 0 ] || { echo "example failed: $cmd"; echo "$output"; return 1; }
 	done < examples.sh
+}
+
+# ---------------------------------------------------------------- formats: VTK as VTK reads it (issue 10/11)
+
+@test "VTK legacy 4.2 and 5.1, ASCII and binary, as VTK writes them: string, COLOR_SCALARS, METADATA skipped in one warning" {
+	for f in vtk42_extras vtk42_extras_bin vtk51_extras vtk51_extras_bin; do
+		run --separate-stderr -0 hexconvert -a "$FIXTURES/vtk/$f.vtk"
+		[ "$stderr" = "hexconvert: $FIXTURES/vtk/$f.vtk: warning: skipped what the native format cannot hold: string array 'label', COLOR_SCALARS 'rgb', METADATA" ] || { echo "$f: $stderr"; return 1; }
+		printf '%s\n' "$output" | grep -v '^hexconvert ' > "$TMP/$f.hexmesh"
+		[ "$(counts "$TMP/$f.hexmesh")" = "8 1" ]
+		grep -q '^@field temp node 8 f64x1$' "$TMP/$f.hexmesh"
+	done
+	# All four carry the same mesh and field.
+	for f in vtk42_extras_bin vtk51_extras vtk51_extras_bin; do cmp "$TMP/vtk42_extras.hexmesh" "$TMP/$f.hexmesh"; done
+}
+
+@test "VTK legacy: upper-case type names and keywords, LOOKUP_TABLE, TEXTURE_COORDINATES and GLOBAL_IDS read" {
+	printf '# vtk DataFile Version 3.1\nupper\nascii\ndataset unstructured_grid\nPOINTS 8 DOUBLE\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1\ncells 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\nPOINT_DATA 8\nSCALARS s FLOAT 1\nLOOKUP_TABLE tab\n0 1 2 3 4 5 6 7\nLOOKUP_TABLE tab 2\n0 0 0 1 1 1 1 1\nTEXTURE_COORDINATES uv 2 float\n0 0 1 0 1 1 0 1 0 0 1 0 1 1 0 1\nCELL_DATA 1\nGLOBAL_IDS gid vtkIdType\n7\n' > "$TMP/u.vtk"
+	run --separate-stderr -0 hexconvert -a "$TMP/u.vtk"
+	[ "$stderr" = "hexconvert: $TMP/u.vtk: warning: skipped what the native format cannot hold: LOOKUP_TABLE 'tab'" ]
+	[[ "$output" == *"@field s node 8 f64x1"* ]]
+	[[ "$output" == *"@field uv node 8 f64x2"* ]]
+	[[ "$output" == *"@field gid hex 1 f64x1"$'\n'"7"$'\n'* ]]
+}
+
+@test "VTK float points keep their float32 values (what VTK computes on)" {
+	printf '# vtk DataFile Version 3.0\nf\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 FLOAT\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1.1\nCELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n' > "$TMP/f.vtk"
+	run -0 hexconvert -a "$TMP/f.vtk"
+	# 1.1 as float32 is 1.10000002384185791015625
+	[[ "$output" == *$'\n'"0 1 1.100000023841858"$'\n'* ]]
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1.1</DataArray></Points><Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2 3 4 5 6 7</DataArray><DataArray type="Int64" Name="offsets" format="ascii">8</DataArray><DataArray type="UInt8" Name="types" format="ascii">12</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' > "$TMP/f.vtu"
+	run -0 hexconvert -a "$TMP/f.vtu"
+	[[ "$output" == *$'\n'"0 1 1.100000023841858"$'\n'* ]]
+	sed 's/FLOAT/double/' "$TMP/f.vtk" > "$TMP/d.vtk"
+	run -0 hexconvert -a "$TMP/d.vtk"
+	[[ "$output" == *$'\n'"0 1 1.1"$'\n'* ]]
+}
+
+@test "reader messages are one printable line: raw bytes and newlines escaped and cut" {
+	long=$(head -c 300 /dev/zero | tr '\0' 'w')
+	printf '# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 \377\001%s\n' "$long" > "$TMP/w.vtk"
+	run --separate-stderr hexconvert "$TMP/w.vtk"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *'\xff\x01www'* ]] || { echo "$stderr"; return 1; }
+	[ "${#stderr}" -lt 300 ]
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1</DataArray></Points><Cells><DataArray type="Int64" Name="conn\nectivity" format="ascii">0 1 2 3 4 5 6 7</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' > "$TMP/n.vtu"
+	run --separate-stderr hexconvert "$TMP/n.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *'conn\nectivity'* ]] || { echo "$stderr"; return 1; }
+}
+
+@test "VTK header counts are checked against the input before anything is reserved" {
+	printf '# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 1000000000 float\n0 0 0\n' > "$TMP/p.vtk"
+	run --separate-stderr hexconvert "$TMP/p.vtk"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/p.vtk:6: truncated: header claims 1000000000 points, the input holds at most 1" ]
+	printf '# vtk DataFile Version 3.0\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 double\n\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\nCELLS 1 1999999999\n' > "$TMP/c.vtk"
+	run --separate-stderr hexconvert "$TMP/c.vtk"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *": truncated: header claims 1999999999 cell list integers, the input holds at most 0" ]] || { echo "$stderr"; return 1; }
+}
+
+# stack Z3: a column of 3 unit hexes, levels z = 0 1 2 Z3, hex k on levels k and k+1; SWAP
+# (a hex index) gets its top and bottom quads swapped.
+stack() {
+	printf '# vtk DataFile Version 3.0\nstack\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n'
+	for z in 0 1 2 "$1"; do printf '0 0 %s\n1 0 %s\n1 1 %s\n0 1 %s\n' $z $z $z $z; done
+	printf 'CELLS 3 27\n'
+	for k in 0 1 2; do
+		b=$((4 * k)) t=$((4 * k + 4))
+		if [ "$k" = "${2:--1}" ]; then b=$t t=$((4 * k)); fi
+		printf '8 %d %d %d %d %d %d %d %d\n' $b $((b + 1)) $((b + 2)) $((b + 3)) $t $((t + 1)) $((t + 2)) $((t + 3))
+	done
+	printf 'CELL_TYPES 3\n12\n12\n12\n'
+}
+
+@test "orientation by consistency: a folded hex numbered like its neighbours stays inverted" {
+	# The top hex folds back into the middle one (its top quad below its bottom): all 8 corner
+	# Jacobians negative, but it runs the shared quad opposite to its neighbour.
+	stack 1.5 > "$TMP/fold.vtk"
+	run --separate-stderr -0 hexconvert "$TMP/fold.vtk" -o "$TMP/fold.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/fold.vtk: warning: 1 hexes are inverted (1 folded: all corner Jacobians negative, numbered like their neighbours; 0 of mixed sign)" ]
+	[ "$(hexes "$TMP/fold.hexmesh" | sed -n 4p)" = "9 10 11 12 13 14 15 16" ]
+	command -v hexquality > /dev/null || skip "hexquality is not built"
+	run -0 hexquality --json "$TMP/fold.hexmesh"
+	[[ "$output" == *'"inverted": 1,'* ]]
+}
+
+@test "orientation by consistency: a hex disagreeing with its neighbours is renumbered, a left-handed column mirrored" {
+	stack 3 1 > "$TMP/one.vtk"
+	run --separate-stderr -0 hexconvert "$TMP/one.vtk" -o "$TMP/one.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/one.vtk: 1 left-handed hexes reordered to positive orientation (0 in 0 components numbered left-handed throughout, mirrored; 1 disagreeing with their neighbours)" ]
+	[ "$(hexes "$TMP/one.hexmesh" | sed -n 3p)" = "5 6 7 8 9 10 11 12" ]
+	# The whole column numbered upside down, and folded at the top: 2 left-handed, 1 folded
+	# right-handed; consistency mirrors all three, the folded one then counts as inverted.
+	printf '# vtk DataFile Version 3.0\nm\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n' > "$TMP/m.vtk"
+	for z in 0 1 2 1.5; do printf '0 0 %s\n1 0 %s\n1 1 %s\n0 1 %s\n' $z $z $z $z >> "$TMP/m.vtk"; done
+	printf 'CELLS 3 27\n8 4 5 6 7 0 1 2 3\n8 8 9 10 11 4 5 6 7\n8 12 13 14 15 8 9 10 11\nCELL_TYPES 3\n12\n12\n12\n' >> "$TMP/m.vtk"
+	run --separate-stderr -0 hexconvert "$TMP/m.vtk" -o "$TMP/m.hexmesh"
+	[ "$(printf '%s\n' "$stderr" | sed -n 1p)" = "hexconvert: $TMP/m.vtk: 3 left-handed hexes reordered to positive orientation (3 in 1 component numbered left-handed throughout, mirrored; 0 disagreeing with their neighbours)" ]
+	[ "$(printf '%s\n' "$stderr" | sed -n 2p)" = "hexconvert: $TMP/m.vtk: warning: 1 hexes are inverted (1 folded: all corner Jacobians negative, numbered like their neighbours; 0 of mixed sign)" ]
+	run --separate-stderr -0 hexconvert --keep-orientation "$TMP/m.vtk" -o "$TMP/k.hexmesh"
+	[[ "$stderr" == *": 3 left-handed hexes kept as they are ("* ]]
+}
+
+@test "--drop-degenerate drops hexes with a repeated node, counted and listed on one line; sections follow" {
+	printf '# vtk DataFile Version 3.0\ns\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 16 double\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1 0 0 2 1 0 2 1 1 2 0 1 2 0 0 3 1 0 3 1 1 3 0 1 3\nCELLS 4 36\n8 0 1 2 3 4 5 6 7\n8 4 5 6 7 8 9 10 10\n8 8 9 10 11 12 13 14 15\n8 8 8 10 11 12 13 14 15\nCELL_TYPES 4\n12 12 12 12\nCELL_DATA 4\nSCALARS id int 1\nLOOKUP_TABLE default\n10 20 30 40\n' > "$TMP/deg.vtk"
+	run --separate-stderr hexconvert "$TMP/deg.vtk"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/deg.vtk: hex 2: node 11 appears twice" ]
+	run --separate-stderr -0 hexconvert --drop-degenerate "$TMP/deg.vtk" -o "$TMP/d.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/deg.vtk: dropped 2 degenerate hexes (a repeated node): 2 4" ]
+	[ "$(counts "$TMP/d.hexmesh")" = "16 2" ]
+	[ "$(sed -n '/^@field id hex 2 f64x1$/,/^@/p' "$TMP/d.hexmesh" | sed -n '2,3p' | tr '\n' ' ')" = "10 30 " ]
+	# A native stream too (its sets follow).
+	printf 'hexmesh 1 text\n@nodes - node 9 f64x3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n5 5 5\n@hexes - nodeid 2 i32x8\n1 1 3 4 5 6 7 9\n1 2 3 4 5 6 7 8\n@set s hexid 1 i32x1\n2\n@end\n' > "$TMP/n.hexmesh"
+	run --separate-stderr -0 hexconvert --drop-degenerate "$TMP/n.hexmesh"
+	[ "$stderr" = "hexconvert: $TMP/n.hexmesh: dropped 1 degenerate hexes (a repeated node): 1" ]
+	[[ "$output" == *$'@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@set s hexid 1 i32x1\n1\n'* ]]
+}
+
+@test "MEDIT, Gmsh, MFEM, OVM, UCD and VTU header counts are checked against the input" {
+	claim() { # FILE TEXT WANT: the one line names the claim and what the input can hold
+		printf '%b' "$2" > "$TMP/$1"
+		run --separate-stderr hexconvert "$TMP/$1"
+		assert_clean_failure hexconvert || { echo "case $1"; return 1; }
+		[[ "$stderr" == *": truncated: header claims "$3 ]] || { echo "case $1: $stderr"; return 1; }
+	}
+	claim a.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n2000000000\n0 0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim b.mesh 'MeshVersionFormatted 2\nDimension 3\nVertices\n1\n0 0 0 0\nHexahedra\n1999999999\n1 1 1 1 1 1 1 1 0\n' "1999999999 elements, the input holds at most 5"
+	claim a.msh '$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2000000000\n1 0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim b.msh '$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 2000000000 1 2000000000\n3 1 0 1\n1\n0 0 0\n' "2000000000 nodes, the input holds at most 2"
+	claim a.mfem 'MFEM mesh v1.0\ndimension\n3\nelements\n2000000000\n1 5 0 1 2 3 4 5 6 7\n' "2000000000 elements, the input holds at most 3"
+	claim a.ovm 'OVM ASCII\nVertices\n2000000000\n0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim b.ovm 'OVM ASCII\nVertices\n1\n0 0 0\nEdges\n2000000000\n0 0\n' "2000000000 edges, the input holds at most 1"
+	claim a.ucd '2000000000 1 0 0 0\n1 0 0 0\n' "2000000000 nodes, the input holds at most 1"
+	claim a.vtu '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="2000000000" NumberOfCells="0"><Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0</DataArray></Points></Piece></UnstructuredGrid></VTKFile>\n' "2000000000 points, the input holds at most 10"
+	# A 16 TB binary block claimed in a few bytes (the connectivity length comes from its header).
+	claim b.vtu '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" header_type="UInt64"><UnstructuredGrid><Piece NumberOfPoints="0" NumberOfCells="1"><Cells><DataArray type="Int64" Name="connectivity" format="binary">AAAAAAAQAAA=</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' "2199023255552 values, the input holds at most "*
+}
+
+@test "VTU: a repeated Points or Cells DataArray is refused (it leaked before)" {
+	P='<DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1</DataArray>'
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points>%s%s</Points></Piece></UnstructuredGrid></VTKFile>\n' "$P" "$P" > "$TMP/r.vtu"
+	run --separate-stderr hexconvert "$TMP/r.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *": DataArray Points appears twice" ]]
+	O='<DataArray type="Int64" Name="offsets" format="ascii">8</DataArray>'
+	printf '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="1"><Points>%s</Points><Cells>%s%s</Cells></Piece></UnstructuredGrid></VTKFile>\n' "$P" "$O" "$O" > "$TMP/o.vtu"
+	run --separate-stderr hexconvert "$TMP/o.vtu"
+	assert_clean_failure hexconvert
+	[[ "$stderr" == *": DataArray offsets appears twice" ]]
+}
+
+@test "the Gmsh writer keeps tags sparse: physical id 2e9 on 4 hexes is instant, entity id 2^31-1 round-trips" {
+	hexgen box 4 1 1 | awk '/^@end/{print "@set physical2000000000 hexid 4 i32x1\n1\n2\n3\n4"} {print}' > "$TMP/p.hexmesh"
+	for t in msh22 msh41; do
+		run -0 timeout 5 hexconvert -q -t "$t" "$TMP/p.hexmesh" -o "$TMP/p.$t.msh"
+		run -0 hexconvert -q -a "$TMP/p.$t.msh"
+		[[ "$output" == *$'\n'"@set physical2000000000 hexid 4 i32x1"$'\n'* ]] || { echo "$t: $output"; return 1; }
+	done
+	hexgen box 2 2 2 | awk '/^@geometry/{g=1;print;next} /^@/{g=0} g&&$1==2{print "2 2147483647";next} {print}' > "$TMP/e.hexmesh"
+	for t in msh22 msh41; do
+		run -0 timeout 5 hexconvert -q -t "$t" "$TMP/e.hexmesh" -o "$TMP/e.$t.msh"
+		run -0 hexconvert -q -a "$TMP/e.$t.msh"
+		[[ "$output" == *$'\n'"2 2147483647"$'\n'* ]] || { echo "$t: entity lost"; return 1; }
+	done
+}
+
+@test "Abaqus/CalculiX decks as written: trailing commas, continuation lines, C3D8R and C3D20R corners, mixed types per count" {
+	f="$FIXTURES/abaqus/calculix_mixed.inp"
+	run --separate-stderr hexconvert "$f"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $f: mixed mesh: 2 non-hex cells (2 C3D6); use --drop-nonhex to drop them" ]
+	run --separate-stderr -0 hexconvert --drop-nonhex -a "$f"
+	[ "$(printf '%s\n' "$stderr" | wc -l)" -eq 3 ]
+	[[ "$stderr" == *"1 quadratic bricks (C3D20, C3D27) read as the hexes of their 8 corners"* ]]
+	[[ "$stderr" == *"skipped keywords without mesh data: *MATERIAL, *ELASTIC"* ]]
+	[[ "$stderr" == *"dropped 2 non-hex cells (2 C3D6)"* ]]
+	printf '%s\n' "$output" > "$TMP/c.hexmesh"
+	[ "$(counts "$TMP/c.hexmesh")" = "28 2" ]
+	[ "$(hexes "$TMP/c.hexmesh" | sed -n 3p)" = "5 6 7 8 13 14 15 16" ]
+	# Sets: the bricks, the wedges (now empty), the quadratic brick, ALL (GENERATE over every
+	# element type: the 2 hexes remain), TOP (GENERATE on nodes).
+	for s in "BRICKS hexid 1" "WEDGES hexid 0" "QUAD hexid 1" "ALL hexid 2" "TOP nodeid 4"; do
+		grep -q "^@set $s i32x1\$" "$TMP/c.hexmesh" || { echo "no @set $s"; return 1; }
+	done
+}
+
+@test "Abaqus *Include is refused with one clear line" {
+	printf '*Heading\n*Include, input=mesh.inp\n*Node\n1, 0, 0, 0\n' > "$TMP/i.inp"
+	run --separate-stderr hexconvert "$TMP/i.inp"
+	assert_clean_failure hexconvert
+	[ "$stderr" = "hexconvert: $TMP/i.inp:2: *Include, input=mesh.inp is not supported: merge the included file into the deck" ]
+}
+
+@test "Gmsh binary MSH 2.2 and 4.1 as gmsh writes them, big-endian and 4-byte size_t too, read like the ASCII" {
+	for f in cube_bin22 cube_bin41; do
+		run --separate-stderr -0 hexconvert -a "$FIXTURES/gmsh/$f.msh"
+		[ -z "$stderr" ]
+		printf '%s\n' "$output" > "$TMP/$f.hexmesh"
+		[ "$(counts "$TMP/$f.hexmesh")" = "27 8" ]
+		grep -q '^@set block hexid 8 i32x1$' "$TMP/$f.hexmesh"
+		grep -q '^@set bottom nodeid 9 i32x1$' "$TMP/$f.hexmesh"
+	done
+	[ "$(sed '/^@history/,$d' "$TMP/cube_bin22.hexmesh")" = "$(sed '/^@history/,$d' "$TMP/cube_bin41.hexmesh")" ]
+	# Written by a big-endian machine (tests/fixtures/gmsh/make_bigendian.py): the unit cube.
+	for f in cube_be22 cube_be41_ds4; do
+		run -0 hexconvert -q -a "$FIXTURES/gmsh/$f.msh"
+		[[ "$output" == *$'@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@set physical5 hexid 1 i32x1\n1\n'* ]] || { echo "$f: $output"; return 1; }
+		[[ "$output" == *$'\n0 1 1\n@hexes'* ]]
+	done
+	# What we write with -b is binary and reads back as what we write in ASCII.
+	for t in msh22 msh41; do
+		hexconvert -q -b -t $t "$TMP/cube_bin41.hexmesh" -o "$TMP/wb.msh"
+		hexconvert -q -t $t "$TMP/cube_bin41.hexmesh" -o "$TMP/wa.msh"
+		sed -n 2p "$TMP/wb.msh" | grep -q '^[24]\.[12] 1 8$'
+		[ "$(hexconvert -q -a "$TMP/wb.msh" | sed '/^@history/,$d')" = "$(hexconvert -q -a "$TMP/wa.msh" | sed '/^@history/,$d')" ]
+	done
 }

@@ -199,10 +199,11 @@ le64() { printf "$(printf '%016x' "$1" | sed 's/\(..\)/\1 /g' | awk '{for(i=8;i>
 	f="$DATA/vtk-written/pyvista_UNISIM-II-D.vtu"
 	[ -f "$f" ] || skip "no $f"
 	run --separate-stderr hexconvert -a "$f" -o "$TMP/u.hexmesh"
-	# The compressed data decode; the String arrays are skipped, named in one warning.
-	[[ "$stderr" == *"'filename' (field data), 'name' (field data)"* ]] || { echo "$stderr"; return 1; }
 	[[ "$stderr" != *compress* && "$stderr" != *truncated* ]]
 	if hexconvert --help | grep -q -- --drop-degenerate; then
+		# The compressed data decode; the String arrays are skipped, named in one warning.
+		run --separate-stderr hexconvert -a --drop-degenerate "$f" -o "$TMP/u.hexmesh"
+		[[ "$stderr" == *"'filename' (field data), 'name' (field data)"* ]] || { echo "$stderr"; return 1; }
 		# 985 of its 47610 cells repeat a node (MANIFEST); the rest are the hexes.
 		run -0 hexconvert -q -a --drop-degenerate "$f" -o "$TMP/u.hexmesh"
 		[ "$(awk '/^@nodes /{n=$4} /^@hexes /{h=$4} END{print n, h}' "$TMP/u.hexmesh")" = "58433 46625" ]
@@ -262,5 +263,5 @@ appended_vtu() {
 	awk '!d && /format="ascii"/ { sub(/format="ascii"/, "format=\"asc\nii\""); d = 1 } { print }' "$TMP/part.vtu" > "$TMP/split.vtu"
 	run --separate-stderr hexconvert "$TMP/split.vtu"
 	assert_clean_failure hexconvert
-	[[ "$stderr" == *"format 'asc ii' is not supported"* ]]
+	[[ "$stderr" == *"format 'asc\nii' is not supported"* ]]
 }
