@@ -8,8 +8,8 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexconvert [-a | -b] [-f FORMAT] [-t FORMAT] [--merge-nodes TOL] [--keep-orientation]\n"
-	           "                  [--drop-nonhex] [--drop-degenerate] [--strict] [--compress METHOD] [-q]\n"
-	           "                  [-o FILE] [FILE]\n");
+	           "                  [--drop-nonhex] [--drop-degenerate] [--strict] [--compress METHOD] [-q] [-o FILE]\n"
+	           "                  [FILE]\n");
 }
 
 static const struct opt opts[] = {

@@ -1192,8 +1192,8 @@ static const char *attr(const char *tag, const char *key, char *out, size_t cap)
 						i += strlen(ent[t][0]) - 1;
 						done = 1;
 					}
-				if (!done) /* XML normalizes white space in values; control bytes too, for messages */
-					out[j++] = (unsigned char)v[i] < ' ' ? ' ' : v[i];
+				if (!done)
+					out[j++] = v[i];
 			}
 			out[j] = 0;
 			return out;
@@ -1303,7 +1303,7 @@ static uint64_t max_expansion(int comp, uint64_t c)
  * compression header (number of blocks, block size, last block size or 0 when full, then the
  * compressed size of each block) and the blocks.  Every size is checked against n before
  * anything is allocated.  *data points into p or into *owned (the caller frees it). */
-static int vtu_payload(struct hexfmt_lex *l, int hs, int comp, const char *compname, const char *name,
+static int vtu_payload(struct hexfmt_lex *l, int hs, int comp, const char *compname, const char *name, size_t sz,
                        const unsigned char *p, size_t n, const unsigned char **data, unsigned char **owned,
                        size_t *len)
 {
@@ -1314,8 +1314,8 @@ static int vtu_payload(struct hexfmt_lex *l, int hs, int comp, const char *compn
 			return hexfmt_fail(l, "truncated: DataArray %s has no byte-count header", name);
 		uint64_t nb = load_le(p, h);
 		if (nb > n - h)
-			return hexfmt_fail(l, "truncated: DataArray %s claims %llu bytes, %zu present", name,
-			                   (unsigned long long)nb, n - h);
+			return hexfmt_fail(l, "truncated: header claims %llu values, the input holds at most %zu (DataArray %s)",
+			                   (unsigned long long)(nb / sz), (n - h) / sz, name);
 		*data = p + h, *len = (size_t)nb;
 		return 0;
 	}
@@ -1394,6 +1394,7 @@ struct vtu_reader {
 	size_t npend, cappend;
 	char skipped[700]; /* arrays the native format cannot hold, for one warning */
 	int nskipped;
+	int seen[DST_ARRAY]; /* Points and Cells arrays met, so a repeated one is refused */
 };
 
 static void vtu_skip(struct vtu_reader *r, const char *name, const char *why)
@@ -1478,6 +1479,9 @@ static int vtu_ascii(struct vtu_reader *r, int dst, size_t idx, size_t want, int
 		if (t == T_F32) /* as VTK reads them: float32 values */
 			d[k - 1] = (float)d[k - 1];
 	}
+	if (t == T_F32) /* as VTK reads them: float32 values */
+		for (size_t i = 0; i < k; i++)
+			d[i] = (float)d[i];
 	double **slot = vtu_slot(r, dst, idx);
 	free(*slot);
 	*slot = d;
@@ -1531,7 +1535,7 @@ static int vtu_base64(struct vtu_reader *r, int dst, size_t idx, size_t want, in
 		return hexfmt_nomem(r->l);
 	const char *why = b64_decode(text, n, bytes, &nb);
 	int rc = why ? hexfmt_fail(r->l, "DataArray %s: %s", name, why)
-	             : vtu_payload(r->l, r->hs, r->comp, r->compname, name, bytes, nb, &data, &owned, &len);
+	             : vtu_payload(r->l, r->hs, r->comp, r->compname, name, type_size(t), bytes, nb, &data, &owned, &len);
 	if (!rc)
 		rc = vtu_store(r, dst, idx, want, t, name, data, len);
 	free(owned), free(bytes);
@@ -1619,7 +1623,7 @@ static int vtu_appended(struct vtu_reader *r, const char *tag)
 			const unsigned char *data, *src = (const unsigned char *)buf + p->offset;
 			unsigned char *owned = NULL;
 			size_t len;
-			rc = vtu_payload(l, r->hs, r->comp, r->compname, p->name, src, end - (size_t)p->offset, &data, &owned, &len);
+			rc = vtu_payload(l, r->hs, r->comp, r->compname, p->name, type_size(p->t), src, end - (size_t)p->offset, &data, &owned, &len);
 			if (!rc)
 				rc = vtu_store(r, p->dst, p->idx, p->want, p->t, p->name, data, len);
 			free(owned);
@@ -1688,8 +1692,15 @@ static int vtu_dataarray(struct vtu_reader *r, const char *tag, int ctx)
 		a->integer = t != T_F32 && t != T_F64;
 		dst = DST_ARRAY, idx = r->as.n - 1, want = a->n * (size_t)ncomp;
 	}
-	if (dst != DST_ARRAY && *vtu_slot(r, dst, idx)) /* a repeated Points or Cells array */
+	if (dst != DST_ARRAY && r->seen[dst]++)
 		return hexfmt_fail(l, "DataArray %s appears twice", name);
+	/* Counts checked against the input where a value has a least size: 2 characters in ascii,
+	 * its bytes in uncompressed base64 (compressed data are checked block by block). */
+	int ascii = strcmp(fmt, "ascii") == 0;
+	if (strcmp(fmt, "appended") && (ascii || r->comp == VTU_NONE) &&
+	    hexfmt_claim(l, ctx == 3 ? r->np : want, (ascii ? 2 : type_size(t)) * (ctx == 3 ? 3 : 1),
+	                 ctx == 3 ? "points" : "values"))
+		return -1;
 	if (strcmp(fmt, "appended") == 0)
 		return vtu_defer(r, dst, idx, want, t, name, tag);
 	size_t tl = strlen(tag);
