@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "ops_impl.h"
+#include "surface_impl.h"
 
 /* ---------------------------------------------------------------- small containers */
 
@@ -214,6 +215,23 @@ static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y)
 	} else if (vm->dim[ry] == vm->dim[rx]) {
 		for (int c = 0; c < 3; c++)
 			p[c] = 0.5 * (p[c] + q[c]);
+		/* Two nodes of one surface or curve: the midpoint cuts the chord, so it goes onto
+		 * the smooth reconstruction of the input's boundary around the merged nodes
+		 * (surface_impl.h); a plane or straight curve keeps it exactly. */
+		if ((vm->dim[rx] == 1 || vm->dim[rx] == 2) && vm->ent[rx] == vm->ent[ry]) {
+			int32_t ids[32];
+			int k = 0;
+			int32_t j = rx;
+			do
+				ids[k++] = vm->id[j], j = vm->next[j];
+			while (j != rx && k < 16);
+			j = ry;
+			do
+				ids[k++] = vm->id[j], j = vm->next[j];
+			while (j != ry && k < 32);
+			if (hex_bnd_project_near(vm->m, vm->a, vm->dim[rx], vm->ent[rx], ids, k, p))
+				return -1;
+		}
 	}
 	vm->parent[ry] = rx;
 	int32_t t = vm->next[rx];

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "surface_impl.h"
 
 void hex_smooth_defaults(struct hex_smooth_opts *o)
 {
@@ -138,7 +139,7 @@ static double hex_sj(const struct hex_mesh *m, int32_t h)
 struct snode {
 	int32_t id;
 	int dim;          /* 1 curve, 2 surface, 3 interior (vertices and fixed nodes are not listed) */
-	size_t off, n;    /* original boundary pieces for projection: quads (dim 2) or segments (dim 1) */
+	size_t off, n;    /* reconstructed boundary pieces: quad patches (dim 2) or curve segments (dim 1) */
 };
 
 struct smoother {
@@ -147,8 +148,10 @@ struct smoother {
 	const uint8_t *in; /* smoothed hexes */
 	struct snode *node;
 	size_t nnode;
-	double *piece;     /* 12 doubles per quad, 6 per segment (original coordinates) */
+	double *piece;     /* HEX_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
 	size_t npiece, cappiece;
+	const int32_t *hl; /* the smoothed hexes */
+	size_t nh;
 };
 
 static int push_piece(struct smoother *s, const double *x, int len)
@@ -167,16 +170,6 @@ static int push_piece(struct smoother *s, const double *x, int len)
 	return 0;
 }
 
-static int32_t face_entity(const struct hex_mesh *m, const int32_t q[4])
-{
-	for (int c = 0; c < 4; c++) {
-		int32_t e;
-		if (hex_mesh_node_dim(m, q[c], &e) == 2)
-			return e;
-	}
-	return 0;
-}
-
 static int is_boundary_node(const struct hex_adj *a, int32_t n)
 {
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
@@ -190,33 +183,6 @@ static int is_boundary_node(const struct hex_adj *a, int32_t n)
 		}
 	}
 	return 0;
-}
-
-/* Curve neighbours of n on curve c: edge neighbours on a boundary edge classified on c. */
-static int curve_nbrs(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t c, int32_t out[8])
-{
-	int k = 0;
-	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
-		const int32_t *hn = m->hex + 8 * (size_t)a->list[j];
-		for (int e = 0; e < 12; e++) {
-			int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
-			if (u != n && v != n)
-				continue;
-			int32_t x = u == n ? v : u, xe, xd = hex_mesh_node_dim(m, x, &xe);
-			if (!((xd == 1 && xe == c) || xd == 0))
-				continue;
-			int dup = 0;
-			for (int i = 0; i < k; i++)
-				dup |= out[i] == x;
-			int bnd = 0;
-			if (dup || k == 8)
-				continue;
-			hex_edge_valence(a, n, x, NULL, &bnd);
-			if (bnd)
-				out[k++] = x;
-		}
-	}
-	return k;
 }
 
 /* Boundary quads at node n on surface entity s, appended as original coordinates. */
@@ -233,7 +199,7 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 				q[c] = hn[hex_face_nodes[f][c]], has |= q[c] == n;
 			if (!has || hex_adj_neighbor(a, h, f) != -1)
 				continue;
-			int32_t fe = face_entity(s->m, q);
+			int32_t fe = hex_bnd_face_entity(s->m, q);
 			if (fe != ent && fe != 0)
 				continue;
 			int key = f;
@@ -244,10 +210,9 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 				continue;
 			seen[2 * *nseen] = h, seen[2 * *nseen + 1] = key;
 			(*nseen)++;
-			double x[12];
-			for (int c = 0; c < 4; c++)
-				memcpy(x + 3 * c, s->m->xyz + 3 * (size_t)q[c], 3 * sizeof *x);
-			if (push_piece(s, x, 12))
+			double x[HEX_PIECE];
+			hex_bnd_quad_piece(s->m, a, q, ent, x);
+			if (push_piece(s, x, HEX_PIECE))
 				return -1;
 		}
 	}
@@ -258,83 +223,12 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 
 static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-/* Closest point to p on segment ab. */
-static void closest_seg(const double p[3], const double a[3], const double b[3], double out[3])
-{
-	double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-	double l = dot(ab, ab), t = l > 0 ? dot(ap, ab) / l : 0;
-	t = t < 0 ? 0 : t > 1 ? 1 : t;
-	for (int c = 0; c < 3; c++)
-		out[c] = a[c] + t * ab[c];
-}
-
-/* Closest point to p on triangle abc (Ericson, Real-Time Collision Detection 5.1.5). */
-static void closest_tri(const double p[3], const double a[3], const double b[3], const double c[3], double out[3])
-{
-	double ab[3], ac[3], ap[3], bp[3], cp[3];
-	for (int i = 0; i < 3; i++)
-		ab[i] = b[i] - a[i], ac[i] = c[i] - a[i], ap[i] = p[i] - a[i], bp[i] = p[i] - b[i], cp[i] = p[i] - c[i];
-	double d1 = dot(ab, ap), d2 = dot(ac, ap);
-	if (d1 <= 0 && d2 <= 0) {
-		memcpy(out, a, 3 * sizeof *out);
-		return;
-	}
-	double d3 = dot(ab, bp), d4 = dot(ac, bp);
-	if (d3 >= 0 && d4 <= d3) {
-		memcpy(out, b, 3 * sizeof *out);
-		return;
-	}
-	double vc = d1 * d4 - d3 * d2;
-	if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-		double v = d1 / (d1 - d3);
-		for (int i = 0; i < 3; i++)
-			out[i] = a[i] + v * ab[i];
-		return;
-	}
-	double d5 = dot(ab, cp), d6 = dot(ac, cp);
-	if (d6 >= 0 && d5 <= d6) {
-		memcpy(out, c, 3 * sizeof *out);
-		return;
-	}
-	double vb = d5 * d2 - d1 * d6;
-	if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-		double w = d2 / (d2 - d6);
-		for (int i = 0; i < 3; i++)
-			out[i] = a[i] + w * ac[i];
-		return;
-	}
-	double va = d3 * d6 - d5 * d4;
-	if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-		double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-		for (int i = 0; i < 3; i++)
-			out[i] = b[i] + w * (c[i] - b[i]);
-		return;
-	}
-	double den = 1 / (va + vb + vc), v = vb * den, w = vc * den;
-	for (int i = 0; i < 3; i++)
-		out[i] = a[i] + ab[i] * v + ac[i] * w;
-}
-
-/* Project p onto the node's original boundary pieces (in place). */
+/* Project p onto the node's reconstructed boundary pieces (in place). */
 static void project(const struct smoother *s, const struct snode *nd, double p[3])
 {
 	if (nd->dim == 3 || nd->n == 0)
 		return;
-	double best[3] = {p[0], p[1], p[2]}, bd = HUGE_VAL, q[3];
-	int len = nd->dim == 2 ? 12 : 6;
-	for (size_t i = 0; i < nd->n; i++) {
-		const double *x = s->piece + nd->off + (size_t)len * i;
-		for (int t = 0; t < (nd->dim == 2 ? 2 : 1); t++) {
-			if (nd->dim == 2)
-				closest_tri(p, x, x + 3 * (t + 1), x + 3 * (t + 2), q);
-			else
-				closest_seg(p, x, x + 3, q);
-			double d = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
-			if (d < bd)
-				bd = d, memcpy(best, q, sizeof best);
-		}
-	}
-	memcpy(p, best, sizeof best);
+	hex_bnd_project(s->piece + nd->off, nd->n, nd->dim, p);
 }
 
 /* Minimum scaled Jacobian of the hexes of node n. */
@@ -369,7 +263,7 @@ static double laplace_target(const struct smoother *s, const struct snode *nd, d
 	int32_t ent = 0;
 	if (nd->dim == 1) {
 		hex_mesh_node_dim(s->m, n, &ent);
-		k = curve_nbrs(s->m, s->a, n, ent, nb);
+		k = hex_bnd_curve_nbrs(s->m, s->a, n, ent, nb);
 	} else {
 		for (int32_t j = s->a->off[n]; j < s->a->off[n + 1]; j++) {
 			const int32_t *hn = s->m->hex + 8 * (size_t)s->a->list[j];
@@ -400,6 +294,301 @@ static double laplace_target(const struct smoother *s, const struct snode *nd, d
 	return k ? len / k : 0;
 }
 
+/* ---------------------------------------------------------------- optimisation */
+
+/* The objective of the optimisation pass at node n: the sum over the corners its position
+ * changes (its own corner and its 3 neighbours' in each of its hexes) of (1/sj)^OPT_POWER,
+ * sj the corner's scaled Jacobian.  Smooth where every corner is positive, a barrier at a
+ * flat corner (+inf at or past it, so steps stay feasible, as Mesquite's feasible Newton),
+ * invariant to scale, and the power makes the worst corners dominate: it is a smooth stand-in
+ * for raising the minimum scaled Jacobian, with which it is judged. */
+#define OPT_POWER 4
+#ifndef SMOOTH_ROUNDS
+#define SMOOTH_ROUNDS 3
+#endif
+#ifndef OPT_KIND
+#define OPT_KIND 1
+#endif
+static void cross3(const double a[3], const double b[3], double o[3])
+{
+	o[0] = a[1] * b[2] - a[2] * b[1], o[1] = a[2] * b[0] - a[0] * b[2], o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double corner_cost(const double p[24], int k)
+{
+	double u[3], v[3], w[3];
+	for (int c = 0; c < 3; c++) {
+		u[c] = p[3 * corner_nb[k][0] + c] - p[3 * k + c];
+		v[c] = p[3 * corner_nb[k][1] + c] - p[3 * k + c];
+		w[c] = p[3 * corner_nb[k][2] + c] - p[3 * k + c];
+	}
+	double d = det3(u, v, w);
+	if (!(d > 0))
+		return HUGE_VAL;
+#if OPT_KIND == 0
+	double l = sqrt(dot(u, u) * dot(v, v) * dot(w, w)), r = l / d, r2 = r * r;
+	return r2 * r2;
+#else
+	double a[3], b[3], c[3];
+	cross3(v, w, a), cross3(w, u, b), cross3(u, v, c);
+	double kap = sqrt((dot(u, u) + dot(v, v) + dot(w, w)) * (dot(a, a) + dot(b, b) + dot(c, c))) / (3 * d);
+	double k2 = kap * kap;
+#if OPT_KIND == 1
+	return k2;
+#else
+	double l = sqrt(dot(u, u) * dot(v, v) * dot(w, w)), r = l / d, r2 = r * r;
+	return r2 * r2 + k2;
+#endif
+#endif
+}
+
+static double node_cost(const struct hex_mesh *m, const struct nodecache *c, const double x[3])
+{
+	double sum = 0;
+	for (int i = 0; i < c->nh; i++) {
+		double p[24];
+		hex_corners(m, c->hex[i], p);
+		int k = c->local[i];
+		memcpy(p + 3 * k, x, 3 * sizeof *p);
+		sum += corner_cost(p, k);
+		for (int j = 0; j < 3; j++)
+			sum += corner_cost(p, corner_nb[k][j]);
+	}
+	return sum;
+}
+
+/* The node's free directions: the axes inside, the tangent plane of its surface, the tangent
+ * of its curve (from the current positions); returns how many. */
+static int free_basis(const struct smoother *s, const struct snode *nd, double b[3][3])
+{
+	memset(b, 0, 9 * sizeof **b);
+	if (nd->dim == 3) {
+		b[0][0] = b[1][1] = b[2][2] = 1;
+		return 3;
+	}
+	int32_t ent;
+	hex_mesh_node_dim(s->m, nd->id, &ent);
+	if (nd->dim == 1)
+		return hex_bnd_node_tangent(s->m, s->a, nd->id, ent, b[0]) ? 1 : 0;
+	double nr[3];
+	if (!hex_bnd_node_normal(s->m, s->a, nd->id, ent, nr))
+		return 0;
+	int ax = fabs(nr[0]) < fabs(nr[1]) ? (fabs(nr[0]) < fabs(nr[2]) ? 0 : 2) : (fabs(nr[1]) < fabs(nr[2]) ? 1 : 2);
+	double e[3] = {0, 0, 0};
+	e[ax] = 1;
+	double t = dot(e, nr);
+	for (int c = 0; c < 3; c++)
+		b[0][c] = e[c] - t * nr[c];
+	double l = sqrt(dot(b[0], b[0]));
+	for (int c = 0; c < 3; c++)
+		b[0][c] /= l;
+	b[1][0] = nr[1] * b[0][2] - nr[2] * b[0][1];
+	b[1][1] = nr[2] * b[0][0] - nr[0] * b[0][2];
+	b[1][2] = nr[0] * b[0][1] - nr[1] * b[0][0];
+	return 2;
+}
+
+/* The point at coordinates t of the free basis from x, back on the reconstructed boundary. */
+static void basis_point(const struct smoother *s, const struct snode *nd, const double x[3], double b[3][3], int d,
+                        const double t[3], double out[3])
+{
+	memcpy(out, x, 3 * sizeof *out);
+	for (int i = 0; i < d; i++)
+		for (int c = 0; c < 3; c++)
+			out[c] += t[i] * b[i][c];
+	project(s, nd, out);
+}
+
+/* Solve (H + lambda I) y = -g for d <= 3 by Cholesky, raising lambda until it is positive
+ * definite (a Levenberg-Marquardt safeguard of the Newton step); 0 when it fails. */
+static int damped_newton(int d, const double H[3][3], const double g[3], double y[3])
+{
+	double scale = 0;
+	for (int i = 0; i < d; i++)
+		scale = fabs(H[i][i]) > scale ? fabs(H[i][i]) : scale;
+	if (!(scale > 0) || !isfinite(scale))
+		return 0;
+	for (double lambda = 0; lambda < 1e6 * scale; lambda = lambda ? 10 * lambda : 1e-6 * scale) {
+		double L[3][3] = {{0}};
+		int ok = 1;
+		for (int i = 0; i < d && ok; i++)
+			for (int j = 0; j <= i && ok; j++) {
+				double v = H[i][j] + (i == j ? lambda : 0);
+				for (int k = 0; k < j; k++)
+					v -= L[i][k] * L[j][k];
+				if (i == j) {
+					ok = v > 1e-14 * scale;
+					L[i][i] = ok ? sqrt(v) : 0;
+				} else
+					L[i][j] = v / L[j][j];
+			}
+		if (!ok)
+			continue;
+		double z[3];
+		for (int i = 0; i < d; i++) {
+			z[i] = -g[i];
+			for (int k = 0; k < i; k++)
+				z[i] -= L[i][k] * z[k];
+			z[i] /= L[i][i];
+		}
+		for (int i = d - 1; i >= 0; i--) {
+			y[i] = z[i];
+			for (int k = i + 1; k < d; k++)
+				y[i] -= L[k][i] * y[k];
+			y[i] /= L[i][i];
+		}
+		return 1;
+	}
+	return 0;
+}
+
+/* One damped Newton step of node nd on the objective, with finite-difference derivatives in
+ * its free basis and a backtracking line search.  A step is taken only when it lowers the
+ * objective and keeps every hex of the node at or above min(its minimum before, floor), so
+ * the minimum over the smoothed hexes never falls below floor.  Returns the relative
+ * decrease of the objective (0 when the node stays). */
+static double newton_step(struct smoother *s, const struct snode *nd, struct nodecache *nc, double floor)
+{
+	struct hex_mesh *m = s->m;
+	double *x = m->xyz + 3 * (size_t)nd->id, b[3][3], t[3];
+	int d = free_basis(s, nd, b);
+	if (!d)
+		return 0;
+	double len = laplace_target(s, nd, t);
+	if (!(len > 0))
+		return 0;
+	cache_node(m, s->a, nd->id, nc);
+	double f0 = node_cost(m, nc, x);
+	if (!isfinite(f0))
+		return 0;
+	/* central differences of step h: gradient and Hessian from 1 + 2d + 2d(d-1) values */
+	double h = 1e-3 * len, fp[3], fm[3], g[3], H[3][3], z[3] = {0, 0, 0}, q[3];
+	for (int i = 0; i < d; i++) {
+		z[i] = h, basis_point(s, nd, x, b, d, z, q), fp[i] = node_cost(m, nc, q);
+		z[i] = -h, basis_point(s, nd, x, b, d, z, q), fm[i] = node_cost(m, nc, q);
+		z[i] = 0;
+		if (!isfinite(fp[i]) || !isfinite(fm[i]))
+			return 0;
+		g[i] = (fp[i] - fm[i]) / (2 * h);
+		H[i][i] = (fp[i] - 2 * f0 + fm[i]) / (h * h);
+	}
+	for (int i = 0; i < d; i++)
+		for (int j = i + 1; j < d; j++) {
+			double v[4];
+			for (int k = 0; k < 4; k++) {
+				z[i] = k & 1 ? -h : h, z[j] = k & 2 ? -h : h;
+				basis_point(s, nd, x, b, d, z, q);
+				v[k] = node_cost(m, nc, q);
+			}
+			z[i] = z[j] = 0;
+			if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]) || !isfinite(v[3]))
+				return 0;
+			H[i][j] = H[j][i] = (v[0] - v[1] - v[2] + v[3]) / (4 * h * h);
+		}
+	double y[3];
+	if (!damped_newton(d, (const double(*)[3])H, g, y))
+		return 0;
+	double ly = 0, slope = 0;
+	for (int i = 0; i < d; i++)
+		ly += y[i] * y[i], slope += g[i] * y[i];
+	ly = sqrt(ly);
+	if (!(slope < 0) || !(ly > 1e-9 * len))
+		return 0;
+	double alpha = ly > 0.5 * len ? 0.5 * len / ly : 1; /* a step of at most half an edge */
+	double before = cached_min(m, nc, x), need = before < floor ? before : floor;
+	for (int ls = 0; ls < 12; ls++, alpha *= 0.5) {
+		for (int i = 0; i < d; i++)
+			z[i] = alpha * y[i];
+		basis_point(s, nd, x, b, d, z, q);
+		double f = node_cost(m, nc, q);
+		if (!(f < f0 + 1e-4 * alpha * slope))
+			continue;
+		if (cached_min(m, nc, q) < need)
+			continue;
+		memcpy(x, q, sizeof q);
+		return (f0 - f) / f0;
+	}
+	return 0;
+}
+
+/* Minimum scaled Jacobian of the listed hexes. */
+static double set_min(const struct hex_mesh *m, const int32_t *hl, size_t nh)
+{
+	double mn = HUGE_VAL;
+	for (size_t i = 0; i < nh; i++) {
+		double q = hex_sj(m, hl[i]);
+		mn = q < mn ? q : mn;
+	}
+	return mn;
+}
+
+/* Pass 2: node-wise damped Newton on the objective (see node_cost), every free node in
+ * ascending order, until no node lowers its objective by more than 1e-4 of it; the floor,
+ * the minimum over the smoothed hexes at the start of each sweep, never drops. */
+static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc)
+{
+	struct hex_mesh *m = s->m;
+	for (int it = 0; it < iterations; it++) {
+		double floor = set_min(m, s->hl, s->nh), gain = 0;
+		for (size_t i = 0; i < s->nnode; i++) {
+			if (s->a->off[s->node[i].id + 1] - s->a->off[s->node[i].id] > 64)
+				continue; /* the cache holds 64 hexes: a node with more stays for pass 3 */
+			double r = newton_step(s, &s->node[i], nc, floor);
+			if (r > 0)
+				moved[i] = 1;
+			gain = r > gain ? r : gain;
+		}
+		if (gain < 1e-4)
+			break;
+	}
+}
+
+/* Pass 3: pattern search on the node's worst hex, for nodes whose hexes are below 0.9
+ * (inverted hexes have a negative objective, so they are untangled first). */
+static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc)
+{
+	struct hex_mesh *m = s->m;
+	static const double dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+	for (int it = 0; it < iterations; it++) {
+		double sweep_gain = 0; /* largest gain of the sweep: stop when it is negligible */
+		for (size_t i = 0; i < s->nnode; i++) {
+			struct snode *nd = &s->node[i];
+			double cur = local_min(s, nd->id);
+			if (cur >= 0.9)
+				continue;
+			double t[3];
+			double step = 0.25 * laplace_target(s, nd, t);
+			double *x = m->xyz + 3 * (size_t)nd->id;
+			int cached = s->a->off[nd->id + 1] - s->a->off[nd->id] <= 64;
+			if (cached)
+				cache_node(m, s->a, nd->id, nc);
+			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
+				double bestq = cur, bestp[3];
+				for (int d = 0; d < 6; d++) {
+					double p[3];
+					for (int c = 0; c < 3; c++)
+						p[c] = x[c] + step * dirs[d][c];
+					project(s, nd, p);
+					double q = cached ? cached_min(m, nc, p) : try_at(s, nd->id, p);
+					if (q > bestq)
+						bestq = q, memcpy(bestp, p, sizeof bestp);
+				}
+				if (bestq > cur + 1e-9) {
+					memcpy(x, bestp, sizeof bestp);
+					sweep_gain = bestq - cur > sweep_gain ? bestq - cur : sweep_gain;
+					cur = bestq;
+					moved[i] = 1;
+				} else {
+					step *= 0.5;
+					level++;
+				}
+			}
+		}
+		if (sweep_gain < 1e-4)
+			break;
+	}
+}
+
 static int cmp_i32(const void *x, const void *y)
 {
 	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
@@ -426,7 +615,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		return rc;
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, 0};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
 		goto nomem;
@@ -450,6 +639,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		from = end;
 	}
 	st->hexes = nh;
+	s.hl = hl, s.nh = nh;
 	/* Candidate nodes: nodes of the smoothed hexes, sorted, unique. */
 	capn = 8 * nh + 1;
 	nl = malloc(capn * sizeof *nl);
@@ -519,24 +709,22 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		} else if (dim == 1) {
 			/* Original boundary edges of the curve within two steps along it. */
 			int32_t nb[8], nb2[8];
-			int k = curve_nbrs(m, &a, n, ent, nb);
+			int k = hex_bnd_curve_nbrs(m, &a, n, ent, nb);
 			for (int t = 0; t < k; t++) {
-				double x[6];
-				memcpy(x, m->xyz + 3 * (size_t)n, 3 * sizeof *x);
-				memcpy(x + 3, m->xyz + 3 * (size_t)nb[t], 3 * sizeof *x);
-				if (push_piece(&s, x, 6))
+				double x[HEX_PIECE];
+				hex_bnd_seg_piece(m, &a, n, nb[t], ent, x);
+				if (push_piece(&s, x, HEX_PIECE))
 					goto nomem;
 				nd->n++;
 				int32_t xe, xd = hex_mesh_node_dim(m, nb[t], &xe);
 				if (xd != 1)
 					continue;
-				int k2 = curve_nbrs(m, &a, nb[t], ent, nb2);
+				int k2 = hex_bnd_curve_nbrs(m, &a, nb[t], ent, nb2);
 				for (int u = 0; u < k2; u++) {
 					if (nb2[u] == n)
 						continue;
-					memcpy(x, m->xyz + 3 * (size_t)nb[t], 3 * sizeof *x);
-					memcpy(x + 3, m->xyz + 3 * (size_t)nb2[u], 3 * sizeof *x);
-					if (push_piece(&s, x, 6))
+					hex_bnd_seg_piece(m, &a, nb[t], nb2[u], ent, x);
+					if (push_piece(&s, x, HEX_PIECE))
 						goto nomem;
 					nd->n++;
 				}
@@ -584,46 +772,16 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		if (!accepted)
 			break;
 	}
-	/* Pass 2: pattern search on the node's worst hex, for nodes whose hexes are below 0.9
-	 * (inverted hexes have a negative objective, so they are untangled first). */
-	static const double dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-	for (int it = 0; it < o->iterations; it++) {
-		double sweep_gain = 0; /* largest gain of the sweep: stop when it is negligible */
-		for (size_t i = 0; i < s.nnode; i++) {
-			struct snode *nd = &s.node[i];
-			double cur = local_min(&s, nd->id);
-			if (cur >= 0.9)
-				continue;
-			double t[3];
-			double step = 0.25 * laplace_target(&s, nd, t);
-			double *x = m->xyz + 3 * (size_t)nd->id;
-			int cached = a.off[nd->id + 1] - a.off[nd->id] <= 64;
-			if (cached)
-				cache_node(m, &a, nd->id, &nc);
-			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
-				double bestq = cur, bestp[3];
-				for (int d = 0; d < 6; d++) {
-					double p[3];
-					for (int c = 0; c < 3; c++)
-						p[c] = x[c] + step * dirs[d][c];
-					project(&s, nd, p);
-					double q = cached ? cached_min(m, &nc, p) : try_at(&s, nd->id, p);
-					if (q > bestq)
-						bestq = q, memcpy(bestp, p, sizeof bestp);
-				}
-				if (bestq > cur + 1e-9) {
-					memcpy(x, bestp, sizeof bestp);
-					sweep_gain = bestq - cur > sweep_gain ? bestq - cur : sweep_gain;
-					cur = bestq;
-					moved[i] = 1;
-				} else {
-					step *= 0.5;
-					level++;
-				}
-			}
-		}
-		if (sweep_gain < 1e-4)
-			break;
+	/* An inverted start is untangled (pattern search, signed objective) before the Newton
+	 * pass, whose barrier needs positive corners; the pattern search polishes last. */
+	if (set_min(m, hl, nh) <= 0)
+		pattern_pass(&s, o->iterations, moved, &nc);
+	for (int round = 0; round < SMOOTH_ROUNDS; round++) {
+		double q = set_min(m, hl, nh);
+		newton_pass(&s, o->iterations, moved, &nc);
+		pattern_pass(&s, o->iterations, moved, &nc);
+		if (set_min(m, hl, nh) < q + 1e-3)
+			break; /* another round would not pay */
 	}
 	for (size_t i = 0; i < s.nnode; i++)
 		st->moved += moved[i];

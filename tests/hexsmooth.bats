@@ -51,16 +51,23 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes"); next } on' "$1"; }
 	paste -d' ' "$TMP/xyz0" "$TMP/all" | awk '$7 == 2 && $8 == 1 && ($2 != $5 || $3 != $6) { n++ } END { exit !(n > 0) }'
 }
 
-@test "on the pillowed cylinder, lateral surface nodes stay on the original facets" {
+@test "on the pillowed cylinder, lateral surface nodes move on the true cylinder, not its facets" {
 	cd "$HEXKIT_ROOT"
-	hexpillow --set region samples/cylinder.hexmesh | hexsmooth > "$TMP/s.hm"
+	hexpillow --set region samples/cylinder.hexmesh > "$TMP/p.hm"
+	hexsmooth "$TMP/p.hm" > "$TMP/s.hm"
+	nodes "$TMP/p.hm" > "$TMP/xyz0"
 	nodes "$TMP/s.hm" > "$TMP/xyz"
 	awk '/^@/ { on = ($1 == "@geometry"); next } on' "$TMP/s.hm" > "$TMP/geo"
 	paste -d' ' "$TMP/xyz" "$TMP/geo" > "$TMP/all"
-	# lateral surface: dimension 2, 0 < z < 4; 32 facets around: radius in [cos(pi/32), 1]
-	run -0 awk '$4 == 2 && $3 > 1e-9 && $3 < 4 - 1e-9 { n++; r = sqrt($1 * $1 + $2 * $2); if (r > 1 + 1e-12 || r < 0.995) bad++ } END { print n + 0, bad + 0 }' "$TMP/all"
+	# lateral surface: dimension 2, 0 < z < 4.  The 32 facets around sag to radius
+	# cos(pi/32) = 0.9952 between nodes; the reconstruction (normals from the facets, curved
+	# patches) keeps every node within 1e-5 of the radius-1 cylinder
+	run -0 awk '$4 == 2 && $3 > 1e-9 && $3 < 4 - 1e-9 { n++; d = sqrt($1 * $1 + $2 * $2) - 1; if (d > 1e-5 || d < -1e-5) bad++ } END { print n + 0, bad + 0 }' "$TMP/all"
 	[ "${output% *}" -gt 0 ]
 	[ "${output#* }" -eq 0 ]
+	# and many of them moved around it
+	run -0 sh -c "paste -d' ' '$TMP/xyz0' '$TMP/all' | awk '\$7 == 2 && \$6 > 1e-9 && \$6 < 4 - 1e-9 && (\$1 != \$4 || \$2 != \$5) { n++ } END { print n + 0 }'"
+	[ "$output" -gt 100 ]
 	# top and bottom surface nodes keep z exactly
 	run -0 awk '$4 == 2 && ($3 < 1e-9 || $3 > 4 - 1e-9) && $3 != 0 && $3 != 4' "$TMP/all"
 	[ -z "$output" ]

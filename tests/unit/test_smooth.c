@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "surface_impl.h"
 #include "unit.h"
 
 static struct hex_mesh *box(int n, double jitter, uint64_t seed)
@@ -164,10 +165,61 @@ TEST(zero_iterations_change_nothing)
 	hex_mesh_free(m), hex_mesh_free(c);
 }
 
+/* The boundary reconstruction the smoother and the merged-node placement project onto: on a
+ * swept cylinder (16 facets around) the midpoint of a lateral quad's diagonal, which cuts
+ * the chord (up to 1 - cos(pi/16) ~ 0.019 inside), projects back onto the radius-1 cylinder
+ * within 5e-4 (an O(h^3) reconstruction: 100 times closer), and a plane (the top) is
+ * reproduced exactly. */
+TEST(reconstruction_puts_chord_midpoints_back_on_the_cylinder)
+{
+	struct hex_err err;
+	struct hex_mesh *m = hex_gen_cylinder(1.0, 4.0, 4, 3, 8, 0.0, 1, &err);
+	CHECK(m != NULL);
+	struct hex_adj a;
+	CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+	size_t lateral = 0, top = 0;
+	double worst_chord = 0, worst = 0;
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int f = 0; f < 6; f++) {
+			if (hex_adj_neighbor(&a, (int32_t)h, f) != -1)
+				continue;
+			int32_t q[4], e0, e2;
+			for (int c = 0; c < 4; c++)
+				q[c] = m->hex[8 * h + hex_face_nodes[f][c]];
+			if (hex_mesh_node_dim(m, q[0], &e0) != 2 || hex_mesh_node_dim(m, q[2], &e2) != 2 || e0 != e2)
+				continue;
+			const double *x = m->xyz + 3 * (size_t)q[0], *y = m->xyz + 3 * (size_t)q[2];
+			double p[3] = {0.5 * (x[0] + y[0]), 0.5 * (x[1] + y[1]), 0.5 * (x[2] + y[2])};
+			int32_t ids[2] = {q[0], q[2]};
+			if (x[2] == 4.0 && y[2] == 4.0) { /* the top plane */
+				CHECK_EQ(hex_bnd_project_near(m, &a, 2, e0, ids, 2, p), 0);
+				top += p[2] == 4.0;
+				continue;
+			}
+			if (x[2] == y[2])
+				continue; /* a bottom quad */
+			double r0 = sqrt(p[0] * p[0] + p[1] * p[1]);
+			CHECK_EQ(hex_bnd_project_near(m, &a, 2, e0, ids, 2, p), 0);
+			double r = sqrt(p[0] * p[0] + p[1] * p[1]);
+			worst_chord = fabs(r0 - 1) > worst_chord ? fabs(r0 - 1) : worst_chord;
+			worst = fabs(r - 1) > worst ? fabs(r - 1) : worst;
+			lateral++;
+		}
+	printf("# %zu lateral midpoints: chord off the cylinder by %g, projected by %g; %zu top exact\n", lateral,
+	       worst_chord, worst, top);
+	CHECK(lateral > 0);
+	CHECK(worst_chord > 1e-2);
+	CHECK(worst < 5e-4);
+	CHECK(top > 0);
+	hex_adj_free(&a);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(smoothing_a_pillowed_region_keeps_quality_boundary_and_outside);
 	RUN(smoothing_untangles_an_inverted_interior_node);
 	RUN(zero_iterations_change_nothing);
+	RUN(reconstruction_puts_chord_midpoints_back_on_the_cylinder);
 	return DONE();
 }
