@@ -33,7 +33,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
 .PRECIOUS: build/%.o
-.PHONY: demo all check unit bats bench install clean interop study lint fuzz
+.PHONY: demo all check check-full unit bats bench install clean interop study lint fuzz
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -71,6 +71,10 @@ demo: all
 # The test command: unit tests and bats tests, one closing line "N passed, N failed".
 check: all $(UNITBIN)
 	@HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)' sh tests/run $(UNITBIN)
+
+# The long runs: every tests/full/*.bats (real-mesh sweeps, the Gmsh-made coarsening cases).
+check-full: all
+	@bats tests/full
 
 bench: all
 	@sh tests/bench/run
