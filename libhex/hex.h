@@ -642,13 +642,16 @@ int hex_mesh_merge_nodes(struct hex_mesh *m, double tol, size_t *merged, struct 
 
 /* Smooth node positions on the hexes of set (NULL = the whole mesh) plus `layers` rings of
  * hexes sharing a node with them: a smart Laplacian (a move is kept only when the minimum
- * scaled Jacobian of the node's hexes does not drop), then a pattern search raising each
- * node's worst hex (negative values first, which untangles).  Only nodes whose hexes are all
- * smoothed move, so everything else stays bit for bit; vertices stay; surface nodes are
- * projected onto the original boundary quads of their surface, curve nodes onto the
- * original boundary edges of their curve (geometry section; without one, boundary nodes
- * stay; nodes classified below dimension 3 inside the mesh stay).  Gauss-Seidel in
- * ascending node order: deterministic. */
+ * scaled Jacobian of the node's hexes does not drop), a node-wise damped Newton pass on the
+ * squared condition number of the corners (feasible: flat corners are a barrier), and a
+ * pattern search raising each node's worst hex (negative values first, which untangles); the
+ * minimum scaled Jacobian over the smoothed hexes never drops.  Only nodes whose hexes are
+ * all smoothed move, so everything else stays bit for bit; vertices stay; surface and curve
+ * nodes move on a smooth reconstruction of the input's boundary (curved patches from facet
+ * normals, Hermite curve segments; a plane or straight curve exactly) taken from the
+ * geometry section (without one, boundary nodes stay; nodes classified below dimension 3
+ * inside the mesh stay).  Gauss-Seidel in ascending node order: deterministic.  hexsmooth(1)
+ * gives the details. */
 struct hex_smooth_opts {
 	int layers;     /* rings of neighbour hexes smoothed with the set, default 1 */
 	int iterations; /* sweeps of each pass (at most; a pass stops when nothing moves), default 10 */

@@ -151,6 +151,7 @@ struct smoother {
 	double *piece;     /* HEX_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
 	size_t npiece, cappiece;
 	const int32_t *hl; /* the smoothed hexes */
+	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
 	size_t nh;
 };
 
@@ -525,21 +526,38 @@ static double set_min(const struct hex_mesh *m, const int32_t *hl, size_t nh)
 /* Pass 2: node-wise damped Newton on the objective (see node_cost), every free node in
  * ascending order, until no node lowers its objective by more than 1e-4 of it; the floor,
  * the minimum over the smoothed hexes at the start of each sweep, never drops. */
-static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc)
+static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc, uint8_t *act)
 {
 	struct hex_mesh *m = s->m;
+	const struct hex_adj *a = s->a;
+	/* Active set: the first sweep visits every node, later sweeps the nodes that share a hex
+	 * with a node the sweep before moved by more than 1e-4 of its objective (the others'
+	 * objectives have not changed, so their Newton step would be the same no-op). */
+	memset(act, 1, s->nnode);
 	for (int it = 0; it < iterations; it++) {
 		double floor = set_min(m, s->hl, s->nh), gain = 0;
 		for (size_t i = 0; i < s->nnode; i++) {
-			if (s->a->off[s->node[i].id + 1] - s->a->off[s->node[i].id] > 64)
+			int32_t n = s->node[i].id;
+			if (!(act[i] & 1))
+				continue;
+			if (a->off[n + 1] - a->off[n] > 64)
 				continue; /* the cache holds 64 hexes: a node with more stays for pass 3 */
 			double r = newton_step(s, &s->node[i], nc, floor);
 			if (r > 0)
 				moved[i] = 1;
 			gain = r > gain ? r : gain;
+			if (r > 1e-4)
+				for (int32_t j = a->off[n]; j < a->off[n + 1]; j++)
+					for (int c = 0; c < 8; c++) {
+						int32_t k = s->slot[a->hex[8 * (size_t)a->list[j] + c]];
+						if (k)
+							act[k - 1] |= 2;
+					}
 		}
 		if (gain < 1e-4)
 			break;
+		for (size_t i = 0; i < s->nnode; i++)
+			act[i] >>= 1;
 	}
 }
 
@@ -615,7 +633,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		return rc;
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, 0};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
 		goto nomem;
@@ -741,9 +759,14 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		st->min_before = q < st->min_before ? q : st->min_before;
 		st->inverted_before += q <= 0;
 	}
-	uint8_t *moved = calloc(s.nnode + 1, 1);
-	if (!moved)
+	uint8_t *moved = calloc(s.nnode + 1, 1), *act = malloc(s.nnode + 1);
+	s.slot = calloc(m->nnodes + 1, sizeof *s.slot); /* lazily zeroed pages: touched near the set only */
+	if (!moved || !act || !s.slot) {
+		free(moved), free(act);
 		goto nomem;
+	}
+	for (size_t i = 0; i < s.nnode; i++)
+		s.slot[s.node[i].id] = (int32_t)i + 1;
 	struct nodecache nc;
 	nc.nh = 0;
 	/* Pass 1: smart Laplacian. */
@@ -778,14 +801,14 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		pattern_pass(&s, o->iterations, moved, &nc);
 	for (int round = 0; round < SMOOTH_ROUNDS; round++) {
 		double q = set_min(m, hl, nh);
-		newton_pass(&s, o->iterations, moved, &nc);
+		newton_pass(&s, o->iterations, moved, &nc, act);
 		pattern_pass(&s, o->iterations, moved, &nc);
 		if (set_min(m, hl, nh) < q + 1e-3)
 			break; /* another round would not pay */
 	}
 	for (size_t i = 0; i < s.nnode; i++)
 		st->moved += moved[i];
-	free(moved);
+	free(moved), free(act);
 	st->min_after = HUGE_VAL;
 	for (size_t i = 0; i < nh; i++) {
 		double q = hex_sj(m, hl[i]);
@@ -797,7 +820,7 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
-	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece);
+	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), free(s.slot);
 	hex_adj_free(&a);
 	return rc;
 }
