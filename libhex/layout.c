@@ -1143,8 +1143,10 @@ static void describe(const struct cand *c, char *buf, size_t len)
 struct local {
 	struct hex_mesh *m;
 	struct hex_kmap node; /* global node -> local */
-	int layers;           /* look-ahead smoothing rings (the copy has layers + 1 rings, at
-	                         least 2, so the smoothed hexes' free nodes are the mesh's own) */
+	int layers;           /* look-ahead smoothing rings (the copy has layers + 3 rings, so the
+	                         smoothed hexes' free nodes are the mesh's own and so is the
+	                         boundary hex_smooth reconstructs around them: the normals at the
+	                         corners of the boundary quads at their boundary neighbours) */
 };
 
 static int cmp_i32v(const void *x, const void *y)
@@ -1165,7 +1167,7 @@ static int local_build(struct state *st, struct local *L, int layers)
 		if ((st->rmask[h] || st->pmask[h]) && (!kput(&hx, (int64_t)h, 0, &added) || ivec_push(&hv, (int32_t)h)))
 			goto out;
 	size_t from = 0;
-	for (int ring = 0; ring < (layers + 1 > 2 ? layers + 1 : 2); ring++) {
+	for (int ring = 0; ring < layers + 3; ring++) {
 		size_t n0 = hv.n;
 		for (size_t i = from; i < n0; i++)
 			for (int k = 0; k < 8; k++) {

@@ -196,7 +196,7 @@ static int32_t get_rec(struct hex_vmesh *vm, int32_t n)
 }
 
 /* Merge the classes of image nodes x and y by the geometric-ownership rule. */
-static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y)
+static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y, int project)
 {
 	int32_t rx = get_rec(vm, x), ry = get_rec(vm, y);
 	if (rx < 0 || ry < 0)
@@ -215,10 +215,14 @@ static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y)
 	} else if (vm->dim[ry] == vm->dim[rx]) {
 		for (int c = 0; c < 3; c++)
 			p[c] = 0.5 * (p[c] + q[c]);
-		/* Two nodes of one surface or curve: the midpoint cuts the chord, so it goes onto
-		 * the smooth reconstruction of the input's boundary around the merged nodes
-		 * (surface_impl.h); a plane or straight curve keeps it exactly. */
-		if ((vm->dim[rx] == 1 || vm->dim[rx] == 2) && vm->ent[rx] == vm->ent[ry]) {
+		/* Two nodes of one surface or curve merged by a column collapse: the midpoint cuts
+		 * the chord, so it goes onto the smooth reconstruction of the input's boundary
+		 * around the merged nodes (surface_impl.h); a plane or straight curve keeps it
+		 * exactly.  Only collapses: they always see the input's own boundary (collapses
+		 * come first in a layout), so one overlay of a whole layout (hexlayout's
+		 * look-ahead) and hexcollapse then hexextract place every node alike; sheet
+		 * extraction keeps the midpoint, and hexsmooth moves such nodes onto the surface. */
+		if (project && (vm->dim[rx] == 1 || vm->dim[rx] == 2) && vm->ent[rx] == vm->ent[ry]) {
 			int32_t ids[32];
 			int k = 0;
 			int32_t j = rx;
@@ -617,7 +621,7 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 				goto nomem;
 		}
 	for (size_t i = 0; i < st->pair.n; i += 2)
-		if (st->pair.v[i] != st->pair.v[i + 1] && vm_union(vm, st->pair.v[i], st->pair.v[i + 1]))
+		if (st->pair.v[i] != st->pair.v[i + 1] && vm_union(vm, st->pair.v[i], st->pair.v[i + 1], st->kind == 'c'))
 			goto nomem;
 	/* The touched region: surviving hexes on merged nodes; edges of those and of the
 	 * removed hexes. */
