@@ -32,6 +32,8 @@ static void print_json(FILE *f, const struct hex_layout_report *r, const struct 
 		fprintf(f, "\"simulated_min_sj\":%.6f,", r->simulated_min_sj);
 	fprintf(f, "\"family\":%d,\"family_size\":%zu,\"pairs\":%zu,\"caps\":%zu,\"groups\":\"%s\",\"family_sheets\":\"%s\",",
 	        r->family + 1, r->family_size, r->npairs, r->ncaps, r->groups, r->families);
+	fprintf(f, "\"chords\":%zu,\"chords_ok\":%zu,\"pieces\":%zu,\"pieces_ok\":%zu,\"chord_layout\":%s,\"pieces_chosen\":%zu,",
+	        r->nchords, r->nchords_ok, r->npieces, r->npieces_ok, r->chord_layout ? "true" : "false", r->npieces_chosen);
 	fprintf(f, "\"collapses\":%zu,\"extractions\":%zu,\"region_removed\":%zu,\"mesh_removed\":%zu,",
 	        l->ncollapse, l->nextract, r->region_removed, r->mesh_removed);
 	fprintf(f, "\"region_coarsening\":%.6f,\"net_coarsening\":%.6f,\"woodbury_q\":%.6f,", r->region_coarsening,
@@ -111,9 +113,10 @@ int main(int argc, char **argv)
 		die_free(m, err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", input_name(in), err.msg);
 	if (o.verbose)
 		fprintf(stderr,
-		        "hexlayout: %s: family %d of %zu, groups %s: removes %zu region and %zu mesh hexes; "
+		        "hexlayout: %s: %s %d of %zu, groups %s: removes %zu region and %zu mesh hexes; "
 		        "region coarsening %.4f, net %.4f (target %.4f)\n",
-		        r.mode == HEX_LAYOUT_ALL ? "all" : "woodbury", r.family + 1, r.nfamilies, r.groups[0] ? r.groups : "-",
+		        r.mode == HEX_LAYOUT_ALL ? "all" : "woodbury", r.chord_layout ? "chords" : "family",
+		        r.chord_layout ? (int)r.npieces_chosen : r.family + 1, r.chord_layout ? r.npieces_ok : r.nfamilies, r.groups[0] ? r.groups : "-",
 		        r.region_removed, r.mesh_removed, r.region_coarsening, r.net_coarsening, r.target);
 	if (o.json) {
 		print_json(stdout, &r, &l);

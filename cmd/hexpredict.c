@@ -76,6 +76,7 @@ int main(int argc, char **argv)
 			if (!(v[0] >= 0 && v[0] <= v[1] && v[1] <= 360))
 				die(EXIT_USAGE, "bad boundary band '%s' (want degrees LO,HI with 0 <= LO <= HI <= 360)", st.arg);
 			o.p.band_lo = v[0], o.p.band_hi = v[1];
+			o.p.lenient_boundary = 0; /* a band given is the band */
 			break;
 		case 'j': o.json = 1; break;
 		case 'v': o.verbose = 1; break;

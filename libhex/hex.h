@@ -478,6 +478,9 @@ int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 struct hex_predict_opts {
 	int interior_lo, interior_hi; /* accepted interior valence, default 3..5 */
 	double band_lo, band_hi;      /* accepted boundary angle per hex (dihedral / hexes) */
+	int lenient_boundary;         /* 1 (default): a changed boundary edge outside the band also
+	                                 passes when it was further outside before, or when its hex
+	                                 count is the nearest to its angle in right angles */
 };
 void hex_predict_defaults(struct hex_predict_opts *o);
 
@@ -571,6 +574,11 @@ struct hex_layout_report {
 	char groups[256];         /* the chosen groups, e.g. "1-3 5-7 +9" (1-based positions) */
 	char families[256];       /* per family: sheets/usable sheets ("~" marks a chain cut out of
 	                             a family that is not a path of adjacent sheets), e.g. "8/8 8/6" */
+	/* The chord search (pillow chords and the sheet pieces they bound, any region): */
+	size_t nchords, nchords_ok; /* chords of the pillow surface; simple ones inside the pillow */
+	size_t npieces, npieces_ok; /* sheet pieces inside the region; extractable ones */
+	int chord_layout;           /* 1: the choice is a chord layout (groups "p3+p7/a": pieces, colouring) */
+	size_t npieces_chosen;      /* pieces in it */
 };
 
 /* Find a coarsening layout for the pillowed region of m.  Refuses (HEX_EREFUSED) when no

@@ -24,6 +24,13 @@
 #include "hex.h"
 #include "kmap_impl.h"
 
+/* Developer traces of the chord search: build with -DLAYOUT_DEBUG, set LAYDBG=1. */
+#ifdef LAYOUT_DEBUG
+#define DBG(x) getenv(x)
+#else
+#define DBG(x) 0
+#endif
+
 /* ---------------------------------------------------------------- small containers */
 
 /* Keys in this file are non-negative int64 (ids or packed pairs). */
@@ -88,7 +95,8 @@ struct group {
 };
 
 struct cand {
-	int family;
+	int family;       /* -1: a chord candidate (groups: type = polarity, lo = piece id) */
+	struct hex_layout lay; /* chord candidates: the layout itself */
 	int ngroups;
 	struct group *g;
 	size_t region_removed, mesh_removed;
@@ -716,6 +724,8 @@ static void side_labels(struct state *st, const struct lfamily *F, int p, int t,
 /* Check and count a candidate: locality of every extraction sheet, labels, removed hexes. */
 static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_report *r, struct comps *cc)
 {
+	if (c->family < 0)
+		return 0;
 	const struct lfamily *F = &st->fam[c->family];
 	int m = (int)F->sheet.n;
 	uint8_t *sel = calloc((size_t)m + 1, 1);
@@ -823,6 +833,18 @@ static int eval_cand(struct state *st, struct cand *c, const struct hex_layout_r
 static int to_layout(const struct state *st, const struct cand *c, struct hex_layout *l)
 {
 	memset(l, 0, sizeof *l);
+	if (c->family < 0) {
+		l->collapse = malloc((4 * c->lay.ncollapse + 1) * sizeof *l->collapse);
+		l->extract = malloc((2 * c->lay.nextract + 1) * sizeof *l->extract);
+		if (!l->collapse || !l->extract) {
+			hex_layout_free(l);
+			return -1;
+		}
+		memcpy(l->collapse, c->lay.collapse, 4 * c->lay.ncollapse * sizeof *l->collapse);
+		memcpy(l->extract, c->lay.extract, 2 * c->lay.nextract * sizeof *l->extract);
+		l->ncollapse = c->lay.ncollapse, l->nextract = c->lay.nextract;
+		return 0;
+	}
 	const struct lfamily *F = &st->fam[c->family];
 	size_t nc = 0, ne = 0;
 	for (int i = 0; i < c->ngroups; i++) {
@@ -1123,6 +1145,14 @@ static void describe(const struct cand *c, char *buf, size_t len)
 	for (int i = 0; i < c->ngroups && k + 24 < len; i++) {
 		const struct group *g = &c->g[i];
 		int w;
+		if (c->family < 0) { /* pieces, then the colouring */
+			w = snprintf(buf + k, len - k, "%sp%d%s", i ? "+" : "", g->lo + 1,
+			             i + 1 == c->ngroups ? (g->type ? "/b" : "/a") : "");
+			if (w < 0)
+				break;
+			k += (size_t)w;
+			continue;
+		}
 		if (g->type == G_PAIR)
 			w = snprintf(buf + k, len - k, "%s%d-%d", i ? " " : "", g->lo + 1, g->hi + 1);
 		else
@@ -1316,8 +1346,746 @@ static int local_predict(const struct local *L, const struct hex_layout *gl, con
 	out->problems = p.doublets + p.pinches + p.groups + p.invalid;
 	for (size_t i = 0; i < p.nedges; i++)
 		out->irregular_interior += !p.edges[i].boundary && p.edges[i].faces != 4;
+	if (DBG("LAYDBG3")) {
+		fprintf(stderr, "   msg: %s\n", p.msg);
+		int hist[2][12] = {{0}};
+		for (size_t i = 0; i < p.nedges; i++)
+			if (p.edges[i].bad) hist[p.edges[i].boundary ? 1 : 0][p.edges[i].faces < 11 ? p.edges[i].faces : 11]++;
+		for (int b = 0; b < 2; b++) { fprintf(stderr, "   bad %s:", b ? "bnd" : "int"); for (int k = 0; k < 12; k++) if (hist[b][k]) fprintf(stderr, " %d:%d", k, hist[b][k]); fprintf(stderr, "\n"); }
+	}
 	hex_prediction_free(&p);
 	return HEX_OK;
+}
+
+/* ---------------------------------------------------------------- chords of the pillow
+ *
+ * The general search, without parallel families (ALGORITHMS.md 1.3b).  The pillow P is one hex
+ * per quad of R's boundary surface Q; walking P hexes through opposite lateral faces gives the
+ * chords of Q (rings, or open where the pillow passes through the mesh boundary).  The inner
+ * edges of a chord's cross-sections lie on Q and belong to one sheet piece inside R, its
+ * piece; a piece meets Q in one or more chords.  A layout selects pieces whose chords are
+ * disjoint and simple; the selected chords cut Q into regions whose adjacency is a forest
+ * (one tree per pillow component).  Two-colouring it, every chord collapses toward its sink
+ * side (merging a with c joins the piece to the sink, ALGORITHMS.md 1.2), so each connected
+ * union of sinks and pieces is a sheet bounded by collapsed chords only: local, extracted.
+ * The structured pair (band between two sheets is a sink) and cap rules are special cases;
+ * the valence prediction decides which selections are carried out. */
+
+struct chord {
+	size_t off, n;  /* its hexes: chx.v[off .. off + n) (indices into st->ph) */
+	int ring, ok;
+	int32_t q[4];   /* a cross-section: q0-q1 inner edge, q1-q2 radial (side A), q2-q3 outer */
+	int32_t piece;  /* -1 when none */
+	const char *why;
+};
+
+struct piece {
+	struct ivec hexes;  /* region hexes, in discovery order */
+	struct ivec chords; /* ascending */
+	int ok;
+	const char *why;
+	int32_t seed[2];
+};
+
+struct chordset {
+	size_t n, np;
+	struct chord *c;
+	struct piece *p;
+	struct ivec chx, sa, sb; /* per chord hex: pillow index of its neighbour on side A / B */
+	int32_t *pch;            /* 2 per pillow hex: the chords through it, -1 unset */
+	int32_t *plat;           /* 4 per pillow hex: pillow index across each lateral face, -1 */
+	struct hex_kmap qedge;   /* Q edge -> chord */
+	/* per-candidate scratch */
+	int32_t *lab;            /* per pillow hex: region label, -2 selected chord hex */
+	struct ivec rsize, queue, uf, col, rmark_list;
+	int32_t *rmark;          /* per region hex index: E component holding it + 1, 0 none */
+	size_t ncomp0;           /* components of P with nothing selected */
+	size_t nok_chords, nok_pieces;
+};
+
+static void chordset_free(struct chordset *cs)
+{
+	free(cs->c);
+	for (size_t i = 0; i < cs->np; i++) {
+		free(cs->p[i].hexes.v);
+		free(cs->p[i].chords.v);
+	}
+	free(cs->p);
+	free(cs->chx.v), free(cs->sa.v), free(cs->sb.v);
+	free(cs->pch), free(cs->plat), free(cs->lab), free(cs->rmark);
+	hex_kmap_free(&cs->qedge);
+	free(cs->rsize.v), free(cs->queue.v), free(cs->uf.v), free(cs->col.v), free(cs->rmark_list.v);
+	memset(cs, 0, sizeof *cs);
+}
+
+static int face_opposite(int f)
+{
+	for (int g = 0; g < 6; g++) {
+		int shared = 0;
+		for (int i = 0; i < 4; i++)
+			for (int j = 0; j < 4; j++)
+				shared += hex_face_nodes[f][i] == hex_face_nodes[g][j];
+		if (g != f && !shared)
+			return g;
+	}
+	return -1;
+}
+
+/* The inner face of pillow hex h: the one face shared with a region hex; -1 none or several. */
+static int inner_face(const struct state *st, int32_t h)
+{
+	int fi = -1;
+	for (int f = 0; f < 6; f++) {
+		int32_t y = hex_adj_neighbor(&st->a, h, f);
+		if (y >= 0 && st->rmask[y]) {
+			if (fi >= 0)
+				return -1;
+			fi = f;
+		}
+	}
+	return fi;
+}
+
+static int32_t uf_find(int32_t *p, int32_t x)
+{
+	while (p[x] != x)
+		x = p[x] = p[p[x]];
+	return x;
+}
+
+/* Chords, their side neighbours and pieces.  Cost: the pillow plus the pieces. */
+static int chords_build(struct state *st, struct chordset *cs)
+{
+	const struct hex_mesh *m = st->m;
+	size_t np = st->ph.n;
+	int rc = HEX_OK, added;
+	struct hex_kmap eseen = {0}, hseen = {0};
+	struct ivec eq = {0};
+	cs->pch = malloc((2 * np + 1) * sizeof *cs->pch);
+	cs->plat = malloc((4 * np + 1) * sizeof *cs->plat);
+	cs->lab = malloc((np + 1) * sizeof *cs->lab);
+	cs->rmark = calloc(st->rh.n + 1, sizeof *cs->rmark);
+	int8_t *pair_of = malloc(6 * np + 1); /* per pillow hex and face: lateral pair 0/1, -1 */
+	if (!cs->pch || !cs->plat || !cs->lab || !cs->rmark || !pair_of)
+		goto oom;
+	for (size_t i = 0; i < np; i++) {
+		int32_t h = st->ph.v[i];
+		int fi = inner_face(st, h), fo = fi >= 0 ? face_opposite(fi) : -1;
+		cs->pch[2 * i] = cs->pch[2 * i + 1] = -1;
+		int k = 0, first = -1;
+		for (int f = 0; f < 6; f++) {
+			pair_of[6 * i + f] = -1;
+			if (fi < 0 || f == fi || f == fo)
+				continue;
+			if (first < 0)
+				first = f;
+			pair_of[6 * i + f] = (int8_t)(f == first || f == face_opposite(first) ? 0 : 1);
+			cs->plat[4 * i + k++] = st->pnb[6 * i + f];
+		}
+		for (; k < 4; k++)
+			cs->plat[4 * i + k] = -1;
+		if (fi < 0)
+			cs->pch[2 * i] = cs->pch[2 * i + 1] = -3; /* not a pillow hex of the usual shape */
+	}
+	for (size_t i0 = 0; i0 < np; i0++) {
+		int32_t h0 = st->ph.v[i0];
+		const int32_t *hn0 = m->hex + 8 * (size_t)h0;
+		for (int slot = 0; slot < 2; slot++) {
+			if (cs->pch[2 * i0 + slot] != -1)
+				continue;
+			int f0 = -1;
+			for (int f = 0; f < 6 && f0 < 0; f++)
+				if (pair_of[6 * i0 + f] == slot)
+					f0 = f;
+			int fi = inner_face(st, h0);
+			int32_t q[4], quad[4];
+			int inner[4];
+			for (int j = 0; j < 4; j++) {
+				q[j] = hn0[hex_face_nodes[f0][j]], inner[j] = 0;
+				for (int t = 0; t < 4; t++)
+					inner[j] |= q[j] == hn0[hex_face_nodes[fi][t]];
+			}
+			int r = -1;
+			for (int j = 0; j < 4; j++)
+				if (inner[j] && inner[(j + 1) % 4])
+					r = j;
+			for (int j = 0; j < 4; j++)
+				quad[j] = q[(r + j) % 4];
+			struct hex_column col;
+			if ((rc = hex_column_find(m, &st->a, quad, &col, st->err)))
+				goto out;
+			struct chord *p = realloc(cs->c, (cs->n + 1) * sizeof *p);
+			if (!p) {
+				hex_column_free(&col);
+				goto oom;
+			}
+			cs->c = p;
+			int32_t id = (int32_t)cs->n++;
+			struct chord *C = &cs->c[id];
+			memset(C, 0, sizeof *C);
+			C->off = cs->chx.n, C->n = col.nhexes, C->ring = col.ring, C->ok = 1, C->piece = -1;
+			memcpy(C->q, quad, sizeof quad);
+			if (col.self_intersecting || col.self_touching)
+				C->ok = 0, C->why = "crosses itself";
+			for (size_t s = 0; s < col.nsections; s++)
+				if (!kput(&cs->qedge, ekey(col.quad[4 * s], col.quad[4 * s + 1]), id, &added)) {
+					hex_column_free(&col);
+					goto oom;
+				}
+			for (size_t k = 0; k < col.nhexes; k++) {
+				int32_t h = col.hexes[k];
+				int32_t pi = st->pmask[h] ? kfind(&st->pindex, h) : -1;
+				int32_t sa = -1, sb = -1;
+				if (pi < 0) {
+					C->ok = 0, C->why = "leaves the pillow";
+				} else {
+					const int32_t *s0 = col.quad + 4 * k, *s1 = col.quad + 4 * ((k + 1) % col.nsections);
+					const int32_t *hn = m->hex + 8 * (size_t)h;
+					int32_t fa[4] = {s0[1], s0[2], s1[2], s1[1]}, fb[4] = {s0[3], s0[0], s1[0], s1[3]};
+					int ga = hex_local_face(hn, fa), gb = hex_local_face(hn, fb), g0 = hex_local_face(hn, s0);
+					if (ga < 0 || gb < 0 || g0 < 0 || pair_of[6 * (size_t)pi + g0] < 0) {
+						C->ok = 0, C->why = "is not a pillow column";
+					} else {
+						sa = st->pnb[6 * (size_t)pi + ga], sb = st->pnb[6 * (size_t)pi + gb];
+						int sl = pair_of[6 * (size_t)pi + g0];
+						if (cs->pch[2 * (size_t)pi + sl] >= 0)
+							C->ok = 0, C->why = "crosses itself";
+						else
+							cs->pch[2 * (size_t)pi + sl] = id;
+						if (cs->pch[2 * (size_t)pi + 1 - sl] == id)
+							C->ok = 0, C->why = "crosses itself";
+					}
+				}
+				if (ivec_push(&cs->chx, pi) || ivec_push(&cs->sa, sa) || ivec_push(&cs->sb, sb)) {
+					hex_column_free(&col);
+					goto oom;
+				}
+			}
+			/* A chord running along the mesh boundary flattens the hexes outside it (the
+			 * family rule of find_sheets, found by experiment). */
+			size_t nb = 0;
+			for (size_t k = 0; k < col.nhexes; k++)
+				for (int f = 0; f < 6; f++)
+					nb += hex_adj_neighbor(&st->a, col.hexes[k], f) == -1;
+			if (C->ok && nb > (col.ring ? 0u : 2u))
+				C->ok = 0, C->why = "runs along the mesh boundary";
+			hex_column_free(&col);
+		}
+	}
+	/* Pieces: the sheet walk from a chord's inner edge, restricted to region hexes. */
+	for (size_t ci = 0; ci < cs->n; ci++) {
+		if (cs->c[ci].piece >= 0)
+			continue;
+		struct piece *pp = realloc(cs->p, (cs->np + 1) * sizeof *pp);
+		if (!pp)
+			goto oom;
+		cs->p = pp;
+		int32_t pid = (int32_t)cs->np++;
+		struct piece *P = &cs->p[pid];
+		memset(P, 0, sizeof *P);
+		P->ok = 1, P->seed[0] = P->seed[1] = -1;
+		hex_kmap_clear(&eseen), hex_kmap_clear(&hseen);
+		eq.n = 0;
+		int32_t u0 = cs->c[ci].q[0], v0 = cs->c[ci].q[1];
+		if (!kput(&eseen, ekey(u0, v0), 0, &added) || ivec_push(&eq, u0) || ivec_push(&eq, v0))
+			goto oom;
+		for (size_t qi = 0; qi < eq.n / 2; qi++) {
+			int32_t x = eq.v[2 * qi], y = eq.v[2 * qi + 1];
+			int32_t c = kfind(&cs->qedge, ekey(x, y));
+			if (c >= 0) {
+				if (cs->c[c].piece < 0) {
+					cs->c[c].piece = pid;
+					if (ivec_push(&P->chords, c))
+						goto oom;
+				} else if (cs->c[c].piece != pid) {
+					P->ok = 0, P->why = "meets a chord of another piece";
+				}
+			} else if (P->seed[0] < 0 && !st->np[x] && !st->np[y]) {
+				P->seed[0] = x, P->seed[1] = y;
+			}
+			int32_t hs[64];
+			int k = hex_adj_edge_hexes(&st->a, x, y, hs, 64);
+			for (int i = 0; i < k && i < 64; i++) {
+				if (!st->rmask[hs[i]])
+					continue;
+				const int32_t *hn = m->hex + 8 * (size_t)hs[i];
+				int cls = hex_edge_class[hex_local_edge(hn, x, y)];
+				int32_t *hv = kput(&hseen, hs[i], cls, &added);
+				if (!hv)
+					goto oom;
+				if (!added) {
+					if (*hv != cls)
+						P->ok = 0, P->why = "crosses itself inside the region";
+					continue;
+				}
+				if (ivec_push(&P->hexes, hs[i]))
+					goto oom;
+				for (int e = 0; e < 12; e++) {
+					if (hex_edge_class[e] != cls)
+						continue;
+					int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+					if (!kput(&eseen, ekey(u, v), 0, &added))
+						goto oom;
+					if (added && (ivec_push(&eq, u) || ivec_push(&eq, v)))
+						goto oom;
+				}
+			}
+		}
+		if (P->seed[0] < 0)
+			P->seed[0] = u0, P->seed[1] = v0;
+		for (size_t i = 1; i < P->chords.n; i++) /* ascending: insertion sort, few chords */
+			for (size_t j = i; j > 0 && P->chords.v[j - 1] > P->chords.v[j]; j--) {
+				int32_t t = P->chords.v[j];
+				P->chords.v[j] = P->chords.v[j - 1], P->chords.v[j - 1] = t;
+			}
+		for (size_t i = 0; i < P->chords.n && P->ok; i++)
+			if (!cs->c[P->chords.v[i]].ok)
+				P->ok = 0, P->why = cs->c[P->chords.v[i]].why;
+		if (!P->hexes.n)
+			P->ok = 0, P->why = "has no region hex";
+	}
+	for (size_t i = 0; i < cs->n; i++)
+		cs->nok_chords += cs->c[i].ok;
+	for (size_t i = 0; i < cs->np; i++)
+		cs->nok_pieces += cs->p[i].ok;
+	/* Components of P with nothing selected. */
+	for (size_t i = 0; i < np; i++)
+		cs->lab[i] = -1;
+	for (size_t i0 = 0; i0 < np; i0++) {
+		if (cs->lab[i0] >= 0)
+			continue;
+		cs->queue.n = 0;
+		cs->lab[i0] = (int32_t)cs->ncomp0;
+		if (ivec_push(&cs->queue, (int32_t)i0))
+			goto oom;
+		for (size_t qi = 0; qi < cs->queue.n; qi++)
+			for (int f = 0; f < 4; f++) {
+				int32_t y = cs->plat[4 * (size_t)cs->queue.v[qi] + f];
+				if (y >= 0 && cs->lab[y] < 0) {
+					cs->lab[y] = (int32_t)cs->ncomp0;
+					if (ivec_push(&cs->queue, y))
+						goto oom;
+				}
+			}
+		cs->ncomp0++;
+	}
+	goto out;
+oom:
+	rc = nomem(st);
+out:
+	free(pair_of);
+	free(eq.v);
+	hex_kmap_free(&eseen);
+	hex_kmap_free(&hseen);
+	return rc;
+}
+
+/* A chord candidate: the selected pieces and the colouring polarity. */
+struct ccand {
+	struct ivec pieces;
+	int polarity;
+};
+
+/* Structural check and layout of a selection of pieces with a polarity (0: the lowest
+ * region of each tree is a sink).  Fills the layout and the counts; returns 1 valid, 0 not
+ * (why set), -1 out of memory. */
+static int chords_eval(struct state *st, struct chordset *cs, const int32_t *pieces, size_t npieces, int polarity,
+                       struct hex_layout *l, size_t *region_removed, size_t *mesh_removed, const char **why)
+{
+	size_t np = st->ph.n;
+	int ok = 1;
+	*why = NULL;
+	*region_removed = *mesh_removed = 0;
+	memset(l, 0, sizeof *l);
+	size_t nsel = 0;
+	for (size_t i = 0; i < npieces; i++)
+		nsel += cs->p[pieces[i]].chords.n;
+	for (size_t i = 0; i < np; i++)
+		cs->lab[i] = -1;
+	for (size_t i = 0; i < npieces; i++) {
+		const struct piece *P = &cs->p[pieces[i]];
+		if (!P->ok)
+			return *why = P->why, 0;
+		for (size_t j = 0; j < P->chords.n; j++) {
+			const struct chord *C = &cs->c[P->chords.v[j]];
+			for (size_t k = 0; k < C->n; k++) {
+				if (cs->lab[cs->chx.v[C->off + k]] == -2)
+					return *why = "two selected chords cross", 0;
+				cs->lab[cs->chx.v[C->off + k]] = -2;
+			}
+		}
+	}
+	/* Regions of Q cut by the selected chords. */
+	cs->rsize.n = 0;
+	for (size_t i0 = 0; i0 < np; i0++) {
+		if (cs->lab[i0] != -1)
+			continue;
+		int32_t id = (int32_t)cs->rsize.n;
+		if (ivec_push(&cs->rsize, 0))
+			return -1;
+		cs->queue.n = 0;
+		cs->lab[i0] = id;
+		if (ivec_push(&cs->queue, (int32_t)i0))
+			return -1;
+		for (size_t qi = 0; qi < cs->queue.n; qi++) {
+			cs->rsize.v[id]++;
+			for (int f = 0; f < 4; f++) {
+				int32_t y = cs->plat[4 * (size_t)cs->queue.v[qi] + f];
+				if (y >= 0 && cs->lab[y] == -1) {
+					cs->lab[y] = id;
+					if (ivec_push(&cs->queue, y))
+						return -1;
+				}
+			}
+		}
+	}
+	size_t nreg = cs->rsize.n;
+	/* Each chord: one region on each side, different, and the region graph two-colourable
+	 * (a forest on a sphere; cycles where Q has several rims, as around a hole). */
+	int32_t *side = malloc((2 * nsel + 1) * sizeof *side); /* A, B region per selected chord */
+	int32_t *cid = malloc((nsel + 1) * sizeof *cid);
+	cs->uf.n = cs->col.n = 0;
+	if (!side || !cid) {
+		free(side), free(cid);
+		return -1;
+	}
+	for (size_t r = 0; r < nreg; r++)
+		if (ivec_push(&cs->uf, (int32_t)r) || ivec_push(&cs->col, -1)) {
+			free(side), free(cid);
+			return -1;
+		}
+	size_t k = 0;
+	for (size_t i = 0; i < npieces && ok; i++) {
+		const struct piece *P = &cs->p[pieces[i]];
+		for (size_t j = 0; j < P->chords.n && ok; j++) {
+			int32_t c = P->chords.v[j];
+			const struct chord *C = &cs->c[c];
+			int32_t A = -1, B = -1;
+			for (size_t t = 0; t < C->n && ok; t++)
+				for (int s = 0; s < 2 && ok; s++) {
+					int32_t y = (s ? cs->sb : cs->sa).v[C->off + t];
+					if (y < 0)
+						continue;
+					int32_t *X = s ? &B : &A;
+					if (cs->lab[y] == -2)
+						ok = 0, *why = "two selected chords with no band between";
+					else if (*X >= 0 && *X != cs->lab[y])
+						ok = 0, *why = "a chord side is split";
+					else
+						*X = cs->lab[y];
+				}
+			if (DBG("LAYDBG2")) fprintf(stderr, "  chord c%d n %zu ring %d: A %d B %d nreg %zu\n", c+1, C->n, C->ring, A, B, nreg);
+			if (ok && (A < 0 || B < 0 || A == B))
+				ok = 0, *why = "a chord that does not separate the pillow";
+			if (!ok)
+				break;
+			side[2 * k] = A, side[2 * k + 1] = B, cid[k] = c, k++;
+		}
+	}
+	if (ok) {
+		/* Two-colour each component: BFS from its lowest region over the chords. */
+		for (size_t r0 = 0; r0 < nreg; r0++) {
+			if (cs->col.v[r0] >= 0)
+				continue;
+			cs->col.v[r0] = polarity ? 1 : 0; /* 0 sink, 1 source */
+			cs->queue.n = 0;
+			if (ivec_push(&cs->queue, (int32_t)r0))
+				goto oom;
+			for (size_t qi = 0; qi < cs->queue.n; qi++) {
+				int32_t r = cs->queue.v[qi];
+				for (size_t t = 0; t < k; t++) {
+					int32_t o = side[2 * t] == r ? side[2 * t + 1] : side[2 * t + 1] == r ? side[2 * t] : -1;
+					if (o >= 0 && cs->col.v[o] < 0) {
+						cs->col.v[o] = 1 - cs->col.v[r];
+						if (ivec_push(&cs->queue, o))
+							goto oom;
+					} else if (o >= 0 && cs->col.v[o] == cs->col.v[r]) {
+						ok = 0, *why = "the chords cut the pillow into an odd cycle of regions";
+					}
+				}
+			}
+		}
+		if (!ok) {
+			free(side), free(cid);
+			return 0;
+		}
+		/* A region no chord bounds stays (a source); one bounded is a sink or a source. */
+		for (size_t r = 0; r < nreg; r++) {
+			int bounded = 0;
+			for (size_t t = 0; t < k; t++)
+				bounded |= side[2 * t] == (int32_t)r || side[2 * t + 1] == (int32_t)r;
+			if (!bounded)
+				cs->col.v[r] = 1;
+		}
+		/* E components: union-find over pieces (0..npieces-1) and regions (npieces + r). */
+		size_t nu = npieces + nreg;
+		int32_t *eu = malloc((nu + 1) * sizeof *eu);
+		l->collapse = malloc((4 * k + 1) * sizeof *l->collapse);
+		l->extract = malloc((2 * npieces + 1) * sizeof *l->extract);
+		if (!eu || !l->collapse || !l->extract) {
+			free(eu);
+			goto oom;
+		}
+		for (size_t i = 0; i < nu; i++)
+			eu[i] = (int32_t)i;
+		size_t t = 0;
+		for (size_t i = 0; i < npieces; i++) {
+			const struct piece *P = &cs->p[pieces[i]];
+			for (size_t j = 0; j < P->chords.n; j++, t++) {
+				const struct chord *C = &cs->c[cid[t]];
+				int sinkA = cs->col.v[side[2 * t]] == 0;
+				int32_t sink = side[2 * t + !sinkA];
+				int32_t a = uf_find(eu, (int32_t)i), b = uf_find(eu, (int32_t)(npieces + (size_t)sink));
+				eu[a] = b;
+				/* labels a = inner away, b = inner toward, c = outer toward, d = outer away */
+				int32_t *o = l->collapse + 4 * l->ncollapse++;
+				if (sinkA)
+					o[0] = C->q[0], o[1] = C->q[1], o[2] = C->q[2], o[3] = C->q[3];
+				else
+					o[0] = C->q[1], o[1] = C->q[0], o[2] = C->q[3], o[3] = C->q[2];
+				*mesh_removed += C->n;
+			}
+		}
+		for (size_t r = 0; r < nreg; r++)
+			if (cs->col.v[r] == 0)
+				*mesh_removed += (size_t)cs->rsize.v[r];
+		/* Pieces of one E component must not cross (the sheet would cross itself); one seed
+		 * per component; the region hexes removed are the union of the pieces. */
+		cs->rmark_list.n = 0;
+		for (size_t i = 0; i < npieces && ok; i++) {
+			const struct piece *P = &cs->p[pieces[i]];
+			int32_t e = uf_find(eu, (int32_t)i);
+			int first = 1;
+			for (size_t j = 0; j < i; j++)
+				first &= uf_find(eu, (int32_t)j) != e;
+			if (first) {
+				l->extract[2 * l->nextract] = P->seed[0];
+				l->extract[2 * l->nextract + 1] = P->seed[1];
+				l->nextract++;
+			}
+			for (size_t j = 0; j < P->hexes.n; j++) {
+				int32_t ri = kfind(&st->rindex, P->hexes.v[j]);
+				if (cs->rmark[ri] == e + 1) {
+					ok = 0, *why = "pieces of one extraction sheet cross";
+					break;
+				}
+				if (!cs->rmark[ri]) {
+					(*region_removed)++;
+					if (ivec_push(&cs->rmark_list, ri)) {
+						free(eu);
+						goto oom;
+					}
+				}
+				cs->rmark[ri] = e + 1;
+			}
+		}
+		for (size_t i = 0; i < cs->rmark_list.n; i++)
+			cs->rmark[cs->rmark_list.v[i]] = 0;
+		*mesh_removed += *region_removed;
+		free(eu);
+	}
+	free(side), free(cid);
+	if (!ok)
+		hex_layout_free(l);
+	return ok;
+oom:
+	free(side), free(cid);
+	hex_layout_free(l);
+	return -1;
+}
+
+/* The search over piece selections: every single piece with both colourings, then greedy
+ * growth from the best accepted ones, each step predicting the few structurally best
+ * extensions until one is accepted.  Every candidate predicted joins cl. */
+struct cscore {
+	int32_t piece; /* the piece added */
+	int pol;
+	int good;      /* net > 0 */
+	long dist;     /* points from the target */
+	double net, rc;
+	size_t rrem, mrem;
+};
+
+static int cscore_cmp(const void *x, const void *y)
+{
+	const struct cscore *a = x, *b = y;
+	if (a->good != b->good)
+		return a->good ? -1 : 1;
+	if (a->dist != b->dist)
+		return a->dist < b->dist ? -1 : 1;
+	if (fabs(a->net - b->net) > 1e-12)
+		return a->net > b->net ? -1 : 1;
+	if (a->piece != b->piece)
+		return a->piece < b->piece ? -1 : 1;
+	return a->pol - b->pol;
+}
+
+static int add_chord_cand(struct candlist *cl, const int32_t *pieces, size_t n, int pol, const struct hex_layout *lay,
+                          size_t rrem, size_t mrem, const struct hex_layout_report *r, const struct hex_layout_prediction *pred)
+{
+	if (cl->n == cl->cap) {
+		size_t cap = cl->cap ? 2 * cl->cap : 64;
+		struct cand *p = realloc(cl->c, cap * sizeof *p);
+		if (!p)
+			return -1;
+		cl->c = p, cl->cap = cap;
+	}
+	struct cand *c = &cl->c[cl->n];
+	memset(c, 0, sizeof *c);
+	c->family = -1, c->valid = 1, c->q = 2.0;
+	c->g = malloc((n + 1) * sizeof *c->g); /* the pieces, one group each (lo = piece id) */
+	c->lay.collapse = malloc((4 * lay->ncollapse + 1) * sizeof(int32_t));
+	c->lay.extract = malloc((2 * lay->nextract + 1) * sizeof(int32_t));
+	if (!c->g || !c->lay.collapse || !c->lay.extract) {
+		free(c->g), free(c->lay.collapse), free(c->lay.extract);
+		return -1;
+	}
+	for (size_t i = 0; i < n; i++)
+		c->g[i] = (struct group){pol, pieces[i], pieces[i]};
+	c->ngroups = (int)n;
+	memcpy(c->lay.collapse, lay->collapse, 4 * lay->ncollapse * sizeof(int32_t));
+	memcpy(c->lay.extract, lay->extract, 2 * lay->nextract * sizeof(int32_t));
+	c->lay.ncollapse = lay->ncollapse, c->lay.nextract = lay->nextract;
+	c->region_removed = rrem, c->mesh_removed = mrem;
+	double r0 = (double)r->region_before;
+	c->rc = 1.0 - ((double)r->region_now - (double)rrem) / r0;
+	c->net = ((double)r->mesh_before - ((double)r->mesh_now - (double)mrem)) / r0;
+	c->predicted = 1, c->pred = *pred;
+	cl->n++;
+	return 0;
+}
+
+static int chord_search(struct state *st, struct chordset *cs, const struct local *loc, const struct hex_predict_opts *po,
+                        double ratio, struct hex_layout_report *r, struct candlist *cl)
+{
+	size_t nu = 0;
+	int32_t *U = malloc((cs->np + 1) * sizeof *U), *cur = malloc((cs->np + 1) * sizeof *cur);
+	struct cscore *sc = malloc((2 * cs->np + 1) * sizeof *sc);
+	int rc = 0;
+	if (!U || !cur || !sc)
+		goto oom;
+	for (size_t i = 0; i < cs->np; i++)
+		if (cs->p[i].ok)
+			U[nu++] = (int32_t)i;
+	double r0 = (double)r->region_before;
+	const int npredict_single = 12, nseeds = 3, nstep_predict = 6, max_steps = 64;
+	/* singles */
+	size_t ns = 0;
+	for (size_t i = 0; i < nu; i++)
+		for (int pol = 0; pol < 2; pol++) {
+			struct hex_layout l;
+			size_t rrem, mrem;
+			const char *why;
+			int v = chords_eval(st, cs, &U[i], 1, pol, &l, &rrem, &mrem, &why);
+			if (v < 0)
+				goto oom;
+			if (DBG("LAYDBG")) fprintf(stderr, "single p%d pol %d: %s\n", U[i]+1, pol, v ? "ok" : why);
+			if (!v)
+				continue;
+			hex_layout_free(&l);
+			double rcv = 1.0 - ((double)r->region_now - (double)rrem) / r0;
+			double net = ((double)r->mesh_before - ((double)r->mesh_now - (double)mrem)) / r0;
+			sc[ns++] = (struct cscore){U[i], pol, net > 0, lround(100.0 * fabs(rcv - ratio)), net, rcv, rrem, mrem};
+		}
+	qsort(sc, ns, sizeof *sc, cscore_cmp);
+	/* predict the best singles; accepted ones seed the growth */
+	int32_t seeds[8];
+	int seedpol[8], nseed = 0;
+	for (size_t i = 0; i < ns && (int)i < npredict_single; i++) {
+		struct hex_layout l;
+		size_t rrem, mrem;
+		const char *why;
+		struct hex_layout_prediction pr;
+		if (chords_eval(st, cs, &sc[i].piece, 1, sc[i].pol, &l, &rrem, &mrem, &why) != 1)
+			goto oom;
+		rc = local_predict(loc, &l, po, &pr, st->err);
+		if (!rc)
+			r->npredicted++, r->ncandidates++;
+		if (!rc && add_chord_cand(cl, &sc[i].piece, 1, sc[i].pol, &l, rrem, mrem, r, &pr))
+			rc = -1;
+		hex_layout_free(&l);
+		if (rc)
+			goto out;
+		if (DBG("LAYDBG")) fprintf(stderr, "predict p%d pol %d: rrem %zu mrem %zu acc %d rej %zu prob %zu\n", sc[i].piece+1, sc[i].pol, rrem, mrem, pr.accepted, pr.rejected_edges, pr.problems);
+		if (pr.accepted && nseed < nseeds)
+			seeds[nseed] = sc[i].piece, seedpol[nseed++] = sc[i].pol;
+	}
+	for (int s = 0; s < nseed; s++) {
+		size_t ncur = 1;
+		cur[0] = seeds[s];
+		int curpol = seedpol[s];
+		struct cscore best = {0};
+		{
+			struct hex_layout l;
+			const char *why;
+			if (chords_eval(st, cs, cur, 1, curpol, &l, &best.rrem, &best.mrem, &why) != 1)
+				goto oom;
+			hex_layout_free(&l);
+			best.rc = 1.0 - ((double)r->region_now - (double)best.rrem) / r0;
+			best.net = ((double)r->mesh_before - ((double)r->mesh_now - (double)best.mrem)) / r0;
+			best.good = best.net > 0, best.dist = lround(100.0 * fabs(best.rc - ratio));
+		}
+		for (int step = 0; step < max_steps; step++) {
+			size_t ne = 0;
+			for (size_t i = 0; i < nu; i++) {
+				int in = 0;
+				for (size_t j = 0; j < ncur; j++)
+					in |= cur[j] == U[i];
+				if (in)
+					continue;
+				cur[ncur] = U[i];
+				for (int pol = 0; pol < 2; pol++) {
+					struct hex_layout l;
+					size_t rrem, mrem;
+					const char *why;
+					int v = chords_eval(st, cs, cur, ncur + 1, pol, &l, &rrem, &mrem, &why);
+					if (v < 0)
+						goto oom;
+					if (!v)
+						continue;
+					hex_layout_free(&l);
+					double rcv = 1.0 - ((double)r->region_now - (double)rrem) / r0;
+					double net = ((double)r->mesh_before - ((double)r->mesh_now - (double)mrem)) / r0;
+					struct cscore x = {U[i], pol, net > 0, lround(100.0 * fabs(rcv - ratio)), net, rcv, rrem, mrem};
+					if (cscore_cmp(&x, &best) < 0)
+						sc[ne++] = x;
+				}
+			}
+			if (!ne)
+				break;
+			qsort(sc, ne, sizeof *sc, cscore_cmp);
+			int taken = 0;
+			for (size_t i = 0; i < ne && (int)i < nstep_predict && !taken; i++) {
+				struct hex_layout l;
+				size_t rrem, mrem;
+				const char *why;
+				struct hex_layout_prediction pr;
+				cur[ncur] = sc[i].piece;
+				if (chords_eval(st, cs, cur, ncur + 1, sc[i].pol, &l, &rrem, &mrem, &why) != 1)
+					goto oom;
+				rc = local_predict(loc, &l, po, &pr, st->err);
+				if (!rc)
+					r->npredicted++, r->ncandidates++;
+				if (!rc && add_chord_cand(cl, cur, ncur + 1, sc[i].pol, &l, rrem, mrem, r, &pr))
+					rc = -1;
+				hex_layout_free(&l);
+				if (rc)
+					goto out;
+				if (pr.accepted) {
+					ncur++, curpol = sc[i].pol, best = sc[i], taken = 1;
+				}
+			}
+			if (!taken)
+				break;
+		}
+		(void)curpol;
+	}
+	goto out;
+oom:
+	rc = -1;
+out:
+	free(U), free(cur), free(sc);
+	return rc;
 }
 
 /* ---------------------------------------------------------------- entry point */
@@ -1399,6 +2167,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	struct candlist cl = {0};
 	struct local loc = {0};
 	struct comps cc = {0};
+	struct chordset chs = {0};
 	double *fsh = NULL;
 	int rc = HEX_OK;
 	const struct hex_section *cs = hex_mesh_find(m, HEX_SEC_COARSENING, NULL);
@@ -1546,9 +2315,13 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		goto oom;
 	r->ncandidates = cl.n;
 	int use_pred = r->mode == HEX_LAYOUT_ALL && o->predict;
+	if (DBG("LAYDBG")) fprintf(stderr, "mode %d initial_bad %zu\n", r->mode, r->initial_bad);
 	struct hex_predict_opts pdef;
 	hex_predict_defaults(&pdef);
-	if (use_pred && local_build(&st, &loc, o->smooth_layers))
+	/* The chord search predicts even where the region starts with edges outside the band
+	 * (the pillow makes one at a crease of R): an edge it touches must end inside it. */
+	int chord_pred = o->mode == HEX_LAYOUT_ALL && o->predict && o->family < 0;
+	if (chord_pred && local_build(&st, &loc, o->smooth_layers))
 		goto oom;
 	cc.label = malloc((st.ph.n + 1) * sizeof *cc.label);
 	if (!cc.label)
@@ -1608,13 +2381,31 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	if (found || !use_pred)
 		break; /* round 1 runs only with the predictor, after a round without acceptance */
 	}
+	/* The chord search (any region, structured or not): its candidates are predicted where
+	 * they are made and ranked with the family ones. */
+	if (chord_pred) {
+		if ((rc = chords_build(&st, &chs)))
+			goto out;
+		r->nchords = chs.n, r->nchords_ok = chs.nok_chords;
+		r->npieces = chs.np, r->npieces_ok = chs.nok_pieces;
+		if (DBG("LAYDBG")) { fprintf(stderr, "chords %zu ok %zu pieces %zu ok %zu ncomp0 %zu\n", chs.n, chs.nok_chords, chs.np, chs.nok_pieces, chs.ncomp0);
+		for (size_t i = 0; i < chs.n; i++) fprintf(stderr, " c%zu n %zu ring %d ok %d piece %d %s\n", i+1, chs.c[i].n, chs.c[i].ring, chs.c[i].ok, chs.c[i].piece+1, chs.c[i].why ? chs.c[i].why : "");
+		for (size_t i = 0; i < chs.np; i++) fprintf(stderr, " p%zu hexes %zu chords %zu ok %d %s\n", i+1, chs.p[i].hexes.n, chs.p[i].chords.n, chs.p[i].ok, chs.p[i].why ? chs.p[i].why : ""); }
+		int crc = chord_search(&st, &chs, &loc, o->popts ? o->popts : &pdef, o->ratio, r, &cl);
+		if (crc < 0)
+			goto oom;
+		if (crc) {
+			rc = crc;
+			goto out;
+		}
+	}
 	/* Smoothing look-ahead: the best few accepted candidates (by the criteria above) are
 	 * carried out on the local copy and smoothed; the minimum scaled Jacobian reached ranks
 	 * them next, after the distance to the target. */
 	size_t naccepted = 0;
 	for (size_t i = 0; i < cl.n; i++)
 		naccepted += cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted;
-	for (int k = 0; use_pred && (naccepted > 1 || o->min_quality > 0) && k < o->lookahead; k++) {
+	for (int k = 0; (use_pred || chord_pred) && (naccepted > 1 || o->min_quality > 0) && k < o->lookahead; k++) {
 		int pick = -1;
 		for (size_t i = 0; i < cl.n; i++) {
 			const struct cand *c = &cl.c[i];
@@ -1647,13 +2438,25 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		c->simulated = 1;
 		r->nsimulated++;
 	}
-	/* Woodbury mode: the greedy layout (candidate 0) as it is; ALL: the best valid one. */
-	int best = -1;
+	/* Woodbury mode: the greedy layout (candidate 0) as it is; ALL: the best valid one.  After
+	 * the fallback, an accepted net-positive chord layout still wins over the unpredicted
+	 * greedy one. */
+	int best = -1, chord_best = -1;
+	for (size_t i = 0; i < cl.n && r->mode == HEX_LAYOUT_WOODBURY && chord_pred; i++) {
+		const struct cand *c = &cl.c[i];
+		if (c->family < 0 && c->pred.accepted && c->net > 0 &&
+		    (chord_best < 0 || cand_cmp(c, &cl.c[chord_best], o->ratio, 1, o->min_quality) < 0))
+			chord_best = (int)i;
+	}
+	if (chord_best >= 0)
+		r->mode = HEX_LAYOUT_ALL, use_pred = 1;
 	for (size_t i = 0; i < cl.n; i++) {
 		const struct cand *c = &cl.c[i];
 		if (!c->valid)
 			continue;
 		if (r->mode == HEX_LAYOUT_WOODBURY) {
+			if (c->family < 0)
+				continue;
 			best = (int)i;
 			break;
 		}
@@ -1684,9 +2487,14 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	if (to_layout(&st, c, l))
 		goto oom;
 	r->family = c->family;
-	r->family_size = st.fam[c->family].sheet.n;
-	for (int i = 0; i < c->ngroups; i++)
-		r->npairs += c->g[i].type == G_PAIR, r->ncaps += c->g[i].type != G_PAIR;
+	r->chord_layout = c->family < 0;
+	if (c->family >= 0) {
+		r->family_size = st.fam[c->family].sheet.n;
+		for (int i = 0; i < c->ngroups; i++)
+			r->npairs += c->g[i].type == G_PAIR, r->ncaps += c->g[i].type != G_PAIR;
+	} else {
+		r->npieces_chosen = (size_t)c->ngroups;
+	}
 	r->region_removed = c->region_removed, r->mesh_removed = c->mesh_removed;
 	r->region_coarsening = c->rc, r->net_coarsening = c->net, r->woodbury_q = c->q;
 	r->predicted = c->predicted, r->prediction = c->pred;
@@ -1696,13 +2504,16 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 oom:
 	rc = nomem(&st);
 out:
-	if (r->family < 0) {
+	if (r->family < 0 && !r->chord_layout) {
 		r->region_coarsening = 1.0 - (double)r->region_now / (double)(r->region_before ? r->region_before : 1);
 		r->net_coarsening = ((double)r->mesh_before - (double)r->mesh_now) / (double)(r->region_before ? r->region_before : 1);
 	}
-	for (size_t i = 0; i < cl.n; i++)
+	for (size_t i = 0; i < cl.n; i++) {
 		free(cl.c[i].g);
+		hex_layout_free(&cl.c[i].lay);
+	}
 	free(cl.c);
+	chordset_free(&chs);
 	free(fsh);
 	free(cc.label);
 	free(cc.size.v);

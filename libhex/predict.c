@@ -14,6 +14,7 @@ void hex_predict_defaults(struct hex_predict_opts *o)
 {
 	o->interior_lo = 3, o->interior_hi = 5;
 	o->band_lo = HEX_BAND_LO_DEFAULT, o->band_hi = HEX_BAND_HI_DEFAULT;
+	o->lenient_boundary = 1;
 }
 
 void hex_prediction_free(struct hex_prediction *p)
@@ -419,7 +420,13 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		else if (pe.thesis_faces != nf)
 			p->disagreements++;
 		char msg[160];
-		if (nb == 0) {
+		/* An edge the layout leaves as it was (same hexes and faces, not merged, ends not
+		 * renamed) is judged by what it was: a valence outside the band that the input already
+		 * had is not the layout's doing and does not reject it. */
+		int changed = pe.merged || sv[2] || pe.before_faces != pe.faces || pe.before_hexes != pe.hexes;
+		if (!changed) {
+			/* not judged */
+		} else if (nb == 0) {
 			if (nf < o->interior_lo || nf > o->interior_hi) {
 				pe.bad = 1;
 				snprintf(msg, sizeof msg, "interior edge %ld,%ld: predicted valence %d (accepted %d..%d)",
@@ -433,7 +440,17 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 			}
 			pe.angle = edge_angle(&vm, x, y, &hs);
 			double per = pe.angle / nh;
-			if (!(per >= o->band_lo && per <= o->band_hi)) {
+			/* A boundary edge out of the band before the layout may stay out by no more
+			 * than it was (a free-form surface has creases the band does not fit). */
+			double was = pe.before_hexes > 0 ? pe.angle / pe.before_hexes : -1;
+			double dnow = fmax(fmax(o->band_lo - per, per - o->band_hi), 0);
+			double dwas = was < 0 ? 0 : fmax(fmax(o->band_lo - was, was - o->band_hi), 0);
+			/* Nor is an edge whose hex count is the nearest to the angle in right angles (the
+			 * ideal boundary valence, ALGORITHMS.md 3.2) just outside the band. */
+			long ideal = lround(pe.angle / 90.0);
+			int nearest = nh == (ideal < 1 ? 1 : ideal);
+			int lenient = o->lenient_boundary && ((dwas > 0 && dnow <= dwas + 1e-9) || nearest);
+			if (!(per >= o->band_lo && per <= o->band_hi) && !lenient) {
 				pe.bad = 1;
 				snprintf(msg, sizeof msg,
 				         "boundary edge %ld,%ld: %d hexes over %.0f degrees = %.0f per hex (accepted %g..%g)",
