@@ -8,13 +8,13 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexlayout [--ratio R] [--all | --woodbury] [--family K] [--set NAME] [--pillow NAME]\n"
-	           "                 [--no-predict] [--lookahead K] [--min-quality Q]\n"
+	           "                 [--chords] [--no-predict] [--lookahead K] [--min-quality Q]\n"
 	           "                 [--smooth-layers N] [--json] [-v] [-a | -b] [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"ratio", 0, 1, 'r'}, {"all", 0, 0, 'A'}, {"woodbury", 0, 0, 'W'}, {"family", 0, 1, 'f'},
-	{"set", 0, 1, 's'}, {"pillow", 0, 1, 'p'}, {"no-predict", 0, 0, 'N'}, {"lookahead", 0, 1, 'L'}, {"min-quality", 0, 1, 'Q'},
+	{"set", 0, 1, 's'}, {"pillow", 0, 1, 'p'}, {"no-predict", 0, 0, 'N'}, {"chords", 0, 0, 'C'}, {"lookahead", 0, 1, 'L'}, {"min-quality", 0, 1, 'Q'},
 	{"smooth-layers", 0, 1, 'S'}, {"json", 0, 0, 'j'},
 	{"verbose", 'v', 0, 'v'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
@@ -58,6 +58,7 @@ int main(int argc, char **argv)
 		const char *region; /* --set NAME, default "region" */
 		const char *pillow; /* --pillow NAME, default "pillow" */
 		int predict;        /* --no-predict turns the valence predictor off in --all */
+		int chords;         /* --chords: only the chord search */
 		long lookahead;     /* --lookahead K: candidates carried out and smoothed, default 2 */
 		double minq;        /* --min-quality Q: look-ahead quality floor, default 0 (off) */
 		long layers;        /* --smooth-layers N: look-ahead smoothing rings, default 1 */
@@ -65,7 +66,7 @@ int main(int argc, char **argv)
 		int verbose;        /* -v: one report line on stderr */
 		int variant;        /* -a / -b, default the input's */
 		const char *out;    /* -o FILE, default stdout */
-	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 2, 0, 1, 0, 0, -1, NULL};
+	} o = {0.5, HEX_LAYOUT_ALL, 0, 0, "region", "pillow", 1, 0, 2, 0, 1, 0, 0, -1, NULL};
 	struct optstate st = {argc, argv, 1, NULL};
 	for (int c; (c = opt_next(&st, opts));) {
 		switch (c) {
@@ -76,6 +77,7 @@ int main(int argc, char **argv)
 		case 's': o.region = st.arg; break;
 		case 'p': o.pillow = st.arg; break;
 		case 'N': o.predict = 0; break;
+		case 'C': o.chords = 1; break;
 		case 'L': o.lookahead = parse_long(st.arg, "lookahead", 0, 1000); break;
 		case 'Q': o.minq = parse_double(st.arg, "min-quality"); break;
 		case 'S': o.layers = parse_long(st.arg, "smooth-layers", 0, 1000); break;
@@ -94,6 +96,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "--all and --woodbury conflict");
 	if (!(o.ratio > 0 && o.ratio < 1))
 		die(EXIT_USAGE, "bad ratio %g (want 0 < R < 1)", o.ratio);
+	if (o.chords && (o.mode != HEX_LAYOUT_ALL || !o.predict || o.family))
+		die(EXIT_USAGE, "--chords is a predicted --all search: --woodbury, --no-predict and --family do not apply");
 	if (o.json && (o.out || o.variant >= 0))
 		die(EXIT_USAGE, "--json prints a report: -o, -a and -b do not apply");
 	const char *in = st.ind < st.argc ? st.argv[st.ind] : NULL;
@@ -103,6 +107,7 @@ int main(int argc, char **argv)
 	lo.ratio = o.ratio, lo.mode = o.mode, lo.family = (int)o.family - 1;
 	lo.region_name = o.region, lo.pillow_name = o.pillow;
 	lo.predict = o.predict;
+	lo.chords_only = o.chords;
 	lo.lookahead = (int)o.lookahead;
 	lo.min_quality = o.minq;
 	lo.smooth_layers = (int)o.layers;

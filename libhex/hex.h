@@ -548,6 +548,7 @@ struct hex_layout_opts {
 	int smooth_layers;           /* rings of hexes the look-ahead smooths with the region and
 	                                pillow (hex_smooth_opts.layers): match the hexsmooth run
 	                                that follows; default 1 (hexsmooth's default) */
+	int chords_only;             /* 1: only the chord search (no family candidates); default 0 */
 };
 void hex_layout_defaults(struct hex_layout_opts *o);
 
@@ -576,6 +577,7 @@ struct hex_layout_report {
 	                             a family that is not a path of adjacent sheets), e.g. "8/8 8/6" */
 	/* The chord search (pillow chords and the sheet pieces they bound, any region): */
 	size_t nchords, nchords_ok; /* chords of the pillow surface; simple ones inside the pillow */
+	size_t nrings, chord_hexes; /* closed chords; hexes over all chords (2 per pillow hex) */
 	size_t npieces, npieces_ok; /* sheet pieces inside the region; extractable ones */
 	int chord_layout;           /* 1: the choice is a chord layout (groups "p3+p7/a": pieces, colouring) */
 	size_t npieces_chosen;      /* pieces in it */

@@ -1122,6 +1122,10 @@ static int cand_cmp(const struct cand *a, const struct cand *b, double ratio, in
 	long da = lround(100.0 * fabs(a->rc - ratio)), db = lround(100.0 * fabs(b->rc - ratio));
 	if (da != db)
 		return da < db ? -1 : 1;
+	/* At the same distance a family layout (the structured rules) ranks before a chord one:
+	 * on structured regions the choice is then what it was before the chord search. */
+	if ((a->family < 0) != (b->family < 0))
+		return a->family < 0 ? 1 : -1;
 	if (a->simulated != b->simulated)
 		return a->simulated ? -1 : 1;
 	if (a->simulated) {
@@ -1377,11 +1381,16 @@ struct chord {
 	int32_t q[4];   /* a cross-section: q0-q1 inner edge, q1-q2 radial (side A), q2-q3 outer */
 	int32_t piece;  /* -1 when none */
 	const char *why;
+	/* Collapsing toward a side whose pillow neighbour sits on the same region hex (a convex
+	 * edge of R) glues that hex to it twice: a face doublet.  Likewise the side away from
+	 * the sink must not share an outside hex with the chord (a concave edge). */
+	uint8_t convex[2], concave[2]; /* side A, B */
 };
 
 struct piece {
 	struct ivec hexes;  /* region hexes, in discovery order */
 	struct ivec chords; /* ascending */
+	struct ivec partners; /* pieces beside it at two or three strips (chords_partners) */
 	int ok;
 	const char *why;
 	int32_t seed[2];
@@ -1409,6 +1418,7 @@ static void chordset_free(struct chordset *cs)
 	for (size_t i = 0; i < cs->np; i++) {
 		free(cs->p[i].hexes.v);
 		free(cs->p[i].chords.v);
+		free(cs->p[i].partners.v);
 	}
 	free(cs->p);
 	free(cs->chx.v), free(cs->sa.v), free(cs->sb.v);
@@ -1472,18 +1482,27 @@ static int chords_build(struct state *st, struct chordset *cs)
 		int32_t h = st->ph.v[i];
 		int fi = inner_face(st, h), fo = fi >= 0 ? face_opposite(fi) : -1;
 		cs->pch[2 * i] = cs->pch[2 * i + 1] = -1;
-		int k = 0, first = -1;
+		/* lateral slots 2p and 2p+1: the two opposite faces of pair p (slot s ^ 1 is
+		 * across the hex from slot s) */
+		int first = -1, second = -1;
 		for (int f = 0; f < 6; f++) {
 			pair_of[6 * i + f] = -1;
 			if (fi < 0 || f == fi || f == fo)
 				continue;
 			if (first < 0)
 				first = f;
-			pair_of[6 * i + f] = (int8_t)(f == first || f == face_opposite(first) ? 0 : 1);
-			cs->plat[4 * i + k++] = st->pnb[6 * i + f];
+			else if (second < 0 && f != face_opposite(first))
+				second = f;
 		}
-		for (; k < 4; k++)
+		for (int k = 0; k < 4; k++)
 			cs->plat[4 * i + k] = -1;
+		if (fi >= 0) {
+			int fs[4] = {first, face_opposite(first), second, face_opposite(second)};
+			for (int k = 0; k < 4; k++) {
+				pair_of[6 * i + fs[k]] = (int8_t)(k / 2);
+				cs->plat[4 * i + k] = st->pnb[6 * i + fs[k]];
+			}
+		}
 		if (fi < 0)
 			cs->pch[2 * i] = cs->pch[2 * i + 1] = -3; /* not a pillow hex of the usual shape */
 	}
@@ -1547,6 +1566,20 @@ static int chords_build(struct state *st, struct chordset *cs)
 						C->ok = 0, C->why = "is not a pillow column";
 					} else {
 						sa = st->pnb[6 * (size_t)pi + ga], sb = st->pnb[6 * (size_t)pi + gb];
+						int fi = inner_face(st, h), fo = fi >= 0 ? face_opposite(fi) : -1;
+						int32_t rin = fi >= 0 ? hex_adj_neighbor(&st->a, h, fi) : -1;
+						int32_t rout = fo >= 0 ? hex_adj_neighbor(&st->a, h, fo) : -1;
+						for (int sd = 0; sd < 2 && fi >= 0; sd++) {
+							int32_t y = sd ? sb : sa;
+							if (y < 0)
+								continue;
+							int32_t hy = st->ph.v[y];
+							int gi = inner_face(st, hy), go = gi >= 0 ? face_opposite(gi) : -1;
+							if (gi >= 0 && hex_adj_neighbor(&st->a, hy, gi) == rin)
+								C->convex[sd] = 1;
+							if (go >= 0 && rout >= 0 && hex_adj_neighbor(&st->a, hy, go) == rout)
+								C->concave[sd] = 1;
+						}
 						int sl = pair_of[6 * (size_t)pi + g0];
 						if (cs->pch[2 * (size_t)pi + sl] >= 0)
 							C->ok = 0, C->why = "crosses itself";
@@ -1829,11 +1862,16 @@ static int chords_eval(struct state *st, struct chordset *cs, const int32_t *pie
 		for (size_t i = 0; i < nu; i++)
 			eu[i] = (int32_t)i;
 		size_t t = 0;
-		for (size_t i = 0; i < npieces; i++) {
+		for (size_t i = 0; i < npieces && ok; i++) {
 			const struct piece *P = &cs->p[pieces[i]];
 			for (size_t j = 0; j < P->chords.n; j++, t++) {
 				const struct chord *C = &cs->c[cid[t]];
 				int sinkA = cs->col.v[side[2 * t]] == 0;
+				if (C->convex[!sinkA] || C->concave[sinkA]) {
+					ok = 0, *why = C->convex[!sinkA] ? "a chord collapsing over a convex edge of the region"
+					                                 : "a chord collapsing away from a concave edge of the region";
+					break;
+				}
 				int32_t sink = side[2 * t + !sinkA];
 				int32_t a = uf_find(eu, (int32_t)i), b = uf_find(eu, (int32_t)(npieces + (size_t)sink));
 				eu[a] = b;
@@ -1894,14 +1932,51 @@ oom:
 	return -1;
 }
 
-/* The search over piece selections: every single piece with both colourings, then greedy
- * growth from the best accepted ones, each step predicting the few structurally best
- * extensions until one is accepted.  Every candidate predicted joins cl. */
+/* Pieces whose chords run beside one of c's at two or three strips (on either side): the
+ * partners that, added together, leave one thin source band between (the pair rule of the
+ * families, found without them).  Walks from every chord hex across its sides. */
+static int chords_partners(struct state *st, struct chordset *cs)
+{
+	for (size_t ci = 0; ci < cs->n; ci++) {
+		const struct chord *C = &cs->c[ci];
+		if (!C->ok || C->piece < 0)
+			continue;
+		struct piece *P = &cs->p[C->piece];
+		for (size_t k = 0; k < C->n; k++)
+			for (int sd = 0; sd < 2; sd++) {
+				int32_t prev = cs->chx.v[C->off + k], x = (sd ? cs->sb : cs->sa).v[C->off + k];
+				for (int d = 1; d <= 3 && x >= 0; d++) {
+					int t = -1;
+					for (int j = 0; j < 4; j++)
+						if (cs->plat[4 * (size_t)x + j] == prev)
+							t = j;
+					if (t < 0)
+						break;
+					if (d >= 2) {
+						int32_t pc = cs->pch[2 * (size_t)x + 1 - (t >> 1)];
+						int32_t pp = pc >= 0 && cs->c[pc].ok ? cs->c[pc].piece : -1;
+						int dup = pp < 0 || pp == C->piece;
+						for (size_t j = 0; j < P->partners.n && !dup; j++)
+							dup = P->partners.v[j] == pp;
+						if (!dup && cs->p[pp].ok && ivec_push(&P->partners, pp))
+							return nomem(st);
+					}
+					prev = x, x = cs->plat[4 * (size_t)x + (t ^ 1)];
+				}
+			}
+	}
+	return HEX_OK;
+}
+
+/* The search over piece selections: single pieces and partner pairs (both colourings) as
+ * seeds, then greedy growth of the accepted ones by a piece or a partner pair at a time,
+ * each step predicting the few structurally best extensions until one is accepted.  Every
+ * candidate predicted joins cl. */
 struct cscore {
-	int32_t piece; /* the piece added */
+	int32_t add[2]; /* the pieces added (add[1] = -1: one) */
 	int pol;
-	int good;      /* net > 0 */
-	long dist;     /* points from the target */
+	int good;       /* net > 0 */
+	long dist;      /* points from the target */
 	double net, rc;
 	size_t rrem, mrem;
 };
@@ -1915,8 +1990,9 @@ static int cscore_cmp(const void *x, const void *y)
 		return a->dist < b->dist ? -1 : 1;
 	if (fabs(a->net - b->net) > 1e-12)
 		return a->net > b->net ? -1 : 1;
-	if (a->piece != b->piece)
-		return a->piece < b->piece ? -1 : 1;
+	for (int i = 0; i < 2; i++)
+		if (a->add[i] != b->add[i])
+			return a->add[i] < b->add[i] ? -1 : 1;
 	return a->pol - b->pol;
 }
 
@@ -1955,136 +2031,186 @@ static int add_chord_cand(struct candlist *cl, const int32_t *pieces, size_t n, 
 	return 0;
 }
 
+struct csearch {
+	struct state *st;
+	struct chordset *cs;
+	const struct local *loc;
+	const struct hex_predict_opts *po;
+	double ratio;
+	struct hex_layout_report *r;
+	struct candlist *cl;
+	int32_t *sel; /* the selection being tried */
+	struct cscore *sc;
+	size_t nsc, capsc;
+};
+
+/* Structural score of cur[0..n) + the additions with polarity pol; 1 valid, 0 not, -1 oom. */
+static int cs_score(struct csearch *S, size_t n, const int32_t add[2], int pol, struct cscore *out)
+{
+	size_t k = n;
+	for (int i = 0; i < 2; i++)
+		if (add[i] >= 0)
+			S->sel[k++] = add[i];
+	struct hex_layout l;
+	size_t rrem, mrem;
+	const char *why;
+	int v = chords_eval(S->st, S->cs, S->sel, k, pol, &l, &rrem, &mrem, &why);
+	if (v <= 0)
+		return v;
+	hex_layout_free(&l);
+	double r0 = (double)S->r->region_before;
+	double rcv = 1.0 - ((double)S->r->region_now - (double)rrem) / r0;
+	double net = ((double)S->r->mesh_before - ((double)S->r->mesh_now - (double)mrem)) / r0;
+	*out = (struct cscore){{add[0], add[1]}, pol, net > 0, lround(100.0 * fabs(rcv - S->ratio)), net, rcv, rrem, mrem};
+	return 1;
+}
+
+/* Predict cur[0..n) + x's additions; *accepted; the candidate joins cl.  0 ok, -1 oom,
+ * else a hex status. */
+static int cs_predict(struct csearch *S, size_t n, const struct cscore *x, int *accepted)
+{
+	size_t k = n;
+	for (int i = 0; i < 2; i++)
+		if (x->add[i] >= 0)
+			S->sel[k++] = x->add[i];
+	struct hex_layout l;
+	size_t rrem, mrem;
+	const char *why;
+	struct hex_layout_prediction pr;
+	if (chords_eval(S->st, S->cs, S->sel, k, x->pol, &l, &rrem, &mrem, &why) != 1)
+		return -1;
+	int rc = local_predict(S->loc, &l, S->po, &pr, S->st->err);
+	if (!rc) {
+		S->r->npredicted++, S->r->ncandidates++;
+		if (add_chord_cand(S->cl, S->sel, k, x->pol, &l, rrem, mrem, S->r, &pr))
+			rc = -1;
+		if (DBG("LAYDBG"))
+			fprintf(stderr, "predict n %zu +p%d+p%d pol %d: rrem %zu mrem %zu net %.3f acc %d rej %zu prob %zu\n", n,
+			        x->add[0] + 1, x->add[1] + 1, x->pol, rrem, mrem, x->net, pr.accepted, pr.rejected_edges,
+			        pr.problems);
+	}
+	hex_layout_free(&l);
+	*accepted = !rc && pr.accepted;
+	return rc;
+}
+
+static int cs_push(struct csearch *S, const struct cscore *x)
+{
+	if (S->nsc == S->capsc) {
+		size_t cap = S->capsc ? 2 * S->capsc : 256;
+		struct cscore *p = realloc(S->sc, cap * sizeof *p);
+		if (!p)
+			return -1;
+		S->sc = p, S->capsc = cap;
+	}
+	S->sc[S->nsc++] = *x;
+	return 0;
+}
+
+/* Score every extension of cur[0..n) (a piece, or a piece and one of its partners) not in
+ * it, both colourings, keeping those better than *best (all when best is NULL). */
+static int cs_extensions(struct csearch *S, const int32_t *U, size_t nu, size_t n, const struct cscore *best)
+{
+	S->nsc = 0;
+	for (size_t i = 0; i < nu; i++) {
+		int in = 0;
+		for (size_t j = 0; j < n; j++)
+			in |= S->sel[j] == U[i];
+		if (in)
+			continue;
+		const struct piece *P = &S->cs->p[U[i]];
+		for (size_t q = 0; q <= P->partners.n; q++) {
+			int32_t add[2] = {U[i], q ? P->partners.v[q - 1] : -1};
+			if (add[1] >= 0 && add[1] < add[0]) {
+				/* each pair once, from its lower piece, unless the lower one is not a
+				 * partner's partner (the walk is not symmetric near singular points) */
+				const struct piece *Q = &S->cs->p[add[1]];
+				int back = 0;
+				for (size_t j = 0; j < Q->partners.n; j++)
+					back |= Q->partners.v[j] == add[0];
+				if (back)
+					continue;
+			}
+			for (size_t j = 0; j < n && add[1] >= 0; j++)
+				if (S->sel[j] == add[1])
+					add[1] = -2;
+			if (add[1] == -2)
+				continue;
+			for (int pol = 0; pol < 2; pol++) {
+				struct cscore x;
+				int v = cs_score(S, n, add, pol, &x);
+				if (v < 0)
+					return -1;
+				if (v && (!best || cscore_cmp(&x, best) < 0) && cs_push(S, &x))
+					return -1;
+			}
+		}
+	}
+	if (S->nsc > 1)
+		qsort(S->sc, S->nsc, sizeof *S->sc, cscore_cmp);
+	return 0;
+}
+
 static int chord_search(struct state *st, struct chordset *cs, const struct local *loc, const struct hex_predict_opts *po,
                         double ratio, struct hex_layout_report *r, struct candlist *cl)
 {
+	struct csearch S = {st, cs, loc, po, ratio, r, cl, NULL, NULL, 0, 0};
 	size_t nu = 0;
-	int32_t *U = malloc((cs->np + 1) * sizeof *U), *cur = malloc((cs->np + 1) * sizeof *cur);
-	struct cscore *sc = malloc((2 * cs->np + 1) * sizeof *sc);
+	int32_t *U = malloc((cs->np + 1) * sizeof *U);
+	S.sel = malloc((cs->np + 3) * sizeof *S.sel);
 	int rc = 0;
-	if (!U || !cur || !sc)
+	enum { NSEED_PREDICT = 16, NSEEDS = 4, NSTEP_PREDICT = 6, MAX_STEPS = 64 };
+	struct cscore seeds[NSEEDS];
+	int nseed = 0;
+	if (!U || !S.sel)
+		goto oom;
+	if (chords_partners(st, cs))
 		goto oom;
 	for (size_t i = 0; i < cs->np; i++)
 		if (cs->p[i].ok)
 			U[nu++] = (int32_t)i;
-	double r0 = (double)r->region_before;
-	const int npredict_single = 12, nseeds = 3, nstep_predict = 6, max_steps = 64;
-	/* singles */
-	size_t ns = 0;
-	for (size_t i = 0; i < nu; i++)
-		for (int pol = 0; pol < 2; pol++) {
-			struct hex_layout l;
-			size_t rrem, mrem;
-			const char *why;
-			int v = chords_eval(st, cs, &U[i], 1, pol, &l, &rrem, &mrem, &why);
-			if (v < 0)
-				goto oom;
-			if (DBG("LAYDBG")) fprintf(stderr, "single p%d pol %d: %s\n", U[i]+1, pol, v ? "ok" : why);
-			if (!v)
-				continue;
-			hex_layout_free(&l);
-			double rcv = 1.0 - ((double)r->region_now - (double)rrem) / r0;
-			double net = ((double)r->mesh_before - ((double)r->mesh_now - (double)mrem)) / r0;
-			sc[ns++] = (struct cscore){U[i], pol, net > 0, lround(100.0 * fabs(rcv - ratio)), net, rcv, rrem, mrem};
-		}
-	qsort(sc, ns, sizeof *sc, cscore_cmp);
-	/* predict the best singles; accepted ones seed the growth */
-	int32_t seeds[8];
-	int seedpol[8], nseed = 0;
-	for (size_t i = 0; i < ns && (int)i < npredict_single; i++) {
-		struct hex_layout l;
-		size_t rrem, mrem;
-		const char *why;
-		struct hex_layout_prediction pr;
-		if (chords_eval(st, cs, &sc[i].piece, 1, sc[i].pol, &l, &rrem, &mrem, &why) != 1)
-			goto oom;
-		rc = local_predict(loc, &l, po, &pr, st->err);
-		if (!rc)
-			r->npredicted++, r->ncandidates++;
-		if (!rc && add_chord_cand(cl, &sc[i].piece, 1, sc[i].pol, &l, rrem, mrem, r, &pr))
-			rc = -1;
-		hex_layout_free(&l);
-		if (rc)
+	/* seeds: the best single pieces and partner pairs that the prediction accepts */
+	if (cs_extensions(&S, U, nu, 0, NULL))
+		goto oom;
+	for (size_t i = 0; i < S.nsc && i < NSEED_PREDICT && nseed < NSEEDS; i++) {
+		int acc;
+		struct cscore x = S.sc[i];
+		if ((rc = cs_predict(&S, 0, &x, &acc)))
 			goto out;
-		if (DBG("LAYDBG")) fprintf(stderr, "predict p%d pol %d: rrem %zu mrem %zu acc %d rej %zu prob %zu\n", sc[i].piece+1, sc[i].pol, rrem, mrem, pr.accepted, pr.rejected_edges, pr.problems);
-		if (pr.accepted && nseed < nseeds)
-			seeds[nseed] = sc[i].piece, seedpol[nseed++] = sc[i].pol;
+		if (acc)
+			seeds[nseed++] = x;
 	}
 	for (int s = 0; s < nseed; s++) {
-		size_t ncur = 1;
-		cur[0] = seeds[s];
-		int curpol = seedpol[s];
-		struct cscore best = {0};
-		{
-			struct hex_layout l;
-			const char *why;
-			if (chords_eval(st, cs, cur, 1, curpol, &l, &best.rrem, &best.mrem, &why) != 1)
+		size_t n = 0;
+		for (int i = 0; i < 2; i++)
+			if (seeds[s].add[i] >= 0)
+				S.sel[n++] = seeds[s].add[i];
+		struct cscore best = seeds[s];
+		for (int step = 0; step < MAX_STEPS && best.dist > 0; step++) {
+			if (cs_extensions(&S, U, nu, n, &best))
 				goto oom;
-			hex_layout_free(&l);
-			best.rc = 1.0 - ((double)r->region_now - (double)best.rrem) / r0;
-			best.net = ((double)r->mesh_before - ((double)r->mesh_now - (double)best.mrem)) / r0;
-			best.good = best.net > 0, best.dist = lround(100.0 * fabs(best.rc - ratio));
-		}
-		for (int step = 0; step < max_steps; step++) {
-			size_t ne = 0;
-			for (size_t i = 0; i < nu; i++) {
-				int in = 0;
-				for (size_t j = 0; j < ncur; j++)
-					in |= cur[j] == U[i];
-				if (in)
-					continue;
-				cur[ncur] = U[i];
-				for (int pol = 0; pol < 2; pol++) {
-					struct hex_layout l;
-					size_t rrem, mrem;
-					const char *why;
-					int v = chords_eval(st, cs, cur, ncur + 1, pol, &l, &rrem, &mrem, &why);
-					if (v < 0)
-						goto oom;
-					if (!v)
-						continue;
-					hex_layout_free(&l);
-					double rcv = 1.0 - ((double)r->region_now - (double)rrem) / r0;
-					double net = ((double)r->mesh_before - ((double)r->mesh_now - (double)mrem)) / r0;
-					struct cscore x = {U[i], pol, net > 0, lround(100.0 * fabs(rcv - ratio)), net, rcv, rrem, mrem};
-					if (cscore_cmp(&x, &best) < 0)
-						sc[ne++] = x;
-				}
-			}
-			if (!ne)
-				break;
-			qsort(sc, ne, sizeof *sc, cscore_cmp);
 			int taken = 0;
-			for (size_t i = 0; i < ne && (int)i < nstep_predict && !taken; i++) {
-				struct hex_layout l;
-				size_t rrem, mrem;
-				const char *why;
-				struct hex_layout_prediction pr;
-				cur[ncur] = sc[i].piece;
-				if (chords_eval(st, cs, cur, ncur + 1, sc[i].pol, &l, &rrem, &mrem, &why) != 1)
-					goto oom;
-				rc = local_predict(loc, &l, po, &pr, st->err);
-				if (!rc)
-					r->npredicted++, r->ncandidates++;
-				if (!rc && add_chord_cand(cl, cur, ncur + 1, sc[i].pol, &l, rrem, mrem, r, &pr))
-					rc = -1;
-				hex_layout_free(&l);
-				if (rc)
+			for (size_t i = 0; i < S.nsc && i < NSTEP_PREDICT && !taken; i++) {
+				int acc;
+				struct cscore x = S.sc[i];
+				if ((rc = cs_predict(&S, n, &x, &acc)))
 					goto out;
-				if (pr.accepted) {
-					ncur++, curpol = sc[i].pol, best = sc[i], taken = 1;
+				if (acc) {
+					for (int j = 0; j < 2; j++)
+						if (x.add[j] >= 0)
+							S.sel[n++] = x.add[j];
+					best = x, taken = 1;
 				}
 			}
 			if (!taken)
 				break;
 		}
-		(void)curpol;
 	}
 	goto out;
 oom:
 	rc = -1;
 out:
-	free(U), free(cur), free(sc);
+	free(U), free(S.sel), free(S.sc);
 	return rc;
 }
 
@@ -2309,9 +2435,9 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	double budget = o->ratio * (double)r->region_before - ((double)r->region_before - (double)r->region_now);
 	if (budget <= 0)
 		goto out; /* the target is reached already: an empty layout */
-	if (woodbury(&st, budget, o->family, &cl))
+	if (!o->chords_only && woodbury(&st, budget, o->family, &cl))
 		goto oom;
-	if (r->mode == HEX_LAYOUT_ALL && enumerate(&st, budget, o->family, &cl))
+	if (!o->chords_only && r->mode == HEX_LAYOUT_ALL && enumerate(&st, budget, o->family, &cl))
 		goto oom;
 	r->ncandidates = cl.n;
 	int use_pred = r->mode == HEX_LAYOUT_ALL && o->predict;
@@ -2339,7 +2465,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	int found = 0;
 	if (round == 1) {
 		size_t n0 = cl.n;
-		if (enumerate_runs(&st, o->family, &cl, n0 + 4096))
+		if (!o->chords_only && enumerate_runs(&st, o->family, &cl, n0 + 4096))
 			goto oom;
 		r->ncandidates = cl.n;
 		for (size_t i = n0; i < cl.n; i++)
@@ -2387,6 +2513,8 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		if ((rc = chords_build(&st, &chs)))
 			goto out;
 		r->nchords = chs.n, r->nchords_ok = chs.nok_chords;
+		for (size_t i = 0; i < chs.n; i++)
+			r->nrings += chs.c[i].ring, r->chord_hexes += chs.c[i].n;
 		r->npieces = chs.np, r->npieces_ok = chs.nok_pieces;
 		if (DBG("LAYDBG")) { fprintf(stderr, "chords %zu ok %zu pieces %zu ok %zu ncomp0 %zu\n", chs.n, chs.nok_chords, chs.np, chs.nok_pieces, chs.ncomp0);
 		for (size_t i = 0; i < chs.n; i++) fprintf(stderr, " c%zu n %zu ring %d ok %d piece %d %s\n", i+1, chs.c[i].n, chs.c[i].ring, chs.c[i].ok, chs.c[i].piece+1, chs.c[i].why ? chs.c[i].why : "");

@@ -1,5 +1,7 @@
 /* libhex layout search: element accounting from first principles, rules, refusals. */
+#include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "hex.h"
 #include "unit.h"
@@ -97,10 +99,154 @@ TEST(small_region_and_missing_sections_are_refused)
 	hex_mesh_free(m);
 }
 
+/* Every edge of the result against the prediction (nodes carry their pre-layout ids in the
+ * "oid" section); returns the mismatches. */
+static size_t compare_all(const struct hex_mesh *orig, const struct hex_mesh *res, const struct hex_prediction *p)
+{
+	struct hex_adj ao, ar;
+	struct hex_topo t;
+	struct hex_err err;
+	size_t bad = 0;
+	hex_adj_build(&ao, orig, &err);
+	hex_adj_build(&ar, res, &err);
+	hex_topo_build(&t, res, &ar, &err);
+	const struct hex_section *oid = hex_mesh_find(res, "oid", NULL);
+	for (size_t e = 0; e < t.nedges; e++) {
+		int32_t u = oid->i32[t.edge[2 * e]], v = oid->i32[t.edge[2 * e + 1]];
+		int nh, b, f = hex_edge_valence(&ar, t.edge[2 * e], t.edge[2 * e + 1], &nh, &b);
+		const struct hex_pred_edge *pe = NULL;
+		int32_t a = u < v ? u : v, c = u < v ? v : u;
+		for (size_t i = 0; i < p->nedges && !pe; i++)
+			if (p->edges[i].a == a && p->edges[i].b == c)
+				pe = &p->edges[i];
+		int pf, ph, pb;
+		if (pe)
+			pf = pe->faces, ph = pe->hexes, pb = pe->boundary;
+		else if ((pf = hex_edge_valence(&ao, u, v, &ph, &pb)), ph == 0)
+			pf = -1;
+		bad += pf != f || ph != nh || (pb != 0) != (b != 0);
+	}
+	hex_topo_free(&t);
+	hex_adj_free(&ao);
+	hex_adj_free(&ar);
+	return bad;
+}
+
+/* A region [x0, x0+n) x [k, k+n)^2 of an (n+2k)-cube box, pillowed (x0 = 0: it touches the
+ * boundary face x = 0 and the pillow passes through it). */
+static struct hex_mesh *pillowed_at(int n, int k, int x0)
+{
+	int m = n + 2 * k;
+	double size[3] = {m, m, m};
+	struct hex_err err;
+	struct hex_mesh *b = hex_gen_box(m, m, m, size, 0, 1, &err);
+	uint8_t *mask = calloc(b->nhexes, 1);
+	for (int z = k; z < k + n; z++)
+		for (int y = k; y < k + n; y++)
+			for (int x = x0; x < x0 + n; x++)
+				mask[(size_t)z * m * m + (size_t)y * m + x] = 1;
+	struct hex_pillow_opts po;
+	hex_pillow_defaults(&po);
+	CHECK(hex_pillow(b, mask, &po, &err) == HEX_OK);
+	free(mask);
+	return b;
+}
+
+TEST(chords_and_pieces_of_a_pillowed_box)
+{
+	/* Interior n^3 region: Q is a cube of 6n^2 quads; its chords are the 3n rings of 4n quads
+	 * (one per layer and direction), every pillow hex on two; each piece is one layer of n^2
+	 * region hexes bounded by its one ring. */
+	for (int n = 6; n <= 8; n += 2) {
+		struct hex_mesh *m = pillowed(n, 2);
+		struct hex_layout_opts o;
+		hex_layout_defaults(&o);
+		o.chords_only = 1;
+		struct hex_layout l;
+		struct hex_layout_report r;
+		struct hex_err err;
+		int rc = hex_layout_find(m, &o, &l, &r, &err);
+		CHECK(rc == HEX_OK || rc == HEX_EREFUSED);
+		CHECK_EQ(r.nchords, 3 * n);
+		CHECK_EQ(r.nchords_ok, 3 * n);
+		CHECK_EQ(r.nrings, 3 * n);
+		CHECK_EQ(r.chord_hexes, 2 * 6 * n * n);
+		CHECK_EQ(r.npieces, 3 * n);
+		CHECK_EQ(r.npieces_ok, 3 * n);
+		if (rc == HEX_OK)
+			hex_layout_free(&l);
+		hex_mesh_free(m);
+	}
+	/* A region on the boundary face x = 0: Q has 5n^2 quads; the n x-layers still give rings
+	 * of 4n, the y- and z-layers open chords of 3n ending on the boundary.  The ring of the
+	 * layer on the boundary runs along it (its hexes have boundary faces): not usable. */
+	int n = 6;
+	struct hex_mesh *m = pillowed_at(n, 2, 0);
+	struct hex_layout_opts o;
+	hex_layout_defaults(&o);
+	o.chords_only = 1;
+	struct hex_layout l;
+	struct hex_layout_report r;
+	struct hex_err err;
+	int rc = hex_layout_find(m, &o, &l, &r, &err);
+	CHECK(rc == HEX_OK || rc == HEX_EREFUSED);
+	CHECK_EQ(r.pillow_now, 5 * n * n);
+	CHECK_EQ(r.nchords, 3 * n);
+	CHECK_EQ(r.nrings, n);
+	CHECK_EQ(r.chord_hexes, n * 4 * n + 2 * n * 3 * n);
+	CHECK_EQ(r.nchords_ok, 3 * n - 1);
+	CHECK_EQ(r.npieces, 3 * n);
+	CHECK_EQ(r.npieces_ok, 3 * n - 1);
+	if (rc == HEX_OK)
+		hex_layout_free(&l);
+	hex_mesh_free(m);
+}
+
+TEST(a_chord_layout_is_exact_predicted_equals_actual)
+{
+	/* The chord search alone on an interior 8^3 region: what it removes is what the mesh
+	 * loses, and the predictor's valence for every edge is the result's. */
+	struct hex_mesh *m = pillowed(8, 2);
+	struct hex_section *s = hex_mesh_add_section(m, "oid", "-", HEX_ATTACH_NODE, HEX_I32, 1, m->nnodes);
+	for (size_t i = 0; i < m->nnodes; i++)
+		s->i32[i] = (int32_t)i;
+	struct hex_layout_opts o;
+	hex_layout_defaults(&o);
+	o.chords_only = 1;
+	struct hex_layout l;
+	struct hex_layout_report r;
+	struct hex_err err;
+	CHECK(hex_layout_find(m, &o, &l, &r, &err) == HEX_OK);
+	CHECK(r.chord_layout && r.predicted && r.prediction.accepted);
+	CHECK(r.npieces_chosen >= 1);
+	CHECK(r.net_coarsening > 0);
+	/* every piece is a layer of 64, every chord a ring of 32 */
+	CHECK_EQ(r.region_removed % 64, 0);
+	CHECK_EQ(l.ncollapse, r.npieces_chosen);
+	CHECK_EQ(r.region_removed, 64 * r.npieces_chosen);
+	struct hex_prediction p;
+	struct hex_predict_opts po;
+	hex_predict_defaults(&po);
+	CHECK(hex_predict(m, &l, &po, &p, &err) == HEX_OK);
+	CHECK(p.accepted);
+	struct hex_mesh *c = hex_mesh_clone(m);
+	size_t before = c->nhexes;
+	CHECK(hex_layout_apply(c, &l, HEX_LAYOUT_COLLAPSE | HEX_LAYOUT_EXTRACT, &err) == HEX_OK);
+	CHECK_EQ(c->nhexes, before - r.mesh_removed);
+	CHECK_EQ(c->nhexes, 12 * 12 * 12 - (size_t)lround(r.net_coarsening * 512));
+	CHECK_EQ(compare_all(m, c, &p), 0);
+	hex_prediction_free(&p);
+	hex_mesh_free(c);
+	hex_layout_free(&l);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(one_pass_every_other_sheet_removes_n3_over_2_minus_3n2_net);
 	RUN(scored_search_is_accepted_by_the_predictor_and_deterministic);
 	RUN(small_region_and_missing_sections_are_refused);
+	RUN(chords_and_pieces_of_a_pillowed_box);
+	RUN(a_chord_layout_is_exact_predicted_equals_actual);
 	return DONE();
 }
