@@ -2190,6 +2190,49 @@ static int chord_search(struct state *st, struct chordset *cs, const struct loca
 			if (cs_extensions(&S, U, nu, n, &best))
 				goto oom;
 			int taken = 0;
+			/* First a batch: the best extension, then each next one that still improves the
+			 * selection, until the target; predicted at once, so a large region takes a few
+			 * steps rather than one per piece. */
+			if (S.nsc > 1) {
+				size_t nb = n, nadd = 0;
+				struct cscore bb = best;
+				int polb = best.pol;
+				for (size_t i = 0; i < S.nsc && bb.dist > 0; i++) {
+					struct cscore x;
+					int dup = 0;
+					for (int j = 0; j < 2; j++)
+						for (size_t q = n; q < nb && S.sc[i].add[j] >= 0; q++)
+							dup |= S.sel[q] == S.sc[i].add[j];
+					if (dup)
+						continue;
+					int v = 0;
+					for (int pol = 0; pol < 2 && v <= 0; pol++) {
+						int pp = pol ? !polb : polb;
+						v = cs_score(&S, nb, S.sc[i].add, pp, &x);
+						if (v < 0)
+							goto oom;
+						if (v && cscore_cmp(&x, &bb) >= 0)
+							v = 0;
+					}
+					if (!v)
+						continue;
+					for (int j = 0; j < 2; j++)
+						if (S.sc[i].add[j] >= 0)
+							S.sel[nb++] = S.sc[i].add[j];
+					bb = x, polb = x.pol, nadd++;
+				}
+				if (nadd > 1) {
+					int acc;
+					struct cscore x = bb;
+					x.add[0] = x.add[1] = -1;
+					if ((rc = cs_predict(&S, nb, &x, &acc)))
+						goto out;
+					if (acc) {
+						n = nb, best = bb, taken = 1;
+						continue;
+					}
+				}
+			}
 			for (size_t i = 0; i < S.nsc && i < NSTEP_PREDICT && !taken; i++) {
 				int acc;
 				struct cscore x = S.sc[i];
@@ -2509,7 +2552,11 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	/* The chord search (any region, structured or not): its candidates are predicted where
 	 * they are made and ranked with the family ones. */
-	if (chord_pred) {
+	int family_exact = 0; /* an accepted family layout on the target: no chord one can rank above it */
+	for (size_t i = 0; i < cl.n && use_pred && !(o->min_quality > 0); i++)
+		family_exact |= cl.c[i].family >= 0 && cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted &&
+		                cl.c[i].net > 0 && lround(100.0 * fabs(cl.c[i].rc - o->ratio)) == 0;
+	if (chord_pred && !family_exact) {
 		if ((rc = chords_build(&st, &chs)))
 			goto out;
 		r->nchords = chs.n, r->nchords_ok = chs.nok_chords;

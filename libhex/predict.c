@@ -427,14 +427,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		if (!changed) {
 			/* not judged */
 		} else if (nb == 0) {
-			/* outside the band, but no further than the one edge it comes from was: an
-			 * edge the input (or the pillow) had, which the layout does not make worse */
-			int was_out = pe.before_faces >= 0 && !pe.merged &&
-			              (pe.before_faces < o->interior_lo || pe.before_faces > o->interior_hi);
-			int dnow = nf < o->interior_lo ? o->interior_lo - nf : nf > o->interior_hi ? nf - o->interior_hi : 0;
-			int dwas = pe.before_faces < o->interior_lo ? o->interior_lo - pe.before_faces
-			         : pe.before_faces > o->interior_hi ? pe.before_faces - o->interior_hi : 0;
-			if ((nf < o->interior_lo || nf > o->interior_hi) && !(was_out && dnow <= dwas)) {
+			if (nf < o->interior_lo || nf > o->interior_hi) {
 				pe.bad = 1;
 				snprintf(msg, sizeof msg, "interior edge %ld,%ld: predicted valence %d (accepted %d..%d)",
 				         ID(x), ID(y), nf, o->interior_lo, o->interior_hi);
