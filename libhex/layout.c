@@ -1323,8 +1323,22 @@ static void local_free(struct local *L)
 	hex_kmap_free(&L->node);
 }
 
+static int local_predict_must(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
+                              struct hex_layout_prediction *out, const int32_t *must, size_t nmust,
+                              const uint8_t *must_gone, struct hex_err *err);
+
 static int local_predict(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
                          struct hex_layout_prediction *out, struct hex_err *err)
+{
+	return local_predict_must(L, gl, po, out, NULL, 0, NULL, err);
+}
+
+/* As hex_predict on the local copy; with must (nmust global edges, 2 ids each): an edge the
+ * pillow left outside the band must be touched by the layout (must_gone[i]: then the
+ * predictor judges it) or be changed (listed), else the layout keeps it: rejected. */
+static int local_predict_must(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
+                              struct hex_layout_prediction *out, const int32_t *must, size_t nmust,
+                              const uint8_t *must_gone, struct hex_err *err)
 {
 	struct hex_layout l = *gl;
 	int32_t *c = malloc((4 * l.ncollapse + 1) * sizeof *c), *e = malloc((2 * l.nextract + 1) * sizeof *e);
@@ -1350,6 +1364,28 @@ static int local_predict(const struct local *L, const struct hex_layout *gl, con
 	out->problems = p.doublets + p.pinches + p.groups + p.invalid;
 	for (size_t i = 0; i < p.nedges; i++)
 		out->irregular_interior += !p.edges[i].boundary && p.edges[i].faces != 4;
+	for (size_t i = 0; i < nmust; i++) {
+		if (must_gone[i])
+			continue;
+		int32_t a = kfind(&L->node, must[2 * i]), b = kfind(&L->node, must[2 * i + 1]);
+		if (a > b) {
+			int32_t t = a;
+			a = b, b = t;
+		}
+		size_t lo = 0, hi = p.nedges;
+		while (lo < hi) {
+			size_t mid = (lo + hi) / 2;
+			const struct hex_pred_edge *e = &p.edges[mid];
+			if (e->a < a || (e->a == a && e->b < b))
+				lo = mid + 1;
+			else
+				hi = mid;
+		}
+		if (!(lo < p.nedges && p.edges[lo].a == a && p.edges[lo].b == b)) {
+			out->accepted = 0;
+			out->rejected_edges++;
+		}
+	}
 	if (DBG("LAYDBG3")) {
 		fprintf(stderr, "   msg: %s\n", p.msg);
 		int hist[2][12] = {{0}};
@@ -1410,6 +1446,10 @@ struct chordset {
 	int32_t *rmark;          /* per region hex index: E component holding it + 1, 0 none */
 	size_t ncomp0;           /* components of P with nothing selected */
 	size_t nok_chords, nok_pieces;
+	struct ivec bad;      /* interior edges of pillow hexes with a valence outside 3..5 (2 ids) */
+	struct ivec badhex;   /* their hexes, badoff[i] .. badoff[i+1] */
+	struct ivec badoff;
+	uint8_t *gone;        /* per bad edge scratch */
 };
 
 static void chordset_free(struct chordset *cs)
@@ -1425,6 +1465,7 @@ static void chordset_free(struct chordset *cs)
 	free(cs->pch), free(cs->plat), free(cs->lab), free(cs->rmark);
 	hex_kmap_free(&cs->qedge);
 	free(cs->rsize.v), free(cs->queue.v), free(cs->uf.v), free(cs->col.v), free(cs->rmark_list.v);
+	free(cs->bad.v), free(cs->badhex.v), free(cs->badoff.v), free(cs->gone);
 	memset(cs, 0, sizeof *cs);
 }
 
@@ -1681,6 +1722,47 @@ static int chords_build(struct state *st, struct chordset *cs)
 		cs->nok_chords += cs->c[i].ok;
 	for (size_t i = 0; i < cs->np; i++)
 		cs->nok_pieces += cs->p[i].ok;
+	/* Interior edges the pillow left outside 3..5 (at concave or convex corners of R). */
+	{
+		struct hex_kmap seen = {0};
+		if (ivec_push(&cs->badoff, 0)) {
+			hex_kmap_free(&seen);
+			goto oom;
+		}
+		for (size_t i = 0; i < np; i++) {
+			const int32_t *hn = m->hex + 8 * (size_t)st->ph.v[i];
+			for (int e = 0; e < 12; e++) {
+				int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+				if (!kput(&seen, ekey(u, v), 0, &added)) {
+					hex_kmap_free(&seen);
+					goto oom;
+				}
+				if (!added)
+					continue;
+				int bnd, f = hex_edge_valence(&st->a, u, v, NULL, &bnd);
+				if (bnd || (f >= 3 && f <= 5))
+					continue;
+				int32_t hs[64];
+				int k = hex_adj_edge_hexes(&st->a, u, v, hs, 64);
+				if (ivec_push(&cs->bad, u) || ivec_push(&cs->bad, v)) {
+					hex_kmap_free(&seen);
+					goto oom;
+				}
+				for (int j = 0; j < k && j < 64; j++)
+					if (ivec_push(&cs->badhex, hs[j])) {
+						hex_kmap_free(&seen);
+						goto oom;
+					}
+				if (ivec_push(&cs->badoff, (int32_t)cs->badhex.n)) {
+					hex_kmap_free(&seen);
+					goto oom;
+				}
+			}
+		}
+		hex_kmap_free(&seen);
+		if (!(cs->gone = calloc(cs->bad.n / 2 + 1, 1)))
+			goto oom;
+	}
 	/* Components of P with nothing selected. */
 	for (size_t i = 0; i < np; i++)
 		cs->lab[i] = -1;
@@ -2079,7 +2161,32 @@ static int cs_predict(struct csearch *S, size_t n, const struct cscore *x, int *
 	struct hex_layout_prediction pr;
 	if (chords_eval(S->st, S->cs, S->sel, k, x->pol, &l, &rrem, &mrem, &why) != 1)
 		return -1;
-	int rc = local_predict(S->loc, &l, S->po, &pr, S->st->err);
+	/* which of the pillow's bad edges the layout touches (a hex of theirs is removed: a chord,
+	 * sink or piece hex, by the labels and colours of chords_eval); the predictor judges those
+	 * (under their new names when merges rename them), the others stay as they are */
+	struct chordset *cs = S->cs;
+	for (size_t i = 0; i + 1 < cs->badoff.n; i++) {
+		int any = 0;
+		for (int32_t j = cs->badoff.v[i]; j < cs->badoff.v[i + 1] && !any; j++) {
+			int all;
+			int32_t h = cs->badhex.v[j];
+			if (S->st->pmask[h]) {
+				int32_t lb = cs->lab[kfind(&S->st->pindex, h)];
+				all = lb == -2 || (lb >= 0 && cs->col.v[lb] == 0);
+			} else if (S->st->rmask[h]) {
+				int in = 0;
+				for (size_t q = 0; q < k && !in; q++)
+					for (size_t t = 0; t < cs->p[S->sel[q]].hexes.n && !in; t++)
+						in = cs->p[S->sel[q]].hexes.v[t] == h;
+				all = in;
+			} else {
+				all = 0;
+			}
+			any = all;
+		}
+		cs->gone[i] = (uint8_t)any;
+	}
+	int rc = local_predict_must(S->loc, &l, S->po, &pr, cs->bad.v, cs->bad.n / 2, cs->gone, S->st->err);
 	if (!rc) {
 		S->r->npredicted++, S->r->ncandidates++;
 		if (add_chord_cand(S->cl, S->sel, k, x->pol, &l, rrem, mrem, S->r, &pr))

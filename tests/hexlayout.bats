@@ -153,3 +153,25 @@ pillowed() {
 	assert_clean_failure hexlayout
 	[ "$status" -eq 2 ]
 }
+
+@test "--chords on an interior 8^3 region: exact counts, predicted == actual on every edge" {
+	pillowed 8 > "$T/p.hexmesh"
+	run -0 hexlayout --chords --json "$T/p.hexmesh"
+	# Q is a cube of 6*64 quads: 24 ring chords of 32, one piece (a layer of 64) each
+	[ "$(printf '%s' "$output" | jget '["chords"]')" = 24 ]
+	[ "$(printf '%s' "$output" | jget '["pieces_ok"]')" = 24 ]
+	[ "$(printf '%s' "$output" | jget '["chord_layout"]')" = true ]
+	[ "$(printf '%s' "$output" | jget '["prediction"]["accepted"]')" = true ]
+	k=$(printf '%s' "$output" | jget '["pieces_chosen"]')
+	[ "$(printf '%s' "$output" | jget '["region_removed"]')" = $((64 * k)) ]
+	removed=$(printf '%s' "$output" | jget '["mesh_removed"]')
+	hexlayout --chords "$T/p.hexmesh" | hexpredict | hexcollapse | hexextract > "$T/e.hexmesh"
+	# the box had 12^3 hexes, the pillow added 384
+	[ "$(hexquality --json "$T/e.hexmesh" | jget '["hexes"]')" = $((1728 + 384 - removed)) ]
+	run -0 hexquality "$T/e.hexmesh"
+	[[ "$output" == *"Prediction mismatches            0 of "* ]]
+	run -0 hexquality --check "$T/e.hexmesh"
+	run --separate-stderr hexlayout --chords --woodbury "$T/p.hexmesh"
+	[ "$status" -eq 2 ]
+	assert_clean_failure hexlayout
+}
