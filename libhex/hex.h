@@ -479,8 +479,7 @@ struct hex_predict_opts {
 	int interior_lo, interior_hi; /* accepted interior valence, default 3..5 */
 	double band_lo, band_hi;      /* accepted boundary angle per hex (dihedral / hexes) */
 	int lenient_boundary;         /* 1 (default): a changed boundary edge outside the band also
-	                                 passes when it was further outside before, or when its hex
-	                                 count is the nearest to its angle in right angles */
+	                                 passes when it was further outside before */
 };
 void hex_predict_defaults(struct hex_predict_opts *o);
 

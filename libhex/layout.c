@@ -2659,10 +2659,13 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	/* The chord search (any region, structured or not): its candidates are predicted where
 	 * they are made and ranked with the family ones. */
-	int family_exact = 0; /* an accepted family layout on the target: no chord one can rank above it */
-	for (size_t i = 0; i < cl.n && use_pred && !(o->min_quality > 0); i++)
+	/* The chord search runs where the families give no accepted net-positive layout (the
+	 * unstructured case): on structured regions the choice stays the families' (make study
+	 * and its quality floors were tuned on them). */
+	int family_exact = 0;
+	for (size_t i = 0; i < cl.n && use_pred; i++)
 		family_exact |= cl.c[i].family >= 0 && cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted &&
-		                cl.c[i].net > 0 && lround(100.0 * fabs(cl.c[i].rc - o->ratio)) == 0;
+		                cl.c[i].net > 0;
 	if (chord_pred && !family_exact) {
 		if ((rc = chords_build(&st, &chs)))
 			goto out;
@@ -2745,25 +2748,39 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		if (best < 0 || cand_cmp(c, &cl.c[best], o->ratio, use_pred, o->min_quality) < 0)
 			best = (int)i;
 	}
+	/* What the chord search found, for a refusal: the pieces that cannot be used say why,
+	 * naming one hex of the first (the part of the region that blocks). */
+	char cnote[320] = "";
+	if (chs.np) {
+		const struct piece *bad = NULL;
+		for (size_t i = 0; i < chs.np && !bad; i++)
+			if (!chs.p[i].ok && chs.p[i].hexes.n)
+				bad = &chs.p[i];
+		if (bad)
+			snprintf(cnote, sizeof cnote, "; chord search: %zu sheet pieces, %zu usable (the piece through hex %ld %s)",
+			         chs.np, chs.nok_pieces, (long)bad->hexes.v[0] + 1, bad->why);
+		else
+			snprintf(cnote, sizeof cnote, "; chord search: %zu sheet pieces, all usable", chs.np);
+	}
 	if (best < 0) {
 		rc = hex_err_set(err, HEX_EREFUSED,
 		                 "no coarsening layout: %zu sheets cross the region, %zu usable in %zu families; "
-		                 "none can be paired with a band between (enlarge the region or lower --ratio)",
-		                 r->nsheets, r->nusable, r->nfamilies);
+		                 "none can be paired with a band between (enlarge the region or lower --ratio)%s",
+		                 r->nsheets, r->nusable, r->nfamilies, cnote);
 		goto out;
 	}
 	const struct cand *c = &cl.c[best];
 	if (use_pred && !c->pred.accepted) {
 		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "every one of %zu candidate layouts is rejected by the valence prediction (best: %zu edges fail)",
-		                 r->npredicted, c->pred.rejected_edges);
+		                 "every one of %zu candidate layouts is rejected by the valence prediction (best: %zu edges fail)%s",
+		                 r->npredicted, c->pred.rejected_edges, cnote);
 		goto out;
 	}
 	if (!(c->net > 0)) {
 		rc = hex_err_set(err, HEX_EREFUSED,
 		                 "region too small: the best layout removes %zu hexes but the pillow added %zu "
-		                 "(net coarsening %.3f); enlarge the region",
-		                 c->mesh_removed, r->pillow_now, c->net);
+		                 "(net coarsening %.3f); enlarge the region%s",
+		                 c->mesh_removed, r->pillow_now, c->net, cnote);
 		goto out;
 	}
 	if (to_layout(&st, c, l))

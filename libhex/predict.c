@@ -445,11 +445,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 			double was = pe.before_hexes > 0 ? pe.angle / pe.before_hexes : -1;
 			double dnow = fmax(fmax(o->band_lo - per, per - o->band_hi), 0);
 			double dwas = was < 0 ? 0 : fmax(fmax(o->band_lo - was, was - o->band_hi), 0);
-			/* Nor is an edge whose hex count is the nearest to the angle in right angles (the
-			 * ideal boundary valence, ALGORITHMS.md 3.2) just outside the band. */
-			long ideal = lround(pe.angle / 90.0);
-			int nearest = nh == (ideal < 1 ? 1 : ideal);
-			int lenient = o->lenient_boundary && ((dwas > 0 && dnow <= dwas + 1e-9) || nearest);
+			int lenient = o->lenient_boundary && dwas > 0 && dnow <= dwas + 1e-9;
 			if (!(per >= o->band_lo && per <= o->band_hi) && !lenient) {
 				pe.bad = 1;
 				snprintf(msg, sizeof msg,
