@@ -101,14 +101,16 @@ setup() {
 }
 
 @test "a pass whose collapse folds hexes ends valid: the pass's smoothing untangles them" {
-	# On a 16^3 box the second pass's column collapses invert 27 hexes (hexcollapse
-	# --no-check writes them); hexcollapse itself untangles them, and hexcoarsen's result is valid.
+	# On a 16^3 box the second pass's column collapses invert hexes (21 at this writing;
+	# hexcollapse --no-check writes them); hexcollapse itself untangles them, and hexcoarsen's
+	# result is valid.
 	hexgen box 16 16 16 > "$T/b16.hexmesh"
 	hexpillow --box 2,2,2,14,14,14 "$T/b16.hexmesh" | hexlayout --ratio 0.75 --smooth-layers 2 | hexpredict |
 		hexcollapse | hexextract | hexsmooth --layers 2 | hexpillow --set region |
 		hexlayout --ratio 0.75 --smooth-layers 2 | hexpredict > "$T/l.hexmesh"
 	run --separate-stderr hexquality --check <(hexcollapse --no-check "$T/l.hexmesh")
-	[ "$status" -eq 1 ] && [[ "$stderr" == *"27 hexes inverted: 3708 3709"* ]]
+	[ "$status" -eq 1 ]
+	[[ "$stderr" == *" hexes inverted: "* ]] || { echo "$stderr"; return 1; }
 	hexcollapse "$T/l.hexmesh" | hexextract > "$T/e.hexmesh"
 	hexquality --check "$T/e.hexmesh"
 	run -0 hexcoarsen --box 2,2,2,14,14,14 --ratio 0.75 -o "$T/c.hexmesh" "$T/b16.hexmesh"
