@@ -154,17 +154,27 @@ if [ -n "$report" ] || [ -n "$verbose" ]; then
 fi
 [ -z "$json" ] || hexquality --json < "$tmp/mesh" > "$tmp/json" 2> "$tmp/err" || fail
 [ -z "$verbose" ] || cat "$tmp/report" >&2
-# put SRC DEST: DEST "-" is stdout; a file is written beside and renamed (atomic).
+# put SRC DEST: DEST "-" is stdout.  A regular file is written beside and renamed (atomic),
+# keeping the old file's mode; a symbolic link is written through to its target; anything
+# else that exists (a device, a fifo) is written directly, never replaced.
 put() {
 	if [ "$2" = - ]; then
 		cat "$1" || die 1 "<stdout>: write error"
-	else
-		[ ! -d "$2" ] || die 1 "$2: is a directory"
-		cp "$1" "$2.tmp$$" 2> /dev/null && mv -f "$2.tmp$$" "$2" 2> /dev/null || {
-			rm -f "$2.tmp$$"
-			die 1 "$2: cannot write"
-		}
+		return
 	fi
+	dest=$2
+	[ ! -L "$dest" ] || dest=$(readlink -f -- "$dest") || die 1 "$2: cannot resolve the link"
+	[ ! -d "$dest" ] || die 1 "$2: is a directory"
+	if [ -e "$dest" ] && [ ! -f "$dest" ]; then
+		cat "$1" > "$dest" || die 1 "$2: cannot write"
+		return
+	fi
+	cp "$1" "$dest.tmp$$" 2> /dev/null &&
+		{ [ ! -e "$dest" ] || chmod --reference="$dest" "$dest.tmp$$"; } &&
+		mv -f "$dest.tmp$$" "$dest" 2> /dev/null || {
+		rm -f "$dest.tmp$$"
+		die 1 "$2: cannot write"
+	}
 }
 [ -z "$report" ] || put "$tmp/report" "$report"
 [ -z "$json" ] || put "$tmp/json" "$json"

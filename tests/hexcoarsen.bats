@@ -130,3 +130,14 @@ setup() {
 	[ -f "$DATA/real/mfem_beam-sphere.mesh" ] || skip "no mfem_beam-sphere.mesh"
 	hexconvert -q "$DATA/real/mfem_beam-sphere.mesh" | hexquality --check
 }
+
+@test "-o writes through a symbolic link, keeps the file's mode and never replaces a device" {
+	hexgen box 12 12 12 > "$T/b.hexmesh"
+	echo old > "$T/target" && chmod 640 "$T/target" && ln -s target "$T/link"
+	run -0 hexcoarsen --box 2,2,2,10,10,10 --passes 1 -o "$T/link" "$T/b.hexmesh"
+	[ -L "$T/link" ] && [ "$(stat -c %a "$T/target")" = 640 ]
+	head -n 1 "$T/target" | grep -q '^hexmesh 1 '
+	run -0 hexcoarsen --box 2,2,2,10,10,10 --passes 1 -o /dev/null "$T/b.hexmesh"
+	[ -c /dev/null ]
+	[ -z "$(ls "$T" | grep '\.tmp')" ]
+}
