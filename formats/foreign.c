@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "fmt_impl.h"
+#include "uf_impl.h"
 
 /* ---------------------------------------------------------------- lexer */
 
@@ -1515,15 +1516,6 @@ static int cmp_cellkey(const void *a, const void *b)
 		if (x->k[c] != y->k[c])
 			return x->k[c] < y->k[c] ? -1 : 1;
 	return (x->id > y->id) - (x->id < y->id);
-}
-
-static int32_t uf_find(int32_t *parent, int32_t i)
-{
-	while (parent[i] != i) {
-		parent[i] = parent[parent[i]];
-		i = parent[i];
-	}
-	return i;
 }
 
 /* First index in keys[0..n) whose cell is not below k. */

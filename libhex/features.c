@@ -12,24 +12,7 @@
 #include <string.h>
 
 #include "hex.h"
-
-static int32_t uf_find(int32_t *p, int32_t x)
-{
-	while (p[x] != x) {
-		p[x] = p[p[x]];
-		x = p[x];
-	}
-	return x;
-}
-
-static void uf_union(int32_t *p, int32_t a, int32_t b)
-{
-	a = uf_find(p, a), b = uf_find(p, b);
-	if (a < b)
-		p[b] = a;
-	else if (b < a)
-		p[a] = b;
-}
+#include "uf_impl.h"
 
 /* Number the union-find roots 1, 2, ... in order of their smallest member. */
 static void uf_number(int32_t *p, const uint8_t *use, size_t n, int32_t *id)

@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "uf_impl.h"
 #include "kmap_impl.h"
 
 /* Developer traces of the chord search: build with -DLAYOUT_DEBUG, set LAYDBG=1. */
@@ -1501,13 +1502,6 @@ static int inner_face(const struct state *st, int32_t h)
 		}
 	}
 	return fi;
-}
-
-static int32_t uf_find(int32_t *p, int32_t x)
-{
-	while (p[x] != x)
-		x = p[x] = p[p[x]];
-	return x;
 }
 
 /* Chords, their side neighbours and pieces.  Cost: the pillow plus the pieces. */
