@@ -36,10 +36,18 @@ sweep() {
 	nh0=$(count hexes - "$T/in.hm")
 	hexquality --check "$T/in.hm" > /dev/null 2>&1 || in_ok=0
 	inv0=$(hexquality --json "$T/in.hm" | sed 's/.*"inverted": \([0-9]*\).*/\1/')
+	# An input that already fails the check is refused by the validity gate in one line; the
+	# sweep then goes on as a user who asks for it would, with --no-check.
+	local nc=""
+	if [ "$in_ok" -eq 0 ]; then
+		run -1 --separate-stderr hexpillow --sphere "$(head -n 1 "$T/regions" | cut -d' ' -f2)" "$T/in.hm"
+		[[ "$stderr" == "hexpillow: $T/in.hm: invalid input: "* ]] || { echo "$stderr"; return 1; }
+		nc=--no-check
+	fi
 	while read -r label s; do
 		total=$((total + 1))
 		rm -f "$T/out.hm"
-		run --separate-stderr hexpillow --sphere "$s" -o "$T/out.hm" "$T/in.hm"
+		run --separate-stderr hexpillow $nc --sphere "$s" -o "$T/out.hm" "$T/in.hm"
 		if [ "$status" -ne 0 ]; then
 			[ "$status" -eq 1 ] && [ -z "$output" ] && [ ! -e "$T/out.hm" ]
 			local last
@@ -76,7 +84,7 @@ sweep() {
 		fi
 		if [ "$total" -eq 1 ]; then
 			# the history record names the -o file; everything else is byte-identical
-			hexpillow --sphere "$s" "$T/in.hm" 2> /dev/null | grep -v '^hexpillow ' > "$T/again"
+			hexpillow $nc --sphere "$s" "$T/in.hm" 2> /dev/null | grep -v '^hexpillow ' > "$T/again"
 			grep -v '^hexpillow ' "$T/out.hm" | cmp - "$T/again"
 		fi
 		ok=$((ok + 1))
