@@ -1009,118 +1009,6 @@ void hexfmt_lose_others(const struct hex_mesh *m, struct hexfmt_loss *loss,
 	}
 }
 
-/* ---------------------------------------------------------------- names and detection */
-
-static const char *const format_names[HEX_FORMAT_COUNT] = {
-	"auto", "native", "vtk", "vtu", "medit", "msh22", "msh41", "abaqus", "mfem", "ovm", "ucd"};
-
-const char *hex_format_name(int format)
-{
-	return format >= 0 && format < HEX_FORMAT_COUNT ? format_names[format] : "unknown";
-}
-
-int hex_format_parse(const char *name)
-{
-	static const struct {
-		const char *name;
-		int format;
-	} aliases[] = {{"hexmesh", HEX_FORMAT_NATIVE}, {"mesh", HEX_FORMAT_MEDIT}, {"msh", HEX_FORMAT_MSH41},
-	               {"gmsh", HEX_FORMAT_MSH41},     {"inp", HEX_FORMAT_ABAQUS}, {"avs", HEX_FORMAT_UCD}};
-	for (int i = 1; i < HEX_FORMAT_COUNT; i++)
-		if (strcmp(name, format_names[i]) == 0)
-			return i;
-	for (size_t i = 0; i < sizeof aliases / sizeof *aliases; i++)
-		if (strcmp(name, aliases[i].name) == 0)
-			return aliases[i].format;
-	return -1;
-}
-
-int hex_format_from_path(const char *path)
-{
-	const char *dot = path ? strrchr(path, '.') : NULL;
-	if (!dot || strchr(dot, '/'))
-		return HEX_FORMAT_NATIVE;
-	static const struct {
-		const char *ext;
-		int format;
-	} ext[] = {{".vtk", HEX_FORMAT_VTK},     {".vtu", HEX_FORMAT_VTU},   {".mesh", HEX_FORMAT_MEDIT},
-	           {".msh", HEX_FORMAT_MSH41},   {".inp", HEX_FORMAT_ABAQUS}, {".ovm", HEX_FORMAT_OVM},
-	           {".ucd", HEX_FORMAT_UCD}};
-	for (size_t i = 0; i < sizeof ext / sizeof *ext; i++)
-		if (strcmp(dot, ext[i].ext) == 0)
-			return ext[i].format;
-	return HEX_FORMAT_NATIVE;
-}
-
-static int starts(const char *p, const char *e, const char *word)
-{
-	size_t n = strlen(word);
-	return (size_t)(e - p) >= n && memcmp(p, word, n) == 0;
-}
-
-int hex_format_detect(const char *buf, size_t len)
-{
-	const char *p = buf, *e = buf + len;
-	if (starts(p, e, "hexmesh "))
-		return HEX_FORMAT_NATIVE;
-	if (starts(p, e, "\xef\xbb\xbf"))
-		p += 3;
-	/* Skip white space and '#' comment lines (MEDIT, UCD and MFEM allow them). */
-	const char *first = p;
-	for (;;) {
-		while (p < e && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n'))
-			p++;
-		if (p < e && *p == '#' && !starts(p, e, "# vtk DataFile")) {
-			while (p < e && *p != '\n')
-				p++;
-			continue;
-		}
-		break;
-	}
-	if (starts(first, e, "# vtk DataFile") || starts(p, e, "# vtk DataFile"))
-		return HEX_FORMAT_VTK;
-	if (starts(p, e, "<?xml") || starts(p, e, "<VTKFile")) {
-		const char *q = p;
-		size_t rest = (size_t)(e - q);
-		for (size_t i = 0; i + 16 <= rest; i++)
-			if (memcmp(q + i, "UnstructuredGrid", 16) == 0)
-				return HEX_FORMAT_VTU;
-		return -1;
-	}
-	if (starts(p, e, "$MeshFormat")) {
-		const char *q = p + 11;
-		while (q < e && (*q == ' ' || *q == '\r' || *q == '\n'))
-			q++;
-		if (starts(q, e, "4"))
-			return HEX_FORMAT_MSH41;
-		return HEX_FORMAT_MSH22;
-	}
-	if (starts(p, e, "MeshVersionFormatted") || starts(p, e, "Dimension") || starts(p, e, "Vertices"))
-		return HEX_FORMAT_MEDIT;
-	if (starts(p, e, "MFEM mesh"))
-		return HEX_FORMAT_MFEM;
-	if (starts(p, e, "OVM ASCII") || starts(p, e, "OVM BIN"))
-		return HEX_FORMAT_OVM;
-	if (p < e && *p == '*')
-		return HEX_FORMAT_ABAQUS;
-	/* AVS UCD: a first line of exactly five whole numbers. */
-	int words = 0;
-	const char *q = p;
-	while (q < e && *q != '\n') {
-		while (q < e && (*q == ' ' || *q == '\t' || *q == '\r'))
-			q++;
-		if (q >= e || *q == '\n')
-			break;
-		const char *w = q;
-		while (q < e && *q >= '0' && *q <= '9')
-			q++;
-		if (q == w || (q < e && *q != ' ' && *q != '\t' && *q != '\r' && *q != '\n'))
-			return -1;
-		words++;
-	}
-	return words == 5 ? HEX_FORMAT_UCD : -1;
-}
-
 /* ---------------------------------------------------------------- import */
 
 void hex_io_defaults(struct hex_io_opts *o)
@@ -1424,9 +1312,9 @@ static struct hex_mesh *import_now(FILE *f, const char *name, int format, const 
 		}
 		format = hex_format_detect(l.buf, have);
 		if (format < 0) {
-			hex_err_set(err, HEX_EDATA,
-			            "%s:1: unrecognised mesh format (want hexmesh, VTK, VTU, MEDIT, Gmsh, Abaqus, MFEM, OVM or UCD)",
-			            name);
+			char known[200];
+			hexfmt_known_formats(known, sizeof known);
+			hex_err_set(err, HEX_EDATA, "%s:1: unrecognised mesh format (want %s)", name, known);
 			hexfmt_lex_free(&l);
 			return NULL;
 		}
@@ -1434,19 +1322,13 @@ static struct hex_mesh *import_now(FILE *f, const char *name, int format, const 
 	struct hexfmt_extra x;
 	memset(&x, 0, sizeof x);
 	struct hex_mesh *m = NULL;
-	switch (format) {
-	case HEX_FORMAT_NATIVE: m = import_native(f, &l, name, err); break;
-	case HEX_FORMAT_VTK: m = hexfmt_read_vtk(&l, &x); break;
-	case HEX_FORMAT_VTU: m = hexfmt_read_vtu(&l, &x); break;
-	case HEX_FORMAT_MEDIT: m = hexfmt_read_medit(&l, &x); break;
-	case HEX_FORMAT_MSH22:
-	case HEX_FORMAT_MSH41: m = hexfmt_read_msh(&l, &x); break;
-	case HEX_FORMAT_ABAQUS: m = hexfmt_read_abaqus(&l, &x); break;
-	case HEX_FORMAT_MFEM: m = hexfmt_read_mfem(&l, &x); break;
-	case HEX_FORMAT_OVM: m = hexfmt_read_ovm(&l, &x); break;
-	case HEX_FORMAT_UCD: m = hexfmt_read_ucd(&l, &x); break;
-	default: hex_err_set(err, HEX_EARG, "unknown input format %d", format);
-	}
+	const struct hexfmt_format *row = hexfmt_format(format);
+	if (!row)
+		hex_err_set(err, HEX_EARG, "unknown input format %d", format);
+	else if (format == HEX_FORMAT_NATIVE)
+		m = import_native(f, &l, name, err);
+	else
+		m = row->read(&l, &x);
 	if (m && format != HEX_FORMAT_NATIVE && ferror(f)) {
 		hex_err_set(err, HEX_EIO, "%s: read error: %s", name, strerror(errno));
 		hex_mesh_free(m);
@@ -1486,17 +1368,8 @@ int hex_export(FILE *f, const struct hex_mesh *m, int format, const struct hex_i
 		hex_io_defaults(&defaults);
 		opts = &defaults;
 	}
-	switch (format) {
-	case HEX_FORMAT_NATIVE: return hex_write(f, m, opts->binary ? HEX_BINARY_VARIANT : HEX_TEXT_VARIANT, err);
-	case HEX_FORMAT_VTK: return hexfmt_write_vtk(f, m, opts, err);
-	case HEX_FORMAT_VTU: return hexfmt_write_vtu(f, m, opts, err);
-	case HEX_FORMAT_MEDIT: return hexfmt_write_medit(f, m, opts, err);
-	case HEX_FORMAT_MSH22: return hexfmt_write_msh(f, m, 0, opts, err);
-	case HEX_FORMAT_MSH41: return hexfmt_write_msh(f, m, 1, opts, err);
-	case HEX_FORMAT_ABAQUS: return hexfmt_write_abaqus(f, m, opts, err);
-	case HEX_FORMAT_MFEM: return hexfmt_write_mfem(f, m, opts, err);
-	case HEX_FORMAT_OVM: return hexfmt_write_ovm(f, m, opts, err);
-	case HEX_FORMAT_UCD: return hexfmt_write_ucd(f, m, opts, err);
-	}
+	const struct hexfmt_format *row = hexfmt_format(format);
+	if (row)
+		return row->write(f, m, opts, err);
 	return hex_err_set(err, HEX_EARG, "unknown output format %d", format);
 }

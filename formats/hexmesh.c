@@ -212,28 +212,72 @@ static int valid_text(const char *s, size_t len)
 	return !memchr(s, 0, len) && !memchr(s, '\n', len) && !memchr(s, '\r', len);
 }
 
-/* Known keywords constrain attach and layout so every tool can rely on them. */
+/* The known sections: one row per keyword with the attach words and layout it must have
+ * (ncomp 0: any K) and, for some, a rule on the values.  The reader refuses what breaks a
+ * row and hex_write refuses to write it, both from this table, so the writer never writes
+ * what the reader refuses.  The first three rows reserve the words of the fixed sections. */
+#define ATTACH(a) (1u << (a))
+static int32_t geometry_bad_record(const struct hex_section *s, size_t *record);
+static const struct known_section {
+	const char *keyword;
+	unsigned attach;          /* mask of ATTACH(HEX_ATTACH_*); 0: never a further section */
+	int type, ncomp;
+	const char *rule;         /* the message when attach or layout differ */
+	/* First record whose values break the row's value rule (which value: >= 0), -1 when none;
+	 * values_rule says what the writer refuses. */
+	int32_t (*bad_values)(const struct hex_section *s, size_t *record);
+	const char *values_rule;
+} known_sections[] = {
+	{"nodes", 0, 0, 0, "section appears twice or out of place", NULL, NULL},
+	{"hexes", 0, 0, 0, "section appears twice or out of place", NULL, NULL},
+	{"end", 0, 0, 0, "section appears twice or out of place", NULL, NULL},
+	{HEX_SEC_GEOMETRY, ATTACH(HEX_ATTACH_NODE), HEX_I32, 2, "a geometry section must be 'node' with layout i32x2",
+	 geometry_bad_record, "a geometry record holds a dimension outside 0..3 or a negative entity id"},
+	{HEX_SEC_SET, ATTACH(HEX_ATTACH_HEXID) | ATTACH(HEX_ATTACH_NODEID), HEX_I32, 1,
+	 "a set section must be 'hexid' or 'nodeid' with layout i32x1", NULL, NULL},
+	{HEX_SEC_FIELD, ATTACH(HEX_ATTACH_NODE) | ATTACH(HEX_ATTACH_HEX), HEX_F64, 0,
+	 "a field section must be 'node' or 'hex' with layout f64xK", NULL, NULL},
+	{HEX_SEC_HISTORY, ATTACH(HEX_ATTACH_GLOBAL), HEX_TEXT, 0, "a history section must be 'global' with layout text",
+	 NULL, NULL},
+	{HEX_SEC_COARSENING, ATTACH(HEX_ATTACH_GLOBAL), HEX_I32, 2,
+	 "a coarsening section must be 'global' with layout i32x2", NULL, NULL},
+	{HEX_SEC_COLLAPSE, ATTACH(HEX_ATTACH_NODEID), HEX_I32, 4, "a collapse section must be 'nodeid' with layout i32x4",
+	 NULL, NULL},
+	{HEX_SEC_EXTRACT, ATTACH(HEX_ATTACH_NODEID), HEX_I32, 2, "an extract section must be 'nodeid' with layout i32x2",
+	 NULL, NULL},
+};
+
+static const struct known_section *known_section(const char *kw)
+{
+	for (size_t i = 0; i < sizeof known_sections / sizeof *known_sections; i++)
+		if (strcmp(kw, known_sections[i].keyword) == 0)
+			return &known_sections[i];
+	return NULL;
+}
+
+/* The rule a further section breaks by its keyword, attach and layout, or NULL. */
 static const char *check_known(const char *kw, int attach, int type, int ncomp)
 {
-	if (strcmp(kw, HEX_SEC_GEOMETRY) == 0 && !(attach == HEX_ATTACH_NODE && type == HEX_I32 && ncomp == 2))
-		return "a geometry section must be 'node' with layout i32x2";
-	if (strcmp(kw, HEX_SEC_SET) == 0 &&
-	    !((attach == HEX_ATTACH_HEXID || attach == HEX_ATTACH_NODEID) && type == HEX_I32 && ncomp == 1))
-		return "a set section must be 'hexid' or 'nodeid' with layout i32x1";
-	if (strcmp(kw, HEX_SEC_FIELD) == 0 &&
-	    !((attach == HEX_ATTACH_NODE || attach == HEX_ATTACH_HEX) && type == HEX_F64))
-		return "a field section must be 'node' or 'hex' with layout f64xK";
-	if (strcmp(kw, HEX_SEC_HISTORY) == 0 && !(attach == HEX_ATTACH_GLOBAL && type == HEX_TEXT))
-		return "a history section must be 'global' with layout text";
-	if (strcmp(kw, HEX_SEC_COARSENING) == 0 && !(attach == HEX_ATTACH_GLOBAL && type == HEX_I32 && ncomp == 2))
-		return "a coarsening section must be 'global' with layout i32x2";
-	if (strcmp(kw, HEX_SEC_COLLAPSE) == 0 && !(attach == HEX_ATTACH_NODEID && type == HEX_I32 && ncomp == 4))
-		return "a collapse section must be 'nodeid' with layout i32x4";
-	if (strcmp(kw, HEX_SEC_EXTRACT) == 0 && !(attach == HEX_ATTACH_NODEID && type == HEX_I32 && ncomp == 2))
-		return "an extract section must be 'nodeid' with layout i32x2";
-	if (strcmp(kw, "nodes") == 0 || strcmp(kw, "hexes") == 0 || strcmp(kw, "end") == 0)
-		return "section appears twice or out of place";
+	const struct known_section *k = known_section(kw);
+	if (!k)
+		return NULL;
+	if (!(k->attach & ATTACH(attach)) || type != k->type || (k->ncomp && ncomp != k->ncomp))
+		return k->rule;
 	return NULL;
+}
+
+/* Geometry records: a dimension 0..3 and an entity id >= 0 (0: no entity known, what the
+ * importers give reference 0); anything else would index writers' tables out of range. */
+static int32_t geometry_bad_record(const struct hex_section *s, size_t *record)
+{
+	for (size_t r = 0; r < s->count; r++) {
+		int32_t d = s->i32[2 * r], e = s->i32[2 * r + 1];
+		if (d < 0 || d > 3 || e < 0) {
+			*record = r;
+			return d < 0 || d > 3 ? 0 : 1;
+		}
+	}
+	return -1;
 }
 
 /* ---------------------------------------------------------------- reader */
@@ -268,20 +312,18 @@ static int failf(struct hex_err *err, const char *fmt, ...)
 }
 #define FAIL(...) failf(rd->err, __VA_ARGS__)
 
-/* Geometry records: a dimension 0..3 and an entity id >= 0 (0: no entity known, what the
- * importers give reference 0); anything else would index writers' tables out of range. */
+/* A known section's values against its row (geometry: dimension 0..3, entity id >= 0). */
 static int bad_geometry(struct reader *rd, const struct hex_section *g)
 {
-	for (size_t r = 0; r < g->count; r++) {
-		int32_t d = g->i32[2 * r], e = g->i32[2 * r + 1];
-		if (d < 0 || d > 3 || e < 0) {
-			FAIL("%s: section @geometry %s, record %zu (node %zu): %s %ld (want %s)", rd->in.name, g->name, r + 1,
-			     r + 1, d < 0 || d > 3 ? "dimension" : "entity id", (long)(d < 0 || d > 3 ? d : e),
-			     d < 0 || d > 3 ? "0 vertex, 1 curve, 2 surface or 3 volume" : "an id >= 0");
-			return -1;
-		}
-	}
-	return 0;
+	size_t r;
+	int32_t which = geometry_bad_record(g, &r);
+	if (which < 0)
+		return 0;
+	int32_t d = g->i32[2 * r], e = g->i32[2 * r + 1];
+	FAIL("%s: section @geometry %s, record %zu (node %zu): %s %ld (want %s)", rd->in.name, g->name, r + 1, r + 1,
+	     which == 0 ? "dimension" : "entity id", (long)(which == 0 ? d : e),
+	     which == 0 ? "0 vertex, 1 curve, 2 surface or 3 volume" : "an id >= 0");
+	return -1;
 }
 
 static int nomem(struct reader *rd)
@@ -819,7 +861,8 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		free(*slot);
 		*slot = data;
 		sec->count = count;
-		if (strcmp(h.kw, HEX_SEC_GEOMETRY) == 0 && bad_geometry(rd, sec))
+		const struct known_section *k = known_section(h.kw);
+		if (k && k->bad_values && bad_geometry(rd, sec))
 			goto fail;
 	}
 	/* Anything after @end other than blank lines and comments is an error: a second stream
@@ -942,15 +985,6 @@ static void write_header(struct out *o, const char *kw, const char *name, int at
 
 static const char *check_section_syntax(const struct hex_section *s);
 
-/* Geometry values the reader refuses (see bad_geometry), or NULL. */
-static const char *geometry_values(const struct hex_section *s)
-{
-	for (size_t r = 0; r < s->count; r++)
-		if (s->i32[2 * r] < 0 || s->i32[2 * r] > 3 || s->i32[2 * r + 1] < 0)
-			return "a geometry record holds a dimension outside 0..3 or a negative entity id";
-	return NULL;
-}
-
 /* What the reader would refuse in a section built through the API, or NULL: the same rules
  * (check_known for the known keywords, record counts, id ranges, geometry values). */
 static const char *check_section(const struct hex_mesh *m, const struct hex_section *s)
@@ -973,8 +1007,10 @@ static const char *check_section(const struct hex_mesh *m, const struct hex_sect
 				if (s->i32[r * per + c] < 0 || (size_t)s->i32[r * per + c] >= limit)
 					return "an id is out of range";
 	}
-	if (strcmp(s->keyword, HEX_SEC_GEOMETRY) == 0)
-		return geometry_values(s);
+	const struct known_section *k = known_section(s->keyword);
+	size_t r;
+	if (k && k->bad_values && k->bad_values(s, &r) >= 0)
+		return k->values_rule;
 	return NULL;
 }
 

@@ -203,4 +203,29 @@ int hexfmt_write_mfem(FILE *f, const struct hex_mesh *m, const struct hex_io_opt
 int hexfmt_write_ovm(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
 int hexfmt_write_ucd(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
 
+/* ---------------------------------------------------------------- the format registry */
+
+/* What a detector looks at: raw (the first bytes as read), first (after a UTF-8 byte order
+ * mark), p (after blank and '#' comment lines), end. */
+struct hexfmt_sniff {
+	const char *raw, *first, *p, *end;
+};
+#define HEXFMT_MAX_ALIASES 2
+#define HEXFMT_MAX_EXTS 1
+/* One row per format (formats/registry.c). */
+struct hexfmt_format {
+	int id;
+	const char *name;                        /* hex_format_name, -f/-t word */
+	const char *display;                     /* in "unrecognised mesh format (want ...)" */
+	const char *aliases[HEXFMT_MAX_ALIASES]; /* further -f/-t words */
+	const char *exts[HEXFMT_MAX_EXTS];       /* output file extensions choosing it */
+	int (*detect)(const struct hexfmt_sniff *s);
+	struct hex_mesh *(*read)(struct hexfmt_lex *l, struct hexfmt_extra *x);
+	int (*write)(FILE *f, const struct hex_mesh *m, const struct hex_io_opts *o, struct hex_err *err);
+};
+/* The row of a format, NULL for HEX_FORMAT_AUTO or an unknown number. */
+const struct hexfmt_format *hexfmt_format(int format);
+/* The display names for messages: "hexmesh, VTK, ... or UCD". */
+void hexfmt_known_formats(char *out, size_t cap);
+
 #endif
