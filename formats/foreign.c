@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
 #include "fmt_impl.h"
 
 /* ---------------------------------------------------------------- lexer */
@@ -27,12 +28,27 @@ int hexfmt_lex_init(struct hexfmt_lex *l, FILE *f, const char *name, struct hex_
 	if (!l->buf)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	l->buf[0] = 0;
+	if (f && fileno(f) >= 0)
+		hex_pipe_widen(fileno(f));
 	return HEX_OK;
+}
+
+void hexfmt_lex_memory(struct hexfmt_lex *l, const char *buf, size_t len, const char *name, struct hex_err *err)
+{
+	memset(l, 0, sizeof *l);
+	l->name = name;
+	l->err = err;
+	l->line = 1;
+	l->buf = (char *)buf; /* never written: l->mem */
+	l->cap = l->len = len;
+	l->eof = 1;
+	l->mem = 1;
 }
 
 void hexfmt_lex_free(struct hexfmt_lex *l)
 {
-	free(l->buf);
+	if (!l->mem)
+		free(l->buf);
 	free(l->linebuf);
 	l->buf = l->linebuf = NULL;
 }
@@ -44,6 +60,7 @@ size_t hexfmt_avail(struct hexfmt_lex *l, size_t n)
 	if (l->pos) {
 		memmove(l->buf, l->buf + l->pos, l->len - l->pos);
 		l->len -= l->pos;
+		l->base += l->pos;
 		l->pos = 0;
 	}
 	if (n > l->cap) {
@@ -172,7 +189,7 @@ void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
 size_t hexfmt_remaining(struct hexfmt_lex *l)
 {
 	size_t buffered = l->len - l->pos;
-	if (l->eof)
+	if (l->eof || l->mem)
 		return buffered;
 	long cur = ftell(l->f);
 	if (cur < 0 || fseek(l->f, 0, SEEK_END) != 0)
@@ -469,6 +486,10 @@ char *hexfmt_line(struct hexfmt_lex *l, size_t *len)
 		const char *p = l->buf + l->pos;
 		const char *nl = have ? memchr(p, '\n', have) : NULL;
 		size_t take = nl ? (size_t)(nl - p) : have;
+		if (l->maxline && n + take > l->maxline) {
+			l->toolong = 1;
+			return NULL;
+		}
 		if (n + take + 1 > l->linecap) {
 			size_t cap = (n + take + 1) * 2;
 			char *b = realloc(l->linebuf, cap);
@@ -503,9 +524,11 @@ size_t hexfmt_bytes(struct hexfmt_lex *l, void *dst, size_t n)
 	memcpy(dst, l->buf + l->pos, got);
 	l->pos += got;
 	if (got < n && !l->eof) {
+		/* Straight from the file into dst: a binary payload lands in its final array. */
 		size_t more = fread((char *)dst + got, 1, n - got, l->f);
 		if (more < n - got)
 			l->eof = 1;
+		l->base += more;
 		got += more;
 	}
 	return got;
@@ -517,9 +540,11 @@ int hexfmt_out_init(struct hexfmt_out *o, FILE *f)
 {
 	o->f = f;
 	o->len = 0;
-	o->cap = 1 << 18;
+	o->cap = 1 << 20; /* a few large writes: a 1M-hex binary stream is about 65 of them */
 	o->failed = 0;
 	o->buf = malloc(o->cap);
+	if (f && fileno(f) >= 0)
+		hex_pipe_widen(fileno(f));
 	return o->buf ? HEX_OK : HEX_ENOMEM;
 }
 
@@ -532,15 +557,24 @@ static void out_flush(struct hexfmt_out *o)
 
 void hexfmt_out_bytes(struct hexfmt_out *o, const void *p, size_t n)
 {
-	if (o->len + n > o->cap)
+	if (o->len + n > o->cap || (n > o->cap / 2 && o->len))
 		out_flush(o);
-	if (n > o->cap / 2) {
+	if (n > o->cap / 2) { /* large: straight from the caller's array */
 		if (fwrite(p, 1, n, o->f) != n)
 			o->failed = 1;
 		return;
 	}
 	memcpy(o->buf + o->len, p, n);
 	o->len += n;
+}
+
+char *hexfmt_out_reserve(struct hexfmt_out *o, size_t n)
+{
+	if (o->len + n > o->cap)
+		out_flush(o);
+	char *p = o->buf + o->len;
+	o->len += n;
+	return p;
 }
 
 void hexfmt_out_str(struct hexfmt_out *o, const char *s) { hexfmt_out_bytes(o, s, strlen(s)); }
@@ -564,18 +598,26 @@ void hexfmt_out_printf(struct hexfmt_out *o, const char *fmt, ...)
 	hexfmt_out_bytes(o, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
 }
 
+int hexfmt_format_f64(char *buf, double v, int try16)
+{
+	if (v == 0)
+		return snprintf(buf, 32, signbit(v) ? "-0" : "0");
+	double back;
+	int n = snprintf(buf, 32, "%.15g", v);
+	if (hexfmt_parse_f64(buf, &back) && back == v)
+		return n;
+	if (try16) {
+		n = snprintf(buf, 32, "%.16g", v);
+		if (hexfmt_parse_f64(buf, &back) && back == v)
+			return n;
+	}
+	return snprintf(buf, 32, "%.17g", v);
+}
+
 void hexfmt_out_f64(struct hexfmt_out *o, double v)
 {
 	char b[40];
-	int n;
-	if (v == 0) {
-		n = snprintf(b, sizeof b, signbit(v) ? "-0" : "0");
-	} else {
-		double back;
-		n = snprintf(b, sizeof b, "%.15g", v);
-		if (!hexfmt_parse_f64(b, &back) || back != v)
-			n = snprintf(b, sizeof b, "%.17g", v);
-	}
+	int n = hexfmt_format_f64(b, v, 0);
 	hexfmt_out_bytes(o, b, (size_t)n);
 }
 
@@ -1207,37 +1249,9 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 	return HEX_OK;
 }
 
-/* The native format through hex_read: rewind a file, or replay a pipe from memory. */
-static struct hex_mesh *import_native(FILE *f, struct hexfmt_lex *l, const char *name, struct hex_err *err)
-{
-	if (l->pos == 0 && fseek(f, 0, SEEK_SET) == 0)
-		return hex_read(f, name, err);
-	size_t cap = l->len + (1 << 20), len = l->len;
-	char *buf = malloc(cap);
-	if (!buf) {
-		hex_err_set(err, HEX_ENOMEM, "out of memory");
-		return NULL;
-	}
-	memcpy(buf, l->buf, l->len);
-	for (;;) {
-		if (len == cap) {
-			char *b = realloc(buf, cap * 2);
-			if (!b) {
-				free(buf);
-				hex_err_set(err, HEX_ENOMEM, "out of memory");
-				return NULL;
-			}
-			buf = b, cap *= 2;
-		}
-		size_t got = fread(buf + len, 1, cap - len, f);
-		if (!got)
-			break;
-		len += got;
-	}
-	struct hex_mesh *m = hex_read_buffer(buf, len, name, err);
-	free(buf);
-	return m;
-}
+/* The native format: the hexmesh reader takes the lexer over where detection left it, so a
+ * pipe is parsed as it arrives (never slurped whole first) and a file is read once. */
+static struct hex_mesh *import_native(struct hexfmt_lex *l) { return hexfmt_read_native(l); }
 
 /* Warnings are held until the import succeeds: a refused input gives its one error line only. */
 struct held {
@@ -1326,7 +1340,7 @@ static struct hex_mesh *import_now(FILE *f, const char *name, int format, const 
 	if (!row)
 		hex_err_set(err, HEX_EARG, "unknown input format %d", format);
 	else if (format == HEX_FORMAT_NATIVE)
-		m = import_native(f, &l, name, err);
+		m = import_native(&l);
 	else
 		m = row->read(&l, &x);
 	if (m && format != HEX_FORMAT_NATIVE && ferror(f)) {

@@ -17,53 +17,33 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
+#include "fmt_impl.h"
 #include "hex.h"
 
-/* ---------------------------------------------------------------- buffered input */
+/* ---------------------------------------------------------------- input */
 
 /* Longest line (header or text record) and longest binary text record, in bytes. */
 #define MAX_LINE (1u << 24)
-/* Record storage starts at this many records and doubles as data arrives, so a header that
- * announces more records than the stream holds costs no more memory than the stream. */
+/* Record storage of a piped section starts at this many records and doubles as data
+ * arrives (a mapping grows by mremap, without a copy: libhex/alloc.c), so a header that
+ * announces more records than the stream holds costs no more memory than the stream.  A
+ * file's sections are sized once, by the count, bounded by the bytes left in the file. */
 #define FIRST_RECORDS 4096u
 
+/* The input is the formats' lexer (formats/foreign.c): its window over the stream, its
+ * line reader and its direct reads into the final arrays.  This adds the hexmesh view of
+ * it: line numbers of returned lines and where each line starts, for messages. */
 struct in {
-	FILE *f;
+	struct hexfmt_lex *lx;
+	FILE *f;              /* NULL for a buffer in memory */
 	const char *name;
-	char *buf;
-	size_t cap, pos, len; /* unread bytes are buf[pos..len) */
-	unsigned long long base; /* stream offset of buf[0] */
-	int eof;
 	int toolong;          /* read_line met a line longer than MAX_LINE */
 	long line;            /* 1-based number of the last line returned */
 	unsigned long long line_off; /* stream offset where that line starts */
 };
 
-static unsigned long long in_offset(const struct in *r) { return r->base + r->pos; }
-
-static int fill(struct in *r)
-{
-	if (r->eof)
-		return 0;
-	if (r->pos > 0) {
-		memmove(r->buf, r->buf + r->pos, r->len - r->pos);
-		r->len -= r->pos;
-		r->base += r->pos;
-		r->pos = 0;
-	}
-	if (r->len == r->cap) {
-		size_t cap = r->cap * 2;
-		char *b = realloc(r->buf, cap);
-		if (!b)
-			return -1;
-		r->buf = b, r->cap = cap;
-	}
-	size_t n = fread(r->buf + r->len, 1, r->cap - r->len, r->f);
-	if (n == 0)
-		r->eof = 1;
-	r->len += n;
-	return (int)(n > 0);
-}
+static unsigned long long in_offset(const struct in *r) { return r->lx->base + r->lx->pos; }
 
 /* Next line without its newline (and without a trailing CR); NULL at end of input, on a
  * line longer than MAX_LINE (toolong set) or out of memory (nomem set).  *len gets its
@@ -72,74 +52,23 @@ static char *read_line(struct in *r, size_t *len, int *nomem)
 {
 	*nomem = 0;
 	r->line_off = in_offset(r);
-	for (size_t scan = r->pos;;) {
-		char *nl = memchr(r->buf + scan, '\n', r->len - scan);
-		if (nl) {
-			size_t n = (size_t)(nl - (r->buf + r->pos));
-			char *s = r->buf + r->pos;
-			if (n > MAX_LINE) {
-				r->toolong = 1, r->line++;
-				return NULL;
-			}
-			r->pos += n + 1;
-			if (n && s[n - 1] == '\r')
-				n--;
-			s[n] = 0;
-			*len = n;
-			r->line++;
-			return s;
-		}
-		size_t done = r->len - r->pos;
-		if (done > MAX_LINE) {
-			r->toolong = 1, r->line++;
-			return NULL;
-		}
-		int got = fill(r);
-		if (got < 0) {
-			*nomem = 1;
-			return NULL;
-		}
-		scan = r->pos + done;
-		if (got == 0) {
-			if (r->len == r->pos)
-				return NULL;
-			/* Last line without newline: terminate it in place. */
-			if (r->len == r->cap) {
-				char *b = realloc(r->buf, r->cap + 1);
-				if (!b) {
-					*nomem = 1;
-					return NULL;
-				}
-				r->buf = b, r->cap++;
-			}
-			size_t n = r->len - r->pos;
-			char *s = r->buf + r->pos;
-			if (n && s[n - 1] == '\r')
-				n--;
-			s[n] = 0;
-			r->pos = r->len;
-			*len = n;
-			r->line++;
-			return s;
-		}
+	int status = r->lx->err->status;
+	char *s = hexfmt_line(r->lx, len);
+	if (r->lx->toolong) {
+		r->toolong = 1, r->line++;
+		return NULL;
 	}
+	if (!s) {
+		if (r->lx->err->status == HEX_ENOMEM && status != HEX_ENOMEM)
+			*nomem = 1;
+		return NULL;
+	}
+	r->line++;
+	return s;
 }
 
-/* Copy n raw bytes; large payloads go straight from the file into dst. */
-static size_t read_bytes(struct in *r, void *dst, size_t n)
-{
-	size_t have = r->len - r->pos, got = have < n ? have : n;
-	memcpy(dst, r->buf + r->pos, got);
-	r->pos += got;
-	if (got < n && !r->eof) {
-		size_t more = fread((char *)dst + got, 1, n - got, r->f);
-		if (more < n - got)
-			r->eof = 1;
-		r->base += more;
-		got += more;
-	}
-	return got;
-}
+/* Copy n raw bytes; beyond the window they go straight from the file into dst. */
+static size_t read_bytes(struct in *r, void *dst, size_t n) { return hexfmt_bytes(r->lx, dst, n); }
 
 /* ---------------------------------------------------------------- helpers */
 
@@ -424,26 +353,27 @@ static int rest_blank(const char *p)
 	return *p == 0;
 }
 
-/* Storage for a section's records while they are read: doubles up to count as records
- * arrive. */
+/* Storage for a section's records while they are read: first records at once, then
+ * doubling up to count as records arrive. */
 struct store {
 	void *p;
 	size_t cap; /* records */
 	size_t count, rec; /* records wanted, bytes per record */
+	size_t first;
 };
 
 static int store_grow(struct store *st, size_t have)
 {
 	if (have < st->cap)
 		return 0;
-	size_t cap = st->cap ? 2 * st->cap : FIRST_RECORDS;
+	size_t cap = st->cap ? 2 * st->cap : st->first;
 	if (cap > st->count)
 		cap = st->count;
 	if (cap < 1)
 		cap = 1;
 	if (cap > SIZE_MAX / st->rec)
 		return -1; /* only on hosts with a 32-bit size_t */
-	void *p = realloc(st->p, cap * st->rec);
+	void *p = hex_big_realloc(st->p, cap * st->rec);
 	if (!p)
 		return -1;
 	st->p = p, st->cap = cap;
@@ -477,9 +407,16 @@ static int read_payload(struct reader *rd, const char *kw, const char *name, int
 	char where[400];
 	size_t per = (size_t)ncomp;
 	size_t esz = type == HEX_F64 ? sizeof(double) : type == HEX_I32 ? sizeof(int32_t) : sizeof(char *);
-	struct store st = {NULL, 0, count, per * esz};
+	struct store st = {NULL, 0, count, per * esz, FIRST_RECORDS};
 	size_t r = 0;
 	*out = NULL;
+	/* Numeric records in a file (or a buffer) are sized at once: as many as the rest of the
+	 * input can hold, at least 2 bytes a value in text, the record size in binary. */
+	size_t rem = type == HEX_TEXT ? SIZE_MAX : hexfmt_remaining(rd->in.lx);
+	if (rem != SIZE_MAX) {
+		size_t least = rd->binary ? st.rec : 2 * per;
+		st.first = rem / least + 1;
+	}
 	if (store_grow(&st, 0))
 		return nomem(rd);
 	if (rd->binary) {
@@ -614,7 +551,7 @@ nomem:
 fail:
 	if (type == HEX_TEXT)
 		free_texts(st.p, r);
-	free(st.p);
+	hex_big_free(st.p);
 	return -1;
 }
 
@@ -852,13 +789,13 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		if (!sec) {
 			if (type == HEX_TEXT)
 				free_texts(data, count);
-			free(data);
+			hex_big_free(data);
 			nomem(rd);
 			goto fail;
 		}
 		void **slot = type == HEX_F64 ? (void **)&sec->f64 : type == HEX_I32 ? (void **)&sec->i32
 		                                                                     : (void **)&sec->text;
-		free(*slot);
+		hex_big_free(*slot);
 		*slot = data;
 		sec->count = count;
 		const struct known_section *k = known_section(h.kw);
@@ -873,7 +810,7 @@ static struct hex_mesh *read_stream(struct reader *rd)
 			fail_here(rd, "data after @end");
 		goto fail;
 	}
-	if (ferror(rd->in.f)) {
+	if (rd->in.f && ferror(rd->in.f)) {
 		hex_err_set(rd->err, HEX_EIO, "%s: read error", rd->in.name);
 		goto fail;
 	}
@@ -883,27 +820,37 @@ fail:
 	return NULL;
 }
 
-struct hex_mesh *hex_read(FILE *f, const char *name, struct hex_err *err)
+/* The reader over a lexer (a stream or a buffer), from its current position on. */
+static struct hex_mesh *read_lexer(struct hexfmt_lex *lx, FILE *f)
 {
-	struct hex_err local;
 	struct reader rd = {0};
-	rd.err = err ? err : &local;
-	rd.err->status = 0;
-	rd.err->msg[0] = 0;
+	rd.err = lx->err;
+	rd.in.lx = lx;
 	rd.in.f = f;
-	rd.in.name = name ? name : "<stdin>";
-	rd.in.cap = 1 << 16;
-	rd.in.buf = malloc(rd.in.cap);
-	if (!rd.in.buf) {
-		hex_err_set(rd.err, HEX_ENOMEM, "out of memory");
-		return NULL;
-	}
+	rd.in.name = lx->name;
+	lx->maxline = MAX_LINE;
 	struct hex_mesh *m = read_stream(&rd);
-	free(rd.in.buf);
 	free(rd.seen);
 	return m;
 }
 
+struct hex_mesh *hexfmt_read_native(struct hexfmt_lex *l) { return read_lexer(l, l->f); }
+
+struct hex_mesh *hex_read(FILE *f, const char *name, struct hex_err *err)
+{
+	struct hex_err local;
+	err = err ? err : &local;
+	err->status = 0;
+	err->msg[0] = 0;
+	struct hexfmt_lex lx;
+	if (hexfmt_lex_init(&lx, f, name ? name : "<stdin>", err))
+		return NULL;
+	struct hex_mesh *m = read_lexer(&lx, f);
+	hexfmt_lex_free(&lx);
+	return m;
+}
+
+/* Parsed in place: no copy of the buffer is made. */
 struct hex_mesh *hex_read_buffer(const char *buf, size_t len, const char *name, struct hex_err *err)
 {
 	if (!name)
@@ -912,61 +859,23 @@ struct hex_mesh *hex_read_buffer(const char *buf, size_t len, const char *name, 
 		hex_err_set(err, HEX_EDATA, "%s: empty input (expected a hexmesh stream)", name);
 		return NULL;
 	}
-	FILE *f = fmemopen((void *)buf, len, "rb");
-	if (!f) {
-		hex_err_set(err, HEX_ENOMEM, "out of memory");
-		return NULL;
-	}
-	struct hex_mesh *m = hex_read(f, name, err);
-	fclose(f);
+	struct hex_err local;
+	err = err ? err : &local;
+	err->status = 0;
+	err->msg[0] = 0;
+	struct hexfmt_lex lx;
+	hexfmt_lex_memory(&lx, buf, len, name, err);
+	struct hex_mesh *m = read_lexer(&lx, NULL);
+	hexfmt_lex_free(&lx);
 	return m;
 }
 
 /* ---------------------------------------------------------------- writer */
 
-/* Shortest of %.15g, %.16g, %.17g that reads back to the same double: exact and readable. */
-static int format_f64(char *buf, double v)
-{
-	int n = snprintf(buf, 32, "%.15g", v);
-	if (strtod(buf, NULL) != v || (v == 0 && signbit(v) != signbit(strtod(buf, NULL)))) {
-		n = snprintf(buf, 32, "%.16g", v);
-		if (strtod(buf, NULL) != v)
-			n = snprintf(buf, 32, "%.17g", v);
-	}
-	return n;
-}
-
-struct out {
-	FILE *f;
-	char buf[1 << 16];
-	size_t len;
-	int failed;
-};
-
-static void out_flush(struct out *o)
-{
-	if (o->len && fwrite(o->buf, 1, o->len, o->f) != o->len)
-		o->failed = 1;
-	o->len = 0;
-}
-
-static void out_bytes(struct out *o, const void *p, size_t n)
-{
-	if (n > sizeof o->buf / 2) {
-		out_flush(o);
-		if (fwrite(p, 1, n, o->f) != n)
-			o->failed = 1;
-		return;
-	}
-	if (o->len + n > sizeof o->buf)
-		out_flush(o);
-	memcpy(o->buf + o->len, p, n);
-	o->len += n;
-}
-
-static void out_str(struct out *o, const char *s) { out_bytes(o, s, strlen(s)); }
-
-static void write_header(struct out *o, const char *kw, const char *name, int attach, size_t count,
+/* Output goes through the formats' buffer (formats/foreign.c): 1 MB, so a stream leaves in a
+ * few large writes; large arrays go straight from the mesh; numbers through the shared
+ * shortest-double formatter (15, 16 or 17 digits: exact and readable). */
+static void write_header(struct hexfmt_out *o, const char *kw, const char *name, int attach, size_t count,
                          int type, int ncomp)
 {
 	char tail[64];
@@ -974,13 +883,13 @@ static void write_header(struct out *o, const char *kw, const char *name, int at
 		snprintf(tail, sizeof tail, " %zu text\n", count);
 	else
 		snprintf(tail, sizeof tail, " %zu %s%d\n", count, type == HEX_F64 ? "f64x" : "i32x", ncomp);
-	out_bytes(o, "@", 1);
-	out_str(o, kw);
-	out_bytes(o, " ", 1);
-	out_str(o, name);
-	out_bytes(o, " ", 1);
-	out_str(o, attach_names[attach]);
-	out_str(o, tail);
+	hexfmt_out_bytes(o, "@", 1);
+	hexfmt_out_str(o, kw);
+	hexfmt_out_bytes(o, " ", 1);
+	hexfmt_out_str(o, name);
+	hexfmt_out_bytes(o, " ", 1);
+	hexfmt_out_str(o, attach_names[attach]);
+	hexfmt_out_str(o, tail);
 }
 
 static const char *check_section_syntax(const struct hex_section *s);
@@ -1032,7 +941,7 @@ static const char *check_section_syntax(const struct hex_section *s)
 }
 
 /* The first nids values of each record are ids: written 1-based. */
-static void write_payload(struct out *o, int binary, int type, int ncomp, size_t count,
+static void write_payload(struct hexfmt_out *o, int binary, int type, int ncomp, size_t count,
                           const double *f64, const int32_t *i32, char *const *text, int nids)
 {
 	size_t per = (size_t)ncomp;
@@ -1044,44 +953,46 @@ static void write_payload(struct out *o, int binary, int type, int ncomp, size_t
 				uint32_t le = len;
 				if (!little_endian())
 					swap_bytes(&le, 4, 1);
-				out_bytes(o, &le, 4);
-				out_bytes(o, t, len);
+				hexfmt_out_bytes(o, &le, 4);
+				hexfmt_out_bytes(o, t, len);
 			}
 			return;
 		}
 		size_t n = count * per;
 		if (type == HEX_F64 && little_endian() && n) {
-			out_bytes(o, f64, n * 8);
+			hexfmt_out_bytes(o, f64, n * 8);
 			return;
 		}
-		/* Ids shift to 1-based (and everything swaps on big-endian hosts) in chunks. */
-		enum { CH = 4096 };
-		uint8_t tmp[CH * 8];
+		/* Ids shift to 1-based (and everything swaps on big-endian hosts) in chunks written
+		 * straight into the output buffer. */
+		enum { CH = 16384 };
 		size_t sz = type == HEX_F64 ? 8 : 4;
 		for (size_t i = 0; i < n; i += CH) {
 			size_t k = n - i < CH ? n - i : CH;
+			uint8_t *tmp = (uint8_t *)hexfmt_out_reserve(o, k * sz);
 			if (type == HEX_F64)
 				memcpy(tmp, f64 + i, k * 8);
 			else if ((size_t)nids >= per) { /* every value an id (hexes, sets) */
-				int32_t *t = (int32_t *)(void *)tmp;
-				for (size_t j = 0; j < k; j++)
-					t[j] = i32[i + j] + 1;
+				for (size_t j = 0; j < k; j++) {
+					int32_t v = i32[i + j] + 1;
+					memcpy(tmp + 4 * j, &v, 4);
+				}
 			} else {
-				int32_t *t = (int32_t *)(void *)tmp;
-				for (size_t j = 0; j < k; j++)
-					t[j] = i32[i + j] + ((i + j) % per < (size_t)nids ? 1 : 0);
+				for (size_t j = 0; j < k; j++) {
+					int32_t v = i32[i + j] + ((i + j) % per < (size_t)nids ? 1 : 0);
+					memcpy(tmp + 4 * j, &v, 4);
+				}
 			}
 			if (!little_endian())
 				swap_bytes(tmp, sz, k);
-			out_bytes(o, tmp, k * sz);
 		}
 		return;
 	}
 	char line[64 * 32 + 2];
 	for (size_t r = 0; r < count; r++) {
 		if (type == HEX_TEXT) {
-			out_str(o, text[r] ? text[r] : "");
-			out_bytes(o, "\n", 1);
+			hexfmt_out_str(o, text[r] ? text[r] : "");
+			hexfmt_out_bytes(o, "\n", 1);
 			continue;
 		}
 		size_t len = 0;
@@ -1089,12 +1000,12 @@ static void write_payload(struct out *o, int binary, int type, int ncomp, size_t
 			if (c)
 				line[len++] = ' ';
 			if (type == HEX_F64)
-				len += (size_t)format_f64(line + len, f64[r * per + c]);
+				len += (size_t)hexfmt_format_f64(line + len, f64[r * per + c], 1);
 			else
 				len += (size_t)sprintf(line + len, "%ld", (long)i32[r * per + c] + (c < (size_t)nids ? 1 : 0));
 		}
 		line[len++] = '\n';
-		out_bytes(o, line, len);
+		hexfmt_out_bytes(o, line, len);
 	}
 }
 
@@ -1109,12 +1020,11 @@ int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *er
 			                   m->sections[i].keyword ? m->sections[i].keyword : "?",
 			                   m->sections[i].name ? m->sections[i].name : "?", why);
 	}
-	struct out *o = malloc(sizeof *o);
-	if (!o)
+	struct hexfmt_out ob, *o = &ob;
+	if (hexfmt_out_init(o, f))
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
-	o->f = f, o->len = 0, o->failed = 0;
 	int binary = variant == HEX_BINARY_VARIANT;
-	out_str(o, binary ? "hexmesh 1 binary\n" : "hexmesh 1 text\n");
+	hexfmt_out_str(o, binary ? "hexmesh 1 binary\n" : "hexmesh 1 text\n");
 	write_header(o, "nodes", "-", HEX_ATTACH_NODE, m->nnodes, HEX_F64, 3);
 	write_payload(o, binary, HEX_F64, 3, m->nnodes, m->xyz, NULL, NULL, 0);
 	write_header(o, "hexes", "-", HEX_ATTACH_NODEID, m->nhexes, HEX_I32, 8);
@@ -1127,11 +1037,6 @@ int hex_write(FILE *f, const struct hex_mesh *m, int variant, struct hex_err *er
 		                                                                          : 0;
 		write_payload(o, binary, s->type, s->ncomp, s->count, s->f64, s->i32, s->text, nids);
 	}
-	out_str(o, "@end\n");
-	out_flush(o);
-	int failed = o->failed;
-	free(o);
-	if (failed || fflush(f) != 0 || ferror(f))
-		return hex_err_set(err, HEX_EIO, "write error: %s", strerror(errno));
-	return HEX_OK;
+	hexfmt_out_str(o, "@end\n");
+	return hexfmt_out_close(o, err);
 }

@@ -86,13 +86,15 @@ static struct hex_mesh *build_mesh(struct hexfmt_lex *l, struct hexfmt_extra *x,
 		goto nomem;
 	for (size_t j = 0; j < nc; j++)
 		nh += (types[j] == 12 || types[j] == 11) && off[j + 1] - off[j] == 8;
-	/* The mesh takes the coordinate array over (the caller's pointer is cleared). */
-	if (hex_mesh_reserve(m, 0, nh))
+	/* The coordinates move into the mesh's own arrays (libhex/alloc.c); the caller's array is
+	 * freed and its pointer cleared. */
+	if (hex_mesh_reserve(m, np, nh))
 		goto nomem;
-	free(m->xyz);
-	m->xyz = *xyzp;
+	if (np)
+		memcpy(m->xyz, *xyzp, 3 * np * sizeof *m->xyz);
+	free(*xyzp);
 	*xyzp = NULL;
-	m->capnodes = m->nnodes = np;
+	m->nnodes = np;
 	if (cells_line > 0)
 		l->line = cells_line; /* messages about cells point at the cell list */
 	for (size_t j = 0; j < nc; j++) {

@@ -25,6 +25,10 @@ struct hexfmt_lex {
 	char *linebuf;  /* hexfmt_line copies here */
 	size_t linecap;
 	const struct hex_io_opts *opts; /* for warnings about what a reader skips */
+	unsigned long long base; /* input offset of buf[0]: offset of the next byte is base + pos */
+	int mem;        /* buf is the caller's whole input (hexfmt_lex_memory): never written or refilled */
+	size_t maxline; /* hexfmt_line: longer lines fail (toolong set); 0: no limit */
+	int toolong;
 };
 /* A warning through opts->warn, prefixed "name: warning: ". */
 void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
@@ -36,6 +40,9 @@ void hexfmt_warn(struct hexfmt_lex *l, const char *fmt, ...)
 void hexfmt_unique_name(const struct hex_mesh *m, const char *keyword, const char *in, char *out, size_t cap);
 
 int hexfmt_lex_init(struct hexfmt_lex *l, FILE *f, const char *name, struct hex_err *err);
+/* A lexer over len bytes in memory (no sentinel: only hexfmt_line, hexfmt_bytes and
+ * hexfmt_remaining may be used on it, as the hexmesh reader does). */
+void hexfmt_lex_memory(struct hexfmt_lex *l, const char *buf, size_t len, const char *name, struct hex_err *err);
 void hexfmt_lex_free(struct hexfmt_lex *l);
 /* Make at least n bytes from pos available unless the input ends; returns what is there. */
 size_t hexfmt_avail(struct hexfmt_lex *l, size_t n);
@@ -54,7 +61,8 @@ int hexfmt_i64s(struct hexfmt_lex *l, long long *v, size_t n, const char *what);
 /* n vertices (x y z each) into m->xyz, reserved by the caller; a non-finite coordinate fails
  * naming the 0-based vertex, as MFEM and OVM number them. */
 int hexfmt_vertices(struct hexfmt_lex *l, struct hex_mesh *m, size_t n);
-/* Rest of the current line without its newline (copied, NUL-terminated); NULL at the end. */
+/* Rest of the current line without its newline (copied, NUL-terminated, one trailing CR
+ * dropped); NULL at the end, out of memory (err set) or past maxline (toolong set). */
 char *hexfmt_line(struct hexfmt_lex *l, size_t *len);
 /* Raw bytes (binary payloads); returns the count copied. */
 size_t hexfmt_bytes(struct hexfmt_lex *l, void *dst, size_t n);
@@ -92,12 +100,23 @@ void hexfmt_out_printf(struct hexfmt_out *o, const char *fmt, ...)
 	__attribute__((format(printf, 2, 3)))
 #endif
 	;
-/* A double, shortest of %.15g/%.16g/%.17g that reads back exactly. */
+/* The shortest-double formatter of every writer: %.15g when it reads back to v exactly,
+ * else (try16) %.16g when that does, else %.17g; 0 and -0 as "0" and "-0".  Returns the
+ * length written to buf (32 bytes).  The hexmesh writer tries 16 digits; the foreign
+ * writers always have gone from 15 straight to 17, and keep their bytes. */
+int hexfmt_format_f64(char *buf, double v, int try16);
+/* A double through hexfmt_format_f64 (15 or 17 digits). */
 void hexfmt_out_f64(struct hexfmt_out *o, double v);
+/* n bytes (n <= 1 MB) of the buffer for the caller to fill: no staging copy. */
+char *hexfmt_out_reserve(struct hexfmt_out *o, size_t n);
 void hexfmt_out_i64(struct hexfmt_out *o, long long v);
 void hexfmt_out_char(struct hexfmt_out *o, char c);
 /* Flush and free; returns HEX_OK or sets an I/O error. */
 int hexfmt_out_close(struct hexfmt_out *o, struct hex_err *err);
+
+/* The hexmesh reader (formats/hexmesh.c) continuing from what the lexer holds: a piped
+ * stream is parsed as it arrives.  The lexer stays the caller's to free. */
+struct hex_mesh *hexfmt_read_native(struct hexfmt_lex *l);
 
 /* ---------------------------------------------------------------- reader results */
 

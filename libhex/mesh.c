@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
 #include "hex.h"
 
 const int hex_edge_nodes[12][2] = {
@@ -29,9 +30,9 @@ void hex_section_clear(struct hex_section *s)
 	if (s->text)
 		for (size_t i = 0; i < s->count; i++)
 			free(s->text[i]);
-	free(s->text);
-	free(s->f64);
-	free(s->i32);
+	hex_big_free(s->text);
+	hex_big_free(s->f64);
+	hex_big_free(s->i32);
 	free(s->keyword);
 	free(s->name);
 	memset(s, 0, sizeof *s);
@@ -44,22 +45,22 @@ void hex_mesh_free(struct hex_mesh *m)
 	for (size_t i = 0; i < m->nsections; i++)
 		hex_section_clear(&m->sections[i]);
 	free(m->sections);
-	free(m->xyz);
-	free(m->hex);
+	hex_big_free(m->xyz);
+	hex_big_free(m->hex);
 	free(m);
 }
 
 int hex_mesh_reserve(struct hex_mesh *m, size_t nnodes, size_t nhexes)
 {
 	if (nnodes > m->capnodes) {
-		double *x = realloc(m->xyz, 3 * nnodes * sizeof *x);
+		double *x = hex_big_realloc(m->xyz, 3 * nnodes * sizeof *x);
 		if (!x)
 			return HEX_ENOMEM;
 		m->xyz = x;
 		m->capnodes = nnodes;
 	}
 	if (nhexes > m->caphexes) {
-		int32_t *h = realloc(m->hex, 8 * nhexes * sizeof *h);
+		int32_t *h = hex_big_realloc(m->hex, 8 * nhexes * sizeof *h);
 		if (!h)
 			return HEX_ENOMEM;
 		m->hex = h;
@@ -101,7 +102,7 @@ int hex_section_resize(struct hex_section *s, size_t count)
 	if (s->type == HEX_TEXT)
 		for (size_t i = count; i < s->count; i++)
 			free(s->text[i]);
-	void *p = realloc(*slot, (newn ? newn : 1) * type_size(s->type));
+	void *p = hex_big_realloc(*slot, (newn ? newn : 1) * type_size(s->type));
 	if (!p)
 		return HEX_ENOMEM;
 	if (newn > oldn)
@@ -315,10 +316,10 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 		size_t sz = type_size(s->type);
 		char *src = s->type == HEX_F64 ? (char *)s->f64 : s->type == HEX_I32 ? (char *)s->i32
 		                                                                     : (char *)s->text;
-		char *dst = calloc(newn * per + 1, sz);
+		char *dst = hex_big_calloc(newn * per + 1, sz);
 		uint8_t *seen = calloc(newn + 1, 1);
 		if (!dst || !seen) {
-			free(dst);
+			hex_big_free(dst);
 			free(seen);
 			return HEX_ENOMEM;
 		}
@@ -340,7 +341,7 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 					((char **)dst)[j] = calloc(1, 1);
 		}
 		free(seen);
-		free(src);
+		hex_big_free(src);
 		if (s->type == HEX_F64)
 			s->f64 = (double *)dst;
 		else if (s->type == HEX_I32)
@@ -421,11 +422,11 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 	 * of the coordinates or the connectivity is made (the peak stays at one mesh). */
 	if (node_map) {
 		int inplace = compacts(node_map, old_nn);
-		double *x = inplace ? m->xyz : malloc((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
+		double *x = inplace ? m->xyz : hex_big_alloc((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
 		uint8_t *seen = calloc(new_nnodes + 1, 1);
 		if (!x || !seen) {
 			if (!inplace)
-				free(x);
+				hex_big_free(x);
 			free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
@@ -434,7 +435,7 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 		for (size_t h = 0; h < 8 * old_nh; h++)
 			m->hex[h] = node_map[m->hex[h]];
 		if (!inplace) {
-			free(m->xyz);
+			hex_big_free(m->xyz);
 			m->xyz = x;
 			m->capnodes = new_nnodes;
 		}
@@ -442,18 +443,18 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 	}
 	if (hex_map) {
 		int inplace = compacts(hex_map, old_nh);
-		int32_t *hx = inplace ? m->hex : malloc((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
+		int32_t *hx = inplace ? m->hex : hex_big_alloc((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
 		uint8_t *seen = calloc(new_nhexes + 1, 1);
 		if (!hx || !seen) {
 			if (!inplace)
-				free(hx);
+				hex_big_free(hx);
 			free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
 		move_records((char *)hx, (const char *)m->hex, 8 * sizeof *hx, hex_map, old_nh, new_nhexes, seen);
 		free(seen);
 		if (!inplace) {
-			free(m->hex);
+			hex_big_free(m->hex);
 			m->hex = hx;
 			m->caphexes = new_nhexes;
 		}

@@ -1,0 +1,168 @@
+/* The allocator for large arrays (coordinates, connectivity, section payloads): on Linux a
+ * block of 1 MB or more is its own anonymous mapping, advised for transparent huge pages,
+ * so filling it costs one page fault per 2 MB instead of one per 4 KB (the first-touch
+ * faults were most of a stage's time, issue 12); it grows with mremap, which moves page
+ * tables instead of copying.  Smaller blocks, and other systems, use malloc.  A 64-byte
+ * header before each block says which it is.  mmap and mremap are called by name so the
+ * fault-injection build (tests/fault) can make them fail like malloc. */
+#if defined(__linux__)
+#define _GNU_SOURCE 1 /* mremap, MAP_ANONYMOUS */
+#endif
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alloc_impl.h"
+
+#if defined(__linux__)
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#define BIG_MAPPED 1
+#else
+#define BIG_MAPPED 0
+#endif
+
+#define HEAD 64u                  /* keeps the payload 64-byte aligned */
+#define MAP_MIN ((size_t)1 << 20) /* blocks from here on are mappings */
+#define HUGE ((size_t)2 << 20)    /* transparent huge page size on x86-64 and arm64 */
+
+struct head {
+	size_t size;   /* payload bytes asked for */
+	size_t mapped; /* length of the mapping from the head on, 0 for a malloc block */
+};
+
+static struct head *head_of(void *p) { return (struct head *)(void *)((char *)p - HEAD); }
+
+#if BIG_MAPPED
+#include <unistd.h>
+static size_t page_round(size_t n)
+{
+	long sz = sysconf(_SC_PAGESIZE);
+	size_t page = sz > 0 ? (size_t)sz : 4096;
+	return (n + page - 1) / page * page;
+}
+
+/* A mapping of len bytes starting on a huge-page boundary (the kernel only backs whole
+ * aligned 2 MB extents with huge pages): map len + 2 MB, then unmap the ends. */
+static void *map_aligned(size_t len)
+{
+	if (len > SIZE_MAX - HUGE)
+		return NULL;
+	char *raw = mmap(NULL, len + HUGE, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+	if (raw == MAP_FAILED)
+		return NULL;
+	uintptr_t a = ((uintptr_t)raw + HUGE - 1) & ~(uintptr_t)(HUGE - 1);
+	char *base = (char *)a;
+	if (base > raw)
+		munmap(raw, (size_t)(base - raw));
+	size_t tail = (size_t)(raw + len + HUGE - (base + len));
+	if (tail)
+		munmap(base + len, tail);
+	madvise(base, len, MADV_HUGEPAGE); /* a hint: refused advice changes nothing */
+	return base;
+}
+#endif
+
+void *hex_big_alloc(size_t n)
+{
+	if (n > SIZE_MAX - HEAD - HUGE)
+		return NULL;
+	struct head *h;
+#if BIG_MAPPED
+	if (n + HEAD >= MAP_MIN) {
+		size_t len = page_round(n + HEAD);
+		if (!(h = map_aligned(len)))
+			return NULL;
+		h->mapped = len;
+	} else
+#endif
+	{
+		if (!(h = malloc(n + HEAD)))
+			return NULL;
+		h->mapped = 0;
+	}
+	h->size = n;
+	return (char *)h + HEAD;
+}
+
+void *hex_big_calloc(size_t n, size_t size)
+{
+	if (size && n > SIZE_MAX / size)
+		return NULL;
+	void *p = hex_big_alloc(n * size);
+	if (p && !head_of(p)->mapped) /* fresh mappings are zero already */
+		memset(p, 0, n * size);
+	return p;
+}
+
+void *hex_big_realloc(void *p, size_t n)
+{
+	if (!p)
+		return hex_big_alloc(n);
+	if (n > SIZE_MAX - HEAD - HUGE)
+		return NULL;
+	struct head *h = head_of(p);
+#if BIG_MAPPED
+	if (h->mapped) {
+		size_t len = page_round(n + HEAD);
+		if (len > h->mapped) {
+			/* Double at least, so a block grown record by record moves O(log n) times. */
+			if (len < 2 * h->mapped && h->mapped <= SIZE_MAX / 4)
+				len = 2 * h->mapped;
+			/* The pages move (mremap: page tables, no copy) to the start of a new aligned
+			 * mapping, so the grown block is still backed by whole huge pages. */
+			char *q = map_aligned(len);
+			if (!q)
+				return NULL;
+			if (mremap(h, h->mapped, h->mapped, MREMAP_MAYMOVE | MREMAP_FIXED, q) == MAP_FAILED) {
+				munmap(q, len);
+				return NULL;
+			}
+			h = (struct head *)(void *)q;
+			h->mapped = len;
+		}
+		h->size = n;
+		return (char *)h + HEAD;
+	}
+	if (n + HEAD >= MAP_MIN) {
+		/* Crossing into a mapping: one copy of less than MAP_MIN bytes. */
+		void *q = hex_big_alloc(n);
+		if (!q)
+			return NULL;
+		memcpy(q, p, h->size < n ? h->size : n);
+		free(h);
+		return q;
+	}
+#endif
+	struct head *q = realloc(h, n + HEAD);
+	if (!q)
+		return NULL;
+	q->size = n;
+	return (char *)q + HEAD;
+}
+
+void hex_big_free(void *p)
+{
+	if (!p)
+		return;
+	struct head *h = head_of(p);
+#if BIG_MAPPED
+	if (h->mapped) {
+		munmap(h, h->mapped);
+		return;
+	}
+#endif
+	free(h);
+}
+
+void hex_pipe_widen(int fd)
+{
+#if defined(__linux__) && defined(F_SETPIPE_SZ)
+	struct stat st;
+	if (fd >= 0 && fstat(fd, &st) == 0 && S_ISFIFO(st.st_mode) && fcntl(fd, F_GETPIPE_SZ) < (1 << 20))
+		(void)fcntl(fd, F_SETPIPE_SZ, 1 << 20); /* past the limit (fs.pipe-max-size) it fails: fine */
+#else
+	(void)fd;
+#endif
+}

@@ -1,0 +1,18 @@
+/* alloc_impl.h - internal: the one allocator for large arrays (libhex/alloc.c).  Mesh arrays
+ * (xyz, hex, section payloads) come from it: resize and free them with these, never with
+ * realloc or free.  Blocks of 1 MB or more are huge-page-advised mappings on Linux. */
+#ifndef HEX_ALLOC_IMPL_H
+#define HEX_ALLOC_IMPL_H
+
+#include <stddef.h>
+
+void *hex_big_alloc(size_t n);               /* uninitialised; NULL when out of memory */
+void *hex_big_calloc(size_t n, size_t size); /* zeroed */
+void *hex_big_realloc(void *p, size_t n);    /* p NULL: alloc; contents kept up to n */
+void hex_big_free(void *p);                  /* p NULL: nothing */
+
+/* A pipe on fd gets a 1 MB buffer where the system allows (Linux F_SETPIPE_SZ; a failure
+ * changes nothing): a stage then moves the stream in a few large reads and writes. */
+void hex_pipe_widen(int fd);
+
+#endif
