@@ -398,6 +398,26 @@ static int shift_ids(int32_t *v, int nids, size_t limit)
 	return -1;
 }
 
+/* n ids (whole records of per), 1-based up to limit, shifted to 0-based in blocks of whole
+ * records whose every id is in range (a loop the compiler vectorises); returns how many
+ * records were shifted: the caller finds the bad id from there record by record. */
+static size_t shift_all_ids(int32_t *v, size_t n, size_t per, size_t limit)
+{
+	const size_t block = 1024 * per;
+	uint32_t lim = limit > UINT32_MAX ? UINT32_MAX : (uint32_t)limit;
+	for (size_t b = 0; b < n; b += block) {
+		size_t e = n - b < block ? n : b + block;
+		uint32_t bad = 0;
+		for (size_t i = b; i < e; i++)
+			bad |= (uint32_t)v[i] - 1u >= lim;
+		if (bad)
+			return b / per;
+		for (size_t i = b; i < e; i++)
+			v[i]--;
+	}
+	return n / per;
+}
+
 /* Read the payload of count records of section @kw name into newly allocated storage
  * (*out, at least one record long; the caller owns it).  The first nids values of each
  * record are 1-based ids up to limit, converted to 0-based. */
@@ -464,7 +484,10 @@ static int read_payload(struct reader *rd, const char *kw, const char *name, int
 				if (rd->swap)
 					swap_bytes(dst, fsz, got / fsz);
 				if (nids) {
-					for (size_t i = 0; i < got / st.rec; i++) {
+					size_t i = 0;
+					if ((size_t)nids == per) /* every value an id: blocks checked, then shifted */
+						i = shift_all_ids((int32_t *)(void *)dst, got / st.rec * per, per, limit);
+					for (; i < got / st.rec; i++) {
 						int bad = shift_ids((int32_t *)(void *)(dst + i * st.rec), nids, limit);
 						if (bad >= 0) {
 							int32_t v = ((int32_t *)(void *)(dst + i * st.rec))[bad];

@@ -18,6 +18,7 @@
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #define BIG_MAPPED 1
 #else
 #define BIG_MAPPED 0
@@ -35,13 +36,16 @@ struct head {
 static struct head *head_of(void *p) { return (struct head *)(void *)((char *)p - HEAD); }
 
 #if BIG_MAPPED
-#include <unistd.h>
+/* A block allocated at its final size ends on a small page (its last partial 2 MB extent
+ * gets small pages, so it holds no more memory than malloc would); a growing block is whole
+ * huge pages, since small pages at its end would stay small as it grows. */
 static size_t page_round(size_t n)
 {
 	long sz = sysconf(_SC_PAGESIZE);
 	size_t page = sz > 0 ? (size_t)sz : 4096;
 	return (n + page - 1) / page * page;
 }
+static size_t huge_round(size_t n) { return (n + HUGE - 1) / HUGE * HUGE; }
 
 /* A mapping of len bytes starting on a huge-page boundary (the kernel only backs whole
  * aligned 2 MB extents with huge pages): map len + 2 MB, then unmap the ends. */
@@ -105,11 +109,11 @@ void *hex_big_realloc(void *p, size_t n)
 	struct head *h = head_of(p);
 #if BIG_MAPPED
 	if (h->mapped) {
-		size_t len = page_round(n + HEAD);
-		if (len > h->mapped) {
+		if (page_round(n + HEAD) > h->mapped) {
 			/* Double at least, so a block grown record by record moves O(log n) times. */
+			size_t len = huge_round(n + HEAD);
 			if (len < 2 * h->mapped && h->mapped <= SIZE_MAX / 4)
-				len = 2 * h->mapped;
+				len = huge_round(2 * h->mapped);
 			/* The pages move (mremap: page tables, no copy) to the start of a new aligned
 			 * mapping, so the grown block is still backed by whole huge pages. */
 			char *q = map_aligned(len);
@@ -126,13 +130,16 @@ void *hex_big_realloc(void *p, size_t n)
 		return (char *)h + HEAD;
 	}
 	if (n + HEAD >= MAP_MIN) {
-		/* Crossing into a mapping: one copy of less than MAP_MIN bytes. */
-		void *q = hex_big_alloc(n);
+		/* Crossing into a mapping (whole huge pages: it is growing): one copy of less
+		 * than MAP_MIN bytes. */
+		size_t len = huge_round(n + HEAD);
+		struct head *q = map_aligned(len);
 		if (!q)
 			return NULL;
-		memcpy(q, p, h->size < n ? h->size : n);
+		memcpy((char *)q + HEAD, p, h->size < n ? h->size : n);
 		free(h);
-		return q;
+		q->size = n, q->mapped = len;
+		return (char *)q + HEAD;
 	}
 #endif
 	struct head *q = realloc(h, n + HEAD);
