@@ -17,10 +17,13 @@ setup_file() {
 		[ -f "build/cmd/${t#bin/}.o" ] || continue
 		# shellcheck disable=SC2086
 		$cc ${HEXKIT_CFLAGS:--O2 -g} $HEXKIT_LDFLAGS "build/cmd/${t#bin/}.o" build/cmd/common.o "$T/fail_alloc.o" \
-			build/libhex.a -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup -lm -lpthread -o "$T/$t"
+			build/libhex.a -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup,--wrap=mmap,--wrap=mremap -lm -lpthread -o "$T/$t"
 	done
 	hexgen box 4 4 4 > "$T/b4.hexmesh"
 	hexgen box 3 3 3 -b > "$T/b3.bin"
+	# 64,000 hexes: its arrays pass 1 MB, so they are mappings (libhex/alloc.c), grown by
+	# mremap when piped
+	hexgen box 40 40 40 -b > "$T/b40.bin"
 	hexgen box 10 10 10 | hexpillow --box 1,1,1,9,9,9 > "$T/p10.hexmesh"
 	hexlayout --woodbury "$T/p10.hexmesh" > "$T/l10.hexmesh"
 	hexpredict "$T/l10.hexmesh" > "$T/q10.hexmesh"
@@ -53,6 +56,25 @@ sweep() {
 	[ "$n" -gt 1 ] || { echo "$t $*: no allocation failed (fault build not wrapped?)"; return 1; }
 }
 
+# sweepin FILE TOOL ARGS...: sweep with FILE piped into the tool's stdin.
+sweepin() {
+	local in="$1" t="$2" n=0 rc
+	shift 2
+	while :; do
+		n=$((n + 1))
+		[ "$n" -le 20000 ] || { echo "$t $* < $in: still failing at N = $n"; return 1; }
+		rc=0
+		cat "$in" | HEX_FAIL_ALLOC=$n "$T/bin/$t" "$@" > "$W/out" 2> "$W/err" || rc=$?
+		[ "$rc" -ne 0 ] || break
+		[ "$rc" -eq 1 ] && [ ! -s "$W/out" ] && [ "$(wc -l < "$W/err")" -eq 1 ] && grep -q "^$t: " "$W/err" || {
+			echo "$t $* < $in with allocation $n failing: exit $rc, $(wc -c < "$W/out") bytes on stdout, stderr:"
+			head -n 20 "$W/err"
+			return 1
+		}
+	done
+	[ "$n" -gt 1 ] || { echo "$t $*: no allocation failed (fault build not wrapped?)"; return 1; }
+}
+
 @test "hexgen, hexinfo, hexquality, hexclassify, hexsmooth survive every allocation failure" {
 	sweep hexgen box 3 3 3
 	sweep hexgen cylinder --angular 4 --radial 1 --axial 2
@@ -69,6 +91,9 @@ sweep() {
 		sweep hexconvert "$T/b4.$f"
 		sweep hexconvert -q -t "$f" "$T/b4.hexmesh"
 	done
+	# the large-array allocator: mappings sized from a file, and grown from a pipe
+	sweep hexconvert -b "$T/b40.bin"
+	sweepin "$T/b40.bin" hexconvert -b
 	# with -o FILE: no temporary left beside FILE by any failing run
 	sweep hexconvert -o "$W/o.hexmesh" "$T/b3.bin"
 	[ -s "$W/o.hexmesh" ]
