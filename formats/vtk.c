@@ -557,6 +557,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 			}
 			if (hexfmt_claim(l, np, 3 * min_bytes(binary, t), "points"))
 				goto fail;
+			free(xyz); /* a repeated POINTS replaces the first (it leaked before) */
 			if (!(xyz = malloc((3 * np + 1) * sizeof *xyz))) {
 				hexfmt_nomem(l);
 				goto fail;
@@ -581,6 +582,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				nc = a ? a - 1 : 0, nconn = b;
 				if (hexfmt_claim(l, a + b, binary ? 4 : 2, "cell offsets and connectivity entries"))
 					goto fail;
+				free(off), free(conn), conn = NULL; /* a repeated CELLS replaces the first */
 				if (!(off = malloc((nc + 1) * sizeof *off)) || !(conn = malloc((nconn + 1) * sizeof *conn))) {
 					hexfmt_nomem(l);
 					goto fail;
@@ -613,6 +615,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 				if (hexfmt_claim(l, b, binary ? 4 : 2, "cell list integers") ||
 				    hexfmt_claim(l, a, binary ? 8 : 4, "cells"))
 					goto fail;
+				free(off), free(conn), conn = NULL;
 				if (!(off = malloc((nc + 1) * sizeof *off)) || !(conn = malloc((b + 1) * sizeof *conn))) {
 					hexfmt_nomem(l);
 					goto fail;
@@ -643,6 +646,7 @@ struct hex_mesh *hexfmt_read_vtk(struct hexfmt_lex *l, struct hexfmt_extra *x)
 			if (read_count(l, &ntypes, "cell count") || hexfmt_claim(l, ntypes, binary ? 4 : 2, "cell types"))
 				goto fail;
 			hexfmt_line(l, NULL);
+			free(types);
 			if (!(types = malloc((ntypes + 1) * sizeof *types)) ||
 			    read_values(l, binary, T_I32, ntypes, NULL, types, "cell types")) {
 				if (!types)
