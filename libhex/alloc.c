@@ -24,7 +24,7 @@
 #define BIG_MAPPED 0
 #endif
 
-#define HEAD 64u                  /* keeps the payload 64-byte aligned */
+#define HEAD 64u                  /* keeps malloc's alignment (64 bytes in a mapping) */
 #define MAP_MIN ((size_t)1 << 20) /* blocks from here on are mappings */
 #define HUGE ((size_t)2 << 20)    /* transparent huge page size on x86-64 and arm64 */
 

@@ -510,3 +510,38 @@ stack() {
 		[ "$(hexconvert -q -a "$TMP/wb.msh" | sed '/^@history/,$d')" = "$(hexconvert -q -a "$TMP/wa.msh" | sed '/^@history/,$d')" ]
 	done
 }
+
+@test "a piped hexmesh stream is parsed as it arrives: a bad record fails before the writer closes the pipe" {
+	# The writer keeps the fifo open after 2 MB more; a reader that slurped the stream first
+	# would wait for its end (timeout: status 124) instead of failing on line 3 (the reader
+	# takes the pipe in blocks of up to 1 MB, so the 2 MB are there to be taken).
+	local fifo="$BATS_TEST_TMPDIR/in"
+	mkfifo "$fifo"
+	timeout 60 hexconvert < "$fifo" > "$BATS_TEST_TMPDIR/out" 2> "$BATS_TEST_TMPDIR/err" &
+	local pid=$!
+	exec 8> "$fifo"
+	{ printf 'hexmesh 1 text\n@nodes - node 2 f64x3\n0 0 x\n'; head -c 2100000 /dev/zero | tr '\0' '#'; } >&8 || true # SIGPIPE once the reader is gone
+	local rc=0
+	wait "$pid" || rc=$?
+	exec 8>&-
+	[ "$rc" -eq 1 ] || { echo "status $rc"; return 1; }
+	[ "$(cat "$BATS_TEST_TMPDIR/err")" = "hexconvert: <stdin>:3: expected 3 real values in record 1 of @nodes -" ]
+	[ ! -s "$BATS_TEST_TMPDIR/out" ]
+}
+
+@test "a binary stream through seven piped stages comes out byte-identical, from a file and from a pipe" {
+	local t="$BATS_TEST_TMPDIR"
+	hexgen box 30 30 30 -b -o "$t/b.hexmesh"
+	hexconvert -b < "$t/b.hexmesh" > "$t/one"
+	hexconvert -b < "$t/b.hexmesh" | hexconvert -b | hexconvert -b | hexconvert -b | hexconvert -b | \
+		hexconvert -b | hexconvert -b > "$t/seven"
+	cat "$t/b.hexmesh" | hexconvert -b > "$t/piped"
+	cmp "$t/one" "$t/piped"
+	# each stage adds its history record and nothing else: the same bytes up to @history
+	local h1 h7
+	h1=$(LC_ALL=C grep -abo '@history - global 2 text' "$t/one" | cut -d: -f1)
+	h7=$(LC_ALL=C grep -abo '@history - global 8 text' "$t/seven" | cut -d: -f1)
+	[ -n "$h1" ] && [ "$h1" = "$h7" ]
+	cmp -n "$h1" "$t/one" "$t/seven"
+	[ "$(hexinfo --json "$t/seven" | grep -o '"hexes": [0-9]*')" = '"hexes": 27000' ]
+}
