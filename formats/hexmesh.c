@@ -52,6 +52,22 @@ static char *read_line(struct in *r, size_t *len, int *nomem)
 {
 	*nomem = 0;
 	r->line_off = in_offset(r);
+	struct hexfmt_lex *lx = r->lx;
+	if (!lx->mem) {
+		/* A whole line in the window is returned in place (the window is ours to write). */
+		char *p = lx->buf + lx->pos, *nl = memchr(p, '\n', lx->len - lx->pos);
+		if (nl && (size_t)(nl - p) <= MAX_LINE) {
+			size_t n = (size_t)(nl - p);
+			lx->pos += n + 1;
+			lx->line++;
+			if (n && p[n - 1] == '\r')
+				n--;
+			p[n] = 0;
+			*len = n;
+			r->line++;
+			return p;
+		}
+	}
 	int status = r->lx->err->status;
 	char *s = hexfmt_line(r->lx, len);
 	if (r->lx->toolong) {

@@ -17,7 +17,10 @@
  *    it with hex_mesh_free (NULL is fine).  The mesh owns everything it points to: xyz, hex,
  *    its sections and their keyword, name and records (hex_mesh_add_section copies keyword
  *    and name); never free those separately, and do not keep pointers into them across a call
- *    that may add, remove or resize sections or nodes (the arrays may move).
+ *    that may add, remove or resize sections or nodes (the arrays may move).  The arrays
+ *    (xyz, hex, the records of a section) come from libhex's large-array allocator (big
+ *    pages where the system has them), not malloc: grow them with hex_mesh_reserve and
+ *    hex_section_resize, never with realloc, free or an assignment of your own array.
  *  - Structs the caller provides and the library fills (hex_adj, hex_topo, hex_sheet,
  *    hex_column, hex_layout, hex_prediction) own their arrays: release them with the matching
  *    *_free (hex_adj_free, ...), which frees the contents, not the struct, and leaves it
