@@ -10,6 +10,12 @@ usage() {
 }
 prog=hexcoarsen
 die() { echo "$prog: $2" >&2; exit "$1"; }
+# say CMD...: CMD's output on stdout; a stdout that cannot take it (a full disk, a closed
+# pipe) fails the run in one line, as the C tools do.  cat writes, and reports its errno.
+say() {
+	err=""
+	{ err=$("$@" 2> /dev/null | cat 2>&1 >&3); } 2> /dev/null 3>&1 || die 1 "<stdout>: write error${err:+: ${err##*: }}"
+}
 # The stages are this script's siblings: find them beside it before anything on PATH.
 case "$0" in */*) PATH="$(cd "$(dirname "$0")" && pwd):$PATH" ;; esac
 
@@ -47,8 +53,8 @@ while [ $# -gt 0 ]; do
 	--json) need "$1" $#; json=$2; shift 2 ;;
 	-v) verbose=1; shift ;;
 	-o) need "$1" $#; out=$2; shift 2 ;;
-	-h | --help) usage; exit 0 ;;
-	--version) echo "hexcoarsen $(hexlayout --version | cut -d' ' -f2)"; exit 0 ;;
+	-h | --help) say usage; exit 0 ;;
+	--version) say echo "hexcoarsen $(hexlayout --version | cut -d' ' -f2)"; exit 0 ;;
 	--) shift; break ;;
 	-*) die 2 "unknown option '$1' (see $prog --help)" ;;
 	*) break ;;

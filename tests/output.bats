@@ -109,9 +109,9 @@ writers() {
 	assert_clean_failure hexgen
 }
 
-# hexcoarsen, a shell script being rewritten as a stage, is left out of the next two for now.
+# hexcoarsen, a shell script being rewritten as a stage, is left out of the directory test for now.
 @test "--help and --version to a full stdout exit 1 with one line, for every tool" {
-	for t in $(ls "$HEXKIT_ROOT/bin" | grep -vx hexcoarsen); do
+	for t in $(ls "$HEXKIT_ROOT/bin"); do
 		for o in --help --version; do
 			run --separate-stderr sh -c "$t $o > /dev/full"
 			[ "$status" -eq 1 ] || { echo "$t $o > /dev/full: exit $status"; return 1; }
