@@ -30,14 +30,16 @@ synopsis_of() {
 		sed -n '/^SYNOPSIS/,/^DESCRIPTION/p' | sed '1d;$d' | tr -s ' \n' ' ' | sed 's/^ //; s/ $//'
 }
 
-# Runs every .Dl line of a man page's EXAMPLES from the repo root.
+# Runs every .Dl line of a man page's EXAMPLES in the test's scratch directory (with samples/),
+# so the files an example writes neither land in the repository nor meet another test's.
 run_examples() {
-	cd "$HEXKIT_ROOT"
+	mkdir -p "$BATS_TEST_TMPDIR/ex" && ln -sfn "$HEXKIT_ROOT/samples" "$BATS_TEST_TMPDIR/ex/samples"
+	cd "$BATS_TEST_TMPDIR/ex"
 	local n=0 cmd
 	while IFS= read -r cmd; do
 		run sh -c "$cmd"
 		[ "$status" -eq 0 ] || { echo "failed: $cmd: $output"; return 1; }
 		n=$((n + 1))
-	done < <(sed -n '/^\.Sh EXAMPLES/,/^\.Sh /p' "man/$1.1" | sed -n 's/^\.Dl //p' | sed 's/\\e/\\/g')
+	done < <(sed -n '/^\.Sh EXAMPLES/,/^\.Sh /p' "$HEXKIT_ROOT/man/$1.1" | sed -n 's/^\.Dl //p' | sed 's/\\e/\\/g')
 	[ "$n" -ge 3 ]
 }
