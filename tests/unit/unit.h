@@ -3,7 +3,9 @@
 #define UNIT_H
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 static int unit_failed, unit_count, unit_case_failed;
 static char unit_skip_reason[1024]; /* set by SKIP: the case is reported "ok N name # skip why" */
@@ -38,12 +40,23 @@ static char unit_skip_reason[1024]; /* set by SKIP: the case is reported "ok N n
 /* SKIP("why %s", ...): the case cannot run here (missing test data); follow it with return. */
 #define SKIP(...) snprintf(unit_skip_reason, sizeof unit_skip_reason, __VA_ARGS__)
 
+/* Wall-clock seconds, for UNIT_TIMING=1: each case then prints "# NAME: N ms" after it. */
+static inline double unit_now(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 #define TEST(name) static void name(void)
 #define RUN(name)                                                                             \
 	do {                                                                                      \
+		double _t0 = unit_now();                                                              \
 		unit_case_failed = 0;                                                                 \
 		unit_skip_reason[0] = 0;                                                              \
 		name();                                                                               \
+		if (getenv("UNIT_TIMING"))                                                            \
+			printf("# %s: %.0f ms\n", #name, 1e3 * (unit_now() - _t0));                       \
 		unit_count++;                                                                         \
 		if (unit_case_failed)                                                                 \
 			unit_failed++;                                                                    \
