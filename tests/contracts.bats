@@ -173,8 +173,16 @@ in_parallel() {
 	check_usage_error hexgen box 2 2 2 --no-such-option
 }
 
+# hexcoarsen's and hexlayout's examples run whole coarsening pipelines on 16^3 boxes and the
+# sample part (about a minute of CPU): make check-full runs them.
+long_examples="hexcoarsen hexlayout"
+
 @test "(d) every man page's EXAMPLES run, from a scratch directory with samples/" {
-	in_parallel check_examples $(tools)
+	if full_run; then
+		in_parallel check_examples $(tools)
+	else
+		in_parallel check_examples $(tools | except "$long_examples")
+	fi
 }
 
 @test "(e) every file of the bad-input corpus fails cleanly in every mesh reader" {
@@ -205,7 +213,10 @@ setup_file() {
 	hexcollapse "$T/predicted.hexmesh" > "$T/collapsed.hexmesh"
 }
 
-# One command per tool (several for some), each reading the sample; stdout is compared.
+# One command per tool (several for some), each reading the sample; stdout is compared.  The
+# hexcoarsen lines and hexlayout --all (whole pipelines, a look-ahead over every candidate)
+# run twice only in make check-full; the others, hexlayout's default search among them, always.
+long_command() { case "$1" in "hexcoarsen "* | "hexlayout --all "*) return 0 ;; esac; return 1; }
 commands() {
 	cat <<-EOF
 	hexgen box 5 4 3 --jitter 0.3 --seed 2
@@ -238,6 +249,7 @@ commands() {
 	cp "$S"/*.hexmesh "$T"/
 	for t in $(tools); do commands | grep -q "^$t " || { echo "no determinism command for $t"; return 1; }; done
 	while IFS= read -r cmd; do
+		! long_command "$cmd" || full_run || continue
 		sh -c "$cmd" > "$T/one" 2> /dev/null || { echo "failed: $cmd"; return 1; }
 		sh -c "$cmd" > "$T/two" 2> /dev/null
 		[ -s "$T/one" ] || { echo "no output: $cmd"; return 1; }

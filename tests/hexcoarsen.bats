@@ -12,30 +12,29 @@ setup() {
 }
 
 @test "the coarsened mesh goes to stdout, into the next stage" {
-	hexcoarsen --box 2,2,2,10,10,10 "$T/b.hexmesh" > "$T/c.hexmesh"
+	# a stage: read from stdin, piped on (two runs in all; --woodbury, the greedy layout, takes
+	# a third of the default's time, and the plumbing is the same)
+	hexcoarsen --woodbury --box 2,2,2,10,10,10 < "$T/b.hexmesh" | tee "$T/c.hexmesh" | hexconvert -o "$T/c.vtu"
+	head -c 200 "$T/c.vtu" | grep -q VTKFile
 	run -0 hexquality --check "$T/c.hexmesh"
 	[ "$(hexquality --json "$T/c.hexmesh" | jget '["region_coarsening"]')" = 0.5 ]
-	# a stage: piped on, and read from stdin
-	hexcoarsen --box 2,2,2,10,10,10 < "$T/b.hexmesh" | hexconvert -o "$T/c.vtu"
-	head -c 200 "$T/c.vtu" | grep -q VTKFile
-	# -o FILE writes the same mesh and nothing on stdout
-	run -0 --separate-stderr hexcoarsen --box 2,2,2,10,10,10 -o "$T/o.hexmesh" "$T/b.hexmesh"
+	# -o FILE, the input named: the same mesh, and nothing on stdout
+	run -0 --separate-stderr hexcoarsen --woodbury --box 2,2,2,10,10,10 -o "$T/o.hexmesh" "$T/b.hexmesh"
 	[ -z "$output" ] && [ -z "$stderr" ]
-	cmp "$T/o.hexmesh" <(hexcoarsen --box 2,2,2,10,10,10 "$T/b.hexmesh")
+	cmp "$T/o.hexmesh" "$T/c.hexmesh"
 }
 
 @test "reports: -v on stderr, --report FILE (text), --json FILE, '-' for stdout" {
-	run -0 --separate-stderr hexcoarsen -v --box 2,2,2,10,10,10 "$T/b.hexmesh"
-	[[ "$output" == "hexmesh 1 text"* ]]
-	[[ "$stderr" == *"hexcoarsen: pass 1: region coarsening 50.0%"* ]]
-	[[ "$stderr" == *"Min. scaled Jacobian"* ]]
-	hexcoarsen --box 2,2,2,10,10,10 --report "$T/r.txt" --json "$T/r.json" "$T/b.hexmesh" > "$T/c.hexmesh"
+	hexcoarsen --woodbury -v --box 2,2,2,10,10,10 --report "$T/r.txt" --json "$T/r.json" "$T/b.hexmesh" > "$T/c.hexmesh" 2> "$T/err"
+	head -n 1 "$T/c.hexmesh" | grep -q '^hexmesh 1 text'
+	grep -q "hexcoarsen: pass 1: region coarsening 50.0%" "$T/err"
+	grep -q "Min. scaled Jacobian" "$T/err"
 	cmp "$T/r.txt" <(hexquality < "$T/c.hexmesh")
 	cmp "$T/r.json" <(hexquality --json < "$T/c.hexmesh")
 	# --report - puts the report on stdout (the mesh only with -o)
-	run -0 --separate-stderr hexcoarsen --box 2,2,2,10,10,10 --report - "$T/b.hexmesh"
+	run -0 --separate-stderr hexcoarsen --woodbury --box 2,2,2,10,10,10 --report - "$T/b.hexmesh"
 	[ "$output" = "$(cat "$T/r.txt")" ]
-	hexcoarsen --box 2,2,2,10,10,10 --json - -o "$T/m.hexmesh" "$T/b.hexmesh" > "$T/j"
+	hexcoarsen --woodbury --box 2,2,2,10,10,10 --json - -o "$T/m.hexmesh" "$T/b.hexmesh" > "$T/j"
 	cmp "$T/j" "$T/r.json"
 	cmp "$T/m.hexmesh" "$T/c.hexmesh"
 }
@@ -87,6 +86,7 @@ setup() {
 }
 
 @test "a pass that falls below --min-quality is rolled back; the first one fails the run" {
+	long_test
 	hexgen box 16 16 16 > "$T/b16.hexmesh"
 	# pass 1 alone reaches 50%; its minimum scaled Jacobian is the floor's test
 	hexcoarsen --box 2,2,2,14,14,14 --passes 1 --json "$T/one.json" "$T/b16.hexmesh" > /dev/null
@@ -101,6 +101,7 @@ setup() {
 }
 
 @test "a pass whose collapse folds hexes ends valid: the pass's smoothing untangles them" {
+	long_test
 	# On a 16^3 box the second pass's column collapses invert hexes (21 at this writing;
 	# hexcollapse --no-check writes them); hexcollapse itself untangles them, and hexcoarsen's
 	# result is valid.
@@ -134,10 +135,10 @@ setup() {
 @test "-o writes through a symbolic link, keeps the file's mode and never replaces a device" {
 	hexgen box 12 12 12 > "$T/b.hexmesh"
 	echo old > "$T/target" && chmod 640 "$T/target" && ln -s target "$T/link"
-	run -0 hexcoarsen --box 2,2,2,10,10,10 --passes 1 -o "$T/link" "$T/b.hexmesh"
+	run -0 hexcoarsen --woodbury --box 2,2,2,10,10,10 --passes 1 -o "$T/link" "$T/b.hexmesh"
 	[ -L "$T/link" ] && [ "$(stat -c %a "$T/target")" = 640 ]
 	head -n 1 "$T/target" | grep -q '^hexmesh 1 '
-	run -0 hexcoarsen --box 2,2,2,10,10,10 --passes 1 -o /dev/null "$T/b.hexmesh"
+	run -0 hexcoarsen --woodbury --box 2,2,2,10,10,10 --passes 1 -o /dev/null "$T/b.hexmesh"
 	[ -c /dev/null ]
 	[ -z "$(ls "$T" | grep '\.tmp')" ]
 }

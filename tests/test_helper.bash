@@ -15,3 +15,8 @@ assert_clean_failure() {
 	[ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || { echo "want one stderr line, got: $stderr"; return 1; }
 	case "$stderr" in "$prog: "*) ;; *) echo "stderr does not start with '$prog: ': $stderr"; return 1 ;; esac
 }
+
+# The long parts of make check run only in make check-full (tests/run --full sets HEXKIT_FULL=1):
+# `long_test` as a test's first line skips it in make check, and `full_run` is true there.
+full_run() { [ -n "${HEXKIT_FULL:-}" ]; }
+long_test() { full_run || skip "long: runs in make check-full"; }
