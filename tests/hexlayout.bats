@@ -77,6 +77,7 @@ pillowed() {
 }
 
 @test "a second pass in the first direction is predicted bad; --all takes another direction" {
+	long_test
 	hexgen box 16 16 16 | hexpillow --box 2,2,2,14,14,14 | hexlayout --ratio 0.75 | hexcollapse |
 		hexextract | hexpillow --set region > "$T/p2.hexmesh"
 	f=$(hexlayout --ratio 0.75 --json "$T/p2.hexmesh" | jget '["family"]')
