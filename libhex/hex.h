@@ -26,7 +26,13 @@
  *  - Plain arrays the library allocates and returns (hex_mesh_set_mask) are freed with free().
  *  - Pointers passed in (option strings, masks, meshes marked const, FILE *) are borrowed for
  *    the duration of the call and never freed or kept; the caller opens and closes files.
- *  - struct hex_err holds its message inline: nothing to free.
+ *  - struct hex_err holds its message inline: nothing to free.  Its hint (enum hex_hint) says
+ *    what a caller may suggest; library messages name no command-line option.
+ *
+ * The API is what this header declares: every hex_ symbol libhex.a exports is declared here
+ * (tests/api.bats checks it with nm).  The internals, in the libhex/..._impl.h headers (the
+ * thread pool, the random generator, hash maps, the virtual overlay, the formats' helpers),
+ * carry the prefixes hexi_, hexfmt_ and hexz_, are not installed and may change at any time.
  */
 #ifndef HEX_H
 #define HEX_H

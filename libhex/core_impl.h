@@ -1,0 +1,21 @@
+/* core_impl.h - internal to libhex: the thread pool and the deterministic random generator,
+ * used by the library and its tests, not part of the API (hex.h). */
+#ifndef HEX_CORE_IMPL_H
+#define HEX_CORE_IMPL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hex_threads() threads. The
+ * split does not depend on the thread count, so reductions over chunks are deterministic. */
+typedef void (*hex_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk);
+#define HEX_CHUNK 65536
+size_t hex_nchunks(size_t n);
+int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
+int hex_threads(void); /* HEXKIT_THREADS or the number of online cores (at most 64) */
+
+/* A deterministic 64-bit generator (splitmix64) for the generators' jitter and for tests. */
+uint64_t hex_random(uint64_t *state);
+double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
+
+#endif
