@@ -56,7 +56,8 @@ def symbols(header, nmout):
     have = {}
     for ln in open(nmout):
         f = ln.split()
-        if len(f) == 3 and f[1].isupper():
+        # compiler and sanitizer symbols (_..., .L...) are not the library's names
+        if len(f) == 3 and f[1].isupper() and not f[2].startswith(("_", ".")):
             have[f[2]] = f[1]
     want = declared(header)
     bad = 0
