@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "fmt_impl.h"
+#include "core_impl.h"
 #include "uf_impl.h"
 
 /* ---------------------------------------------------------------- lexer */
@@ -1274,7 +1275,7 @@ static int finish_import(struct hex_mesh *m, struct hexfmt_extra *x, const char 
 	if (!c.sign)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	for (int pass = 0; pass < 2; pass++) {
-		if (hex_parallel_for(m->nhexes, orient_chunk, &c)) {
+		if (hexi_parallel_for(m->nhexes, orient_chunk, &c)) {
 			free(c.sign);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}

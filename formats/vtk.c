@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "fmt_impl.h"
+#include "core_impl.h"
 #include "zcodec_impl.h"
 
 /* ---------------------------------------------------------------- shared */
@@ -933,8 +934,8 @@ static void put_le64(unsigned char *p, uint64_t v)
 /* VTK's block size for compressed arrays (vtkDataCompressor's default). */
 #define VTU_BLOCK 32768
 
-/* Blocks compressed on all cores: block b is chunk b of a hex_parallel_for over
- * nb * HEX_CHUNK items, into its own slot, so the output does not depend on the threads. */
+/* Blocks compressed on all cores: block b is chunk b of a hexi_parallel_for over
+ * nb * HEXI_CHUNK items, into its own slot, so the output does not depend on the threads. */
 struct zjob {
 	const unsigned char *p;
 	size_t n, bound;
@@ -981,7 +982,7 @@ static void put_binary(struct hexfmt_out *o, int compress, const unsigned char *
 		o->failed = 1;
 		return;
 	}
-	hex_parallel_for(nb * (size_t)HEX_CHUNK, compress_block, &j);
+	hexi_parallel_for(nb * (size_t)HEXI_CHUNK, compress_block, &j);
 	put_le64(hdr, nb), put_le64(hdr + 8, VTU_BLOCK), put_le64(hdr + 16, n % VTU_BLOCK);
 	size_t at = 0;
 	for (size_t b = 0; b < nb; b++) {

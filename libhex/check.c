@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
 const char *const hex_check_names[HEX_CK_NKINDS] = {
 	"inverted", "degenerate", "duplicate", "in a face doublet", "in an edge doublet", "non-manifold",
@@ -176,7 +177,7 @@ int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsign
 		return brc;
 	if (what & HEX_CHECK_GEOMETRY) {
 		struct geom_ctx g = {m, malloc(m->nhexes + 1)};
-		if (!g.st || hex_parallel_for(m->nhexes, geom_range, &g)) {
+		if (!g.st || hexi_parallel_for(m->nhexes, geom_range, &g)) {
 			free(g.st);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 		}

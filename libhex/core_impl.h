@@ -6,16 +6,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hex_threads() threads. The
+/* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hexi_threads() threads. The
  * split does not depend on the thread count, so reductions over chunks are deterministic. */
-typedef void (*hex_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk);
-#define HEX_CHUNK 65536
-size_t hex_nchunks(size_t n);
-int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
-int hex_threads(void); /* HEXKIT_THREADS or the number of online cores (at most 64) */
+typedef void (*hexi_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk);
+#define HEXI_CHUNK 65536
+size_t hexi_nchunks(size_t n);
+int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx);
+int hexi_threads(void); /* HEXKIT_THREADS or the number of online cores (at most 64) */
 
 /* A deterministic 64-bit generator (splitmix64) for the generators' jitter and for tests. */
-uint64_t hex_random(uint64_t *state);
-double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
+uint64_t hexi_random(uint64_t *state);
+double hexi_random_unit(uint64_t *state); /* uniform in [0, 1) */
 
 #endif

@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
 /* ---------------------------------------------------------------- the 2D section */
 
@@ -302,7 +303,7 @@ static struct hex_mesh *sweep_build(const struct sweep *w, double thr, double ji
 					continue;
 				double r[3];
 				for (int c = 0; c < 3; c++) /* always draw: the pattern does not depend on who moves */
-					r[c] = hex_random_unit(&st) - 0.5;
+					r[c] = hexi_random_unit(&st) - 0.5;
 				/* In the plane: not on the section boundary, and in the layers below and above
 				 * the quads around v are all present or all absent (no vertical wall). */
 				int xyfree = !onbnd[v];

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
 typedef void (*block_map)(const void *ctx, double u, double v, double w, double xyz[3]);
 
@@ -98,7 +99,7 @@ static int jitter_interior(struct hex_mesh *m, double jitter, uint64_t seed, str
 	for (size_t n = 0; n < m->nnodes; n++) {
 		double r[3];
 		for (int c = 0; c < 3; c++) /* always draw: the pattern does not depend on who moves */
-			r[c] = hex_random_unit(&st) - 0.5;
+			r[c] = hexi_random_unit(&st) - 0.5;
 		if (hex_mesh_node_dim(m, (int32_t)n, NULL) == 3)
 			for (int c = 0; c < 3; c++)
 				m->xyz[3 * n + c] += jitter * r[c] * len[n];

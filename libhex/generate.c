@@ -2,8 +2,9 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
-uint64_t hex_random(uint64_t *state)
+uint64_t hexi_random(uint64_t *state)
 {
 	uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
 	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -11,7 +12,7 @@ uint64_t hex_random(uint64_t *state)
 	return z ^ (z >> 31);
 }
 
-double hex_random_unit(uint64_t *state) { return (double)(hex_random(state) >> 11) * 0x1.0p-53; }
+double hexi_random_unit(uint64_t *state) { return (double)(hexi_random(state) >> 11) * 0x1.0p-53; }
 
 /* Geometric entity of a box lattice point: dimension = number of free coordinates. */
 static void box_entity(int i, int j, int k, int nx, int ny, int nz, int32_t *dim, int32_t *id)
@@ -60,7 +61,7 @@ struct hex_mesh *hex_gen_box(int nx, int ny, int nz, const double size[3], doubl
 				for (int c = 0; c < 3; c++) {
 					x[c] = idx[c] * h[c];
 					/* Draw always, so the pattern does not depend on which nodes move. */
-					double r = hex_random_unit(&state) - 0.5;
+					double r = hexi_random_unit(&state) - 0.5;
 					if (idx[c] > 0 && idx[c] < n[c])
 						x[c] += jitter * r * h[c];
 				}

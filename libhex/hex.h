@@ -407,9 +407,6 @@ int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_
  * curve nodes on their edges, corners fixed. */
 struct hex_mesh *hex_gen_box(int nx, int ny, int nz, const double size[3], double jitter,
                              uint64_t seed, struct hex_err *err);
-/* A deterministic 64-bit generator (splitmix64) for generators and tests. */
-uint64_t hex_random(uint64_t *state);
-double hex_random_unit(uint64_t *state); /* uniform in [0, 1) */
 
 /* Swept families like the thesis's examples (section 4), built as a 2D quad section of
  * structured patches swept along +z, every section quad with its own number of layers.  All
@@ -754,16 +751,6 @@ struct hex_smooth_stats {
 void hex_smooth_defaults(struct hex_smooth_opts *o);
 int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
                struct hex_smooth_stats *st, struct hex_err *err);
-
-/* ------------------------------------------------------------------ threads */
-
-/* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hex_threads() threads. The
- * split does not depend on the thread count, so reductions over chunks are deterministic. */
-typedef void (*hex_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk);
-#define HEX_CHUNK 65536
-size_t hex_nchunks(size_t n);
-int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx);
-int hex_threads(void); /* HEXKIT_THREADS or the number of online cores */
 
 /* ------------------------------------------------------------------ singularity structure */
 

@@ -4,7 +4,7 @@
 
 #include "kmap_impl.h"
 
-uint64_t hex_hash64(uint64_t x)
+uint64_t hexi_hash64(uint64_t x)
 {
 	x ^= x >> 33;
 	x *= 0xff51afd7ed558ccdULL;
@@ -12,7 +12,7 @@ uint64_t hex_hash64(uint64_t x)
 	return x;
 }
 
-static int kmap_grow(struct hex_kmap *s)
+static int kmap_grow(struct hexi_kmap *s)
 {
 	size_t cap = s->cap ? 2 * s->cap : 64;
 	uint64_t *k = malloc(cap * sizeof *k);
@@ -25,7 +25,7 @@ static int kmap_grow(struct hex_kmap *s)
 	memset(k, 0xff, cap * sizeof *k);
 	for (size_t i = 0; i < s->cap; i++)
 		if (s->key[i] != UINT64_MAX) {
-			size_t j = hex_hash64(s->key[i]) & (cap - 1);
+			size_t j = hexi_hash64(s->key[i]) & (cap - 1);
 			while (k[j] != UINT64_MAX)
 				j = (j + 1) & (cap - 1);
 			k[j] = s->key[i], v[j] = s->val[i];
@@ -36,11 +36,11 @@ static int kmap_grow(struct hex_kmap *s)
 	return 0;
 }
 
-int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added)
+int32_t *hexi_kmap_put(struct hexi_kmap *s, uint64_t key, int32_t init, int *added)
 {
 	if (2 * (s->n + 1) > s->cap && kmap_grow(s))
 		return NULL;
-	size_t j = hex_hash64(key) & (s->cap - 1);
+	size_t j = hexi_hash64(key) & (s->cap - 1);
 	while (s->key[j] != UINT64_MAX && s->key[j] != key)
 		j = (j + 1) & (s->cap - 1);
 	*added = s->key[j] == UINT64_MAX;
@@ -51,11 +51,11 @@ int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added
 	return &s->val[j];
 }
 
-int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key)
+int32_t *hexi_kmap_get(const struct hexi_kmap *s, uint64_t key)
 {
 	if (!s->cap)
 		return NULL;
-	size_t j = hex_hash64(key) & (s->cap - 1);
+	size_t j = hexi_hash64(key) & (s->cap - 1);
 	while (s->key[j] != UINT64_MAX) {
 		if (s->key[j] == key)
 			return &s->val[j];
@@ -64,27 +64,27 @@ int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key)
 	return NULL;
 }
 
-int32_t hex_kmap_find(const struct hex_kmap *s, uint64_t key)
+int32_t hexi_kmap_find(const struct hexi_kmap *s, uint64_t key)
 {
-	const int32_t *v = hex_kmap_get(s, key);
+	const int32_t *v = hexi_kmap_get(s, key);
 	return v ? *v : -1;
 }
 
-void hex_kmap_clear(struct hex_kmap *s)
+void hexi_kmap_clear(struct hexi_kmap *s)
 {
 	if (s->cap)
 		memset(s->key, 0xff, s->cap * sizeof *s->key);
 	s->n = 0;
 }
 
-void hex_kmap_free(struct hex_kmap *s)
+void hexi_kmap_free(struct hexi_kmap *s)
 {
 	free(s->key);
 	free(s->val);
 	memset(s, 0, sizeof *s);
 }
 
-uint64_t hex_edge_key(int32_t a, int32_t b)
+uint64_t hexi_edge_key(int32_t a, int32_t b)
 {
 	if (a > b) {
 		int32_t t = a;

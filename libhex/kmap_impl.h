@@ -6,21 +6,21 @@
 
 #include <stdint.h>
 
-struct hex_kmap {
+struct hexi_kmap {
 	uint64_t *key; /* UINT64_MAX marks an empty slot */
 	int32_t *val;
 	size_t cap, n;
 };
 /* Value slot of key, inserted with init when absent (*added = 1); NULL when out of memory. */
-int32_t *hex_kmap_put(struct hex_kmap *s, uint64_t key, int32_t init, int *added);
+int32_t *hexi_kmap_put(struct hexi_kmap *s, uint64_t key, int32_t init, int *added);
 /* Value slot of key, NULL when absent. */
-int32_t *hex_kmap_get(const struct hex_kmap *s, uint64_t key);
+int32_t *hexi_kmap_get(const struct hexi_kmap *s, uint64_t key);
 /* Value of key, or -1 when absent. */
-int32_t hex_kmap_find(const struct hex_kmap *s, uint64_t key);
-void hex_kmap_clear(struct hex_kmap *s); /* empty it, keeping the storage */
-void hex_kmap_free(struct hex_kmap *s);
-uint64_t hex_hash64(uint64_t x);
+int32_t hexi_kmap_find(const struct hexi_kmap *s, uint64_t key);
+void hexi_kmap_clear(struct hexi_kmap *s); /* empty it, keeping the storage */
+void hexi_kmap_free(struct hexi_kmap *s);
+uint64_t hexi_hash64(uint64_t x);
 /* Key of an undirected edge. */
-uint64_t hex_edge_key(int32_t a, int32_t b);
+uint64_t hexi_edge_key(int32_t a, int32_t b);
 
 #endif

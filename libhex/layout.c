@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "uf_impl.h"
 #include "kmap_impl.h"
 
@@ -36,12 +37,12 @@
 /* ---------------------------------------------------------------- small containers */
 
 /* Keys in this file are non-negative int64 (ids or packed pairs). */
-static int32_t *kput(struct hex_kmap *s, int64_t key, int32_t val, int *added)
+static int32_t *kput(struct hexi_kmap *s, int64_t key, int32_t val, int *added)
 {
-	return hex_kmap_put(s, (uint64_t)key, val, added);
+	return hexi_kmap_put(s, (uint64_t)key, val, added);
 }
 
-static int32_t kfind(const struct hex_kmap *s, int64_t key) { return hex_kmap_find(s, (uint64_t)key); }
+static int32_t kfind(const struct hexi_kmap *s, int64_t key) { return hexi_kmap_find(s, (uint64_t)key); }
 
 static int64_t ekey(int32_t a, int32_t b)
 {
@@ -117,15 +118,15 @@ struct state {
 	uint8_t *nr, *np;       /* per node: on a region hex / on a pillow hex */
 	uint8_t *mark;          /* per node scratch, kept zero between uses */
 	struct ivec rh;         /* region hexes ascending */
-	struct hex_kmap rindex;     /* region hex -> index into rh */
+	struct hexi_kmap rindex;     /* region hex -> index into rh */
 	int32_t *rsheet;        /* 3 per region hex: sheet of each edge class */
 	size_t nsheets, capsheets;
 	struct lsheet *sh;
 	size_t nfam;
 	struct lfamily *fam;
-	struct hex_kmap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
+	struct hexi_kmap colpos;     /* (pillow hex, family) -> sheet id whose column holds it */
 	struct ivec ph;         /* pillow hexes ascending */
-	struct hex_kmap pindex;     /* pillow hex -> index into ph */
+	struct hexi_kmap pindex;     /* pillow hex -> index into ph */
 	int32_t *pnb;           /* 6 per pillow hex: index into ph of the face neighbour, -1 when
 	                           that is no pillow hex (or the boundary) */
 	int32_t *pcol;          /* nfam per pillow hex: colpos of (hex, family), -1 when none */
@@ -160,7 +161,7 @@ static int nomem(struct state *st)
 }
 
 /* The class of hex h whose edges belong to the sheet with edge set es; -1 none, -2 two. */
-static int sheet_class(const struct hex_mesh *m, int32_t h, const struct hex_kmap *es)
+static int sheet_class(const struct hex_mesh *m, int32_t h, const struct hexi_kmap *es)
 {
 	const int32_t *hn = m->hex + 8 * (size_t)h;
 	int found = -1;
@@ -182,7 +183,7 @@ static int sheet_class(const struct hex_mesh *m, int32_t h, const struct hex_kma
 static int find_sheets(struct state *st)
 {
 	const struct hex_mesh *m = st->m;
-	struct hex_kmap es = {0}, cov = {0};
+	struct hexi_kmap es = {0}, cov = {0};
 	int rc = HEX_OK;
 	for (size_t ri = 0; ri < st->rh.n; ri++) {
 		int32_t h = st->rh.v[ri];
@@ -213,7 +214,7 @@ static int find_sheets(struct state *st)
 			L->usable = 1, L->family = -1, L->pos = -1, L->fmin = 1.0;
 			L->seed[0] = L->seed[1] = -1;
 			if (es.cap)
-				hex_kmap_clear(&es);
+				hexi_kmap_clear(&es);
 			int added;
 			for (size_t i = 0; i < s.nedges; i++)
 				if (!kput(&es, ekey(s.edges[2 * i], s.edges[2 * i + 1]), 0, &added)) {
@@ -264,7 +265,7 @@ static int find_sheets(struct state *st)
 			/* Its columns on the pillow (one, or more where R meets the pillow on several
 			 * sides, as a slab does): from each pillow hex not yet covered, a cross-section is
 			 * a lateral face (2 nodes inside, 2 outside) whose inside edge is a sheet edge. */
-			hex_kmap_clear(&cov);
+			hexi_kmap_clear(&cov);
 			for (size_t i = 0; i < L->local.n && L->usable; i++) {
 				int32_t x = L->local.v[i];
 				if (!st->pmask[x] || kfind(&cov, x) >= 0)
@@ -333,8 +334,8 @@ static int find_sheets(struct state *st)
 		}
 	}
 out:
-	hex_kmap_free(&es);
-	hex_kmap_free(&cov);
+	hexi_kmap_free(&es);
+	hexi_kmap_free(&cov);
 	return rc;
 }
 
@@ -1181,7 +1182,7 @@ static void describe(const struct cand *c, char *buf, size_t len)
  * touched edges, not the mesh. */
 struct local {
 	struct hex_mesh *m;
-	struct hex_kmap node; /* global node -> local */
+	struct hexi_kmap node; /* global node -> local */
 	int layers;           /* look-ahead smoothing rings (the copy has layers + 3 rings, so the
 	                         smoothed hexes' free nodes are the mesh's own and so is the
 	                         boundary hex_smooth reconstructs around them: the normals at the
@@ -1197,7 +1198,7 @@ static int cmp_i32v(const void *x, const void *y)
 static int local_build(struct state *st, struct local *L, int layers)
 {
 	const struct hex_mesh *m = st->m;
-	struct hex_kmap hx = {0};
+	struct hexi_kmap hx = {0};
 	struct ivec hv = {0}, nv = {0};
 	int added, rc = -1;
 	memset(L, 0, sizeof *L);
@@ -1273,7 +1274,7 @@ static int local_build(struct state *st, struct local *L, int layers)
 	}
 	rc = 0;
 out:
-	hex_kmap_free(&hx);
+	hexi_kmap_free(&hx);
 	free(hv.v);
 	free(nv.v);
 	return rc;
@@ -1327,7 +1328,7 @@ out:
 static void local_free(struct local *L)
 {
 	hex_mesh_free(L->m);
-	hex_kmap_free(&L->node);
+	hexi_kmap_free(&L->node);
 }
 
 static int local_predict_must(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
@@ -1446,7 +1447,7 @@ struct chordset {
 	struct ivec chx, sa, sb; /* per chord hex: pillow index of its neighbour on side A / B */
 	int32_t *pch;            /* 2 per pillow hex: the chords through it, -1 unset */
 	int32_t *plat;           /* 4 per pillow hex: pillow index across each lateral face, -1 */
-	struct hex_kmap qedge;   /* Q edge -> chord */
+	struct hexi_kmap qedge;   /* Q edge -> chord */
 	/* per-candidate scratch */
 	int32_t *lab;            /* per pillow hex: region label, -2 selected chord hex */
 	struct ivec rsize, queue, uf, col, rmark_list;
@@ -1470,7 +1471,7 @@ static void chordset_free(struct chordset *cs)
 	free(cs->p);
 	free(cs->chx.v), free(cs->sa.v), free(cs->sb.v);
 	free(cs->pch), free(cs->plat), free(cs->lab), free(cs->rmark);
-	hex_kmap_free(&cs->qedge);
+	hexi_kmap_free(&cs->qedge);
 	free(cs->rsize.v), free(cs->queue.v), free(cs->uf.v), free(cs->col.v), free(cs->rmark_list.v);
 	free(cs->bad.v), free(cs->badhex.v), free(cs->badoff.v), free(cs->gone);
 	memset(cs, 0, sizeof *cs);
@@ -1510,7 +1511,7 @@ static int chords_build(struct state *st, struct chordset *cs)
 	const struct hex_mesh *m = st->m;
 	size_t np = st->ph.n;
 	int rc = HEX_OK, added;
-	struct hex_kmap eseen = {0}, hseen = {0};
+	struct hexi_kmap eseen = {0}, hseen = {0};
 	struct ivec eq = {0};
 	cs->pch = malloc((2 * np + 1) * sizeof *cs->pch);
 	cs->plat = malloc((4 * np + 1) * sizeof *cs->plat);
@@ -1658,7 +1659,7 @@ static int chords_build(struct state *st, struct chordset *cs)
 		struct piece *P = &cs->p[pid];
 		memset(P, 0, sizeof *P);
 		P->ok = 1, P->seed[0] = P->seed[1] = -1;
-		hex_kmap_clear(&eseen), hex_kmap_clear(&hseen);
+		hexi_kmap_clear(&eseen), hexi_kmap_clear(&hseen);
 		eq.n = 0;
 		int32_t u0 = cs->c[ci].q[0], v0 = cs->c[ci].q[1];
 		if (!kput(&eseen, ekey(u0, v0), 0, &added) || ivec_push(&eq, u0) || ivec_push(&eq, v0))
@@ -1724,9 +1725,9 @@ static int chords_build(struct state *st, struct chordset *cs)
 		cs->nok_pieces += cs->p[i].ok;
 	/* Interior edges the pillow left outside 3..5 (at concave or convex corners of R). */
 	{
-		struct hex_kmap seen = {0};
+		struct hexi_kmap seen = {0};
 		if (ivec_push(&cs->badoff, 0)) {
-			hex_kmap_free(&seen);
+			hexi_kmap_free(&seen);
 			goto oom;
 		}
 		for (size_t i = 0; i < np; i++) {
@@ -1734,7 +1735,7 @@ static int chords_build(struct state *st, struct chordset *cs)
 			for (int e = 0; e < 12; e++) {
 				int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
 				if (!kput(&seen, ekey(u, v), 0, &added)) {
-					hex_kmap_free(&seen);
+					hexi_kmap_free(&seen);
 					goto oom;
 				}
 				if (!added)
@@ -1745,21 +1746,21 @@ static int chords_build(struct state *st, struct chordset *cs)
 				int32_t hs[64];
 				int k = hex_adj_edge_hexes(&st->a, u, v, hs, 64);
 				if (ivec_push(&cs->bad, u) || ivec_push(&cs->bad, v)) {
-					hex_kmap_free(&seen);
+					hexi_kmap_free(&seen);
 					goto oom;
 				}
 				for (int j = 0; j < k && j < 64; j++)
 					if (ivec_push(&cs->badhex, hs[j])) {
-						hex_kmap_free(&seen);
+						hexi_kmap_free(&seen);
 						goto oom;
 					}
 				if (ivec_push(&cs->badoff, (int32_t)cs->badhex.n)) {
-					hex_kmap_free(&seen);
+					hexi_kmap_free(&seen);
 					goto oom;
 				}
 			}
 		}
-		hex_kmap_free(&seen);
+		hexi_kmap_free(&seen);
 		if (!(cs->gone = calloc(cs->bad.n / 2 + 1, 1)))
 			goto oom;
 	}
@@ -1790,8 +1791,8 @@ oom:
 out:
 	free(pair_of);
 	free(eq.v);
-	hex_kmap_free(&eseen);
-	hex_kmap_free(&hseen);
+	hexi_kmap_free(&eseen);
+	hexi_kmap_free(&hseen);
 	return rc;
 }
 
@@ -2407,9 +2408,9 @@ static void state_free(struct state *st)
 	free(st->np);
 	free(st->mark);
 	free(st->rh.v);
-	hex_kmap_free(&st->rindex);
-	hex_kmap_free(&st->colpos);
-	hex_kmap_free(&st->pindex);
+	hexi_kmap_free(&st->rindex);
+	hexi_kmap_free(&st->colpos);
+	hexi_kmap_free(&st->pindex);
 	free(st->pnb);
 	free(st->pcol);
 	free(st->ph.v);
@@ -2498,14 +2499,14 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	/* Initial valences of the region: outside 3..5 means the predictor does not apply. */
 	{ /* region-local: each edge of a region hex once */
-		struct hex_kmap seen = {0};
+		struct hexi_kmap seen = {0};
 		for (size_t i = 0; i < st.rh.n; i++) {
 			const int32_t *hn = m->hex + 8 * (size_t)st.rh.v[i];
 			for (int e = 0; e < 12; e++) {
 				int32_t u = hn[hex_edge_nodes[e][0]], w = hn[hex_edge_nodes[e][1]];
 				int added;
 				if (!kput(&seen, ekey(u, w), 0, &added)) {
-					hex_kmap_free(&seen);
+					hexi_kmap_free(&seen);
 					goto oom;
 				}
 				if (!added)
@@ -2514,7 +2515,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 				r->initial_bad += !bnd && (faces < 3 || faces > 5);
 			}
 		}
-		hex_kmap_free(&seen);
+		hexi_kmap_free(&seen);
 	}
 	r->mode = o->mode;
 	if (o->mode == HEX_LAYOUT_ALL && r->initial_bad)
@@ -2529,7 +2530,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	if ((rc = find_sheets(&st)) || (rc = build_families(&st)))
 		goto out;
 	struct fctx fc = {m, st.rh.v, fsh};
-	if (hex_parallel_for(st.rh.n, fshape_chunk, &fc))
+	if (hexi_parallel_for(st.rh.n, fshape_chunk, &fc))
 		goto oom;
 	for (size_t ri = 0; ri < st.rh.n; ri++)
 		for (int c = 0; c < 3; c++)

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
 const char *const hex_metric_names[HEX_NMETRICS] = {"scaled_jacobian", "jacobian", "shape",
                                                    "condition", "volume", "knupp_shape"};
@@ -337,7 +338,7 @@ int hex_quality_all(const struct hex_mesh *m, unsigned flags, struct hex_metrics
 			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
 			                   (long)m->hex[h] + 1, m->nnodes);
 	struct all_ctx c = {m, flags, out};
-	return hex_parallel_for(m->nhexes, all_range, &c);
+	return hexi_parallel_for(m->nhexes, all_range, &c);
 }
 
 /* Compensated (Neumaier) summation: the mean is then close to exactly rounded, and the
@@ -433,12 +434,12 @@ int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t 
 		if (m->hex[h] < 0 || (size_t)m->hex[h] >= m->nnodes)
 			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
 			                   (long)m->hex[h] + 1, m->nnodes);
-	size_t nch = hex_nchunks(m->nhexes);
+	size_t nch = hexi_nchunks(m->nhexes);
 	struct part *pt = calloc(nch + 1, sizeof *pt);
 	if (!pt)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory summarising quality");
 	struct summary_ctx c = {m, flags, mask, pt};
-	hex_parallel_for(m->nhexes, summary_range, &c);
+	hexi_parallel_for(m->nhexes, summary_range, &c);
 	double sum[HEX_NMETRICS] = {0}, comp[HEX_NMETRICS] = {0};
 	for (size_t k = 0; k < nch; k++) {
 		const struct hex_quality_report *q = &pt[k].r;

@@ -12,7 +12,7 @@
 
 /* ---------------------------------------------------------------- small containers */
 
-int hex_vec_push(struct hex_vec *v, int32_t x)
+int hexi_vec_push(struct hexi_vec *v, int32_t x)
 {
 	if (v->n == v->cap) {
 		size_t cap = v->cap ? 2 * v->cap : 32;
@@ -25,16 +25,16 @@ int hex_vec_push(struct hex_vec *v, int32_t x)
 	return 0;
 }
 
-void hex_vec_free(struct hex_vec *v)
+void hexi_vec_free(struct hexi_vec *v)
 {
 	free(v->v);
 	memset(v, 0, sizeof *v);
 }
 
-void hex_step_free(struct hex_step *s)
+void hexi_step_free(struct hexi_step *s)
 {
-	hex_vec_free(&s->pair);
-	hex_vec_free(&s->remove);
+	hexi_vec_free(&s->pair);
+	hexi_vec_free(&s->remove);
 }
 
 static int cmp_i32(const void *x, const void *y)
@@ -69,12 +69,12 @@ static int face_has_class(int f, int cls)
 	return 0;
 }
 
-static void check_problem(struct hex_check *c, size_t *counter, const char *fmt, ...)
+static void check_problem(struct hexi_check *c, size_t *counter, const char *fmt, ...)
 #if defined(__GNUC__)
 	__attribute__((format(printf, 3, 4)))
 #endif
 	;
-static void check_problem(struct hex_check *c, size_t *counter, const char *fmt, ...)
+static void check_problem(struct hexi_check *c, size_t *counter, const char *fmt, ...)
 {
 	(*counter)++;
 	if (!c->problem) {
@@ -88,7 +88,7 @@ static void check_problem(struct hex_check *c, size_t *counter, const char *fmt,
 
 /* ---------------------------------------------------------------- the overlay */
 
-int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
+int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
                 struct hex_err *err)
 {
 	memset(vm, 0, sizeof *vm);
@@ -97,17 +97,17 @@ int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex
 	vm->recof = calloc(m->nnodes + 1, sizeof *vm->recof);
 	vm->rmask = calloc(m->nhexes + 1, 1);
 	if (!vm->recof || !vm->rmask) {
-		hex_vm_free(vm);
+		hexi_vm_free(vm);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
 	return HEX_OK;
 }
 
-void hex_vm_free(struct hex_vmesh *vm)
+void hexi_vm_free(struct hexi_vmesh *vm)
 {
 	free(vm->recof);
 	free(vm->rmask);
-	hex_vec_free(&vm->removed);
+	hexi_vec_free(&vm->removed);
 	free(vm->id);
 	free(vm->parent);
 	free(vm->next);
@@ -115,12 +115,12 @@ void hex_vm_free(struct hex_vmesh *vm)
 	free(vm->dim);
 	free(vm->ent);
 	free(vm->size);
-	hex_vec_free(&vm->touched);
-	hex_vec_free(&vm->tmp);
+	hexi_vec_free(&vm->touched);
+	hexi_vec_free(&vm->tmp);
 	memset(vm, 0, sizeof *vm);
 }
 
-static int32_t root_rec(struct hex_vmesh *vm, int32_t r)
+static int32_t root_rec(struct hexi_vmesh *vm, int32_t r)
 {
 	int32_t x = r;
 	while (vm->parent[x] != x)
@@ -133,18 +133,18 @@ static int32_t root_rec(struct hex_vmesh *vm, int32_t r)
 	return x;
 }
 
-int32_t hex_vm_find(struct hex_vmesh *vm, int32_t n)
+int32_t hexi_vm_find(struct hexi_vmesh *vm, int32_t n)
 {
 	int32_t r = vm->recof[n];
 	return r ? vm->id[root_rec(vm, r - 1)] : n;
 }
 
-int hex_vm_is_removed(const struct hex_vmesh *vm, int32_t h)
+int hexi_vm_is_removed(const struct hexi_vmesh *vm, int32_t h)
 {
 	return vm->rmask[h];
 }
 
-int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent)
+int hexi_vm_dim(struct hexi_vmesh *vm, int32_t n, int32_t *ent)
 {
 	if (vm->recof[n]) {
 		int32_t x = root_rec(vm, vm->recof[n] - 1);
@@ -155,7 +155,7 @@ int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent)
 }
 
 /* The record of node n, created (as its own class) when missing. */
-static int32_t get_rec(struct hex_vmesh *vm, int32_t n)
+static int32_t get_rec(struct hexi_vmesh *vm, int32_t n)
 {
 	if (vm->recof[n])
 		return vm->recof[n] - 1;
@@ -191,13 +191,13 @@ static int32_t get_rec(struct hex_vmesh *vm, int32_t n)
 	vm->id[k] = n, vm->parent[k] = k, vm->next[k] = k, vm->size[k] = 1;
 	memcpy(vm->pos + 3 * (size_t)k, vm->m->xyz + 3 * (size_t)n, 3 * sizeof(double));
 	vm->dim[k] = hex_mesh_node_dim(vm->m, n, &vm->ent[k]);
-	if (hex_vec_push(&vm->touched, k))
+	if (hexi_vec_push(&vm->touched, k))
 		return -1;
 	return k;
 }
 
 /* Merge the classes of image nodes x and y by the geometric-ownership rule. */
-static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y, int project)
+static int vm_union(struct hexi_vmesh *vm, int32_t x, int32_t y, int project)
 {
 	int32_t rx = get_rec(vm, x), ry = get_rec(vm, y);
 	if (rx < 0 || ry < 0)
@@ -234,7 +234,7 @@ static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y, int project)
 			do
 				ids[k++] = vm->id[j], j = vm->next[j];
 			while (j != ry && k < 32);
-			if (hex_bnd_project_near(vm->m, vm->a, vm->dim[rx], vm->ent[rx], ids, k, p))
+			if (hexi_bnd_project_near(vm->m, vm->a, vm->dim[rx], vm->ent[rx], ids, k, p))
 				return -1;
 		}
 	}
@@ -245,12 +245,12 @@ static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y, int project)
 	return 0;
 }
 
-int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8])
+int hexi_vm_hex(struct hexi_vmesh *vm, int32_t h, int32_t out[8])
 {
 	const int32_t *hn = vm->m->hex + 8 * (size_t)h;
 	int distinct = 0;
 	for (int i = 0; i < 8; i++) {
-		out[i] = vm->n ? hex_vm_find(vm, hn[i]) : hn[i];
+		out[i] = vm->n ? hexi_vm_find(vm, hn[i]) : hn[i];
 		int dup = 0;
 		for (int j = 0; j < i; j++)
 			dup |= out[j] == out[i];
@@ -259,16 +259,16 @@ int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8])
 	return distinct;
 }
 
-static int push_node_list(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
+static int push_node_list(struct hexi_vmesh *vm, int32_t n, struct hexi_vec *out)
 {
 	const struct hex_adj *a = vm->a;
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++)
-		if (!hex_vm_is_removed(vm, a->list[i]) && hex_vec_push(out, a->list[i]))
+		if (!hexi_vm_is_removed(vm, a->list[i]) && hexi_vec_push(out, a->list[i]))
 			return -1;
 	return 0;
 }
 
-int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
+int hexi_vm_node_hexes(struct hexi_vmesh *vm, int32_t n, struct hexi_vec *out)
 {
 	out->n = 0;
 	if (!vm->recof[n])
@@ -289,14 +289,14 @@ int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
 	return 0;
 }
 
-int hex_vm_edge_hexes(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_vec *out)
+int hexi_vm_edge_hexes(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_vec *out)
 {
-	if (hex_vm_node_hexes(vm, x, out))
+	if (hexi_vm_node_hexes(vm, x, out))
 		return -1;
 	size_t u = 0;
 	for (size_t i = 0; i < out->n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, out->v[i], hn);
+		hexi_vm_hex(vm, out->v[i], hn);
 		if (hex_local_edge(hn, x, y) >= 0)
 			out->v[u++] = out->v[i];
 	}
@@ -304,14 +304,14 @@ int hex_vm_edge_hexes(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_vec
 	return 0;
 }
 
-int hex_vm_face_hexes(struct hex_vmesh *vm, const int32_t q[4], struct hex_vec *out)
+int hexi_vm_face_hexes(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_vec *out)
 {
-	if (hex_vm_node_hexes(vm, q[0], out))
+	if (hexi_vm_node_hexes(vm, q[0], out))
 		return -1;
 	size_t u = 0;
 	for (size_t i = 0; i < out->n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, out->v[i], hn);
+		hexi_vm_hex(vm, out->v[i], hn);
 		if (hex_local_face(hn, q) >= 0)
 			out->v[u++] = out->v[i];
 	}
@@ -319,23 +319,23 @@ int hex_vm_face_hexes(struct hex_vmesh *vm, const int32_t q[4], struct hex_vec *
 	return 0;
 }
 
-int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd)
+int hexi_vm_edge_valence(struct hexi_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd)
 {
 	/* Every hex on a face through the edge contains the edge: among the hexes around it, a
 	 * face seen once is a boundary face, twice an interior one, more often non-manifold.
 	 * One pass over the hexes at x (the scratch vector, no allocation once grown); a face
 	 * through the edge is named by its two other nodes. */
-	struct hex_vec *hs = &vm->tmp;
+	struct hexi_vec *hs = &vm->tmp;
 	uint64_t faces[2 * 64];
 	int seen[2 * 64];
 	int nf = 0, nb = 0, nh = 0;
-	if (hex_vm_node_hexes(vm, x, hs)) {
+	if (hexi_vm_node_hexes(vm, x, hs)) {
 		*nhex = 0, *bnd = 0;
 		return -1;
 	}
 	for (size_t i = 0; i < hs->n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, hs->v[i], hn);
+		hexi_vm_hex(vm, hs->v[i], hn);
 		if (hex_local_edge(hn, x, y) < 0 || nh++ >= 64)
 			continue;
 		int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
@@ -373,8 +373,8 @@ int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, i
 
 #define ID(x) ((long)(x) + 1)
 
-int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step *st,
-                       struct hex_check *c, struct hex_err *err)
+int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_step *st,
+                       struct hexi_check *c, struct hex_err *err)
 {
 	memset(st, 0, sizeof *st);
 	st->kind = 'c';
@@ -382,10 +382,10 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 	for (int i = 0; i < 4; i++)
 		if (q[i] < 0 || (size_t)q[i] >= m->nnodes)
 			return hex_err_set(err, HEX_EARG, "quad node id %ld out of range", ID(q[i]));
-	struct hex_vec hs = {0}, sec = {0}, hex = {0};
-	struct hex_kmap seen = {0}, nodes = {0};
+	struct hexi_vec hs = {0}, sec = {0}, hex = {0};
+	struct hexi_kmap seen = {0}, nodes = {0};
 	int rc = HEX_OK, added;
-	if (hex_vm_face_hexes(vm, q, &hs))
+	if (hexi_vm_face_hexes(vm, q, &hs))
 		goto nomem;
 	if (hs.n == 0) {
 		rc = hex_err_set(err, HEX_EARG, "nodes %ld,%ld,%ld,%ld are not a quad of the mesh", ID(q[0]),
@@ -398,7 +398,7 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 		goto done;
 	}
 	int32_t h0[8];
-	hex_vm_hex(vm, hs.v[0], h0);
+	hexi_vm_hex(vm, hs.v[0], h0);
 	for (int i = 0; i < 4; i++)
 		if (hex_local_edge(h0, q[i], q[(i + 1) % 4]) < 0) {
 			rc = hex_err_set(err, HEX_EARG, "quad %ld,%ld,%ld,%ld: nodes are not in cyclic order",
@@ -407,14 +407,14 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 		}
 	int32_t start[2] = {hs.v[0], hs.n == 2 ? hs.v[1] : -1};
 	for (int i = 0; i < 4; i++)
-		if (hex_vec_push(&sec, q[i]))
+		if (hexi_vec_push(&sec, q[i]))
 			goto nomem;
 	int ring = 0, selfx = 0;
 	for (int dir = 0; dir < 2 && !ring && !selfx && start[dir] >= 0; dir++) {
 		int32_t cur[4], nxt[4], h = start[dir];
 		memcpy(cur, q, sizeof cur);
 		for (;;) {
-			if (!hex_kmap_put(&seen, (uint64_t)h, 0, &added))
+			if (!hexi_kmap_put(&seen, (uint64_t)h, 0, &added))
 				goto nomem;
 			if (!added) {
 				selfx = 1;
@@ -423,17 +423,17 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 				break;
 			}
 			int32_t hn[8];
-			hex_vm_hex(vm, h, hn);
-			if (hex_vec_push(&hex, h) || hex_opposite_quad(hn, cur, nxt))
+			hexi_vm_hex(vm, h, hn);
+			if (hexi_vec_push(&hex, h) || hex_opposite_quad(hn, cur, nxt))
 				goto nomem;
 			if (hex_same_quad(nxt, q)) {
 				ring = 1;
 				break;
 			}
 			for (int i = 0; i < 4; i++)
-				if (hex_vec_push(&sec, nxt[i]))
+				if (hexi_vec_push(&sec, nxt[i]))
 					goto nomem;
-			if (hex_vm_face_hexes(vm, nxt, &hs))
+			if (hexi_vm_face_hexes(vm, nxt, &hs))
 				goto nomem;
 			if (hs.n != 2)
 				break;
@@ -443,7 +443,7 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 	}
 	/* Self-touching: a node in two sections. */
 	for (size_t i = 0; i < sec.n; i++) {
-		if (!hex_kmap_put(&nodes, (uint64_t)sec.v[i], 0, &added))
+		if (!hexi_kmap_put(&nodes, (uint64_t)sec.v[i], 0, &added))
 			goto nomem;
 		if (!added && !selfx) {
 			check_problem(c, &c->self, "column through quad %ld,%ld,%ld,%ld is self-touching (node %ld in two cross-sections)",
@@ -452,52 +452,52 @@ int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step
 		}
 	}
 	for (size_t k = 0; k + 3 < sec.n; k += 4)
-		if (hex_vec_push(&st->pair, sec.v[k]) || hex_vec_push(&st->pair, sec.v[k + 2]))
+		if (hexi_vec_push(&st->pair, sec.v[k]) || hexi_vec_push(&st->pair, sec.v[k + 2]))
 			goto nomem;
 	st->remove = hex, hex.v = NULL;
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a column");
 done:
-	hex_vec_free(&hs);
-	hex_vec_free(&sec);
-	hex_vec_free(&hex);
-	hex_kmap_free(&seen);
-	hex_kmap_free(&nodes);
+	hexi_vec_free(&hs);
+	hexi_vec_free(&sec);
+	hexi_vec_free(&hex);
+	hexi_kmap_free(&seen);
+	hexi_kmap_free(&nodes);
 	if (rc)
-		hex_step_free(st);
+		hexi_step_free(st);
 	return rc;
 }
 
-int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_step *st,
-                      struct hex_check *c, struct hex_err *err)
+int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_step *st,
+                      struct hexi_check *c, struct hex_err *err)
 {
 	memset(st, 0, sizeof *st);
 	st->kind = 'e';
 	const struct hex_mesh *m = vm->m;
 	if (x < 0 || y < 0 || (size_t)x >= m->nnodes || (size_t)y >= m->nnodes)
 		return hex_err_set(err, HEX_EARG, "edge %ld,%ld: node id out of range", ID(x), ID(y));
-	struct hex_vec hs = {0}, fh = {0}, cls = {0};
-	struct hex_kmap edges = {0}, hexes = {0}, nodes = {0};
+	struct hexi_vec hs = {0}, fh = {0}, cls = {0};
+	struct hexi_kmap edges = {0}, hexes = {0}, nodes = {0};
 	int rc = HEX_OK, added, selfx = 0;
-	if (hex_vm_edge_hexes(vm, x, y, &hs))
+	if (hexi_vm_edge_hexes(vm, x, y, &hs))
 		goto nomem;
 	if (x == y || hs.n == 0) {
 		rc = hex_err_set(err, HEX_EARG, "nodes %ld and %ld are not joined by a hex edge", ID(x), ID(y));
 		goto done;
 	}
-	if (!hex_kmap_put(&edges, hex_edge_key(x, y), 0, &added) || hex_vec_push(&st->pair, x) ||
-	    hex_vec_push(&st->pair, y))
+	if (!hexi_kmap_put(&edges, hexi_edge_key(x, y), 0, &added) || hexi_vec_push(&st->pair, x) ||
+	    hexi_vec_push(&st->pair, y))
 		goto nomem;
 	for (size_t qi = 0; qi < st->pair.n / 2; qi++) {
 		int32_t u = st->pair.v[2 * qi], v = st->pair.v[2 * qi + 1];
-		if (hex_vm_edge_hexes(vm, u, v, &hs))
+		if (hexi_vm_edge_hexes(vm, u, v, &hs))
 			goto nomem;
 		for (size_t i = 0; i < hs.n; i++) {
 			int32_t hn[8];
-			hex_vm_hex(vm, hs.v[i], hn);
+			hexi_vm_hex(vm, hs.v[i], hn);
 			int k = hex_edge_class[hex_local_edge(hn, u, v)];
-			int32_t *hv = hex_kmap_put(&hexes, (uint64_t)hs.v[i], k, &added);
+			int32_t *hv = hexi_kmap_put(&hexes, (uint64_t)hs.v[i], k, &added);
 			if (!hv)
 				goto nomem;
 			if (!added) {
@@ -508,21 +508,21 @@ int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_ste
 				}
 				continue;
 			}
-			if (hex_vec_push(&st->remove, hs.v[i]) || hex_vec_push(&cls, k))
+			if (hexi_vec_push(&st->remove, hs.v[i]) || hexi_vec_push(&cls, k))
 				goto nomem;
 			for (int e = 0; e < 12; e++) {
 				if (hex_edge_class[e] != k)
 					continue;
 				int32_t p = hn[hex_edge_nodes[e][0]], r = hn[hex_edge_nodes[e][1]];
-				if (!hex_kmap_put(&edges, hex_edge_key(p, r), 0, &added))
+				if (!hexi_kmap_put(&edges, hexi_edge_key(p, r), 0, &added))
 					goto nomem;
-				if (added && (hex_vec_push(&st->pair, p < r ? p : r) || hex_vec_push(&st->pair, p < r ? r : p)))
+				if (added && (hexi_vec_push(&st->pair, p < r ? p : r) || hexi_vec_push(&st->pair, p < r ? r : p)))
 					goto nomem;
 			}
 		}
 	}
 	for (size_t i = 0; i < st->pair.n && !selfx; i++) {
-		int32_t *cnt = hex_kmap_put(&nodes, (uint64_t)st->pair.v[i], 0, &added);
+		int32_t *cnt = hexi_kmap_put(&nodes, (uint64_t)st->pair.v[i], 0, &added);
 		if (!cnt)
 			goto nomem;
 		if (++*cnt == 2)
@@ -533,7 +533,7 @@ int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_ste
 	 * boundary would merge two boundary surfaces. */
 	for (size_t i = 0; i < st->remove.n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, st->remove.v[i], hn);
+		hexi_vm_hex(vm, st->remove.v[i], hn);
 		int nb = 0;
 		for (int f = 0; f < 6; f++) {
 			if (face_has_class(f, cls.v[i]))
@@ -541,7 +541,7 @@ int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_ste
 			int32_t q[4];
 			for (int j = 0; j < 4; j++)
 				q[j] = hn[hex_face_nodes[f][j]];
-			if (hex_vm_face_hexes(vm, q, &fh))
+			if (hexi_vm_face_hexes(vm, q, &fh))
 				goto nomem;
 			nb += fh.n == 1;
 		}
@@ -553,14 +553,14 @@ int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_ste
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a sheet");
 done:
-	hex_vec_free(&hs);
-	hex_vec_free(&fh);
-	hex_vec_free(&cls);
-	hex_kmap_free(&edges);
-	hex_kmap_free(&hexes);
-	hex_kmap_free(&nodes);
+	hexi_vec_free(&hs);
+	hexi_vec_free(&fh);
+	hexi_vec_free(&cls);
+	hexi_kmap_free(&edges);
+	hexi_kmap_free(&hexes);
+	hexi_kmap_free(&nodes);
 	if (rc)
-		hex_step_free(st);
+		hexi_step_free(st);
 	return rc;
 }
 
@@ -574,7 +574,7 @@ static uint64_t key8(const int32_t s[8])
 {
 	uint64_t h = 0x9e3779b97f4a7c15ULL;
 	for (int i = 0; i < 8; i++)
-		h = hex_hash64(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
+		h = hexi_hash64(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
 	return h;
 }
 
@@ -587,11 +587,11 @@ static void sort8(int32_t s[8])
 		}
 }
 
-int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_check *c,
+int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err)
 {
-	struct hex_kmap cnt = {0}, thex = {0}, tedge = {0}, dup = {0};
-	struct hex_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
+	struct hexi_kmap cnt = {0}, thex = {0}, tedge = {0}, dup = {0};
+	struct hexi_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
 	int added, rc = HEX_OK;
 	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
 	for (size_t i = 0; i < st->pair.n; i += 2) {
@@ -601,14 +601,14 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 			continue;
 		}
 		for (int j = 0; j < 2; j++) {
-			int32_t *k = hex_kmap_put(&cnt, (uint64_t)st->pair.v[i + j], 0, &added);
+			int32_t *k = hexi_kmap_put(&cnt, (uint64_t)st->pair.v[i + j], 0, &added);
 			if (!k)
 				goto nomem;
 			if (++*k == 2)
 				check_problem(c, &c->groups, "node %ld would merge with more than one node", ID(st->pair.v[i + j]));
 		}
 		int32_t ex, ey;
-		int dx = hex_vm_dim(vm, x, &ex), dy = hex_vm_dim(vm, y, &ey);
+		int dx = hexi_vm_dim(vm, x, &ex), dy = hexi_vm_dim(vm, y, &ey);
 		if (dx == 0 && dy == 0)
 			check_problem(c, &c->geometry, "nodes %ld and %ld would merge two vertices", ID(x), ID(y));
 		else if (dx == dy && (dx == 1 || dx == 2) && ex != ey)
@@ -618,7 +618,7 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 	for (size_t i = 0; i < st->remove.n; i++)
 		if (!vm->rmask[st->remove.v[i]]) {
 			vm->rmask[st->remove.v[i]] = 1;
-			if (hex_vec_push(&vm->removed, st->remove.v[i]))
+			if (hexi_vec_push(&vm->removed, st->remove.v[i]))
 				goto nomem;
 		}
 	for (size_t i = 0; i < st->pair.n; i += 2)
@@ -627,19 +627,19 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 	/* The touched region: surviving hexes on merged nodes; edges of those and of the
 	 * removed hexes. */
 	for (size_t i = 0; i < st->pair.n; i++)
-		if (hex_vec_push(&roots, hex_vm_find(vm, st->pair.v[i])))
+		if (hexi_vec_push(&roots, hexi_vm_find(vm, st->pair.v[i])))
 			goto nomem;
 	for (size_t i = 0; i < roots.n; i++) {
-		if (!hex_kmap_put(&cnt, (uint64_t)roots.v[i] | (1ULL << 40), 0, &added))
+		if (!hexi_kmap_put(&cnt, (uint64_t)roots.v[i] | (1ULL << 40), 0, &added))
 			goto nomem;
 		if (!added)
 			continue;
-		if (hex_vm_node_hexes(vm, roots.v[i], &hs))
+		if (hexi_vm_node_hexes(vm, roots.v[i], &hs))
 			goto nomem;
 		for (size_t j = 0; j < hs.n; j++) {
-			if (!hex_kmap_put(&thex, (uint64_t)hs.v[j], 0, &added))
+			if (!hexi_kmap_put(&thex, (uint64_t)hs.v[j], 0, &added))
 				goto nomem;
-			if (added && hex_vec_push(&hl, hs.v[j]))
+			if (added && hexi_vec_push(&hl, hs.v[j]))
 				goto nomem;
 		}
 	}
@@ -647,18 +647,18 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 		qsort(hl.v, hl.n, sizeof *hl.v, cmp_i32);
 	size_t nsurv = hl.n;
 	for (size_t i = 0; i < st->remove.n; i++)
-		if (hex_vec_push(&hl, st->remove.v[i]))
+		if (hexi_vec_push(&hl, st->remove.v[i]))
 			goto nomem;
 	for (size_t i = 0; i < hl.n; i++) {
 		int32_t hn[8];
-		int nd = hex_vm_hex(vm, hl.v[i], hn);
+		int nd = hexi_vm_hex(vm, hl.v[i], hn);
 		for (int e = 0; e < 12; e++) {
 			int32_t p = hn[hex_edge_nodes[e][0]], r = hn[hex_edge_nodes[e][1]];
 			if (p == r)
 				continue;
-			if (!hex_kmap_put(&tedge, hex_edge_key(p, r), 0, &added))
+			if (!hexi_kmap_put(&tedge, hexi_edge_key(p, r), 0, &added))
 				goto nomem;
-			if (added && (hex_vec_push(&edges, p) || hex_vec_push(&edges, r)))
+			if (added && (hexi_vec_push(&edges, p) || hexi_vec_push(&edges, r)))
 				goto nomem;
 		}
 		if (i >= nsurv)
@@ -670,12 +670,12 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 		int32_t s[8];
 		memcpy(s, hn, sizeof s);
 		sort8(s);
-		int32_t *d = hex_kmap_put(&dup, key8(s), hl.v[i], &added);
+		int32_t *d = hexi_kmap_put(&dup, key8(s), hl.v[i], &added);
 		if (!d)
 			goto nomem;
 		if (!added) {
 			int32_t o[8];
-			hex_vm_hex(vm, *d, o);
+			hexi_vm_hex(vm, *d, o);
 			sort8(o);
 			if (memcmp(o, s, sizeof s) == 0)
 				check_problem(c, &c->duplicates, "hexes %ld and %ld would have the same nodes", ID(*d), ID(hl.v[i]));
@@ -685,7 +685,7 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 			int32_t q[4];
 			for (int j = 0; j < 4; j++)
 				q[j] = hn[hex_face_nodes[f][j]];
-			if (hex_vm_face_hexes(vm, q, &fh))
+			if (hexi_vm_face_hexes(vm, q, &fh))
 				goto nomem;
 			nb[f] = -1;
 			if (fh.n > 2)
@@ -701,7 +701,7 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 	}
 	for (size_t i = 0; i < edges.n; i += 2) {
 		int nh, nb;
-		int nf = hex_vm_edge_valence(vm, edges.v[i], edges.v[i + 1], &nh, &nb);
+		int nf = hexi_vm_edge_valence(vm, edges.v[i], edges.v[i + 1], &nh, &nb);
 		if (nf < 0)
 			goto nomem;
 		if (nh == 0)
@@ -717,36 +717,36 @@ int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_che
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory applying a step");
 done:
-	hex_kmap_free(&cnt);
-	hex_kmap_free(&thex);
-	hex_kmap_free(&tedge);
-	hex_kmap_free(&dup);
-	hex_vec_free(&hl);
-	hex_vec_free(&hs);
-	hex_vec_free(&fh);
-	hex_vec_free(&roots);
-	hex_vec_free(&edges);
+	hexi_kmap_free(&cnt);
+	hexi_kmap_free(&thex);
+	hexi_kmap_free(&tedge);
+	hexi_kmap_free(&dup);
+	hexi_vec_free(&hl);
+	hexi_vec_free(&hs);
+	hexi_vec_free(&fh);
+	hexi_vec_free(&roots);
+	hexi_vec_free(&edges);
 	return rc;
 }
 
-int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *maps, struct hex_err *err)
+int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err)
 {
 	size_t nn = m->nnodes, nh = m->nhexes;
 	int32_t *nmap = malloc((nn + 1) * sizeof *nmap), *hmap = malloc((nh + 1) * sizeof *hmap);
 	memset(maps, 0, sizeof *maps);
-	struct hex_kmap orphan = {0};
-	struct hex_vec hs = {0};
+	struct hexi_kmap orphan = {0};
+	struct hexi_vec hs = {0};
 	int added, rc = HEX_OK;
 	if (!nmap || !hmap)
 		goto nomem;
 	/* Nodes left without any hex (every hex around them removed) are dropped. */
 	for (size_t i = 0; i < vm->removed.n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, vm->removed.v[i], hn);
+		hexi_vm_hex(vm, vm->removed.v[i], hn);
 		for (int k = 0; k < 8; k++) {
-			if (hex_vm_node_hexes(vm, hn[k], &hs))
+			if (hexi_vm_node_hexes(vm, hn[k], &hs))
 				goto nomem;
-			if (hs.n == 0 && !hex_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
+			if (hs.n == 0 && !hexi_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
 				goto nomem;
 		}
 	}
@@ -788,14 +788,14 @@ int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *
 	int32_t cnt = 0;
 	for (size_t i = 0; i < nn; i++) {
 		if (nmap[i] == (int32_t)i)
-			nmap[i] = hex_kmap_get(&orphan, (uint64_t)i) ? -1 : cnt++;
+			nmap[i] = hexi_kmap_get(&orphan, (uint64_t)i) ? -1 : cnt++;
 		else
 			nmap[i] = nmap[nmap[i]];
 	}
 	int32_t hc = 0;
 	for (size_t h = 0; h < nh; h++)
-		hmap[h] = hex_vm_is_removed(vm, (int32_t)h) ? -1 : hc++;
-	*maps = (struct hex_vm_maps){nmap, (size_t)cnt, hmap, (size_t)hc};
+		hmap[h] = hexi_vm_is_removed(vm, (int32_t)h) ? -1 : hc++;
+	*maps = (struct hexi_vm_maps){nmap, (size_t)cnt, hmap, (size_t)hc};
 	nmap = hmap = NULL;
 	goto done;
 nomem:
@@ -803,8 +803,8 @@ nomem:
 done:
 	free(nmap);
 	free(hmap);
-	hex_kmap_free(&orphan);
-	hex_vec_free(&hs);
+	hexi_kmap_free(&orphan);
+	hexi_vec_free(&hs);
 	return rc;
 }
 
@@ -821,30 +821,30 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		return rc;
 	if ((rc = hex_adj_build(&a, m, err)))
 		return rc;
-	struct hex_vmesh vm;
-	if ((rc = hex_vm_init(&vm, m, &a, err))) {
+	struct hexi_vmesh vm;
+	if ((rc = hexi_vm_init(&vm, m, &a, err))) {
 		hex_adj_free(&a);
 		return rc;
 	}
 	size_t nc = which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0;
 	size_t ne = which & HEX_LAYOUT_EXTRACT ? l->nextract : 0;
 	for (size_t i = 0; i < nc + ne && !rc; i++) {
-		struct hex_step st;
-		struct hex_check c = {0};
+		struct hexi_step st;
+		struct hexi_check c = {0};
 		char where[64] = "";
 		if (i < nc) {
 			int32_t q[4];
 			for (int j = 0; j < 4; j++)
-				q[j] = hex_vm_find(&vm, l->collapse[4 * i + j]);
+				q[j] = hexi_vm_find(&vm, l->collapse[4 * i + j]);
 			if (!single)
 				snprintf(where, sizeof where, "collapse record %zu: ", i + 1);
-			rc = hex_vm_column_step(&vm, q, &st, &c, err);
+			rc = hexi_vm_column_step(&vm, q, &st, &c, err);
 		} else {
 			size_t k = i - nc;
 			if (!single)
 				snprintf(where, sizeof where, "extract record %zu: ", k + 1);
-			rc = hex_vm_sheet_step(&vm, hex_vm_find(&vm, l->extract[2 * k]),
-			                       hex_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, err);
+			rc = hexi_vm_sheet_step(&vm, hexi_vm_find(&vm, l->extract[2 * k]),
+			                       hexi_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, err);
 		}
 		if (rc) {
 			if (rc == HEX_EARG && !single)
@@ -857,17 +857,17 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 			break;
 		}
 		if (!c.problem)
-			rc = hex_vm_apply(&vm, &st, &c, err);
-		hex_step_free(&st);
+			rc = hexi_vm_apply(&vm, &st, &c, err);
+		hexi_step_free(&st);
 		if (!rc && c.problem)
 			rc = hex_err_set(err, HEX_EREFUSED, "%s%s", where, c.msg);
 	}
-	struct hex_vm_maps maps = {0};
+	struct hexi_vm_maps maps = {0};
 	if (!rc)
-		rc = hex_vm_commit(&vm, m, &maps, err);
+		rc = hexi_vm_commit(&vm, m, &maps, err);
 	/* The overlay and the adjacency (4.5 bytes a node, 32 a hex) go before the renumbering
 	 * copies the connectivity: they are never needed at the same time. */
-	hex_vm_free(&vm);
+	hexi_vm_free(&vm);
 	hex_adj_free(&a);
 	if (!rc)
 		rc = hex_mesh_renumber(m, maps.node, maps.nnodes, maps.hex, maps.nhexes, err);

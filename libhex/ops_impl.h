@@ -15,30 +15,30 @@
 
 
 /* Growable int32 vector. */
-struct hex_vec {
+struct hexi_vec {
 	int32_t *v;
 	size_t n, cap;
 };
-int hex_vec_push(struct hex_vec *v, int32_t x);
-void hex_vec_free(struct hex_vec *v);
+int hexi_vec_push(struct hexi_vec *v, int32_t x);
+void hexi_vec_free(struct hexi_vec *v);
 
 /* One step: merged node pairs (image ids at the time of the step) and removed hexes. */
-struct hex_step {
-	struct hex_vec pair;   /* 2 per merged pair */
-	struct hex_vec remove; /* removed hex ids */
+struct hexi_step {
+	struct hexi_vec pair;   /* 2 per merged pair */
+	struct hexi_vec remove; /* removed hex ids */
 	int kind;              /* 'c' column collapse, 'e' sheet extraction */
 };
-void hex_step_free(struct hex_step *s);
+void hexi_step_free(struct hexi_step *s);
 
 /* What the local checks found (counts) and the first problem as a message. */
-struct hex_check {
+struct hexi_check {
 	size_t degenerate, duplicates, nonmanifold_faces, face_doublets, edge_doublets;
 	size_t nonmanifold_edges, pinches, groups, geometry, self;
 	int problem;   /* any of the above */
 	char msg[512]; /* first problem, 1-based ids of the input stream */
 };
 
-struct hex_vmesh {
+struct hexi_vmesh {
 	const struct hex_mesh *m;
 	const struct hex_adj *a;
 	int32_t *recof;      /* per node: its record + 1, 0 when untouched (calloc: lazy pages) */
@@ -48,51 +48,51 @@ struct hex_vmesh {
 	int32_t *dim, *ent;          /* per record, valid at roots: classification */
 	int32_t *size;               /* per record, valid at roots: members */
 	uint8_t *rmask;              /* per hex: removed */
-	struct hex_vec removed;      /* removed hex ids, in order */
-	struct hex_vec touched;      /* records touched, in order (for commit) */
-	struct hex_vec tmp;          /* scratch */
+	struct hexi_vec removed;      /* removed hex ids, in order */
+	struct hexi_vec touched;      /* records touched, in order (for commit) */
+	struct hexi_vec tmp;          /* scratch */
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
  * touched region. */
-int hex_vm_init(struct hex_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
+int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
                 struct hex_err *err);
-void hex_vm_free(struct hex_vmesh *vm);
-int32_t hex_vm_find(struct hex_vmesh *vm, int32_t n);
-int hex_vm_is_removed(const struct hex_vmesh *vm, int32_t h);
+void hexi_vm_free(struct hexi_vmesh *vm);
+int32_t hexi_vm_find(struct hexi_vmesh *vm, int32_t n);
+int hexi_vm_is_removed(const struct hexi_vmesh *vm, int32_t h);
 /* Image nodes of hex h; returns the number of distinct ones. */
-int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8]);
+int hexi_vm_hex(struct hexi_vmesh *vm, int32_t h, int32_t out[8]);
 /* Surviving hexes around image node n / edge (x,y) / quad q, ascending, into out (reset). */
-int hex_vm_node_hexes(struct hex_vmesh *vm, int32_t n, struct hex_vec *out);
-int hex_vm_edge_hexes(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_vec *out);
-int hex_vm_face_hexes(struct hex_vmesh *vm, const int32_t q[4], struct hex_vec *out);
+int hexi_vm_node_hexes(struct hexi_vmesh *vm, int32_t n, struct hexi_vec *out);
+int hexi_vm_edge_hexes(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_vec *out);
+int hexi_vm_face_hexes(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_vec *out);
 /* Valence of image edge (x,y): faces returned, *nhex hexes, *bnd boundary faces around it
  * (0 interior, 2 manifold boundary, anything else non-manifold). */
-int hex_vm_edge_valence(struct hex_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd);
-int hex_vm_dim(struct hex_vmesh *vm, int32_t n, int32_t *ent);
+int hexi_vm_edge_valence(struct hexi_vmesh *vm, int32_t x, int32_t y, int *nhex, int *bnd);
+int hexi_vm_dim(struct hexi_vmesh *vm, int32_t n, int32_t *ent);
 
 /* Build the step of a column collapse through image quad q (merging q[0] with q[2]) or of a
  * sheet extraction through image edge (x,y).  Shape problems (self-intersecting,
  * self-touching, pinch) are recorded in c; argument errors return a status. */
-int hex_vm_column_step(struct hex_vmesh *vm, const int32_t q[4], struct hex_step *st,
-                       struct hex_check *c, struct hex_err *err);
-int hex_vm_sheet_step(struct hex_vmesh *vm, int32_t x, int32_t y, struct hex_step *st,
-                      struct hex_check *c, struct hex_err *err);
+int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_step *st,
+                       struct hexi_check *c, struct hex_err *err);
+int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_step *st,
+                      struct hexi_check *c, struct hex_err *err);
 /* Apply the step to the overlay: geometric tests of every pair, merge groups of more than two
  * nodes, the unions with the ownership rule for position and classification, the removals,
  * then the local validity checks of the result.  Problems are counted in c. */
-int hex_vm_apply(struct hex_vmesh *vm, const struct hex_step *st, struct hex_check *c,
+int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err);
 /* Carry the overlay out on the mesh: merged positions and classification and node fields
  * averaged over the merged nodes are written into m; maps gets the renumbering (removed hexes
  * and orphan nodes -1) for hex_mesh_renumber, which the caller runs after freeing the overlay
  * and the adjacency (peak memory).  The caller frees maps->node and maps->hex. */
-struct hex_vm_maps {
+struct hexi_vm_maps {
 	int32_t *node;
 	size_t nnodes;
 	int32_t *hex;
 	size_t nhexes;
 };
-int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *maps, struct hex_err *err);
+int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err);
 
 #endif

@@ -5,8 +5,9 @@
 #include <unistd.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
-int hex_threads(void)
+int hexi_threads(void)
 {
 	const char *e = getenv("HEXKIT_THREADS");
 	if (e && *e) {
@@ -18,13 +19,13 @@ int hex_threads(void)
 	return n < 1 ? 1 : n > 64 ? 64 : (int)n;
 }
 
-size_t hex_nchunks(size_t n) { return (n + HEX_CHUNK - 1) / HEX_CHUNK; }
+size_t hexi_nchunks(size_t n) { return (n + HEXI_CHUNK - 1) / HEXI_CHUNK; }
 
 struct job {
 	size_t n, nchunks;
 	size_t next; /* guarded by lock */
 	pthread_mutex_t lock;
-	hex_range_fn fn;
+	hexi_range_fn fn;
 	void *ctx;
 };
 
@@ -37,15 +38,15 @@ static void *worker(void *arg)
 		pthread_mutex_unlock(&j->lock);
 		if (c >= j->nchunks)
 			return NULL;
-		size_t b = c * HEX_CHUNK, e = b + HEX_CHUNK < j->n ? b + HEX_CHUNK : j->n;
+		size_t b = c * HEXI_CHUNK, e = b + HEXI_CHUNK < j->n ? b + HEXI_CHUNK : j->n;
 		j->fn(j->ctx, b, e, c);
 	}
 }
 
-int hex_parallel_for(size_t n, hex_range_fn fn, void *ctx)
+int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx)
 {
-	struct job j = {n, hex_nchunks(n), 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
-	int nt = hex_threads();
+	struct job j = {n, hexi_nchunks(n), 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
+	int nt = hexi_threads();
 	if ((size_t)nt > j.nchunks)
 		nt = (int)j.nchunks;
 	if (nt <= 1) {

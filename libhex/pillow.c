@@ -52,11 +52,11 @@ static int ivec_push(struct ivec *a, int32_t x)
 struct iface {
 	struct ivec quad;  /* 4 per quad: nodes in the K hex's outward order */
 	struct ivec qhex;  /* the K hex of each quad */
-	struct hex_kmap edges; /* edge key -> index into ecount */
+	struct hexi_kmap edges; /* edge key -> index into ecount */
 	struct ivec ecount;
 	struct ivec equad;  /* first quad of each edge (for messages) */
 	struct ivec enodes; /* 2 per edge */
-	struct hex_kmap nodes;  /* node -> index into qnode */
+	struct hexi_kmap nodes;  /* node -> index into qnode */
 	struct ivec qnode;  /* interface nodes in discovery order */
 	int32_t *noff, *nlist; /* CSR: quads of each interface node */
 };
@@ -65,7 +65,7 @@ static void iface_free(struct iface *f)
 {
 	free(f->quad.v), free(f->qhex.v), free(f->ecount.v), free(f->equad.v), free(f->enodes.v);
 	free(f->qnode.v), free(f->noff), free(f->nlist);
-	hex_kmap_free(&f->edges), hex_kmap_free(&f->nodes);
+	hexi_kmap_free(&f->edges), hexi_kmap_free(&f->nodes);
 	memset(f, 0, sizeof *f);
 }
 
@@ -97,10 +97,10 @@ static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct 
 				int32_t n = hn[hex_face_nodes[fc][c]], m = hn[hex_face_nodes[fc][(c + 1) % 4]];
 				if (ivec_push(&f->quad, n))
 					return nomem(err);
-				int32_t *slot = hex_kmap_put(&f->nodes, (uint64_t)(uint32_t)n, (int32_t)f->qnode.n, &added);
+				int32_t *slot = hexi_kmap_put(&f->nodes, (uint64_t)(uint32_t)n, (int32_t)f->qnode.n, &added);
 				if (!slot || (added && ivec_push(&f->qnode, n)))
 					return nomem(err);
-				int32_t *e = hex_kmap_put(&f->edges, edge_key(n, m), (int32_t)f->ecount.n, &added);
+				int32_t *e = hexi_kmap_put(&f->edges, edge_key(n, m), (int32_t)f->ecount.n, &added);
 				if (!e)
 					return nomem(err);
 				if (added) {
@@ -118,7 +118,7 @@ static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct 
 	if (!f->noff || !f->nlist)
 		return nomem(err);
 	for (size_t i = 0; i < 4 * nq; i++)
-		f->noff[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i]) + 1]++;
+		f->noff[hexi_kmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i]) + 1]++;
 	for (size_t i = 0; i < nn; i++)
 		f->noff[i + 1] += f->noff[i];
 	int32_t *pos = malloc((nn + 1) * sizeof *pos);
@@ -126,7 +126,7 @@ static int iface_build(const struct hex_adj *a, const uint8_t *in, const struct 
 		return nomem(err);
 	memcpy(pos, f->noff, (nn + 1) * sizeof *pos);
 	for (size_t i = 0; i < 4 * nq; i++)
-		f->nlist[pos[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i])]++] = (int32_t)(i / 4);
+		f->nlist[pos[hexi_kmap_find(&f->nodes, (uint64_t)(uint32_t)f->quad.v[i])]++] = (int32_t)(i / 4);
 	free(pos);
 	return HEX_OK;
 }
@@ -853,7 +853,7 @@ static void plan_corners(const struct hex_mesh *m, const struct plan *p, int32_t
 			int32_t n = p->newhex[8 * (size_t)(-(ref + 1)) + c];
 			x = (size_t)n >= nn0 ? p->pos + 3 * ((size_t)n - nn0) : m->xyz + 3 * (size_t)n;
 		} else {
-			int32_t n = m->hex[8 * (size_t)ref + c], ti = hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+			int32_t n = m->hex[8 * (size_t)ref + c], ti = hexi_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
 			x = ti >= 0 ? p->pos + 3 * (size_t)ti : m->xyz + 3 * (size_t)n;
 		}
 		memcpy(out + 3 * c, x, 3 * sizeof *out);
@@ -989,7 +989,7 @@ static int plan_bad_hexes(const struct hex_mesh *m, struct plan *p, struct ivec 
 		const int32_t *hn = m->hex + 8 * (size_t)h;
 		int touched = 0;
 		for (int c = 0; c < 8; c++)
-			touched |= hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)hn[c]) >= 0;
+			touched |= hexi_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)hn[c]) >= 0;
 		if (!touched)
 			continue;
 		double c[24], c0[24];
@@ -1034,7 +1034,7 @@ static int plan_place(const struct hex_mesh *m, struct plan *p, const uint8_t *i
 			for (int c = 0; c < 8; c++) {
 				int32_t n = ref < 0 ? p->newhex[8 * (size_t)(-(ref + 1)) + c] : m->hex[8 * (size_t)ref + c];
 				int32_t ti = ref < 0 ? ((size_t)n >= nn0 ? (int32_t)((size_t)n - nn0) : -1)
-				                     : hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+				                     : hexi_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
 				if (ti >= 0)
 					halve[ti] = 1;
 			}
@@ -1050,7 +1050,7 @@ static int plan_place(const struct hex_mesh *m, struct plan *p, const uint8_t *i
 			for (int c = 0; c < 8; c++) {
 				int32_t n = ref < 0 ? p->newhex[8 * (size_t)(-(ref + 1)) + c] : m->hex[8 * (size_t)ref + c];
 				int32_t ti = ref < 0 ? ((size_t)n >= nn0 ? (int32_t)((size_t)n - nn0) : -1)
-				                     : hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+				                     : hexi_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
 				if (ti >= 0)
 					active[ti] = 1;
 			}
@@ -1075,7 +1075,7 @@ static int plan_place(const struct hex_mesh *m, struct plan *p, const uint8_t *i
 		for (int c = 0; c < 8; c++) {
 			int32_t n = ref < 0 ? p->newhex[8 * (size_t)(-(ref + 1)) + c] : m->hex[8 * (size_t)ref + c];
 			int32_t ti = ref < 0 ? ((size_t)n >= nn0 ? (int32_t)((size_t)n - nn0) : -1)
-			                     : hex_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
+			                     : hexi_kmap_find(&p->f.nodes, (uint64_t)(uint32_t)n);
 			if (ti < 0)
 				continue;
 			/* a node where no direction enters K on the positive side of every interface
@@ -1147,7 +1147,7 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 			                 f->ecount.v[e], (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1,
 			                 be.n, bn.n);
 		} else {
-			int32_t n = bn.v[0], ni = hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)n);
+			int32_t n = bn.v[0], ni = hexi_kmap_find(&f->nodes, (uint64_t)(uint32_t)n);
 			const int32_t *q = f->quad.v + 4 * (size_t)f->nlist[f->noff[ni]];
 			rc = hex_err_set(err, HEX_EREFUSED,
 			                 "pillow: the interface is not a manifold surface: it is pinched at node %ld "
@@ -1185,7 +1185,7 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 	for (size_t i = 0; i < nq; i++) {
 		const int32_t *q = f->quad.v + 4 * i;
 		for (int c = 0; c < 4; c++) {
-			p->newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)q[c]));
+			p->newhex[8 * i + c] = (int32_t)(nn0 + (size_t)hexi_kmap_find(&f->nodes, (uint64_t)(uint32_t)q[c]));
 			p->newhex[8 * i + 4 + c] = q[c];
 		}
 	}
@@ -1282,7 +1282,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 			continue;
 		size_t n0 = sec->count, extra = 0;
 		for (size_t i = 0; i < n0; i++) {
-			int32_t ti = hex_kmap_find(&fp->nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			int32_t ti = hexi_kmap_find(&fp->nodes, (uint64_t)(uint32_t)sec->i32[i]);
 			extra += ti >= 0 && tw[ti].same;
 		}
 		if (!extra)
@@ -1293,7 +1293,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 		}
 		size_t k = n0;
 		for (size_t i = 0; i < n0; i++) {
-			int32_t ti = hex_kmap_find(&fp->nodes, (uint64_t)(uint32_t)sec->i32[i]);
+			int32_t ti = hexi_kmap_find(&fp->nodes, (uint64_t)(uint32_t)sec->i32[i]);
 			if (ti >= 0 && tw[ti].same)
 				sec->i32[k++] = (int32_t)(nn0 + (size_t)ti);
 		}
@@ -1310,7 +1310,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	for (size_t i = 0; i < p.K.n; i++) {
 		int32_t *hn = m->hex + 8 * (size_t)p.K.v[i];
 		for (int c = 0; c < 8; c++) {
-			int32_t ti = hex_kmap_find(&fp->nodes, (uint64_t)(uint32_t)hn[c]);
+			int32_t ti = hexi_kmap_find(&fp->nodes, (uint64_t)(uint32_t)hn[c]);
 			if (ti >= 0)
 				hn[c] = (int32_t)(nn0 + (size_t)ti);
 		}

@@ -29,7 +29,7 @@ static void note(struct hex_prediction *p, const char *msg)
 		snprintf(p->msg, sizeof p->msg, "%s", msg);
 }
 
-static void vm_pos(struct hex_vmesh *vm, int32_t n, double out[3])
+static void vm_pos(struct hexi_vmesh *vm, int32_t n, double out[3])
 {
 	if (vm->recof[n]) {
 		int32_t k = vm->recof[n] - 1;
@@ -41,7 +41,7 @@ static void vm_pos(struct hex_vmesh *vm, int32_t n, double out[3])
 }
 
 /* The material angle at image edge (x,y): the sum of the hexes' dihedral angles there. */
-static double edge_angle(struct hex_vmesh *vm, int32_t x, int32_t y, const struct hex_vec *hs)
+static double edge_angle(struct hexi_vmesh *vm, int32_t x, int32_t y, const struct hexi_vec *hs)
 {
 	double px[3], py[3], t[3], len = 0, sum = 0;
 	vm_pos(vm, x, px);
@@ -55,7 +55,7 @@ static double edge_angle(struct hex_vmesh *vm, int32_t x, int32_t y, const struc
 		t[c] /= len;
 	for (size_t i = 0; i < hs->n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, hs->v[i], hn);
+		hexi_vm_hex(vm, hs->v[i], hn);
 		int lx = hex_local_node(hn, x);
 		double w[2][3];
 		int k = 0;
@@ -111,7 +111,7 @@ struct pre_edge {
 };
 
 struct thesis {
-	struct hex_kmap at; /* image edge key -> index */
+	struct hexi_kmap at; /* image edge key -> index */
 	int32_t *hexes;     /* carried hex count, -1 undefined */
 	uint8_t *bnd;
 	uint64_t *keys;     /* the key of each entry */
@@ -121,7 +121,7 @@ struct thesis {
 static int thesis_set(struct thesis *t, uint64_t key, int32_t hexes, int bnd)
 {
 	int added;
-	int32_t *i = hex_kmap_put(&t->at, key, (int32_t)t->n, &added);
+	int32_t *i = hexi_kmap_put(&t->at, key, (int32_t)t->n, &added);
 	if (!i)
 		return -1;
 	if (added) {
@@ -147,20 +147,20 @@ static int thesis_set(struct thesis *t, uint64_t key, int32_t hexes, int bnd)
 }
 
 /* Equations 3-1..3-3 for one step, carrying hex counts from earlier steps. */
-static int thesis_step(struct hex_vmesh *vm, struct thesis *t, const struct hex_step *st,
-                       struct pre_edge **pre, size_t *npre, struct hex_kmap *pk)
+static int thesis_step(struct hexi_vmesh *vm, struct thesis *t, const struct hexi_step *st,
+                       struct pre_edge **pre, size_t *npre, struct hexi_kmap *pk)
 {
 	struct pre_edge *pe = NULL;
 	size_t n = 0, cap = 0;
 	int added;
 	for (size_t i = 0; i < st->remove.n; i++) {
 		int32_t hn[8];
-		hex_vm_hex(vm, st->remove.v[i], hn);
+		hexi_vm_hex(vm, st->remove.v[i], hn);
 		for (int e = 0; e < 12; e++) {
 			int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
 			if (x == y)
 				continue;
-			int32_t *j = hex_kmap_put(pk, hex_edge_key(x, y), (int32_t)n, &added);
+			int32_t *j = hexi_kmap_put(pk, hexi_edge_key(x, y), (int32_t)n, &added);
 			if (!j)
 				goto nomem;
 			if (added) {
@@ -174,13 +174,13 @@ static int thesis_step(struct hex_vmesh *vm, struct thesis *t, const struct hex_
 				struct pre_edge *q = &pe[n++];
 				memset(q, 0, sizeof *q);
 				q->x = x, q->y = y, q->defined = 1;
-				int32_t *c = hex_kmap_get(&t->at, hex_edge_key(x, y));
+				int32_t *c = hexi_kmap_get(&t->at, hexi_edge_key(x, y));
 				if (c) {
 					q->m = t->hexes[*c], q->bnd = t->bnd[*c];
 					q->defined = q->m >= 0;
 				} else {
 					int nb;
-					hex_vm_edge_valence(vm, x, y, &q->m, &nb);
+					hexi_vm_edge_valence(vm, x, y, &q->m, &nb);
 					q->bnd = nb != 0;
 				}
 			}
@@ -197,21 +197,21 @@ nomem:
 	return -1;
 }
 
-static int thesis_finish(struct hex_vmesh *vm, struct thesis *t, struct pre_edge *pe, size_t n)
+static int thesis_finish(struct hexi_vmesh *vm, struct thesis *t, struct pre_edge *pe, size_t n)
 {
-	struct hex_kmap groups = {0};
-	struct hex_vec members = {0}; /* per group: up to 3 indices + count, 4 slots */
+	struct hexi_kmap groups = {0};
+	struct hexi_vec members = {0}; /* per group: up to 3 indices + count, 4 slots */
 	int added, rc = 0;
 	for (size_t i = 0; i < n; i++) {
-		int32_t X = hex_vm_find(vm, pe[i].x), Y = hex_vm_find(vm, pe[i].y);
+		int32_t X = hexi_vm_find(vm, pe[i].x), Y = hexi_vm_find(vm, pe[i].y);
 		if (X == Y)
 			continue;
-		int32_t *g = hex_kmap_put(&groups, hex_edge_key(X, Y), (int32_t)(members.n / 4), &added);
+		int32_t *g = hexi_kmap_put(&groups, hexi_edge_key(X, Y), (int32_t)(members.n / 4), &added);
 		if (!g)
 			goto nomem;
 		if (added)
 			for (int k = 0; k < 4; k++)
-				if (hex_vec_push(&members, k == 3 ? 0 : -1))
+				if (hexi_vec_push(&members, k == 3 ? 0 : -1))
 					goto nomem;
 		int32_t *slot = members.v + 4 * (size_t)*g;
 		if (slot[3] < 3)
@@ -249,21 +249,21 @@ static int thesis_finish(struct hex_vmesh *vm, struct thesis *t, struct pre_edge
 		uint64_t k = t->keys[i];
 		if (k == UINT64_MAX)
 			continue;
-		int32_t X = hex_vm_find(vm, (int32_t)(k >> 32)), Y = hex_vm_find(vm, (int32_t)(k & 0xffffffffu));
-		if (hex_edge_key(X, Y) == k)
+		int32_t X = hexi_vm_find(vm, (int32_t)(k >> 32)), Y = hexi_vm_find(vm, (int32_t)(k & 0xffffffffu));
+		if (hexi_edge_key(X, Y) == k)
 			continue;
 		t->keys[i] = UINT64_MAX;
-		if (X == Y || hex_kmap_get(&t->at, hex_edge_key(X, Y)))
+		if (X == Y || hexi_kmap_get(&t->at, hexi_edge_key(X, Y)))
 			continue;
-		if (thesis_set(t, hex_edge_key(X, Y), t->hexes[i], t->bnd[i]))
+		if (thesis_set(t, hexi_edge_key(X, Y), t->hexes[i], t->bnd[i]))
 			goto nomem;
 	}
 	goto done;
 nomem:
 	rc = -1;
 done:
-	hex_kmap_free(&groups);
-	hex_vec_free(&members);
+	hexi_kmap_free(&groups);
+	hexi_vec_free(&members);
 	return rc;
 }
 
@@ -294,33 +294,33 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		hex_adj_free(&a);
 		return rc;
 	}
-	struct hex_vmesh vm;
-	if ((rc = hex_vm_init(&vm, m, &a, err))) {
+	struct hexi_vmesh vm;
+	if ((rc = hexi_vm_init(&vm, m, &a, err))) {
 		hex_adj_free(&a);
 		return rc;
 	}
 	struct thesis th = {0};
-	struct hex_kmap oe = {0}, ie = {0};
-	struct hex_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
+	struct hexi_kmap oe = {0}, ie = {0};
+	struct hexi_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
 	size_t ecap = 0;
 	int added;
 	for (size_t i = 0; i < l->ncollapse + l->nextract; i++) {
-		struct hex_step st;
-		struct hex_check c = {0};
+		struct hexi_step st;
+		struct hexi_check c = {0};
 		struct hex_err serr = {0};
 		char where[64];
 		int r;
 		if (i < l->ncollapse) {
 			int32_t q[4];
 			for (int j = 0; j < 4; j++)
-				q[j] = hex_vm_find(&vm, l->collapse[4 * i + j]);
+				q[j] = hexi_vm_find(&vm, l->collapse[4 * i + j]);
 			snprintf(where, sizeof where, "collapse record %zu", i + 1);
-			r = hex_vm_column_step(&vm, q, &st, &c, &serr);
+			r = hexi_vm_column_step(&vm, q, &st, &c, &serr);
 		} else {
 			size_t k = i - l->ncollapse;
 			snprintf(where, sizeof where, "extract record %zu", k + 1);
-			r = hex_vm_sheet_step(&vm, hex_vm_find(&vm, l->extract[2 * k]),
-			                      hex_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, &serr);
+			r = hexi_vm_sheet_step(&vm, hexi_vm_find(&vm, l->extract[2 * k]),
+			                      hexi_vm_find(&vm, l->extract[2 * k + 1]), &st, &c, &serr);
 		}
 		if (r == HEX_ENOMEM)
 			goto nomem;
@@ -333,18 +333,18 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		}
 		struct pre_edge *pe = NULL;
 		size_t npre = 0;
-		struct hex_kmap pk = {0};
+		struct hexi_kmap pk = {0};
 		if (thesis_step(&vm, &th, &st, &pe, &npre, &pk)) {
-			hex_kmap_free(&pk);
-			hex_step_free(&st);
+			hexi_kmap_free(&pk);
+			hexi_step_free(&st);
 			goto nomem;
 		}
-		r = hex_vm_apply(&vm, &st, &c, err);
+		r = hexi_vm_apply(&vm, &st, &c, err);
 		if (!r && thesis_finish(&vm, &th, pe, npre))
 			r = HEX_ENOMEM;
 		free(pe);
-		hex_kmap_free(&pk);
-		hex_step_free(&st);
+		hexi_kmap_free(&pk);
+		hexi_step_free(&st);
 		if (r)
 			goto fail;
 		p->doublets += c.face_doublets + c.edge_doublets;
@@ -365,7 +365,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 			const int32_t *hn = m->hex + 8 * (size_t)a.list[j];
 			for (int e = 0; e < 12; e++) {
 				int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
-				int32_t *v = hex_kmap_put(&oe, hex_edge_key(x, y), 0, &added);
+				int32_t *v = hexi_kmap_put(&oe, hexi_edge_key(x, y), 0, &added);
 				if (!v)
 					goto nomem;
 				if (!added)
@@ -373,14 +373,14 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 				int nh, bnd, f = hex_edge_valence(&a, x, y, &nh, &bnd);
 				*v = f | nh << 8 | bnd << 16; /* faces and hexes stay well below 256 */
 				hist_add(&p->after, nh, bnd, -1);
-				int32_t X = hex_vm_find(&vm, x), Y = hex_vm_find(&vm, y);
+				int32_t X = hexi_vm_find(&vm, x), Y = hexi_vm_find(&vm, y);
 				if (X == Y)
 					continue;
-				int32_t *w = hex_kmap_put(&ie, hex_edge_key(X, Y), (int32_t)(src.n / 3), &added);
+				int32_t *w = hexi_kmap_put(&ie, hexi_edge_key(X, Y), (int32_t)(src.n / 3), &added);
 				if (!w)
 					goto nomem;
-				if (added && (hex_vec_push(&src, 0) || hex_vec_push(&src, *v) ||
-				              hex_vec_push(&src, (int32_t)(hex_edge_key(x, y) != hex_edge_key(X, Y)))))
+				if (added && (hexi_vec_push(&src, 0) || hexi_vec_push(&src, *v) ||
+				              hexi_vec_push(&src, (int32_t)(hexi_edge_key(x, y) != hexi_edge_key(X, Y)))))
 					goto nomem;
 				src.v[3 * (size_t)*w]++;
 			}
@@ -397,7 +397,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 	for (size_t i = 0; i < nk; i++) {
 		int32_t x = (int32_t)(keys[i] >> 32), y = (int32_t)(keys[i] & 0xffffffffu);
 		int nh, nb;
-		int nf = hex_vm_edge_valence(&vm, x, y, &nh, &nb);
+		int nf = hexi_vm_edge_valence(&vm, x, y, &nh, &nb);
 		if (nf < 0) {
 			free(keys);
 			goto nomem;
@@ -405,11 +405,11 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		if (nh == 0)
 			continue; /* the edge vanished with the removed hexes */
 		hist_add(&p->after, nh, nb == 0 ? 0 : nb == 2 ? 1 : 2, +1);
-		const int32_t *sv = src.v + 3 * (size_t)*hex_kmap_get(&ie, keys[i]);
+		const int32_t *sv = src.v + 3 * (size_t)*hexi_kmap_get(&ie, keys[i]);
 		struct hex_pred_edge pe = {x, y, nf, nh, nb != 0, -1, -1, -1, sv[0] > 1, 0, 0};
 		if (sv[0] == 1) /* one source edge: its valence before */
 			pe.before_faces = sv[1] & 0xff, pe.before_hexes = (sv[1] >> 8) & 0xff;
-		int32_t *tc = hex_kmap_get(&th.at, keys[i]);
+		int32_t *tc = hexi_kmap_get(&th.at, keys[i]);
 		if (tc) {
 			if (th.hexes[*tc] >= 0)
 				pe.thesis_faces = th.hexes[*tc] + th.bnd[*tc];
@@ -434,7 +434,7 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 				note(p, msg);
 			}
 		} else if (nb == 2) {
-			if (hex_vm_edge_hexes(&vm, x, y, &hs)) {
+			if (hexi_vm_edge_hexes(&vm, x, y, &hs)) {
 				free(keys);
 				goto nomem;
 			}
@@ -484,15 +484,15 @@ nomem:
 fail:
 	hex_prediction_free(p);
 done:
-	hex_vm_free(&vm);
-	hex_kmap_free(&th.at);
+	hexi_vm_free(&vm);
+	hexi_kmap_free(&th.at);
 	free(th.hexes);
 	free(th.bnd);
 	free(th.keys);
-	hex_kmap_free(&oe);
-	hex_kmap_free(&ie);
-	hex_vec_free(&hs);
-	hex_vec_free(&src);
+	hexi_kmap_free(&oe);
+	hexi_kmap_free(&ie);
+	hexi_vec_free(&hs);
+	hexi_vec_free(&src);
 	hex_adj_free(&a);
 	return rc;
 }

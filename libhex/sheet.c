@@ -22,12 +22,12 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 	if (hex_adj_edge_hexes(a, n0, n1, hs, 64) == 0)
 		return hex_err_set(err, HEX_EARG, "nodes %ld and %ld are not joined by a hex edge", (long)n0 + 1,
 		                   (long)n1 + 1);
-	struct hex_kmap edges = {0}, hexes = {0}, nodes = {0};
+	struct hexi_kmap edges = {0}, hexes = {0}, nodes = {0};
 	size_t qcap = 256, qn = 0, hcap = 64;
 	int32_t *queue = malloc(qcap * 2 * sizeof *queue);
 	s->hexes = malloc(hcap * sizeof *s->hexes);
 	int added, rc = HEX_OK;
-	if (!queue || !s->hexes || !hex_kmap_put(&edges, hex_edge_key(n0, n1), 0, &added))
+	if (!queue || !s->hexes || !hexi_kmap_put(&edges, hexi_edge_key(n0, n1), 0, &added))
 		goto nomem;
 	queue[0] = n0 < n1 ? n0 : n1, queue[1] = n0 < n1 ? n1 : n0, qn = 1;
 	for (size_t qi = 0; qi < qn; qi++) {
@@ -38,7 +38,7 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 		for (int i = 0; i < k; i++) {
 			const int32_t *hn = m->hex + 8 * (size_t)hs[i];
 			int cls = hex_edge_class[hex_local_edge(hn, x, y)];
-			int32_t *hv = hex_kmap_put(&hexes, (uint64_t)hs[i], cls, &added);
+			int32_t *hv = hexi_kmap_put(&hexes, (uint64_t)hs[i], cls, &added);
 			if (!hv)
 				goto nomem;
 			if (!added) {
@@ -57,7 +57,7 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 				if (hex_edge_class[e] != cls)
 					continue;
 				int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
-				if (!hex_kmap_put(&edges, hex_edge_key(u, v), 0, &added))
+				if (!hexi_kmap_put(&edges, hexi_edge_key(u, v), 0, &added))
 					goto nomem;
 				if (!added)
 					continue;
@@ -78,7 +78,7 @@ int hex_sheet_find(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0
 	s->closed = 1;
 	for (size_t i = 0; i < qn; i++) {
 		for (int j = 0; j < 2; j++) {
-			int32_t *c = hex_kmap_put(&nodes, (uint64_t)s->edges[2 * i + j], 0, &added);
+			int32_t *c = hexi_kmap_put(&nodes, (uint64_t)s->edges[2 * i + j], 0, &added);
 			if (!c)
 				goto nomem;
 			if (++*c > 1)
@@ -95,9 +95,9 @@ nomem:
 	hex_sheet_free(s);
 done:
 	free(queue);
-	hex_kmap_free(&edges);
-	hex_kmap_free(&hexes);
-	hex_kmap_free(&nodes);
+	hexi_kmap_free(&edges);
+	hexi_kmap_free(&hexes);
+	hexi_kmap_free(&nodes);
 	return rc;
 }
 
@@ -165,13 +165,13 @@ static int walk_push(struct walk *w, int32_t h, const int32_t q[4])
 
 /* Walk from section q through hex h until the boundary or back to start; 1 = ring. */
 static int walk_column(const struct hex_adj *a, const int32_t start[4], int32_t h, struct walk *w,
-                       struct hex_kmap *seen, int *selfx)
+                       struct hexi_kmap *seen, int *selfx)
 {
 	int32_t cur[4], nxt[4], hs[4];
 	memcpy(cur, start, sizeof cur);
 	for (;;) {
 		int added;
-		if (!hex_kmap_put(seen, (uint64_t)h, 0, &added))
+		if (!hexi_kmap_put(seen, (uint64_t)h, 0, &added))
 			return -1;
 		if (!added) {
 			*selfx = 1;
@@ -219,7 +219,7 @@ int hex_column_find(const struct hex_mesh *m, const struct hex_adj *a, const int
 			                   (long)q[0] + 1, (long)q[1] + 1, (long)q[2] + 1, (long)q[3] + 1);
 	}
 	struct walk fw = {0}, bw = {0};
-	struct hex_kmap seen = {0};
+	struct hexi_kmap seen = {0};
 	int rc = HEX_OK, selfx = 0;
 	int ring = walk_column(a, q, hs[0], &fw, &seen, &selfx);
 	if (ring < 0)
@@ -247,17 +247,17 @@ int hex_column_find(const struct hex_mesh *m, const struct hex_adj *a, const int
 			memcpy(c->quad + 4 * s++, fw.quad + 4 * i, 4 * sizeof(int32_t));
 	}
 	/* Self-touching: a node in two sections. */
-	struct hex_kmap nodes = {0};
+	struct hexi_kmap nodes = {0};
 	for (size_t i = 0; i < 4 * c->nsections && !c->self_touching; i++) {
 		int added;
-		if (!hex_kmap_put(&nodes, (uint64_t)c->quad[i], 0, &added)) {
-			hex_kmap_free(&nodes);
+		if (!hexi_kmap_put(&nodes, (uint64_t)c->quad[i], 0, &added)) {
+			hexi_kmap_free(&nodes);
 			goto nomem;
 		}
 		if (!added)
 			c->self_touching = 1;
 	}
-	hex_kmap_free(&nodes);
+	hexi_kmap_free(&nodes);
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a column");
@@ -267,7 +267,7 @@ done:
 	free(fw.quad);
 	free(bw.hex);
 	free(bw.quad);
-	hex_kmap_free(&seen);
+	hexi_kmap_free(&seen);
 	return rc;
 }
 

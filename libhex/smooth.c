@@ -148,7 +148,7 @@ struct smoother {
 	const uint8_t *in; /* smoothed hexes */
 	struct snode *node;
 	size_t nnode;
-	double *piece;     /* HEX_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
+	double *piece;     /* HEXI_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
 	size_t npiece, cappiece;
 	const int32_t *hl; /* the smoothed hexes */
 	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
@@ -200,7 +200,7 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 				q[c] = hn[hex_face_nodes[f][c]], has |= q[c] == n;
 			if (!has || hex_adj_neighbor(a, h, f) != -1)
 				continue;
-			int32_t fe = hex_bnd_face_entity(s->m, q);
+			int32_t fe = hexi_bnd_face_entity(s->m, q);
 			if (fe != ent && fe != 0)
 				continue;
 			int key = f;
@@ -211,9 +211,9 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 				continue;
 			seen[2 * *nseen] = h, seen[2 * *nseen + 1] = key;
 			(*nseen)++;
-			double x[HEX_PIECE];
-			hex_bnd_quad_piece(s->m, a, q, ent, x);
-			if (push_piece(s, x, HEX_PIECE))
+			double x[HEXI_PIECE];
+			hexi_bnd_quad_piece(s->m, a, q, ent, x);
+			if (push_piece(s, x, HEXI_PIECE))
 				return -1;
 		}
 	}
@@ -229,7 +229,7 @@ static void project(const struct smoother *s, const struct snode *nd, double p[3
 {
 	if (nd->dim == 3 || nd->n == 0)
 		return;
-	hex_bnd_project(s->piece + nd->off, nd->n, nd->dim, p);
+	hexi_bnd_project(s->piece + nd->off, nd->n, nd->dim, p);
 }
 
 /* Minimum scaled Jacobian of the hexes of node n. */
@@ -264,7 +264,7 @@ static double laplace_target(const struct smoother *s, const struct snode *nd, d
 	int32_t ent = 0;
 	if (nd->dim == 1) {
 		hex_mesh_node_dim(s->m, n, &ent);
-		k = hex_bnd_curve_nbrs(s->m, s->a, n, ent, nb);
+		k = hexi_bnd_curve_nbrs(s->m, s->a, n, ent, nb);
 	} else {
 		for (int32_t j = s->a->off[n]; j < s->a->off[n + 1]; j++) {
 			const int32_t *hn = s->m->hex + 8 * (size_t)s->a->list[j];
@@ -370,9 +370,9 @@ static int free_basis(const struct smoother *s, const struct snode *nd, double b
 	int32_t ent;
 	hex_mesh_node_dim(s->m, nd->id, &ent);
 	if (nd->dim == 1)
-		return hex_bnd_node_tangent(s->m, s->a, nd->id, ent, b[0]) ? 1 : 0;
+		return hexi_bnd_node_tangent(s->m, s->a, nd->id, ent, b[0]) ? 1 : 0;
 	double nr[3];
-	if (!hex_bnd_node_normal(s->m, s->a, nd->id, ent, nr))
+	if (!hexi_bnd_node_normal(s->m, s->a, nd->id, ent, nr))
 		return 0;
 	int ax = fabs(nr[0]) < fabs(nr[1]) ? (fabs(nr[0]) < fabs(nr[2]) ? 0 : 2) : (fabs(nr[1]) < fabs(nr[2]) ? 1 : 2);
 	double e[3] = {0, 0, 0};
@@ -727,22 +727,22 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 		} else if (dim == 1) {
 			/* Original boundary edges of the curve within two steps along it. */
 			int32_t nb[8], nb2[8];
-			int k = hex_bnd_curve_nbrs(m, &a, n, ent, nb);
+			int k = hexi_bnd_curve_nbrs(m, &a, n, ent, nb);
 			for (int t = 0; t < k; t++) {
-				double x[HEX_PIECE];
-				hex_bnd_seg_piece(m, &a, n, nb[t], ent, x);
-				if (push_piece(&s, x, HEX_PIECE))
+				double x[HEXI_PIECE];
+				hexi_bnd_seg_piece(m, &a, n, nb[t], ent, x);
+				if (push_piece(&s, x, HEXI_PIECE))
 					goto nomem;
 				nd->n++;
 				int32_t xe, xd = hex_mesh_node_dim(m, nb[t], &xe);
 				if (xd != 1)
 					continue;
-				int k2 = hex_bnd_curve_nbrs(m, &a, nb[t], ent, nb2);
+				int k2 = hexi_bnd_curve_nbrs(m, &a, nb[t], ent, nb2);
 				for (int u = 0; u < k2; u++) {
 					if (nb2[u] == n)
 						continue;
-					hex_bnd_seg_piece(m, &a, nb[t], nb2[u], ent, x);
-					if (push_piece(&s, x, HEX_PIECE))
+					hexi_bnd_seg_piece(m, &a, nb[t], nb2[u], ent, x);
+					if (push_piece(&s, x, HEXI_PIECE))
 						goto nomem;
 					nd->n++;
 				}

@@ -21,7 +21,7 @@ static void cross(const double a[3], const double b[3], double out[3])
 
 static const double *X(const struct hex_mesh *m, int32_t n) { return m->xyz + 3 * (size_t)n; }
 
-int32_t hex_bnd_face_entity(const struct hex_mesh *m, const int32_t q[4])
+int32_t hexi_bnd_face_entity(const struct hex_mesh *m, const int32_t q[4])
 {
 	for (int c = 0; c < 4; c++) {
 		int32_t e;
@@ -31,7 +31,7 @@ int32_t hex_bnd_face_entity(const struct hex_mesh *m, const int32_t q[4])
 	return 0;
 }
 
-int hex_bnd_curve_nbrs(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t c, int32_t out[8])
+int hexi_bnd_curve_nbrs(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t c, int32_t out[8])
 {
 	int k = 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
@@ -59,7 +59,7 @@ int hex_bnd_curve_nbrs(const struct hex_mesh *m, const struct hex_adj *a, int32_
 
 /* Area-weighted normal at node n of the boundary quads on surface ent (quads without a
  * surface node count for every surface); 0 when there is none. */
-int hex_bnd_node_normal(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t ent, double out[3])
+int hexi_bnd_node_normal(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t ent, double out[3])
 {
 	out[0] = out[1] = out[2] = 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
@@ -72,7 +72,7 @@ int hex_bnd_node_normal(const struct hex_mesh *m, const struct hex_adj *a, int32
 				q[c] = hn[hex_face_nodes[f][c]], has |= q[c] == n;
 			if (!has || hex_adj_neighbor(a, h, f) != -1)
 				continue;
-			int32_t fe = hex_bnd_face_entity(m, q);
+			int32_t fe = hexi_bnd_face_entity(m, q);
 			if (fe != ent && fe != 0)
 				continue;
 			double d0[3], d1[3], c[3];
@@ -93,10 +93,10 @@ int hex_bnd_node_normal(const struct hex_mesh *m, const struct hex_adj *a, int32
 
 /* Unit tangent at curve node n of curve ent: that of the circle through n and its two curve
  * neighbours (exact for any spacing); 0 at a curve end or a vertex. */
-int hex_bnd_node_tangent(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t ent, double out[3])
+int hexi_bnd_node_tangent(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, int32_t ent, double out[3])
 {
 	int32_t e, nb[8];
-	if (hex_mesh_node_dim(m, n, &e) != 1 || e != ent || hex_bnd_curve_nbrs(m, a, n, ent, nb) != 2)
+	if (hex_mesh_node_dim(m, n, &e) != 1 || e != ent || hexi_bnd_curve_nbrs(m, a, n, ent, nb) != 2)
 		return 0;
 	double e0[3], e1[3];
 	for (int i = 0; i < 3; i++)
@@ -136,8 +136,8 @@ static void edge_deviation(const double x0[3], const double n0[3], const double 
 			c[i] *= ld / lc;
 }
 
-void hex_bnd_quad_piece(const struct hex_mesh *m, const struct hex_adj *a, const int32_t q[4], int32_t ent,
-                        double out[HEX_PIECE])
+void hexi_bnd_quad_piece(const struct hex_mesh *m, const struct hex_adj *a, const int32_t q[4], int32_t ent,
+                        double out[HEXI_PIECE])
 {
 	double nrm[4][3], fn[3], d0[3], d1[3];
 	for (int c = 0; c < 4; c++)
@@ -149,7 +149,7 @@ void hex_bnd_quad_piece(const struct hex_mesh *m, const struct hex_adj *a, const
 	for (int i = 0; i < 3; i++)
 		fn[i] = l > 0 ? fn[i] / l : 0;
 	for (int c = 0; c < 4; c++)
-		if (!hex_bnd_node_normal(m, a, q[c], ent, nrm[c]))
+		if (!hexi_bnd_node_normal(m, a, q[c], ent, nrm[c]))
 			memcpy(nrm[c], fn, sizeof fn);
 	/* edges 0-1, 1-2, 3-2, 0-3: the bottom, right, top and left of the (u, v) square */
 	static const int ends[4][2] = {{0, 1}, {1, 2}, {3, 2}, {0, 3}};
@@ -158,10 +158,10 @@ void hex_bnd_quad_piece(const struct hex_mesh *m, const struct hex_adj *a, const
 		               out + 12 + 3 * k);
 }
 
-void hex_bnd_seg_piece(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0, int32_t n1, int32_t ent,
-                       double out[HEX_PIECE])
+void hexi_bnd_seg_piece(const struct hex_mesh *m, const struct hex_adj *a, int32_t n0, int32_t n1, int32_t ent,
+                       double out[HEXI_PIECE])
 {
-	memset(out, 0, HEX_PIECE * sizeof *out);
+	memset(out, 0, HEXI_PIECE * sizeof *out);
 	memcpy(out, X(m, n0), 3 * sizeof *out);
 	memcpy(out + 3, X(m, n1), 3 * sizeof *out);
 	double d[3] = {out[3] - out[0], out[4] - out[1], out[5] - out[2]}, L = norm(d), t0[3], t1[3];
@@ -169,7 +169,7 @@ void hex_bnd_seg_piece(const struct hex_mesh *m, const struct hex_adj *a, int32_
 		return;
 	for (int i = 0; i < 3; i++)
 		d[i] /= L;
-	int h0 = hex_bnd_node_tangent(m, a, n0, ent, t0), h1 = hex_bnd_node_tangent(m, a, n1, ent, t1);
+	int h0 = hexi_bnd_node_tangent(m, a, n0, ent, t0), h1 = hexi_bnd_node_tangent(m, a, n1, ent, t1);
 	if (h0 && dot(t0, d) < 0)
 		for (int i = 0; i < 3; i++)
 			t0[i] = -t0[i];
@@ -284,13 +284,13 @@ static double flat_rank(const double *x, const double p[3])
 	return d > 0 ? d * d : 0;
 }
 
-void hex_bnd_project(const double *pieces, size_t n, int dim, double p[3])
+void hexi_bnd_project(const double *pieces, size_t n, int dim, double p[3])
 {
 	if (!n)
 		return;
 	double best[3] = {p[0], p[1], p[2]}, bd = HUGE_VAL, q[3];
 	for (size_t i = 0; i < n; i++) {
-		const double *x = pieces + HEX_PIECE * i;
+		const double *x = pieces + HEXI_PIECE * i;
 		if (dim == 2 && flat_rank(x, p) >= bd)
 			continue; /* the patch cannot be nearer than the best (bounding sphere, slack below) */
 		double d = dim == 2 ? patch_closest(x, p, q) : seg_closest(x, p, q);
@@ -300,13 +300,13 @@ void hex_bnd_project(const double *pieces, size_t n, int dim, double p[3])
 	memcpy(p, best, sizeof best);
 }
 
-int hex_bnd_project_near(const struct hex_mesh *m, const struct hex_adj *a, int dim, int32_t ent,
+int hexi_bnd_project_near(const struct hex_mesh *m, const struct hex_adj *a, int dim, int32_t ent,
                          const int32_t *nodes, int nn, double p[3])
 {
 	if (dim != 1 && dim != 2)
 		return 0;
 	size_t np = 0, cap = 16;
-	double *pc = malloc(cap * HEX_PIECE * sizeof *pc);
+	double *pc = malloc(cap * HEXI_PIECE * sizeof *pc);
 	int32_t (*seen)[4] = malloc(cap * sizeof *seen);
 	if (!pc || !seen) {
 		free(pc), free(seen);
@@ -325,7 +325,7 @@ int hex_bnd_project_near(const struct hex_mesh *m, const struct hex_adj *a, int 
 				if (!has || hex_adj_neighbor(a, h, f) != -1)
 					continue;
 				if (dim == 2) {
-					int32_t fe = hex_bnd_face_entity(m, q);
+					int32_t fe = hexi_bnd_face_entity(m, q);
 					if (fe != ent && fe != 0)
 						continue;
 				}
@@ -348,7 +348,7 @@ int hex_bnd_project_near(const struct hex_mesh *m, const struct hex_adj *a, int 
 						continue;
 					if (np == cap) {
 						cap *= 2;
-						double *npc = realloc(pc, cap * HEX_PIECE * sizeof *pc);
+						double *npc = realloc(pc, cap * HEXI_PIECE * sizeof *pc);
 						if (npc)
 							pc = npc;
 						int32_t(*ns)[4] = realloc(seen, cap * sizeof *seen);
@@ -361,15 +361,15 @@ int hex_bnd_project_near(const struct hex_mesh *m, const struct hex_adj *a, int 
 					}
 					memcpy(seen[np], key, sizeof key);
 					if (dim == 2)
-						hex_bnd_quad_piece(m, a, q, ent, pc + HEX_PIECE * np);
+						hexi_bnd_quad_piece(m, a, q, ent, pc + HEXI_PIECE * np);
 					else
-						hex_bnd_seg_piece(m, a, key[0], key[1], ent, pc + HEX_PIECE * np);
+						hexi_bnd_seg_piece(m, a, key[0], key[1], ent, pc + HEXI_PIECE * np);
 					np++;
 				}
 			}
 		}
 	}
-	hex_bnd_project(pc, np, dim, p);
+	hexi_bnd_project(pc, np, dim, p);
 	free(pc), free(seen);
 	return 0;
 }

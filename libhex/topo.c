@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 
 /* Local edge joining corners i and j, -1 when they are not an edge. */
 static int8_t corner_edge[8][8];
@@ -171,11 +172,11 @@ int hex_mesh_check_basic(const struct hex_mesh *m, const char *name, struct hex_
 		if (!isfinite(m->xyz[3 * n]) || !isfinite(m->xyz[3 * n + 1]) || !isfinite(m->xyz[3 * n + 2]))
 			return hex_err_set(err, HEX_EDATA, "%s: node %zu has a non-finite coordinate", name, n + 1);
 	/* The scan runs on all cores; the message names the first offender in hex order. */
-	size_t nch = hex_nchunks(m->nhexes), first = SIZE_MAX;
+	size_t nch = hexi_nchunks(m->nhexes), first = SIZE_MAX;
 	size_t *part = malloc((nch + 1) * sizeof *part);
 	if (part) {
 		struct basic_ctx c = {m, part};
-		hex_parallel_for(m->nhexes, basic_range, &c);
+		hexi_parallel_for(m->nhexes, basic_range, &c);
 		for (size_t i = 0; i < nch && first == SIZE_MAX; i++)
 			first = part[i];
 		free(part);
@@ -268,7 +269,7 @@ static uint8_t *boundary_face_bits(const struct hex_adj *a)
 	if (!bits)
 		return NULL;
 	struct facebits_ctx c = {a, bits};
-	hex_parallel_for(a->nhexes, facebits_range, &c);
+	hexi_parallel_for(a->nhexes, facebits_range, &c);
 	return bits;
 }
 
@@ -446,11 +447,11 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 {
 	init_tables();
 	memset(v, 0, sizeof *v);
-	size_t nch = hex_nchunks(m->nnodes);
+	size_t nch = hexi_nchunks(m->nnodes);
 	struct valence_ctx c = {a, mask, calloc(nch + 1, sizeof *c.part), 0, NULL};
 	if (!c.part)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
-	hex_parallel_for(m->nnodes, valence_range, &c);
+	hexi_parallel_for(m->nnodes, valence_range, &c);
 	for (size_t i = 0; i < nch; i++) {
 		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
 			v->interior[k] += c.part[i].interior[k];
@@ -750,11 +751,11 @@ static void pairs_range(void *vc, size_t b, size_t e, size_t chunk)
 /* Counts of bad pairs into v, on all cores (chunks reduced in order: deterministic). */
 static int check_pairs(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
 {
-	size_t nch = hex_nchunks(m->nhexes);
+	size_t nch = hexi_nchunks(m->nhexes);
 	struct pairs_ctx c = {m, a, calloc(nch + 1, sizeof *c.part)};
 	if (!c.part)
 		return -1;
-	hex_parallel_for(m->nhexes, pairs_range, &c);
+	hexi_parallel_for(m->nhexes, pairs_range, &c);
 	for (size_t i = 0; i < nch; i++) {
 		const struct pair_sink *s = &c.part[i];
 		v->duplicates += s->duplicates;
@@ -824,11 +825,11 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given,
 	}
 	if (structural)
 		return HEX_OK; /* topology needs ids in range */
-	size_t nch = hex_nchunks(m->nhexes);
+	size_t nch = hexi_nchunks(m->nhexes);
 	struct orient_ctx oc = {m, calloc(nch + 1, sizeof *oc.part)};
 	if (!oc.part)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
-	hex_parallel_for(m->nhexes, orient_range, &oc);
+	hexi_parallel_for(m->nhexes, orient_range, &oc);
 	for (size_t i = 0; i < nch; i++) {
 		v->inverted += oc.part[i][0];
 		v->left_handed += oc.part[i][1];
@@ -847,7 +848,7 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given,
 		a = &own;
 	}
 	uint8_t *bits = boundary_face_bits(a);
-	nch = hex_nchunks(m->nnodes);
+	nch = hexi_nchunks(m->nnodes);
 	struct valence_ctx c = {a, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
 	int rc = HEX_OK;
 	if (!bits || !c.part || !c.strict)
@@ -865,7 +866,7 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given,
 			}
 		}
 	}
-	hex_parallel_for(m->nnodes, valence_range, &c);
+	hexi_parallel_for(m->nnodes, valence_range, &c);
 	for (size_t i = 0; i < nch; i++)
 		v->nonmanifold_edges += c.strict[i];
 	if (c.failed || check_pairs(m, a, v))

@@ -258,7 +258,7 @@ commands() {
 }
 
 @test "(f) determinism: 1 thread and 4 threads give byte-identical output (past one chunk)" {
-	# 42^3 hexes: more than HEX_CHUNK (65536) hexes and nodes, so the parallel loops split.
+	# 42^3 hexes: more than HEXI_CHUNK (65536) hexes and nodes, so the parallel loops split.
 	hexgen box 42 42 42 --jitter 0.3 --seed 4 -b > "$T/big.hexmesh"
 	[ "$(hexinfo --json "$T/big.hexmesh" | sed 's/.*"hexes": *\([0-9]*\).*/\1/')" -gt 65536 ]
 	for cmd in "hexquality --json" "hexquality --per-hex" "hexinfo --json --topology" \

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "unit.h"
 
 static struct hex_mesh *box(int nx, int ny, int nz, double jitter)
@@ -27,7 +28,7 @@ static void drop_hexes(struct hex_mesh *m, const uint8_t *keep)
 TEST(check_basic_names_the_first_offender_across_chunks)
 {
 	struct hex_mesh *m = box(60, 60, 40, 0);
-	CHECK(m->nhexes > 2 * HEX_CHUNK);
+	CHECK(m->nhexes > 2 * HEXI_CHUNK);
 	struct hex_err err;
 	CHECK_EQ(hex_mesh_check_basic(m, "m", &err), HEX_OK);
 	m->hex[8 * 140000 + 3] = m->hex[8 * 140000 + 6];
@@ -169,7 +170,7 @@ TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
 		uint64_t seed = 100 + (uint64_t)trial;
 		uint8_t *keep = malloc(m->nhexes);
 		for (size_t h = 0; h < m->nhexes; h++)
-			keep[h] = hex_random_unit(&seed) >= 0.1 * trial;
+			keep[h] = hexi_random_unit(&seed) >= 0.1 * trial;
 		drop_hexes(m, keep);
 		free(keep);
 		struct hex_adj a;
@@ -218,7 +219,7 @@ TEST(validate_nonmanifold_counts_match_the_full_topology)
 		uint64_t seed = 200 + (uint64_t)trial;
 		uint8_t *keep = malloc(m->nhexes);
 		for (size_t h = 0; h < m->nhexes; h++)
-			keep[h] = hex_random_unit(&seed) >= 0.12 * trial;
+			keep[h] = hexi_random_unit(&seed) >= 0.12 * trial;
 		drop_hexes(m, keep);
 		free(keep);
 		if (trial >= 2) { /* duplicated hexes: faces with 3 hexes */

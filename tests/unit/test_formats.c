@@ -4,6 +4,7 @@
 
 #include "fmt_impl.h"
 #include "hex.h"
+#include "core_impl.h"
 #include "unit.h"
 
 static const char *data_dir(void)
@@ -68,7 +69,7 @@ TEST(number_parser_is_exact)
 	uint64_t st = 5;
 	char buf[64];
 	for (int i = 0; i < 300000; i++) {
-		double v = (hex_random_unit(&st) - 0.5) * pow(10, (int)(hex_random_unit(&st) * 40) - 20);
+		double v = (hexi_random_unit(&st) - 0.5) * pow(10, (int)(hexi_random_unit(&st) * 40) - 20);
 		const char *fmt = i % 3 == 0 ? "%.17g" : i % 3 == 1 ? "%.15g" : "%.6e";
 		snprintf(buf, sizeof buf, fmt, v);
 		double a, b = strtod(buf, NULL);
@@ -94,7 +95,7 @@ TEST(bulk_reader_is_exact)
 	double *want = malloc(N * sizeof *want), *got = malloc(N * sizeof *got);
 	uint64_t st = 9;
 	for (int i = 0; i < N; i++) {
-		double v = (hex_random_unit(&st) - 0.3) * pow(10, (int)(hex_random_unit(&st) * 12) - 6);
+		double v = (hexi_random_unit(&st) - 0.3) * pow(10, (int)(hexi_random_unit(&st) * 12) - 6);
 		p += sprintf(p, i % 4 == 3 ? "%.17g\n" : "%.17g ", v);
 	}
 	/* want from the text itself, token by token */

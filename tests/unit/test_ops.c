@@ -2,6 +2,7 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "ops_impl.h" /* internal: the overlay steps against the core traversals */
 #include "unit.h"
 
@@ -300,33 +301,33 @@ TEST(overlay_steps_match_the_core_traversals)
 	struct hex_adj a;
 	struct hex_err err;
 	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
-	struct hex_vmesh vm;
-	CHECK(hex_vm_init(&vm, m, &a, &err) == HEX_OK);
+	struct hexi_vmesh vm;
+	CHECK(hexi_vm_init(&vm, m, &a, &err) == HEX_OK);
 	uint64_t rng = 99;
 	for (int t = 0; t < 40; t++) {
-		int32_t h = (int32_t)(hex_random(&rng) % m->nhexes);
+		int32_t h = (int32_t)(hexi_random(&rng) % m->nhexes);
 		const int32_t *hn = m->hex + 8 * (size_t)h;
-		int e = (int)(hex_random(&rng) % 12), f = (int)(hex_random(&rng) % 6);
+		int e = (int)(hexi_random(&rng) % 12), f = (int)(hexi_random(&rng) % 6);
 		struct hex_sheet sh;
-		struct hex_step st;
-		struct hex_check c = {0};
+		struct hexi_step st;
+		struct hexi_check c = {0};
 		int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
 		CHECK(hex_sheet_find(m, &a, x, y, &sh, &err) == HEX_OK);
-		CHECK(hex_vm_sheet_step(&vm, x, y, &st, &c, &err) == HEX_OK);
+		CHECK(hexi_vm_sheet_step(&vm, x, y, &st, &c, &err) == HEX_OK);
 		CHECK_EQ(st.remove.n, sh.nhexes);
 		CHECK_EQ(st.pair.n / 2, sh.nedges);
 		qsort(st.remove.v, st.remove.n, sizeof *st.remove.v, cmp_i32);
 		CHECK(memcmp(st.remove.v, sh.hexes, sh.nhexes * sizeof *sh.hexes) == 0);
 		CHECK_EQ(c.self != 0, sh.self_intersecting || sh.self_touching);
 		hex_sheet_free(&sh);
-		hex_step_free(&st);
+		hexi_step_free(&st);
 		int32_t q[4];
 		for (int i = 0; i < 4; i++)
 			q[i] = hn[hex_face_nodes[f][i]];
 		struct hex_column col;
-		struct hex_check c2 = {0};
+		struct hexi_check c2 = {0};
 		CHECK(hex_column_find(m, &a, q, &col, &err) == HEX_OK);
-		CHECK(hex_vm_column_step(&vm, q, &st, &c2, &err) == HEX_OK);
+		CHECK(hexi_vm_column_step(&vm, q, &st, &c2, &err) == HEX_OK);
 		CHECK_EQ(st.remove.n, col.nhexes);
 		CHECK_EQ(st.pair.n / 2, col.nsections);
 		/* The same merged pairs (labels 0 and 2 of every section), in any order. */
@@ -340,9 +341,9 @@ TEST(overlay_steps_match_the_core_traversals)
 		qsort(pb, np, sizeof *pb, cmp_i64);
 		CHECK(memcmp(pa, pb, np * sizeof *pa) == 0);
 		hex_column_free(&col);
-		hex_step_free(&st);
+		hexi_step_free(&st);
 	}
-	hex_vm_free(&vm);
+	hexi_vm_free(&vm);
 	hex_adj_free(&a);
 	hex_mesh_free(m);
 }

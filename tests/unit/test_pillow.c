@@ -2,6 +2,7 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "unit.h"
 
 static struct hex_mesh *box(int n, double jitter)
@@ -331,7 +332,7 @@ TEST(random_sets_filled_then_pillowed_are_valid)
 		uint64_t st = seed;
 		uint8_t *mask = calloc((size_t)n * n * n, 1);
 		for (size_t h = 0; h < (size_t)n * n * n; h++)
-			mask[h] = hex_random_unit(&st) < 0.4;
+			mask[h] = hexi_random_unit(&st) < 0.4;
 		struct hex_err err = {0};
 		for (int along = 0; along < 2; along++) {
 			struct hex_mesh *c = hex_mesh_clone(m);
@@ -489,7 +490,7 @@ TEST(random_sets_adjusted_then_pillowed_are_valid_with_positive_new_hexes)
 		uint8_t *mask = calloc((size_t)n * n * n, 1);
 		size_t given = 0;
 		for (size_t h = 0; h < (size_t)n * n * n; h++)
-			given += mask[h] = hex_random_unit(&st) < 0.25;
+			given += mask[h] = hexi_random_unit(&st) < 0.25;
 		struct hex_err err = {0};
 		struct hex_pillow_adjustment a;
 		struct hex_mesh *c = hex_mesh_clone(m);

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "unit.h"
 
 static struct hex_mesh *boxn(int nx, int ny, int nz, double jitter, uint64_t seed)
@@ -144,19 +145,19 @@ TEST(predicted_equals_actual_on_random_layouts)
 	uint64_t rng = 12345;
 	int done = 0, refused = 0, rejected_valid = 0;
 	for (int trial = 0; trial < 120; trial++) {
-		int n = 3 + (int)(hex_random(&rng) % 3);
+		int n = 3 + (int)(hexi_random(&rng) % 3);
 		struct hex_mesh *m = boxn(n, n, n, 0.2, (uint64_t)trial + 1);
-		int nc = (int)(hex_random(&rng) % 3), ne = 1 + (int)(hex_random(&rng) % 2);
+		int nc = (int)(hexi_random(&rng) % 3), ne = 1 + (int)(hexi_random(&rng) % 2);
 		int32_t q[8], e[4];
 		for (int i = 0; i < nc; i++) {
-			int32_t h = (int32_t)(hex_random(&rng) % m->nhexes);
-			int f = (int)(hex_random(&rng) % 6), rot = (int)(hex_random(&rng) % 2);
+			int32_t h = (int32_t)(hexi_random(&rng) % m->nhexes);
+			int f = (int)(hexi_random(&rng) % 6), rot = (int)(hexi_random(&rng) % 2);
 			for (int j = 0; j < 4; j++)
 				q[4 * i + j] = m->hex[8 * (size_t)h + hex_face_nodes[f][(j + rot) % 4]];
 		}
 		for (int i = 0; i < ne; i++) {
-			int32_t h = (int32_t)(hex_random(&rng) % m->nhexes);
-			int k = (int)(hex_random(&rng) % 12);
+			int32_t h = (int32_t)(hexi_random(&rng) % m->nhexes);
+			int k = (int)(hexi_random(&rng) % 12);
 			e[2 * i] = m->hex[8 * (size_t)h + hex_edge_nodes[k][0]];
 			e[2 * i + 1] = m->hex[8 * (size_t)h + hex_edge_nodes[k][1]];
 		}

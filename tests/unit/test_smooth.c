@@ -192,14 +192,14 @@ TEST(reconstruction_puts_chord_midpoints_back_on_the_cylinder)
 			double p[3] = {0.5 * (x[0] + y[0]), 0.5 * (x[1] + y[1]), 0.5 * (x[2] + y[2])};
 			int32_t ids[2] = {q[0], q[2]};
 			if (x[2] == 4.0 && y[2] == 4.0) { /* the top plane */
-				CHECK_EQ(hex_bnd_project_near(m, &a, 2, e0, ids, 2, p), 0);
+				CHECK_EQ(hexi_bnd_project_near(m, &a, 2, e0, ids, 2, p), 0);
 				top += p[2] == 4.0;
 				continue;
 			}
 			if (x[2] == y[2])
 				continue; /* a bottom quad */
 			double r0 = sqrt(p[0] * p[0] + p[1] * p[1]);
-			CHECK_EQ(hex_bnd_project_near(m, &a, 2, e0, ids, 2, p), 0);
+			CHECK_EQ(hexi_bnd_project_near(m, &a, 2, e0, ids, 2, p), 0);
 			double r = sqrt(p[0] * p[0] + p[1] * p[1]);
 			worst_chord = fabs(r0 - 1) > worst_chord ? fabs(r0 - 1) : worst_chord;
 			worst = fabs(r - 1) > worst ? fabs(r - 1) : worst;

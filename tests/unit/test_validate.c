@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "unit.h"
 
 static int same_validity(const struct hex_validity *x, const struct hex_validity *y)
@@ -40,7 +41,7 @@ static struct hex_mesh *spoiled_box(int32_t a, int32_t b, int32_t c)
 TEST(validate_on_a_given_adjacency_equals_validate_for_any_thread_count)
 {
 	struct hex_mesh *m = spoiled_box(70000, 12, 0);
-	CHECK(m->nhexes > 2 * HEX_CHUNK);
+	CHECK(m->nhexes > 2 * HEXI_CHUNK);
 	struct hex_err err;
 	struct hex_validity v1, v2, vt;
 	setenv("HEXKIT_THREADS", "1", 1);
