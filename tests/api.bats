@@ -19,3 +19,24 @@ setup() { cd "$HEXKIT_ROOT"; }
 	printf '/* see --help */ const char *s = "non-hex %%-8s 1-based -";\n' > "$BATS_TEST_TMPDIR/y.c"
 	run -0 python3 tests/api_check.py options "$BATS_TEST_TMPDIR/y.c"
 }
+
+@test "the hex_ symbols libhex.a exports are exactly those hex.h declares" {
+	command -v nm > /dev/null || skip "nm not installed (binutils)"
+	command -v python3 > /dev/null || skip "python3 not installed"
+	[ -f build/libhex.a ]
+	nm -g --defined-only build/libhex.a > "$BATS_TEST_TMPDIR/nm"
+	run python3 tests/api_check.py symbols libhex/hex.h "$BATS_TEST_TMPDIR/nm"
+	[ "$status" -eq 0 ] || { echo "$output"; return 1; }
+	# the check finds both kinds of difference: an internal function under hex_, and a
+	# declaration with no definition
+	printf 'x.o:\n0000000000000000 T hex_kmap_put\n0000000000000010 T hexi_kmap_get\n' > "$BATS_TEST_TMPDIR/nm2"
+	printf '#include <stddef.h>\nstruct hex_kmap;\nint hex_kmap_put(int);\nint hex_gone(void);\n' > "$BATS_TEST_TMPDIR/h.h"
+	run python3 tests/api_check.py symbols "$BATS_TEST_TMPDIR/h.h" "$BATS_TEST_TMPDIR/nm2"
+	[ "$status" -eq 1 ] && [[ "$output" == *"declares hex_gone, which libhex.a does not define"* ]]
+	printf 'x.o:\n0000000000000000 T hex_gone\n0000000000000010 T hex_kmap_put\n0000000000000020 T kmap_put\n' > "$BATS_TEST_TMPDIR/nm3"
+	run python3 tests/api_check.py symbols "$BATS_TEST_TMPDIR/h.h" "$BATS_TEST_TMPDIR/nm3"
+	[ "$status" -eq 1 ] && [[ "$output" == *"exports kmap_put: neither hex_"* ]]
+	printf '#include <stddef.h>\nint hex_gone(void);\n' > "$BATS_TEST_TMPDIR/h2.h"
+	run python3 tests/api_check.py symbols "$BATS_TEST_TMPDIR/h2.h" "$BATS_TEST_TMPDIR/nm3"
+	[ "$status" -eq 1 ] && [[ "$output" == *"exports hex_kmap_put, which "*"does not declare"* ]]
+}
