@@ -449,22 +449,117 @@ void json_valence_hist(const size_t *h)
 	putchar('}');
 }
 
+/* ---------------------------------------------------------------- validity stamp (issue 12)
+ *
+ * Why: a local stage (hexcollapse, hexextract, hexsmooth on a 20^3 region of a 1M-hex
+ * stream) must cost about the copy of the stream, but checking the whole mesh costs several
+ * copies.  The guarantee to keep is that no stage writes an invalid mesh, and checking
+ * everything on every stage is not needed for it:
+ *  - A gate that has seen the whole mesh pass (gate_input's or gate_output's full check, or a
+ *    local check of a vouched input) writes a stamp into the stream: a "checked" section,
+ *    one text record "1 DIGEST" (hex_mesh_digest of the positions and the connectivity, 16
+ *    hex digits).  It says: this very mesh passed every check (HEX_CHECK_ALL).
+ *  - gate_input trusts a stamp whose digest matches the mesh it read, and checks nothing
+ *    else.  Any change since (another tool, --no-check, a hand edit, a conversion that moves
+ *    a node by one bit) changes the digest, and the whole check runs as before: a stale
+ *    stamp is harmless.  The digest costs one pass over the arrays (memory speed), a few
+ *    milliseconds per million hexes.  It guards against mistakes, not forgery.
+ *  - gate_output_local, given a vouched input and the nodes the stage touched (merged,
+ *    moved, or of a removed hex), checks the hexes at those nodes only (hex_mesh_check_local);
+ *    anything it finds (or a touched node exactly on another node) sends it to the whole
+ *    check, which names the offenders as before.  The stage's result is then vouched and
+ *    stamped again, so a pipeline of local stages pays one whole check at most, at its head.
+ * The policy on what an input may contain (the study engineer's) is untouched: a stamp is
+ * written only where the checks found nothing. */
+static unsigned gate_vouched; /* HEX_CHECK_* bits the mesh now held is known to pass */
+
+static int stamp_valid(const struct hex_mesh *m)
+{
+	const struct hex_section *s = hex_mesh_find(m, "checked", NULL);
+	if (!s || s->attach != HEX_ATTACH_GLOBAL || s->type != HEX_TEXT || s->count != 1)
+		return 0;
+	char want[40];
+	snprintf(want, sizeof want, "1 %016llx", (unsigned long long)hex_mesh_digest(m));
+	if (strcmp(s->text[0], want) != 0)
+		return 0;
+	gate_vouched = HEX_CHECK_ALL;
+	return 1;
+}
+
+/* A check of `what` found nothing on the mesh now held: with what the input was known to
+ * pass, is every check vouched for?  Then stamp it (stamp: an output gate; the input gate
+ * writes nothing, so a stage that passes its input through writes it unchanged). */
+static void gate_passed(struct hex_mesh *m, unsigned what, int stamp)
+{
+	gate_vouched |= what;
+	if (gate_vouched != HEX_CHECK_ALL || !stamp)
+		return;
+	struct hex_section *s = hex_mesh_find(m, "checked", NULL);
+	if (s && (s->attach != HEX_ATTACH_GLOBAL || s->type != HEX_TEXT || s->count != 1)) {
+		hex_mesh_remove_section(m, s); /* not ours to read: replaced */
+		s = NULL;
+	}
+	if (!s && !(s = hex_mesh_add_section(m, "checked", "-", HEX_ATTACH_GLOBAL, HEX_TEXT, 1, 1)))
+		die_free(m, EXIT_FAIL, "out of memory");
+	char rec[40];
+	snprintf(rec, sizeof rec, "1 %016llx", (unsigned long long)hex_mesh_digest(m));
+	char *t = malloc(strlen(rec) + 1);
+	if (!t)
+		die_free(m, EXIT_FAIL, "out of memory");
+	strcpy(t, rec);
+	free(s->text[0]);
+	s->text[0] = t;
+}
+
+void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n)
+{
+	if (touched && !n && gate_vouched == HEX_CHECK_ALL)
+		return; /* nothing changed: the input's stamp, if any, still holds */
+	if (touched && gate_vouched == HEX_CHECK_ALL) {
+		struct hex_err err = {0};
+		int clean = 0;
+		if (hex_mesh_check_local(m, touched, n, what, &clean, &err))
+			die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+		if (clean) {
+			gate_passed(m, what, 1);
+			return;
+		}
+	}
+	/* The whole check of what the tool may have changed; the rest stays vouched for. */
+	gate_output(m, name, what);
+}
+
 /* A merged node sits at the midpoint (or on its entity), which can fold the hexes around it:
  * smooth the inverted and degenerate hexes and one ring around them (hex_smooth, which
- * untangles first) so the written result is valid; a mesh without such hexes is untouched. */
-static void untangle_result(struct hex_mesh *m, const char *name)
+ * untangles first) so the written result is valid; a mesh without such hexes is untouched.
+ * Only the hexes at the touched nodes can have folded when the input was valid (touched not
+ * NULL); else every hex is looked at.  Returns 1 when it smoothed (nodes beyond the touched
+ * ones may have moved). */
+static int untangle_result(struct hex_mesh *m, const char *name, const int32_t *touched, size_t nt)
 {
-	uint8_t *mask = calloc(m->nhexes + 1, 1);
+	uint8_t *mask = calloc(m->nhexes + 1, 1), *at = NULL;
 	if (!mask)
 		die_free(m, EXIT_FAIL, "out of memory");
+	if (touched) {
+		if (!(at = calloc(m->nnodes + 1, 1)))
+			die_free(m, EXIT_FAIL, "out of memory");
+		for (size_t i = 0; i < nt; i++)
+			at[touched[i]] = 1;
+	}
 	size_t bad = 0;
 	double p[24];
 	for (size_t h = 0; h < m->nhexes; h++) {
 		struct hex_metrics x;
+		if (at) {
+			const int32_t *hn = m->hex + 8 * h;
+			if (!(at[hn[0]] | at[hn[1]] | at[hn[2]] | at[hn[3]] | at[hn[4]] | at[hn[5]] | at[hn[6]] | at[hn[7]]))
+				continue;
+		}
 		hex_corners(m, (int32_t)h, p);
 		if (hex_metrics_eval(p, 0, &x))
 			mask[h] = 1, bad++;
 	}
+	free(at);
 	struct hex_err err = {0};
 	struct hex_smooth_opts so;
 	hex_smooth_defaults(&so);
@@ -477,28 +572,42 @@ static void untangle_result(struct hex_mesh *m, const char *name)
 			die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
 		}
 	free(mask);
+	return bad > 0;
 }
 
-void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned which, const char *keyword,
-                        struct hex_err *err, const char *name, int argc, char **argv, int variant,
-                        const char *out, int check)
+void finish_layout_tool(struct hex_mesh *m, const struct hex_layout *step, unsigned which, const char *keyword,
+                        const char *name, int argc, char **argv, int variant, const char *out, int check)
 {
-	if (!have_step) {
-		struct hex_layout l;
-		if ((rc = hex_layout_from_mesh(m, &l, err)) == HEX_OK) {
-			rc = hex_layout_apply(m, &l, which, err);
-			hex_layout_free(&l);
-		}
-		struct hex_section *s;
-		while (!rc && (s = hex_mesh_find(m, keyword, NULL)))
-			hex_mesh_remove_section(m, s);
+	struct hex_err e = {0}, *err = &e;
+	struct hex_layout l = {0};
+	int32_t *touched = NULL;
+	size_t nt = 0;
+	int rc = step ? HEX_OK : hex_layout_from_mesh(m, &l, err);
+	if (rc == HEX_OK) {
+		rc = hex_layout_apply_touched(m, step ? step : &l, which, step != NULL, &touched, &nt, err);
+		hex_layout_free(&l);
 	}
+	struct hex_section *s;
+	while (!step && !rc && (s = hex_mesh_find(m, keyword, NULL)))
+		hex_mesh_remove_section(m, s);
 	if (rc)
 		die_free(m, rc == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s", name, err->msg);
 	if (check) {
-		untangle_result(m, name);
-		gate_output(m, name, HEX_CHECK_ALL);
+		/* Local only for a valid input (gate_input vouched for every check): when the hexes
+		 * at the touched nodes pass, none is folded and there is nothing to untangle. */
+		int local = gate_vouched == HEX_CHECK_ALL, clean = 0;
+		if (local && hex_mesh_check_local(m, touched, nt, HEX_CHECK_ALL, &clean, err))
+			die_free(m, EXIT_FAIL, "%s: %s", name, err->msg);
+		if (clean) {
+			if (nt)
+				gate_passed(m, HEX_CHECK_ALL, 1);
+		} else {
+			if (untangle_result(m, name, local ? touched : NULL, nt))
+				local = 0; /* the untangling moved nodes of its own: the whole check */
+			gate_output_local(m, name, HEX_CHECK_ALL, local ? touched : NULL, nt);
+		}
 	}
+	free(touched);
 	if (hex_mesh_add_history(m, progname, argc, argv))
 		die_free(m, EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(variant, m), out);
@@ -516,10 +625,14 @@ static void run_gate_check(struct hex_mesh *m, const char *name, unsigned what, 
 
 void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
 {
+	if (stamp_valid(m)) /* provenance: a gate passed this very mesh (see the stamp below) */
+		return;
 	struct hex_gate_check c;
 	run_gate_check(m, name, what, &c, code);
-	if (!hex_check_total(&c))
+	if (!hex_check_total(&c)) {
+		gate_passed(m, what, 0);
 		return;
+	}
 	char msg[512], fix[256] = "";
 	hex_check_describe(&c, msg, sizeof msg);
 	int self = strcmp(progname, "hexsmooth") == 0;
@@ -539,8 +652,10 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 {
 	struct hex_gate_check c;
 	run_gate_check(m, name, what, &c, EXIT_FAIL);
-	if (!hex_check_total(&c))
+	if (!hex_check_total(&c)) {
+		gate_passed(m, what, 1);
 		return;
+	}
 	char msg[512];
 	hex_check_describe(&c, msg, sizeof msg);
 	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s); nothing written", name, msg);

@@ -81,13 +81,12 @@ _Noreturn void die_free(struct hex_mesh *m, int code, const char *fmt, ...)
 /* A valence histogram as a JSON object {"k": count, ...} of the non-empty bins (hexquality
  * --json and hexpredict --json share the shape). */
 void json_valence_hist(const size_t *h);
-/* The tail of hexcollapse and hexextract: with have_step the single operation's status rc,
- * else the stream's layout steps of kind which (HEX_LAYOUT_*) carried out and the layout
+/* The tail of hexcollapse and hexextract: step (one record: the single operation of
+ * --quad / --edge) or, NULL, the stream's layout steps of kind which (HEX_LAYOUT_*) carried out and the layout
  * sections named keyword dropped; then (check) the output gate, the history record and the output.  Dies with one
  * located line on a refusal. */
-void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned which, const char *keyword,
-                        struct hex_err *err, const char *name, int argc, char **argv, int variant,
-                        const char *out, int check);
+void finish_layout_tool(struct hex_mesh *m, const struct hex_layout *step, unsigned which, const char *keyword,
+                        const char *name, int argc, char **argv, int variant, const char *out, int check);
 
 #endif
 
@@ -98,6 +97,12 @@ void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned whic
  * nothing is written.  what: HEX_CHECK_* (HEX_CHECK_ALL for a topology change). */
 void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code);
 void gate_output(struct hex_mesh *m, const char *name, unsigned what);
+/* gate_output for a stage that changed the mesh only at the touched nodes (ids in the mesh
+ * it writes: merged, moved, or of a removed hex; NULL: anywhere): when the input was vouched
+ * for (a full check passed, or its validity stamp matched), only the hexes at those nodes
+ * are checked (hex_mesh_check_local); anything found goes to the whole check.  Both gates
+ * stamp a mesh that passed every check (the "checked" section, see common.c). */
+void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n);
 
 /* A tool that needs the geometric classification and finds none computes it as hexclassify
  * does by default (hex_classify_features, HEX_FEATURE_ANGLE_DEFAULT), says so in one stderr

@@ -60,9 +60,8 @@ int main(int argc, char **argv)
 	const char *name = input_name(o.in);
 	if (!o.nocheck)
 		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL);
-	struct hex_err err = {0};
-	int rc = o.have_quad ? hex_collapse_column(m, q, &err) : HEX_OK;
-	finish_layout_tool(m, o.have_quad, rc, HEX_LAYOUT_COLLAPSE, HEX_SEC_COLLAPSE, &err, name, argc, argv,
+	struct hex_layout one = {1, 0, q, NULL}; /* --quad: a layout of one collapse */
+	finish_layout_tool(m, o.have_quad ? &one : NULL, HEX_LAYOUT_COLLAPSE, HEX_SEC_COLLAPSE, name, argc, argv,
 	                   o.variant, o.out, !o.nocheck);
 	return EXIT_OK;
 }

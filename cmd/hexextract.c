@@ -46,9 +46,8 @@ int main(int argc, char **argv)
 	const char *name = input_name(o.in);
 	if (!o.nocheck)
 		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL);
-	struct hex_err err = {0};
-	int rc = o.have_edge ? hex_extract_sheet(m, o.edge[0], o.edge[1], &err) : HEX_OK;
-	finish_layout_tool(m, o.have_edge, rc, HEX_LAYOUT_EXTRACT, HEX_SEC_EXTRACT, &err, name, argc, argv,
+	struct hex_layout one = {0, 1, NULL, o.edge}; /* --edge: a layout of one extraction */
+	finish_layout_tool(m, o.have_edge ? &one : NULL, HEX_LAYOUT_EXTRACT, HEX_SEC_EXTRACT, name, argc, argv,
 	                   o.variant, o.out, !o.nocheck);
 	return EXIT_OK;
 }

@@ -108,7 +108,9 @@ int main(int argc, char **argv)
 	if (o.untangle && mask)
 		add_invalid_hexes(m, mask);
 	struct hex_smooth_stats ss;
-	if (hex_smooth(m, mask, &o.so, &ss, &err))
+	int32_t *moved = NULL;
+	size_t nmoved = 0;
+	if (hex_smooth_moved(m, mask, &o.so, &ss, &moved, &nmoved, &err))
 		die_err(&err);
 	free(mask);
 	if (o.verbose)
@@ -116,8 +118,9 @@ int main(int argc, char **argv)
 		      ss.hexes, ss.free_nodes, ss.moved, ss.min_before, ss.min_after, ss.inverted_before,
 		      ss.inverted_after);
 	/* Smoothing moves nodes only: the geometry is what can go wrong. */
-	if (!o.nocheck)
-		gate_output(m, inname, HEX_CHECK_GEOMETRY | HEX_CHECK_NODES);
+	if (!o.nocheck) /* only the hexes at the moved nodes changed */
+		gate_output_local(m, inname, HEX_CHECK_GEOMETRY | HEX_CHECK_NODES, moved, nmoved);
+	free(moved);
 	if (hex_mesh_add_history(m, "hexsmooth", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);

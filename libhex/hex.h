@@ -907,4 +907,30 @@ size_t hex_check_total(const struct hex_gate_check *c);
 /* "2 hexes inverted: 5 9; 1 node coinciding: 7 (at node 3)" (1-based ids), at most cap bytes. */
 void hex_check_describe(const struct hex_gate_check *c, char *buf, size_t cap);
 
+/* ------------------------------------------------------------------ local stages (issue 12)
+ * A stage that acts on a region checks only what it touched, given an input known valid.
+ * hex_mesh_digest: 64-bit digest of the node positions and the connectivity (the validity
+ * stamp a gate writes records it; a mesh changed since no longer matches).  Not a
+ * cryptographic hash: the stamp guards against mistakes, not against forgery.
+ * hex_mesh_check_local: the checks in what, for a mesh whose only changes since a valid state
+ * are at the given nodes (moved, merged, or of a removed hex): every hex with such a node
+ * (inverted, degenerate, duplicate, doublet, non-manifold, the last three seen with every
+ * hex sharing a node) and every other node at exactly a touched node's position.  *clean is
+ * 1 when nothing was found; 0 means "run hex_mesh_check" (it names the offenders, and
+ * decides whether a coincidence is a crack). */
+uint64_t hex_mesh_digest(const struct hex_mesh *m);
+int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t n, unsigned what, int *clean,
+                         struct hex_err *err);
+/* hex_layout_apply (single: as hex_collapse_column / hex_extract_sheet, messages without the
+ * record number) on a mesh that has passed hex_mesh_check_basic (not run again: a
+ * pass over the connectivity) that also returns, malloc'ed in *touched (caller frees), the result's ids of
+ * every node a step merged or that belonged to a removed hex: each hex whose shape or
+ * neighbourhood changed has one.  The adjacency is built for the layout's region only
+ * (widened, then whole, when a step reaches past it): the cost follows the region. */
+int hex_layout_apply_touched(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
+                             int32_t **touched, size_t *ntouched, struct hex_err *err);
+/* hex_smooth, also returning (malloc'ed, caller frees) the ids of the nodes it moved. */
+int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
+                     struct hex_smooth_stats *st, int32_t **moved, size_t *nmoved, struct hex_err *err);
+
 #endif

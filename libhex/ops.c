@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "ops_impl.h"
+#include "region_impl.h"
 #include "surface_impl.h"
 
 /* ---------------------------------------------------------------- small containers */
@@ -234,6 +235,11 @@ static int vm_union(struct hex_vmesh *vm, int32_t x, int32_t y, int project)
 			do
 				ids[k++] = vm->id[j], j = vm->next[j];
 			while (j != ry && k < 32);
+			/* The projection reads the lists of the nodes, of their faces' nodes and of
+			 * those faces' corners' neighbours: three rings inside the region. */
+			for (int i = 0; i < k && vm->level; i++)
+				if (vm->level[ids[i]] + 3 > vm->rings)
+					vm->miss = 1;
 			if (hex_bnd_project_near(vm->m, vm->a, vm->dim[rx], vm->ent[rx], ids, k, p))
 				return -1;
 		}
@@ -262,6 +268,8 @@ int hex_vm_hex(struct hex_vmesh *vm, int32_t h, int32_t out[8])
 static int push_node_list(struct hex_vmesh *vm, int32_t n, struct hex_vec *out)
 {
 	const struct hex_adj *a = vm->a;
+	if (vm->level && vm->level[n] > vm->rings)
+		vm->miss = 1; /* the list is not there: the answer is void, the steps run again wider */
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++)
 		if (!hex_vm_is_removed(vm, a->list[i]) && hex_vec_push(out, a->list[i]))
 			return -1;
@@ -750,6 +758,10 @@ int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *
 				goto nomem;
 		}
 	}
+	if (vm->miss) { /* an answer above came from past the region: nothing written yet */
+		rc = HEX_VM_MISS;
+		goto done;
+	}
 	/* Merged classes: position and classification of the root, node fields averaged. */
 	struct hex_section *geo = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	for (size_t t = 0; t < vm->touched.n; t++) {
@@ -810,25 +822,21 @@ done:
 
 /* ---------------------------------------------------------------- public operations */
 
-/* Run the requested steps on one overlay, refusing at the first problem, then commit. */
-static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
-                     struct hex_err *err)
+/* Run the requested steps on one overlay over adjacency a (level: region mode), refusing at
+ * the first problem, then commit into m and return the renumbering in maps.  HEX_VM_MISS
+ * (m unchanged) when a query reached past the region. */
+static int try_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
+                     const struct hex_adj *a, const uint8_t *level, int rings, struct hex_vm_maps *maps,
+                     struct hex_vec *touched, struct hex_err *err)
 {
-	struct hex_adj a;
-	int rc = hex_mesh_check_basic(m, "mesh", err);
-	size_t nsteps = (which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0) + (which & HEX_LAYOUT_EXTRACT ? l->nextract : 0);
-	if (rc || nsteps == 0) /* nothing to do: no adjacency, no renumbering */
-		return rc;
-	if ((rc = hex_adj_build(&a, m, err)))
-		return rc;
 	struct hex_vmesh vm;
-	if ((rc = hex_vm_init(&vm, m, &a, err))) {
-		hex_adj_free(&a);
+	int rc = hex_vm_init(&vm, m, a, err);
+	if (rc)
 		return rc;
-	}
+	vm.level = level, vm.rings = rings;
 	size_t nc = which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0;
 	size_t ne = which & HEX_LAYOUT_EXTRACT ? l->nextract : 0;
-	for (size_t i = 0; i < nc + ne && !rc; i++) {
+	for (size_t i = 0; i < nc + ne && !rc && !vm.miss; i++) {
 		struct hex_step st;
 		struct hex_check c = {0};
 		char where[64] = "";
@@ -862,38 +870,139 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		if (!rc && c.problem)
 			rc = hex_err_set(err, HEX_EREFUSED, "%s%s", where, c.msg);
 	}
-	struct hex_vm_maps maps = {0};
+	if (vm.miss) /* whatever the steps found, they found it on a partial view */
+		rc = HEX_VM_MISS;
 	if (!rc)
-		rc = hex_vm_commit(&vm, m, &maps, err);
-	/* The overlay and the adjacency (4.5 bytes a node, 32 a hex) go before the renumbering
-	 * copies the connectivity: they are never needed at the same time. */
+		rc = hex_vm_commit(&vm, m, maps, err);
+	/* The result's changed nodes, in the input's ids (mapped after the renumbering): the
+	 * merged nodes and the nodes of removed hexes. */
+	for (size_t t = 0; !rc && touched && t < vm.touched.n; t++)
+		if (hex_vec_push(touched, vm.id[vm.touched.v[t]]))
+			rc = hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
+	for (size_t i = 0; !rc && touched && i < vm.removed.n; i++)
+		for (int k = 0; k < 8 && !rc; k++)
+			if (hex_vec_push(touched, m->hex[8 * (size_t)vm.removed.v[i] + k]))
+				rc = hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
 	hex_vm_free(&vm);
-	hex_adj_free(&a);
+	return rc;
+}
+
+/* The seeds of the region: the layout's nodes and the nodes of the hexes of the sets that
+ * name the region the pipeline works on (hexpillow's "region" and "pillow"), when present. */
+static void seed_region(const struct hex_mesh *m, const struct hex_layout *l, unsigned which, uint8_t *level)
+{
+	memset(level, 0xff, m->nnodes + 1);
+	if (which & HEX_LAYOUT_COLLAPSE)
+		for (size_t i = 0; i < 4 * l->ncollapse; i++)
+			if (l->collapse[i] >= 0 && (size_t)l->collapse[i] < m->nnodes)
+				level[l->collapse[i]] = 0;
+	if (which & HEX_LAYOUT_EXTRACT)
+		for (size_t i = 0; i < 2 * l->nextract; i++)
+			if (l->extract[i] >= 0 && (size_t)l->extract[i] < m->nnodes)
+				level[l->extract[i]] = 0;
+	static const char *const sets[] = {"region", "pillow"};
+	for (int k = 0; k < 2; k++) {
+		const struct hex_section *s = hex_mesh_find(m, HEX_SEC_SET, sets[k]);
+		if (!s || s->attach != HEX_ATTACH_HEXID || s->type != HEX_I32 || s->ncomp != 1)
+			continue;
+		for (size_t i = 0; i < s->count; i++)
+			if (s->i32[i] >= 0 && (size_t)s->i32[i] < m->nhexes)
+				for (int c = 0; c < 8; c++)
+					level[m->hex[8 * (size_t)s->i32[i] + c]] = 0;
+	}
+}
+
+static int cmp_i32v(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* The region grows (3 rings around the seeds, then 12) when a step reaches past it, and
+ * becomes the whole mesh last: the answer is always the whole-mesh one, its cost that of
+ * the region when the layout stays inside it (the pipeline's case). */
+static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
+                     int32_t **touched, size_t *ntouched, struct hex_err *err)
+{
+	if (touched)
+		*touched = NULL, *ntouched = 0;
+	/* hex_layout_apply_touched's caller has run hex_mesh_check_basic (hex.h). */
+	int rc = touched ? HEX_OK : hex_mesh_check_basic(m, "mesh", err);
+	size_t nsteps = (which & HEX_LAYOUT_COLLAPSE ? l->ncollapse : 0) + (which & HEX_LAYOUT_EXTRACT ? l->nextract : 0);
+	if (!rc && nsteps == 0 && touched && !(*touched = malloc(sizeof **touched)))
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
+	if (rc || nsteps == 0) /* nothing to do: no adjacency, no renumbering; nothing touched */
+		return rc;
+	static const int rings[] = {3, 12, 0};
+	uint8_t *level = malloc(m->nnodes + 1);
+	if (!level)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
+	struct hex_vm_maps maps = {0};
+	struct hex_vec tv = {0};
+	rc = HEX_VM_MISS;
+	for (int t = 0; rc == HEX_VM_MISS; t++) {
+		struct hex_adj a;
+		int region = rings[t] > 0;
+		if (region) {
+			seed_region(m, l, which, level);
+			hex_region_levels(m, level, rings[t]);
+			rc = hex_adj_build_local(&a, m, level, rings[t], err);
+		} else
+			rc = hex_adj_build(&a, m, err);
+		if (rc)
+			break;
+		tv.n = 0;
+		rc = try_steps(m, l, which, single, &a, region ? level : NULL, rings[t], &maps, touched ? &tv : NULL, err);
+		/* The overlay and the adjacency go before the renumbering copies the connectivity:
+		 * they are never needed at the same time. */
+		hex_adj_free(&a);
+	}
+	free(level);
 	if (!rc)
 		rc = hex_mesh_renumber(m, maps.node, maps.nnodes, maps.hex, maps.nhexes, err);
+	if (!rc && touched) {
+		size_t u = 0;
+		for (size_t i = 0; i < tv.n; i++)
+			if (maps.node[tv.v[i]] >= 0)
+				tv.v[u++] = maps.node[tv.v[i]];
+		qsort(tv.v, u, sizeof *tv.v, cmp_i32v);
+		size_t w = 0;
+		for (size_t i = 0; i < u; i++)
+			if (!w || tv.v[i] != tv.v[w - 1])
+				tv.v[w++] = tv.v[i];
+		*touched = tv.v, *ntouched = w;
+		tv.v = NULL;
+	}
+	hex_vec_free(&tv);
 	free(maps.node);
 	free(maps.hex);
 	return rc;
 }
 
+int hex_layout_apply_touched(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
+                             int32_t **touched, size_t *ntouched, struct hex_err *err)
+{
+	return run_steps(m, l, which, single, touched, ntouched, err);
+}
+
 int hex_layout_apply(struct hex_mesh *m, const struct hex_layout *l, unsigned which,
                      struct hex_err *err)
 {
-	return run_steps(m, l, which, 0, err);
+	return run_steps(m, l, which, 0, NULL, NULL, err);
 }
 
 int hex_collapse_column(struct hex_mesh *m, const int32_t q[4], struct hex_err *err)
 {
 	int32_t c[4] = {q[0], q[1], q[2], q[3]};
 	struct hex_layout l = {1, 0, c, NULL};
-	return run_steps(m, &l, HEX_LAYOUT_COLLAPSE, 1, err);
+	return run_steps(m, &l, HEX_LAYOUT_COLLAPSE, 1, NULL, NULL, err);
 }
 
 int hex_extract_sheet(struct hex_mesh *m, int32_t n0, int32_t n1, struct hex_err *err)
 {
 	int32_t e[2] = {n0, n1};
 	struct hex_layout l = {0, 1, NULL, e};
-	return run_steps(m, &l, HEX_LAYOUT_EXTRACT, 1, err);
+	return run_steps(m, &l, HEX_LAYOUT_EXTRACT, 1, NULL, NULL, err);
 }
 
 /* ---------------------------------------------------------------- layout sections */

@@ -51,6 +51,11 @@ struct hex_vmesh {
 	struct hex_vec removed;      /* removed hex ids, in order */
 	struct hex_vec touched;      /* records touched, in order (for commit) */
 	struct hex_vec tmp;          /* scratch */
+	/* Region mode (hex_layout_apply_touched): a is hex_adj_build_local's, complete for the
+	 * nodes with level[n] <= rings only.  A query outside sets miss, and the caller runs the
+	 * steps again on a wider region; NULL level: a is the whole mesh's. */
+	const uint8_t *level;
+	int rings, miss;
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
@@ -94,5 +99,7 @@ struct hex_vm_maps {
 	size_t nhexes;
 };
 int hex_vm_commit(struct hex_vmesh *vm, struct hex_mesh *m, struct hex_vm_maps *maps, struct hex_err *err);
+/* hex_vm_commit's status when a region-mode overlay queried past its region (m unchanged). */
+#define HEX_VM_MISS 100
 
 #endif

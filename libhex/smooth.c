@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "region_impl.h"
 #include "surface_impl.h"
 
 void hex_smooth_defaults(struct hex_smooth_opts *o)
@@ -616,6 +617,41 @@ static int cmp_i32(const void *x, const void *y)
 int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
                struct hex_smooth_stats *st, struct hex_err *err)
 {
+	return hex_smooth_moved(m, set, o, st, NULL, NULL, err);
+}
+
+/* The adjacency of the smoothed region: the set's nodes and `layers` rings hold the smoothed
+ * hexes; the candidates' boundary quads, their neighbours' quads and the curve pieces two
+ * steps along read lists up to four rings further.  SMOOTH_MARGIN rings beyond the layers
+ * cover them with room to spare, so every list the smoother reads is complete and the result
+ * is the one of the whole-mesh adjacency, at the region's cost.  Without a set (the whole
+ * mesh) or with more rings than a level holds, the whole mesh's. */
+#define SMOOTH_MARGIN 6
+static int smooth_adj(struct hex_adj *a, const struct hex_mesh *m, const uint8_t *set, int layers,
+                      struct hex_err *err)
+{
+	int rings = layers + SMOOTH_MARGIN;
+	if (!set || rings > 250)
+		return hex_adj_build(a, m, err);
+	uint8_t *level = malloc(m->nnodes + 1);
+	if (!level)
+		return hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
+	memset(level, 0xff, m->nnodes + 1);
+	for (size_t h = 0; h < m->nhexes; h++)
+		if (set[h])
+			for (int c = 0; c < 8; c++)
+				level[m->hex[8 * h + c]] = 0;
+	hex_region_levels(m, level, rings);
+	int rc = hex_adj_build_local(a, m, level, rings, err);
+	free(level);
+	return rc;
+}
+
+int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_opts *o,
+                     struct hex_smooth_stats *st, int32_t **moved_ids, size_t *nmoved, struct hex_err *err)
+{
+	if (moved_ids)
+		*moved_ids = NULL, *nmoved = 0;
 	struct hex_smooth_opts def;
 	struct hex_smooth_stats dummy;
 	if (!o) {
@@ -628,11 +664,12 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 	if (o->layers < 0 || o->iterations < 0)
 		return hex_err_set(err, HEX_EARG, "smooth: layers and iterations must be 0 or more");
 	struct hex_adj a;
-	int rc = hex_adj_build(&a, m, err);
+	int rc = smooth_adj(&a, m, set, o->layers, err);
 	if (rc)
 		return rc;
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
+	double *start = NULL; /* the free nodes' positions before (moved_ids) */
 	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
@@ -767,6 +804,14 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 	}
 	for (size_t i = 0; i < s.nnode; i++)
 		s.slot[s.node[i].id] = (int32_t)i + 1;
+	if (moved_ids) {
+		if (!(start = malloc((3 * s.nnode + 1) * sizeof *start))) {
+			free(moved), free(act);
+			goto nomem;
+		}
+		for (size_t i = 0; i < s.nnode; i++)
+			memcpy(start + 3 * i, m->xyz + 3 * (size_t)s.node[i].id, 3 * sizeof *start);
+	}
 	struct nodecache nc;
 	nc.nh = 0;
 	/* Pass 1: smart Laplacian. */
@@ -809,6 +854,14 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 	for (size_t i = 0; i < s.nnode; i++)
 		st->moved += moved[i];
 	free(moved), free(act);
+	if (moved_ids) { /* by position, not by the passes' flags: whatever changed is reported */
+		*moved_ids = malloc((s.nnode + 1) * sizeof **moved_ids);
+		if (!*moved_ids)
+			goto nomem;
+		for (size_t i = 0; i < s.nnode; i++)
+			if (memcmp(start + 3 * i, m->xyz + 3 * (size_t)s.node[i].id, 3 * sizeof *start))
+				(*moved_ids)[(*nmoved)++] = s.node[i].id;
+	}
 	st->min_after = HUGE_VAL;
 	for (size_t i = 0; i < nh; i++) {
 		double q = hex_sj(m, hl[i]);
@@ -820,7 +873,11 @@ int hex_smooth(struct hex_mesh *m, const uint8_t *set, const struct hex_smooth_o
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
-	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), free(s.slot);
+	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), free(s.slot), free(start);
+	if (rc && moved_ids) {
+		free(*moved_ids);
+		*moved_ids = NULL, *nmoved = 0;
+	}
 	hex_adj_free(&a);
 	return rc;
 }

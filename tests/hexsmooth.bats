@@ -140,3 +140,19 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes"); next } on' "$1"; }
 	run --separate-stderr hexsmooth --untangle --no-check "$T/twisted.hexmesh"
 	[ "$status" -eq 2 ]
 }
+
+@test "validity stamp: a stamped stream passes the next gate; edited after stamping, it is checked again and refused" {
+	hexgen box 4 4 4 --jitter 0.2 | hexsmooth --all > "$TMP/s.hm"
+	grep -qx '@checked - global 1 text' "$TMP/s.hm"
+	# the stamp names this very mesh: a second stage passes it and stamps its own result
+	run -0 --separate-stderr hexsmooth --all "$TMP/s.hm"
+	[ "$(printf '%s\n' "$output" | grep -c '^@checked ')" -eq 1 ]
+	# node 63 pushed through its hex's far corner, the stamp left in place: the digest no
+	# longer matches, the whole check runs and names the inverted hex
+	awk '/^@/ { sec = $1; k = 0; print; next } sec == "@nodes" && ++k == 63 { print "2.9 2.9 2.9"; next } { print }' \
+		"$TMP/s.hm" > "$TMP/edited.hm"
+	grep -qx '@checked - global 1 text' "$TMP/edited.hm"
+	run -1 --separate-stderr hexsmooth --all "$TMP/edited.hm"
+	[ -z "$output" ]
+	[[ "$stderr" == "hexsmooth: $TMP/edited.hm: invalid input: 1 hex inverted: 43; untangle it with --untangle"* ]]
+}

@@ -60,4 +60,5 @@ def main():
     measure(vtu + '.raw.vtu', 'raw')
     print('vtk_min_sj %.17g' % sj.min()); print('vtk_mean_sj %.17g' % sj.mean())
 
-main()
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,316 @@
+/* The region a local stage acts on (issue 12): ring levels of the nodes around a seed set, a
+ * node-to-hex adjacency of the region alone, the digest of the mesh that the validity stamp
+ * records, and the validity check of the hexes a stage touched.
+ *
+ * Why: hexcollapse, hexextract and hexsmooth act on a few thousand hexes of a stream of a
+ * million.  Reading and writing the stream is unavoidable; building the whole-mesh adjacency
+ * (36 MB at 1M hexes, most of it page faults) and checking every hex twice is not.  Each
+ * piece here costs a few linear passes over the connectivity (no allocation proportional to
+ * the mesh but one byte per node and lazily zeroed pages) plus work proportional to the
+ * region. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "hex.h"
+#include "region_impl.h"
+
+/* ---------------------------------------------------------------- ring levels */
+
+void hex_region_levels(const struct hex_mesh *m, uint8_t *level, int rings)
+{
+	/* One pass per ring (Jacobi order, so a pass adds exactly one ring): a hex with a node
+	 * below ring r puts its other nodes at r.  Nodes set at r in this pass do not spread
+	 * further in the same pass (their level is r, not below it). */
+	const int32_t *hx = m->hex;
+	for (int r = 1; r <= rings; r++) {
+		uint8_t lr = (uint8_t)r;
+		for (size_t h = 0; h < m->nhexes; h++) {
+			const int32_t *hn = hx + 8 * h;
+			uint8_t lo = level[hn[0]];
+			for (int k = 1; k < 8; k++)
+				lo = level[hn[k]] < lo ? level[hn[k]] : lo;
+			if (lo >= lr)
+				continue;
+			for (int k = 0; k < 8; k++)
+				if (level[hn[k]] > lr)
+					level[hn[k]] = lr;
+		}
+	}
+}
+
+int hex_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint8_t *level, int rings,
+                        struct hex_err *err)
+{
+	memset(a, 0, sizeof *a);
+	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
+	if (m->nhexes > (size_t)INT32_MAX / 8)
+		return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
+	a->off = calloc(m->nnodes + 1, sizeof *a->off);
+	size_t nr = 0, cap = 1024;
+	int32_t *rh = malloc(cap * sizeof *rh);
+	if (!a->off || !rh)
+		goto nomem;
+	/* One pass: the hexes with a covered node, counted at their covered nodes (a node
+	 * repeated in a hex once, as hex_adj_build does). */
+	uint8_t lr = (uint8_t)rings;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		uint8_t lo = level[hn[0]];
+		for (int k = 1; k < 8; k++)
+			lo = level[hn[k]] < lo ? level[hn[k]] : lo;
+		if (lo > lr)
+			continue;
+		if (nr == cap) {
+			int32_t *g = realloc(rh, 2 * cap * sizeof *rh);
+			if (!g)
+				goto nomem;
+			rh = g, cap *= 2;
+		}
+		rh[nr++] = (int32_t)h;
+		for (int k = 0; k < 8; k++) {
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= hn[j] == hn[k];
+			a->off[hn[k]] += !dup && level[hn[k]] <= lr;
+		}
+	}
+	for (size_t n = 1; n < m->nnodes; n++)
+		a->off[n] += a->off[n - 1];
+	a->off[m->nnodes] = m->nnodes ? a->off[m->nnodes - 1] : 0;
+	a->list = malloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
+	if (!a->list)
+		goto nomem;
+	/* Backwards over the region's hexes: every list ascending, as in hex_adj_build, so any
+	 * query on a covered node answers exactly as on the whole-mesh adjacency. */
+	for (size_t i = nr; i-- > 0;) {
+		const int32_t *hn = m->hex + 8 * (size_t)rh[i];
+		for (int k = 0; k < 8; k++) {
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= hn[j] == hn[k];
+			if (!dup && level[hn[k]] <= lr)
+				a->list[--a->off[hn[k]]] = rh[i];
+		}
+	}
+	free(rh);
+	return HEX_OK;
+nomem:
+	free(rh);
+	hex_adj_free(a);
+	return hex_err_set(err, HEX_ENOMEM, "out of memory building the region's adjacency");
+}
+
+/* ---------------------------------------------------------------- digest */
+
+static uint64_t mix(uint64_t h, uint64_t w)
+{
+	h ^= w * 0x9e3779b97f4a7c15u;
+	h = (h << 29 | h >> 35) * 0xbf58476d1ce4e5b9u;
+	return h;
+}
+
+/* Eight independent lanes, one multiply a word each: memory speed.  Each lane is a
+ * position-dependent chain, so a changed, moved or swapped word changes the digest. */
+static void digest_words(const unsigned char *p, size_t nbytes, uint64_t lane[8])
+{
+	size_t i = 0;
+	for (; i + 64 <= nbytes; i += 64)
+		for (int l = 0; l < 8; l++) {
+			uint64_t w;
+			memcpy(&w, p + i + 8 * (size_t)l, 8);
+			uint64_t h = (lane[l] ^ w) * 0xff51afd7ed558ccdu;
+			lane[l] = h ^ (h >> 32);
+		}
+	for (; i < nbytes; i++)
+		lane[0] = mix(lane[0], p[i]);
+}
+
+uint64_t hex_mesh_digest(const struct hex_mesh *m)
+{
+	uint64_t lane[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+	lane[0] = mix(lane[0], m->nnodes), lane[1] = mix(lane[1], m->nhexes);
+	if (m->nnodes)
+		digest_words((const unsigned char *)m->xyz, 3 * m->nnodes * sizeof *m->xyz, lane);
+	lane[2] = mix(lane[2], 0x5eedu); /* where the positions end */
+	if (m->nhexes)
+		digest_words((const unsigned char *)m->hex, 8 * m->nhexes * sizeof *m->hex, lane);
+	uint64_t h = 0;
+	for (int l = 0; l < 8; l++)
+		h = mix(h, lane[l]);
+	h ^= h >> 31;
+	return h;
+}
+
+/* ---------------------------------------------------------------- local check */
+
+static uint64_t pos_hash(const double *p)
+{
+	uint64_t h = 0x9e3779b97f4a7c15u;
+	for (int x = 0; x < 3; x++) {
+		double v = p[x] + 0.0; /* -0 and +0 are the same position */
+		uint64_t u;
+		memcpy(&u, &v, sizeof u);
+		h = mix(h, u);
+	}
+	return h ^ h >> 29;
+}
+
+/* 1 when a node other than the touched ones sits exactly where a touched node does. */
+static int touched_coincide(const struct hex_mesh *m, const int32_t *nodes, size_t n, const uint8_t *level)
+{
+	size_t cap = 16;
+	while (cap < 2 * n)
+		cap *= 2;
+	int32_t *slot = malloc(cap * sizeof *slot);
+	if (!slot)
+		return -1;
+	memset(slot, 0xff, cap * sizeof *slot);
+	int hit = 0;
+	for (size_t i = 0; i < n && !hit; i++) {
+		const double *p = m->xyz + 3 * (size_t)nodes[i];
+		for (size_t s = pos_hash(p) & (cap - 1);; s = (s + 1) & (cap - 1)) {
+			if (slot[s] < 0) {
+				slot[s] = nodes[i];
+				break;
+			}
+			const double *q = m->xyz + 3 * (size_t)slot[s];
+			if (slot[s] != nodes[i] && p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
+				hit = 1;
+				break;
+			}
+			if (slot[s] == nodes[i])
+				break;
+		}
+	}
+	/* Only a node inside the touched nodes' bounding box can sit on one: three comparisons
+	 * for almost every node instead of a hash. */
+	double lo[3], hi[3];
+	for (int c = 0; c < 3; c++)
+		lo[c] = hi[c] = n ? m->xyz[3 * (size_t)nodes[0] + c] : 0;
+	for (size_t i = 1; i < n; i++)
+		for (int c = 0; c < 3; c++) {
+			double x = m->xyz[3 * (size_t)nodes[i] + c];
+			lo[c] = x < lo[c] ? x : lo[c], hi[c] = x > hi[c] ? x : hi[c];
+		}
+	for (size_t v = 0; v < m->nnodes && !hit; v++) {
+		const double *p = m->xyz + 3 * v;
+		if (!(p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] && p[2] >= lo[2] && p[2] <= hi[2]))
+			continue; /* outside (a NaN too: it equals nothing) */
+		if (level[v] == 0)
+			continue;
+		for (size_t s = pos_hash(p) & (cap - 1); slot[s] >= 0; s = (s + 1) & (cap - 1)) {
+			const double *q = m->xyz + 3 * (size_t)slot[s];
+			if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
+				hit = 1;
+				break;
+			}
+		}
+	}
+	free(slot);
+	return hit;
+}
+
+int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t n, unsigned what, int *clean,
+                         struct hex_err *err)
+{
+	*clean = 0;
+	/* The touched nodes T (level 0), the nodes of the hexes at T (level 1).  Core hexes: a
+	 * node in T.  Context hexes: a node at level 0 or 1, i.e. every hex sharing a node with a
+	 * core hex, so a core hex's duplicate, doublet and non-manifold flags are the same on the
+	 * sub-mesh of the context hexes as on the whole mesh. */
+	uint8_t *level = malloc(m->nnodes + 1);
+	struct hex_mesh sub;
+	memset(&sub, 0, sizeof sub);
+	int32_t *core = NULL, *ctx = NULL, *map = NULL;
+	uint8_t *flags = NULL;
+	struct hex_adj sa = {0};
+	int rc = HEX_OK;
+	if (!level)
+		goto nomem;
+	memset(level, 0xff, m->nnodes + 1);
+	for (size_t i = 0; i < n; i++) {
+		if (nodes[i] < 0 || (size_t)nodes[i] >= m->nnodes) {
+			free(level);
+			return hex_err_set(err, HEX_EARG, "local check: node id %ld out of range", (long)nodes[i] + 1);
+		}
+		level[nodes[i]] = 0;
+	}
+	hex_region_levels(m, level, 1);
+	size_t ncore = 0, nctx = 0, capc = 256, capx = 256;
+	core = malloc(capc * sizeof *core), ctx = malloc(capx * sizeof *ctx);
+	if (!core || !ctx)
+		goto nomem;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = m->hex + 8 * h;
+		uint8_t lo = level[hn[0]];
+		for (int k = 1; k < 8; k++)
+			lo = level[hn[k]] < lo ? level[hn[k]] : lo;
+		if (lo > 1)
+			continue;
+		if (nctx == capx) {
+			int32_t *g = realloc(ctx, 2 * capx * sizeof *g);
+			if (!g)
+				goto nomem;
+			ctx = g, capx *= 2;
+		}
+		ctx[nctx++] = (int32_t)h;
+		if (lo == 0) {
+			if (ncore == capc) {
+				int32_t *g = realloc(core, 2 * capc * sizeof *g);
+				if (!g)
+					goto nomem;
+				core = g, capc *= 2;
+			}
+			core[ncore++] = (int32_t)h;
+		}
+	}
+	if (what & HEX_CHECK_GEOMETRY)
+		for (size_t i = 0; i < ncore; i++) {
+			double p[24];
+			struct hex_metrics x;
+			hex_corners(m, core[i], p);
+			if (hex_metrics_eval(p, 0, &x))
+				goto done; /* found: the caller's whole check names it */
+		}
+	if (what & HEX_CHECK_NODES) {
+		int c = touched_coincide(m, nodes, n, level);
+		if (c < 0)
+			goto nomem;
+		if (c)
+			goto done; /* a coincidence may be a crack: the whole check decides */
+	}
+	if (what & HEX_CHECK_TOPOLOGY && ncore) {
+		map = calloc(m->nnodes + 1, sizeof *map); /* lazily zeroed: pages near the region only */
+		sub.hex = malloc(8 * nctx * sizeof *sub.hex);
+		flags = malloc(nctx + 1);
+		if (!map || !sub.hex || !flags)
+			goto nomem;
+		int32_t nn = 0;
+		for (size_t i = 0; i < nctx; i++)
+			for (int k = 0; k < 8; k++) {
+				int32_t v = m->hex[8 * (size_t)ctx[i] + k];
+				if (!map[v])
+					map[v] = ++nn;
+				sub.hex[8 * i + k] = map[v] - 1;
+			}
+		sub.nnodes = (size_t)nn, sub.nhexes = nctx;
+		sub.xyz = calloc(3 * (size_t)nn + 1, sizeof *sub.xyz); /* topology only: positions unused */
+		if (!sub.xyz || hex_adj_build(&sa, &sub, NULL) || hex_mesh_offenders(&sub, &sa, flags, NULL))
+			goto nomem;
+		for (size_t i = 0, j = 0; i < nctx; i++) {
+			while (j < ncore && core[j] < ctx[i])
+				j++;
+			if (j < ncore && core[j] == ctx[i] && flags[i])
+				goto done;
+		}
+	}
+	*clean = 1;
+done:
+	goto out;
+nomem:
+	rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the touched region");
+out:
+	free(level), free(core), free(ctx), free(map), free(flags), free(sub.hex), free(sub.xyz);
+	hex_adj_free(&sa);
+	return rc;
+}
