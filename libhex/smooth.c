@@ -106,10 +106,20 @@ static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_
 
 /* Minimum scaled Jacobian of the cached hexes with node n at position x: equal, bit for bit,
  * to recomputing every corner (a minimum does not depend on the order). */
+static double cached_min_below(const struct hex_mesh *m, const struct nodecache *c, const double x[3], double stop);
+
 static double cached_min(const struct hex_mesh *m, const struct nodecache *c, const double x[3])
 {
+	return cached_min_below(m, c, x, -HUGE_VAL);
+}
+
+/* The same, returning as soon as the minimum so far is below stop (then some value below
+ * stop, not necessarily the minimum): a caller that only asks "is it below stop?" gets the
+ * answer of the whole minimum at the cost of the hexes up to the first one below. */
+static double cached_min_below(const struct hex_mesh *m, const struct nodecache *c, const double x[3], double stop)
+{
 	double mn = HUGE_VAL;
-	for (int i = 0; i < c->nh; i++) {
+	for (int i = 0; i < c->nh && !(mn < stop); i++) {
 		double p[24];
 		hex_corners(m, c->hex[i], p);
 		int k = c->local[i];
@@ -505,7 +515,7 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 		double f = node_cost(m, nc, q);
 		if (!(f < f0 + 1e-4 * alpha * slope))
 			continue;
-		if (cached_min(m, nc, q) < need)
+		if (cached_min_below(m, nc, q, need) < need)
 			continue;
 		memcpy(x, q, sizeof q);
 		return (f0 - f) / f0;
@@ -588,7 +598,8 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 					for (int c = 0; c < 3; c++)
 						p[c] = x[c] + step * dirs[d][c];
 					project(s, nd, p);
-					double q = cached ? cached_min(m, nc, p) : try_at(s, nd->id, p);
+					/* only a value above bestq counts: stop below the next double up */
+					double q = cached ? cached_min_below(m, nc, p, nextafter(bestq, HUGE_VAL)) : try_at(s, nd->id, p);
 					if (q > bestq)
 						bestq = q, memcpy(bestp, p, sizeof bestp);
 				}
@@ -828,7 +839,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 			double before, after;
 			if (a.off[nd->id + 1] - a.off[nd->id] <= 64) {
 				cache_node(m, &a, nd->id, &nc);
-				before = cached_min(m, &nc, x), after = cached_min(m, &nc, t);
+				before = cached_min(m, &nc, x), after = cached_min_below(m, &nc, t, before);
 			} else
 				before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
 			if (after >= before) {
