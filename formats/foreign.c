@@ -30,7 +30,7 @@ int hexfmt_lex_init(struct hexfmt_lex *l, FILE *f, const char *name, struct hex_
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	l->buf[0] = 0;
 	if (f && fileno(f) >= 0)
-		hex_pipe_widen(fileno(f));
+		hexi_pipe_widen(fileno(f));
 	return HEX_OK;
 }
 
@@ -545,7 +545,7 @@ int hexfmt_out_init(struct hexfmt_out *o, FILE *f)
 	o->failed = 0;
 	o->buf = malloc(o->cap);
 	if (f && fileno(f) >= 0)
-		hex_pipe_widen(fileno(f));
+		hexi_pipe_widen(fileno(f));
 	return o->buf ? HEX_OK : HEX_ENOMEM;
 }
 

@@ -389,7 +389,7 @@ static int store_grow(struct store *st, size_t have)
 		cap = 1;
 	if (cap > SIZE_MAX / st->rec)
 		return -1; /* only on hosts with a 32-bit size_t */
-	void *p = hex_big_realloc(st->p, cap * st->rec);
+	void *p = hexi_big_realloc(st->p, cap * st->rec);
 	if (!p)
 		return -1;
 	st->p = p, st->cap = cap;
@@ -590,7 +590,7 @@ nomem:
 fail:
 	if (type == HEX_TEXT)
 		free_texts(st.p, r);
-	hex_big_free(st.p);
+	hexi_big_free(st.p);
 	return -1;
 }
 
@@ -828,13 +828,13 @@ static struct hex_mesh *read_stream(struct reader *rd)
 		if (!sec) {
 			if (type == HEX_TEXT)
 				free_texts(data, count);
-			hex_big_free(data);
+			hexi_big_free(data);
 			nomem(rd);
 			goto fail;
 		}
 		void **slot = type == HEX_F64 ? (void **)&sec->f64 : type == HEX_I32 ? (void **)&sec->i32
 		                                                                     : (void **)&sec->text;
-		hex_big_free(*slot);
+		hexi_big_free(*slot);
 		*slot = data;
 		sec->count = count;
 		const struct known_section *k = known_section(h.kw);

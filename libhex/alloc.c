@@ -68,7 +68,7 @@ static void *map_aligned(size_t len)
 }
 #endif
 
-void *hex_big_alloc(size_t n)
+void *hexi_big_alloc(size_t n)
 {
 	if (n > SIZE_MAX - HEAD - HUGE)
 		return NULL;
@@ -90,20 +90,20 @@ void *hex_big_alloc(size_t n)
 	return (char *)h + HEAD;
 }
 
-void *hex_big_calloc(size_t n, size_t size)
+void *hexi_big_calloc(size_t n, size_t size)
 {
 	if (size && n > SIZE_MAX / size)
 		return NULL;
-	void *p = hex_big_alloc(n * size);
+	void *p = hexi_big_alloc(n * size);
 	if (p && !head_of(p)->mapped) /* fresh mappings are zero already */
 		memset(p, 0, n * size);
 	return p;
 }
 
-void *hex_big_realloc(void *p, size_t n)
+void *hexi_big_realloc(void *p, size_t n)
 {
 	if (!p)
-		return hex_big_alloc(n);
+		return hexi_big_alloc(n);
 	if (n > SIZE_MAX - HEAD - HUGE)
 		return NULL;
 	struct head *h = head_of(p);
@@ -149,7 +149,7 @@ void *hex_big_realloc(void *p, size_t n)
 	return (char *)q + HEAD;
 }
 
-void hex_big_free(void *p)
+void hexi_big_free(void *p)
 {
 	if (!p)
 		return;
@@ -163,7 +163,7 @@ void hex_big_free(void *p)
 	free(h);
 }
 
-void hex_pipe_widen(int fd)
+void hexi_pipe_widen(int fd)
 {
 #if defined(__linux__) && defined(F_SETPIPE_SZ)
 	struct stat st;

@@ -6,13 +6,13 @@
 
 #include <stddef.h>
 
-void *hex_big_alloc(size_t n);               /* uninitialised; NULL when out of memory */
-void *hex_big_calloc(size_t n, size_t size); /* zeroed */
-void *hex_big_realloc(void *p, size_t n);    /* p NULL: alloc; contents kept up to n */
-void hex_big_free(void *p);                  /* p NULL: nothing */
+void *hexi_big_alloc(size_t n);               /* uninitialised; NULL when out of memory */
+void *hexi_big_calloc(size_t n, size_t size); /* zeroed */
+void *hexi_big_realloc(void *p, size_t n);    /* p NULL: alloc; contents kept up to n */
+void hexi_big_free(void *p);                  /* p NULL: nothing */
 
 /* A pipe on fd gets a 1 MB buffer where the system allows (Linux F_SETPIPE_SZ; a failure
  * changes nothing): a stage then moves the stream in a few large reads and writes. */
-void hex_pipe_widen(int fd);
+void hexi_pipe_widen(int fd);
 
 #endif

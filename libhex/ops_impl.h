@@ -51,6 +51,11 @@ struct hexi_vmesh {
 	struct hexi_vec removed;      /* removed hex ids, in order */
 	struct hexi_vec touched;      /* records touched, in order (for commit) */
 	struct hexi_vec tmp;          /* scratch */
+	/* Region mode (hex_layout_apply_touched): a is hexi_adj_build_local's, complete for the
+	 * nodes with level[n] <= rings only.  A query outside sets miss, and the caller runs the
+	 * steps again on a wider region; NULL level: a is the whole mesh's. */
+	const uint8_t *level;
+	int rings, miss;
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
@@ -94,5 +99,7 @@ struct hexi_vm_maps {
 	size_t nhexes;
 };
 int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err);
+/* hexi_vm_commit's status when a region-mode overlay queried past its region (m unchanged). */
+#define HEX_VM_MISS 100
 
 #endif

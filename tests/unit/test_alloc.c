@@ -26,14 +26,14 @@ TEST(growth_keeps_contents)
 	/* From a small malloc block, across the 1 MB switch to a mapping, then through mapped
 	 * growth (pages moved, not copied) up to 24 MB, filling each new part. */
 	size_t n = 16;
-	uint32_t *p = hex_big_alloc(n * sizeof *p);
+	uint32_t *p = hexi_big_alloc(n * sizeof *p);
 	CHECK(p != NULL);
 	for (size_t i = 0; i < n; i++)
 		p[i] = pattern(i);
 	int ok = 1;
 	while (n < (size_t)6 << 20) {
 		size_t m = n * 3 / 2 + 7;
-		uint32_t *q = hex_big_realloc(p, m * sizeof *q);
+		uint32_t *q = hexi_big_realloc(p, m * sizeof *q);
 		CHECK(q != NULL);
 		if (!q)
 			break;
@@ -46,20 +46,20 @@ TEST(growth_keeps_contents)
 	CHECK(ok);
 	CHECK(holds_pattern(p, n));
 	/* Shrinking keeps the front. */
-	uint32_t *q = hex_big_realloc(p, 1000 * sizeof *q);
+	uint32_t *q = hexi_big_realloc(p, 1000 * sizeof *q);
 	CHECK(q != NULL);
 	if (q)
 		p = q;
 	CHECK(holds_pattern(p, 1000));
-	hex_big_free(p);
-	hex_big_free(NULL);
+	hexi_big_free(p);
+	hexi_big_free(NULL);
 }
 
 TEST(calloc_is_zero_at_every_size)
 {
 	size_t sizes[] = {1, 100, (size_t)1 << 19, (size_t)1 << 20, ((size_t)3 << 20) + 5};
 	for (size_t k = 0; k < sizeof sizes / sizeof *sizes; k++) {
-		unsigned char *p = hex_big_calloc(sizes[k], 1);
+		unsigned char *p = hexi_big_calloc(sizes[k], 1);
 		CHECK(p != NULL);
 		if (!p)
 			continue;
@@ -69,10 +69,10 @@ TEST(calloc_is_zero_at_every_size)
 		CHECK_EQ(nonzero, 0);
 		CHECK_EQ((uintptr_t)p % 16, 0);
 		p[sizes[k] - 1] = 1; /* writable to the end */
-		hex_big_free(p);
+		hexi_big_free(p);
 	}
-	CHECK(hex_big_calloc(SIZE_MAX / 2, 4) == NULL);
-	CHECK(hex_big_alloc(SIZE_MAX - 8) == NULL);
+	CHECK(hexi_big_calloc(SIZE_MAX / 2, 4) == NULL);
+	CHECK(hexi_big_alloc(SIZE_MAX - 8) == NULL);
 }
 
 static char *write_mem(const struct hex_mesh *m, int variant, size_t *len)
