@@ -507,20 +507,30 @@ void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned whic
 
 /* ---------------------------------------------------------------- validity gates */
 
-static void run_gate_check(struct hex_mesh *m, const char *name, unsigned what, struct hex_gate_check *c, int code)
+/* The input's offences, kept by the input gate for the output gate: a result may keep the
+ * defects its input had where the operation did not go, never add one. */
+static struct hex_check_base input_base;
+static int have_input_base;
+
+static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
+                              int rings, unsigned handled)
 {
 	struct hex_err err = {0};
-	if (hex_mesh_check(m, NULL, what, c, &err))
+	struct hex_gate_check c, away;
+	struct hex_check_policy pol = {reach, rings, NULL, handled};
+	hex_check_base_free(&input_base);
+	if (hex_mesh_check_split(m, NULL, what, &pol, &c, &away, &input_base, &err))
 		die_free(m, code, "%s: %s", name, err.msg);
-}
-
-void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
-{
-	struct hex_gate_check c;
-	run_gate_check(m, name, what, &c, code);
-	if (!hex_check_total(&c))
-		return;
+	have_input_base = 1;
 	char msg[512], fix[256] = "";
+	if (!hex_check_total(&c)) {
+		if (hex_check_total(&away)) { /* the input's own, where the operation does not go */
+			hex_check_describe(&away, msg, sizeof msg);
+			warn_msg("%s: left to the operation and the output gate (%s): %s", name,
+			         handled ? "away from the region or of a kind it resolves" : "away from the region", msg);
+		}
+		return;
+	}
 	hex_check_describe(&c, msg, sizeof msg);
 	int self = strcmp(progname, "hexsmooth") == 0;
 	if (c.count[HEX_CK_INVERTED] + c.count[HEX_CK_DEGENERATE])
@@ -535,15 +545,33 @@ void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
 	die_free(m, code, "%s: invalid input: %s; %s", name, msg, fix);
 }
 
+void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
+{
+	gate_input_policy(m, name, what, code, NULL, 0, 0);
+}
+
+void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
+                     unsigned handled)
+{
+	gate_input_policy(m, name, what, code, reach, rings, handled);
+}
+
 void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 {
+	struct hex_err err = {0};
 	struct hex_gate_check c;
-	run_gate_check(m, name, what, &c, EXIT_FAIL);
+	struct hex_check_policy pol = {NULL, 0, have_input_base ? &input_base : NULL, 0};
+	if (hex_mesh_check_split(m, NULL, what, &pol, &c, NULL, NULL, &err))
+		die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+	int had = have_input_base && input_base.n;
+	hex_check_base_free(&input_base);
+	have_input_base = 0;
 	if (!hex_check_total(&c))
 		return;
 	char msg[512];
 	hex_check_describe(&c, msg, sizeof msg);
-	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s); nothing written", name, msg);
+	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s%s); nothing written", name,
+	         had ? "new: " : "", msg);
 }
 
 /* ---------------------------------------------------------------- classification when missing */

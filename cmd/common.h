@@ -98,6 +98,13 @@ void finish_layout_tool(struct hex_mesh *m, int have_step, int rc, unsigned whic
  * nothing is written.  what: HEX_CHECK_* (HEX_CHECK_ALL for a topology change). */
 void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code);
 void gate_output(struct hex_mesh *m, const char *name, unsigned what);
+/* gate_input for an operation confined to the hexes reach (nhexes bytes) and rings rings
+ * around them, which resolves the kinds handled (1 << HEX_CK_*) itself (hex_mesh_check_split's
+ * policy): defects beyond reach, and handled ones, pass with one stderr note "FILE: left to the
+ * operation and the output gate (...): WHAT"; the following gate_output refuses only what its
+ * input did not have (the same kind at the same place), "new: WHAT". */
+void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
+                     unsigned handled);
 
 /* A tool that needs the geometric classification and finds none computes it as hexclassify
  * does by default (hex_classify_features, HEX_FEATURE_ANGLE_DEFAULT), says so in one stderr

@@ -92,6 +92,9 @@ jnum() { sed -n "s/.*\"$1\": *\([-0-9.eE+]*\).*/\1/p" "$2"; }
 jmin() { sed -n 's/.*"scaled_jacobian": {"min": \([-0-9.eE+]*\),.*/\1/p' "$1"; }
 
 cat -- "$in" > "$tmp/mesh" || exit 1
+# The input as given: each pass's result is judged against it (hexquality --check --since), so
+# a defect the input has where no pass goes is kept, never one added.
+cp "$tmp/mesh" "$tmp/input" || exit 1
 nocheck=""
 [ -n "$check" ] || nocheck=--no-check
 look=""
@@ -122,10 +125,11 @@ while [ "$pass" -le "$passes" ]; do
 		break
 	}
 	# What the stages said about the input (the classification they computed) is this tool's.
-	[ "$pass" -gt 1 ] || sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p" "$tmp/err" >&2
+	[ "$pass" -gt 1 ] || sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p
+		s|^hexpillow: <stdin>: \(left to the operation .*\)|$prog: $sedname: \1|p" "$tmp/err" >&2
 	# The pass's result must be valid and keep the floor; else it is rolled back.
 	why=""
-	if [ -n "$check" ] && ! hexquality --check "$tmp/next" 2> "$tmp/err"; then
+	if [ -n "$check" ] && ! hexquality --check --since "$tmp/input" "$tmp/next" 2> "$tmp/err"; then
 		why=$(sed 's/^hexquality: [^:]*: //' "$tmp/err" | head -n 1)
 	elif [ -n "$floor" ]; then
 		hexquality --json "$tmp/next" > "$tmp/qn" 2> "$tmp/err" || fail

@@ -143,10 +143,6 @@ int main(int argc, char **argv)
 	const char *inname = input_name(in);
 
 	struct hex_mesh *m = read_input(in);
-	if (!o.nocheck)
-		gate_input(m, inname, HEX_CHECK_ALL, EXIT_FAIL);
-	/* Twins move along the boundary's curves and surfaces: the classification says which. */
-	classify_missing(m, inname);
 	struct hex_err err = {0};
 	uint8_t *mask = calloc(m->nhexes + 1, 1);
 	if (!mask)
@@ -187,6 +183,14 @@ int main(int argc, char **argv)
 		nsel_hex += mask[h] != 0;
 	if (nsel_hex == 0)
 		die(EXIT_FAIL, "%s: the selection is empty (no hex matched)", inname);
+	/* The input gate once the shrink set is known: defects beyond it and the adjustment's
+	 * ring are the input's own and pass; doublets and non-manifold edges are the pillow's to
+	 * separate (it adjusts the set around them); the output gate refuses any it keeps. */
+	if (!o.nocheck)
+		gate_input_near(m, inname, HEX_CHECK_ALL, EXIT_FAIL, mask, 1,
+		                1u << HEX_CK_FACE_DOUBLET | 1u << HEX_CK_EDGE_DOUBLET | 1u << HEX_CK_NONMANIFOLD);
+	/* Twins move along the boundary's curves and surfaces: the classification says which. */
+	classify_missing(m, inname);
 	if (!o.exact) {
 		struct hex_pillow_adjustment adj;
 		if (hex_pillow_adjust(m, mask, &o.po, o.fill, &adj, &err))

@@ -8,13 +8,13 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexquality [--json | --per-hex | --histogram | --check] [--set NAME] [--verdict] [FILE]\n");
+	fprintf(f, "usage: hexquality [--json | --per-hex | --histogram | --check] [--since INPUT] [--set NAME] [--verdict] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"json", 0, 0, 'j'},      {"per-hex", 0, 0, 'p'}, {"histogram", 0, 0, 'H'}, {"check", 0, 0, 'c'},
 	{"set", 0, 1, 's'},       {"verdict", 0, 0, 'v'}, {"help", 'h', 0, 'h'},    {"version", 0, 0, 'V'},
-	{NULL, 0, 0, 0}};
+	{"since", 0, 1, 'S'},     {NULL, 0, 0, 0}};
 
 enum { OUT_REPORT, OUT_JSON, OUT_PER_HEX, OUT_HISTOGRAM, OUT_CHECK };
 
@@ -406,12 +406,34 @@ static void append(char *msg, size_t cap, const char *fmt, size_t n, const char 
 
 /* Exit 0 valid, 1 invalid (one stderr line naming the elements), 2 error.  The checks are
  * hex_mesh_check's, the same as every tool's validity gates, plus the predictions. */
-static int run_check(struct hex_mesh *m, const struct hex_adj *a, const struct results *r)
+/* --since INPUT: the offences of the mesh a result was made from (its kinds and places), which
+ * the result may keep (hex_mesh_check_split's base): exit 2 when INPUT cannot be read. */
+static void since_base(const char *path, struct hex_check_base *b)
+{
+	struct hex_err err = {0};
+	FILE *f = open_input(path, EXIT_USAGE);
+	struct hex_mesh *m = hex_read(f, path, &err);
+	if (f != stdin)
+		fclose(f);
+	if (!m)
+		die(EXIT_USAGE, "%s", err.msg);
+	struct hex_gate_check c;
+	if (hex_mesh_check_basic(m, path, &err) || hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, NULL, &c, NULL, b, &err))
+		die(EXIT_USAGE, "%s", err.msg);
+	hex_mesh_free(m);
+}
+
+static int run_check(struct hex_mesh *m, const struct hex_adj *a, const struct results *r, const char *since)
 {
 	struct hex_err err = {0};
 	struct hex_gate_check c;
-	if (hex_mesh_check(m, a, HEX_CHECK_ALL, &c, &err))
+	struct hex_check_base base = {0};
+	if (since)
+		since_base(since, &base);
+	struct hex_check_policy pol = {NULL, 0, &base, 0};
+	if (hex_mesh_check_split(m, a, HEX_CHECK_ALL, &pol, &c, NULL, NULL, &err))
 		die(EXIT_USAGE, "%s: %s", r->name, err.msg);
+	hex_check_base_free(&base);
 	char msg[1024] = "";
 	hex_check_describe(&c, msg, sizeof msg);
 	if (r->mismatches)
@@ -419,7 +441,7 @@ static int run_check(struct hex_mesh *m, const struct hex_adj *a, const struct r
 		       r->mismatch_list);
 	if (!msg[0])
 		return EXIT_OK;
-	fprintf(stderr, "%s: %s: invalid: %s\n", progname, r->name, msg);
+	fprintf(stderr, "%s: %s: invalid: %s%s\n", progname, r->name, since ? "new since the input: " : "", msg);
 	return EXIT_FAIL;
 }
 
@@ -433,7 +455,8 @@ int main(int argc, char **argv)
 		const char *set; /* --set NAME: only the hexes of hex set NAME; default all */
 		unsigned flags;  /* --verdict: HEX_QUALITY_VERDICT; default the scale-invariant metrics */
 		const char *in;  /* FILE operand; default stdin */
-	} o = {OUT_REPORT, NULL, 0, NULL};
+		const char *since; /* --since INPUT: with --check, only offences INPUT does not have */
+	} o = {OUT_REPORT, NULL, 0, NULL, NULL};
 	struct optstate st = {argc, argv, 0, NULL};
 	int nout = 0;
 	for (int c; (c = opt_next(&st, opts));) {
@@ -443,6 +466,7 @@ int main(int argc, char **argv)
 		case 'H': o.out = OUT_HISTOGRAM, nout++; break;
 		case 'c': o.out = OUT_CHECK, nout++; break;
 		case 's': o.set = st.arg; break;
+		case 'S': o.since = st.arg; break;
 		case 'v': o.flags |= HEX_QUALITY_VERDICT; break;
 		case 'h': usage(stdout); return EXIT_OK;
 		case 'V': printf("hexquality %s\n", hex_version()); return EXIT_OK;
@@ -452,6 +476,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "choose one of --json, --per-hex, --histogram and --check");
 	if (o.out == OUT_CHECK && (o.set || o.flags))
 		die(EXIT_USAGE, "--check checks the whole mesh: it takes neither --set nor --verdict");
+	if (o.since && o.out != OUT_CHECK)
+		die(EXIT_USAGE, "--since goes with --check");
 	if (st.ind < argc)
 		o.in = argv[st.ind++];
 	if (st.ind < argc)
@@ -490,7 +516,7 @@ int main(int argc, char **argv)
 		die(code, "%s: %s", r.name, err.msg);
 	gather_predictions(m, &a, &r, code);
 	if (o.out == OUT_CHECK) {
-		int rc = run_check(m, &a, &r);
+		int rc = run_check(m, &a, &r, o.since);
 		hex_adj_free(&a);
 		hex_mesh_free(m);
 		return rc;

@@ -78,9 +78,12 @@ int main(int argc, char **argv)
 	const char *inname = input_name(in);
 
 	struct hex_mesh *m = read_input(in);
-	/* --untangle takes inverted and degenerate hexes (and smooths them); the topology must hold. */
+	/* --untangle takes inverted and degenerate hexes (and smooths them).  Smoothing moves nodes
+	 * and keeps the connectivity: doublets and non-manifold edges (parts touching along an
+	 * edge) are the input's own and pass; overlapping hexes do not (gate_input_near). */
 	if (!o.nocheck)
-		gate_input(m, inname, o.untangle ? HEX_CHECK_TOPOLOGY | HEX_CHECK_NODES : HEX_CHECK_ALL, EXIT_FAIL);
+		gate_input_near(m, inname, o.untangle ? HEX_CHECK_TOPOLOGY | HEX_CHECK_NODES : HEX_CHECK_ALL, EXIT_FAIL, NULL, 0,
+		                1u << HEX_CK_FACE_DOUBLET | 1u << HEX_CK_EDGE_DOUBLET | 1u << HEX_CK_NONMANIFOLD);
 	struct hex_err err = {0};
 	uint8_t *mask = NULL;
 	const char *defaults[2] = {"region", "pillow"};

@@ -18,6 +18,15 @@ static void note(struct hex_gate_check *c, int kind, size_t id)
 	c->count[kind]++;
 }
 
+static void check_clear(struct hex_gate_check *c)
+{
+	memset(c, 0, sizeof *c);
+	for (int k = 0; k < HEX_CK_NKINDS; k++)
+		for (int i = 0; i < HEX_CHECK_IDS; i++)
+			c->first[k][i] = -1;
+	c->pair[0] = c->pair[1] = -1;
+}
+
 /* hex_metrics_eval's flags of every hex, on all cores. */
 struct geom_ctx {
 	const struct hex_mesh *m;
@@ -68,8 +77,9 @@ static int cmp_face(const void *x, const void *y)
  * positions, so the face between them is not shared (a crack the mesh does not mean: the
  * repair is to merge the nodes).  Bodies that only touch at a node or along an edge are
  * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
- * the boundary faces all of whose nodes coincide with another node are sorted. */
-static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, struct hex_gate_check *c)
+ * the boundary faces all of whose nodes coincide with another node are sorted.  on[n] (nnodes,
+ * -1 on entry) gets the node that node n coincides with. */
+static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, int32_t *on)
 {
 	struct hex_adj own = {0};
 	const struct hex_adj *a = given;
@@ -150,11 +160,8 @@ static int check_coincident(const struct hex_mesh *m, const struct hex_adj *give
 				}
 			}
 	for (size_t n = 0; n < nn; n++)
-		if (used[n] == 3) {
-			if (!c->count[HEX_CK_COINCIDENT])
-				c->pair[0] = rep[n], c->pair[1] = (int32_t)n;
-			note(c, HEX_CK_COINCIDENT, n);
-		}
+		if (used[n] == 3)
+			on[n] = rep[n];
 	rc = 0;
 out:
 	free(rep), free(slot), free(used), free(faces);
@@ -163,14 +170,16 @@ out:
 	return rc;
 }
 
-int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, struct hex_gate_check *c,
+/* Offence bits of every hex (1 << HEX_CK_* for the hex kinds, OVERLAP for a duplicate or a hex
+ * on a face shared by more than two hexes) into hb, and for every node the node it coincides
+ * with (-1: none) into on. */
+#define OVERLAP 0x80u
+static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, uint8_t *hb, int32_t *on,
                    struct hex_err *err)
 {
-	memset(c, 0, sizeof *c);
-	for (int k = 0; k < HEX_CK_NKINDS; k++)
-		for (int i = 0; i < HEX_CHECK_IDS; i++)
-			c->first[k][i] = -1;
-	c->pair[0] = c->pair[1] = -1;
+	memset(hb, 0, m->nhexes);
+	for (size_t n = 0; n < m->nnodes; n++)
+		on[n] = -1;
 	int brc = hex_mesh_check_basic(m, "mesh", err);
 	if (brc)
 		return brc;
@@ -182,11 +191,11 @@ int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsign
 		}
 		for (size_t h = 0; h < m->nhexes; h++)
 			if (g.st[h])
-				note(c, g.st[h] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED, h);
+				hb[h] |= (uint8_t)(1u << (g.st[h] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED));
 		free(g.st);
 	}
 	if (what & HEX_CHECK_NODES && !(what & HEX_CHECK_TOPOLOGY))
-		return check_coincident(m, given, c) ? hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh") : HEX_OK;
+		return check_coincident(m, given, on) ? hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh") : HEX_OK;
 	if (!(what & HEX_CHECK_TOPOLOGY))
 		return HEX_OK;
 	struct hex_adj own;
@@ -197,11 +206,11 @@ int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsign
 		a = &own;
 	}
 	int rc = HEX_OK;
-	if (what & HEX_CHECK_NODES && check_coincident(m, a, c))
+	if (what & HEX_CHECK_NODES && check_coincident(m, a, on))
 		rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 	struct hex_validity v;
 	memset(&v, 0, sizeof v);
-	if (!rc && what & HEX_CHECK_TOPOLOGY)
+	if (!rc)
 		rc = hex_mesh_validate_adj(m, a, &v, err);
 	/* The offender search costs more than the counts: only when there is something to name. */
 	if (!rc && v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
@@ -210,19 +219,198 @@ int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsign
 			rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 		for (size_t h = 0; !rc && h < m->nhexes; h++) {
 			if (flags[h] & HEX_OFFENCE_DUPLICATE)
-				note(c, HEX_CK_DUPLICATE, h);
+				hb[h] |= 1u << HEX_CK_DUPLICATE | OVERLAP;
 			if (flags[h] & HEX_OFFENCE_FACE_DOUBLET)
-				note(c, HEX_CK_FACE_DOUBLET, h);
+				hb[h] |= 1u << HEX_CK_FACE_DOUBLET;
 			if (flags[h] & HEX_OFFENCE_EDGE_DOUBLET)
-				note(c, HEX_CK_EDGE_DOUBLET, h);
-			if (flags[h] & HEX_OFFENCE_NONMANIFOLD)
-				note(c, HEX_CK_NONMANIFOLD, h);
+				hb[h] |= 1u << HEX_CK_EDGE_DOUBLET;
+			if (flags[h] & HEX_OFFENCE_NONMANIFOLD) {
+				hb[h] |= 1u << HEX_CK_NONMANIFOLD;
+				/* a face of more than two hexes overlaps volume; an edge where two parts
+				 * touch does not */
+				const int32_t *hn = m->hex + 8 * h;
+				for (int f = 0; f < 6; f++) {
+					int32_t q[4], tmp[3];
+					for (int j = 0; j < 4; j++)
+						q[j] = hn[hex_face_nodes[f][j]];
+					if (hex_adj_face_hexes(a, q, tmp, 3) > 2)
+						hb[h] |= OVERLAP;
+				}
+			}
 		}
 		free(flags);
 	}
 	if (a == &own)
 		hex_adj_free(&own);
 	return rc;
+}
+
+/* The key of an offence: its kind and where it is (the hex's centroid, the node's position),
+ * exact bits, so that it survives renumbering and a hex nobody moved keeps it. */
+static uint64_t offence_key(int kind, const double *p)
+{
+	uint64_t h = 0x243f6a8885a308d3u ^ (uint64_t)kind;
+	for (int x = 0; x < 3; x++) {
+		h ^= coord_bits(p[x]);
+		h *= 0xff51afd7ed558ccdu;
+		h ^= h >> 33;
+		h *= 0xc4ceb9fe1a85ec53u;
+		h ^= h >> 29;
+	}
+	return h;
+}
+
+static void hex_centroid8(const struct hex_mesh *m, size_t h, double c[3])
+{
+	c[0] = c[1] = c[2] = 0;
+	for (int k = 0; k < 8; k++)
+		for (int x = 0; x < 3; x++)
+			c[x] += m->xyz[3 * (size_t)m->hex[8 * h + (size_t)k] + (size_t)x];
+}
+
+static int cmp_u64(const void *x, const void *y)
+{
+	uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
+	return a < b ? -1 : a > b;
+}
+
+static int in_base(const struct hex_check_base *b, uint64_t k)
+{
+	return b && b->n && bsearch(&k, b->key, b->n, sizeof k, cmp_u64) != NULL;
+}
+
+void hex_check_base_free(struct hex_check_base *b)
+{
+	free(b->key);
+	b->key = NULL;
+	b->n = 0;
+}
+
+int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsigned what,
+                         const struct hex_check_policy *policy, struct hex_gate_check *c,
+                         struct hex_gate_check *tolerated, struct hex_check_base *base_out, struct hex_err *err)
+{
+	struct hex_gate_check sink;
+	check_clear(c);
+	check_clear(&sink);
+	if (!tolerated)
+		tolerated = &sink;
+	else
+		check_clear(tolerated);
+	if (base_out)
+		base_out->n = 0, base_out->key = NULL;
+	uint8_t *hb = malloc(m->nhexes + 1), *reach = NULL;
+	int32_t *on = malloc((m->nnodes + 1) * sizeof *on);
+	if (!hb || !on) {
+		free(hb), free(on);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
+	}
+	struct hex_adj own = {0};
+	int rc = HEX_OK;
+	if (!a && what & HEX_CHECK_TOPOLOGY) {
+		rc = hex_mesh_check_basic(m, "mesh", err);
+		if (!rc && hex_adj_build(&own, m, err))
+			rc = err ? err->status : HEX_ENOMEM;
+		if (!rc)
+			a = &own;
+	}
+	if (!rc)
+		rc = collect(m, a, what, hb, on, err);
+	size_t nbad = 0;
+	for (size_t h = 0; !rc && h < m->nhexes; h++)
+		nbad += hb[h] != 0;
+	for (size_t n = 0; !rc && n < m->nnodes; n++)
+		nbad += on[n] >= 0;
+	if (rc || !nbad)
+		goto out;
+	const struct hex_check_base *base = policy ? policy->base : NULL;
+	/* The reach: the given hexes and policy->rings rings of hexes around them (sharing a node);
+	 * a node is in reach when a hex in reach has it.  Grown node by node: linear per ring. */
+	uint8_t *nreach = NULL;
+	if (policy && policy->reach) {
+		reach = malloc(m->nhexes + 1);
+		nreach = calloc(m->nnodes + 1, 1);
+		if (!reach || !nreach) {
+			free(nreach);
+			rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
+			goto out;
+		}
+		memcpy(reach, policy->reach, m->nhexes);
+		for (int r = 0; r <= policy->rings; r++) {
+			for (size_t h = 0; h < m->nhexes; h++)
+				if (reach[h])
+					for (int k = 0; k < 8; k++)
+						nreach[m->hex[8 * h + (size_t)k]] = 1;
+			if (r == policy->rings)
+				break;
+			for (size_t h = 0; h < m->nhexes; h++)
+				for (int k = 0; k < 8 && !reach[h]; k++)
+					reach[h] = nreach[m->hex[8 * h + (size_t)k]];
+		}
+	}
+	if (base_out && !(base_out->key = malloc(nbad * HEX_CK_NKINDS * sizeof *base_out->key))) {
+		free(nreach);
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
+		goto out;
+	}
+	for (size_t h = 0; h < m->nhexes; h++) {
+		if (!hb[h])
+			continue;
+		double p[3];
+		hex_centroid8(m, h, p);
+		for (int k = 0; k < HEX_CK_NKINDS; k++) {
+			if (k == HEX_CK_COINCIDENT || !(hb[h] & 1u << k))
+				continue;
+			uint64_t key = offence_key(k, p);
+			/* Two parts touching along an edge are where that edge is, whatever a smoothing
+			 * did to the hexes' other nodes: keyed by the positions of its ends. */
+			if (k == HEX_CK_NONMANIFOLD && !(hb[h] & OVERLAP) && a) {
+				uint64_t ek = 0;
+				const int32_t *hn = m->hex + 8 * h;
+				for (int e = 0; e < 12; e++) {
+					int bnd = 0;
+					int32_t n0 = hn[hex_edge_nodes[e][0]], n1 = hn[hex_edge_nodes[e][1]];
+					hex_edge_valence(a, n0, n1, NULL, &bnd);
+					if (bnd == 2)
+						ek ^= offence_key(k, m->xyz + 3 * (size_t)n0) + offence_key(k, m->xyz + 3 * (size_t)n1);
+				}
+				if (ek)
+					key = ek;
+			}
+			if (base_out)
+				base_out->key[base_out->n++] = key;
+			int away = policy && !(hb[h] & OVERLAP) && ((reach && !reach[h]) || policy->handled & 1u << k);
+			note(away || in_base(base, key) ? tolerated : c, k, h);
+		}
+	}
+	for (size_t n = 0; n < m->nnodes; n++) {
+		if (on[n] < 0)
+			continue;
+		uint64_t key = offence_key(HEX_CK_COINCIDENT, m->xyz + 3 * n);
+		if (base_out)
+			base_out->key[base_out->n++] = key;
+		int away = policy && ((nreach && !nreach[n]) || policy->handled & 1u << HEX_CK_COINCIDENT);
+		struct hex_gate_check *to = away || in_base(base, key) ? tolerated : c;
+		if (!to->count[HEX_CK_COINCIDENT])
+			to->pair[0] = on[n], to->pair[1] = (int32_t)n;
+		note(to, HEX_CK_COINCIDENT, n);
+	}
+	free(nreach);
+	if (base_out)
+		qsort(base_out->key, base_out->n, sizeof *base_out->key, cmp_u64);
+out:
+	free(hb), free(on), free(reach);
+	if (a == &own)
+		hex_adj_free(&own);
+	if (rc && base_out)
+		hex_check_base_free(base_out);
+	return rc;
+}
+
+int hex_mesh_check(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, struct hex_gate_check *c,
+                   struct hex_err *err)
+{
+	return hex_mesh_check_split(m, given, what, NULL, c, NULL, NULL, err);
 }
 
 size_t hex_check_total(const struct hex_gate_check *c)

@@ -907,4 +907,37 @@ size_t hex_check_total(const struct hex_gate_check *c);
 /* "2 hexes inverted: 5 9; 1 node coinciding: 7 (at node 3)" (1-based ids), at most cap bytes. */
 void hex_check_describe(const struct hex_gate_check *c, char *buf, size_t cap);
 
+/* The gates' policy (issue 8): what a topology operation must refuse versus the defects a
+ * user's mesh may legitimately have where the operation does not go.  Refused anywhere: what
+ * the check itself cannot pass over (hex_mesh_check_basic) and hexes that overlap volume
+ * (duplicates, a face of more than two hexes): no mesh of a solid has them.  Refused in reach
+ * of the operation (the hexes it may change and rings rings around them): every other kind,
+ * since there the operation is undefined (a pillow or a sheet through a non-manifold edge or
+ * an edge doublet) or cannot keep its promise (a positive hex).  Elsewhere they are the
+ * input's own (a boundary edge doublet, two parts touching along an edge, a crack of
+ * coinciding nodes, a bad hex far away) and pass, tolerated.  base: the input's offences (kind
+ * and position, hex_mesh_check_split's base_out), which a result may keep: its output gate
+ * refuses only what is new.  handled: kinds the operation itself deals with in reach (the
+ * pillow separates doublets and non-manifold edges: it is their usual repair); they pass and
+ * the output gate refuses any that the result keeps or makes where it changed.  A NULL policy (or NULL reach and base) refuses everything, as
+ * hex_mesh_check does. */
+struct hex_check_base {
+	size_t n;
+	uint64_t *key; /* sorted: hash of the kind and the hex centroid / node position bits */
+};
+struct hex_check_policy {
+	const uint8_t *reach;                /* nhexes bytes, the hexes the operation may change; NULL: all */
+	/* (handled applies in reach, and with reach NULL everywhere) */
+	int rings;                           /* rings of hexes (sharing a node) added to reach */
+	const struct hex_check_base *base;   /* offences the input had (NULL: none) */
+	unsigned handled;                    /* 1 << HEX_CK_* kinds the operation resolves itself in
+	                                        reach (its output gate judges the result) */
+};
+/* Blocking offenders into c, tolerated ones into tolerated (may be NULL); base_out (may be
+ * NULL) receives the keys of every offender, for a later output gate (hex_check_base_free). */
+int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsigned what,
+                         const struct hex_check_policy *policy, struct hex_gate_check *c,
+                         struct hex_gate_check *tolerated, struct hex_check_base *base_out, struct hex_err *err);
+void hex_check_base_free(struct hex_check_base *b);
+
 #endif

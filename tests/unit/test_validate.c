@@ -154,10 +154,126 @@ TEST(the_gate_check_names_what_hexquality_check_names)
 	hex_mesh_free(m);
 }
 
+/* Node of m at (x, y, z), -1 when none. */
+static int32_t node_at(const struct hex_mesh *m, double x, double y, double z)
+{
+	for (size_t n = 0; n < m->nnodes; n++)
+		if (m->xyz[3 * n] == x && m->xyz[3 * n + 1] == y && m->xyz[3 * n + 2] == z)
+			return (int32_t)n;
+	return -1;
+}
+
+/* The gates' policy (hex_mesh_check_split): a 4x4x1 plate of unit cubes and one more cube
+ * touching its corner hex (3,3) along the vertical edge at (4,4) only: that edge has 4 boundary
+ * faces on 2 hexes, so exactly hexes 15 and 16 are non-manifold.  Refused with no policy or
+ * when the operation reaches them; passed (tolerated) when the reach is the far corner, or
+ * when the operation resolves non-manifold edges itself; a duplicate hex (overlapping volume)
+ * is refused wherever it is.  Against the input's own offences (base), the same mesh has none
+ * new, nor has it with the cube's far node moved (a touching edge is keyed by its ends); with
+ * an end of the touching edge moved, both hexes' offence is new. */
+TEST(the_gate_policy_tolerates_defects_away_from_the_region_and_names_new_ones)
+{
+	double size[3] = {4, 4, 1};
+	struct hex_err err;
+	struct hex_gate_check c, t;
+	struct hex_mesh *m = hex_gen_box(4, 4, 1, size, 0, 1, &err);
+	CHECK_EQ(m->nhexes, 16);
+	int32_t q[8] = {node_at(m, 4, 4, 0), hex_mesh_add_node(m, 5, 4, 0), hex_mesh_add_node(m, 5, 5, 0),
+	                hex_mesh_add_node(m, 4, 5, 0), node_at(m, 4, 4, 1), hex_mesh_add_node(m, 5, 4, 1),
+	                hex_mesh_add_node(m, 5, 5, 1), hex_mesh_add_node(m, 4, 5, 1)};
+	CHECK(q[0] >= 0 && q[4] >= 0);
+	hex_mesh_add_hex(m, q);
+	int32_t corner = -1; /* the plate's hex at (3,3): the one with node (4,4,0) */
+	for (size_t h = 0; h < 16; h++)
+		if (hex_local_node(m->hex + 8 * h, q[0]) >= 0)
+			corner = (int32_t)h;
+	CHECK(corner >= 0);
+	CHECK_EQ(hex_mesh_check(m, NULL, HEX_CHECK_ALL, &c, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 2);
+	CHECK_EQ(c.count[HEX_CK_NONMANIFOLD], 2);
+	CHECK_EQ(c.first[HEX_CK_NONMANIFOLD][0], corner);
+	CHECK_EQ(c.first[HEX_CK_NONMANIFOLD][1], 16);
+	uint8_t reach[17] = {0};
+	int32_t far = -1; /* the plate's hex with node (0,0,0) */
+	for (size_t h = 0; h < 16; h++)
+		if (hex_local_node(m->hex + 8 * h, node_at(m, 0, 0, 0)) >= 0)
+			far = (int32_t)h;
+	reach[far] = 1;
+	struct hex_check_policy pol = {reach, 1, NULL, 0};
+	struct hex_check_base base = {0};
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, &t, &base, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	CHECK_EQ(t.count[HEX_CK_NONMANIFOLD], 2);
+	CHECK_EQ(base.n, 2);
+	/* two rings from the far corner reach (2,2), which shares node (3,3) with (3,3)'s hex
+	 * only at rings 3: still away; the corner's own hex in reach: refused */
+	pol.rings = 2;
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	pol.rings = 3; /* (3,3) in reach, the touching cube one ring further: only its side passes */
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(c.count[HEX_CK_NONMANIFOLD], 1);
+	CHECK_EQ(c.first[HEX_CK_NONMANIFOLD][0], corner);
+	CHECK_EQ(t.count[HEX_CK_NONMANIFOLD], 1);
+	CHECK_EQ(t.first[HEX_CK_NONMANIFOLD][0], 16);
+	pol.rings = 4;
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(c.count[HEX_CK_NONMANIFOLD], 2);
+	CHECK_EQ(hex_check_total(&t), 0);
+	pol.handled = 1u << HEX_CK_NONMANIFOLD;
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	CHECK_EQ(t.count[HEX_CK_NONMANIFOLD], 2);
+	/* against the input's offences: nothing new; then hex 16 moved: it alone is new */
+	struct hex_check_policy out = {NULL, 0, &base, 0};
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &out, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	CHECK_EQ(t.count[HEX_CK_NONMANIFOLD], 2);
+	/* the cube's far node moved: the touching edge is where it was, nothing new; the edge's
+	 * upper end moved: the offence is elsewhere, new on both hexes */
+	m->xyz[3 * (size_t)q[6]] += 0.25;
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &out, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(hex_check_total(&c), 0);
+	CHECK_EQ(t.count[HEX_CK_NONMANIFOLD], 2);
+	m->xyz[3 * (size_t)q[4] + 2] += 0.125;
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &out, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(c.count[HEX_CK_NONMANIFOLD], 2);
+	CHECK_EQ(c.first[HEX_CK_NONMANIFOLD][0], corner);
+	CHECK_EQ(c.first[HEX_CK_NONMANIFOLD][1], 16);
+	CHECK_EQ(hex_check_total(&t), 0);
+	hex_check_base_free(&base);
+	/* a duplicate of the far hex, with only the other corner in reach: refused */
+	memcpy(q, m->hex + 8 * (size_t)far, sizeof q);
+	hex_mesh_add_hex(m, q);
+	memset(reach, 0, sizeof reach);
+	reach[corner] = 1;
+	uint8_t reach18[18] = {0};
+	memcpy(reach18, reach, sizeof reach);
+	struct hex_check_policy pol2 = {reach18, 0, NULL, ~0u};
+	CHECK_EQ(hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol2, &c, &t, NULL, &err), HEX_OK);
+	CHECK_EQ(c.count[HEX_CK_DUPLICATE], 2);
+	CHECK_EQ(c.first[HEX_CK_DUPLICATE][0], far);
+	CHECK_EQ(c.first[HEX_CK_DUPLICATE][1], 17);
+	/* the far hex, its duplicate and its face neighbours (1 and 4) are on faces of three
+	 * hexes: refused; its diagonal neighbour (5, an edge of odd counts) and the touching pair
+	 * are not: passed */
+	CHECK_EQ(far, 0);
+	CHECK_EQ(corner, 15);
+	int32_t want_c[4] = {0, 1, 4, 17}, want_t[3] = {5, 15, 16};
+	CHECK_EQ(c.count[HEX_CK_NONMANIFOLD], 4);
+	CHECK_EQ(t.count[HEX_CK_NONMANIFOLD], 3);
+	for (int i = 0; i < 4; i++)
+		CHECK_EQ(c.first[HEX_CK_NONMANIFOLD][i], want_c[i]);
+	for (int i = 0; i < 3; i++)
+		CHECK_EQ(t.first[HEX_CK_NONMANIFOLD][i], want_t[i]);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(validate_on_a_given_adjacency_equals_validate_for_any_thread_count);
 	RUN(a_clean_box_validates_clean_on_its_adjacency);
 	RUN(the_gate_check_names_what_hexquality_check_names);
+	RUN(the_gate_policy_tolerates_defects_away_from_the_region_and_names_new_ones);
 	return DONE();
 }
