@@ -1,5 +1,5 @@
 # hexkit - all-hexahedral mesh adaptation tools over one format.
-# Targets: all check check-full bench install clean (plus interop, study, lint, fuzz).
+# Targets: all check check-full bench install clean (plus interop, study, sweep, lint, fuzz).
 # Variables: CC, CFLAGS, PREFIX (/usr/local), DESTDIR, SANITIZE=1 (ASan + UBSan), SANITIZE=thread.
 
 PREFIX  ?= /usr/local
@@ -38,7 +38,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
 .PRECIOUS: build/%.o build/fuzz/obj/%.o
-.PHONY: demo all check check-full fuzz-build unit bats bench install clean interop study lint fuzz fuzz-vtu
+.PHONY: demo all check check-full fuzz-build unit bats bench install clean interop study sweep lint fuzz fuzz-vtu
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -129,6 +129,12 @@ interop: all
 
 study: all
 	@sh study/run
+
+# Issue 8's done-when over every unstructured mesh and interior ball (tests/full/sweep.sh, an
+# hour or more on 2 cores): not part of check-full, which CI runs; tests/full/unstructured.bats
+# guards a fixed subset.  SWEEP_JOBS (default 2) regions at once.
+sweep: all
+	@nice -n 10 sh tests/full/sweep.sh -j $${SWEEP_JOBS:-2}
 
 lint:
 	@for m in $(MAN1) $(MAN5); do groff -mandoc -ww -z $$m || exit 1; done; echo "man pages clean"

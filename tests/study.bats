@@ -47,3 +47,29 @@ PY
 	# the unstructured list is read (its mesh is under the test data; absent: skipped)
 	grep -q "^mount	" study/unstructured.tsv
 }
+
+@test "study/run: the unstructured table (issue 8) from the sweep's rows, with every refusal's reason" {
+	# rows as tests/full/sweep.sh prints them: a met region, a missed goal, a refusal whose
+	# line names a work-directory file and carries a '|' and markup
+	{
+		printf 'mesh\tregion\tball\tstatus\tregion_coarsening\tnet\tmin_sj_in\tmin_sj_out\tbad_in\tbad_out\tseconds\treason\n'
+		printf 'ball.msh\tcentre10\t0,0,0,0.2\tmet\t50.2%%\t13.68%%\t0.577\t0.705\t0\t0\t112.0\t\n'
+		printf 'mount.vtk\tcentre30\t27.5,8.9,85.4,49.7\tNOT MET\t14.5%%\t1.42%%\t0.202\t0.125\t0\t0\t126.0\tregion 14.5%% < 25%%; min SJ 0.125 < 0.202\n'
+		printf 'fert.vtk\tlow20\t0.2,0.2,0.2,0.17\trefused\t-\t-\t0.202\t-\t0\t-\t0.3\thexcoarsen: /tmp/sweep.x/fert.vtk.in.hexmesh: a | b <c> refused\n'
+		printf '2 of 3 regions met\n'
+	} > "$T/sweep.out"
+	STUDY_CASES="blocks:0.66" STUDY_SWEEP="$T/sweep.out" STUDY_OUT="$T/out" STUDY_PASSES=1 run -0 sh study/run
+	run -0 xml_ok "$T/out/index.html"
+	md="$T/out/unstructured-sweep.md"
+	grep -q '^1 of 3 regions met every property' "$md"
+	# one table row per region, ten columns, the reason of each missed or refused one
+	[ "$(grep -c '^| [a-z]*\.[a-z]* |' "$md")" -eq 3 ]
+	grep -q '^| mount.vtk | centre30 | 27.5,8.9,85.4,49.7 | NOT MET | 14.5% | 1.42% | 0.202 | 0.125 | 126.0 | region 14.5% < 25%; min SJ 0.125 < 0.202 |$' "$md"
+	grep -q '^| fert.vtk | low20 | .* | refused | - | - | 0.202 | - | 0.3 | hexcoarsen: fert.vtk: a \\| b <c> refused |$' "$md"
+	# in the HTML index and the Markdown index too, escaped
+	grep -q '<td>hexcoarsen: fert.vtk: a | b &lt;c&gt; refused</td>' "$T/out/index.html"
+	grep -q '<th>Min SJ before</th>' "$T/out/index.html"
+	grep -q '^| fert.vtk |' "$T/out/index.md"
+	grep -q '^- unstructured meshes: 1 of 3 regions met' "$T/out/goals.md"
+	[ "$(wc -l < "$T/out/unstructured-sweep.tsv")" -eq 4 ]
+}

@@ -9,7 +9,7 @@
 # Exit 0 always (it measures; tests/full/unstructured.bats asserts).  Needs python3.
 cd "$(dirname "$0")/../.." || exit 1
 ROOT=$PWD
-PATH=$ROOT/bin:$PATH
+PATH=${SWEEP_BIN:-$ROOT/bin}:$PATH
 export PATH
 DATA=${HEXKIT_DATA:-$ROOT/../shared/data}
 # facts FILE: "min_sj interior_edges_outside_3_5"
@@ -51,7 +51,7 @@ print("\t".join([b, label, ball, "met" if not why else "NOT MET", "%.1f%%" % (10
 ' "$b" "$label" "$ball" "$sj0" "$bad0" "$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')" "$check"
 	else
 		t1=$(date +%s.%N)
-		printf '%s\t%s\t%s\trefused\t-\t-\t%s\t-\t%s\t-\t%s\t%s\n' "$b" "$label" "$ball" "$sj0" "$bad0" \
+		printf '%s\t%s\t%s\trefused\t-\t-\t%.3f\t-\t%s\t-\t%s\t%s\n' "$b" "$label" "$ball" "$sj0" "$bad0" \
 			"$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')" "$(grep -v '^hexcoarsen: pass' "$o.err" | tail -n 1 | cut -c1-300)"
 	fi
 }
@@ -64,6 +64,10 @@ jobs=2
 if [ "$1" = -j ]; then jobs=$2; shift 2; fi
 work=${SWEEP_DIR:-$(mktemp -d "${TMPDIR:-/tmp}/sweep.XXXXXX")}
 mkdir -p "$work"
+# The tools as they are now: a rebuild during the sweep (an hour) must not change its rows.
+rm -rf "$work/bin" && cp -R "$ROOT/bin" "$work/bin" || exit 1
+SWEEP_BIN=$work/bin PATH=$work/bin:$PATH
+export SWEEP_BIN
 if [ $# -eq 0 ]; then
 	for f in unstructured/hexdom_bunny_hex_improve.vtk unstructured/hexdom_fertility_hex_improve.vtk \
 		unstructured/hexdom_mount_1_hex_improve.vtk unstructured/hexdom_hepta_hex.vtk \
