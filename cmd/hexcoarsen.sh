@@ -27,6 +27,7 @@ json=""      # --json FILE: the JSON report into FILE ("-": stdout)
 out=""       # -o FILE: the coarsened mesh into FILE (atomic) instead of stdout
 verbose=""   # -v: one line per pass and the text report on stderr
 layers=2     # --layers N: hexsmooth --layers after each pass, and the look-ahead's rings
+pass=""      # the pass running (its stages' messages say which)
 need() { [ "$2" -ge 2 ] || die 2 "$1 needs an argument"; }
 while [ $# -gt 0 ]; do
 	case "$1" in
@@ -79,12 +80,13 @@ trap 'exit 130' INT
 trap 'exit 143' TERM
 
 # A stage's one-line message, told as this tool's: the first stage reads the input as it
-# is, so its locations name the input; later stages' messages keep the stage's name.  The
-# failing stage's message is the last line (hexpillow may have said before it how it
-# classified the boundary or adjusted the region).
+# is, so its locations name the input; a later stage's message says which pass and stage it
+# comes from (its ids are those of that pass's pillowed mesh), "hexcoarsen: FILE: pass 1,
+# hexlayout: ...".  The failing stage's message is the last line (hexpillow may have said
+# before it how it classified the boundary or adjusted the region).
 fail() {
-	# The failing stage's line is the last one (an earlier stage may have noted something).
-	tail -n 1 "$tmp/err" | sed -e "s|^hexpillow: <stdin>|$prog: $sedname|" -e t -e "s|^|$prog: |" >&2
+	tail -n 1 "$tmp/err" | sed -e "s|^hexpillow: <stdin>|$prog: $sedname|" -e t \
+		-e "s|^\(hex[a-z]*\): <stdin>: |$prog: $sedname: ${pass:+pass $pass, }\1: |" -e t -e "s|^|$prog: |" >&2
 	exit 1
 }
 # jnum KEY FILE: a number of hexquality --json; jmin FILE: the minimum scaled Jacobian.
@@ -152,6 +154,7 @@ while [ "$pass" -le "$passes" ]; do
 	pass=$((pass + 1))
 	set -- --set region
 done
+pass="" # (a failure from here on is no pass's)
 # Reports first (they can fail), then the mesh.
 if [ -n "$report" ] || [ -n "$verbose" ]; then
 	hexquality < "$tmp/mesh" > "$tmp/report" 2> "$tmp/err" || fail

@@ -67,5 +67,5 @@ setup() {
 	run --separate-stderr hexcoarsen --box 2,2,2,6,6,6 "$HEXKIT_ROOT/samples/box8.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexcoarsen
-	[[ "$stderr" == "hexcoarsen: hexlayout: "*"region too small"* ]]
+	[[ "$stderr" == "hexcoarsen: $HEXKIT_ROOT/samples/box8.hexmesh: pass 1, hexlayout: "*"region too small"* ]]
 }
