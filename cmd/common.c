@@ -616,24 +616,36 @@ void finish_layout_tool(struct hex_mesh *m, const struct hex_layout *step, unsig
 
 /* ---------------------------------------------------------------- validity gates */
 
-static void run_gate_check(struct hex_mesh *m, const char *name, unsigned what, struct hex_gate_check *c, int code)
-{
-	struct hex_err err = {0};
-	if (hex_mesh_check(m, NULL, what, c, &err))
-		die_free(m, code, "%s: %s", name, err.msg);
-}
+/* The input's offences, kept by the input gate for the output gate: a result may keep the
+ * defects its input had where the operation did not go, never add one.  A stamped input
+ * (stamp_valid) had none, and neither may its result. */
+static struct hex_check_base input_base;
+static int have_input_base;
 
-void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
+static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
+                              int rings, unsigned handled)
 {
-	if (stamp_valid(m)) /* provenance: a gate passed this very mesh (see the stamp below) */
+	hex_check_base_free(&input_base);
+	have_input_base = 0;
+	if (stamp_valid(m)) /* provenance: a gate passed this very mesh (see the stamp above) */
 		return;
-	struct hex_gate_check c;
-	run_gate_check(m, name, what, &c, code);
+	struct hex_err err = {0};
+	struct hex_gate_check c, away;
+	struct hex_check_policy pol = {reach, rings, NULL, handled};
+	if (hex_mesh_check_split(m, NULL, what, &pol, &c, &away, &input_base, &err))
+		die_free(m, code, "%s: %s", name, err.msg);
+	have_input_base = 1;
+	char msg[512], fix[256] = "";
 	if (!hex_check_total(&c)) {
-		gate_passed(m, what, 0);
+		if (hex_check_total(&away)) { /* the input's own, where the operation does not go */
+			hex_check_describe(&away, msg, sizeof msg);
+			warn_msg("%s: left to the operation and the output gate (%s): %s", name,
+			         handled ? "away from the region or of a kind it resolves" : "away from the region", msg);
+		} else {
+			gate_passed(m, what, 0);
+		}
 		return;
 	}
-	char msg[512], fix[256] = "";
 	hex_check_describe(&c, msg, sizeof msg);
 	int self = strcmp(progname, "hexsmooth") == 0;
 	if (c.count[HEX_CK_INVERTED] + c.count[HEX_CK_DEGENERATE])
@@ -648,17 +660,36 @@ void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
 	die_free(m, code, "%s: invalid input: %s; %s", name, msg, fix);
 }
 
+void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
+{
+	gate_input_policy(m, name, what, code, NULL, 0, 0);
+}
+
+void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
+                     unsigned handled)
+{
+	gate_input_policy(m, name, what, code, reach, rings, handled);
+}
+
 void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 {
+	struct hex_err err = {0};
 	struct hex_gate_check c;
-	run_gate_check(m, name, what, &c, EXIT_FAIL);
+	struct hex_check_policy pol = {NULL, 0, have_input_base ? &input_base : NULL, 0};
+	if (hex_mesh_check_split(m, NULL, what, &pol, &c, NULL, NULL, &err))
+		die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+	int had = have_input_base && input_base.n;
+	hex_check_base_free(&input_base);
+	have_input_base = 0;
 	if (!hex_check_total(&c)) {
-		gate_passed(m, what, 1);
+		if (!had)
+			gate_passed(m, what, 1);
 		return;
 	}
 	char msg[512];
 	hex_check_describe(&c, msg, sizeof msg);
-	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s); nothing written", name, msg);
+	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s%s); nothing written", name,
+	         had ? "new: " : "", msg);
 }
 
 /* ---------------------------------------------------------------- classification when missing */

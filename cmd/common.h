@@ -103,6 +103,13 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what);
  * are checked (hex_mesh_check_local); anything found goes to the whole check.  Both gates
  * stamp a mesh that passed every check (the "checked" section, see common.c). */
 void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n);
+/* gate_input for an operation confined to the hexes reach (nhexes bytes) and rings rings
+ * around them, which resolves the kinds handled (1 << HEX_CK_*) itself (hex_mesh_check_split's
+ * policy): defects beyond reach, and handled ones, pass with one stderr note "FILE: left to the
+ * operation and the output gate (...): WHAT"; the following gate_output refuses only what its
+ * input did not have (the same kind at the same place), "new: WHAT". */
+void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
+                     unsigned handled);
 
 /* A tool that needs the geometric classification and finds none computes it as hexclassify
  * does by default (hex_classify_features, HEX_FEATURE_ANGLE_DEFAULT), says so in one stderr
