@@ -203,6 +203,11 @@ int main(int argc, char **argv)
 		}
 		if (len)
 			fprintf(stderr, "hexpillow: %s: adjusted the region: %s\n", inname, line);
+		if (adj.valence_left)
+			fprintf(stderr,
+			        "hexpillow: %s: the pillow changes the interior edges of valence outside 3..5 by %+ld, "
+			        "at %zu places no change within one ring of the region removes: %s\n",
+			        inname, adj.valence_net, adj.valence_left, adj.valence_msg);
 	}
 	if (hex_pillow(m, mask, &o.po, &err))
 		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s%s", inname, err.msg, hint(&err, &o.po),

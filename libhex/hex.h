@@ -467,19 +467,28 @@ int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_bound
 /* Adjusting a shrink set until it pillows (hexpillow's default).  Each round plans the pillow;
  * when it is refused for something a change of the set can remove (a non-manifold interface
  * edge, a pinched node, a boundary node whose twin has no single curve or surface to move
- * along, a node where no placement keeps the hexes valid), every such element is taken off
- * the interface: the hexes around it outside the set join it, or the hexes of the set around
- * it leave it, whichever changes fewer hexes (ties: join; fill_only: always join).  Within
- * one ring: a hex may join only if it shares a node with the given set, leave only if it
- * shares a node with a hex outside it, and a hex changes at most once.  At most 64 rounds.
- * Refuses (HEX_EREFUSED) naming the element when no change is allowed. */
+ * along, a node where no placement keeps the hexes valid, and, before the placement, an
+ * interface edge or node where the pillow would make an interior edge of valence outside
+ * 3..5), every such element is taken off the interface: the hexes around it outside the set
+ * join it, or the hexes of the set around it leave it, whichever changes fewer hexes (ties:
+ * join; fill_only: always join).  Within one ring: a hex may join only if it shares a node
+ * with the given set, leave only if it shares a node with a hex outside it, and a hex changes
+ * at most twice.  At most 64 rounds.  Refuses (HEX_EREFUSED) naming the element when no
+ * change is allowed; valences no change removes are left and reported (valence_left). */
 enum hex_pillow_reason {
-	HEX_PILLOW_NONMANIFOLD, HEX_PILLOW_PINCHED, HEX_PILLOW_BOUNDARY, HEX_PILLOW_FOLD, HEX_PILLOW_NREASONS
+	HEX_PILLOW_NONMANIFOLD, HEX_PILLOW_PINCHED, HEX_PILLOW_BOUNDARY, HEX_PILLOW_FOLD, HEX_PILLOW_VALENCE,
+	HEX_PILLOW_NREASONS
 };
 extern const char *const hex_pillow_reason_names[HEX_PILLOW_NREASONS]; /* "non-manifold edges", ... */
 struct hex_pillow_adjustment {
 	size_t added[HEX_PILLOW_NREASONS], dropped[HEX_PILLOW_NREASONS]; /* hexes, by reason */
 	int rounds;
+	/* Places where the pillow of the adjusted set still makes an interior edge of valence
+	 * outside 3..5 (no change within one ring removes them), and which, 1-based: "edge a,b
+	 * (6)" for an interface edge, "node n (6)" for the edge from a node to its twin. */
+	size_t valence_left;
+	char valence_msg[256];
+	long valence_net; /* the pillow's change in the number of interior edges outside 3..5 */
 };
 int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
                       struct hex_pillow_adjustment *adj, struct hex_err *err);

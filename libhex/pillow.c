@@ -1106,12 +1106,71 @@ out:
 	return rc;
 }
 
+/* The interior edges a pillow of a manifold interface would make outside valence 3..5,
+ * counted before it runs (ALGORITHMS.md 2.1).  An interface edge with k_in hexes of K and
+ * k_out outside it, in c interface quads, becomes two edges: the original, around which the
+ * outside hexes and one new hex per quad lie (k_out + c), and its twin, around which the K
+ * hexes and the same new hexes lie (k_in + c).  Each interface node n gets the edge n-twin,
+ * around which lie the new hexes of the interface quads at n (as many as those quads).  No
+ * other edge changes its hexes.  The original stays interior iff it was; the twin too, or
+ * always along the boundary (the K faces on the boundary get covered); the edge n-twin iff
+ * every interface edge at n has two quads (the new hexes close up around it).
+ * Lists each offending element once: an interface edge whose two edges hold more such
+ * valences than the edge held before (n0 < n1), or a node (n1 = -1), with the valence;
+ * *net: the change in the number of interior edges outside 3..5 over the whole mesh. */
+static int valence_bad(int v) { return v < 3 || v > 5; }
+
+static int valence_problems(const struct plan *p, const uint8_t *in, int along, struct ivec *n0s,
+                            struct ivec *n1s, struct ivec *vals, long *net)
+{
+	long change = 0;
+	const struct iface *f = &p->f;
+	uint8_t *rim = calloc(f->qnode.n + 1, 1);
+	if (!rim)
+		return -1;
+	for (size_t e = 0; e < f->ecount.n; e++) {
+		int32_t a = f->enodes.v[2 * e], b = f->enodes.v[2 * e + 1], c = f->ecount.v[e];
+		if (c == 1) {
+			rim[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)a)] = 1;
+			rim[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)b)] = 1;
+		}
+		int32_t hs[256];
+		int k = hex_adj_edge_hexes(&p->a, a, b, hs, 256), kin = 0, bnd = 0;
+		for (int i = 0; i < k && i < 256; i++)
+			kin += in[hs[i]] != 0;
+		hex_edge_valence(&p->a, a, b, NULL, &bnd);
+		int outer = k - kin + c, inner = kin + c;
+		int before = !bnd && valence_bad(k);
+		int after = (!bnd && valence_bad(outer)) + ((!bnd || along) && valence_bad(inner));
+		change += after - before;
+		if (after > before)
+			if (ivec_push(n0s, a) || ivec_push(n1s, b) ||
+			    ivec_push(vals, !bnd && valence_bad(outer) ? outer : inner))
+				goto oom;
+	}
+	for (size_t i = 0; i < f->qnode.n; i++) {
+		int deg = f->noff[i + 1] - f->noff[i];
+		if (!rim[i] && valence_bad(deg)) {
+			change++;
+			if (ivec_push(n0s, f->qnode.v[i]) || ivec_push(n1s, -1) || ivec_push(vals, deg))
+				goto oom;
+		}
+	}
+	if (net)
+		*net = change;
+	free(rim);
+	return 0;
+oom:
+	free(rim);
+	return -1;
+}
+
 /* Plan the pillow of the shrink set: the interface, its validity, the twins and their
  * positions.  HEX_EREFUSED with blockers listed when an adjustment of the set could help. */
-static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along, double offset, struct plan *p,
-                      struct hex_err *err)
+static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along, double offset, int check_valence,
+                      struct plan *p, struct hex_err *err)
 {
-	struct ivec be = {0}, bn = {0};
+	struct ivec be = {0}, bn = {0}, vn0 = {0}, vn1 = {0}, vv = {0};
 	memset(p, 0, sizeof *p);
 	int rc = k_from_mask(m, shrink, &p->K, err);
 	if (rc)
@@ -1156,6 +1215,27 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 			                 node_pieces(f, ni), bn.n);
 		}
 		goto out;
+	}
+	/* Edge valences before geometry: an adjustment for them changes the set anyway. */
+	if (check_valence) {
+		if (valence_problems(p, shrink, along, &vn0, &vn1, &vv, NULL))
+			goto oom;
+		for (size_t i = 0; i < vn0.n; i++)
+			if (blocker(p, HEX_PILLOW_VALENCE, vn0.v[i], vn1.v[i]))
+				goto oom;
+		if (vn0.n) {
+			if (vn1.v[0] >= 0)
+				rc = hex_err_set(err, HEX_EREFUSED,
+				                 "pillow: the pillow would make interior edges of valence outside 3..5: "
+				                 "edge %ld,%ld would become one of valence %d; %zu such places",
+				                 (long)vn0.v[0] + 1, (long)vn1.v[0] + 1, vv.v[0], vn0.n);
+			else
+				rc = hex_err_set(err, HEX_EREFUSED,
+				                 "pillow: the pillow would make interior edges of valence outside 3..5: "
+				                 "node %ld and its twin would join an edge of valence %d; %zu such places",
+				                 (long)vn0.v[0] + 1, vv.v[0], vn0.n);
+			goto out;
+		}
 	}
 	const struct hex_section *geom = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	p->has_geom = geom && geom->attach == HEX_ATTACH_NODE && geom->type == HEX_I32 && geom->ncomp >= 2 &&
@@ -1212,12 +1292,13 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 oom:
 	rc = nomem(err);
 out:
-	free(be.v), free(bn.v);
+	free(be.v), free(bn.v), free(vn0.v), free(vn1.v), free(vv.v);
 	return rc;
 }
 
 const char *const hex_pillow_reason_names[HEX_PILLOW_NREASONS] = {"non-manifold edges", "pinched nodes",
-                                                                   "boundary feature", "fold"};
+                                                                   "boundary feature", "fold",
+                                                                   "edge valence"};
 
 int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
                struct hex_err *err)
@@ -1240,7 +1321,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	}
 	struct plan p;
 	int32_t *kmap = NULL;
-	int rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, &p, err);
+	int rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, 0, &p, err);
 	if (rc)
 		goto out;
 	struct iface *fp = &p.f;
@@ -1392,9 +1473,10 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 		for (int c = 0; c < 8; c++)
 			mk[m->hex[8 * h + c]] = 1;
 	}
+	int check_valence = 1;
 	for (int round = 0;; round++) {
 		plan_free(&p);
-		rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, &p, err);
+		rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, check_valence, &p, err);
 		if (rc != HEX_EREFUSED || !p.bkind.n)
 			break;
 		if (round == 64) {
@@ -1452,6 +1534,11 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 				nk += add ? 1 : (size_t)-1;
 			}
 		}
+		if (!changed && p.bkind.v[0] == HEX_PILLOW_VALENCE) {
+			/* Valences no change within the ring removes: pillow with them, and say so. */
+			check_valence = 0;
+			continue;
+		}
 		if (!changed) {
 			int32_t b = stuck >= 0 ? stuck : 0;
 			char msg[sizeof err->msg];
@@ -1464,6 +1551,29 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 				                 msg, (long)p.bn0.v[b] + 1);
 			break;
 		}
+	}
+	if (rc == HEX_OK) {
+		/* What the pillow of the adjusted set still makes outside valence 3..5. */
+		struct ivec v0 = {0}, v1 = {0}, vv = {0};
+		long net = 0;
+		if (valence_problems(&p, shrink, o->along_boundary != 0, &v0, &v1, &vv, &net))
+			rc = nomem(err);
+		adj->valence_left = v0.n, adj->valence_net = net;
+		int len = 0;
+		for (size_t i = 0; i < v0.n && len < (int)sizeof adj->valence_msg - 40; i++) {
+			if (i == 6) {
+				len += snprintf(adj->valence_msg + len, sizeof adj->valence_msg - (size_t)len, ", ...");
+				break;
+			}
+			if (v1.v[i] >= 0)
+				len += snprintf(adj->valence_msg + len, sizeof adj->valence_msg - (size_t)len,
+				                "%sedge %ld,%ld (%d)", i ? ", " : "", (long)v0.v[i] + 1, (long)v1.v[i] + 1,
+				                vv.v[i]);
+			else
+				len += snprintf(adj->valence_msg + len, sizeof adj->valence_msg - (size_t)len,
+				                "%snode %ld (%d)", i ? ", " : "", (long)v0.v[i] + 1, vv.v[i]);
+		}
+		free(v0.v), free(v1.v), free(vv.v);
 	}
 	/* What changed, net, by the reason of each hex's last change. */
 	for (size_t h = 0; h < m->nhexes; h++)

@@ -457,7 +457,10 @@ TEST(a_concave_region_pillows_as_given)
 TEST(adjusting_a_staircase_fills_the_fold)
 {
 	/* The staircase of a_staircase_that_folds...: 4 of the 8 hexes at the folding node are
-	 * in the set; adding the other 4 (the tie goes to adding) gives the 2x2x2 block. */
+	 * in the set; adding the other 4 (the tie goes to adding) gives the 2x2x2 block.  The
+	 * node is found before the placement: of its 12 faces, the 3 between hexes of the
+	 * staircase and the 3 between the other 4 hexes (a staircase too) are not interface
+	 * quads, so 6 are, and the pillow would join the node to its twin by an edge of 6 hexes. */
 	int n = 4;
 	struct hex_mesh *m = box(n, 0.0);
 	uint8_t *mask = calloc((size_t)n * n * n, 1);
@@ -465,7 +468,7 @@ TEST(adjusting_a_staircase_fills_the_fold)
 	struct hex_err err = {0};
 	struct hex_pillow_adjustment a;
 	CHECK_EQ(hex_pillow_adjust(m, mask, NULL, 0, &a, &err), HEX_OK);
-	CHECK_EQ(a.added[HEX_PILLOW_FOLD], 4);
+	CHECK_EQ(a.added[HEX_PILLOW_VALENCE], 4);
 	CHECK_EQ(adj_total(&a, 0), 4);
 	CHECK_EQ(adj_total(&a, 1), 0);
 	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
@@ -524,6 +527,296 @@ TEST(random_sets_adjusted_then_pillowed_are_valid_with_positive_new_hexes)
 	CHECK(done >= 9); /* three in four at least */
 }
 
+/* ---------------------------------------------------------------- edge valences, counted */
+
+struct ecount {
+	uint64_t key;
+	int hexes;
+};
+
+static uint64_t ekey(int32_t a, int32_t b)
+{
+	return a < b ? (uint64_t)(uint32_t)a << 32 | (uint32_t)b : (uint64_t)(uint32_t)b << 32 | (uint32_t)a;
+}
+
+static int cmp_ecount(const void *x, const void *y)
+{
+	const struct ecount *p = x, *q = y;
+	if (p->key != q->key)
+		return p->key < q->key ? -1 : 1;
+	return (p->hexes > q->hexes) - (p->hexes < q->hexes);
+}
+
+static int cmp_u64(const void *x, const void *y)
+{
+	uint64_t p = *(const uint64_t *)x, q = *(const uint64_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* The distinct edges of m, sorted; *n their number. */
+static uint64_t *mesh_edges(const struct hex_mesh *m, size_t *n)
+{
+	uint64_t *e = malloc(12 * m->nhexes * sizeof *e + 1);
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int k = 0; k < 12; k++)
+			e[12 * h + k] = ekey(m->hex[8 * h + hex_edge_nodes[k][0]], m->hex[8 * h + hex_edge_nodes[k][1]]);
+	qsort(e, 12 * m->nhexes, sizeof *e, cmp_u64);
+	size_t k = 0;
+	for (size_t i = 0; i < 12 * m->nhexes; i++)
+		if (k == 0 || e[i] != e[k - 1])
+			e[k++] = e[i];
+	*n = k;
+	return e;
+}
+
+/* Check every edge of the pillow `after` of the set `mask` of `before` (through the boundary)
+ * against counts made on `before`: an edge a,b with k_in hexes of the set, k_out outside and
+ * c interface faces (faces of the set shared with a hex outside it) becomes a,b with
+ * k_out + c hexes and its twin with k_in + c; an interface node and its twin are joined by
+ * an edge with one hex per interface face at the node; every other edge keeps its hexes
+ * (on twins where all its hexes are in the set).  Returns the edges that differ. */
+static size_t check_counted_edges(const struct hex_mesh *before, const uint8_t *mask, const struct hex_mesh *after)
+{
+	struct hex_err err;
+	struct hex_adj a0, a1;
+	CHECK(hex_adj_build(&a0, before, &err) == HEX_OK);
+	CHECK(hex_adj_build(&a1, after, &err) == HEX_OK);
+	size_t nn = before->nnodes, ne0, ne1, nx = 0, bad = 0;
+	/* interface faces at each node, from the faces of the set with a neighbour outside it */
+	int *nface = calloc(nn, sizeof *nface);
+	for (size_t h = 0; h < before->nhexes; h++)
+		for (int f = 0; mask[h] && f < 6; f++) {
+			int32_t nb = hex_adj_neighbor(&a0, (int32_t)h, f);
+			if (nb >= 0 && !mask[nb])
+				for (int c = 0; c < 4; c++)
+					nface[before->hex[8 * h + hex_face_nodes[f][c]]]++;
+		}
+	/* the twins: the nodes the set's hexes have now in place of their originals */
+	int32_t *twin = malloc(nn * sizeof *twin);
+	for (size_t n = 0; n < nn; n++)
+		twin[n] = -1;
+	for (size_t h = 0; h < before->nhexes; h++)
+		for (int c = 0; mask[h] && c < 8; c++)
+			if (after->hex[8 * h + c] != before->hex[8 * h + c])
+				twin[before->hex[8 * h + c]] = after->hex[8 * h + c];
+	for (size_t n = 0; n < nn; n++)
+		bad += (twin[n] >= 0) != (nface[n] > 0); /* twins exactly at the interface nodes */
+	uint64_t *e0 = mesh_edges(before, &ne0);
+	struct ecount *want = malloc((2 * ne0 + nn + 1) * sizeof *want);
+	for (size_t i = 0; i < ne0; i++) {
+		int32_t u = (int32_t)(e0[i] >> 32), v = (int32_t)(e0[i] & 0xffffffffu), hs[64];
+		int k = hex_adj_edge_hexes(&a0, u, v, hs, 64), kin = 0, c = 0;
+		for (int j = 0; j < k; j++) {
+			if (!mask[hs[j]])
+				continue;
+			kin++;
+			for (int f = 0; f < 6; f++) {
+				int32_t q[4], nb = hex_adj_neighbor(&a0, hs[j], f);
+				for (int x = 0; x < 4; x++)
+					q[x] = before->hex[8 * (size_t)hs[j] + hex_face_nodes[f][x]];
+				int hu = 0, hv = 0;
+				for (int x = 0; x < 4; x++)
+					hu |= q[x] == u, hv |= q[x] == v;
+				c += hu && hv && nb >= 0 && !mask[nb];
+			}
+		}
+		if (c) {
+			want[nx++] = (struct ecount){ekey(u, v), k - kin + c};
+			want[nx++] = (struct ecount){ekey(twin[u], twin[v]), kin + c};
+		} else if (kin == k) {
+			want[nx++] = (struct ecount){ekey(twin[u] >= 0 ? twin[u] : u, twin[v] >= 0 ? twin[v] : v), k};
+		} else {
+			want[nx++] = (struct ecount){ekey(u, v), k};
+		}
+	}
+	for (size_t n = 0; n < nn; n++)
+		if (twin[n] >= 0)
+			want[nx++] = (struct ecount){ekey((int32_t)n, twin[n]), nface[n]};
+	qsort(want, nx, sizeof *want, cmp_ecount);
+	uint64_t *e1 = mesh_edges(after, &ne1);
+	CHECK_EQ(ne1, nx);
+	for (size_t i = 0; i < ne1 && i < nx; i++) {
+		int32_t u = (int32_t)(e1[i] >> 32), v = (int32_t)(e1[i] & 0xffffffffu), hs[64];
+		int k = hex_adj_edge_hexes(&a1, u, v, hs, 64);
+		bad += e1[i] != want[i].key || k != want[i].hexes;
+	}
+	free(nface), free(twin), free(e0), free(e1), free(want);
+	hex_adj_free(&a0), hex_adj_free(&a1);
+	return bad;
+}
+
+/* Interior edges of valence outside 3..5. */
+static size_t bad_valences(const struct hex_mesh *m)
+{
+	struct hex_err err;
+	struct hex_adj a;
+	struct hex_valence v;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	CHECK(hex_valence_count(m, &a, NULL, &v, &err) == HEX_OK);
+	size_t bad = v.interior[0] + v.interior[1] + v.interior[2];
+	for (int k = 6; k < HEX_VALENCE_MAX; k++)
+		bad += v.interior[k];
+	hex_adj_free(&a);
+	return bad;
+}
+
+/* Unstructured test meshes: a jittered box, the pillowed box (valence-3 and -5 curves
+ * inside) and the cube-sphere (valence-3 curves). */
+static struct hex_mesh *test_mesh(int which)
+{
+	static struct hex_mesh *made[3];
+	struct hex_err err;
+	if (!made[which])
+		made[which] = which == 0 ? box(6, 0.25)
+		              : which == 1 ? hex_gen_pillowbox(6, 2, 0.1, 5, &err)
+		                           : hex_gen_cubesphere(1.0, 3, 3, 0.1, 5, &err);
+	return made[which] ? hex_mesh_clone(made[which]) : NULL;
+}
+
+TEST(a_tripod_set_makes_a_valence_6_edge_and_the_adjustment_fills_it)
+{
+	/* Cell (1,1,1) of a 4^3 box and its three neighbours at lattice node (2,2,2): 24 - 2*3 =
+	 * 18 interface quads.  At (2,2,2) every one of the node's 12 faces parts a hex of the set
+	 * from one outside but the 6 between the corner cell and its neighbours: 6 quads, so the
+	 * node and its twin are joined by an edge with 6 hexes.  The set's concave edges (3 of
+	 * 4 hexes in it) give 5 and 3, its convex ones (1 of 4) 3 and 5.  Adjusting adds the
+	 * other 4 hexes at the node (a tie with dropping 4): the 2x2x2 block, 24 quads. */
+	int n = 4;
+	struct hex_mesh *m = box(n, 0.0), *orig = hex_mesh_clone(m);
+	uint8_t *mask = calloc((size_t)n * n * n, 1);
+	mask[21] = mask[22] = mask[25] = mask[37] = 1;
+	uint8_t *given = malloc((size_t)n * n * n);
+	memcpy(given, mask, (size_t)n * n * n);
+	struct hex_err err = {0};
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 64 + 18);
+	CHECK_EQ(bad_valences(m), 1);
+	CHECK_EQ(check_counted_edges(orig, mask, m), 0);
+	hex_mesh_free(m);
+	m = hex_mesh_clone(orig);
+	struct hex_pillow_adjustment a;
+	CHECK_EQ(hex_pillow_adjust(m, mask, NULL, 0, &a, &err), HEX_OK);
+	CHECK_EQ(a.added[HEX_PILLOW_VALENCE], 4);
+	CHECK_EQ(adj_total(&a, 0), 4);
+	CHECK_EQ(adj_total(&a, 1), 0);
+	CHECK_EQ(a.valence_left, 0);
+	CHECK_EQ(hex_pillow(m, mask, NULL, &err), HEX_OK);
+	CHECK_EQ(m->nhexes, 64 + 24);
+	CHECK_EQ(bad_valences(m), 0);
+	check_valid(m);
+	free(mask), free(given);
+	hex_mesh_free(m), hex_mesh_free(orig);
+}
+
+TEST(a_set_filling_4_of_5_hexes_at_a_valence_5_edge_takes_the_fifth)
+{
+	/* Around a valence-5 interior edge of the pillowed box, a set of 4 of its 5 hexes would
+	 * make that edge's twin an edge of 4 + 2 = 6 hexes; the adjustment adds the fifth hex
+	 * (1 < 4), after which the pillow makes no interior edge outside 3..5. */
+	struct hex_mesh *m = test_mesh(1);
+	struct hex_err err;
+	struct hex_adj a0;
+	CHECK(m != NULL);
+	CHECK(hex_adj_build(&a0, m, &err) == HEX_OK);
+	size_t ne;
+	uint64_t *e = mesh_edges(m, &ne);
+	int found = 0;
+	for (size_t i = 0; i < ne && !found; i++) {
+		int32_t u = (int32_t)(e[i] >> 32), v = (int32_t)(e[i] & 0xffffffffu), hs[64];
+		int bnd = 0, k = hex_adj_edge_hexes(&a0, u, v, hs, 64);
+		hex_edge_valence(&a0, u, v, NULL, &bnd);
+		if (k != 5 || bnd)
+			continue;
+		found = 1;
+		uint8_t *mask = calloc(m->nhexes, 1);
+		for (int j = 1; j < 5; j++)
+			mask[hs[j]] = 1;
+		struct hex_mesh *c = hex_mesh_clone(m);
+		size_t bad0 = bad_valences(m);
+		if (hex_pillow(c, mask, NULL, &err) == HEX_OK) {
+			CHECK_EQ(check_counted_edges(m, mask, c), 0);
+			CHECK(bad_valences(c) > bad0);
+		}
+		hex_mesh_free(c);
+		c = hex_mesh_clone(m);
+		struct hex_pillow_adjustment adj;
+		CHECK_EQ(hex_pillow_adjust(c, mask, NULL, 0, &adj, &err), HEX_OK);
+		CHECK(mask[hs[0]]);
+		CHECK(adj.added[HEX_PILLOW_VALENCE] >= 1);
+		CHECK_EQ(adj.valence_left, 0);
+		CHECK_EQ(hex_pillow(c, mask, NULL, &err), HEX_OK);
+		CHECK(bad_valences(c) <= bad0);
+		check_valid(c);
+		hex_mesh_free(c);
+		free(mask);
+	}
+	CHECK(found);
+	free(e);
+	hex_adj_free(&a0);
+	hex_mesh_free(m);
+}
+
+TEST(pillow_edge_valences_equal_the_counts_on_unstructured_meshes)
+{
+	/* Random sets (filled until they pillow, valences not considered) of a jittered box, the
+	 * pillowed box and the cube-sphere: every edge of the result has the hexes counted from
+	 * the input (check_counted_edges). */
+	int done = 0;
+	for (int which = 0; which < 3; which++)
+		for (uint64_t seed = 1; seed <= 6; seed++) {
+			struct hex_mesh *m = test_mesh(which);
+			uint64_t st = seed + 40;
+			uint8_t *mask = calloc(m->nhexes, 1);
+			for (size_t h = 0; h < m->nhexes; h++)
+				mask[h] = hex_random_unit(&st) < 0.35;
+			struct hex_err err = {0};
+			struct hex_mesh *c = hex_mesh_clone(m);
+			if (hex_pillow_repair(c, mask, 0, 16, NULL, &err) == HEX_OK && hex_pillow(c, mask, NULL, &err) == HEX_OK) {
+				CHECK_EQ(check_counted_edges(m, mask, c), 0);
+				done++;
+			}
+			hex_mesh_free(c);
+			free(mask);
+			hex_mesh_free(m);
+		}
+	CHECK(done >= 12);
+}
+
+TEST(adjusted_sets_pillow_without_new_valences_and_the_net_is_predicted)
+{
+	/* Random sets adjusted by default: the adjustment's predicted change of the number of
+	 * interior edges outside 3..5 equals the pillow's, it is never positive where no place
+	 * is left, and on most sets no place is left. */
+	int done = 0, clean = 0;
+	for (int which = 0; which < 3; which++)
+		for (uint64_t seed = 1; seed <= 6; seed++) {
+			struct hex_mesh *m = test_mesh(which);
+			uint64_t st = seed + 70;
+			uint8_t *mask = calloc(m->nhexes, 1);
+			for (size_t h = 0; h < m->nhexes; h++)
+				mask[h] = hex_random_unit(&st) < 0.3;
+			struct hex_err err = {0};
+			struct hex_pillow_adjustment a;
+			struct hex_mesh *c = hex_mesh_clone(m);
+			if (hex_pillow_adjust(c, mask, NULL, 0, &a, &err) == HEX_OK && hex_pillow(c, mask, NULL, &err) == HEX_OK) {
+				long d = (long)bad_valences(c) - (long)bad_valences(m);
+				CHECK_EQ(d, a.valence_net);
+				if (a.valence_left == 0) {
+					CHECK(d <= 0);
+					clean++;
+				}
+				check_valid(c);
+				done++;
+			}
+			hex_mesh_free(c);
+			free(mask);
+			hex_mesh_free(m);
+		}
+	CHECK(done >= 12);
+	CHECK(4 * clean >= 3 * done);
+	printf("# %d of %d adjusted sets pillowed with no new interior valence outside 3..5\n", clean, done);
+}
+
 int main(void)
 {
 	RUN(interior_block_adds_6k2_hexes_and_the_block_surface_nodes);
@@ -541,5 +834,9 @@ int main(void)
 	RUN(a_concave_region_pillows_as_given);
 	RUN(adjusting_a_staircase_fills_the_fold);
 	RUN(random_sets_adjusted_then_pillowed_are_valid_with_positive_new_hexes);
+	RUN(a_tripod_set_makes_a_valence_6_edge_and_the_adjustment_fills_it);
+	RUN(a_set_filling_4_of_5_hexes_at_a_valence_5_edge_takes_the_fifth);
+	RUN(pillow_edge_valences_equal_the_counts_on_unstructured_meshes);
+	RUN(adjusted_sets_pillow_without_new_valences_and_the_net_is_predicted);
 	return DONE();
 }
