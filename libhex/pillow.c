@@ -1438,19 +1438,84 @@ static int blocker_hexes(const struct plan *p, int32_t n0, int32_t n1, struct iv
 	return 0;
 }
 
-int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
-                      struct hex_pillow_adjustment *adj, struct hex_err *err)
+/* What the one-ring rule allows a hex (hex_pillow_adjust): joining if it shares a node with
+ * the given set (or was in it), leaving if it shares a node with a hex outside it (or was
+ * not in it), at most twice in all. */
+struct ring {
+	const uint8_t *nk0, *nout0, *k0, *changes;
+	int fill_only;
+};
+
+static int ring_may_change(const struct hex_mesh *m, const struct ring *r, const uint8_t *in, int32_t h)
 {
-	struct hex_pillow_opts def;
-	if (!o) {
-		hex_pillow_defaults(&def);
-		o = &def;
+	const int32_t *hn = m->hex + 8 * (size_t)h;
+	int near = 0, rim = 0;
+	for (int c = 0; c < 8; c++)
+		near |= r->nk0[hn[c]], rim |= r->nout0[hn[c]];
+	if (r->changes[h] >= 2)
+		return 0;
+	return in[h] ? !r->fill_only && (rim || !r->k0[h]) : near || r->k0[h];
+}
+
+/* An ear of the interface at node n: a hex at n two of whose three faces at n are interface
+ * quads.  Changing its side takes the edge those two faces share off the interface and
+ * shortens the ring of interface quads around n by one (a node in more than five of them
+ * would be joined to its twin by an edge of valence 6 or more); at its other two edges at n
+ * one more hex lies on its new side.  The ear the ring rule allows whose change keeps those
+ * two edges' pillow valences in 3..5, else any allowed ear; joins first, then lower ids;
+ * -1 if there is none. */
+static int32_t node_ear(const struct hex_mesh *m, const struct plan *p, const uint8_t *in, int along, int32_t n,
+                        const struct ring *r)
+{
+	int32_t best = -1;
+	int best_score = 1 << 30;
+	for (int32_t j = p->a.off[n]; j < p->a.off[n + 1]; j++) {
+		int32_t h = p->a.list[j];
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		int nif = 0;
+		int32_t far[2] = {-1, -1}, shared = -1;
+		for (int fc = 0; fc < 6; fc++) {
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[fc][c]];
+			if (!quad_has(q, n))
+				continue;
+			int32_t nb = hex_adj_neighbor(&p->a, h, fc);
+			if (!(nb >= 0 ? (in[nb] != 0) != (in[h] != 0) : along && in[h]))
+				continue;
+			int c = 0;
+			while (q[c] != n)
+				c++;
+			int32_t x = q[(c + 1) % 4], y = q[(c + 3) % 4];
+			if (nif == 0)
+				far[0] = x, far[1] = y;
+			else if (nif == 1) /* the edge both faces hold is shared; the others stay */
+				shared = x == far[0] || x == far[1] ? x : y, far[far[0] == shared ? 0 : 1] = x == shared ? y : x;
+			nif++;
+		}
+		if (nif != 2 || shared < 0 || !ring_may_change(m, r, in, h))
+			continue;
+		int score = 0;
+		for (int e = 0; e < 2; e++) {
+			int32_t hs[256];
+			int k = hex_adj_edge_hexes(&p->a, n, far[e], hs, 256), kin = 0, bnd = 0;
+			for (int i = 0; i < k && i < 256; i++)
+				kin += in[hs[i]] != 0;
+			kin += in[h] ? -1 : 1;
+			hex_edge_valence(&p->a, n, far[e], NULL, &bnd);
+			score += (!bnd && kin > 0 && kin < k && valence_bad(k - kin + 2)) +
+			         ((!bnd || along) && kin > 0 && kin < k && valence_bad(kin + 2));
+		}
+		score = 2 * score + (in[h] != 0);
+		if (score < best_score)
+			best_score = score, best = h;
 	}
-	if (!(o->offset > 0 && o->offset < 1))
-		return hex_err_set(err, HEX_EARG, "pillow: offset %g out of range (want 0 < F < 1)", o->offset);
-	struct hex_pillow_adjustment local;
-	if (!adj)
-		adj = &local;
+	return best;
+}
+
+static int adjust_run(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
+                      int ears, struct hex_pillow_adjustment *adj, struct hex_err *err)
+{
 	memset(adj, 0, sizeof *adj);
 	/* One ring: a hex may join only if it shares a node with the given set K0, leave only if
 	 * it shares a node with a hex outside K0; either way it may go back to its given state,
@@ -1473,6 +1538,7 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 		for (int c = 0; c < 8; c++)
 			mk[m->hex[8 * h + c]] = 1;
 	}
+	struct ring ring = {nk0, nout0, k0, changes, fill_only};
 	int check_valence = 1;
 	for (int round = 0;; round++) {
 		plan_free(&p);
@@ -1521,6 +1587,19 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			if (!can_add && !can_drop)
 				can_add = back_add, can_drop = back_drop;
 			int add = can_add && (!can_drop || nout <= nin);
+			if (ears && kind == HEX_PILLOW_VALENCE && p.bn1.v[b] < 0 && (add ? nout : can_drop ? nin : 9) > 4) {
+				/* A node in too many interface quads, where taking all its hexes to one
+				 * side would change more than a 2x2x2 corner: one ear a round instead. */
+				int32_t ni = hex_kmap_find(&p.f.nodes, (uint64_t)(uint32_t)p.bn0.v[b]);
+				int32_t h = ni >= 0 && p.f.noff[ni + 1] - p.f.noff[ni] > 5
+				                    ? node_ear(m, &p, shrink, o->along_boundary != 0, p.bn0.v[b], &ring)
+				                    : -1;
+				if (h >= 0 && (!shrink[h] || nk > 1)) {
+					shrink[h] = !shrink[h], changes[h]++, why[h] = (uint8_t)kind, changed++;
+					nk += shrink[h] ? 1 : (size_t)-1;
+					continue;
+				}
+			}
 			if (!add && !can_drop) {
 				if (stuck < 0)
 					stuck = (int32_t)b;
@@ -1586,5 +1665,34 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 out:
 	plan_free(&p);
 	free(nk0), free(nout0), free(k0), free(changes), free(why), free(around.v);
+	return rc;
+}
+
+int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
+                      struct hex_pillow_adjustment *adj, struct hex_err *err)
+{
+	struct hex_pillow_opts def;
+	if (!o) {
+		hex_pillow_defaults(&def);
+		o = &def;
+	}
+	if (!(o->offset > 0 && o->offset < 1))
+		return hex_err_set(err, HEX_EARG, "pillow: offset %g out of range (want 0 < F < 1)", o->offset);
+	struct hex_pillow_adjustment local;
+	if (!adj)
+		adj = &local;
+	/* Ears first; when the set cannot then be adjusted (an ear can pinch the interface at
+	 * another of its nodes and use up the changes the ring allows), again from the given set
+	 * without them. */
+	uint8_t *given = malloc(m->nhexes + 1);
+	if (!given)
+		return nomem(err);
+	memcpy(given, shrink, m->nhexes);
+	int rc = adjust_run(m, shrink, o, fill_only, 1, adj, err);
+	if (rc == HEX_EREFUSED) {
+		memcpy(shrink, given, m->nhexes);
+		rc = adjust_run(m, shrink, o, fill_only, 0, adj, err);
+	}
+	free(given);
 	return rc;
 }

@@ -10,9 +10,12 @@
 #    adjustment line says it added - those it dropped (no line: no change);
 #  - the new hexes have a positive minimum scaled Jacobian (the values are printed);
 #  - hexquality --check passes (on an input that fails it already: no more inverted hexes);
+#  - the interior edges of valence outside 3..5 change by what the valence line says (its
+#    count is the pillow's, predicted from the interface), by nothing or less without one;
 #  - the output is the same on a rerun.
 # A refusal is one line naming a node, edge or hex and suggests no option hexpillow lacks.
-# Over the whole sweep at least three regions in four must pillow (issue 8's bar).
+# Over the whole sweep at least three regions in four must pillow (issue 8's bar), and three
+# in four without more interior edges of valence outside 3..5 (issue 8's done-when).
 bats_require_minimum_version 1.5.0
 
 HEXKIT_ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
@@ -21,6 +24,12 @@ DATA="${HEXKIT_DATA:-$HEXKIT_ROOT/../shared/data}"
 FULL="$HEXKIT_ROOT/tests/full"
 
 count() { awk -v k="@$1" -v n="$2" '$1 == k && $2 == n { print $4; exit }' "$3"; }
+# interior edges of valence outside 3..5
+bad_valences() {
+	hexquality --json "$1" | python3 -c 'import json, sys
+v = json.load(sys.stdin)["valence"]["interior"]
+print(sum(c for k, c in v.items() if int(k) < 3 or int(k) > 5))'
+}
 json_num() { sed -n "s/.*\"$1\": {\"min\": \([^,]*\),.*/\1/p"; }
 
 # sweep REL: pillow every region of $DATA/REL; appends "ok total" to the sweep tally.
@@ -36,6 +45,8 @@ sweep() {
 	nh0=$(count hexes - "$T/in.hm")
 	hexquality --check "$T/in.hm" > /dev/null 2>&1 || in_ok=0
 	inv0=$(hexquality --json "$T/in.hm" | sed 's/.*"inverted": \([0-9]*\).*/\1/')
+	local bad0 clean=0
+	bad0=$(bad_valences "$T/in.hm")
 	# An input that already fails the check is refused by the validity gate in one line; the
 	# sweep then goes on as a user who asks for it would, with --no-check.
 	local nc=""
@@ -69,6 +80,16 @@ sweep() {
 		sel=$(awk -v s="$s" -f "$FULL/selected.awk" "$T/in.hm")
 		adj=$(printf '%s\n' "$stderr" | grep 'adjusted the region: ' || true)
 		[ "$(printf '%s\n' "$stderr" | grep -vc 'no geometry section: classified\|adjusted the region: ')" -le 1 ]
+		local vline bad1 net=0
+		vline=$(printf '%s\n' "$stderr" | grep 'the interior edges of valence outside 3..5 by ' || true)
+		bad1=$(bad_valences "$T/out.hm")
+		if [ -n "$vline" ]; then
+			net=$(printf '%s\n' "$vline" | sed 's/.* by \([-+0-9]*\), at .*/\1/')
+			[ $((bad1 - bad0)) -eq $((net)) ]
+		else
+			[ "$bad1" -le "$bad0" ]
+		fi
+		[ "$bad1" -gt "$bad0" ] || clean=$((clean + 1))
 		if [ -n "$adj" ]; then
 			added=$(printf '%s\n' "$adj" | grep -o '+[0-9]* hexes' | tr -dc '0-9\n' | awk '{ t += $1 } END { print t + 0 }')
 			dropped=$(printf '%s\n' "$adj" | grep -o -- '-[0-9]* hexes' | tr -dc '0-9\n' | awk '{ t += $1 } END { print t + 0 }')
@@ -88,10 +109,10 @@ sweep() {
 			grep -v '^hexpillow ' "$T/out.hm" | cmp - "$T/again"
 		fi
 		ok=$((ok + 1))
-		echo "# $1 $label $s: region $sel -> $r (+$added -$dropped), pillow $p hexes, min SJ $(printf '%.4f' "$sj")" >&3
+		echo "# $1 $label $s: region $sel -> $r (+$added -$dropped), pillow $p hexes, min SJ $(printf '%.4f' "$sj"), interior valences outside 3..5 $bad0 -> $bad1" >&3
 	done < "$T/regions"
-	echo "# $1: $ok of $total regions pillowed" >&3
-	echo "$1 $ok $total" >> "$BATS_FILE_TMPDIR/tally"
+	echo "# $1: $ok of $total regions pillowed, $clean without more interior edges of valence outside 3..5" >&3
+	echo "$1 $ok $total $clean" >> "$BATS_FILE_TMPDIR/tally"
 }
 
 @test "cinolib rocker arm" { sweep real/cinolib_rockerarm.mesh; }
@@ -106,8 +127,9 @@ sweep() {
 @test "gmsh stacked blocks" { sweep gmsh/stacked_blocks_v41.msh; }
 @test "gmsh swept cylinder" { sweep gmsh/swept_cylinder_v41.msh; }
 
-@test "at least three regions in four pillow over the sweep" {
+@test "at least three regions in four pillow over the sweep, and three in four without new valences" {
 	[ -s "$BATS_FILE_TMPDIR/tally" ] || skip "no real mesh data"
-	awk 'NF == 3 { ok += $2; n += $3 } END { printf "# sweep: %d of %d regions pillowed\n", ok, n; exit !(n > 0 && 4 * ok >= 3 * n) }' \
-		"$BATS_FILE_TMPDIR/tally" >&3
+	awk 'NF == 4 { ok += $2; n += $3; c += $4 }
+		END { printf "# sweep: %d of %d regions pillowed, %d without more interior edges of valence outside 3..5\n", ok, n, c
+		      exit !(n > 0 && 4 * ok >= 3 * n && 4 * c >= 3 * n) }' "$BATS_FILE_TMPDIR/tally" >&3
 }
