@@ -474,7 +474,11 @@ int hex_pillow_repair(const struct hex_mesh *m, uint8_t *shrink, int along_bound
  * join; fill_only: always join).  Within one ring: a hex may join only if it shares a node
  * with the given set, leave only if it shares a node with a hex outside it, and a hex changes
  * at most twice.  At most 64 rounds.  Refuses (HEX_EREFUSED) naming the element when no
- * change is allowed; valences no change removes are left and reported (valence_left). */
+ * change is allowed; valences no change removes are left and reported (valence_left).  A
+ * node in more than five interface quads whose hexes all going to one side would change more
+ * than four loses one ear a round instead (hexpillow(1)).  When the set cannot be adjusted,
+ * again from the given set without ears, then without the valence rule; the first refusal
+ * is returned and the set is left as given. */
 enum hex_pillow_reason {
 	HEX_PILLOW_NONMANIFOLD, HEX_PILLOW_PINCHED, HEX_PILLOW_BOUNDARY, HEX_PILLOW_FOLD, HEX_PILLOW_VALENCE,
 	HEX_PILLOW_NREASONS

@@ -1514,7 +1514,7 @@ static int32_t node_ear(const struct hex_mesh *m, const struct plan *p, const ui
 }
 
 static int adjust_run(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
-                      int ears, struct hex_pillow_adjustment *adj, struct hex_err *err)
+                      int valences, int ears, struct hex_pillow_adjustment *adj, struct hex_err *err)
 {
 	memset(adj, 0, sizeof *adj);
 	/* One ring: a hex may join only if it shares a node with the given set K0, leave only if
@@ -1539,7 +1539,7 @@ static int adjust_run(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			mk[m->hex[8 * h + c]] = 1;
 	}
 	struct ring ring = {nk0, nout0, k0, changes, fill_only};
-	int check_valence = 1;
+	int check_valence = valences;
 	for (int round = 0;; round++) {
 		plan_free(&p);
 		rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, check_valence, &p, err);
@@ -1681,17 +1681,25 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 	struct hex_pillow_adjustment local;
 	if (!adj)
 		adj = &local;
-	/* Ears first; when the set cannot then be adjusted (an ear can pinch the interface at
-	 * another of its nodes and use up the changes the ring allows), again from the given set
-	 * without them. */
+	/* Valences with ears first; when the set cannot then be adjusted (an ear can pinch the
+	 * interface at another of its nodes, and every change uses up changes the ring allows),
+	 * again from the given set without ears, then without valences (which are then
+	 * reported).  The first refusal is the one returned. */
 	uint8_t *given = malloc(m->nhexes + 1);
 	if (!given)
 		return nomem(err);
 	memcpy(given, shrink, m->nhexes);
-	int rc = adjust_run(m, shrink, o, fill_only, 1, adj, err);
-	if (rc == HEX_EREFUSED) {
+	struct hex_err first;
+	int rc = adjust_run(m, shrink, o, fill_only, 1, 1, adj, err);
+	for (int attempt = 1; rc == HEX_EREFUSED && attempt < 3; attempt++) {
+		if (attempt == 1)
+			first = *err;
 		memcpy(shrink, given, m->nhexes);
-		rc = adjust_run(m, shrink, o, fill_only, 0, adj, err);
+		rc = adjust_run(m, shrink, o, fill_only, attempt == 1, 0, adj, err);
+		if (rc == HEX_EREFUSED && attempt == 2) {
+			memcpy(shrink, given, m->nhexes);
+			*err = first;
+		}
 	}
 	free(given);
 	return rc;
