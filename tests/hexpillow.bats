@@ -99,6 +99,26 @@ nodes() { awk '/^@/ { on = ($1 == "@nodes") ; next } on' "$1"; }
 	[ "$status" -eq 2 ]
 }
 
+@test "a tripod of hexes at a node: its pillow has an edge of valence 6, the adjustment fills the node (+4)" {
+	# cell (1,1,1) of the 8^3 box and its three neighbours at node (2,2,2): ids 74, 75, 82,
+	# 138.  24 - 2*3 = 18 interface quads; at the node the 12 faces less the 3 between the
+	# corner cell and its neighbours and the 3 between the other four hexes are interface
+	# quads, so the node and its twin get an edge of 6 hexes; the set's other edges give 3,
+	# 4 or 5.  By default the other 4 hexes at the node join (a tie with dropping 4): the
+	# 2x2x2 block, 24 new hexes and no interior edge of valence 6.
+	printf '74\n75\n82\n138\n' > "$TMP/ids"
+	interior() { hexquality --json "$1" | grep -o '"valence": {"interior": {[^}]*}'; }
+	run -0 hexpillow --exact --ids "$TMP/ids" -o "$TMP/e.hm" "$TMP/b8.hm"
+	[ "$(count hexes - "$TMP/e.hm")" -eq $((512 + 18)) ]
+	[[ "$(interior "$TMP/e.hm")" == *'"6": 1}' ]]
+	run --separate-stderr hexpillow --ids "$TMP/ids" -o "$TMP/p.hm" "$TMP/b8.hm"
+	[ "$status" -eq 0 ] && [ -z "$output" ]
+	[ "$stderr" = "hexpillow: $TMP/b8.hm: adjusted the region: +4 hexes (edge valence)" ]
+	[ "$(count set region "$TMP/p.hm")" -eq 8 ]
+	[ "$(count hexes - "$TMP/p.hm")" -eq $((512 + 24)) ]
+	[[ "$(interior "$TMP/p.hm")" != *'"6"'* ]]
+}
+
 @test "a hex pinched to a block at a node: dropped with the block's corner (-2), --fill adds 6 instead" {
 	# the 2x2x2 block of cells [2,4)^3 of the 8^3 box and cell (4,4,4) touching it at one node:
 	# 2 of the 8 hexes at the node are in the set, dropping them beats adding 6; the block
