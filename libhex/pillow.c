@@ -1106,12 +1106,71 @@ out:
 	return rc;
 }
 
+/* The interior edges a pillow of a manifold interface would make outside valence 3..5,
+ * counted before it runs (ALGORITHMS.md 2.1).  An interface edge with k_in hexes of K and
+ * k_out outside it, in c interface quads, becomes two edges: the original, around which the
+ * outside hexes and one new hex per quad lie (k_out + c), and its twin, around which the K
+ * hexes and the same new hexes lie (k_in + c).  Each interface node n gets the edge n-twin,
+ * around which lie the new hexes of the interface quads at n (as many as those quads).  No
+ * other edge changes its hexes.  The original stays interior iff it was; the twin too, or
+ * always along the boundary (the K faces on the boundary get covered); the edge n-twin iff
+ * every interface edge at n has two quads (the new hexes close up around it).
+ * Lists each offending element once: an interface edge whose two edges hold more such
+ * valences than the edge held before (n0 < n1), or a node (n1 = -1), with the valence;
+ * *net: the change in the number of interior edges outside 3..5 over the whole mesh. */
+static int valence_bad(int v) { return v < 3 || v > 5; }
+
+static int valence_problems(const struct plan *p, const uint8_t *in, int along, struct ivec *n0s,
+                            struct ivec *n1s, struct ivec *vals, long *net)
+{
+	long change = 0;
+	const struct iface *f = &p->f;
+	uint8_t *rim = calloc(f->qnode.n + 1, 1);
+	if (!rim)
+		return -1;
+	for (size_t e = 0; e < f->ecount.n; e++) {
+		int32_t a = f->enodes.v[2 * e], b = f->enodes.v[2 * e + 1], c = f->ecount.v[e];
+		if (c == 1) {
+			rim[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)a)] = 1;
+			rim[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)b)] = 1;
+		}
+		int32_t hs[256];
+		int k = hex_adj_edge_hexes(&p->a, a, b, hs, 256), kin = 0, bnd = 0;
+		for (int i = 0; i < k && i < 256; i++)
+			kin += in[hs[i]] != 0;
+		hex_edge_valence(&p->a, a, b, NULL, &bnd);
+		int outer = k - kin + c, inner = kin + c;
+		int before = !bnd && valence_bad(k);
+		int after = (!bnd && valence_bad(outer)) + ((!bnd || along) && valence_bad(inner));
+		change += after - before;
+		if (after > before)
+			if (ivec_push(n0s, a) || ivec_push(n1s, b) ||
+			    ivec_push(vals, !bnd && valence_bad(outer) ? outer : inner))
+				goto oom;
+	}
+	for (size_t i = 0; i < f->qnode.n; i++) {
+		int deg = f->noff[i + 1] - f->noff[i];
+		if (!rim[i] && valence_bad(deg)) {
+			change++;
+			if (ivec_push(n0s, f->qnode.v[i]) || ivec_push(n1s, -1) || ivec_push(vals, deg))
+				goto oom;
+		}
+	}
+	if (net)
+		*net = change;
+	free(rim);
+	return 0;
+oom:
+	free(rim);
+	return -1;
+}
+
 /* Plan the pillow of the shrink set: the interface, its validity, the twins and their
  * positions.  HEX_EREFUSED with blockers listed when an adjustment of the set could help. */
-static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along, double offset, struct plan *p,
-                      struct hex_err *err)
+static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along, double offset, int check_valence,
+                      struct plan *p, struct hex_err *err)
 {
-	struct ivec be = {0}, bn = {0};
+	struct ivec be = {0}, bn = {0}, vn0 = {0}, vn1 = {0}, vv = {0};
 	memset(p, 0, sizeof *p);
 	int rc = k_from_mask(m, shrink, &p->K, err);
 	if (rc)
@@ -1156,6 +1215,27 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 			                 node_pieces(f, ni), bn.n);
 		}
 		goto out;
+	}
+	/* Edge valences before geometry: an adjustment for them changes the set anyway. */
+	if (check_valence) {
+		if (valence_problems(p, shrink, along, &vn0, &vn1, &vv, NULL))
+			goto oom;
+		for (size_t i = 0; i < vn0.n; i++)
+			if (blocker(p, HEX_PILLOW_VALENCE, vn0.v[i], vn1.v[i]))
+				goto oom;
+		if (vn0.n) {
+			if (vn1.v[0] >= 0)
+				rc = hex_err_set(err, HEX_EREFUSED,
+				                 "pillow: the pillow would make interior edges of valence outside 3..5: "
+				                 "edge %ld,%ld would become one of valence %d; %zu such places",
+				                 (long)vn0.v[0] + 1, (long)vn1.v[0] + 1, vv.v[0], vn0.n);
+			else
+				rc = hex_err_set(err, HEX_EREFUSED,
+				                 "pillow: the pillow would make interior edges of valence outside 3..5: "
+				                 "node %ld and its twin would join an edge of valence %d; %zu such places",
+				                 (long)vn0.v[0] + 1, vv.v[0], vn0.n);
+			goto out;
+		}
 	}
 	const struct hex_section *geom = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	p->has_geom = geom && geom->attach == HEX_ATTACH_NODE && geom->type == HEX_I32 && geom->ncomp >= 2 &&
@@ -1212,12 +1292,13 @@ static int plan_build(const struct hex_mesh *m, const uint8_t *shrink, int along
 oom:
 	rc = nomem(err);
 out:
-	free(be.v), free(bn.v);
+	free(be.v), free(bn.v), free(vn0.v), free(vn1.v), free(vv.v);
 	return rc;
 }
 
 const char *const hex_pillow_reason_names[HEX_PILLOW_NREASONS] = {"non-manifold edges", "pinched nodes",
-                                                                   "boundary feature", "fold"};
+                                                                   "boundary feature", "fold",
+                                                                   "edge valence"};
 
 int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillow_opts *o,
                struct hex_err *err)
@@ -1240,7 +1321,7 @@ int hex_pillow(struct hex_mesh *m, const uint8_t *shrink, const struct hex_pillo
 	}
 	struct plan p;
 	int32_t *kmap = NULL;
-	int rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, &p, err);
+	int rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, 0, &p, err);
 	if (rc)
 		goto out;
 	struct iface *fp = &p.f;
@@ -1357,19 +1438,84 @@ static int blocker_hexes(const struct plan *p, int32_t n0, int32_t n1, struct iv
 	return 0;
 }
 
-int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
-                      struct hex_pillow_adjustment *adj, struct hex_err *err)
+/* What the one-ring rule allows a hex (hex_pillow_adjust): joining if it shares a node with
+ * the given set (or was in it), leaving if it shares a node with a hex outside it (or was
+ * not in it), at most twice in all. */
+struct ring {
+	const uint8_t *nk0, *nout0, *k0, *changes;
+	int fill_only;
+};
+
+static int ring_may_change(const struct hex_mesh *m, const struct ring *r, const uint8_t *in, int32_t h)
 {
-	struct hex_pillow_opts def;
-	if (!o) {
-		hex_pillow_defaults(&def);
-		o = &def;
+	const int32_t *hn = m->hex + 8 * (size_t)h;
+	int near = 0, rim = 0;
+	for (int c = 0; c < 8; c++)
+		near |= r->nk0[hn[c]], rim |= r->nout0[hn[c]];
+	if (r->changes[h] >= 2)
+		return 0;
+	return in[h] ? !r->fill_only && (rim || !r->k0[h]) : near || r->k0[h];
+}
+
+/* An ear of the interface at node n: a hex at n two of whose three faces at n are interface
+ * quads.  Changing its side takes the edge those two faces share off the interface and
+ * shortens the ring of interface quads around n by one (a node in more than five of them
+ * would be joined to its twin by an edge of valence 6 or more); at its other two edges at n
+ * one more hex lies on its new side.  The ear the ring rule allows whose change keeps those
+ * two edges' pillow valences in 3..5, else any allowed ear; joins first, then lower ids;
+ * -1 if there is none. */
+static int32_t node_ear(const struct hex_mesh *m, const struct plan *p, const uint8_t *in, int along, int32_t n,
+                        const struct ring *r)
+{
+	int32_t best = -1;
+	int best_score = 1 << 30;
+	for (int32_t j = p->a.off[n]; j < p->a.off[n + 1]; j++) {
+		int32_t h = p->a.list[j];
+		const int32_t *hn = m->hex + 8 * (size_t)h;
+		int nif = 0;
+		int32_t far[2] = {-1, -1}, shared = -1;
+		for (int fc = 0; fc < 6; fc++) {
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[fc][c]];
+			if (!quad_has(q, n))
+				continue;
+			int32_t nb = hex_adj_neighbor(&p->a, h, fc);
+			if (!(nb >= 0 ? (in[nb] != 0) != (in[h] != 0) : along && in[h]))
+				continue;
+			int c = 0;
+			while (q[c] != n)
+				c++;
+			int32_t x = q[(c + 1) % 4], y = q[(c + 3) % 4];
+			if (nif == 0)
+				far[0] = x, far[1] = y;
+			else if (nif == 1) /* the edge both faces hold is shared; the others stay */
+				shared = x == far[0] || x == far[1] ? x : y, far[far[0] == shared ? 0 : 1] = x == shared ? y : x;
+			nif++;
+		}
+		if (nif != 2 || shared < 0 || !ring_may_change(m, r, in, h))
+			continue;
+		int score = 0;
+		for (int e = 0; e < 2; e++) {
+			int32_t hs[256];
+			int k = hex_adj_edge_hexes(&p->a, n, far[e], hs, 256), kin = 0, bnd = 0;
+			for (int i = 0; i < k && i < 256; i++)
+				kin += in[hs[i]] != 0;
+			kin += in[h] ? -1 : 1;
+			hex_edge_valence(&p->a, n, far[e], NULL, &bnd);
+			score += (!bnd && kin > 0 && kin < k && valence_bad(k - kin + 2)) +
+			         ((!bnd || along) && kin > 0 && kin < k && valence_bad(kin + 2));
+		}
+		score = 2 * score + (in[h] != 0);
+		if (score < best_score)
+			best_score = score, best = h;
 	}
-	if (!(o->offset > 0 && o->offset < 1))
-		return hex_err_set(err, HEX_EARG, "pillow: offset %g out of range (want 0 < F < 1)", o->offset);
-	struct hex_pillow_adjustment local;
-	if (!adj)
-		adj = &local;
+	return best;
+}
+
+static int adjust_run(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
+                      int valences, int ears, struct hex_pillow_adjustment *adj, struct hex_err *err)
+{
 	memset(adj, 0, sizeof *adj);
 	/* One ring: a hex may join only if it shares a node with the given set K0, leave only if
 	 * it shares a node with a hex outside K0; either way it may go back to its given state,
@@ -1392,9 +1538,11 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 		for (int c = 0; c < 8; c++)
 			mk[m->hex[8 * h + c]] = 1;
 	}
+	struct ring ring = {nk0, nout0, k0, changes, fill_only};
+	int check_valence = valences;
 	for (int round = 0;; round++) {
 		plan_free(&p);
-		rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, &p, err);
+		rc = plan_build(m, shrink, o->along_boundary != 0, o->offset, check_valence, &p, err);
 		if (rc != HEX_EREFUSED || !p.bkind.n)
 			break;
 		if (round == 64) {
@@ -1439,6 +1587,19 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			if (!can_add && !can_drop)
 				can_add = back_add, can_drop = back_drop;
 			int add = can_add && (!can_drop || nout <= nin);
+			if (ears && kind == HEX_PILLOW_VALENCE && p.bn1.v[b] < 0 && (add ? nout : can_drop ? nin : 9) > 4) {
+				/* A node in too many interface quads, where taking all its hexes to one
+				 * side would change more than a 2x2x2 corner: one ear a round instead. */
+				int32_t ni = hex_kmap_find(&p.f.nodes, (uint64_t)(uint32_t)p.bn0.v[b]);
+				int32_t h = ni >= 0 && p.f.noff[ni + 1] - p.f.noff[ni] > 5
+				                    ? node_ear(m, &p, shrink, o->along_boundary != 0, p.bn0.v[b], &ring)
+				                    : -1;
+				if (h >= 0 && (!shrink[h] || nk > 1)) {
+					shrink[h] = !shrink[h], changes[h]++, why[h] = (uint8_t)kind, changed++;
+					nk += shrink[h] ? 1 : (size_t)-1;
+					continue;
+				}
+			}
 			if (!add && !can_drop) {
 				if (stuck < 0)
 					stuck = (int32_t)b;
@@ -1451,6 +1612,11 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 				shrink[h] = (uint8_t)add, changes[h]++, why[h] = (uint8_t)kind, changed++;
 				nk += add ? 1 : (size_t)-1;
 			}
+		}
+		if (!changed && p.bkind.v[0] == HEX_PILLOW_VALENCE) {
+			/* Valences no change within the ring removes: pillow with them, and say so. */
+			check_valence = 0;
+			continue;
 		}
 		if (!changed) {
 			int32_t b = stuck >= 0 ? stuck : 0;
@@ -1465,6 +1631,29 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			break;
 		}
 	}
+	if (rc == HEX_OK) {
+		/* What the pillow of the adjusted set still makes outside valence 3..5. */
+		struct ivec v0 = {0}, v1 = {0}, vv = {0};
+		long net = 0;
+		if (valence_problems(&p, shrink, o->along_boundary != 0, &v0, &v1, &vv, &net))
+			rc = nomem(err);
+		adj->valence_left = v0.n, adj->valence_net = net;
+		int len = 0;
+		for (size_t i = 0; i < v0.n && len < (int)sizeof adj->valence_msg - 40; i++) {
+			if (i == 6) {
+				len += snprintf(adj->valence_msg + len, sizeof adj->valence_msg - (size_t)len, ", ...");
+				break;
+			}
+			if (v1.v[i] >= 0)
+				len += snprintf(adj->valence_msg + len, sizeof adj->valence_msg - (size_t)len,
+				                "%sedge %ld,%ld (%d)", i ? ", " : "", (long)v0.v[i] + 1, (long)v1.v[i] + 1,
+				                vv.v[i]);
+			else
+				len += snprintf(adj->valence_msg + len, sizeof adj->valence_msg - (size_t)len,
+				                "%snode %ld (%d)", i ? ", " : "", (long)v0.v[i] + 1, vv.v[i]);
+		}
+		free(v0.v), free(v1.v), free(vv.v);
+	}
 	/* What changed, net, by the reason of each hex's last change. */
 	for (size_t h = 0; h < m->nhexes; h++)
 		if (!shrink[h] != !k0[h]) {
@@ -1476,5 +1665,42 @@ int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct he
 out:
 	plan_free(&p);
 	free(nk0), free(nout0), free(k0), free(changes), free(why), free(around.v);
+	return rc;
+}
+
+int hex_pillow_adjust(const struct hex_mesh *m, uint8_t *shrink, const struct hex_pillow_opts *o, int fill_only,
+                      struct hex_pillow_adjustment *adj, struct hex_err *err)
+{
+	struct hex_pillow_opts def;
+	if (!o) {
+		hex_pillow_defaults(&def);
+		o = &def;
+	}
+	if (!(o->offset > 0 && o->offset < 1))
+		return hex_err_set(err, HEX_EARG, "pillow: offset %g out of range (want 0 < F < 1)", o->offset);
+	struct hex_pillow_adjustment local;
+	if (!adj)
+		adj = &local;
+	/* Valences with ears first; when the set cannot then be adjusted (an ear can pinch the
+	 * interface at another of its nodes, and every change uses up changes the ring allows),
+	 * again from the given set without ears, then without valences (which are then
+	 * reported).  The first refusal is the one returned. */
+	uint8_t *given = malloc(m->nhexes + 1);
+	if (!given)
+		return nomem(err);
+	memcpy(given, shrink, m->nhexes);
+	struct hex_err first;
+	int rc = adjust_run(m, shrink, o, fill_only, 1, 1, adj, err);
+	for (int attempt = 1; rc == HEX_EREFUSED && attempt < 3; attempt++) {
+		if (attempt == 1)
+			first = *err;
+		memcpy(shrink, given, m->nhexes);
+		rc = adjust_run(m, shrink, o, fill_only, attempt == 1, 0, adj, err);
+		if (rc == HEX_EREFUSED && attempt == 2) {
+			memcpy(shrink, given, m->nhexes);
+			*err = first;
+		}
+	}
+	free(given);
 	return rc;
 }
