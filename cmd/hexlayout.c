@@ -34,6 +34,8 @@ static void print_json(FILE *f, const struct hex_layout_report *r, const struct 
 	        r->family + 1, r->family_size, r->npairs, r->ncaps, r->groups, r->families);
 	fprintf(f, "\"chords\":%zu,\"chords_ok\":%zu,\"pieces\":%zu,\"pieces_ok\":%zu,\"chord_layout\":%s,\"pieces_chosen\":%zu,",
 	        r->nchords, r->nchords_ok, r->npieces, r->npieces_ok, r->chord_layout ? "true" : "false", r->npieces_chosen);
+	fprintf(f, "\"components\":%zu,\"components_left\":%zu,\"note\":\"%s\",", r->ncomponents, r->ncomponents_left,
+	        r->note);
 	fprintf(f, "\"collapses\":%zu,\"extractions\":%zu,\"region_removed\":%zu,\"mesh_removed\":%zu,",
 	        l->ncollapse, l->nextract, r->region_removed, r->mesh_removed);
 	fprintf(f, "\"region_coarsening\":%.6f,\"net_coarsening\":%.6f,\"woodbury_q\":%.6f,", r->region_coarsening,
@@ -127,6 +129,9 @@ int main(int argc, char **argv)
 		        r.mode == HEX_LAYOUT_ALL ? "all" : "woodbury", r.chord_layout ? "chords" : "family",
 		        r.chord_layout ? (int)r.npieces_chosen : r.family + 1, r.chord_layout ? r.npieces_ok : r.nfamilies, r.groups[0] ? r.groups : "-",
 		        r.region_removed, r.mesh_removed, r.region_coarsening, r.net_coarsening, r.target);
+	/* a base-complex component of the region left whole: said, as hexpillow says what it changed */
+	if (r.note[0])
+		fprintf(stderr, "hexlayout: %s: %s\n", input_name(in), r.note);
 	if (o.json) {
 		print_json(stdout, &r, &l);
 		finish_stdout();

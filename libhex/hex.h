@@ -633,6 +633,10 @@ struct hex_layout_report {
 	size_t npieces, npieces_ok; /* sheet pieces inside the region; extractable ones */
 	int chord_layout;           /* 1: the choice is a chord layout (groups "p3+p7/a": pieces, colouring) */
 	size_t npieces_chosen;      /* pieces in it */
+	/* Base-complex components of the region (hex_singularity) the layout leaves whole: one
+	 * line naming the largest (its hexes, the singular curve along it) and why, "" when none. */
+	size_t ncomponents, ncomponents_left; /* components holding region hexes; left whole */
+	char note[400];
 };
 
 /* Find a coarsening layout for the pillowed region of m.  Refuses (HEX_EREFUSED) when no

@@ -2364,7 +2364,543 @@ out:
 	return rc;
 }
 
+/* ---------------------------------------------------------------- beam search over pieces
+ *
+ * The greedy growth above needs every step accepted by the prediction, so it stops where the
+ * target needs a selection whose smaller subsets are rejected (the pillow's bad edges are
+ * touched only once enough sinks are chosen, the net coarsening turns positive only with
+ * several pieces).  This search grows selections by their structure alone (chords_eval:
+ * valid, which of the pillow's bad edges stay untouched, net and region coarsening), keeps
+ * the best few per size, and lets the prediction judge only those that could be chosen:
+ * every bad edge touched and a positive net.  Bounded: at most BEAM_EVALS structural checks
+ * (each costs the pillow) and BEAM_PREDICT predictions. */
+
+struct bcand {
+	int32_t parent;  /* index into the previous beam, -1: the empty selection */
+	int32_t add[2];  /* pieces added (add[1] = -1: one) */
+	int pol;
+	size_t left;     /* bad edges of the pillow the layout leaves untouched */
+	int good;        /* net > 0 */
+	long dist;       /* whole points from the target */
+	double net, rc;
+};
+
+/* Tie-breaks shared by both orders: positive net, more net, then the selection's ids. */
+static int bcand_rest(const struct bcand *a, const struct bcand *b)
+{
+	if (a->good != b->good)
+		return a->good ? -1 : 1;
+	if (fabs(a->net - b->net) > 1e-12)
+		return a->net > b->net ? -1 : 1;
+	if (a->parent != b->parent)
+		return a->parent < b->parent ? -1 : 1;
+	for (int i = 0; i < 2; i++)
+		if (a->add[i] != b->add[i])
+			return a->add[i] < b->add[i] ? -1 : 1;
+	return a->pol - b->pol;
+}
+
+/* Half the beam: fewest bad edges left, then nearest the target (a selection that can be
+ * accepted); the other half: nearest the target, then fewest left (one that can grow there
+ * and pick up the bad edges on the way). */
+static int bcand_cmp_left(const void *x, const void *y)
+{
+	const struct bcand *a = x, *b = y;
+	if (a->left != b->left)
+		return a->left < b->left ? -1 : 1;
+	if (a->dist != b->dist)
+		return a->dist < b->dist ? -1 : 1;
+	return bcand_rest(a, b);
+}
+
+static int bcand_cmp_dist(const void *x, const void *y)
+{
+	const struct bcand *a = x, *b = y;
+	if (a->dist != b->dist)
+		return a->dist < b->dist ? -1 : 1;
+	if (a->left != b->left)
+		return a->left < b->left ? -1 : 1;
+	return bcand_rest(a, b);
+}
+
+/* After a valid chords_eval of sel[0..k): the pillow's bad edges none of whose hexes the
+ * layout removes (a selected chord hex, a sink hex, or a hex of a selected piece), the rule
+ * of cs_predict.  inpiece: per region hex index scratch, zero on entry and on return. */
+static size_t bad_left(const struct state *st, const struct chordset *cs, const int32_t *sel, size_t k,
+                       uint8_t *inpiece)
+{
+	for (size_t q = 0; q < k; q++)
+		for (size_t t = 0; t < cs->p[sel[q]].hexes.n; t++)
+			inpiece[kfind(&st->rindex, cs->p[sel[q]].hexes.v[t])] = 1;
+	size_t left = 0;
+	for (size_t i = 0; i + 1 < cs->badoff.n; i++) {
+		int any = 0;
+		for (int32_t j = cs->badoff.v[i]; j < cs->badoff.v[i + 1] && !any; j++) {
+			int32_t h = cs->badhex.v[j];
+			if (st->pmask[h]) {
+				int32_t lb = cs->lab[kfind(&st->pindex, h)];
+				any = lb == -2 || (lb >= 0 && cs->col.v[lb] == 0);
+			} else if (st->rmask[h]) {
+				any = inpiece[kfind(&st->rindex, h)];
+			}
+		}
+		left += !any;
+	}
+	for (size_t q = 0; q < k; q++)
+		for (size_t t = 0; t < cs->p[sel[q]].hexes.n; t++)
+			inpiece[kfind(&st->rindex, cs->p[sel[q]].hexes.v[t])] = 0;
+	return left;
+}
+
+static int cmp_i32(const void *x, const void *y)
+{
+	int32_t a = *(const int32_t *)x, b = *(const int32_t *)y;
+	return (a > b) - (a < b);
+}
+
+static int chord_beam(struct state *st, struct chordset *cs, const struct local *loc, const struct hex_predict_opts *po,
+                      double ratio, struct hex_layout_report *r, struct candlist *cl)
+{
+	enum { BEAM_WIDTH = 6, BEAM_PREDICT = 48, BEAM_PREDICT_STEP = 3, BEAM_EVALS = 20000 };
+	struct csearch S = {st, cs, loc, po, ratio, r, cl, NULL, NULL, 0, 0};
+	size_t nu = 0, W = BEAM_WIDTH, stride = cs->np + 3;
+	int32_t *U = malloc((cs->np + 1) * sizeof *U);
+	int32_t *beam = malloc(W * stride * sizeof *beam), *next = malloc(W * stride * sizeof *next);
+	size_t bn[BEAM_WIDTH], nn[BEAM_WIDTH];
+	int npol[BEAM_WIDTH];
+	uint8_t *inpiece = calloc(st->rh.n + 1, 1);
+	struct bcand *bc = NULL;
+	size_t nbc = 0, capbc = 0, nbeam = 1, evals = 0, npred = 0;
+	/* the selections predicted, to predict none twice: sorted pieces, then pol, -1 ends */
+	struct ivec done = {0};
+	int rc = 0;
+	S.sel = malloc((cs->np + 3) * sizeof *S.sel);
+	if (!U || !beam || !next || !inpiece || !S.sel)
+		goto oom;
+	if (chords_partners(st, cs))
+		goto oom;
+	for (size_t i = 0; i < cs->np; i++)
+		if (cs->p[i].ok)
+			U[nu++] = (int32_t)i;
+	bn[0] = 0;
+	for (size_t step = 0; step < nu && nbeam && evals < BEAM_EVALS && npred < BEAM_PREDICT; step++) {
+		nbc = 0;
+		for (size_t b = 0; b < nbeam && evals < BEAM_EVALS; b++) {
+			const int32_t *cur = beam + b * stride;
+			size_t n = bn[b];
+			for (size_t i = 0; i < nu && evals < BEAM_EVALS; i++) {
+				int in = 0;
+				for (size_t j = 0; j < n && !in; j++)
+					in = cur[j] == U[i];
+				if (in)
+					continue;
+				const struct piece *P = &cs->p[U[i]];
+				for (size_t q = 0; q <= P->partners.n; q++) {
+					int32_t add[2] = {U[i], q ? P->partners.v[q - 1] : -1};
+					if (add[1] >= 0) {
+						int dup = add[1] < add[0];
+						for (size_t j = 0; j < n && !dup; j++)
+							dup = cur[j] == add[1];
+						if (dup)
+							continue;
+					}
+					for (int pol = 0; pol < 2; pol++) {
+						memcpy(S.sel, cur, n * sizeof *cur);
+						size_t k = n;
+						S.sel[k++] = add[0];
+						if (add[1] >= 0)
+							S.sel[k++] = add[1];
+						struct hex_layout l;
+						size_t rrem, mrem;
+						const char *why;
+						evals++;
+						int v = chords_eval(st, cs, S.sel, k, pol, &l, &rrem, &mrem, &why);
+						if (v < 0)
+							goto oom;
+						if (!v)
+							continue;
+						hex_layout_free(&l);
+						double r0 = (double)r->region_before;
+						double rcv = 1.0 - ((double)r->region_now - (double)rrem) / r0;
+						double net = ((double)r->mesh_before - ((double)r->mesh_now - (double)mrem)) / r0;
+						if (rcv > ratio + 0.25)
+							continue; /* far past the target: no use growing it */
+						if (nbc == capbc) {
+							size_t cap = capbc ? 2 * capbc : 256;
+							struct bcand *p = realloc(bc, cap * sizeof *p);
+							if (!p)
+								goto oom;
+							bc = p, capbc = cap;
+						}
+						bc[nbc++] = (struct bcand){(int32_t)b, {add[0], add[1]}, pol,
+						                           bad_left(st, cs, S.sel, k, inpiece), net > 0,
+						                           lround(100.0 * fabs(rcv - ratio)), net, rcv};
+					}
+				}
+			}
+		}
+		if (!nbc)
+			break;
+		qsort(bc, nbc, sizeof *bc, bcand_cmp_left);
+		if (DBG("LAYDBG"))
+			fprintf(stderr, "beam step %zu: %zu cands, best left %zu good %d dist %ld net %.3f rc %.3f (bad %zu)\n", step, nbc,
+			        bc[0].left, bc[0].good, bc[0].dist, bc[0].net, bc[0].rc, cs->bad.n / 2);
+		/* the next beam: the best distinct selections */
+		size_t nnext = 0, npstep = 0;
+		for (int half = 0; half < 2; half++) {
+			if (half)
+				qsort(bc, nbc, sizeof *bc, bcand_cmp_dist);
+			for (size_t i = 0; i < nbc && nnext < (half ? W : W / 2); i++) {
+				const struct bcand *x = &bc[i];
+				int32_t *sel = next + nnext * stride;
+				size_t n = bn[x->parent];
+				memcpy(sel, beam + (size_t)x->parent * stride, n * sizeof *sel);
+				sel[n++] = x->add[0];
+				if (x->add[1] >= 0)
+					sel[n++] = x->add[1];
+				qsort(sel, n, sizeof *sel, cmp_i32);
+				int dup = 0;
+				for (size_t j = 0; j < nnext && !dup; j++)
+					dup = nn[j] == n && npol[j] == x->pol && !memcmp(next + j * stride, sel, n * sizeof *sel);
+				if (dup)
+					continue;
+				nn[nnext] = n, npol[nnext] = x->pol, nnext++;
+				if (x->left || !x->good || npstep >= BEAM_PREDICT_STEP || npred >= BEAM_PREDICT)
+					continue;
+				/* predicted before (by this search)? */
+				int seen = 0;
+				for (size_t j = 0; j < done.n && !seen;) {
+					size_t e = j;
+					while (done.v[e] != -1)
+						e++;
+					seen = e - j == n + 1 && done.v[e - 1] == x->pol && !memcmp(done.v + j, sel, n * sizeof *sel);
+					j = e + 1;
+				}
+				if (seen)
+					continue;
+				for (size_t j = 0; j < n; j++)
+					if (ivec_push(&done, sel[j]))
+						goto oom;
+				if (ivec_push(&done, x->pol) || ivec_push(&done, -1))
+					goto oom;
+				memcpy(S.sel, sel, n * sizeof *sel);
+				struct cscore cx = {{-1, -1}, x->pol, x->good, x->dist, x->net, x->rc, 0, 0};
+				int acc;
+				if ((rc = cs_predict(&S, n, &cx, &acc)))
+					goto out;
+				npred++, npstep++;
+			}
+		}
+		int32_t *t = beam;
+		beam = next, next = t;
+		memcpy(bn, nn, sizeof bn);
+		nbeam = nnext;
+	}
+	goto out;
+oom:
+	rc = -1;
+out:
+	free(U), free(beam), free(next), free(inpiece), free(bc), free(done.v), free(S.sel), free(S.sc);
+	return rc;
+}
+
+/* ---------------------------------------------------------------- components left whole
+ *
+ * Where singular curves inside the region split it into base-complex components, say which
+ * one the layout leaves whole and why.  The components are the region's own: separatrices are
+ * traced (through regular edges, to the opposite face, as hex_singularity does) only from the
+ * singular edges inside R (all their hexes region hexes), so the staircase of R's boundary
+ * and the singular edges the pillow makes there do not shatter it; cost: the region.  The
+ * note names the largest component left whole (at least 4 hexes and a twentieth of R), a
+ * singular edge along it, and what the chord search found there: no usable sheet piece (the
+ * first one's reason, by hex), or usable pieces that do not fit the chosen layout
+ * (chords_eval's reason) or that no accepted layout holds. */
+
+/* The two local faces of hex hn holding nodes u and v (an edge). */
+static void edge_faces(const int32_t *hn, int32_t u, int32_t v, int f[2])
+{
+	int k = 0;
+	f[0] = f[1] = -1;
+	for (int g = 0; g < 6 && k < 2; g++) {
+		int in = 0;
+		for (int j = 0; j < 4; j++)
+			in += hn[hex_face_nodes[g][j]] == u || hn[hex_face_nodes[g][j]] == v;
+		if (in == 2)
+			f[k++] = g;
+	}
+}
+
+/* An edge inside R: every hex around it a region hex, none on the boundary.  Its valence. */
+static int inner_valence(const struct state *st, int32_t u, int32_t v)
+{
+	int32_t hs[64];
+	int bnd, k = hex_adj_edge_hexes(&st->a, u, v, hs, 64);
+	int faces = hex_edge_valence(&st->a, u, v, NULL, &bnd);
+	if (bnd || k > 64 || faces != k)
+		return -1;
+	for (int i = 0; i < k; i++)
+		if (!st->rmask[hs[i]])
+			return -1;
+	return k;
+}
+
+/* Trace the separatrix from face f of region hex x (index xi) away from its edge (u, v). */
+static void trace_separatrix(const struct state *st, int32_t x, int f, int32_t u, int32_t v, uint8_t *blocked)
+{
+	const struct hex_mesh *m = st->m;
+	for (size_t step = 0; step <= 6 * st->rh.n; step++) {
+		const int32_t *hn = m->hex + 8 * (size_t)x;
+		int32_t xi = kfind(&st->rindex, x);
+		if (blocked[6 * (size_t)xi + f])
+			return;
+		blocked[6 * (size_t)xi + f] = 1;
+		int32_t y = hex_adj_neighbor(&st->a, x, f);
+		int32_t q[4];
+		for (int j = 0; j < 4; j++)
+			q[j] = hn[hex_face_nodes[f][j]];
+		if (y < 0 || !st->rmask[y])
+			return;
+		int fy = hex_local_face(m->hex + 8 * (size_t)y, q);
+		blocked[6 * (size_t)kfind(&st->rindex, y) + fy] = 1;
+		/* the opposite edge of the quad */
+		int iu = -1;
+		for (int j = 0; j < 4; j++)
+			if (q[j] == u && (q[(j + 1) % 4] == v || q[(j + 3) % 4] == v))
+				iu = j;
+		if (iu < 0)
+			return;
+		int iv = q[(iu + 1) % 4] == v ? (iu + 1) % 4 : (iu + 3) % 4;
+		/* iu, iv adjacent: across the quad from them are r (from u) and p (from v) */
+		int32_t p = q[(iv + 2) % 4], r = q[(iu + 2) % 4];
+		if (inner_valence(st, p, r) != 4)
+			return; /* a singular edge or R's boundary: the separatrix ends */
+		/* around (p, r): x | y is one face; the face sharing no hex with it is the next */
+		int fx[2];
+		edge_faces(hn, p, r, fx);
+		int gx = fx[0] == f ? fx[1] : fx[0];
+		int32_t d = hex_adj_neighbor(&st->a, x, gx); /* the hex beyond x around the edge */
+		if (d < 0 || !st->rmask[d])
+			return;
+		const int32_t *dn = m->hex + 8 * (size_t)d;
+		int32_t qx[4];
+		for (int j = 0; j < 4; j++)
+			qx[j] = hn[hex_face_nodes[gx][j]];
+		int fd[2], gd = hex_local_face(dn, qx);
+		edge_faces(dn, p, r, fd);
+		int next = fd[0] == gd ? fd[1] : fd[0];
+		x = d, f = next, u = p, v = r;
+	}
+}
+
+static int component_note(struct state *st, struct chordset *cs, const struct cand *c, struct hex_layout_report *r)
+{
+	const struct hex_mesh *m = st->m;
+	size_t nr = st->rh.n;
+	int rc = -1, added;
+	struct hex_kmap seen = {0};
+	r->note[0] = 0, r->ncomponents = r->ncomponents_left = 0;
+	uint8_t *blocked = calloc(6 * nr + 1, 1), *gone = calloc(nr + 1, 1);
+	int32_t *ci = malloc((nr + 1) * sizeof *ci), *queue = malloc((nr + 1) * sizeof *queue);
+	size_t *cnt = calloc(nr + 1, sizeof *cnt), *rem = calloc(nr + 1, sizeof *rem);
+	int32_t *sing = malloc((3 * nr + 3) * sizeof *sing); /* per component: a singular edge and its valence */
+	if (!blocked || !gone || !ci || !queue || !cnt || !rem || !sing)
+		goto out;
+	size_t nsing = 0;
+	for (size_t i = 0; i < nr; i++) {
+		const int32_t *hn = m->hex + 8 * (size_t)st->rh.v[i];
+		for (int e = 0; e < 12; e++) {
+			int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+			if (!kput(&seen, ekey(u, v), 0, &added))
+				goto out;
+			if (!added)
+				continue;
+			int val = inner_valence(st, u, v);
+			if (val < 0 || val == 4)
+				continue;
+			nsing++;
+			int32_t hs[64];
+			int k = hex_adj_edge_hexes(&st->a, u, v, hs, 64);
+			for (int j = 0; j < k && j < 64; j++) {
+				int fs[2];
+				edge_faces(m->hex + 8 * (size_t)hs[j], u, v, fs);
+				for (int t = 0; t < 2; t++)
+					if (fs[t] >= 0)
+						trace_separatrix(st, hs[j], fs[t], u, v, blocked);
+			}
+		}
+	}
+	/* components: region hexes joined across faces off the separatrices */
+	size_t nc = 0;
+	for (size_t i = 0; i < nr; i++)
+		ci[i] = -1;
+	for (size_t i0 = 0; i0 < nr; i0++) {
+		if (ci[i0] >= 0)
+			continue;
+		size_t qn = 0;
+		ci[i0] = (int32_t)nc, queue[qn++] = (int32_t)i0;
+		for (size_t qi = 0; qi < qn; qi++) {
+			int32_t xi = queue[qi], x = st->rh.v[xi];
+			cnt[nc]++;
+			for (int f = 0; f < 6; f++) {
+				int32_t y = hex_adj_neighbor(&st->a, x, f);
+				if (blocked[6 * (size_t)xi + f] || y < 0 || !st->rmask[y])
+					continue;
+				int32_t yi = kfind(&st->rindex, y);
+				if (ci[yi] < 0)
+					ci[yi] = (int32_t)nc, queue[qn++] = yi;
+			}
+		}
+		nc++;
+	}
+	r->ncomponents = nc;
+	if (nc < 2 || !nsing) {
+		rc = 0;
+		goto out;
+	}
+	/* the region hexes the chosen layout removes */
+	for (int g = 0; c && g < c->ngroups; g++) {
+		if (c->family < 0) {
+			const struct piece *P = &cs->p[c->g[g].lo];
+			for (size_t t = 0; t < P->hexes.n; t++)
+				gone[kfind(&st->rindex, P->hexes.v[t])] = 1;
+			continue;
+		}
+		const struct lfamily *F = &st->fam[c->family];
+		for (int k = 0; k < (c->g[g].type == G_PAIR ? 2 : 1); k++) {
+			const struct lsheet *L = &st->sh[F->sheet.v[k ? c->g[g].hi : c->g[g].lo]];
+			for (size_t t = 0; t < L->local.n; t++)
+				if (st->rmask[L->local.v[t]])
+					gone[kfind(&st->rindex, L->local.v[t])] = 1;
+		}
+	}
+	for (size_t i = 0; i < nr; i++)
+		rem[ci[i]] += gone[i];
+	size_t floor = nr / 20 > 4 ? nr / 20 : 4;
+	int32_t worst = -1;
+	for (size_t k = 0; k < nc; k++)
+		if (!rem[k] && cnt[k] >= floor) {
+			r->ncomponents_left++;
+			if (worst < 0 || cnt[k] > cnt[(size_t)worst])
+				worst = (int32_t)k;
+		}
+	if (worst < 0) {
+		rc = 0;
+		goto out;
+	}
+	/* a singular edge inside R on one of its hexes, and its first hex */
+	int32_t eu = -1, ev = -1, eval = 0, firsthex = -1;
+	for (size_t i = 0; i < nr; i++) {
+		if (ci[i] != worst)
+			continue;
+		if (firsthex < 0)
+			firsthex = st->rh.v[i];
+		const int32_t *hn = m->hex + 8 * (size_t)st->rh.v[i];
+		for (int e = 0; e < 12 && eu < 0; e++) {
+			int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+			int val = inner_valence(st, u, v);
+			if (val >= 0 && val != 4)
+				eu = u < v ? u : v, ev = u < v ? v : u, eval = val;
+		}
+	}
+	char where[120] = "";
+	if (eu >= 0)
+		snprintf(where, sizeof where, ", beside the valence-%d singular edge %ld-%ld", (int)eval, (long)eu + 1,
+		         (long)ev + 1);
+	/* what the chord search found there */
+	char why[240] = "";
+	size_t nthrough = 0, nusable = 0;
+	const struct piece *bad = NULL, *usable = NULL;
+	for (size_t p = 0; cs && p < cs->np; p++) {
+		const struct piece *P = &cs->p[p];
+		int in = 0;
+		for (size_t t = 0; t < P->hexes.n && !in; t++)
+			in = ci[kfind(&st->rindex, P->hexes.v[t])] == worst;
+		if (!in)
+			continue;
+		nthrough++;
+		if (P->ok) {
+			nusable++;
+			if (!usable)
+				usable = P;
+		} else if (!bad) {
+			bad = P;
+		}
+	}
+	if (cs && cs->np && !nthrough) {
+		snprintf(why, sizeof why, "no sheet piece bounded by the pillow's chords reaches it");
+	} else if (nthrough && !nusable) {
+		snprintf(why, sizeof why, "none of its %zu sheet pieces is usable (the piece through hex %ld %s)", nthrough,
+		         (long)bad->hexes.v[0] + 1, bad->why);
+	} else if (nusable && c && c->family < 0) {
+		/* does one of its usable pieces (the first 64) fit the chosen layout, in either
+		 * colouring?  Else the first one's reason, by a hex of it in the component. */
+		int32_t *sel = malloc(((size_t)c->ngroups + 2) * sizeof *sel);
+		if (!sel)
+			goto out;
+		for (int g = 0; g < c->ngroups; g++)
+			sel[g] = c->g[g].lo;
+		const char *w0 = NULL;
+		int fits = 0;
+		size_t tried = 0;
+		for (size_t p = 0; p < cs->np && !fits && tried < 64; p++) {
+			const struct piece *P = &cs->p[p];
+			int in = 0, chosen = 0;
+			for (size_t t = 0; t < P->hexes.n && !in; t++)
+				in = ci[kfind(&st->rindex, P->hexes.v[t])] == worst;
+			for (int g = 0; g < c->ngroups; g++)
+				chosen |= c->g[g].lo == (int32_t)p;
+			if (!in || !P->ok || chosen)
+				continue;
+			tried++;
+			sel[c->ngroups] = (int32_t)p;
+			for (int pol = 0; pol < 2 && !fits; pol++) {
+				struct hex_layout l;
+				size_t rr, mr;
+				const char *w = NULL;
+				int v = chords_eval(st, cs, sel, (size_t)c->ngroups + 1, pol, &l, &rr, &mr, &w);
+				if (v < 0) {
+					free(sel);
+					goto out;
+				}
+				if (v == 1)
+					hex_layout_free(&l), fits = 1;
+				else if (!w0)
+					w0 = w, usable = P;
+			}
+		}
+		free(sel);
+		int32_t hx = -1;
+		for (size_t t = 0; t < usable->hexes.n && hx < 0; t++)
+			if (ci[kfind(&st->rindex, usable->hexes.v[t])] == worst)
+				hx = usable->hexes.v[t];
+		if (!fits)
+			snprintf(why, sizeof why, "%zu of its %zu sheet pieces are usable, but with the chosen layout %s (the piece through hex %ld)",
+			         nusable, nthrough, w0 ? w0 : "the layout is not valid", (long)hx + 1);
+		else
+			snprintf(why, sizeof why, "%zu of its %zu sheet pieces are usable and one fits the chosen layout, which is nearer the target without it",
+			         nusable, nthrough);
+	} else if (nusable) {
+		snprintf(why, sizeof why, "%zu of its %zu sheet pieces are usable, but no layout holding one is accepted",
+		         nusable, nthrough);
+	} else if (c && c->family >= 0) {
+		snprintf(why, sizeof why, "no selected sheet of the chosen family crosses it");
+	}
+	snprintf(r->note, sizeof r->note, "%zu of the region's %zu base-complex components %s whole; the largest, %zu hexes from hex %ld%s: %s",
+	         r->ncomponents_left, nc, r->ncomponents_left > 1 ? "are left" : "is left", cnt[worst], (long)firsthex + 1,
+	         where, why[0] ? why : "no layout reaches it");
+	rc = 0;
+out:
+	hex_kmap_free(&seen);
+	free(blocked), free(gone), free(ci), free(queue), free(cnt), free(rem), free(sing);
+	return rc;
+}
+
 /* ---------------------------------------------------------------- entry point */
+
+/* A family layout this many points from the target or nearer stands (the chord search does
+ * not run); further off, as where one direction leaves whole blocks of an unstructured region
+ * (a cube-sphere's end blocks), the chord search may find one nearer. */
+enum { FAMILY_NEAR = 5 };
 
 void hex_layout_defaults(struct hex_layout_opts *o)
 {
@@ -2597,7 +3133,8 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	/* The chord search predicts even where the region starts with edges outside the band
 	 * (the pillow makes one at a crease of R): an edge it touches must end inside it. */
 	int chord_pred = o->mode == HEX_LAYOUT_ALL && o->predict && o->family < 0;
-	if (chord_pred && local_build(&st, &loc, o->smooth_layers))
+	/* the family candidates are predicted on the same local copy (--family K too) */
+	if ((chord_pred || use_pred) && local_build(&st, &loc, o->smooth_layers))
 		goto oom;
 	cc.label = malloc((st.ph.n + 1) * sizeof *cc.label);
 	if (!cc.label)
@@ -2665,7 +3202,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	int family_exact = 0;
 	for (size_t i = 0; i < cl.n && use_pred; i++)
 		family_exact |= cl.c[i].family >= 0 && cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted &&
-		                cl.c[i].net > 0;
+		                cl.c[i].net > 0 && lround(100.0 * fabs(cl.c[i].rc - o->ratio)) <= FAMILY_NEAR;
 	if (chord_pred && !family_exact) {
 		if ((rc = chords_build(&st, &chs)))
 			goto out;
@@ -2677,6 +3214,8 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		for (size_t i = 0; i < chs.n; i++) fprintf(stderr, " c%zu n %zu ring %d ok %d piece %d %s\n", i+1, chs.c[i].n, chs.c[i].ring, chs.c[i].ok, chs.c[i].piece+1, chs.c[i].why ? chs.c[i].why : "");
 		for (size_t i = 0; i < chs.np; i++) fprintf(stderr, " p%zu hexes %zu chords %zu ok %d %s\n", i+1, chs.p[i].hexes.n, chs.p[i].chords.n, chs.p[i].ok, chs.p[i].why ? chs.p[i].why : ""); }
 		int crc = chord_search(&st, &chs, &loc, o->popts ? o->popts : &pdef, o->ratio, r, &cl);
+		if (!crc)
+			crc = chord_beam(&st, &chs, &loc, o->popts ? o->popts : &pdef, o->ratio, r, &cl);
 		if (crc < 0)
 			goto oom;
 		if (crc) {
@@ -2750,7 +3289,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	/* What the chord search found, for a refusal: the pieces that cannot be used say why,
 	 * naming one hex of the first (the part of the region that blocks). */
-	char cnote[320] = "";
+	char cnote[768] = "";
 	if (chs.np) {
 		const struct piece *bad = NULL;
 		for (size_t i = 0; i < chs.np && !bad; i++)
@@ -2761,6 +3300,13 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 			         chs.np, chs.nok_pieces, (long)bad->hexes.v[0] + 1, bad->why);
 		else
 			snprintf(cnote, sizeof cnote, "; chord search: %zu sheet pieces, all usable", chs.np);
+	}
+	/* Which base-complex component the layout leaves whole (a refusal: the largest), and why. */
+	if (component_note(&st, &chs, best >= 0 ? &cl.c[best] : NULL, r))
+		goto oom;
+	if (r->note[0] && (best < 0 || (use_pred && !cl.c[best].pred.accepted) || !(cl.c[best].net > 0))) {
+		size_t k = strlen(cnote);
+		snprintf(cnote + k, sizeof cnote - k, "; %s", r->note);
 	}
 	if (best < 0) {
 		rc = hex_err_set(err, HEX_EREFUSED,
@@ -2777,10 +3323,23 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 		goto out;
 	}
 	if (!(c->net > 0)) {
-		rc = hex_err_set(err, HEX_EREFUSED,
-		                 "region too small: the best layout removes %zu hexes but the pillow added %zu "
-		                 "(net coarsening %.3f); enlarge the region%s",
-		                 c->mesh_removed, r->pillow_now, c->net, cnote);
+		/* what blocks: the pillow costs more than any layout the prediction accepts removes */
+		const struct cand *most = c;
+		for (size_t i = 0; i < cl.n; i++)
+			if (cl.c[i].valid && (!use_pred || cl.c[i].pred.accepted) && cl.c[i].mesh_removed > most->mesh_removed)
+				most = &cl.c[i];
+		if (most != c)
+			rc = hex_err_set(err, HEX_EREFUSED,
+			                 "region too small: the pillow added %zu hexes and no layout removes more (the best "
+			                 "removes %zu, net coarsening %.3f; the most any %s layout removes is %zu, region "
+			                 "coarsening %.3f); enlarge the region%s",
+			                 r->pillow_now, c->mesh_removed, c->net, use_pred ? "accepted" : "valid",
+			                 most->mesh_removed, most->rc, cnote);
+		else
+			rc = hex_err_set(err, HEX_EREFUSED,
+			                 "region too small: the best layout removes %zu hexes but the pillow added %zu "
+			                 "(net coarsening %.3f); enlarge the region%s",
+			                 c->mesh_removed, r->pillow_now, c->net, cnote);
 		goto out;
 	}
 	if (to_layout(&st, c, l))

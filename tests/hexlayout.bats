@@ -176,3 +176,73 @@ pillowed() {
 	[ "$status" -eq 2 ]
 	assert_clean_failure hexlayout
 }
+
+# The hexes of the text hexmesh FILE holding edge A-B (1-based node ids, the hex edge table),
+# and how many of them are in set region: "hexes in_region"
+edge_hexes() {
+	python3 - "$1" "$2" "$3" <<'PY'
+import sys
+f, a, b = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+E = [(0,1),(1,2),(2,3),(3,0),(4,5),(5,6),(6,7),(7,4),(0,4),(1,5),(2,6),(3,7)]
+hexes, region, sec, k = [], set(), None, 0
+for line in open(f):
+    w = line.split()
+    if w and w[0].startswith('@'):
+        sec = 'h' if w[0] == '@hexes' else 'r' if w[:2] == ['@set', 'region'] else None
+        continue
+    if sec == 'h':
+        k += 1
+        v = [int(x) for x in w[:8]]
+        if any({v[i], v[j]} == {a, b} for i, j in E):
+            hexes.append(k)
+    elif sec == 'r':
+        region.update(int(x) for x in w)
+print(len(hexes), sum(h in region for h in hexes))
+PY
+}
+
+@test "a cube-sphere ball over all 7 blocks spans 7 base-complex components; one direction leaves its 2 end blocks whole, said in one line" {
+	# hexgen cubesphere: an inner cube of half-size 0.4 and 6 blocks to the sphere; a ball of
+	# radius 0.66 holds the inner cube's centre and part of every block, not its corners
+	hexgen cubesphere --cells 6 --radial 6 | hexpillow --sphere 0,0,0,0.66 > "$T/p.hexmesh"
+	run --separate-stderr hexlayout --chords --json "$T/p.hexmesh"
+	[ "$status" -eq 0 ]
+	[ "$(printf '%s' "$output" | jget '["components"]')" = 7 ]
+	# a box region has no singular edge inside: one component
+	pillowed 8 > "$T/b.hexmesh"
+	[ "$(hexlayout --json "$T/b.hexmesh" | jget '["components"]')" = 1 ]
+	# a family of one direction crosses the inner cube and the 4 blocks around that direction,
+	# never the 2 blocks it runs into (there its edges are radial): those are left whole
+	run --separate-stderr hexlayout --ratio 0.15 --json "$T/p.hexmesh"
+	[ "$status" -eq 0 ]
+	[ "$(printf '%s' "$output" | jget '["family"]')" -ge 1 ]
+	[ "$(printf '%s' "$output" | jget '["components_left"]')" = 2 ]
+	note=$(printf '%s' "$output" | jget '["note"]')
+	[[ "$note" == "2 of the region's 7 base-complex components are left whole; the largest, "* ]]
+	[ "${#stderr_lines[@]}" -eq 1 ] && [ "$stderr" = "hexlayout: $T/p.hexmesh: $note" ]
+	# the singular edge it names: 3 hexes (an inner cube edge), all in the region
+	edge=$(printf '%s' "$note" | sed -n 's/.*valence-3 singular edge \([0-9]*\)-\([0-9]*\):.*/\1 \2/p')
+	[ -n "$edge" ]
+	[ "$(edge_hexes "$T/p.hexmesh" $edge)" = "3 3" ]
+}
+
+@test "a chord layout over the 7 blocks of a cube-sphere: every component coarsened, predicted == actual, exact counts" {
+	hexgen cubesphere --cells 6 --radial 6 | hexpillow --sphere 0,0,0,0.66 > "$T/p.hexmesh"
+	run -0 hexlayout --json "$T/p.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["chord_layout"]')" = true ]
+	[ "$(printf '%s' "$output" | jget '["components_left"]')" = 0 ]
+	[ "$(printf '%s' "$output" | jget '["prediction"]["accepted"]')" = true ]
+	now=$(printf '%s' "$output" | jget '["mesh_now"]')
+	removed=$(printf '%s' "$output" | jget '["mesh_removed"]')
+	rrem=$(printf '%s' "$output" | jget '["region_removed"]')
+	rnow=$(printf '%s' "$output" | jget '["region_now"]')
+	# one direction (--family 1, predicted) reaches 5 of the 7 blocks, never its 2 end blocks
+	[ "$(hexlayout --json --family 1 "$T/p.hexmesh" 2> /dev/null | jget '["components_left"]')" = 2 ]
+	hexlayout "$T/p.hexmesh" | hexpredict | hexcollapse --no-check | hexextract --no-check |
+		hexsmooth --untangle > "$T/e.hexmesh"
+	run -0 hexquality --check "$T/e.hexmesh"
+	run -0 hexquality --json "$T/e.hexmesh"
+	[ "$(printf '%s' "$output" | jget '["hexes"]')" = $((now - removed)) ]
+	[ "$(printf '%s' "$output" | jget '["prediction_mismatches"]')" = 0 ]
+	[ "$(hexquality --set region --json "$T/e.hexmesh" | jget '["hexes"]')" = $((rnow - rrem)) ]
+}
