@@ -29,3 +29,27 @@ same_synopsis() {
 	h=$("$1" --help | sed 's/^usage: //' | tr -s ' \n' ' ' | sed 's/^ //; s/ $//')
 	[ "$s" = "$h" ] || { echo "man: $s"; echo "help: $h"; return 1; }
 }
+
+# The hexes of the text hexmesh FILE holding edge A-B (1-based node ids, the hex edge table),
+# and how many of them are in set region: "hexes in_region"
+edge_hexes() {
+	python3 - "$1" "$2" "$3" <<'PY'
+import sys
+f, a, b = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+E = [(0,1),(1,2),(2,3),(3,0),(4,5),(5,6),(6,7),(7,4),(0,4),(1,5),(2,6),(3,7)]
+hexes, region, sec, k = [], set(), None, 0
+for line in open(f):
+    w = line.split()
+    if w and w[0].startswith('@'):
+        sec = 'h' if w[0] == '@hexes' else 'r' if w[:2] == ['@set', 'region'] else None
+        continue
+    if sec == 'h':
+        k += 1
+        v = [int(x) for x in w[:8]]
+        if any({v[i], v[j]} == {a, b} for i, j in E):
+            hexes.append(k)
+    elif sec == 'r':
+        region.update(int(x) for x in w)
+print(len(hexes), sum(h in region for h in hexes))
+PY
+}

@@ -8,3 +8,30 @@ load ../layout_helper
 @test "the man page EXAMPLES run" {
 	run_example_blocks hexlayout 3
 }
+
+@test "rocker arm: the base-complex component a layout leaves whole is named in one line, and what it names is there" {
+	rock="$DATA/real/cinolib_rockerarm.mesh"
+	[ -r "$rock" ] || skip "real meshes not present"
+	T="$BATS_TEST_TMPDIR"
+	hexconvert -q -a -o "$T/in.hexmesh" "$rock" < /dev/null
+	# the upper sphere of tests/full/unstructured.bats, pillowed as hexcoarsen does
+	hexpillow --sphere 8.341,6.949,20.23,13.99 < "$T/in.hexmesh" > "$T/p.hexmesh"
+	run --separate-stderr hexlayout --json "$T/p.hexmesh"
+	[ "$status" -eq 0 ]
+	# 862 irregular interior edges in the mesh: the region spans several components
+	[ "$(printf '%s' "$output" | jget '["components"]')" -ge 2 ]
+	left=$(printf '%s' "$output" | jget '["components_left"]')
+	note=$(printf '%s' "$output" | jget '["note"]')
+	if [ "$left" -eq 0 ]; then
+		[ -z "$note" ] && [ -z "$stderr" ]
+		return
+	fi
+	[ "${#stderr_lines[@]}" -eq 1 ] && [ "$stderr" = "hexlayout: $T/p.hexmesh: $note" ]
+	# the singular edge it names lies inside the region, with a valence other than 4
+	set -- $(printf '%s' "$note" | sed -n 's/.*valence-\([0-9]*\) singular edge \([0-9]*\)-\([0-9]*\):.*/\1 \2 \3/p')
+	[ $# -eq 3 ] && [ "$1" -ne 4 ]
+	[ "$(edge_hexes "$T/p.hexmesh" "$2" "$3")" = "$1 $1" ]
+	# the hex it starts from is a region hex
+	h=$(printf '%s' "$note" | sed -n 's/.* hexes from hex \([0-9]*\),.*/\1/p')
+	awk -v h="$h" '$1 == "@set" && $2 == "region" { on = 1; next } /^@/ { on = 0 } on && $1 == h { f = 1 } END { exit !f }' "$T/p.hexmesh"
+}
