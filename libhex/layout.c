@@ -2373,7 +2373,7 @@ out:
  * valid, which of the pillow's bad edges stay untouched, net and region coarsening), keeps
  * the best few per size, and lets the prediction judge only those that could be chosen:
  * every bad edge touched and a positive net.  Bounded: at most BEAM_EVALS structural checks
- * (each costs the pillow) and BEAM_PREDICT predictions. */
+ * (fewer on a large pillow: each costs the pillow) and BEAM_PREDICT predictions. */
 
 struct bcand {
 	int32_t parent;  /* index into the previous beam, -1: the empty selection */
@@ -2462,6 +2462,13 @@ static int chord_beam(struct state *st, struct chordset *cs, const struct local 
                       double ratio, struct hex_layout_report *r, struct candlist *cl)
 {
 	enum { BEAM_WIDTH = 6, BEAM_PREDICT = 48, BEAM_PREDICT_STEP = 3, BEAM_EVALS = 20000 };
+	/* structural checks cost the pillow and the chords each: at most 4e7 of that work in all,
+	 * so a large region's search stays within seconds (fewer checks, the same rules) */
+	size_t max_evals = (size_t)4e7 / (st->ph.n + cs->chx.n + 1);
+	if (max_evals > BEAM_EVALS)
+		max_evals = BEAM_EVALS;
+	if (max_evals < 64)
+		max_evals = 64;
 	struct csearch S = {st, cs, loc, po, ratio, r, cl, NULL, NULL, 0, 0};
 	size_t nu = 0, W = BEAM_WIDTH, stride = cs->np + 3;
 	int32_t *U = malloc((cs->np + 1) * sizeof *U);
@@ -2483,12 +2490,12 @@ static int chord_beam(struct state *st, struct chordset *cs, const struct local 
 		if (cs->p[i].ok)
 			U[nu++] = (int32_t)i;
 	bn[0] = 0;
-	for (size_t step = 0; step < nu && nbeam && evals < BEAM_EVALS && npred < BEAM_PREDICT; step++) {
+	for (size_t step = 0; step < nu && nbeam && evals < max_evals && npred < BEAM_PREDICT; step++) {
 		nbc = 0;
-		for (size_t b = 0; b < nbeam && evals < BEAM_EVALS; b++) {
+		for (size_t b = 0; b < nbeam && evals < max_evals; b++) {
 			const int32_t *cur = beam + b * stride;
 			size_t n = bn[b];
-			for (size_t i = 0; i < nu && evals < BEAM_EVALS; i++) {
+			for (size_t i = 0; i < nu && evals < max_evals; i++) {
 				int in = 0;
 				for (size_t j = 0; j < n && !in; j++)
 					in = cur[j] == U[i];
@@ -2897,10 +2904,6 @@ out:
 
 /* ---------------------------------------------------------------- entry point */
 
-/* A family layout this many points from the target or nearer stands (the chord search does
- * not run); further off, as where one direction leaves whole blocks of an unstructured region
- * (a cube-sphere's end blocks), the chord search may find one nearer. */
-enum { FAMILY_NEAR = 5 };
 
 void hex_layout_defaults(struct hex_layout_opts *o)
 {
@@ -3202,7 +3205,7 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	int family_exact = 0;
 	for (size_t i = 0; i < cl.n && use_pred; i++)
 		family_exact |= cl.c[i].family >= 0 && cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted &&
-		                cl.c[i].net > 0 && lround(100.0 * fabs(cl.c[i].rc - o->ratio)) <= FAMILY_NEAR;
+		                cl.c[i].net > 0;
 	if (chord_pred && !family_exact) {
 		if ((rc = chords_build(&st, &chs)))
 			goto out;

@@ -204,7 +204,7 @@ pillowed() {
 
 @test "a chord layout over the 7 blocks of a cube-sphere: every component coarsened, predicted == actual, exact counts" {
 	hexgen cubesphere --cells 6 --radial 6 | hexpillow --sphere 0,0,0,0.66 > "$T/p.hexmesh"
-	run -0 hexlayout --json "$T/p.hexmesh"
+	run -0 hexlayout --chords --json "$T/p.hexmesh"
 	[ "$(printf '%s' "$output" | jget '["chord_layout"]')" = true ]
 	[ "$(printf '%s' "$output" | jget '["components_left"]')" = 0 ]
 	[ "$(printf '%s' "$output" | jget '["prediction"]["accepted"]')" = true ]
@@ -214,7 +214,7 @@ pillowed() {
 	rnow=$(printf '%s' "$output" | jget '["region_now"]')
 	# one direction (--family 1, predicted) reaches 5 of the 7 blocks, never its 2 end blocks
 	[ "$(hexlayout --json --family 1 "$T/p.hexmesh" 2> /dev/null | jget '["components_left"]')" = 2 ]
-	hexlayout "$T/p.hexmesh" | hexpredict | hexcollapse --no-check | hexextract --no-check |
+	hexlayout --chords "$T/p.hexmesh" | hexpredict | hexcollapse --no-check | hexextract --no-check |
 		hexsmooth --untangle > "$T/e.hexmesh"
 	run -0 hexquality --check "$T/e.hexmesh"
 	run -0 hexquality --json "$T/e.hexmesh"
