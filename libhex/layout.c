@@ -2705,7 +2705,7 @@ static int component_note(struct state *st, struct chordset *cs, const struct ca
 	const struct hex_mesh *m = st->m;
 	size_t nr = st->rh.n;
 	int rc = -1, added;
-	struct hex_kmap seen = {0};
+	struct hexi_kmap seen = {0};
 	r->note[0] = 0, r->ncomponents = r->ncomponents_left = 0;
 	uint8_t *blocked = calloc(6 * nr + 1, 1), *gone = calloc(nr + 1, 1);
 	int32_t *ci = malloc((nr + 1) * sizeof *ci), *queue = malloc((nr + 1) * sizeof *queue);
@@ -2898,7 +2898,7 @@ static int component_note(struct state *st, struct chordset *cs, const struct ca
 	         where, why[0] ? why : "no layout reaches it");
 	rc = 0;
 out:
-	hex_kmap_free(&seen);
+	hexi_kmap_free(&seen);
 	free(blocked), free(gone), free(ci), free(queue), free(cnt), free(rem), free(sing);
 	return rc;
 }

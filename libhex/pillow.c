@@ -1131,8 +1131,8 @@ static int valence_problems(const struct plan *p, const uint8_t *in, int along, 
 	for (size_t e = 0; e < f->ecount.n; e++) {
 		int32_t a = f->enodes.v[2 * e], b = f->enodes.v[2 * e + 1], c = f->ecount.v[e];
 		if (c == 1) {
-			rim[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)a)] = 1;
-			rim[hex_kmap_find(&f->nodes, (uint64_t)(uint32_t)b)] = 1;
+			rim[hexi_kmap_find(&f->nodes, (uint64_t)(uint32_t)a)] = 1;
+			rim[hexi_kmap_find(&f->nodes, (uint64_t)(uint32_t)b)] = 1;
 		}
 		int32_t hs[256];
 		int k = hex_adj_edge_hexes(&p->a, a, b, hs, 256), kin = 0, bnd = 0;
@@ -1590,7 +1590,7 @@ static int adjust_run(const struct hex_mesh *m, uint8_t *shrink, const struct he
 			if (ears && kind == HEX_PILLOW_VALENCE && p.bn1.v[b] < 0 && (add ? nout : can_drop ? nin : 9) > 4) {
 				/* A node in too many interface quads, where taking all its hexes to one
 				 * side would change more than a 2x2x2 corner: one ear a round instead. */
-				int32_t ni = hex_kmap_find(&p.f.nodes, (uint64_t)(uint32_t)p.bn0.v[b]);
+				int32_t ni = hexi_kmap_find(&p.f.nodes, (uint64_t)(uint32_t)p.bn0.v[b]);
 				int32_t h = ni >= 0 && p.f.noff[ni + 1] - p.f.noff[ni] > 5
 				                    ? node_ear(m, &p, shrink, o->along_boundary != 0, p.bn0.v[b], &ring)
 				                    : -1;

@@ -769,7 +769,7 @@ TEST(pillow_edge_valences_equal_the_counts_on_unstructured_meshes)
 			uint64_t st = seed + 40;
 			uint8_t *mask = calloc(m->nhexes, 1);
 			for (size_t h = 0; h < m->nhexes; h++)
-				mask[h] = hex_random_unit(&st) < 0.35;
+				mask[h] = hexi_random_unit(&st) < 0.35;
 			struct hex_err err = {0};
 			struct hex_mesh *c = hex_mesh_clone(m);
 			if (hex_pillow_repair(c, mask, 0, 16, NULL, &err) == HEX_OK && hex_pillow(c, mask, NULL, &err) == HEX_OK) {
@@ -795,7 +795,7 @@ TEST(adjusted_sets_pillow_without_new_valences_and_the_net_is_predicted)
 			uint64_t st = seed + 70;
 			uint8_t *mask = calloc(m->nhexes, 1);
 			for (size_t h = 0; h < m->nhexes; h++)
-				mask[h] = hex_random_unit(&st) < 0.3;
+				mask[h] = hexi_random_unit(&st) < 0.3;
 			struct hex_err err = {0};
 			struct hex_pillow_adjustment a;
 			struct hex_mesh *c = hex_mesh_clone(m);
