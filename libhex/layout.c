@@ -25,6 +25,7 @@
 #include "hex.h"
 #include "uf_impl.h"
 #include "kmap_impl.h"
+#include "predict_impl.h"
 
 /* Developer traces of the chord search: build with -DLAYOUT_DEBUG, set LAYDBG=1. */
 #ifdef LAYOUT_DEBUG
@@ -1186,6 +1187,7 @@ struct local {
 	                         smoothed hexes' free nodes are the mesh's own and so is the
 	                         boundary hex_smooth reconstructs around them: the normals at the
 	                         corners of the boundary quads at their boundary neighbours) */
+	struct hex_predictor *pred; /* kept over the candidates (local_prediction), NULL until used */
 };
 
 static int cmp_i32v(const void *x, const void *y)
@@ -1324,8 +1326,36 @@ out:
 	return rc;
 }
 
+/* The candidates' predictions: one predictor kept over all of them on the local copy, so what
+ * does not depend on the candidate is built once and a candidate resumes after the collapse
+ * records it shares with an earlier one (predict_impl.h); the same result as hex_predict. */
+enum { LOCAL_KEPT_OVERLAYS = 4 };
+
+static int local_prediction(const struct local *L, const struct hex_layout *l, const struct hex_predict_opts *po,
+                            struct hex_prediction *p, struct hex_err *err)
+{
+	struct local *W = (struct local *)L; /* the kept predictor is a cache of the const copy */
+	if (!W->pred) {
+		memset(p, 0, sizeof *p);
+		int rc = hex_mesh_check_basic(L->m, "mesh", err);
+		if (rc)
+			return rc;
+		if (!(W->pred = malloc(sizeof *W->pred)))
+			return hex_err_set(err, HEX_ENOMEM, "out of memory predicting a layout");
+		if ((rc = hex_predictor_init(W->pred, L->m, LOCAL_KEPT_OVERLAYS, err))) {
+			free(W->pred);
+			W->pred = NULL;
+			return rc;
+		}
+	}
+	return hex_predictor_run(W->pred, l, po, p, err);
+}
+
 static void local_free(struct local *L)
 {
+	if (L->pred)
+		hex_predictor_free(L->pred);
+	free(L->pred);
 	hex_mesh_free(L->m);
 	hex_kmap_free(&L->node);
 }
@@ -1360,7 +1390,7 @@ static int local_predict_must(const struct local *L, const struct hex_layout *gl
 		e[i] = kfind(&L->node, gl->extract[i]);
 	l.collapse = c, l.extract = e;
 	struct hex_prediction p;
-	int rc = hex_predict(L->m, &l, po, &p, err);
+	int rc = local_prediction(L, &l, po, &p, err);
 	free(c);
 	free(e);
 	if (rc)
@@ -2364,6 +2394,64 @@ out:
 	return rc;
 }
 
+/* ---------------------------------------------------------------- look-ahead pruning */
+
+/* Whether carrying out and smoothing candidate pick (the look-ahead's next) can change what
+ * hex_layout_find returns: the chosen layout and its report, or the refusal.  The look-ahead
+ * only ranks candidates that tie on every criterion above it (cand_cmp), so a candidate the
+ * prediction and the counts have already ranked out is not smoothed:
+ *  - in Woodbury mode the greedy layout is carried out unless an accepted net-positive chord
+ *    layout exists (then the mode becomes --all's);
+ *  - when an accepted net-positive candidate exists, one that is not net-positive cannot be
+ *    chosen, and without a quality floor neither can one further from the target or of the
+ *    other kind (family, chord) than the best of them;
+ *  - when none exists the search refuses ("region too small"), naming the best accepted
+ *    candidate's removals and net coarsening: the look-ahead matters only if the candidates
+ *    that could rank first say different figures. */
+static int lookahead_matters(const struct candlist *cl, const struct cand *pick, const struct hex_layout_opts *o,
+                             int woodbury_mode)
+{
+	const struct cand *top = NULL; /* the best accepted net-positive one, ignoring the look-ahead */
+	for (size_t i = 0; i < cl->n; i++) {
+		const struct cand *c = &cl->c[i];
+		if (!c->valid || !c->predicted || !c->pred.accepted || !(c->net > 0) || (woodbury_mode && c->family >= 0))
+			continue;
+		if (!top || lround(100.0 * fabs(c->rc - o->ratio)) < lround(100.0 * fabs(top->rc - o->ratio)) ||
+		    (lround(100.0 * fabs(c->rc - o->ratio)) == lround(100.0 * fabs(top->rc - o->ratio)) &&
+		     top->family < 0 && c->family >= 0))
+			top = c;
+	}
+	if (woodbury_mode && !top)
+		return 0;
+	if (top) {
+		if (!(pick->net > 0))
+			return 0;
+		if (o->min_quality > 0)
+			return 1;
+		return lround(100.0 * fabs(pick->rc - o->ratio)) == lround(100.0 * fabs(top->rc - o->ratio)) &&
+		       (pick->family < 0) == (top->family < 0);
+	}
+	/* A refusal: the figures of every candidate that could rank first after the look-ahead
+	 * (with a quality floor any accepted one; without, those tied with pick, the best) */
+	char first[64] = "";
+	for (size_t i = 0; i < cl->n; i++) {
+		const struct cand *c = &cl->c[i];
+		if (!c->valid || !c->predicted || !c->pred.accepted)
+			continue;
+		if (!(o->min_quality > 0) &&
+		    (lround(100.0 * fabs(c->rc - o->ratio)) != lround(100.0 * fabs(pick->rc - o->ratio)) ||
+		     (c->family < 0) != (pick->family < 0)))
+			continue;
+		char f[64];
+		snprintf(f, sizeof f, "%zu %.3f", c->mesh_removed, c->net);
+		if (!first[0])
+			memcpy(first, f, sizeof f);
+		else if (strcmp(first, f))
+			return 1;
+	}
+	return 0;
+}
+
 /* ---------------------------------------------------------------- entry point */
 
 void hex_layout_defaults(struct hex_layout_opts *o)
@@ -2712,6 +2800,8 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 				met |= cl.c[i].sim_min >= o->min_quality;
 			}
 		if (worse && (!(o->min_quality > 0) || met))
+			break;
+		if (!lookahead_matters(&cl, c, o, r->mode == HEX_LAYOUT_WOODBURY))
 			break;
 		struct hex_layout cl_l;
 		if (to_layout(&st, c, &cl_l))

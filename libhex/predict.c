@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "ops_impl.h"
+#include "predict_impl.h"
 
 #define ID(x) ((long)(x) + 1)
 
@@ -275,8 +276,214 @@ static int cmp_edge(const void *x, const void *y)
 	return (p->b > q->b) - (p->b < q->b);
 }
 
+/* ---------------------------------------------------------------- the kept predictor */
+
+struct hex_pred_snap {
+	size_t k;     /* collapse records covered */
+	int32_t *rec; /* their 4 k node ids, as the layout gave them */
+	size_t used;  /* tick of the last use */
+	/* the overlay after them */
+	size_t n;
+	int32_t *id, *parent, *next, *dim, *ent, *size;
+	double *pos;
+	struct hex_vec removed, touched;
+	/* the thesis bookkeeping */
+	struct hex_kmap at;
+	int32_t *hexes;
+	uint8_t *bnd;
+	uint64_t *keys;
+	size_t tn;
+	/* what the steps counted and said */
+	size_t doublets, pinches, groups, invalid;
+	char msg[sizeof ((struct hex_prediction *)0)->msg];
+};
+
+static void snap_free(struct hex_pred_snap *s)
+{
+	free(s->rec);
+	free(s->id), free(s->parent), free(s->next), free(s->dim), free(s->ent), free(s->size), free(s->pos);
+	hex_vec_free(&s->removed);
+	hex_vec_free(&s->touched);
+	hex_kmap_free(&s->at);
+	free(s->hexes), free(s->bnd), free(s->keys);
+	memset(s, 0, sizeof *s);
+}
+
+/* A copy of n elements of size z (NULL when n is 0); *bad set when out of memory. */
+static void *dup_n(const void *src, size_t n, size_t z, int *bad)
+{
+	if (!n)
+		return NULL;
+	void *d = malloc(n * z);
+	if (!d)
+		*bad = 1;
+	else
+		memcpy(d, src, n * z);
+	return d;
+}
+
+static int vec_copy(struct hex_vec *d, const struct hex_vec *s)
+{
+	int bad = 0;
+	d->v = dup_n(s->v, s->n, sizeof *s->v, &bad);
+	d->n = d->cap = bad ? 0 : s->n;
+	return bad ? -1 : 0;
+}
+
+static int kmap_copy(struct hex_kmap *d, const struct hex_kmap *s)
+{
+	int bad = 0;
+	memset(d, 0, sizeof *d);
+	d->key = dup_n(s->key, s->cap, sizeof *s->key, &bad);
+	d->val = dup_n(s->val, s->cap, sizeof *s->val, &bad);
+	if (bad) {
+		hex_kmap_free(d);
+		return -1;
+	}
+	d->cap = s->cap, d->n = s->n;
+	return 0;
+}
+
+/* Keep the overlay after the k collapse records of l (least recently used one replaced). */
+static int snap_take(struct hex_predictor *P, const struct hex_vmesh *vm, const struct thesis *th,
+                     const struct hex_prediction *p, const struct hex_layout *l, size_t k)
+{
+	size_t slot = P->nsnap;
+	if (P->nsnap == (size_t)P->keep) {
+		slot = 0;
+		for (size_t i = 1; i < P->nsnap; i++)
+			if (P->snap[i].used < P->snap[slot].used)
+				slot = i;
+		snap_free(&P->snap[slot]);
+	} else {
+		struct hex_pred_snap *ns = realloc(P->snap, (P->nsnap + 1) * sizeof *ns);
+		if (!ns)
+			return -1;
+		P->snap = ns;
+		memset(&P->snap[P->nsnap++], 0, sizeof *ns);
+	}
+	struct hex_pred_snap *s = &P->snap[slot];
+	int bad = 0;
+	s->k = k, s->used = ++P->tick, s->n = vm->n;
+	s->rec = dup_n(l->collapse, 4 * k, sizeof *l->collapse, &bad);
+	s->id = dup_n(vm->id, vm->n, sizeof *vm->id, &bad);
+	s->parent = dup_n(vm->parent, vm->n, sizeof *vm->parent, &bad);
+	s->next = dup_n(vm->next, vm->n, sizeof *vm->next, &bad);
+	s->dim = dup_n(vm->dim, vm->n, sizeof *vm->dim, &bad);
+	s->ent = dup_n(vm->ent, vm->n, sizeof *vm->ent, &bad);
+	s->size = dup_n(vm->size, vm->n, sizeof *vm->size, &bad);
+	s->pos = dup_n(vm->pos, 3 * vm->n, sizeof *vm->pos, &bad);
+	s->tn = th->n;
+	s->hexes = dup_n(th->hexes, th->n, sizeof *th->hexes, &bad);
+	s->bnd = dup_n(th->bnd, th->n, sizeof *th->bnd, &bad);
+	s->keys = dup_n(th->keys, th->n, sizeof *th->keys, &bad);
+	if (bad || vec_copy(&s->removed, &vm->removed) || vec_copy(&s->touched, &vm->touched) ||
+	    kmap_copy(&s->at, &th->at)) {
+		snap_free(s);
+		P->snap[slot] = P->snap[--P->nsnap];
+		return -1;
+	}
+	s->doublets = p->doublets, s->pinches = p->pinches, s->groups = p->groups, s->invalid = p->invalid;
+	memcpy(s->msg, p->msg, sizeof s->msg);
+	return 0;
+}
+
+/* The kept overlay covering the most leading collapse records of l, or NULL. */
+static struct hex_pred_snap *snap_find(struct hex_predictor *P, const struct hex_layout *l)
+{
+	struct hex_pred_snap *best = NULL;
+	for (size_t i = 0; i < P->nsnap; i++) {
+		struct hex_pred_snap *s = &P->snap[i];
+		if (s->k <= l->ncollapse && (!best || s->k > best->k) &&
+		    !memcmp(s->rec, l->collapse, 4 * s->k * sizeof *s->rec))
+			best = s;
+	}
+	return best;
+}
+
+/* The overlay of a fresh hex_vm_init'ed vm and an empty thesis set to the kept one. */
+static int snap_restore(struct hex_pred_snap *s, struct hex_vmesh *vm, struct thesis *th, struct hex_prediction *p)
+{
+	int bad = 0;
+	vm->id = dup_n(s->id, s->n, sizeof *s->id, &bad);
+	vm->parent = dup_n(s->parent, s->n, sizeof *s->parent, &bad);
+	vm->next = dup_n(s->next, s->n, sizeof *s->next, &bad);
+	vm->dim = dup_n(s->dim, s->n, sizeof *s->dim, &bad);
+	vm->ent = dup_n(s->ent, s->n, sizeof *s->ent, &bad);
+	vm->size = dup_n(s->size, s->n, sizeof *s->size, &bad);
+	vm->pos = dup_n(s->pos, 3 * s->n, sizeof *s->pos, &bad);
+	vm->n = vm->cap = s->n;
+	th->hexes = dup_n(s->hexes, s->tn, sizeof *s->hexes, &bad);
+	th->bnd = dup_n(s->bnd, s->tn, sizeof *s->bnd, &bad);
+	th->keys = dup_n(s->keys, s->tn, sizeof *s->keys, &bad);
+	th->n = th->cap = s->tn;
+	if (bad || vec_copy(&vm->removed, &s->removed) || vec_copy(&vm->touched, &s->touched) ||
+	    kmap_copy(&th->at, &s->at))
+		return -1;
+	for (size_t r = 0; r < s->n; r++)
+		vm->recof[s->id[r]] = (int32_t)r + 1;
+	for (size_t i = 0; i < s->removed.n; i++)
+		vm->rmask[s->removed.v[i]] = 1;
+	p->doublets = s->doublets, p->pinches = s->pinches, p->groups = s->groups, p->invalid = s->invalid;
+	memcpy(p->msg, s->msg, sizeof p->msg);
+	return 0;
+}
+
+int hex_predictor_init(struct hex_predictor *P, const struct hex_mesh *m, int keep, struct hex_err *err)
+{
+	memset(P, 0, sizeof *P);
+	P->m = m, P->keep = keep > 0 ? keep : 0;
+	int rc = hex_adj_build(&P->a, m, err);
+	if (rc)
+		return rc;
+	if ((rc = hex_valence_count(m, &P->a, NULL, &P->before, err)))
+		hex_adj_free(&P->a);
+	return rc;
+}
+
+void hex_predictor_free(struct hex_predictor *P)
+{
+	for (size_t i = 0; i < P->nsnap; i++)
+		snap_free(&P->snap[i]);
+	free(P->snap);
+	hex_kmap_free(&P->ev);
+	hex_vec_free(&P->ev3);
+	hex_adj_free(&P->a);
+	memset(P, 0, sizeof *P);
+}
+
+/* Faces, hexes and boundary of original edge (x,y) (hex_edge_valence), kept once met. */
+static const int32_t *orig_edge(struct hex_predictor *P, int32_t x, int32_t y)
+{
+	int added;
+	int32_t *i = hex_kmap_put(&P->ev, hex_edge_key(x, y), (int32_t)(P->ev3.n / 3), &added);
+	if (!i)
+		return NULL;
+	if (added) {
+		int nh, bnd, f = hex_edge_valence(&P->a, x, y, &nh, &bnd);
+		if (hex_vec_push(&P->ev3, f) || hex_vec_push(&P->ev3, nh) || hex_vec_push(&P->ev3, bnd))
+			return NULL;
+	}
+	return P->ev3.v + 3 * (size_t)*i;
+}
+
 int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const struct hex_predict_opts *o,
                 struct hex_prediction *p, struct hex_err *err)
+{
+	memset(p, 0, sizeof *p);
+	int rc = hex_mesh_check_basic(m, "mesh", err);
+	if (rc)
+		return rc;
+	struct hex_predictor P;
+	if ((rc = hex_predictor_init(&P, m, 0, err)))
+		return rc;
+	rc = hex_predictor_run(&P, l, o, p, err);
+	hex_predictor_free(&P);
+	return rc;
+}
+
+int hex_predictor_run(struct hex_predictor *P, const struct hex_layout *l, const struct hex_predict_opts *o,
+                      struct hex_prediction *p, struct hex_err *err)
 {
 	memset(p, 0, sizeof *p);
 	struct hex_predict_opts def;
@@ -284,27 +491,28 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 		hex_predict_defaults(&def);
 		o = &def;
 	}
-	int rc = hex_mesh_check_basic(m, "mesh", err);
-	if (rc)
-		return rc;
-	struct hex_adj a;
-	if ((rc = hex_adj_build(&a, m, err)))
-		return rc;
-	if ((rc = hex_valence_count(m, &a, NULL, &p->before, err))) {
-		hex_adj_free(&a);
-		return rc;
-	}
+	const struct hex_mesh *m = P->m;
+	const struct hex_adj *A = &P->a;
+	int rc;
+	p->before = P->before;
+	P->runs++;
 	struct hex_vmesh vm;
-	if ((rc = hex_vm_init(&vm, m, &a, err))) {
-		hex_adj_free(&a);
+	if ((rc = hex_vm_init(&vm, m, A, err)))
 		return rc;
-	}
 	struct thesis th = {0};
 	struct hex_kmap oe = {0}, ie = {0};
 	struct hex_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
-	size_t ecap = 0;
+	size_t ecap = 0, start = 0;
 	int added;
-	for (size_t i = 0; i < l->ncollapse + l->nextract; i++) {
+	struct hex_pred_snap *resume = P->keep ? snap_find(P, l) : NULL;
+	if (resume) {
+		if (snap_restore(resume, &vm, &th, p))
+			goto nomem;
+		resume->used = ++P->tick;
+		start = resume->k;
+		P->steps_reused += start;
+	}
+	for (size_t i = start; i < l->ncollapse + l->nextract; i++) {
 		struct hex_step st;
 		struct hex_check c = {0};
 		struct hex_err serr = {0};
@@ -356,13 +564,15 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 			snprintf(msg, sizeof msg, "%.60s: %.400s", where, c.msg);
 			note(p, msg);
 		}
+		if (P->keep && i + 1 == l->ncollapse && i >= start && snap_take(P, &vm, &th, p, l, l->ncollapse))
+			goto nomem;
 	}
 	/* Original edges of the touched region: hexes around every touched node. */
 	p->after = p->before;
 	for (size_t t = 0; t < vm.touched.n; t++) {
 		int32_t n = vm.id[vm.touched.v[t]];
-		for (int32_t j = a.off[n]; j < a.off[n + 1]; j++) {
-			const int32_t *hn = m->hex + 8 * (size_t)a.list[j];
+		for (int32_t j = A->off[n]; j < A->off[n + 1]; j++) {
+			const int32_t *hn = m->hex + 8 * (size_t)A->list[j];
 			for (int e = 0; e < 12; e++) {
 				int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
 				int32_t *v = hex_kmap_put(&oe, hex_edge_key(x, y), 0, &added);
@@ -370,7 +580,10 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 					goto nomem;
 				if (!added)
 					continue;
-				int nh, bnd, f = hex_edge_valence(&a, x, y, &nh, &bnd);
+				const int32_t *ov = orig_edge(P, x, y);
+				if (!ov)
+					goto nomem;
+				int f = ov[0], nh = ov[1], bnd = ov[2];
 				*v = f | nh << 8 | bnd << 16; /* faces and hexes stay well below 256 */
 				hist_add(&p->after, nh, bnd, -1);
 				int32_t X = hex_vm_find(&vm, x), Y = hex_vm_find(&vm, y);
@@ -493,7 +706,6 @@ done:
 	hex_kmap_free(&ie);
 	hex_vec_free(&hs);
 	hex_vec_free(&src);
-	hex_adj_free(&a);
 	return rc;
 }
 

@@ -2,7 +2,10 @@
  * edge after carrying out random layouts on jittered boxes. */
 #include <stdlib.h>
 
+#include <string.h>
+
 #include "hex.h"
+#include "predict_impl.h"
 #include "unit.h"
 
 static struct hex_mesh *boxn(int nx, int ny, int nz, double jitter, uint64_t seed)
@@ -237,10 +240,115 @@ TEST(prediction_sections_round_trip)
 	hex_mesh_free(m);
 }
 
+/* Two predictions equal in every field and on every edge; returns the differences. */
+static int same_prediction(const struct hex_prediction *x, const struct hex_prediction *y)
+{
+	int d = 0;
+	d += x->nedges != y->nedges;
+	for (size_t i = 0; i < x->nedges && i < y->nedges; i++) {
+		const struct hex_pred_edge *a = &x->edges[i], *b = &y->edges[i];
+		d += a->a != b->a || a->b != b->b || a->faces != b->faces || a->hexes != b->hexes ||
+		     a->boundary != b->boundary || a->before_faces != b->before_faces ||
+		     a->before_hexes != b->before_hexes || a->thesis_faces != b->thesis_faces ||
+		     a->merged != b->merged || a->angle != b->angle || a->bad != b->bad;
+	}
+	d += memcmp(&x->before, &y->before, sizeof x->before) != 0;
+	d += memcmp(&x->after, &y->after, sizeof x->after) != 0;
+	d += x->rejected != y->rejected || x->disagreements != y->disagreements ||
+	     x->thesis_undefined != y->thesis_undefined || x->doublets != y->doublets ||
+	     x->pinches != y->pinches || x->groups != y->groups || x->invalid != y->invalid ||
+	     x->accepted != y->accepted || strcmp(x->msg, y->msg) != 0;
+	return d;
+}
+
+/* The kept predictor (hexlayout's search) against a fresh hex_predict for every candidate:
+ * candidates that share leading collapse records with earlier ones resume from the kept
+ * overlay, and must give the same prediction on every edge.  Candidates are the prefixes and
+ * orderings of the collapse records of the layouts hex_layout_find gives on pillowed boxes,
+ * with each subset of their extractions, and random records on a jittered pillowed box. */
+TEST(kept_predictor_equals_a_full_prediction_on_every_edge)
+{
+	uint64_t rng = 777;
+	size_t ncand = 0, reused = 0;
+	for (int t = 0; t < 4; t++) {
+		int n = t < 2 ? 8 : 6, k = 2;
+		int mm = n + 2 * k;
+		double size[3] = {mm, mm, mm};
+		struct hex_err err;
+		struct hex_mesh *m = hex_gen_box(mm, mm, mm, size, t & 1 ? 0.15 : 0, (uint64_t)t + 3, &err);
+		uint8_t *mask = calloc(m->nhexes, 1);
+		for (int z = k; z < k + n; z++)
+			for (int y = k; y < k + n - (t == 3); y++)
+				for (int x = k; x < k + n; x++)
+					mask[(size_t)z * mm * mm + (size_t)y * mm + x] = 1;
+		struct hex_pillow_opts po;
+		hex_pillow_defaults(&po);
+		CHECK_EQ(hex_pillow(m, mask, &po, &err), HEX_OK);
+		free(mask);
+		struct hex_layout_opts o;
+		hex_layout_defaults(&o);
+		o.mode = HEX_LAYOUT_WOODBURY;
+		struct hex_layout g;
+		struct hex_layout_report r;
+		CHECK_EQ(hex_layout_find(m, &o, &g, &r, &err), HEX_OK);
+		struct hex_predictor P;
+		CHECK_EQ(hex_predictor_init(&P, m, 3, &err), HEX_OK);
+		size_t nc = g.ncollapse, ne = g.nextract;
+		int32_t *q = malloc((4 * nc + 8 * 4) * sizeof *q), *e = malloc((2 * ne + 2) * sizeof *e);
+		for (int c = 0; c < 60; c++) {
+			/* the first kc records of the layout (sometimes two swapped, sometimes a random
+			 * quad of the mesh after them), then some of its extractions */
+			size_t kc = (size_t)(hex_random(&rng) % (nc + 1)), kq = kc;
+			memcpy(q, g.collapse, 4 * kc * sizeof *q);
+			if (kc >= 2 && hex_random(&rng) % 4 == 0)
+				for (int j = 0; j < 4; j++) {
+					int32_t s = q[j];
+					q[j] = q[4 + j], q[4 + j] = s;
+				}
+			if (hex_random(&rng) % 4 == 0) {
+				int32_t h = (int32_t)(hex_random(&rng) % m->nhexes);
+				int f = (int)(hex_random(&rng) % 6);
+				for (int j = 0; j < 4; j++)
+					q[4 * kq + j] = m->hex[8 * (size_t)h + hex_face_nodes[f][j]];
+				kq++;
+			}
+			size_t ke = 0;
+			for (size_t i = 0; i < ne; i++)
+				if (hex_random(&rng) % 3) {
+					e[2 * ke] = g.extract[2 * i], e[2 * ke + 1] = g.extract[2 * i + 1];
+					ke++;
+				}
+			struct hex_layout l = {kq, ke, q, e};
+			struct hex_prediction full, kept;
+			struct hex_err e1, e2;
+			int r1 = hex_predict(m, &l, NULL, &full, &e1), r2 = hex_predictor_run(&P, &l, NULL, &kept, &e2);
+			CHECK_EQ(r1, r2);
+			if (r1 == HEX_OK && r2 == HEX_OK) {
+				int d = same_prediction(&full, &kept);
+				if (d)
+					printf("# mesh %d candidate %d (%zu collapses, %zu extractions): %d differences\n", t, c,
+					       kq, ke, d);
+				CHECK_EQ(d, 0);
+				hex_prediction_free(&full);
+				hex_prediction_free(&kept);
+			}
+			ncand++;
+		}
+		reused += P.steps_reused;
+		hex_predictor_free(&P);
+		free(q), free(e);
+		hex_layout_free(&g);
+		hex_mesh_free(m);
+	}
+	printf("# %zu candidates, %zu collapse steps resumed from a kept overlay\n", ncand, reused);
+	CHECK(reused > ncand); /* the reuse is exercised, not bypassed */
+}
+
 int main(void)
 {
 	RUN(thesis_worked_examples);
 	RUN(predicted_equals_actual_on_random_layouts);
 	RUN(prediction_sections_round_trip);
+	RUN(kept_predictor_equals_a_full_prediction_on_every_edge);
 	return DONE();
 }
