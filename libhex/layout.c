@@ -2405,9 +2405,8 @@ out:
  *  - when an accepted net-positive candidate exists, one that is not net-positive cannot be
  *    chosen, and without a quality floor neither can one further from the target or of the
  *    other kind (family, chord) than the best of them;
- *  - when none exists the search refuses ("region too small"), naming the best accepted
- *    candidate's removals and net coarsening: the look-ahead matters only if the candidates
- *    that could rank first say different figures. */
+ *  - when none exists the search refuses ("region too small"): nothing is carried out, and
+ *    the refusal names the best candidate by the criteria above the look-ahead. */
 static int lookahead_matters(const struct candlist *cl, const struct cand *pick, const struct hex_layout_opts *o,
                              int woodbury_mode)
 {
@@ -2431,24 +2430,8 @@ static int lookahead_matters(const struct candlist *cl, const struct cand *pick,
 		return lround(100.0 * fabs(pick->rc - o->ratio)) == lround(100.0 * fabs(top->rc - o->ratio)) &&
 		       (pick->family < 0) == (top->family < 0);
 	}
-	/* A refusal: the figures of every candidate that could rank first after the look-ahead
-	 * (with a quality floor any accepted one; without, those tied with pick, the best) */
-	char first[64] = "";
-	for (size_t i = 0; i < cl->n; i++) {
-		const struct cand *c = &cl->c[i];
-		if (!c->valid || !c->predicted || !c->pred.accepted)
-			continue;
-		if (!(o->min_quality > 0) &&
-		    (lround(100.0 * fabs(c->rc - o->ratio)) != lround(100.0 * fabs(pick->rc - o->ratio)) ||
-		     (c->family < 0) != (pick->family < 0)))
-			continue;
-		char f[64];
-		snprintf(f, sizeof f, "%zu %.3f", c->mesh_removed, c->net);
-		if (!first[0])
-			memcpy(first, f, sizeof f);
-		else if (strcmp(first, f))
-			return 1;
-	}
+	/* None: the search refuses ("region too small") and carries nothing out; the refusal
+	 * names the best candidate ranked without the look-ahead. */
 	return 0;
 }
 
