@@ -29,14 +29,14 @@ setup() { cd "$HEXKIT_ROOT"; }
 	[ "$status" -eq 0 ] || { echo "$output"; return 1; }
 	# the check finds both kinds of difference: an internal function under hex_, and a
 	# declaration with no definition
-	printf 'x.o:\n0000000000000000 T hexi_kmap_put\n0000000000000010 T hexi_kmap_get\n' > "$BATS_TEST_TMPDIR/nm2"
-	printf '#include <stddef.h>\nstruct hexi_kmap;\nint hexi_kmap_put(int);\nint hex_gone(void);\n' > "$BATS_TEST_TMPDIR/h.h"
+	printf 'x.o:\n0000000000000000 T hex_kmap_put\n0000000000000010 T hexi_kmap_get\n' > "$BATS_TEST_TMPDIR/nm2"
+	printf '#include <stddef.h>\nstruct hex_kmap;\nint hex_kmap_put(int);\nint hex_gone(void);\n' > "$BATS_TEST_TMPDIR/h.h"
 	run python3 tests/api_check.py symbols "$BATS_TEST_TMPDIR/h.h" "$BATS_TEST_TMPDIR/nm2"
 	[ "$status" -eq 1 ] && [[ "$output" == *"declares hex_gone, which libhex.a does not define"* ]]
-	printf 'x.o:\n0000000000000000 T hex_gone\n0000000000000010 T hexi_kmap_put\n0000000000000020 T kmap_put\n' > "$BATS_TEST_TMPDIR/nm3"
+	printf 'x.o:\n0000000000000000 T hex_gone\n0000000000000010 T hex_kmap_put\n0000000000000020 T kmap_put\n' > "$BATS_TEST_TMPDIR/nm3"
 	run python3 tests/api_check.py symbols "$BATS_TEST_TMPDIR/h.h" "$BATS_TEST_TMPDIR/nm3"
 	[ "$status" -eq 1 ] && [[ "$output" == *"exports kmap_put: neither hex_"* ]]
 	printf '#include <stddef.h>\nint hex_gone(void);\n' > "$BATS_TEST_TMPDIR/h2.h"
 	run python3 tests/api_check.py symbols "$BATS_TEST_TMPDIR/h2.h" "$BATS_TEST_TMPDIR/nm3"
-	[ "$status" -eq 1 ] && [[ "$output" == *"exports hexi_kmap_put, which "*"does not declare"* ]]
+	[ "$status" -eq 1 ] && [[ "$output" == *"exports hex_kmap_put, which "*"does not declare"* ]]
 }
