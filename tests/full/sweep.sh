@@ -4,8 +4,8 @@
 # interior ball of tests/full/regions.sh (centre10/20/30, low20, high20: 10-30% of the hexes
 # around interior points), run `hexcoarsen --sphere BALL --ratio 0.5` and judge the result:
 # the region loses >= 25% of its hexes, the mesh gets smaller, no new interior edge outside
-# 3..5, min scaled Jacobian >= min(0.3, the input's), hexquality --check passes, predicted
-# equals actual on every edge.  One TSV row per region on stdout, then "N of M regions met".
+# 3..5, min scaled Jacobian >= min(0.3, the input's), hexquality --check passes (--since the
+# input: no defect the input did not have), predicted equals actual on every edge.  One TSV row per region on stdout, then "N of M regions met".
 # Exit 0 always (it measures; tests/full/unstructured.bats asserts).  Needs python3.
 cd "$(dirname "$0")/../.." || exit 1
 ROOT=$PWD
@@ -29,7 +29,9 @@ one() {
 	if hexcoarsen --sphere "$ball" --ratio 0.5 -o "$o.out.hexmesh" "$m.in.hexmesh" > "$o.report" 2> "$o.err"; then
 		t1=$(date +%s.%N)
 		check=ok
-		hexquality --check "$o.out.hexmesh" > /dev/null 2>&1 || check=FAILS
+		# valid: no defect the input did not have (a defect of the user's mesh away from the
+		# region stays, and plain hexquality --check keeps reporting it)
+		hexquality --check --since "$m.in.hexmesh" "$o.out.hexmesh" > /dev/null 2>&1 || check=FAILS
 		hexquality --json "$o.out.hexmesh" | python3 -c '
 import json, sys
 d = json.load(sys.stdin)
@@ -45,7 +47,7 @@ if net <= 0: why.append("mesh not smaller")
 if bad > bad0: why.append("interior edges outside 3..5: %d -> %d" % (bad0, bad))
 if sj < min(0.3, sj0) - 1e-9: why.append("min SJ %.3f < %.3f" % (sj, min(0.3, sj0)))
 if mism: why.append("%d prediction mismatches" % mism)
-if check != "ok": why.append("hexquality --check fails")
+if check != "ok": why.append("hexquality --check fails (a defect the input did not have)")
 print("\t".join([b, label, ball, "met" if not why else "NOT MET", "%.1f%%" % (100 * rc),
     "%.2f%%" % (100 * net), "%.3f" % sj0, "%.3f" % sj, str(bad0), str(bad), t, "; ".join(why)]))
 ' "$b" "$label" "$ball" "$sj0" "$bad0" "$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')" "$check"

@@ -1,67 +1,67 @@
 #!/usr/bin/env bats
-# Localized coarsening on real unstructured meshes (issue 8): hexcoarsen --sphere at --ratio 0.5
-# on a fixed list of regions (10-30% of the mesh around interior points).  Each region that is
-# coarsened must: lose at least 25% of its hexes, leave the whole mesh smaller, add no interior
-# edge outside 3..5, keep the minimum scaled Jacobian at least min(0.3, the input's), pass
-# hexquality --check, and have predicted == actual on every edge.  The issue's goal is three
-# regions in four; at 2026-12-17 two of these four meet every property (the rocker arm's centre
-# keeps 5 valence-6 edges the pillow made; its upper sphere loses only 14%), so the floor
-# asserted is two, a regression guard until the goal is met.  Slow (minutes): make check-full.
+# Issue 8's done-when as a regression guard, on a fixed subset of the regions tests/full/sweep.sh
+# runs (make sweep runs them all: an hour and more, so not in check-full, which CI runs).  Each
+# region is judged by sweep.sh itself (sweep.sh --one: hexcoarsen --sphere BALL --ratio 0.5; the
+# region loses >= 25% of its hexes, the mesh gets smaller, no new interior edge outside 3..5,
+# min scaled Jacobian >= min(0.3, the input's), hexquality --check passes, predicted == actual).
+# The balls are tests/full/regions.sh's on these meshes (centre10 etc.: 10-30% of the hexes).
+# The floor is what main meets at 2026-12-17 (3 of these 7: the deal.II ball's centre and two
+# butterfly regions); the goal is three in four.  Raise FLOOR when main does better.  Every
+# refusal is one line naming what blocks it.  About 30 s of CPU (HexDom mount's centre30, the one
+# region coarsened short of the goal, is left to make sweep: it alone costs minutes).
 bats_require_minimum_version 1.5.0
 load ../test_helper
-# The repository root from this file (tests/full), whichever way test_helper finds it.
 ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
 PATH="$ROOT/bin:$PATH"
 DATA="${HEXKIT_DATA:-$ROOT/../shared/data}"
+FLOOR=3
 
 setup() {
 	T="$BATS_TEST_TMPDIR"
 }
 
-# The input's numbers: min scaled Jacobian, interior edges outside 3..5.
-input_facts() {
-	hexquality --json "$1" | python3 -c '
-import json, sys
-d = json.load(sys.stdin)
-v = d["valence"]["interior"]
-print(d["scaled_jacobian"]["min"], sum(c for k, c in v.items() if int(k) < 3 or int(k) > 5))'
+# The regions: mesh (under $DATA, or a hexgen family), label, ball.
+regions() {
+	cat <<'EOF'
+real/dealii_step97_sphere_r7.msh centre10 0.0166667,-0.0166667,0.0166667,0.203386
+gen:butterfly:--cells:4:--axial:10 centre30 -0.0650473,-0.073928,1.88213,0.809447
+gen:butterfly:--cells:4:--axial:10 low20 -0.0684167,-0.0685961,1.13621,0.604586
+real/cinolib_rockerarm.mesh centre20 -0.816787,-0.0615455,1.46719,13.2296
+unstructured/hexdom_fertility_hex_improve.vtk centre20 0.381152,0.291043,0.161948,0.167515
+gen:ljunction:--cells:6 centre30 1.04687,0.955734,0.563481,0.674425
+gen:pillowbox:--cells:10:--inner:6 low20 2.86727,4.61972,4.57114,3.33667
+EOF
 }
 
-# coarsened MESH SPHERE: 0 when the region meets every property above; prints a table row.
-coarsened() {
-	local m=$1 s=$2 out="$T/out.hexmesh" facts sj0 bad0
-	facts=$(input_facts "$m")
-	sj0=${facts% *} bad0=${facts#* }
-	if ! hexcoarsen --sphere "$s" --ratio 0.5 -o "$out" "$m" > "$T/report" 2> "$T/err"; then
-		echo "# $(basename "$m") $s refused: $(head -n 1 "$T/err")" >&3
-		return 1
-	fi
-	hexquality --json "$out" | python3 -c '
-import json, sys
-d = json.load(sys.stdin)
-sj0, bad0 = float(sys.argv[1]), int(sys.argv[2])
-v = d["valence"]["interior"]
-bad = sum(c for k, c in v.items() if int(k) < 3 or int(k) > 5)
-rc, net, sj = d["region_coarsening"], d["net_coarsening"], d["scaled_jacobian"]["min"]
-mism = d.get("prediction_mismatches", 0)
-ok = rc >= 0.25 and net > 0 and bad <= bad0 and sj >= min(0.3, sj0) - 1e-9 and mism == 0
-print("# %s region %.1f%% net %.2f%% min SJ %.4f -> %.4f bad %d -> %d mismatches %s: %s" % (
-    sys.argv[3], 100 * rc, 100 * net, sj0, sj, bad0, bad, mism, "ok" if ok else "NOT MET"))
-sys.exit(0 if ok else 1)' "$sj0" "$bad0" "$(basename "$m") $s" >&3 || return 1
-	hexquality --check "$out" > /dev/null
-}
-
-@test "real unstructured meshes: regions coarsened with every property (floor 2 of 4, goal 3 of 4)" {
-	local rock="$DATA/real/cinolib_rockerarm.mesh" ball="$DATA/real/dealii_step97_sphere_r7.msh"
-	[ -r "$rock" ] && [ -r "$ball" ] || skip "real meshes not present"
-	hexconvert "$rock" -o "$T/rock.hexmesh"
-	hexconvert "$ball" -o "$T/ball.hexmesh"
-	local n=0 ok=0
-	for r in "rock.hexmesh 0,0,0,10" "rock.hexmesh 8.341,6.949,20.23,13.99" \
-		"ball.hexmesh 1.998,0.2936,0.2936,1.826" "ball.hexmesh -0.3406,0.3406,-2.318,2.117"; do
-		n=$((n + 1))
-		if coarsened "$T/${r% *}" "${r#* }"; then ok=$((ok + 1)); fi
+@test "unstructured meshes: the done-when on a fixed subset of regions (floor 3 of 7, goal 3 in 4)" {
+	for f in real/dealii_step97_sphere_r7.msh real/cinolib_rockerarm.mesh \
+		unstructured/hexdom_fertility_hex_improve.vtk; do
+		[ -r "$DATA/$f" ] || skip "real meshes not present"
 	done
-	echo "# $ok of $n regions coarsened" >&3
-	[ "$ok" -ge 2 ]
+	local n=0 met=0 m b label ball
+	: > "$T/rows"
+	while read -r m label ball; do
+		b=$(basename "$m" | tr ':' '_' | tr -d -)
+		if [ ! -e "$T/$b.in.hexmesh" ]; then
+			case $m in
+			gen:*) hexgen $(echo "${m#gen:}" | tr ':' ' ') -a -o "$T/$b.in.hexmesh" ;;
+			*) hexconvert -q -a -o "$T/$b.in.hexmesh" "$DATA/$m" < /dev/null ;;
+			esac
+		fi
+		work="$T" SWEEP_BIN="$ROOT/bin" sh "$ROOT/tests/full/sweep.sh" --one "$T/$b" "$label" "$ball" >> "$T/rows"
+		n=$((n + 1))
+	done < <(regions)
+	sed 's/^/# /' "$T/rows" >&3
+	[ "$(wc -l < "$T/rows")" -eq "$n" ]
+	met=$(awk -F '\t' '$4 == "met"' "$T/rows" | wc -l)
+	echo "# $met of $n regions met (floor $FLOOR)" >&3
+	# a refusal is one line (besides the notes on what was classified or left alone), naming
+	# what blocks it
+	while IFS='	' read -r b label ball status rest; do
+		[ "$status" = refused ] || continue
+		grep -v '^hexcoarsen: pass \|: no geometry section: \|: left to the operation ' "$T/$b.$label.err" > "$T/why"
+		[ "$(wc -l < "$T/why")" -eq 1 ] || { echo "$b $label: not one line:"; cat "$T/why"; false; }
+		grep -q '^hexcoarsen: ' "$T/why"
+	done < "$T/rows"
+	[ "$met" -ge "$FLOOR" ]
 }
