@@ -121,10 +121,12 @@ setup() {
 @test "real meshes: an unmerged crack is refused naming the repair, and passes once merged" {
 	[ -f "$DATA/real/gmds_hexa.vtk" ] || skip "no test meshes in $DATA"
 	hexconvert -q -o "$T/g.hexmesh" "$DATA/real/gmds_hexa.vtk"
-	run --separate-stderr hexcoarsen --box 0,0,0,1,1,1 "$T/g.hexmesh"
+	# a box around node 16, which coincides with node 1339: the gate refuses the coinciding
+	# nodes within the region's reach (11 of the mesh's 666), naming the repair
+	run --separate-stderr hexcoarsen --box 200,240,240,225,265,260 "$T/g.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexcoarsen
-	[[ "$stderr" == "hexcoarsen: $T/g.hexmesh: invalid input: 666 nodes coinciding: "*"(hexconvert --merge-nodes TOL); or --no-check to go on anyway" ]]
+	[[ "$stderr" == "hexcoarsen: $T/g.hexmesh: invalid input: 11 nodes coinciding: 1339 (at node 16) "*"(hexconvert --merge-nodes TOL); or --no-check to go on anyway" ]]
 	hexconvert -q --merge-nodes 0 -o "$T/m.hexmesh" "$DATA/real/gmds_hexa.vtk"
 	run -0 hexquality --check "$T/m.hexmesh"
 	# bodies that touch at nodes (a contact problem) are valid
