@@ -17,16 +17,23 @@ load ../layout_helper
 	# the upper sphere of tests/full/unstructured.bats, pillowed as hexcoarsen does
 	hexpillow --sphere 8.341,6.949,20.23,13.99 < "$T/in.hexmesh" > "$T/p.hexmesh"
 	run --separate-stderr hexlayout --json "$T/p.hexmesh"
-	[ "$status" -eq 0 ]
-	# 862 irregular interior edges in the mesh: the region spans several components
-	[ "$(printf '%s' "$output" | jget '["components"]')" -ge 2 ]
-	left=$(printf '%s' "$output" | jget '["components_left"]')
-	note=$(printf '%s' "$output" | jget '["note"]')
-	if [ "$left" -eq 0 ]; then
-		[ -z "$note" ] && [ -z "$stderr" ]
-		return
+	if [ "$status" -eq 0 ]; then
+		# 862 irregular interior edges in the mesh: the region spans several components
+		[ "$(printf '%s' "$output" | jget '["components"]')" -ge 2 ]
+		left=$(printf '%s' "$output" | jget '["components_left"]')
+		note=$(printf '%s' "$output" | jget '["note"]')
+		if [ "$left" -eq 0 ]; then
+			[ -z "$note" ] && [ -z "$stderr" ]
+			return
+		fi
+		[ "${#stderr_lines[@]}" -eq 1 ] && [ "$stderr" = "hexlayout: $T/p.hexmesh: $note" ]
+	else
+		# refused (the pillow's adjustment decides which): the one-line refusal carries the
+		# same component line, naming the part no accepted layout reaches
+		[ "$status" -eq 1 ] && [ -z "$output" ] && [ "${#stderr_lines[@]}" -eq 1 ]
+		note=${stderr#*; }
+		[[ "$note" == *" of the region's "*" base-complex components "*" left whole; the largest, "* ]] || { echo "$stderr"; return 1; }
 	fi
-	[ "${#stderr_lines[@]}" -eq 1 ] && [ "$stderr" = "hexlayout: $T/p.hexmesh: $note" ]
 	# the singular edge it names lies inside the region, with a valence other than 4
 	set -- $(printf '%s' "$note" | sed -n 's/.*valence-\([0-9]*\) singular edge \([0-9]*\)-\([0-9]*\):.*/\1 \2 \3/p')
 	[ $# -eq 3 ] && [ "$1" -ne 4 ]
