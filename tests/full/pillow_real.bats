@@ -47,13 +47,19 @@ sweep() {
 	inv0=$(hexquality --json "$T/in.hm" | sed 's/.*"inverted": \([0-9]*\).*/\1/')
 	local bad0 clean=0
 	bad0=$(bad_valences "$T/in.hm")
-	# An input that already fails the check is refused by the validity gate in one line; the
-	# sweep then goes on as a user who asks for it would, with --no-check.
+	# An input that already fails the check: the validity gate either refuses it in one line
+	# (a defect in the region's reach the pillow cannot resolve), and the sweep goes on as a
+	# user who asks for it would, with --no-check; or lets the input's own defects through
+	# with one note (away from the region, or of a kind the pillow resolves).
 	local nc=""
 	if [ "$in_ok" -eq 0 ]; then
-		run -1 --separate-stderr hexpillow --sphere "$(head -n 1 "$T/regions" | cut -d' ' -f2)" "$T/in.hm"
-		[[ "$stderr" == "hexpillow: $T/in.hm: invalid input: "* ]] || { echo "$stderr"; return 1; }
-		nc=--no-check
+		run --separate-stderr hexpillow --sphere "$(head -n 1 "$T/regions" | cut -d' ' -f2)" "$T/in.hm"
+		if [[ "$stderr" == *"hexpillow: $T/in.hm: invalid input: "* ]]; then
+			[ "$status" -eq 1 ] && [ -z "$output" ]
+			nc=--no-check
+		else
+			[[ "$stderr" == *"hexpillow: $T/in.hm: left to the operation and the output gate "* ]] || { echo "$stderr"; return 1; }
+		fi
 	fi
 	while read -r label s; do
 		total=$((total + 1))
@@ -62,10 +68,10 @@ sweep() {
 		if [ "$status" -ne 0 ]; then
 			[ "$status" -eq 1 ] && [ -z "$output" ] && [ ! -e "$T/out.hm" ]
 			local last
-			last=$(printf '%s\n' "$stderr" | grep -v 'no geometry section: classified')
+			last=$(printf '%s\n' "$stderr" | grep -v -e 'no geometry section: classified' -e 'left to the operation and the output gate' -e ': adjusted the region: ')
 			[ "$(printf '%s\n' "$last" | wc -l)" -eq 1 ]
 			[[ "$last" == "hexpillow: "* ]]
-			[[ "$last" =~ (node|edge|hex)\ [0-9]+ ]]
+			[[ "$last" =~ (node|edge|hex)(es)?( [a-z ]+:)?\ [0-9]+ ]]
 			[[ "$last" != *"--fill"* && "$last" != *"--exact"* ]]
 			echo "# $1 $label $s: refused: ${last#hexpillow: }" >&3
 			continue
@@ -79,7 +85,7 @@ sweep() {
 		grep -qx "$r $nh0" "$T/out.hm"
 		sel=$(awk -v s="$s" -f "$FULL/selected.awk" "$T/in.hm")
 		adj=$(printf '%s\n' "$stderr" | grep 'adjusted the region: ' || true)
-		[ "$(printf '%s\n' "$stderr" | grep -vc 'no geometry section: classified\|adjusted the region: ')" -le 1 ]
+		[ "$(printf '%s\n' "$stderr" | grep -vc 'no geometry section: classified\|adjusted the region: \|left to the operation and the output gate')" -le 1 ]
 		local vline bad1 net=0
 		vline=$(printf '%s\n' "$stderr" | grep 'the interior edges of valence outside 3..5 by ' || true)
 		bad1=$(bad_valences "$T/out.hm")
