@@ -153,31 +153,72 @@ judge() {
 			why="with a minimum scaled Jacobian of $(awk -v m="$mn" 'BEGIN { printf "%.3f", m }'), below the floor $floor (--min-quality)"
 	fi
 }
-pass=1
-set -- "$selopt" "$selarg"
-while [ "$pass" -le "$passes" ]; do
-	{ hexpillow "$@" $along $fill ${offset:+--offset "$offset"} $nocheck $untangle < "$tmp/mesh" > "$tmp/p" &&
-		from_layout "$look"; } 2> "$tmp/err" || {
-		# The first pass must succeed; a later pass that cannot pillow, find or carry out a
-		# layout leaves the previous pass's mesh as the result (its reason on stderr with -v).
-		[ "$pass" -gt 1 ] || fail
-		[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
-		break
-	}
-	# What the stages said about the input (the classification they computed) is this tool's.
-	[ "$pass" -gt 1 ] || sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p
-		s|^hexpillow: <stdin>: \(left to the operation .*\)|$prog: $sedname: \1|p
-		s|^hexpillow: <stdin>: \(untangled .*\)|$prog: $sedname: \1|p" "$tmp/err" >&2
-	# The pass's result must be valid and keep the floor; else it is rolled back.
+# attempt HEXPILLOW-OPTION...: one pass, pillow to judgement; 0 when its result stands (in
+# $tmp/next), 1 when a stage after the pillow failed (its message last in $tmp/err), 3 when
+# the pillow did, 2 when rolled back ($why).  What hexpillow said is in $tmp/perr.
+attempt() {
+	if ! hexpillow "$@" $along $fill ${offset:+--offset "$offset"} $nocheck $untangle < "$tmp/mesh" > "$tmp/p" 2> "$tmp/perr"; then
+		cp "$tmp/perr" "$tmp/err"
+		return 3
+	fi
+	from_layout "$look" 2> "$tmp/err" || return 1
 	judge
 	if [ -n "$low" ] && [ -n "$auto" ] && [ "$mode" = --all ]; then
 		[ -z "$verbose" ] || echo "$prog: pass $pass: $why; again with the look-ahead" >&2
 		from_layout "--lookahead 8 --min-quality $minq" 2> "$tmp/err" && judge
 	fi
-	if [ -n "$why" ]; then
+	[ -z "$why" ] || return 2
+}
+# The sizes of the shaped set the first pass tries, in turn, until one stands: a ball's or
+# box's shaped set fixes which pillow columns a layout can pair, and a slightly smaller or
+# larger one often lets it remove more than the pillow adds where the first does not (the
+# shaped set stays within 0.7-1.5 times the selection, around its centre).  Only when the
+# pillow went on (a selection hexpillow refuses is the user's to change: it already tries
+# smaller shaped sets itself); the first refusal is the one reported when none stands.
+sizes=1
+case "$selopt" in --box | --sphere) [ -n "$fill" ] || sizes="1 0.8 1.25 0.7 1.5" ;; esac
+pass=1
+set -- "$selopt" "$selarg"
+while [ "$pass" -le "$passes" ]; do
+	[ "$pass" -eq 1 ] || sizes=1
+	rc=1 first="" why1=""
+	for z in $sizes; do
+		zopt=""
+		[ "$z" = 1 ] || zopt="--size $z"
+		# shellcheck disable=SC2086 # $zopt is an option and its value, or nothing
+		attempt "$@" $zopt
+		rc=$?
+		[ "$rc" -ne 0 ] || break
+		[ -n "$first" ] || { first=$rc why1=$why; cp "$tmp/err" "$tmp/err1"; }
+		[ "$first" -ne 3 ] || break
+	done
+	if [ "$rc" -ne 0 ] && [ -n "$first" ]; then
+		rc=$first why=$why1
+		cp "$tmp/err1" "$tmp/err"
+	fi
+	if [ "$rc" -eq 1 ] || [ "$rc" -eq 3 ]; then
+		# The first pass must succeed; a later pass that cannot pillow, find or carry out a
+		# layout leaves the previous pass's mesh as the result (its reason on stderr with -v).
+		[ "$pass" -gt 1 ] || fail
+		[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
+		break
+	fi
+	# What the stages said about the input (the classification they computed) is this tool's.
+	[ "$pass" -gt 1 ] || sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p
+		s|^hexpillow: <stdin>: \(left to the operation .*\)|$prog: $sedname: \1|p
+		s|^hexpillow: <stdin>: \(untangled .*\)|$prog: $sedname: \1|p" "$tmp/perr" >&2
+	if [ "$rc" -eq 2 ]; then
 		[ "$pass" -gt 1 ] || die 1 "$name: pass 1 rolled back: it leaves the mesh $why; nothing written"
 		[ -z "$verbose" ] || echo "$prog: pass $pass rolled back: $why" >&2
 		break
+	fi
+	# Which shaped set stood, when not the first, and why the first did not (one line).
+	if [ "$z" != 1 ]; then
+		r1=$why1
+		[ "$first" -ne 1 ] || r1=$(tail -n 1 "$tmp/err1" | sed -e 's/^\(hex[a-z]*\): <stdin>: /\1: /' | cut -d';' -f1)
+		shaped=$(sed -n "s/^hexpillow: <stdin>: shaped the region .*: \([0-9]*\) -> \([0-9]*\) hexes.*/\1 \2/p" "$tmp/perr")
+		ratio_note=$(echo "$shaped" | awk 'NF == 2 && $1 > 0 { printf ", %d hexes, %.2fx the selection'"'"'s %d", $2, $2 / $1, $1 }')
+		echo "$prog: $name: pass 1: the region shaped at ${z}x the selection's size$ratio_note (at 1x: $r1)" >&2
 	fi
 	mv "$tmp/next" "$tmp/mesh"
 	hexquality --json "$tmp/mesh" > "$tmp/qj" 2> "$tmp/err" || fail

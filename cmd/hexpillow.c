@@ -1,5 +1,6 @@
 /* hexpillow - pillow a set of hexes: insert a layer of hexes around it. */
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,7 +10,7 @@ static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexpillow (--box X0,Y0,Z0,X1,Y1,Z1 | --sphere CX,CY,CZ,R | --set NAME | --ids FILE |\n"
 	           "                 --field NAME --min A --max B) [--along-boundary]\n"
-	           "                 [--exact | --fill] [--offset F] [--region-name NAME] [--pillow-name NAME]\n"
+	           "                 [--exact | --fill] [--size F] [--offset F] [--region-name NAME] [--pillow-name NAME]\n"
 	           "                 [--untangle | --no-check] [-a | -b] [-o FILE] [FILE]\n");
 }
 
@@ -22,7 +23,7 @@ static const struct opt opts[] = {
 	{"offset", 0, 1, 'O'},      {"region-name", 0, 1, 'r'}, {"pillow-name", 0, 1, 'p'},
 	{"text", 'a', 0, 'a'},      {"binary", 'b', 0, 'b'},    {"output", 'o', 1, 'o'},
 	{"help", 'h', 0, 'h'},      {"version", 0, 0, 'V'},     {"no-check", 0, 0, 'C'},
-	{"untangle", 0, 0, 'U'},    {NULL, 0, 0, 0}};
+	{"untangle", 0, 0, 'U'},    {"size", 0, 1, 'z'},        {NULL, 0, 0, 0}};
 
 static void centroid(const struct hex_mesh *m, size_t h, double c[3])
 {
@@ -76,12 +77,42 @@ static const char *hint(const struct hex_err *err, const struct hex_pillow_opts 
  * it: shape the selection along the mesh's layers first (hex_region_shape) and say so.  The
  * key is the centroid's distance from the centre in units of the radius (the box's
  * half-extents, the largest of the three), so the nearest hexes seed the shaped set. */
-static void shape_selection(const struct hex_mesh *m, const char *inname, const double *g, int box, int grow_only,
+static void shape_selection(const struct hex_mesh *m, const char *inname, const double *g0, int box, int grow_only,
                             double size, uint8_t *mask, struct hex_region_shaping *res)
 {
-	double *key = malloc((m->nhexes + 1) * sizeof *key);
-	if (!key)
+	double *key = calloc(m->nhexes + 1, sizeof *key);
+	uint8_t *given = size > 1 ? malloc(m->nhexes + 1) : NULL;
+	if (!key || (size > 1 && !given))
 		die(EXIT_FAIL, "out of memory");
+	/* --size F above 1: the seeds (the hexes nearest the centre) come from the selection
+	 * grown to 1.2 F times its volume, and the shaped set is F times the given selection's
+	 * size; the shaping is reported against the selection as given. */
+	double g[6];
+	size_t n0 = 0, n1 = 0;
+	memcpy(g, g0, (box ? 6 : 4) * sizeof *g);
+	if (given) {
+		double f = cbrt(1.2 * size);
+		memcpy(given, mask, m->nhexes);
+		for (int d = 0; box && d < 3; d++) {
+			double mid = (g0[d] + g0[d + 3]) / 2, half = (g0[d + 3] - g0[d]) / 2;
+			g[d] = mid - f * half, g[d + 3] = mid + f * half;
+		}
+		if (!box)
+			g[3] = f * g0[3];
+		for (size_t h = 0; h < m->nhexes; h++) {
+			double c[3];
+			int in = 1;
+			centroid(m, h, c);
+			double d2 = 0;
+			for (int d = 0; d < 3; d++) {
+				in &= !box || (c[d] >= g[d] && c[d] <= g[d + 3]);
+				d2 += (c[d] - g[d]) * (c[d] - g[d]);
+			}
+			mask[h] = box ? (uint8_t)in : d2 <= g[3] * g[3];
+			n0 += given[h] != 0, n1 += mask[h] != 0;
+		}
+		size = n1 ? size * (double)n0 / (double)n1 : 1;
+	}
 	for (size_t h = 0; h < m->nhexes; h++) {
 		double c[3], k = 0;
 		centroid(m, h, c);
@@ -98,7 +129,14 @@ static void shape_selection(const struct hex_mesh *m, const char *inname, const 
 	struct hex_err err = {0};
 	if (hex_region_shape(m, key, mask, grow_only, size, res, &err))
 		die(EXIT_FAIL, "%s: %s", inname, err.msg);
-	free(key);
+	if (given) {
+		res->given = n0, res->added = res->dropped = 0;
+		for (size_t h = 0; h < m->nhexes; h++)
+			res->added += mask[h] && !given[h], res->dropped += !mask[h] && given[h];
+		if (!res->seeds) /* the grown selection kept as it is: still not the given one */
+			res->seeds = 1;
+	}
+	free(key), free(given);
 }
 
 /* The shaping's note, once the input gates passed (a refusal is one line). */
@@ -156,6 +194,7 @@ int main(int argc, char **argv)
 		int have_lo, have_hi;
 		int fill;              /* --fill: adjust the region only by adding hexes */
 		int exact;             /* --exact: pillow the region as selected or refuse */
+		double size;           /* --size F: shape a set of about F times the selection's hexes */
 		struct hex_pillow_opts po; /* --along-boundary, --offset F (0.3), --region-name, --pillow-name */
 		int nocheck;           /* --no-check: skip the validity gates on input and output */
 		int untangle;          /* --untangle: untangle folded hexes in reach first (untangle_reach) */
@@ -165,6 +204,7 @@ int main(int argc, char **argv)
 	memset(&o, 0, sizeof o);
 	hex_pillow_defaults(&o.po);
 	o.variant = -1;
+	o.size = 1;
 	struct optstate st = {argc, argv, 0, NULL};
 	int nsel = 0;
 	for (int c; (c = opt_next(&st, opts));) {
@@ -179,6 +219,7 @@ int main(int argc, char **argv)
 		case 'A': o.po.along_boundary = 1; break;
 		case 'F': o.fill = 1; break;
 		case 'E': o.exact = 1; break;
+		case 'z': o.size = parse_double(st.arg, "size"); break;
 		case 'C': o.nocheck = 1; break;
 		case 'U': o.untangle = 1; break;
 		case 'O': o.po.offset = parse_double(st.arg, "offset"); break;
@@ -193,6 +234,10 @@ int main(int argc, char **argv)
 	}
 	if (o.fill && o.exact)
 		die(EXIT_USAGE, "--exact and --fill exclude each other");
+	if (!(o.size >= 0.5 && o.size <= 2))
+		die(EXIT_USAGE, "bad size %g (want 0.5 <= F <= 2)", o.size);
+	if (o.size != 1 && (o.exact || o.fill || (o.sel != SEL_BOX && o.sel != SEL_SPHERE)))
+		die(EXIT_USAGE, "--size goes with a --box or --sphere selection that is shaped (not --exact or --fill)");
 	if (o.untangle && o.nocheck)
 		die(EXIT_USAGE, "--untangle and --no-check exclude each other");
 	if (nsel != 1)
@@ -265,7 +310,8 @@ int main(int argc, char **argv)
 		if (!(given = malloc(m->nhexes + 1)))
 			die(EXIT_FAIL, "out of memory");
 		memcpy(given, mask, m->nhexes);
-		shape_selection(m, inname, o.sel == SEL_BOX ? o.box : o.sphere, o.sel == SEL_BOX, o.fill, 1, mask, &shaping);
+		shape_selection(m, inname, o.sel == SEL_BOX ? o.box : o.sphere, o.sel == SEL_BOX, o.fill, o.size, mask,
+		                &shaping);
 	}
 	if (o.untangle)
 		untangle_reach(m, inname, mask);
@@ -283,7 +329,8 @@ int main(int argc, char **argv)
 		/* A shaped set the adjustment cannot pillow (it reaches a boundary vertex or fold no
 		 * change within one ring removes): a smaller shaped set, then the first refusal. */
 		struct hex_err first = err;
-		for (double size = 0.8; rc == HEX_EREFUSED && shape && !o.fill && shaping.seeds && size > 0.5; size *= 0.8) {
+		for (double size = 0.8 * o.size; rc == HEX_EREFUSED && shape && !o.fill && shaping.seeds && size > 0.5 * o.size;
+		     size *= 0.8) {
 			memcpy(mask, given, m->nhexes);
 			shape_selection(m, inname, o.sel == SEL_BOX ? o.box : o.sphere, o.sel == SEL_BOX, 0, size, mask, &shaping);
 			rc = hex_pillow_adjust(m, mask, &o.po, o.fill, &adj, &err);

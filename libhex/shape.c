@@ -10,7 +10,8 @@
  * columns free.  The closure of a set (add the outside hexes of every concave interior
  * edge until none is left) is the smallest such superset; among the closures of the k hexes
  * nearest the selection's centre (by the selection's own distance), the one whose size is
- * nearest the selection's is kept: the shaped set is about as large as asked. */
+ * nearest the selection's (or size times it) is kept: the shaped set is about as large as
+ * asked. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -141,8 +142,8 @@ int hex_region_shape(const struct hex_mesh *m, const double *key, uint8_t *mask,
 	long full = closure(&s, order, n0, limit);
 	if (full < 0)
 		goto nomem;
-	if ((size_t)full == n0)
-		goto keep; /* no concave edge: the set is already bounded by layers */
+	if ((size_t)full == n0 && !(!grow_only && size > 0 && size < 1))
+		goto keep; /* no concave edge: the set is already bounded by layers (and big enough) */
 	size_t best = n0;
 	if (grow_only) {
 		if ((size_t)full > limit)

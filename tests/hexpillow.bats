@@ -304,3 +304,30 @@ region_dims() {
 	[ "$(count set region "$TMP/b.hm")" = $((6 * 7 * 8)) ]
 	[[ "$stderr" != *shaped* ]] || false
 }
+
+@test "--size F shapes a set of about F times the selection's size, still a box on a grid" {
+	hexgen box 14 14 14 > "$TMP/g.hm"
+	n0=$(awk 'BEGIN { for (i = 0; i < 14; i++) for (j = 0; j < 14; j++) for (k = 0; k < 14; k++)
+		n += (i + 0.5 - 7) ^ 2 + (j + 0.5 - 7) ^ 2 + (k + 0.5 - 7) ^ 2 <= 3.6 ^ 2; print n }')
+	for f in 0.6 1.6; do
+		run --separate-stderr -0 hexpillow --size $f --sphere 7,7,7,3.6 -o "$TMP/p$f.hm" "$TMP/g.hm"
+		# the note counts against the ball as given
+		re="^hexpillow: $TMP/g.hm: shaped the region along the mesh's layers \(no concave edge\): $n0 -> ([0-9]+) hexes"
+		[[ "${stderr_lines[0]}" =~ $re ]]
+		k=${BASH_REMATCH[1]}
+		[ "$(count set region "$TMP/p$f.hm")" = "$k" ]
+		set -- $(region_dims "$TMP/p$f.hm")
+		[ $(($1 * $2 * $3)) = "$k" ]
+		# within a factor 1.5 of F times the ball's hexes
+		awk -v k="$k" -v n="$n0" -v f="$f" 'BEGIN { t = f * n; exit !(k <= 1.5 * t && t <= 1.5 * k) }'
+	done
+	[ "$(count set region "$TMP/p0.6.hm")" -lt "$(count set region "$TMP/p1.6.hm")" ]
+	# a size out of range, or with a selection that is not shaped, is a usage error
+	run --separate-stderr -2 hexpillow --size 3 --sphere 7,7,7,3.6 "$TMP/g.hm"
+	[ "$stderr" = "hexpillow: bad size 3 (want 0.5 <= F <= 2)" ]
+	[ -z "$output" ]
+	run --separate-stderr -2 hexpillow --size 0.8 --exact --sphere 7,7,7,3.6 "$TMP/g.hm"
+	[[ "$stderr" == "hexpillow: --size goes with"* ]]
+	run --separate-stderr -2 hexpillow --size 0.8 --set region "$TMP/p0.6.hm"
+	[[ "$stderr" == "hexpillow: --size goes with"* ]]
+}

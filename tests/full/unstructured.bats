@@ -87,3 +87,25 @@ EOF
 	awk -v r="$(printf '%s' "$output" | jget '["region_coarsening"]')" 'BEGIN { exit !(r >= 0.25) }'
 	awk -v r="$(printf '%s' "$output" | jget '["net_coarsening"]')" 'BEGIN { exit !(r > 0) }'
 }
+
+@test "a first pass whose shaped set the layout cannot coarsen is tried at other sizes (HexDom bunny, centre30)" {
+	f="$DATA/unstructured/hexdom_bunny_hex_improve.vtk"
+	[ -r "$f" ] || skip "unstructured meshes not present"
+	hexconvert -q -a -o "$T/in.hexmesh" "$f" < /dev/null
+	ball=17408.4,46147.8,22653.3,11990.1
+	# at the ball's own size the best layout removes fewer hexes than the pillow adds
+	hexpillow --sphere "$ball" "$T/in.hexmesh" 2> /dev/null > "$T/p.hexmesh"
+	run --separate-stderr -1 hexlayout --ratio 0.5 --no-check "$T/p.hexmesh"
+	[[ "$stderr" == *"region too small"* ]]
+	# hexcoarsen goes on with another size, says which and why in one line, and coarsens
+	run --separate-stderr -0 hexcoarsen --sphere "$ball" --ratio 0.5 -o "$T/c.hexmesh" "$T/in.hexmesh"
+	re="hexcoarsen: $T/in.hexmesh: pass 1: the region shaped at ([0-9.]+)x the selection's size, ([0-9]+) hexes, ([0-9.]+)x the selection's ([0-9]+) \(at 1x: hexlayout: region too small: [^;]*\)"
+	[[ "$stderr" =~ $re ]]
+	[ "${BASH_REMATCH[1]}" != 1 ]
+	# the set it kept is within 0.6-1.5 times the ball's hexes
+	awk -v r="${BASH_REMATCH[3]}" 'BEGIN { exit !(r >= 0.6 && r <= 1.5) }'
+	run -0 hexquality --check --since "$T/in.hexmesh" "$T/c.hexmesh"
+	run -0 hexquality --json "$T/c.hexmesh"
+	awk -v r="$(printf '%s' "$output" | jget '["region_coarsening"]')" 'BEGIN { exit !(r >= 0.25) }'
+	awk -v r="$(printf '%s' "$output" | jget '["net_coarsening"]')" 'BEGIN { exit !(r > 0) }'
+}

@@ -134,6 +134,19 @@ TEST(a_box_is_kept_and_a_grown_ball_is_its_bounding_box)
 	CHECK(memcmp(mask, given, m->nhexes) == 0);
 	CHECK_EQ(res.shaped, 5 * 7 * 3);
 	CHECK_EQ(res.added + res.dropped, 0);
+	/* at half its size: a smaller box inside it, as near half as a layer of the box allows
+	 * (the closure of the first k of the box's hexes fills whole rows, then whole slabs) */
+	CHECK(hex_region_shape(m, key, mask, 0, 0.5, &res, &err) == HEX_OK);
+	size_t half = count(mask, m->nhexes);
+	CHECK_EQ(res.shaped, half);
+	CHECK_EQ(concave_edges(m, mask), 0);
+	{
+		int lo2[3], hi2[3];
+		CHECK_EQ(bbox_cells(mask, n, lo2, hi2), half);
+	}
+	CHECK(res.added == 0 && res.dropped == 5 * 7 * 3 - half);
+	CHECK(2 * half + 2 * 5 * 7 >= 5 * 7 * 3 && 2 * half <= 5 * 7 * 3 + 2 * 5 * 7);
+	memcpy(mask, given, m->nhexes);
 	ball(m, c, 3.4, key, mask);
 	int lo[3], hi[3];
 	size_t box = bbox_cells(mask, n, lo, hi);
