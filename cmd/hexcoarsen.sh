@@ -169,67 +169,105 @@ attempt() {
 	fi
 	[ -z "$why" ] || return 2
 }
-# The sizes of the shaped set the first pass tries, in turn, until one stands: a ball's or
-# box's shaped set fixes which pillow columns a layout can pair, and a slightly smaller or
-# larger one often lets it remove more than the pillow adds where the first does not (the
-# shaped set stays within 0.7-1.5 times the selection, around its centre).  Only when the
-# pillow went on (a selection hexpillow refuses is the user's to change: it already tries
-# smaller shaped sets itself); the first refusal is the one reported when none stands.
+# coarsen SIZE: the passes from the input, the first pass's set shaped at SIZE times the
+# selection's size (1: as hexpillow shapes it); the result in $tmp/mesh, its region
+# coarsening in $got, what the first pass's hexpillow said in $tmp/perr1.  0: a result; else
+# the first pass failed: 1 a stage after the pillow, 3 the pillow (the message last in
+# $tmp/err), 2 rolled back ($why).
+coarsen() {
+	cp "$tmp/input" "$tmp/mesh" || exit 1
+	zopt=""
+	[ "$1" = 1 ] || zopt="--size $1"
+	pass=1 got=0
+	# shellcheck disable=SC2086 # $zopt is an option and its value, or nothing
+	set -- "$selopt" "$selarg" $zopt
+	while [ "$pass" -le "$passes" ]; do
+		attempt "$@"
+		st=$?
+		[ "$pass" -gt 1 ] || [ "$st" -eq 3 ] || cp "$tmp/perr" "$tmp/perr1"
+		if [ "$st" -ne 0 ]; then
+			# The first pass must succeed; a later pass that cannot pillow, find or carry out
+			# a layout, or is rolled back, leaves the previous pass's mesh as the result (its
+			# reason on stderr with -v).
+			[ "$pass" -gt 1 ] || return "$st"
+			if [ -n "$verbose" ]; then
+				if [ "$st" -eq 2 ]; then
+					echo "$prog: pass $pass rolled back: $why" >&2
+				else
+					sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
+				fi
+			fi
+			break
+		fi
+		mv "$tmp/next" "$tmp/mesh"
+		hexquality --json "$tmp/mesh" > "$tmp/qj" 2> "$tmp/err" || fail
+		got=$(jnum region_coarsening "$tmp/qj")
+		[ -z "$verbose" ] || printf '%s: pass %s: region coarsening %s\n' "$prog" "$pass" \
+			"$(awk -v x="$got" 'BEGIN { printf "%.1f%%", 100 * x }')" >&2
+		# Done when within half a point of the target.
+		awk -v a="$got" -v t="$ratio" 'BEGIN { exit !(a + 0.005 >= t) }' && break
+		pass=$((pass + 1))
+		set -- --set region
+	done
+	return 0
+}
+# The shaped set fixes which pillow columns a layout can pair, and a slightly smaller or
+# larger one often lets the layouts remove more than the pillow adds where the first does
+# not.  So when the coarsening with the set hexpillow shapes fails, or falls short of half
+# the target (the least the done-when of issue 8 accepts), it is run again with the set
+# shaped at 0.8, 1.25, 0.7 and 1.5 times the selection's size (around the same centre),
+# until one reaches half the target; the result with the most region coarsening is kept,
+# and one line says which set and why the first was not.  Not when hexpillow refuses the
+# selection itself (the user's to change; it tries smaller shaped sets itself already).
+# When none gives a result, the first refusal is reported.
 sizes=1
 case "$selopt" in --box | --sphere) [ -n "$fill" ] || sizes="1 0.8 1.25 0.7 1.5" ;; esac
-pass=1
-set -- "$selopt" "$selarg"
-while [ "$pass" -le "$passes" ]; do
-	[ "$pass" -eq 1 ] || sizes=1
-	rc=1 first="" why1=""
-	for z in $sizes; do
-		zopt=""
-		[ "$z" = 1 ] || zopt="--size $z"
-		# shellcheck disable=SC2086 # $zopt is an option and its value, or nothing
-		attempt "$@" $zopt
-		rc=$?
-		[ "$rc" -ne 0 ] || break
-		[ -n "$first" ] || { first=$rc why1=$why; cp "$tmp/err" "$tmp/err1"; }
-		[ "$first" -ne 3 ] || break
-	done
-	if [ "$rc" -ne 0 ] && [ -n "$first" ]; then
-		rc=$first why=$why1
-		cp "$tmp/err1" "$tmp/err"
+first="" why1="" bestz="" bestgot="" r1=""
+for z in $sizes; do
+	coarsen "$z"
+	st=$?
+	if [ "$st" -eq 0 ]; then
+		if [ -z "$bestz" ] || awk -v a="$got" -v b="$bestgot" 'BEGIN { exit !(a + 0 > b + 0) }'; then
+			bestz=$z bestgot=$got
+			cp "$tmp/mesh" "$tmp/best" && cp "$tmp/perr1" "$tmp/bestperr" || exit 1
+		fi
+		[ "$z" != 1 ] || r1="region coarsening $(awk -v x="$got" 'BEGIN { printf "%.1f%%", 100 * x }'), short of half the target"
+		awk -v a="$got" -v t="$ratio" 'BEGIN { exit !(a + 0 >= t / 2) }' && break
+		continue
 	fi
-	if [ "$rc" -eq 1 ] || [ "$rc" -eq 3 ]; then
-		# The first pass must succeed; a later pass that cannot pillow, find or carry out a
-		# layout leaves the previous pass's mesh as the result (its reason on stderr with -v).
-		[ "$pass" -gt 1 ] || fail
-		[ -z "$verbose" ] || sed "s/^/$prog: pass $pass stopped: /" "$tmp/err" >&2
-		break
+	if [ -z "$first" ]; then
+		first=$st why1=$why
+		cp "$tmp/err" "$tmp/err1" || exit 1
+		[ "$st" -eq 3 ] || cp "$tmp/perr1" "$tmp/notes" || exit 1
 	fi
-	# What the stages said about the input (the classification they computed) is this tool's.
-	[ "$pass" -gt 1 ] || sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p
-		s|^hexpillow: <stdin>: \(left to the operation .*\)|$prog: $sedname: \1|p
-		s|^hexpillow: <stdin>: \(untangled .*\)|$prog: $sedname: \1|p" "$tmp/perr" >&2
-	if [ "$rc" -eq 2 ]; then
-		[ "$pass" -gt 1 ] || die 1 "$name: pass 1 rolled back: it leaves the mesh $why; nothing written"
-		[ -z "$verbose" ] || echo "$prog: pass $pass rolled back: $why" >&2
-		break
+	if [ "$z" = 1 ]; then
+		r1=$why
+		[ "$st" -eq 2 ] || r1=$(tail -n 1 "$tmp/err" | sed -e 's/^\(hex[a-z]*\): <stdin>: /\1: /' | cut -d';' -f1)
 	fi
-	# Which shaped set stood, when not the first, and why the first did not (one line).
-	if [ "$z" != 1 ]; then
-		r1=$why1
-		[ "$first" -ne 1 ] || r1=$(tail -n 1 "$tmp/err1" | sed -e 's/^\(hex[a-z]*\): <stdin>: /\1: /' | cut -d';' -f1)
-		shaped=$(sed -n "s/^hexpillow: <stdin>: shaped the region .*: \([0-9]*\) -> \([0-9]*\) hexes.*/\1 \2/p" "$tmp/perr")
-		ratio_note=$(echo "$shaped" | awk 'NF == 2 && $1 > 0 { printf ", %d hexes, %.2fx the selection'"'"'s %d", $2, $2 / $1, $1 }')
-		echo "$prog: $name: pass 1: the region shaped at ${z}x the selection's size$ratio_note (at 1x: $r1)" >&2
-	fi
-	mv "$tmp/next" "$tmp/mesh"
-	hexquality --json "$tmp/mesh" > "$tmp/qj" 2> "$tmp/err" || fail
-	rc=$(jnum region_coarsening "$tmp/qj")
-	[ -z "$verbose" ] || printf '%s: pass %s: region coarsening %s\n' "$prog" "$pass" \
-		"$(awk -v x="$rc" 'BEGIN { printf "%.1f%%", 100 * x }')" >&2
-	# Done when within half a point of the target.
-	awk -v a="$rc" -v t="$ratio" 'BEGIN { exit !(a + 0.005 >= t) }' && break
-	pass=$((pass + 1))
-	set -- --set region
+	[ "$z" != 1 ] || [ "$st" -ne 3 ] || break
 done
+pass=1
+# What the stages said about the input (the classification they computed) is this tool's.
+notes() {
+	sed -n "s|^hexpillow: <stdin>: \(no geometry section: .*\)|$prog: $sedname: \1|p
+		s|^hexpillow: <stdin>: \(left to the operation .*\)|$prog: $sedname: \1|p
+		s|^hexpillow: <stdin>: \(untangled .*\)|$prog: $sedname: \1|p" "$1" >&2
+}
+if [ -z "$bestz" ]; then
+	cp "$tmp/err1" "$tmp/err" || exit 1
+	[ "$first" -ne 1 ] || fail
+	[ "$first" -ne 3 ] || fail
+	notes "$tmp/notes"
+	die 1 "$name: pass 1 rolled back: it leaves the mesh $why1; nothing written"
+fi
+mv "$tmp/best" "$tmp/mesh" || exit 1
+notes "$tmp/bestperr"
+# Which shaped set was kept, when not the first, and why the first was not (one line).
+if [ "$bestz" != 1 ]; then
+	shaped=$(sed -n "s/^hexpillow: <stdin>: shaped the region .*: \([0-9]*\) -> \([0-9]*\) hexes.*/\1 \2/p" "$tmp/bestperr")
+	ratio_note=$(echo "$shaped" | awk 'NF == 2 && $1 > 0 { printf ", %d hexes, %.2fx the selection'"'"'s %d", $2, $2 / $1, $1 }')
+	echo "$prog: $name: pass 1: the region shaped at ${bestz}x the selection's size$ratio_note (at 1x: $r1)" >&2
+fi
 pass="" # (a failure from here on is no pass's)
 # Reports first (they can fail), then the mesh.
 if [ -n "$report" ] || [ -n "$verbose" ]; then
