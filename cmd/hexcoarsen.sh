@@ -161,6 +161,19 @@ attempt() {
 		cp "$tmp/perr" "$tmp/err"
 		return 3
 	fi
+	# A shaped set some earlier size gave already (closures of prefixes of one order are nested,
+	# so the same size is the same set) has had its layout: 4, skipped.
+	if [ "$pass" -eq 1 ]; then
+		key=$(sed -n 's/^hexpillow: <stdin>: \(shaped\|adjusted\) the region[^:]*: //p' "$tmp/perr" | tr '\n' ' ')
+		if [ -n "$key" ]; then
+			grep -qxF -- "$key" "$tmp/seen" 2> /dev/null && return 4
+			printf '%s\n' "$key" >> "$tmp/seen"
+		fi
+		# another size's set must stay about the size asked: 0.6-1.5 times the selection's
+		case "$*" in *--size*)
+			echo "$key" | awk '$2 == "->" && $1 > 0 && ($3 > 1.5 * $1 || $3 < 0.6 * $1) { exit 1 }' || return 4 ;;
+		esac
+	fi
 	from_layout "$look" 2> "$tmp/err" || return 1
 	judge
 	if [ -n "$low" ] && [ -n "$auto" ] && [ "$mode" = --all ]; then
@@ -173,7 +186,8 @@ attempt() {
 # selection's size (1: as hexpillow shapes it); the result in $tmp/mesh, its region
 # coarsening in $got, what the first pass's hexpillow said in $tmp/perr1.  0: a result; else
 # the first pass failed: 1 a stage after the pillow, 3 the pillow (the message last in
-# $tmp/err), 2 rolled back ($why).
+# $tmp/err), 2 rolled back ($why), 4 skipped (the same shaped set as an earlier size, or
+# one outside 0.6-1.5 times the selection's size).
 coarsen() {
 	cp "$tmp/input" "$tmp/mesh" || exit 1
 	zopt=""
@@ -235,6 +249,7 @@ for z in $sizes; do
 		awk -v a="$got" -v t="$ratio" 'BEGIN { exit !(a + 0 >= t / 2) }' && break
 		continue
 	fi
+	[ "$st" -ne 4 ] || continue
 	if [ -z "$first" ]; then
 		first=$st why1=$why
 		cp "$tmp/err" "$tmp/err1" || exit 1
