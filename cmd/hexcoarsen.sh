@@ -240,6 +240,14 @@ first="" why1="" bestz="" bestgot="" r1=""
 for z in $sizes; do
 	coarsen "$z"
 	st=$?
+	if [ -n "$verbose" ] && [ "$sizes" != 1 ]; then
+		case $st in
+		0) echo "$prog: the region shaped at ${z}x the selection's size: region coarsening $(awk -v x="$got" 'BEGIN { printf "%.1f%%", 100 * x }')" ;;
+		2) echo "$prog: the region shaped at ${z}x the selection's size: pass 1 rolled back: $why" ;;
+		4) echo "$prog: the region shaped at ${z}x the selection's size: skipped (the set of an earlier size, or not 0.6-1.5 times the selection's)" ;;
+		*) echo "$prog: the region shaped at ${z}x the selection's size: $(tail -n 1 "$tmp/err" | sed -e 's/^\(hex[a-z]*\): <stdin>: /\1: /' | cut -d';' -f1)" ;;
+		esac >&2
+	fi
 	if [ "$st" -eq 0 ]; then
 		if [ -z "$bestz" ] || awk -v a="$got" -v b="$bestgot" 'BEGIN { exit !(a + 0 > b + 0) }'; then
 			bestz=$z bestgot=$got

@@ -129,3 +129,21 @@ setup() {
 	[ -c /dev/null ]
 	[ -z "$(ls "$T" | grep '\.tmp')" ]
 }
+
+@test "a coarsening that fails is tried at other sizes of the shaped region; the first refusal is reported" {
+	hexgen box 6 6 6 > "$T/g.hm"
+	# at the ball's own size the layout removes no more than the pillow adds: hexlayout's refusal
+	hexpillow --sphere 3,3,3,1.8 "$T/g.hm" 2> /dev/null | hexlayout --ratio 0.5 --no-check > /dev/null 2> "$T/l.err" && false
+	want=$(sed "s|^hexlayout: <stdin>: |hexcoarsen: $T/g.hm: pass 1, hexlayout: |" "$T/l.err")
+	[[ "$want" == *"region too small"* ]]
+	run --separate-stderr -1 hexcoarsen --sphere 3,3,3,1.8 "$T/g.hm"
+	[ -z "$output" ]
+	[ "$stderr" = "$want" ]
+	# -v says what each size gave, in the order tried (a set an earlier size gave is skipped)
+	run --separate-stderr -1 hexcoarsen -v --sphere 3,3,3,1.8 "$T/g.hm"
+	[ "$(printf '%s\n' "${stderr_lines[@]}" | sed -n 's/^hexcoarsen: the region shaped at \([0-9.]*\)x .*/\1/p' | tr '\n' ' ')" = "1 0.8 1.25 0.7 1.5 " ]
+	[ "${stderr_lines[${#stderr_lines[@]} - 1]}" = "$want" ]
+	# with --fill: the set as given, no other size
+	run --separate-stderr -1 hexcoarsen -v --fill --sphere 3,3,3,1.8 "$T/g.hm"
+	[[ "$stderr" != *"shaped at"* ]] || false
+}
