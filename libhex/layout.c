@@ -2179,6 +2179,9 @@ static int cs_score(struct csearch *S, size_t n, const int32_t add[2], int pol, 
 }
 
 static void mark_gone(const struct state *st, struct chordset *cs, const int32_t *sel, size_t k);
+#ifdef LAYOUT_DEBUG
+static void dbg_failing(struct csearch *S, size_t k, int pol);
+#endif
 
 /* Predict cur[0..n) + x's additions; *accepted; the candidate joins cl.  0 ok, -1 oom,
  * else a hex status. */
@@ -2209,6 +2212,10 @@ static int cs_predict(struct csearch *S, size_t n, const struct cscore *x, int *
 			        pr.problems);
 	}
 	hex_layout_free(&l);
+#ifdef LAYOUT_DEBUG
+	if (!rc && !pr.accepted && DBG("LAYDBG3"))
+		dbg_failing(S, k, x->pol);
+#endif
 	*accepted = !rc && pr.accepted;
 	return rc;
 }
@@ -2291,6 +2298,16 @@ static int chord_search(struct state *st, struct chordset *cs, const struct loca
 	/* seeds: the best single pieces and partner pairs that the prediction accepts */
 	if (cs_extensions(&S, U, nu, 0, NULL))
 		goto oom;
+#ifdef LAYOUT_DEBUG
+	if (DBG("LAYDBG4"))
+		for (size_t i = 0; i < S.nsc; i++) {
+			int acc;
+			struct cscore x = S.sc[i];
+			if ((rc = cs_predict(&S, 0, &x, &acc)))
+				goto out;
+			fprintf(stderr, "ALL p%d+p%d pol %d net %.3f rc %.3f acc %d\n", x.add[0] + 1, x.add[1] + 1, x.pol, x.net, x.rc, acc);
+		}
+#endif
 	for (size_t i = 0; i < S.nsc && i < NSEED_PREDICT && nseed < NSEEDS; i++) {
 		int acc;
 		struct cscore x = S.sc[i];
@@ -2795,6 +2812,25 @@ static void describe_failing(const struct state *st, const struct failing *f, ch
 	if (f->total > 3 + (f->untouched ? f->untouched : 0) && k + 1 < len && f->n > 3)
 		snprintf(buf + k, len - k, " and %zu more", f->total - 3 - f->untouched);
 }
+
+#ifdef LAYOUT_DEBUG
+static void dbg_failing(struct csearch *S, size_t k, int pol)
+{
+	struct failing f;
+	int found;
+	int32_t *sel = malloc((k + 1) * sizeof *sel);
+	memcpy(sel, S->sel, k * sizeof *sel);
+	if (!chord_failing(S->st, S->cs, S->loc, S->po, sel, k, pol, &f, &found) && found) {
+		char d[448];
+		describe_failing(S->st, &f, d, sizeof d);
+		fprintf(stderr, "   fail:");
+		for (size_t i = 0; i < k; i++)
+			fprintf(stderr, " p%d", sel[i] + 1);
+		fprintf(stderr, " pol %d: %s\n", pol, d);
+	}
+	free(sel);
+}
+#endif
 
 /* Whether hex h has a node of a failing edge. */
 static int hex_on_failing(const struct state *st, int32_t h, const struct failing *f)

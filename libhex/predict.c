@@ -9,6 +9,9 @@
 #include "ops_impl.h"
 #include "predict_impl.h"
 
+/* Slots per image edge in the prediction's source list (src below). */
+enum { SRC_STRIDE = 5 };
+
 #define ID(x) ((long)(x) + 1)
 
 void hex_predict_defaults(struct hex_predict_opts *o)
@@ -666,7 +669,8 @@ static int run_layout(struct hexi_predictor *P, const struct hex_layout *l, cons
 		return rc;
 	struct thesis th = {0};
 	struct hexi_kmap oe = {0}, ie = {0};
-	struct hexi_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed */
+	struct hexi_vec hs = {0}, src = {0}; /* per image edge: sources, first source's valence, renamed,
+	                                        * fewest and most hexes of a boundary source */
 	size_t ecap = 0, start = 0;
 	int added;
 	struct hexi_pred_snap *resume = P->keep ? snap_find(P, l) : NULL;
@@ -756,13 +760,19 @@ static int run_layout(struct hexi_predictor *P, const struct hex_layout *l, cons
 				int32_t X = hexi_vm_find(&vm, x), Y = hexi_vm_find(&vm, y);
 				if (X == Y)
 					continue;
-				int32_t *w = hexi_kmap_put(&ie, hexi_edge_key(X, Y), (int32_t)(src.n / 3), &added);
+				int32_t *w = hexi_kmap_put(&ie, hexi_edge_key(X, Y), (int32_t)(src.n / SRC_STRIDE), &added);
 				if (!w)
 					goto nomem;
 				if (added && (hexi_vec_push(&src, 0) || hexi_vec_push(&src, *v) ||
-				              hexi_vec_push(&src, (int32_t)(hexi_edge_key(x, y) != hexi_edge_key(X, Y)))))
+				              hexi_vec_push(&src, (int32_t)(hexi_edge_key(x, y) != hexi_edge_key(X, Y))) ||
+				              hexi_vec_push(&src, INT32_MAX) || hexi_vec_push(&src, 0)))
 					goto nomem;
-				src.v[3 * (size_t)*w]++;
+				int32_t *sw = src.v + SRC_STRIDE * (size_t)*w;
+				sw[0]++;
+				if (bnd && nh < sw[3])
+					sw[3] = nh;
+				if (bnd && nh > sw[4])
+					sw[4] = nh;
 			}
 		}
 	}
@@ -796,7 +806,7 @@ static int run_layout(struct hexi_predictor *P, const struct hex_layout *l, cons
 		if (nh == 0)
 			continue; /* the edge vanished with the removed hexes */
 		hist_add(&p->after, nh, nb == 0 ? 0 : nb == 2 ? 1 : 2, +1);
-		const int32_t *sv = src.v + 3 * (size_t)*hexi_kmap_get(&ie, keys[i]);
+		const int32_t *sv = src.v + SRC_STRIDE * (size_t)*hexi_kmap_get(&ie, keys[i]);
 		struct hex_pred_edge pe = {x, y, nf, nh, nb != 0, -1, -1, -1, sv[0] > 1, 0, 0};
 		if (sv[0] == 1) /* one source edge: its valence before */
 			pe.before_faces = sv[1] & 0xff, pe.before_hexes = (sv[1] >> 8) & 0xff;
@@ -836,6 +846,17 @@ static int run_layout(struct hexi_predictor *P, const struct hex_layout *l, cons
 			double was = pe.before_hexes > 0 ? pe.angle / pe.before_hexes : -1;
 			double dnow = fmax(fmax(o->band_lo - per, per - o->band_hi), 0);
 			double dwas = was < 0 ? 0 : fmax(fmax(o->band_lo - was, was - o->band_hi), 0);
+			/* Edges merged into one: as far out as the nearest of their boundary sources'
+			 * hex counts would leave them (the per-hex angle is monotone in the count, so
+			 * the fewest and the most hexes bound it).  An edge whose boundary sources all
+			 * had its hex count is judged as an unmerged edge with an unchanged count: its
+			 * angle is the merge's geometry, which smoothing moves; one with more or fewer
+			 * hexes than a source is judged strictly where that count fits the band. */
+			if (pe.merged && sv[4] > 0) {
+				double w0 = pe.angle / sv[3], w1 = pe.angle / sv[4];
+				dwas = fmin(fmax(fmax(o->band_lo - w0, w0 - o->band_hi), 0),
+				            fmax(fmax(o->band_lo - w1, w1 - o->band_hi), 0));
+			}
 			int lenient = o->lenient_boundary && dwas > 0 && dnow <= dwas + 1e-9;
 			if (!(per >= o->band_lo && per <= o->band_hi) && !lenient) {
 				pe.bad = 1;

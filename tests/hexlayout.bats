@@ -235,7 +235,10 @@ hexes_around() {
 	hexgen ljunction --cells 6 -a > "$T/lj.hexmesh"
 	ball_ids "$T/lj.hexmesh" 0.588586 1.06046 0.435035 0.528196 > "$T/lj.ids"
 	hexpillow --ids "$T/lj.ids" "$T/lj.hexmesh" > "$T/p.hexmesh" 2> /dev/null
-	run --separate-stderr -1 hexlayout "$T/p.hexmesh"
+	# the second family's layouts merge edges on the region's singular curves (the whole
+	# search finds accepted layouts here since a merged boundary edge keeping its sources'
+	# hex count is judged as unchanged; tests/full/unstructured.bats names boundary edges)
+	run --separate-stderr -1 hexlayout --family 2 "$T/p.hexmesh"
 	[ -z "$output" ] && [ "${#lines[@]}" -eq 0 ] || false
 	[ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ]
 	[[ "$stderr" == "hexlayout: $T/p.hexmesh: every one of "*" candidate layouts is rejected by the valence prediction (best: "*" edges fail: "* ]]
@@ -244,6 +247,4 @@ hexes_around() {
 	[[ "$stderr" =~ $re ]]
 	[ "$(hexes_around "$T/p.hexmesh" "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}")" = "${BASH_REMATCH[3]}" ]
 	[[ "$BASH_REMATCH" != *"valence 3 (on"* && "$BASH_REMATCH" != *"valence 4 (on"* && "$BASH_REMATCH" != *"valence 5 (on"* ]]
-	# a boundary edge named is judged by its angle per hex
-	[[ "$stderr" =~ boundary\ edge\ [0-9]+-[0-9]+:\ [0-9]+\ hexes\ over\ [0-9]+\ degrees ]]
 }

@@ -87,3 +87,31 @@ EOF
 	awk -v r="$(printf '%s' "$output" | jget '["region_coarsening"]')" 'BEGIN { exit !(r >= 0.25) }'
 	awk -v r="$(printf '%s' "$output" | jget '["net_coarsening"]')" 'BEGIN { exit !(r > 0) }'
 }
+
+@test "a ball cut by the mesh boundary: its collapses merge boundary edges keeping their hex count, and it is coarsened (HexDom bunny, high20)" {
+	f="$DATA/unstructured/hexdom_bunny_hex_improve.vtk"
+	[ -r "$f" ] || skip "unstructured meshes not present"
+	hexconvert -q -a -o "$T/bunny.in.hexmesh" "$f" < /dev/null
+	# refused on main: every layout with a positive net merged the pillow's rim edges on the
+	# mesh boundary, each merged edge judged strictly by its angle per hex although it kept
+	# the hex count of the edges it came from (the rule for an unmerged edge)
+	work="$T" SWEEP_BIN="$ROOT/bin" sh "$ROOT/tests/full/sweep.sh" --one "$T/bunny" high20 \
+		27869.3,48237.8,23198.2,14683.9 > "$T/row"
+	sed 's/^/# /' "$T/row" >&3
+	[ "$(cut -f4 "$T/row")" = met ]
+}
+
+@test "a refusal by the prediction names a boundary edge by its hexes and angle (MFEM unstructured cube, low20)" {
+	f="$DATA/real/mfemdata_unstructured_hex.v22.msh"
+	[ -r "$f" ] || skip "real meshes not present"
+	hexconvert -q -a -o "$T/in.hexmesh" "$f" < /dev/null
+	hexpillow --sphere 0.524966,0.450925,0.225792,0.402224 "$T/in.hexmesh" > "$T/p.hexmesh" 2> /dev/null
+	run --separate-stderr -1 hexlayout "$T/p.hexmesh"
+	[ -z "$output" ]
+	[ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ]
+	[[ "$stderr" == *"every one of "*" candidate layouts is rejected by the valence prediction (best: "* ]]
+	# a boundary edge named is judged by its angle per hex: outside 72..120 with its hexes
+	re='boundary edge ([0-9]+)-([0-9]+): ([0-9]+) hexes over ([0-9]+) degrees'
+	[[ "$stderr" =~ $re ]]
+	awk -v n="${BASH_REMATCH[3]}" -v a="${BASH_REMATCH[4]}" 'BEGIN { exit !(a / n < 72 || a / n > 120) }'
+}

@@ -438,6 +438,48 @@ TEST(prediction_by_parts_equals_a_whole_prediction)
 	printf("# %zu partitions of real layouts, %zu predicted as a union of parts\n", ncand, united);
 }
 
+TEST(merged_boundary_edge_keeping_its_sources_hex_count_is_judged_as_unchanged)
+{
+	/* A 3x1x1 box whose bottom face is a trough: the bottom nodes at x = 1 and x = 2 lowered
+	 * by d, so the bottom edges along y there have 2 hexes over 180 - atan(d) degrees (130
+	 * for d = tan 50): 65 per hex, outside the band 72..120 before any layout.  Extracting
+	 * the middle sheet merges each such pair into one edge, again of 2 hexes (the hexes at
+	 * x 0..1 and 2..3): the layout keeps the hex count of both sources, so like an unmerged
+	 * edge with an unchanged count it does not reject the layout, whatever its angle. */
+	struct hex_mesh *m = boxn(3, 1, 1, 0, 1);
+	double d = 1.19175359259421; /* tan 50 degrees */
+	for (int i = 1; i <= 2; i++)
+		for (int j = 0; j <= 1; j++)
+			m->xyz[3 * (size_t)nid(3, 1, i, j, 0) + 2] -= d;
+	int32_t e[2] = {nid(3, 1, 1, 0, 1), nid(3, 1, 2, 0, 1)}; /* an x edge of the middle sheet */
+	struct hex_layout l = {0, 1, NULL, e};
+	struct hex_prediction p;
+	struct hex_err err;
+	CHECK_EQ(hex_predict(m, &l, NULL, &p, &err), HEX_OK);
+	const struct hex_pred_edge *x = NULL;
+	for (int i = 1; i <= 2 && !x; i++)
+		x = find_edge(&p, nid(3, 1, i, 0, 0), nid(3, 1, i, 1, 0));
+	CHECK(x != NULL);
+	if (x) {
+		CHECK(x->merged);
+		CHECK(x->boundary);
+		CHECK_EQ(x->hexes, 2);
+		CHECK(x->angle / 2 < HEX_BAND_LO_DEFAULT); /* outside the band */
+		CHECK(!x->bad);
+	}
+	CHECK(p.accepted);
+	CHECK_EQ(p.rejected, 0);
+	/* and the mesh agrees after carrying it out */
+	struct hex_mesh *r = hex_mesh_clone(m);
+	add_oid(r);
+	CHECK_EQ(hex_layout_apply(r, &l, HEX_LAYOUT_EXTRACT, &err), HEX_OK);
+	CHECK_EQ(compare_all(m, r, &p), 0);
+	CHECK(same_hist(&p.after, r));
+	hex_prediction_free(&p);
+	hex_mesh_free(r);
+	hex_mesh_free(m);
+}
+
 int main(void)
 {
 	RUN(thesis_worked_examples);
@@ -445,5 +487,6 @@ int main(void)
 	RUN(prediction_sections_round_trip);
 	RUN(kept_predictor_equals_a_full_prediction_on_every_edge);
 	RUN(prediction_by_parts_equals_a_whole_prediction);
+	RUN(merged_boundary_edge_keeping_its_sources_hex_count_is_judged_as_unchanged);
 	return DONE();
 }
