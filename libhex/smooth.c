@@ -180,7 +180,34 @@ struct smoother {
 	const int32_t *hl; /* the smoothed hexes */
 	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
 	size_t nh;
+	/* Move stamps, so the pattern pass skips a node whose hexes are all at or above its bar
+	 * and have not changed since it last looked (its minimum would be the same): the tick
+	 * of each free node's last move, and of the pattern pass's last look at it and the
+	 * minimum it found. */
+	uint64_t tick, *moved_at, *seen_at;
+	double *seen_min;
 };
+
+static void note_move(struct smoother *s, size_t i) { s->moved_at[i] = ++s->tick; }
+
+/* Whether no node of node i's hexes moved since the pattern pass last looked at it. */
+static int unchanged_since_seen(const struct smoother *s, size_t i)
+{
+	const struct hex_adj *a = s->a;
+	int32_t n = s->node[i].id;
+	uint64_t seen = s->seen_at[i];
+	if (!seen)
+		return 0;
+	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
+		const int32_t *hn = s->m->hex + 8 * (size_t)a->list[j];
+		for (int c = 0; c < 8; c++) {
+			int32_t k = s->slot[hn[c]];
+			if (k && s->moved_at[k - 1] > seen)
+				return 0;
+		}
+	}
+	return 1;
+}
 
 static int push_piece(struct smoother *s, const double *x, int len)
 {
@@ -638,7 +665,11 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 	if (!(slope < 0) || !(ly > 1e-9 * len))
 		return 0;
 	double alpha = ly > 0.5 * len ? 0.5 * len / ly : 1; /* a step of at most half an edge */
-	double before = cached_min(nc, x), need = before < floor ? before : floor;
+	/* The bar is need = min(the node's minimum before, floor).  A trial at or above floor
+	 * passes whatever the minimum before was, so that minimum (a full pass over the node's
+	 * hexes) is computed only for a trial below floor: the same answers, fewer corners. */
+	double before = HUGE_VAL;
+	int have_before = 0;
 	for (int ls = 0; ls < 12; ls++, alpha *= 0.5) {
 		for (int i = 0; i < d; i++)
 			z[i] = alpha * y[i];
@@ -646,9 +677,14 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 		double f = node_cost(nc, q);
 		if (!(f < f0 + 1e-4 * alpha * slope))
 			continue;
-		if (cached_min_below(nc, q, need) < need)
-			continue;
+		if (cached_min_below(nc, q, floor) < floor) {
+			if (!have_before)
+				before = cached_min(nc, x), have_before = 1;
+			if (!(before < floor) || cached_min_below(nc, q, before) < before)
+				continue;
+		}
 		memcpy(x, q, sizeof q);
+		note_move(s, (size_t)(nd - s->node));
 		return (f0 - f) / f0;
 	}
 	return 0;
@@ -714,12 +750,15 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 		for (size_t i = 0; i < s->nnode; i++) {
 			struct snode *nd = &s->node[i];
 			double *x = m->xyz + 3 * (size_t)nd->id, cur;
+			if (s->seen_min[i] >= 0.9 && unchanged_since_seen(s, i))
+				continue; /* the same minimum as last time: still above the bar */
 			int cached = s->a->off[nd->id + 1] - s->a->off[nd->id] <= 64;
 			if (cached) {
 				cache_node(m, s->a, nd->id, nc);
 				cur = cached_min(nc, x); /* = local_min, bit for bit */
 			} else
 				cur = local_min(s, nd->id);
+			s->seen_at[i] = s->tick, s->seen_min[i] = cur;
 			if (cur >= 0.9)
 				continue;
 			double t[3];
@@ -738,6 +777,7 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 				}
 				if (bestq > cur + 1e-9) {
 					memcpy(x, bestp, sizeof bestp);
+					note_move(s, i);
 					sweep_gain = bestq - cur > sweep_gain ? bestq - cur : sweep_gain;
 					cur = bestq;
 					moved[i] = 1;
@@ -814,7 +854,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
 	double *start = NULL; /* the free nodes' positions before (moved_ids) */
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
 		goto nomem;
@@ -942,7 +982,11 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	}
 	uint8_t *moved = calloc(s.nnode + 1, 1), *act = malloc(s.nnode + 1);
 	s.slot = calloc(m->nnodes + 1, sizeof *s.slot); /* lazily zeroed pages: touched near the set only */
-	if (!moved || !act || !s.slot) {
+	s.moved_at = calloc(s.nnode + 1, sizeof *s.moved_at);
+	s.seen_at = calloc(s.nnode + 1, sizeof *s.seen_at);
+	s.seen_min = calloc(s.nnode + 1, sizeof *s.seen_min);
+	s.tick = 1; /* seen_at 0: never looked at */
+	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.seen_min) {
 		free(moved), free(act);
 		goto nomem;
 	}
@@ -977,6 +1021,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 				before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
 			if (after >= before) {
 				memcpy(x, t, sizeof t);
+				note_move(&s, i);
 				moved[i] = 1;
 				accepted++;
 			}
@@ -1018,6 +1063,7 @@ nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), free(s.slot), free(start);
+	free(s.moved_at), free(s.seen_at), free(s.seen_min);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
