@@ -1189,6 +1189,9 @@ struct local {
 	                         boundary hex_smooth reconstructs around them: the normals at the
 	                         corners of the boundary quads at their boundary neighbours) */
 	struct hexi_predictor *pred; /* kept over the candidates (local_prediction), NULL until used */
+	/* one more predictor for each further thread predicting a bucket (predict_bucket) */
+	struct hexi_predictor *more[63];
+	int nmore;
 };
 
 static int cmp_i32v(const void *x, const void *y)
@@ -1327,29 +1330,79 @@ out:
 	return rc;
 }
 
+/* The look-ahead's smoothings of several candidates at once, one thread each (hexi_threads):
+ * each works on its own copy of the local mesh, so the results are the ones of one at a time,
+ * whatever the thread count; the first failure in the jobs' order is the one reported. */
+struct sim_job {
+	const struct local *L;
+	struct hex_layout l;
+	double minsj;
+	int rc;
+	struct hex_err err;
+};
+
+static void *sim_worker(void *arg)
+{
+	struct sim_job *j = arg;
+	j->rc = local_simulate(j->L, &j->l, &j->minsj, &j->err);
+	return NULL;
+}
+
+static void simulate_jobs(struct sim_job *jobs, int n)
+{
+	pthread_t tid[64];
+	int started[64] = {0};
+	for (int i = 1; i < n && i < 64; i++)
+		started[i] = pthread_create(&tid[i], NULL, sim_worker, &jobs[i]) == 0;
+	for (int i = 0; i < n; i++)
+		if (i == 0 || i >= 64 || !started[i])
+			sim_worker(&jobs[i]); /* the caller's share, and any thread that did not start */
+	for (int i = 1; i < n && i < 64; i++)
+		if (started[i])
+			pthread_join(tid[i], NULL);
+}
+
 /* The candidates' predictions: one predictor kept over all of them on the local copy, so what
  * does not depend on the candidate is built once and a candidate resumes after the collapse
  * records it shares with an earlier one (predict_impl.h); the same result as hex_predict. */
 enum { LOCAL_KEPT_OVERLAYS = 4 };
 
-static int local_prediction(const struct local *L, const struct hex_layout *l, const struct hex_predict_opts *po,
-                            struct hex_prediction *p, struct hex_err *err)
+/* Predictor `which` of the local copy (0: L->pred, k > 0: L->more[k - 1]), made on first use. */
+static int local_predictor(const struct local *L, int which, struct hexi_predictor **out, struct hex_err *err)
 {
-	struct local *W = (struct local *)L; /* the kept predictor is a cache of the const copy */
-	if (!W->pred) {
-		memset(p, 0, sizeof *p);
+	struct local *W = (struct local *)L; /* the kept predictors are a cache of the const copy */
+	struct hexi_predictor **slot = which ? &W->more[which - 1] : &W->pred;
+	if (!*slot) {
 		int rc = hex_mesh_check_basic(L->m, "mesh", err);
 		if (rc)
 			return rc;
-		if (!(W->pred = malloc(sizeof *W->pred)))
+		if (!(*slot = malloc(sizeof **slot)))
 			return hex_err_set(err, HEX_ENOMEM, "out of memory predicting a layout");
-		if ((rc = hexi_predictor_init(W->pred, L->m, LOCAL_KEPT_OVERLAYS, err))) {
-			free(W->pred);
-			W->pred = NULL;
+		if ((rc = hexi_predictor_init(*slot, L->m, LOCAL_KEPT_OVERLAYS, err))) {
+			free(*slot);
+			*slot = NULL;
 			return rc;
 		}
+		if (which > W->nmore)
+			W->nmore = which;
 	}
-	return hexi_predictor_run(W->pred, l, po, p, err);
+	*out = *slot;
+	return HEX_OK;
+}
+
+static int local_prediction_on(const struct local *L, int which, const struct hex_layout *l,
+                               const struct hex_predict_opts *po, struct hex_prediction *p, struct hex_err *err)
+{
+	struct hexi_predictor *P;
+	memset(p, 0, sizeof *p);
+	int rc = local_predictor(L, which, &P, err);
+	return rc ? rc : hexi_predictor_run(P, l, po, p, err);
+}
+
+static int local_prediction(const struct local *L, const struct hex_layout *l, const struct hex_predict_opts *po,
+                            struct hex_prediction *p, struct hex_err *err)
+{
+	return local_prediction_on(L, 0, l, po, p, err);
 }
 
 static void local_free(struct local *L)
@@ -1357,6 +1410,11 @@ static void local_free(struct local *L)
 	if (L->pred)
 		hexi_predictor_free(L->pred);
 	free(L->pred);
+	for (int i = 0; i < L->nmore; i++)
+		if (L->more[i]) {
+			hexi_predictor_free(L->more[i]);
+			free(L->more[i]);
+		}
 	hex_mesh_free(L->m);
 	hexi_kmap_free(&L->node);
 }
@@ -1365,11 +1423,9 @@ static int local_predict_must(const struct local *L, const struct hex_layout *gl
                               struct hex_layout_prediction *out, const int32_t *must, size_t nmust,
                               const uint8_t *must_gone, struct hex_err *err);
 
-static int local_predict(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
-                         struct hex_layout_prediction *out, struct hex_err *err)
-{
-	return local_predict_must(L, gl, po, out, NULL, 0, NULL, err);
-}
+static int local_predict_on(const struct local *L, int which, const struct hex_layout *gl,
+                            const struct hex_predict_opts *po, struct hex_layout_prediction *out,
+                            const int32_t *must, size_t nmust, const uint8_t *must_gone, struct hex_err *err);
 
 /* As hex_predict on the local copy; with must (nmust global edges, 2 ids each): an edge the
  * pillow left outside the band must be touched by the layout (must_gone[i]: then the
@@ -1377,6 +1433,14 @@ static int local_predict(const struct local *L, const struct hex_layout *gl, con
 static int local_predict_must(const struct local *L, const struct hex_layout *gl, const struct hex_predict_opts *po,
                               struct hex_layout_prediction *out, const int32_t *must, size_t nmust,
                               const uint8_t *must_gone, struct hex_err *err)
+{
+	return local_predict_on(L, 0, gl, po, out, must, nmust, must_gone, err);
+}
+
+/* The same with predictor `which` (local_predictor): the result is the same with any. */
+static int local_predict_on(const struct local *L, int which, const struct hex_layout *gl,
+                            const struct hex_predict_opts *po, struct hex_layout_prediction *out,
+                            const int32_t *must, size_t nmust, const uint8_t *must_gone, struct hex_err *err)
 {
 	struct hex_layout l = *gl;
 	int32_t *c = malloc((4 * l.ncollapse + 1) * sizeof *c), *e = malloc((2 * l.nextract + 1) * sizeof *e);
@@ -1391,7 +1455,7 @@ static int local_predict_must(const struct local *L, const struct hex_layout *gl
 		e[i] = kfind(&L->node, gl->extract[i]);
 	l.collapse = c, l.extract = e;
 	struct hex_prediction p;
-	int rc = local_prediction(L, &l, po, &p, err);
+	int rc = local_prediction_on(L, which, &l, po, &p, err);
 	free(c);
 	free(e);
 	if (rc)
@@ -1433,6 +1497,86 @@ static int local_predict_must(const struct local *L, const struct hex_layout *gl
 	}
 	hex_prediction_free(&p);
 	return HEX_OK;
+}
+
+/* One bucket of family candidates (idx, n of them), predicted by up to hexi_threads() threads
+ * at once, each with its own predictor on a contiguous share (neighbours in the list share
+ * leading records, which a predictor reuses): every prediction is the one of hex_predict, so
+ * the results do not depend on the thread count.  Returns 0, -1 out of memory, or the status
+ * of the first failure in the list's order (err says it). */
+struct pred_job {
+	const struct local *L;
+	int which;
+	const struct hex_predict_opts *po;
+	struct candlist *cl;
+	const size_t *idx;
+	struct hex_layout *lay;
+	size_t from, to, failed; /* failed: the first index that failed, to if none */
+	int rc;
+	struct hex_err err;
+};
+
+static void *pred_worker(void *arg)
+{
+	struct pred_job *j = arg;
+	j->failed = j->to, j->rc = HEX_OK;
+	for (size_t i = j->from; i < j->to; i++)
+		if ((j->rc = local_predict_on(j->L, j->which, &j->lay[i], j->po, &j->cl->c[j->idx[i]].pred, NULL, 0, NULL,
+		                              &j->err))) {
+			j->failed = i;
+			break;
+		}
+	return NULL;
+}
+
+static int predict_bucket(const struct state *st, const struct local *L, struct candlist *cl, const size_t *idx,
+                          size_t n, const struct hex_predict_opts *po, struct hex_err *err)
+{
+	int nt = hexi_threads(), rc = 0;
+	nt = nt > 64 ? 64 : nt;
+	if ((size_t)nt > n)
+		nt = (int)n;
+	struct hex_layout *lay = calloc(n + 1, sizeof *lay);
+	struct pred_job job[64];
+	pthread_t tid[64];
+	int started[64] = {0};
+	size_t made = 0;
+	if (!lay)
+		return -1;
+	for (; made < n; made++)
+		if (to_layout(st, &cl->c[idx[made]], &lay[made])) {
+			rc = -1;
+			goto out;
+		}
+	for (int t = 1; t < nt; t++) { /* the further predictors, made here: not in the threads */
+		struct hexi_predictor *P;
+		if ((rc = local_predictor(L, t, &P, err)))
+			goto out;
+	}
+	for (int t = 0; t < nt; t++) {
+		struct pred_job *j = &job[t];
+		memset(j, 0, sizeof *j);
+		j->L = L, j->which = t, j->po = po, j->cl = cl, j->idx = idx, j->lay = lay;
+		j->from = n * (size_t)t / (size_t)nt, j->to = n * (size_t)(t + 1) / (size_t)nt;
+	}
+	for (int t = 1; t < nt; t++)
+		started[t] = pthread_create(&tid[t], NULL, pred_worker, &job[t]) == 0;
+	for (int t = 0; t < nt; t++)
+		if (t == 0 || !started[t])
+			pred_worker(&job[t]);
+	for (int t = 1; t < nt; t++)
+		if (started[t])
+			pthread_join(tid[t], NULL);
+	for (int t = 0; t < nt && !rc; t++)
+		if (job[t].rc) {
+			rc = job[t].rc;
+			*err = job[t].err;
+		}
+out:
+	for (size_t i = 0; i < made; i++)
+		hex_layout_free(&lay[i]);
+	free(lay);
+	return rc;
 }
 
 /* ---------------------------------------------------------------- chords of the pillow
@@ -3578,24 +3722,30 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	}
 	for (long bucket = 0; use_pred && bucket <= 201; bucket++) {
 		int any = 0;
+		size_t nb = 0, *bidx = malloc((cl.n + 1) * sizeof *bidx);
+		if (!bidx)
+			goto oom;
 		for (size_t i = 0; i < cl.n; i++) {
 			struct cand *c = &cl.c[i];
 			if (!c->valid || c->predicted)
 				continue;
 			long key = (c->net > 0 ? 0 : 101) + lround(100.0 * fabs(c->rc - o->ratio));
-			if (key != bucket)
-				continue;
-			struct hex_layout cl_l;
-			if (to_layout(&st, c, &cl_l))
+			if (key == bucket)
+				bidx[nb++] = i;
+		}
+		if (nb && (rc = predict_bucket(&st, &loc, &cl, bidx, nb, o->popts ? o->popts : &pdef, err))) {
+			free(bidx);
+			if (rc < 0)
 				goto oom;
-			rc = local_predict(&loc, &cl_l, o->popts ? o->popts : &pdef, &c->pred, err);
-			hex_layout_free(&cl_l);
-			if (rc)
-				goto out;
+			goto out;
+		}
+		for (size_t b = 0; b < nb; b++) {
+			struct cand *c = &cl.c[bidx[b]];
 			c->predicted = 1;
 			r->npredicted++;
 			any |= c->pred.accepted;
 		}
+		free(bidx);
 		if (any) {
 			found = 1;
 			/* With a quality floor, gather up to `lookahead` accepted candidates over the
@@ -3652,40 +3802,88 @@ int hex_layout_find(const struct hex_mesh *m, const struct hex_layout_opts *o, s
 	size_t naccepted = 0;
 	for (size_t i = 0; i < cl.n; i++)
 		naccepted += cl.c[i].valid && cl.c[i].predicted && cl.c[i].pred.accepted;
-	for (int k = 0; (use_pred || chord_pred) && (naccepted > 1 || o->min_quality > 0) && k < o->lookahead; k++) {
+	/* The picks do not depend on the smoothings' results (the candidates not yet smoothed
+	 * rank among themselves by the criteria above the look-ahead), and neither does the stop
+	 * unless a quality floor asks whether one smoothed so far meets it: so up to
+	 * hexi_threads() picks are planned, then smoothed at once (simulate_jobs), and a plan is
+	 * carried out early only where the stop needs its results.  The same candidates are
+	 * smoothed, in the same order, as one at a time. */
+	int nplan = 0, maxplan = hexi_threads();
+	size_t plan[64];
+	struct sim_job jobs[64];
+	maxplan = maxplan > 64 ? 64 : maxplan < 1 ? 1 : maxplan;
+	for (int k = 0, stop = 0; !stop || nplan; ) {
+		int flush = nplan == maxplan;
 		int pick = -1;
-		for (size_t i = 0; i < cl.n; i++) {
-			const struct cand *c = &cl.c[i];
-			if (!c->valid || !c->predicted || !c->pred.accepted || c->simulated)
-				continue;
-			if (pick < 0 || cand_cmp(c, &cl.c[pick], o->ratio, use_pred, 0) < 0)
-				pick = (int)i;
-		}
-		if (pick < 0)
-			break;
-		struct cand *c = &cl.c[pick];
-		/* only within the best bucket of accepted candidates, unless a quality floor is set
-		 * and not met yet */
-		long key = lround(100.0 * fabs(c->rc - o->ratio));
-		int worse = 0, met = 0;
-		for (size_t i = 0; i < cl.n; i++)
-			if (cl.c[i].simulated) {
-				worse |= lround(100.0 * fabs(cl.c[i].rc - o->ratio)) < key;
-				met |= cl.c[i].sim_min >= o->min_quality;
+		if (!flush && !stop) {
+			if (!((use_pred || chord_pred) && (naccepted > 1 || o->min_quality > 0) && k < o->lookahead))
+				stop = 1;
+			for (size_t i = 0; i < cl.n && !stop; i++) {
+				const struct cand *c = &cl.c[i];
+				int planned = 0;
+				for (int j = 0; j < nplan; j++)
+					planned |= plan[j] == i;
+				if (!c->valid || !c->predicted || !c->pred.accepted || c->simulated || planned)
+					continue;
+				if (pick < 0 || cand_cmp(c, &cl.c[pick], o->ratio, use_pred, 0) < 0)
+					pick = (int)i;
 			}
-		if (worse && (!(o->min_quality > 0) || met))
-			break;
-		if (!lookahead_matters(&cl, c, o, r->mode == HEX_LAYOUT_WOODBURY))
-			break;
-		struct hex_layout cl_l;
-		if (to_layout(&st, c, &cl_l))
-			goto oom;
-		rc = local_simulate(&loc, &cl_l, &c->sim_min, err);
-		hex_layout_free(&cl_l);
+			if (!stop && pick < 0)
+				stop = 1;
+		}
+		if (pick >= 0) {
+			struct cand *c = &cl.c[pick];
+			/* only within the best bucket of accepted candidates, unless a quality floor is
+			 * set and not met yet */
+			long key = lround(100.0 * fabs(c->rc - o->ratio));
+			int worse = 0, met = 0;
+			for (size_t i = 0; i < cl.n; i++)
+				if (cl.c[i].simulated) {
+					worse |= lround(100.0 * fabs(cl.c[i].rc - o->ratio)) < key;
+					met |= cl.c[i].sim_min >= o->min_quality;
+				}
+			int worse_planned = 0;
+			for (int j = 0; j < nplan; j++)
+				worse_planned |= lround(100.0 * fabs(cl.c[plan[j]].rc - o->ratio)) < key;
+			if (!met && o->min_quality > 0 && (worse || worse_planned) && nplan)
+				flush = 1, pick = -1; /* the stop needs the planned results: smooth them first */
+			else if ((worse || worse_planned) && (!(o->min_quality > 0) || met))
+				stop = 1, pick = -1;
+			else if (!lookahead_matters(&cl, c, o, r->mode == HEX_LAYOUT_WOODBURY))
+				stop = 1, pick = -1;
+		}
+		if (pick >= 0) {
+			struct sim_job *j = &jobs[nplan];
+			memset(j, 0, sizeof *j);
+			j->L = &loc;
+			if (to_layout(&st, &cl.c[pick], &j->l)) {
+				for (int i = 0; i < nplan; i++)
+					hex_layout_free(&jobs[i].l);
+				goto oom;
+			}
+			plan[nplan++] = (size_t)pick;
+			k++;
+			continue;
+		}
+		if (!nplan)
+			continue;
+		simulate_jobs(jobs, nplan);
+		rc = HEX_OK;
+		for (int i = 0; i < nplan; i++) {
+			hex_layout_free(&jobs[i].l);
+			if (!rc && jobs[i].rc) {
+				rc = jobs[i].rc;
+				*err = jobs[i].err;
+			}
+			if (!rc) {
+				cl.c[plan[i]].sim_min = jobs[i].minsj;
+				cl.c[plan[i]].simulated = 1;
+				r->nsimulated++;
+			}
+		}
+		nplan = 0;
 		if (rc)
 			goto out;
-		c->simulated = 1;
-		r->nsimulated++;
 	}
 	/* Woodbury mode: the greedy layout (candidate 0) as it is; ALL: the best valid one.  After
 	 * the fallback, an accepted net-positive chord layout still wins over the unpredicted

@@ -247,3 +247,15 @@ hexes_around() {
 	# a boundary edge named is judged by its angle per hex
 	[[ "$stderr" =~ boundary\ edge\ [0-9]+-[0-9]+:\ [0-9]+\ hexes\ over\ [0-9]+\ degrees ]]
 }
+
+@test "any thread count gives the same layout and report: a bucket predicted and 4 look-ahead candidates smoothed at once" {
+	for t in 1 3; do
+		HEXKIT_THREADS=$t hexlayout --min-quality 0.8 --lookahead 4 "$S/p8.hexmesh" > "$T/l$t.hexmesh"
+		HEXKIT_THREADS=$t hexlayout --min-quality 0.8 --lookahead 4 --json "$S/p8.hexmesh" > "$T/l$t.json"
+	done
+	cmp "$T/l1.hexmesh" "$T/l3.hexmesh"
+	cmp "$T/l1.json" "$T/l3.json"
+	# the parallel paths ran: several candidates predicted and four smoothed
+	grep -q '"simulated":4,' "$T/l3.json"
+	[ "$(grep -o '"predicted":[0-9]*' "$T/l3.json" | cut -d: -f2)" -gt 3 ]
+}
