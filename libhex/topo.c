@@ -325,36 +325,53 @@ static int node_edges(const struct hex_adj *a, const uint8_t *bits, const uint8_
 
 static int node_cap(const struct hex_adj *a, int32_t n) { return 3 * (a->off[n + 1] - a->off[n]) + 1; }
 
-/* One hex at an edge (n, b), b > n, seen from node n: the edge's two faces in that hex, each
- * named by the nodes next to n and to b. */
-struct einc {
-	int32_t b;
-	int32_t key[2][2];
-	int32_t inmask;
+/* Node n's incidences of its higher edges (b > n), one per hex at the edge, unsorted: the
+ * edge's far node b, the edge's two faces in that hex (each packed from the nodes next to n
+ * and to b) and whether the hex is in the mask.  Needs init_tables(). */
+struct incidences {
+	int cap;
+	int32_t *b;
+	uint64_t *key; /* 2 per incidence */
+	uint8_t *inmask, *done;
 };
 
-/* The incidences of node n's higher edges, sorted by b; -1 when cap is too small.  Needs
- * init_tables(). */
-static int node_edge_incidences(const struct hex_adj *a, const uint8_t *mask, int32_t n, struct einc *out,
-                                int cap)
+static int incidences_reserve(struct incidences *x, int need)
+{
+	if (need <= x->cap)
+		return 0;
+	int32_t *b = realloc(x->b, (size_t)need * sizeof *b);
+	if (b)
+		x->b = b;
+	uint64_t *key = realloc(x->key, 2 * (size_t)need * sizeof *key);
+	if (key)
+		x->key = key;
+	uint8_t *m = realloc(x->inmask, 2 * (size_t)need);
+	if (m)
+		x->inmask = m, x->done = m + need;
+	if (!b || !key || !m)
+		return -1;
+	x->cap = need;
+	return 0;
+}
+
+static int node_edge_incidences(const struct hex_adj *a, const uint8_t *mask, int32_t n, struct incidences *x)
 {
 	int k = 0;
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
 		int32_t h = a->list[i];
 		const int32_t *hn = a->hex + 8 * (size_t)h;
 		int l = hex_local_node(hn, n);
+		uint8_t in = mask ? mask[h] != 0 : 1;
 		for (int j = 0; j < 3; j++) {
 			int32_t b = hn[corner_nb[l][j]];
 			if (b <= n)
 				continue;
-			if (k == cap)
-				return -1;
 			const int8_t *cd = &edge_face_cd[l][j][0][0];
-			struct einc x = {b, {{hn[cd[0]], hn[cd[1]]}, {hn[cd[2]], hn[cd[3]]}}, mask ? mask[h] != 0 : 1};
-			int at = k++;
-			for (; at > 0 && out[at - 1].b > b; at--)
-				out[at] = out[at - 1];
-			out[at] = x;
+			x->b[k] = b;
+			x->key[2 * k] = (uint64_t)(uint32_t)hn[cd[0]] << 32 | (uint32_t)hn[cd[1]];
+			x->key[2 * k + 1] = (uint64_t)(uint32_t)hn[cd[2]] << 32 | (uint32_t)hn[cd[3]];
+			x->inmask[k] = in;
+			k++;
 		}
 	}
 	return k;
@@ -371,74 +388,77 @@ struct valence_ctx {
 
 /* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
  * faces (distinct keys) and boundary faces (keys seen once) are counted from the edge's own
- * incidences, with no whole-mesh face search. */
+ * incidences, with no whole-mesh face search.  The counts do not depend on the order the
+ * edges are met in, so a node's incidences are grouped by edge without sorting them. */
 static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 {
 	struct valence_ctx *c = vc;
 	struct hex_valence *v = &c->part[chunk];
 	memset(v, 0, sizeof *v);
-	int cap = 0;
-	struct einc *buf = NULL;
+	struct incidences x = {0, NULL, NULL, NULL, NULL};
 	uint64_t *keys = NULL;
 	for (size_t n = b; n < e; n++) {
 		int need = node_cap(c->a, (int32_t)n);
-		if (need > cap) {
-			struct einc *p = realloc(buf, (size_t)need * sizeof *p);
-			uint64_t *q = p ? realloc(keys, 2 * (size_t)need * sizeof *q) : NULL;
-			if (p)
-				buf = p;
+		if (need > x.cap) {
+			uint64_t *q = realloc(keys, 2 * (size_t)need * sizeof *q);
 			if (q)
 				keys = q;
-			if (!p || !q) {
+			if (!q || incidences_reserve(&x, need)) {
 				c->failed = 1;
 				break;
 			}
-			cap = need;
 		}
-		int k = node_edge_incidences(c->a, c->mask, (int32_t)n, buf, cap);
-		for (int i = 0; i < k;) {
-			int j = i, inmask = 0;
-			while (j < k && buf[j].b == buf[i].b)
-				inmask |= buf[j++].inmask;
-			if (inmask) {
-				/* The 2 face keys of each hex, packed and sorted: faces are the distinct
-				 * keys, boundary faces those seen once. */
-				int nk = 0, faces = 0, nb = 0;
-				for (int x = i; x < j; x++)
-					for (int f = 0; f < 2; f++) {
-						uint64_t key = (uint64_t)(uint32_t)buf[x].key[f][0] << 32 | (uint32_t)buf[x].key[f][1];
-						int at = nk++;
-						while (at > 0 && keys[at - 1] > key) {
-							keys[at] = keys[at - 1];
-							at--;
-						}
-						keys[at] = key;
-					}
-				for (int x = 0; x < nk;) {
-					int y = x + 1;
-					while (y < nk && keys[y] == keys[x])
-						y++;
-					faces++;
-					nb += y - x == 1;
-					x = y;
+		int k = node_edge_incidences(c->a, c->mask, (int32_t)n, &x);
+		memset(x.done, 0, (size_t)k);
+		for (int i = 0; i < k; i++) {
+			if (x.done[i])
+				continue;
+			/* The edge (n, x.b[i]): its incidences are at i and after. */
+			int32_t far = x.b[i];
+			int nk = 0, nh = 0, inmask = 0;
+			for (int y = i; y < k; y++)
+				if (x.b[y] == far) {
+					x.done[y] = 1;
+					inmask |= x.inmask[y];
+					keys[nk++] = x.key[2 * y];
+					keys[nk++] = x.key[2 * y + 1];
+					nh++;
 				}
-				if (c->strict && ((nb != 0 && nb != 2) || faces - (j - i) != (nb ? 1 : 0)))
-					c->strict[chunk]++;
-				int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
-				if (nb == 0) {
-					v->interior[bin]++;
-					v->interior_edges++;
-				} else {
-					v->boundary[bin]++;
-					v->boundary_edges++;
-					if (nb != 2)
-						v->nonmanifold++;
-				}
+			if (!inmask)
+				continue;
+			/* The 2 face keys of each hex, sorted: faces are the distinct keys, boundary
+			 * faces those seen once. */
+			for (int p = 1; p < nk; p++) {
+				uint64_t key = keys[p];
+				int at = p;
+				for (; at > 0 && keys[at - 1] > key; at--)
+					keys[at] = keys[at - 1];
+				keys[at] = key;
 			}
-			i = j;
+			int faces = 0, nb = 0;
+			for (int p = 0; p < nk;) {
+				int q = p + 1;
+				while (q < nk && keys[q] == keys[p])
+					q++;
+				faces++;
+				nb += q - p == 1;
+				p = q;
+			}
+			if (c->strict && ((nb != 0 && nb != 2) || faces - nh != (nb ? 1 : 0)))
+				c->strict[chunk]++;
+			int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
+			if (nb == 0) {
+				v->interior[bin]++;
+				v->interior_edges++;
+			} else {
+				v->boundary[bin]++;
+				v->boundary_edges++;
+				if (nb != 2)
+					v->nonmanifold++;
+			}
 		}
 	}
-	free(buf);
+	free(x.b), free(x.key), free(x.inmask);
 	free(keys);
 }
 

@@ -1,0 +1,76 @@
+#!/bin/sh
+# Issue 12: a speed change must leave every output byte-identical.  Usage:
+#   sh tests/bench/same.sh BEFORE_BIN [AFTER_BIN]
+# runs hexquality (report, --json, --per-hex, --histogram, --check, --verdict --json, 1 and 2
+# threads) on the samples, a jittered box, a pillowed jittered box region, the README
+# pipeline's streams of a 30^3 box and the real meshes present (converted by hexconvert -b) under $HEXKIT_DATA (default
+# ../shared/data), and hexcollapse / hexextract on the pipeline's streams, with both binary
+# directories (AFTER_BIN defaults to bin/), and compares stdout, stderr and exit status.
+# Prints one line per difference and "N runs, M differ"; exits 1 when any differs.
+set -e
+cd "$(dirname "$0")/../.."
+before=${1:?usage: same.sh BEFORE_BIN [AFTER_BIN]}
+after=${2:-bin}
+before=$(cd "$before" && pwd) after=$(cd "$after" && pwd)
+data=${HEXKIT_DATA:-../shared/data}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+B=$before
+"$B/hexgen" box 24 20 16 --jitter 0.3 --seed 5 -b > "$tmp/jbox"
+"$B/hexgen" box 30 30 30 -b > "$tmp/box"
+"$B/hexpillow" --box 10,10,10,20,20,20 < "$tmp/box" > "$tmp/p"
+"$B/hexlayout" --ratio 0.5 < "$tmp/p" > "$tmp/l"
+"$B/hexpredict" < "$tmp/l" > "$tmp/q"
+"$B/hexcollapse" < "$tmp/q" > "$tmp/c"
+"$B/hexextract" < "$tmp/c" > "$tmp/e"
+"$B/hexpillow" --box 6,6,4,16,14,12 < "$tmp/jbox" > "$tmp/jp"
+inputs="samples/blocks.hexmesh samples/box8.hexmesh samples/cylinder.hexmesh samples/part.hexmesh
+$tmp/jbox $tmp/jp $tmp/box $tmp/q $tmp/e"
+for f in real/cinolib_rockerarm.mesh real/sfepy_acoustics_mesh3d.mesh real/gmds_hexa.vtk \
+	real/mfem_fichera.mesh unstructured/hexdom_bunny_hex_improve.vtk unstructured/hexdom_hepta_hex.vtk; do
+	[ -f "$data/$f" ] || continue
+	n=$(basename "$f")
+	"$B/hexconvert" -b "$data/$f" > "$tmp/$n" 2> /dev/null || continue
+	inputs="$inputs $tmp/$n"
+done
+runs=0 bad=0
+# same NAME INPUT CMD...: run CMD (a tool and its options) from both directories on INPUT.
+same() {
+	name=$1 in=$2
+	shift 2
+	tool=$1
+	shift
+	for t in 1 2; do
+		for side in before after; do
+			eval d=\$$side
+			set +e
+			HEXKIT_THREADS=$t "$d/$tool" "$@" < "$in" > "$tmp/$side.out" 2> "$tmp/$side.err"
+			echo $? > "$tmp/$side.rc"
+			set -e
+			sed "s|$d/||g" "$tmp/$side.err" > "$tmp/$side.e2"
+		done
+		runs=$((runs + 1))
+		if ! cmp -s "$tmp/before.out" "$tmp/after.out" || ! cmp -s "$tmp/before.e2" "$tmp/after.e2" ||
+			! cmp -s "$tmp/before.rc" "$tmp/after.rc"; then
+			bad=$((bad + 1))
+			echo "differs: HEXKIT_THREADS=$t $tool $* < $name"
+		fi
+	done
+}
+for f in $inputs; do
+	n=$(basename "$f")
+	same "$n" "$f" hexquality
+	same "$n" "$f" hexquality --json
+	same "$n" "$f" hexquality --per-hex
+	same "$n" "$f" hexquality --histogram
+	same "$n" "$f" hexquality --check
+	same "$n" "$f" hexquality --verdict --json
+done
+same jp "$tmp/jp" hexquality --json --set pillow
+same q "$tmp/q" hexquality --json --set region
+same q "$tmp/q" hexcollapse
+same c "$tmp/c" hexextract
+same q "$tmp/q" hexcollapse -a
+same c "$tmp/c" hexextract -a
+echo "$runs runs, $bad differ"
+[ "$bad" -eq 0 ]
