@@ -326,6 +326,214 @@ int hex_is_degenerate(const double p[24])
 	return (hex_metrics_eval(p, 0, &m) & HEX_DEGENERATE) != 0;
 }
 
+/* ---------------------------------------------------------------- blocks of hexes */
+
+/* The default metrics of LANES hexes at once, as structure of arrays (lane s of every array
+ * belongs to hex s), so that the compiler vectorises each step across the hexes.  Every
+ * lane's operations are those of frames_compute and honest_metrics in the same order, so
+ * each hex gets the same bits as hex_metrics_eval; a hex needing the rescaled path is handed
+ * to hex_metrics_eval itself. */
+#define LANES 8
+#define EACH(s) for (int s = 0; s < LANES; s++)
+typedef double lanes[LANES];
+
+/* On x86-64 the block runs with AVX2 where the processor has it (4 lanes per instruction
+ * instead of SSE2's 2; no FMA, so the same bits), chosen once at load time; its steps are
+ * inlined into it so that they are compiled for it too. */
+#if defined(__x86_64__) && defined(__linux__) && (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
+#define BLOCK_TARGETS __attribute__((target_clones("avx2", "default")))
+#define BLOCK_STEP static inline __attribute__((always_inline))
+#else
+#define BLOCK_TARGETS
+#define BLOCK_STEP static inline
+#endif
+
+struct block {
+	lanes p[24];
+	lanes v[9][3][3];
+	lanes c12[9][3], det[9], len2[9][3];
+	lanes cond[8], r[8];
+};
+
+BLOCK_STEP void block_frame(struct block *b, int k, int c0, int c1, int c2)
+{
+	for (int x = 0; x < 3; x++)
+		EACH(s)
+		{
+			b->v[k][0][x][s] = b->p[3 * c0 + x][s] - b->p[3 * k + x][s];
+			b->v[k][1][x][s] = b->p[3 * c1 + x][s] - b->p[3 * k + x][s];
+			b->v[k][2][x][s] = b->p[3 * c2 + x][s] - b->p[3 * k + x][s];
+		}
+}
+
+BLOCK_STEP void block_axis(struct block *b, int ax, int c, int a0, int a1, int a2, int a3, int m0, int m1,
+                              int m2, int m3)
+{
+	EACH(s)
+	b->v[8][ax][c][s] = b->p[3 * a0 + c][s] + b->p[3 * a1 + c][s] + b->p[3 * a2 + c][s] + b->p[3 * a3 + c][s] -
+	                    b->p[3 * m0 + c][s] - b->p[3 * m1 + c][s] - b->p[3 * m2 + c][s] - b->p[3 * m3 + c][s];
+}
+
+BLOCK_STEP void block_cross(const lanes a[3], const lanes c[3], lanes r[3])
+{
+	EACH(s)
+	{
+		r[0][s] = a[1][s] * c[2][s] - a[2][s] * c[1][s];
+		r[1][s] = a[2][s] * c[0][s] - a[0][s] * c[2][s];
+		r[2][s] = a[0][s] * c[1][s] - a[1][s] * c[0][s];
+	}
+}
+
+BLOCK_STEP void block_dot(const lanes a[3], const lanes c[3], lanes r)
+{
+	EACH(s) r[s] = a[0][s] * c[0][s] + a[1][s] * c[1][s] + a[2][s] * c[2][s];
+}
+
+BLOCK_STEP void block_frames(struct block *b)
+{
+	block_frame(b, 0, 1, 3, 4), block_frame(b, 1, 2, 0, 5), block_frame(b, 2, 3, 1, 6), block_frame(b, 3, 0, 2, 7);
+	block_frame(b, 4, 7, 5, 0), block_frame(b, 5, 4, 6, 1), block_frame(b, 6, 5, 7, 2), block_frame(b, 7, 6, 4, 3);
+	for (int c = 0; c < 3; c++) {
+		block_axis(b, 0, c, 1, 2, 5, 6, 0, 3, 4, 7);
+		block_axis(b, 1, c, 2, 3, 6, 7, 0, 1, 4, 5);
+		block_axis(b, 2, c, 4, 5, 6, 7, 0, 1, 2, 3);
+	}
+	for (int k = 0; k < 9; k++) {
+		block_cross((const lanes *)b->v[k][1], (const lanes *)b->v[k][2], b->c12[k]);
+		block_dot((const lanes *)b->v[k][0], (const lanes *)b->c12[k], b->det[k]);
+		for (int j = 0; j < 3; j++)
+			block_dot((const lanes *)b->v[k][j], (const lanes *)b->v[k][j], b->len2[k][j]);
+	}
+}
+
+/* condition_comp and inv_cbrt8 of every corner of every lane (meaningful only where the
+ * corners' determinants are positive; elsewhere the values are not used). */
+BLOCK_STEP void block_corner_terms(struct block *b)
+{
+	for (int k = 0; k < 8; k++) {
+		lanes c01[3], c20[3], d01, d12, d20;
+		block_cross((const lanes *)b->v[k][0], (const lanes *)b->v[k][1], c01);
+		block_cross((const lanes *)b->v[k][2], (const lanes *)b->v[k][0], c20);
+		block_dot((const lanes *)c01, (const lanes *)c01, d01);
+		block_dot((const lanes *)b->c12[k], (const lanes *)b->c12[k], d12);
+		block_dot((const lanes *)c20, (const lanes *)c20, d20);
+		EACH(s)
+		{
+			double term1 = b->len2[k][0][s] + b->len2[k][1][s] + b->len2[k][2][s];
+			double term2 = d01[s] + d12[s] + d20[s];
+			b->cond[k][s] = sqrt(term1 * term2) / b->det[k][s];
+		}
+	}
+	/* inv_cbrt8 lane by lane: the bit-level guess, four Newton steps, and 1 / cbrt where a
+	 * determinant is outside the normal range. */
+	for (int k = 0; k < 8; k++)
+		EACH(s)
+		{
+			uint64_t i;
+			memcpy(&i, &b->det[k][s], sizeof i);
+			i = UINT64_C(0x553EF10000000000) - i / 3;
+			memcpy(&b->r[k][s], &i, sizeof i);
+		}
+	for (int it = 0; it < 4; it++)
+		for (int k = 0; k < 8; k++)
+			EACH(s)
+	b->r[k][s] = b->r[k][s] * (4 - b->det[k][s] * (b->r[k][s] * b->r[k][s] * b->r[k][s])) * (1.0 / 3);
+	EACH(s)
+	{
+		int normal = 1;
+		for (int k = 0; k < 8; k++)
+			normal &= b->det[k][s] > 1e-290 && b->det[k][s] < 1e290;
+		if (!normal)
+			for (int k = 0; k < 8; k++)
+				b->r[k][s] = 1 / cbrt(b->det[k][s]);
+	}
+}
+
+/* honest_metrics of lane s from the block's values. */
+BLOCK_STEP unsigned block_finish(const struct block *b, int s, lanes sj, struct hex_metrics *o)
+{
+	unsigned st = 0;
+	double jac = b->det[8][s] / 64.0, mindet = b->det[8][s];
+	for (int k = 0; k < 8; k++) {
+		jac = min2(jac, b->det[k][s]);
+		mindet = min2(mindet, b->det[k][s]);
+	}
+	o->jacobian = jac;
+	o->volume = b->det[8][s] / 64.0;
+	double lo = b->len2[0][0][s], hi = lo;
+	for (int k = 0; k < 8; k++)
+		for (int j = 0; j < 3; j++) {
+			lo = min2(lo, b->len2[k][j][s]);
+			hi = max2(hi, b->len2[k][j][s]);
+		}
+	for (int j = 0; j < 3; j++)
+		lo = min2(lo, b->len2[8][j][s] / 16);
+	if (!(hi > 0) || lo <= DEGENERATE_RATIO * DEGENERATE_RATIO * hi) {
+		o->scaled_jacobian = o->shape = o->knupp_shape = 0;
+		o->condition = INFINITY;
+		return HEX_DEGENERATE;
+	}
+	o->scaled_jacobian = sj[s];
+	if (!(mindet > 0))
+		st |= HEX_INVERTED;
+	int corners_positive = 1;
+	for (int k = 0; k < 8; k++)
+		corners_positive &= b->det[k][s] > 0;
+	if (!corners_positive) {
+		o->shape = o->knupp_shape = 0;
+		o->condition = INFINITY;
+		return st | HEX_INVERTED;
+	}
+	double tmax = 0, tsum = 0, cond = b->cond[0][s];
+	for (int k = 0; k < 8; k++) {
+		double t = (b->len2[k][0][s] + b->len2[k][1][s] + b->len2[k][2][s]) * (b->r[k][s] * b->r[k][s]);
+		tmax = max2(tmax, t);
+		tsum += t;
+		cond = max2(cond, b->cond[k][s]);
+	}
+	o->shape = min2(1.0, 3 / tmax);
+	o->condition = cond / 3.;
+	o->knupp_shape = 24 / tsum;
+	return st;
+}
+
+/* The default metrics (flags 0) of the n <= LANES hexes hs[], as hex_metrics_eval gives them. */
+BLOCK_TARGETS static void block_eval(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out, unsigned *st)
+{
+	struct block b;
+	EACH(s)
+	{
+		const int32_t *hn = m->hex + 8 * (size_t)hs[s < n ? s : n - 1];
+		for (int k = 0; k < 8; k++)
+			for (int c = 0; c < 3; c++)
+				b.p[3 * k + c][s] = m->xyz[3 * (size_t)hn[k] + c];
+	}
+	block_frames(&b);
+	block_corner_terms(&b);
+	lanes sj, hi;
+	EACH(s) sj[s] = INFINITY, hi[s] = 0;
+	for (int i = 0; i < 9; i++) {
+		int k = i == 0 ? 8 : i - 1;
+		EACH(s)
+		{
+			double t = b.det[k][s] / sqrt(b.len2[k][0][s] * b.len2[k][1][s] * b.len2[k][2][s]);
+			sj[s] = t < sj[s] ? t : sj[s];
+		}
+	}
+	for (int k = 0; k < 8; k++)
+		for (int j = 0; j < 3; j++)
+			EACH(s) hi[s] = max2(hi[s], b.len2[k][j][s]);
+	for (int s = 0; s < n; s++) {
+		if (!(hi[s] >= 1e-80 && hi[s] <= 1e80)) {
+			double p[24];
+			for (int i = 0; i < 24; i++)
+				p[i] = b.p[i][s];
+			st[s] = hex_metrics_eval(p, 0, &out[s]);
+		} else
+			st[s] = block_finish(&b, s, sj, &out[s]);
+	}
+}
+
 /* ---------------------------------------------------------------- whole mesh */
 
 struct all_ctx {
@@ -403,41 +611,71 @@ static void stat_init(struct hex_quality_report *r)
 	}
 }
 
+/* One hex into a chunk's statistics. */
+static void summary_add(struct part *pt, const struct hex_metrics *x, unsigned st)
+{
+	struct hex_quality_report *r = &pt->r;
+	r->hexes++;
+	r->degenerate += (st & HEX_DEGENERATE) != 0;
+	r->inverted += st == HEX_INVERTED;
+	for (int i = 0; i < HEX_NMETRICS; i++) {
+		double v = metric_at(x, i);
+		if (!isfinite(v))
+			continue;
+		struct hex_quality_stat *s = &r->stat[i];
+		s->count++;
+		s->min = min2(s->min, v);
+		s->max = max2(s->max, v);
+		sum_add(&pt->sum[i], &pt->comp[i], v);
+	}
+	/* The histogram leaves degenerate hexes and sentinels out: they are counted apart. */
+	double sj = x->scaled_jacobian;
+	if (st & HEX_DEGENERATE)
+		return;
+	if (sj >= -1 && sj <= 1) {
+		int bin = (int)floor((sj + 1) * (HEX_SJ_BINS / 2));
+		r->sj_hist[bin < HEX_SJ_BINS ? bin : HEX_SJ_BINS - 1]++;
+	} else
+		r->sj_outside++;
+}
+
 static void summary_range(void *vc, size_t b, size_t e, size_t chunk)
 {
 	struct summary_ctx *c = vc;
 	struct part *pt = &c->part[chunk];
-	struct hex_quality_report *r = &pt->r;
-	stat_init(r);
-	double p[24];
+	stat_init(&pt->r);
+	if (c->flags) {
+		double p[24];
+		for (size_t h = b; h < e; h++) {
+			if (c->mask && !c->mask[h])
+				continue;
+			hex_corners(c->m, (int32_t)h, p);
+			struct hex_metrics x;
+			unsigned st = hex_metrics_eval(p, c->flags, &x);
+			summary_add(pt, &x, st);
+		}
+		return;
+	}
+	/* The default metrics LANES hexes at a time, added in hex order as above. */
+	int32_t hs[LANES];
+	struct hex_metrics x[LANES];
+	unsigned st[LANES];
+	int n = 0;
 	for (size_t h = b; h < e; h++) {
 		if (c->mask && !c->mask[h])
 			continue;
-		hex_corners(c->m, (int32_t)h, p);
-		struct hex_metrics x;
-		unsigned st = hex_metrics_eval(p, c->flags, &x);
-		r->hexes++;
-		r->degenerate += (st & HEX_DEGENERATE) != 0;
-		r->inverted += st == HEX_INVERTED;
-		for (int i = 0; i < HEX_NMETRICS; i++) {
-			double v = metric_at(&x, i);
-			if (!isfinite(v))
-				continue;
-			struct hex_quality_stat *s = &r->stat[i];
-			s->count++;
-			s->min = min2(s->min, v);
-			s->max = max2(s->max, v);
-			sum_add(&pt->sum[i], &pt->comp[i], v);
-		}
-		/* The histogram leaves degenerate hexes and sentinels out: they are counted apart. */
-		double sj = x.scaled_jacobian;
-		if (st & HEX_DEGENERATE)
+		hs[n++] = (int32_t)h;
+		if (n < LANES && h + 1 < e)
 			continue;
-		if (sj >= -1 && sj <= 1) {
-			int bin = (int)floor((sj + 1) * (HEX_SJ_BINS / 2));
-			r->sj_hist[bin < HEX_SJ_BINS ? bin : HEX_SJ_BINS - 1]++;
-		} else
-			r->sj_outside++;
+		block_eval(c->m, hs, n, x, st);
+		for (int i = 0; i < n; i++)
+			summary_add(pt, &x[i], st[i]);
+		n = 0;
+	}
+	if (n) {
+		block_eval(c->m, hs, n, x, st);
+		for (int i = 0; i < n; i++)
+			summary_add(pt, &x[i], st[i]);
 	}
 }
 

@@ -301,6 +301,75 @@ TEST(summary_is_deterministic_and_matches_per_hex_values)
 	hex_mesh_free(m);
 }
 
+/* hex_quality_summary evaluates the default metrics 8 hexes at a time (structure of arrays);
+ * each hex must get hex_metrics_eval's bits whatever lane it sits in.  Meshes of 1 to 19
+ * disjoint random hexes of every kind (jittered, sheared, inverted, collapsed, tiny and huge
+ * scales): the summary's minima, maxima, counts and histogram against hex_metrics_eval's
+ * values of each hex. */
+TEST(summary_blocks_equal_per_hex_metrics)
+{
+	srand(17);
+	struct hex_err err;
+	for (int trial = 0; trial < 300; trial++) {
+		struct hex_mesh *m = hex_mesh_new();
+		int n = 1 + trial % 19;
+		struct hex_metrics x[19];
+		unsigned st[19];
+		for (int h = 0; h < n; h++) {
+			double p[24];
+			unit_cube(p);
+			int kind = rand() % 6;
+			double scale = kind == 4 ? 1e-60 : kind == 5 ? 1e60 : 1 + rand() % 5;
+			for (int i = 0; i < 24; i++)
+				p[i] = (p[i] + 0.3 * ((double)rand() / RAND_MAX - 0.5)) * scale + 10 * h * scale;
+			if (kind == 1) /* corner 6 pushed through the hex: inverted */
+				for (int c = 0; c < 3; c++)
+					p[18 + c] = p[c] + 0.2 * (p[18 + c] - p[c]) - 0.1 * scale;
+			if (kind == 2) /* corner 5 onto corner 4: degenerate */
+				memcpy(p + 15, p + 12, 3 * sizeof *p);
+			if (kind == 3) /* a strong shear of the top */
+				for (int k = 4; k < 8; k++)
+					p[3 * k] += 2 * scale;
+			int32_t ids[8];
+			for (int k = 0; k < 8; k++)
+				ids[k] = hex_mesh_add_node(m, p[3 * k], p[3 * k + 1], p[3 * k + 2]);
+			hex_mesh_add_hex(m, ids);
+			st[h] = hex_metrics_eval(p, 0, &x[h]);
+		}
+		struct hex_quality_report r;
+		CHECK(hex_quality_summary(m, 0, NULL, &r, &err) == HEX_OK);
+		size_t inv = 0, deg = 0, hist[HEX_SJ_BINS] = {0};
+		for (int h = 0; h < n; h++) {
+			inv += st[h] == HEX_INVERTED;
+			deg += (st[h] & HEX_DEGENERATE) != 0;
+			double sj = x[h].scaled_jacobian;
+			if (!(st[h] & HEX_DEGENERATE) && sj >= -1 && sj <= 1) {
+				int bin = (int)floor((sj + 1) * (HEX_SJ_BINS / 2));
+				hist[bin < HEX_SJ_BINS ? bin : HEX_SJ_BINS - 1]++;
+			}
+		}
+		CHECK_EQ(r.hexes, n);
+		CHECK_EQ(r.inverted, inv);
+		CHECK_EQ(r.degenerate, deg);
+		CHECK(memcmp(r.sj_hist, hist, sizeof hist) == 0);
+		for (int i = 0; i < HEX_NMETRICS; i++) {
+			double lo = INFINITY, hi = -INFINITY;
+			size_t count = 0;
+			for (int h = 0; h < n; h++) {
+				double v = hex_metric_value(&x[h], i);
+				if (isfinite(v))
+					lo = fmin(lo, v), hi = fmax(hi, v), count++;
+			}
+			CHECK_EQ(r.stat[i].count, count);
+			if (count)
+				CHECK(r.stat[i].min == lo && r.stat[i].max == hi);
+		}
+		hex_mesh_free(m);
+		if (unit_case_failed)
+			break;
+	}
+}
+
 TEST(summary_counts_inverted_and_degenerate)
 {
 	struct hex_mesh *m = hex_mesh_new();
@@ -376,6 +445,7 @@ int main(void)
 	RUN(collapsed_and_flat_hexes_are_degenerate);
 	RUN(metrics_are_scale_invariant);
 	RUN(summary_is_deterministic_and_matches_per_hex_values);
+	RUN(summary_blocks_equal_per_hex_metrics);
 	RUN(summary_counts_inverted_and_degenerate);
 	RUN(offenders_are_named_by_hex);
 	return DONE();
