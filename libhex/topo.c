@@ -906,26 +906,41 @@ done:
 int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_t *flags,
                        struct hex_err *err)
 {
-	(void)err;
 	init_tables();
 	memset(flags, 0, m->nhexes);
+	/* How many hexes have each hex's faces (capped at 3), found once: the edge test below
+	 * reads the two faces at an edge of every hex around it (hex_edge_valence's boundary
+	 * value, 2 for a non-manifold edge) from here instead of searching them again. */
+	uint8_t *fc = malloc(6 * m->nhexes + 1);
+	if (!fc)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory naming the offending hexes");
+	for (size_t h = 0; h < m->nhexes; h++)
+		for (int f = 0; f < 6; f++) {
+			int32_t tmp[3];
+			int k = face_hexes(a, (int32_t)h, f, tmp, 3);
+			fc[6 * h + (size_t)f] = (uint8_t)(k < 3 ? k : 3);
+			if (k > 2)
+				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
+		}
 	struct pair_sink sink = {0, 0, 0, -1, flags};
 	for (size_t h = 0; h < m->nhexes; h++) {
 		const int32_t *hn = m->hex + 8 * h;
-		for (int f = 0; f < 6; f++) {
-			int32_t q[4], tmp[3];
-			for (int c = 0; c < 4; c++)
-				q[c] = hn[hex_face_nodes[f][c]];
-			if (hex_adj_face_hexes(a, q, tmp, 3) > 2)
-				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
-		}
-		for (int e = 0; e < 12; e++) {
-			int bnd = 0;
-			hex_edge_valence(a, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], NULL, &bnd);
-			if (bnd == 2)
+		for (int e = 0; e < 12 && !(flags[h] & HEX_OFFENCE_NONMANIFOLD); e++) {
+			int32_t n0 = hn[hex_edge_nodes[e][0]], n1 = hn[hex_edge_nodes[e][1]], hs[64];
+			int k = hex_adj_edge_hexes(a, n0, n1, hs, 64), nbnd = 0, nonman = 0;
+			for (int i = 0; i < k && i < 64; i++) {
+				int le = hex_local_edge(a->hex + 8 * (size_t)hs[i], n0, n1);
+				for (int j = 0; j < 2; j++) {
+					uint8_t c = fc[6 * (size_t)hs[i] + (size_t)edge_faces[le][j]];
+					nbnd += c == 1;
+					nonman |= c > 2;
+				}
+			}
+			if (nonman || (nbnd != 0 && nbnd != 2))
 				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
 		}
 		pair_scan(m, a, (int32_t)h, &sink);
 	}
+	free(fc);
 	return HEX_OK;
 }

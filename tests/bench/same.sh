@@ -2,7 +2,7 @@
 # Issue 12: a speed change must leave every output byte-identical.  Usage:
 #   sh tests/bench/same.sh BEFORE_BIN [AFTER_BIN]
 # runs hexquality (report, --json, --per-hex, --histogram, --check, --verdict --json, 1 and 2
-# threads) on the samples, jittered boxes (one with inverted hexes, two at extreme scales), a pillowed jittered box region, the README
+# threads) on the samples, jittered boxes (one with inverted hexes, two at extreme scales), hexes meeting at edges only, a pillowed jittered box region, the README
 # pipeline's streams of a 30^3 box and the real meshes present (converted by hexconvert -b) under $HEXKIT_DATA (default
 # ../shared/data), and hexcollapse / hexextract on the pipeline's streams, with both binary
 # directories (AFTER_BIN defaults to bin/), and compares stdout, stderr and exit status.
@@ -19,6 +19,9 @@ B=$before
 "$B/hexgen" box 24 20 16 --jitter 0.3 --seed 5 -b > "$tmp/jbox"
 # node (3,2,2) pushed through its neighbours (inverted hexes), node (1,1,1) onto (2,1,1) (degenerate)
 "$B/hexgen" box 6 5 4 -a | awk 'NR == 104 { $0 = "5.2 2.1 2.3" } NR == 53 { $0 = "2 1 1" } 1' > "$tmp/inverted"
+# hexes 1 3 5 7 9 of a 3x3x1 box: they meet at edges only (non-manifold edges)
+"$B/hexgen" box 3 3 1 -a | awk '/^@hexes/ { sub(/ 9 /, " 5 "); print; inh = 1; i = 0; next }
+	/^@/ { inh = 0 } inh { i++; if (i % 2 == 1) print; next } 1' > "$tmp/checker"
 "$B/hexgen" box 6 5 4 --jitter 0.3 --size 1e-40,1e-40,1e-40 -b > "$tmp/tiny"
 "$B/hexgen" box 6 5 4 --jitter 0.3 --size 1e-30,1,1e30 -b > "$tmp/stretched"
 "$B/hexgen" box 30 30 30 -b > "$tmp/box"
@@ -29,7 +32,7 @@ B=$before
 "$B/hexextract" < "$tmp/c" > "$tmp/e"
 "$B/hexpillow" --box 6,6,4,16,14,12 < "$tmp/jbox" > "$tmp/jp"
 inputs="samples/blocks.hexmesh samples/box8.hexmesh samples/cylinder.hexmesh samples/part.hexmesh
-$tmp/jbox $tmp/inverted $tmp/tiny $tmp/stretched $tmp/jp $tmp/box $tmp/q $tmp/e"
+$tmp/jbox $tmp/checker $tmp/inverted $tmp/tiny $tmp/stretched $tmp/jp $tmp/box $tmp/q $tmp/e"
 for f in real/cinolib_rockerarm.mesh real/sfepy_acoustics_mesh3d.mesh real/gmds_hexa.vtk \
 	real/mfem_fichera.mesh unstructured/hexdom_bunny_hex_improve.vtk unstructured/hexdom_hepta_hex.vtk; do
 	[ -f "$data/$f" ] || continue
