@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
 #include "hex.h"
 
 int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *err)
@@ -12,6 +13,9 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 		return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
 	a->off = calloc(m->nnodes + 1, sizeof *a->off);
 	a->list = malloc((8 * m->nhexes + 1) * sizeof *a->list);
+	/* The list is filled in node order from hex order: scattered writes, cheaper on huge
+	 * pages (fewer TLB misses). */
+	hexi_huge_advise(a->list, (8 * m->nhexes + 1) * sizeof *a->list);
 	/* Per hex, the corners repeating an earlier corner (0 for a valid hex). */
 	uint8_t *rep = malloc(m->nhexes + 1);
 	if (!a->off || !a->list || !rep) {

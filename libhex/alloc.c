@@ -173,3 +173,15 @@ void hexi_pipe_widen(int fd)
 	(void)fd;
 #endif
 }
+
+void hexi_huge_advise(void *p, size_t n)
+{
+#if BIG_MAPPED && defined(MADV_HUGEPAGE)
+	uintptr_t lo = ((uintptr_t)p + HUGE - 1) & ~(uintptr_t)(HUGE - 1);
+	uintptr_t hi = ((uintptr_t)p + n) & ~(uintptr_t)(HUGE - 1);
+	if (p && hi > lo)
+		madvise((void *)lo, hi - lo, MADV_HUGEPAGE);
+#else
+	(void)p, (void)n;
+#endif
+}

@@ -11,6 +11,11 @@ void *hexi_big_calloc(size_t n, size_t size); /* zeroed */
 void *hexi_big_realloc(void *p, size_t n);    /* p NULL: alloc; contents kept up to n */
 void hexi_big_free(void *p);                  /* p NULL: nothing */
 
+/* Advises transparent huge pages for the whole 2 MB extents inside a block from malloc
+ * (Linux; elsewhere, or when the kernel says no, nothing changes): for large arrays that
+ * others free with free(). */
+void hexi_huge_advise(void *p, size_t n);
+
 /* A pipe on fd gets a 1 MB buffer where the system allows (Linux F_SETPIPE_SZ; a failure
  * changes nothing): a stage then moves the stream in a few large reads and writes. */
 void hexi_pipe_widen(int fd);
