@@ -302,6 +302,29 @@ static int cmp_i32(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
+/* Move records of size rec from old id i to map[i] (first old id wins for merged ones), into
+ * dst, which may be src itself when the map compacts (map[i] <= i: moving runs upwards in
+ * order never overwrites a record still to be moved).  Consecutive ids going to
+ * consecutive free ids move as one run: one memmove instead of one per record. */
+static void move_records(char *dst, const char *src, size_t rec, const int32_t *map, size_t oldn,
+                         size_t newn, uint8_t *seen)
+{
+	for (size_t i = 0; i < oldn;) {
+		int32_t j = map[i];
+		if (!(j >= 0 && (size_t)j < newn && !seen[j])) {
+			i++;
+			continue;
+		}
+		size_t r = 1;
+		while (i + r < oldn && map[i + r] == j + (int32_t)r && (size_t)j + r < newn && !seen[(size_t)j + r])
+			r++;
+		if (dst + (size_t)j * rec != src + i * rec)
+			memmove(dst + (size_t)j * rec, src + i * rec, r * rec);
+		memset(seen + j, 1, r);
+		i += r;
+	}
+}
+
 /* Remap one section after renumbering. */
 static int renumber_section(struct hex_section *s, const int32_t *node_map, size_t old_nn,
                             size_t new_nn, const int32_t *hex_map, size_t old_nh, size_t new_nh)
@@ -324,15 +347,17 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 			return HEX_ENOMEM;
 		}
 		/* The lowest old id wins for merged entities (callers combine values first). */
-		for (size_t i = 0; i < oldn; i++) {
-			int32_t j = map[i];
-			if (j >= 0 && (size_t)j < newn && !seen[j]) {
-				memcpy(dst + (size_t)j * per * sz, src + i * per * sz, per * sz);
-				seen[j] = 1;
-				if (s->type == HEX_TEXT)
+		if (s->type != HEX_TEXT)
+			move_records(dst, src, per * sz, map, oldn, newn, seen);
+		else
+			for (size_t i = 0; i < oldn; i++) {
+				int32_t j = map[i];
+				if (j >= 0 && (size_t)j < newn && !seen[j]) {
+					memcpy(dst + (size_t)j * per * sz, src + i * per * sz, per * sz);
+					seen[j] = 1;
 					s->text[i] = NULL;
+				}
 			}
-		}
 		if (s->type == HEX_TEXT) {
 			for (size_t i = 0; i < oldn; i++)
 				free(s->text[i]);
@@ -397,21 +422,6 @@ static int compacts(const int32_t *map, size_t n)
 		if (map[i] >= 0 && (size_t)map[i] > i)
 			return 0;
 	return 1;
-}
-
-/* Move records of size rec from old id i to map[i] (first old id wins for merged ones), into
- * dst, which may be src itself when the map compacts. */
-static void move_records(char *dst, const char *src, size_t rec, const int32_t *map, size_t oldn,
-                         size_t newn, uint8_t *seen)
-{
-	for (size_t i = 0; i < oldn; i++) {
-		int32_t j = map[i];
-		if (j >= 0 && (size_t)j < newn && !seen[j]) {
-			if (dst + (size_t)j * rec != src + i * rec)
-				memmove(dst + (size_t)j * rec, src + i * rec, rec);
-			seen[j] = 1;
-		}
-	}
 }
 
 int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nnodes,
