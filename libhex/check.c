@@ -38,11 +38,16 @@ static void geom_range(void *vc, size_t b, size_t e, size_t chunk)
 {
 	(void)chunk;
 	struct geom_ctx *c = vc;
-	double p[24];
-	for (size_t h = b; h < e; h++) {
-		struct hex_metrics x;
-		hex_corners(c->m, (int32_t)h, p);
-		c->st[h] = (uint8_t)hex_metrics_eval(p, 0, &x);
+	for (size_t h = b; h < e; h += HEXI_METRIC_LANES) {
+		int32_t hs[HEXI_METRIC_LANES];
+		struct hex_metrics x[HEXI_METRIC_LANES];
+		unsigned st[HEXI_METRIC_LANES];
+		int n = e - h < HEXI_METRIC_LANES ? (int)(e - h) : HEXI_METRIC_LANES;
+		for (int i = 0; i < n; i++)
+			hs[i] = (int32_t)(h + (size_t)i);
+		hexi_metrics_block(c->m, hs, n, x, st);
+		for (int i = 0; i < n; i++)
+			c->st[h + (size_t)i] = (uint8_t)st[i];
 	}
 }
 

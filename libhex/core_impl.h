@@ -18,4 +18,10 @@ int hexi_threads(void); /* HEXKIT_THREADS or the number of online cores (at most
 uint64_t hexi_random(uint64_t *state);
 double hexi_random_unit(uint64_t *state); /* uniform in [0, 1) */
 
+/* hex_metrics_eval(p, 0, ...) of the n <= HEXI_METRIC_LANES hexes hs[] of m at once,
+ * vectorised across them (metrics.c): the same bits as one hex at a time. */
+#define HEXI_METRIC_LANES 8
+void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out,
+                        unsigned *st);
+
 #endif

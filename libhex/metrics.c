@@ -534,6 +534,12 @@ BLOCK_TARGETS static void block_eval(const struct hex_mesh *m, const int32_t *hs
 	}
 }
 
+void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out,
+                        unsigned *st)
+{
+	block_eval(m, hs, n, out, st);
+}
+
 /* ---------------------------------------------------------------- whole mesh */
 
 struct all_ctx {
@@ -547,10 +553,20 @@ static void all_range(void *vc, size_t b, size_t e, size_t chunk)
 	(void)chunk;
 	struct all_ctx *c = vc;
 	double p[24];
-	for (size_t h = b; h < e; h++) {
-		hex_corners(c->m, (int32_t)h, p);
-		hex_metrics_eval(p, c->flags, &c->out[h]);
-	}
+	if (c->flags)
+		for (size_t h = b; h < e; h++) {
+			hex_corners(c->m, (int32_t)h, p);
+			hex_metrics_eval(p, c->flags, &c->out[h]);
+		}
+	else
+		for (size_t h = b; h < e; h += LANES) {
+			int32_t hs[LANES];
+			unsigned st[LANES];
+			int n = e - h < LANES ? (int)(e - h) : LANES;
+			for (int i = 0; i < n; i++)
+				hs[i] = (int32_t)(h + (size_t)i);
+			block_eval(c->m, hs, n, &c->out[h], st);
+		}
 }
 
 int hex_quality_all(const struct hex_mesh *m, unsigned flags, struct hex_metrics *out,

@@ -1,11 +1,13 @@
 #!/bin/sh
 # Issue 12: a speed change must leave every output byte-identical.  Usage:
 #   sh tests/bench/same.sh BEFORE_BIN [AFTER_BIN]
-# runs hexquality (report, --json, --per-hex, --histogram, --check, --verdict --json, 1 and 2
-# threads) on the samples, jittered boxes (one with inverted hexes, two at extreme scales), hexes meeting at edges only, a pillowed jittered box region, the README
-# pipeline's streams of a 30^3 box and the real meshes present (converted by hexconvert -b) under $HEXKIT_DATA (default
-# ../shared/data), and hexcollapse / hexextract on the pipeline's streams, with both binary
-# directories (AFTER_BIN defaults to bin/), and compares stdout, stderr and exit status.
+# runs, with both binary directories (AFTER_BIN defaults to bin/), and compares stdout,
+# stderr and exit status of: hexquality (report, --json, --per-hex, --histogram, --check,
+# --verdict --json; 1 and 2 threads) on the samples, jittered boxes (one with inverted and
+# degenerate hexes, two at extreme scales), hexes meeting at edges only, a pillowed jittered
+# box region, the README pipeline's streams of a 30^3 box and the real meshes present under
+# $HEXKIT_DATA (default ../shared/data; converted by hexconvert -b); hexpillow (its gates) on
+# two boxes; hexcollapse and hexextract on the pipeline's streams.
 # Prints one line per difference and "N runs, M differ"; exits 1 when any differs.
 set -e
 cd "$(dirname "$0")/../.."
@@ -75,6 +77,8 @@ for f in $inputs; do
 done
 same jp "$tmp/jp" hexquality --json --set pillow
 same q "$tmp/q" hexquality --json --set region
+same box "$tmp/box" hexpillow --box 10,10,10,20,20,20
+same jbox "$tmp/jbox" hexpillow --box 6,6,4,16,14,12
 same q "$tmp/q" hexcollapse
 same c "$tmp/c" hexextract
 same q "$tmp/q" hexcollapse -a
