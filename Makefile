@@ -38,7 +38,7 @@ MAN5    = $(sort $(wildcard man/*.5))
 # Keep objects (they are intermediate for the pattern rules); the flags stamp must stay an
 # ordinary target so a change of compiler or flags rebuilds everything.
 .PRECIOUS: build/%.o build/fuzz/obj/%.o
-.PHONY: demo all check check-full fuzz-build unit bats bench install clean interop study sweep lint fuzz fuzz-vtu
+.PHONY: demo all check check-build check-full fuzz-build unit bats bench install clean interop study sweep lint fuzz fuzz-vtu
 all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 
 $(STAMP):
@@ -79,10 +79,17 @@ demo: all
 # and the long parts of tests/*.bats (long_test, full_run: HEXKIT_FULL=1).  HEXKIT_JOBS=N: tests
 # at once (default: the CPUs); HEXKIT_BATS='FILE...': only those bats files.
 TESTENV = HEXKIT_CC='$(CC)' HEXKIT_CFLAGS='$(CFLAGS)' HEXKIT_LDFLAGS='$(LDFLAGS)'
-check: all $(UNITBIN)
+# The build before the tests runs one job per CPU unless make was given -j itself (a plain
+# `make check` in a fresh clone would otherwise compile on one core).
+CHECKJOBS = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(shell nproc 2>/dev/null || echo 1))
+check-build: all $(UNITBIN)
+	@:
+check:
+	@$(MAKE) --no-print-directory $(CHECKJOBS) check-build
 	@$(TESTENV) sh tests/run $(UNITBIN)
 
-check-full: all $(UNITBIN)
+check-full:
+	@$(MAKE) --no-print-directory $(CHECKJOBS) check-build
 	@$(TESTENV) sh tests/run --full $(UNITBIN)
 
 bench: all

@@ -61,9 +61,10 @@ extract_examples() {
 }
 
 # Runs a tool's examples in order (later ones may use earlier output) in a scratch directory
-# that has samples/ and, when the test meshes exist, data/.  Without the test meshes an
-# example reading data/ is skipped, and so is every later one reading a file it would have
-# written (named after -o or >).
+# that has samples/ and, when the test meshes exist, data/.  Without the test meshes (or with
+# NODATA=1: the test meshes' examples are a test of their own) an example reading data/ is
+# left out, and so is every later one reading a file it would have written (named after -o
+# or >).
 check_examples() {
 	local t="$1" dir="$T/ex-$1" n=0 f
 	mkdir -p "$dir/run"
@@ -73,9 +74,9 @@ check_examples() {
 	if [ -d "$DATA" ]; then ln -s "$DATA" "$dir/run/data"; fi
 	for f in "$dir"/*.sh; do
 		[ -e "$f" ] || break
-		if { grep -q 'data/' "$f" && [ ! -d "$DATA/real" ]; } ||
+		if { grep -q 'data/' "$f" && { [ -n "${NODATA:-}" ] || [ ! -d "$DATA/real" ]; }; } ||
 			{ [ -s "$dir/unwritten" ] && grep -qwF -f "$dir/unwritten" "$f"; }; then
-			echo "# $t: example skipped, no test meshes in $DATA: $(cat "$f")"
+			echo "# $t: example left out (data/): $(cat "$f")"
 			grep -oE '(-o|>) *[^ |;&<>]+' "$f" | sed -E 's/^(-o|>) *//' >> "$dir/unwritten"
 			continue
 		fi
@@ -174,15 +175,29 @@ in_parallel() {
 }
 
 # hexcoarsen's and hexlayout's examples run whole coarsening pipelines on 16^3 boxes and the
-# sample part (about a minute of CPU): make check-full runs them.
+# sample part (about a minute of CPU): a test of their own, skipped in make check (counted as
+# a skip) and run in make check-full.  The examples that read the test meshes (data/) have a
+# test of their own too, skipped when ../shared/data is absent; the others run always.
 long_examples="hexcoarsen hexlayout"
 
-@test "(d) every man page's EXAMPLES run, from a scratch directory with samples/" {
-	if full_run; then
-		in_parallel check_examples $(tools)
-	else
-		in_parallel check_examples $(tools | except "$long_examples")
-	fi
+@test "(d) every man page's EXAMPLES run, from a scratch directory with samples/ (but data/)" {
+	NODATA=1 in_parallel check_examples $(tools | except "$long_examples")
+}
+
+@test "(d) the EXAMPLES that read the test meshes (data/) run" {
+	[ -d "$DATA/real" ] || skip "no test meshes in $DATA"
+	local t n=0
+	for t in $(tools | except "$long_examples"); do
+		grep -q 'data/' "man/$t.1" || continue
+		check_examples "$t"
+		n=$((n + 1))
+	done
+	[ "$n" -ge 1 ] || { echo "no man page has an example reading data/"; return 1; }
+}
+
+@test "(d) hexcoarsen's and hexlayout's EXAMPLES run (long: whole pipelines)" {
+	long_test
+	in_parallel check_examples $long_examples
 }
 
 @test "(e) every file of the bad-input corpus fails cleanly in every mesh reader" {
@@ -245,16 +260,32 @@ commands() {
 	EOF
 }
 
-@test "(f) determinism: the same command twice gives byte-identical output, for every tool" {
-	cp "$S"/*.hexmesh "$T"/
-	for t in $(tools); do commands | grep -q "^$t " || { echo "no determinism command for $t"; return 1; }; done
-	while IFS= read -r cmd; do
-		! long_command "$cmd" || full_run || continue
+# twice CMD...: each command run twice gives the same, non-empty output.
+twice() {
+	local cmd
+	for cmd in "$@"; do
 		sh -c "$cmd" > "$T/one" 2> /dev/null || { echo "failed: $cmd"; return 1; }
 		sh -c "$cmd" > "$T/two" 2> /dev/null
 		[ -s "$T/one" ] || { echo "no output: $cmd"; return 1; }
 		cmp -s "$T/one" "$T/two" || { echo "output differs between runs: $cmd"; return 1; }
-	done < <(commands)
+	done
+}
+
+@test "(f) determinism: the same command twice gives byte-identical output, for every tool" {
+	cp "$S"/*.hexmesh "$T"/
+	for t in $(tools); do commands | grep -q "^$t " || { echo "no determinism command for $t"; return 1; }; done
+	local -a short=()
+	while IFS= read -r cmd; do long_command "$cmd" || short+=("$cmd"); done < <(commands)
+	twice "${short[@]}"
+}
+
+@test "(f) determinism of the long commands (hexcoarsen, hexlayout --all): the same output twice" {
+	long_test
+	cp "$S"/*.hexmesh "$T"/
+	local -a long=()
+	while IFS= read -r cmd; do ! long_command "$cmd" || long+=("$cmd"); done < <(commands)
+	[ "${#long[@]}" -ge 3 ]
+	twice "${long[@]}"
 }
 
 @test "(f) determinism: 1 thread and 4 threads give byte-identical output (past one chunk)" {

@@ -81,14 +81,14 @@ SPHERE=1.5,1.5,1.5,1.2
 	[[ "$output" == *"2 hexes non-manifold"* ]]
 	run -0 hexquality --check --since "$T/in.hexmesh" "$T/p.hexmesh"
 	[ -z "$output" ]
-	# the whole pipeline too, on a 12x12x12 block (the touching pair: hexes 144 and 1729):
+	# the whole pipeline too, on a 9x9x9 block (the touching pair: hexes 81 and 730):
 	# hexcoarsen's passes are judged against its input
-	block touch 12 12 > "$T/big.hexmesh"
-	run --separate-stderr -0 hexcoarsen --box 2,2,2,10,10,10 -o "$T/c.hexmesh" "$T/big.hexmesh"
+	block touch 9 9 > "$T/big.hexmesh"
+	run --separate-stderr -0 hexcoarsen --box 2,2,2,8,8,8 -o "$T/c.hexmesh" "$T/big.hexmesh"
 	run -0 hexquality --check --since "$T/big.hexmesh" "$T/c.hexmesh"
 	run -1 hexquality --check "$T/c.hexmesh"
 	[[ "$output" == *": invalid: 2 hexes non-manifold: "* ]]
-	[ "$(hexinfo "$T/c.hexmesh" | sed -n 's/^hexes *//p')" -lt 1729 ]
+	[ "$(hexinfo "$T/c.hexmesh" | sed -n 's/^hexes *//p')" -lt 730 ]
 }
 
 @test "gates: what overlaps volume is refused anywhere; what the operation reaches and cannot resolve, in reach" {
@@ -158,13 +158,13 @@ SPHERE=1.5,1.5,1.5,1.2
 	run -0 hexquality --check --since "$T/in.hexmesh" "$T/p.hexmesh"
 	run -1 hexquality --check "$T/p.hexmesh"
 	[[ "$output" == *"2 hexes in an edge doublet"* ]]
-	# the whole pipeline on a 12x12x12 block (the pair: hexes 144 and 1729), a box on the corner
-	block edge 12 12 > "$T/big.hexmesh"
-	run --separate-stderr -0 hexcoarsen --box 4,4,0,14,14,8 -o "$T/c.hexmesh" "$T/big.hexmesh"
+	# the whole pipeline on a 9x9x9 block (the pair: hexes 81 and 730), a box on the corner
+	block edge 9 9 > "$T/big.hexmesh"
+	run --separate-stderr -0 hexcoarsen --box 3,3,0,11,11,6 -o "$T/c.hexmesh" "$T/big.hexmesh"
 	run -0 hexquality --check --since "$T/big.hexmesh" "$T/c.hexmesh"
 	run -1 hexquality --check "$T/c.hexmesh"
 	[[ "$output" == *"2 hexes in an edge doublet"* ]]
-	[ "$(hexinfo "$T/c.hexmesh" | sed -n 's/^hexes *//p')" -lt 1729 ]
+	[ "$(hexinfo "$T/c.hexmesh" | sed -n 's/^hexes *//p')" -lt 730 ]
 }
 
 @test "gates: with --untangle a folded hex in reach is untangled first, named in one note; one that stays folded is refused" {
@@ -187,11 +187,12 @@ SPHERE=1.5,1.5,1.5,1.2
 	run --separate-stderr -1 hexpillow --untangle --sphere 4.5,4.5,1.5,1.2 "$T/inv.hexmesh"
 	[ "$stderr" = "hexpillow: $T/inv.hexmesh: invalid input: 1 hex inverted: 108; untangle it first (hexsmooth --untangle); or --no-check to go on anyway" ]
 	# hexcoarsen untangles with its defaults, says so as its own, and its result passes
-	block fold 12 12 > "$T/big.hexmesh"
-	run --separate-stderr -0 hexcoarsen --box 1,1,1,8,8,8 -o "$T/c.hexmesh" "$T/big.hexmesh"
+	# (a 9^3 block: its search takes 1.7 CPU s, the 12^3 one 3.9 s)
+	block fold 9 9 > "$T/big.hexmesh"
+	run --separate-stderr -0 hexcoarsen --box 1,1,1,7,7,7 -o "$T/c.hexmesh" "$T/big.hexmesh"
 	grep -q "^hexcoarsen: $T/big.hexmesh: untangled 1 inverted or degenerate hex in reach" <<< "$stderr"
 	run -0 hexquality --check "$T/c.hexmesh"
-	[ "$(hexinfo "$T/c.hexmesh" | sed -n 's/^hexes *//p')" -lt 1728 ]
+	[ "$(hexinfo "$T/c.hexmesh" | sed -n 's/^hexes *//p')" -lt 729 ]
 }
 
 @test "gates: the nodes of an edge where two parts touch are vertices, so a smoothing leaves the defect where it is" {

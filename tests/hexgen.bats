@@ -5,7 +5,16 @@ bats_require_minimum_version 1.5.0
 load test_helper
 load gen_helper
 
-setup() { TMP="$BATS_TEST_TMPDIR"; }
+setup() { TMP="$BATS_TEST_TMPDIR"; S="$BATS_FILE_TMPDIR"; }
+
+# The unstructured families jittered (seed 11), made once for the two tests reading them
+# (hexgen butterfly takes a CPU second).
+setup_file() {
+	local fam
+	for fam in cubesphere butterfly ljunction pillowbox; do
+		"$BATS_TEST_DIRNAME/../bin/hexgen" $fam --jitter 0.2 --seed 11 > "$BATS_FILE_TMPDIR/$fam.hm"
+	done
+}
 
 @test "--help prints the man page SYNOPSIS" {
 	run -0 hexgen --help
@@ -218,7 +227,7 @@ interior valence 5 (5 hexes): 12 curves, length $2:12" ]
 
 @test "unstructured families: deterministic, valid, jitter keeps the structure, refusals" {
 	for fam in cubesphere butterfly ljunction pillowbox; do
-		hexgen $fam --jitter 0.2 --seed 11 > "$TMP/a.hm"
+		cp "$S/$fam.hm" "$TMP/a.hm"
 		HEXKIT_THREADS=1 hexgen $fam --jitter 0.2 --seed 11 > "$TMP/b.hm"
 		cmp "$TMP/a.hm" "$TMP/b.hm"
 		hexgen $fam --jitter 0.2 --seed 12 > "$TMP/c.hm"
@@ -243,11 +252,11 @@ interior valence 5 (5 hexes): 12 curves, length $2:12" ]
 @test "unstructured families: VTK reads them and its Verdict scaled Jacobian agrees" {
 	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "no python3 vtk"
 	for fam in cubesphere butterfly ljunction pillowbox; do
-		hexgen $fam --jitter 0.1 > "$TMP/u.hm"
-		hexconvert -o "$TMP/u.vtk" "$TMP/u.hm"
-		run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$TMP/u.vtk"
-		[ "$status" -eq 0 ] || { echo "$fam: $output"; false; }
+		hexconvert -o "$TMP/$fam.vtk" "$S/$fam.hm"
 	done
+	run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$TMP"/{cubesphere,butterfly,ljunction,pillowbox}.vtk
+	[ "$status" -eq 0 ] || { echo "$output"; false; }
+	[ "$(grep -c ' hexes, 0 differing values$' <<< "$output")" -eq 4 ]
 }
 
 @test "the man page examples run" {

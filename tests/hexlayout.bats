@@ -136,8 +136,9 @@ pillowed() {
 	[ "$(printf '%s' "$output" | jget '["collapses"]')" = 0 ]
 }
 
+# (N = 2, more than one layer; N = 1 and 3 in tests/full/hexlayout.bats: 1.2 CPU s a layout)
 @test "--smooth-layers N: the look-ahead's quality is what hexsmooth --layers N then reaches" {
-	smooth_layers_reach 1 2
+	smooth_layers_reach 2
 	run --separate-stderr hexlayout --smooth-layers -1 "$T/p.hm"
 	assert_clean_failure hexlayout
 	[ "$status" -eq 2 ]

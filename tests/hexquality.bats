@@ -216,10 +216,13 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "python3-vtk9 is not installed"
 	hexgen box 8 7 6 --jitter 0.45 --seed 5 > "$T/j.hexmesh"
 	cube_mesh "1 2 3 4 5 6 7 8" "1 2 3 4 5 6 9 8" "1 2 3 4 5 10 11 8" "5 6 7 8 1 2 3 4" > "$T/odd.hexmesh"
-	for f in "$T/j.hexmesh" "$T/odd.hexmesh"; do
-		run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$f"
-		[ "$status" -eq 0 ] || { echo "$output"; false; }
-	done
+	run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$T/j.hexmesh" "$T/odd.hexmesh"
+	[ "$status" -eq 0 ] || { echo "$output"; false; }
+	[ "$(grep -c ' hexes, 0 differing values$' <<< "$output")" -eq 2 ]
+}
+
+@test "--verdict equals VTK's vtkMeshQuality bit for bit on a Gmsh-written mesh" {
+	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "python3-vtk9 is not installed"
 	[ -e "$DATA/gmsh/swept_cylinder.vtk" ] || skip "no shared data at $DATA"
 	run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$DATA/gmsh/swept_cylinder.vtk"
 	[ "$status" -eq 0 ] || { echo "$output"; false; }

@@ -59,7 +59,7 @@ PY
 
 # smooth_layers_reach N...: for each N, the look-ahead's simulated minimum scaled Jacobian
 # (hexlayout --smooth-layers N) is what hexsmooth --layers N reaches on the layout's result.
-# (tests/full/hexlayout.bats runs N = 3.)
+# (tests/hexlayout.bats runs N = 2, tests/full/hexlayout.bats N = 1 and 3.)
 smooth_layers_reach() {
 	cd "$HEXKIT_ROOT"
 	hexpillow --set region --offset 0.9 samples/part.hexmesh > "$T/p.hm"

@@ -1,7 +1,8 @@
 """Cross-check hexquality --verdict --per-hex against VTK's vtkMeshQuality, value by value.
-usage: vtk_crosscheck.py MESH   (MESH: a text hexmesh stream, or a VTK legacy .vtk file whose
-hexahedra are checked).  Exits 0 when every value is identical to the bit, 1 otherwise;
-exits 77 when vtk is not importable."""
+usage: vtk_crosscheck.py MESH...   (MESH: a text hexmesh stream, or a VTK legacy .vtk file whose
+hexahedra are checked; several in one run to start VTK once).  One line per MESH; exits 0
+when every value of every MESH is identical to the bit, 1 otherwise; exits 77 when vtk is not
+importable."""
 import subprocess, sys
 try:
     import vtk
@@ -34,8 +35,7 @@ def grid_from_vtk(path):
             hexes.append([ids.GetId(k) for k in range(8)])
     return pts, hexes
 
-def main():
-    path = sys.argv[1]
+def check(path):
     pts, hexes = (grid_from_vtk if path.endswith('.vtk') else grid_from_hexmesh)(path)
     text = ['hexmesh 1 text', '@nodes - node %d f64x3' % len(pts)]
     text += ['%r %r %r' % tuple(p) for p in pts]
@@ -68,7 +68,9 @@ def main():
                 bad += 1
                 if bad <= 5:
                     print('hex %d %s: vtk %r hexquality %r' % (c + 1, col, arr.GetValue(c), ours[c][col]))
-    print('%d hexes, %d differing values' % (len(hexes), bad))
-    sys.exit(1 if bad else 0)
+    print('%s: %d hexes, %d differing values' % (path, len(hexes), bad))
+    return bad
 
-main()
+if len(sys.argv) < 2:
+    sys.exit('usage: vtk_crosscheck.py MESH...')
+sys.exit(1 if sum(check(p) > 0 for p in sys.argv[1:]) else 0)

@@ -89,8 +89,8 @@ load ../layout_helper
 	[ "$(hexquality --json "$T/e.hexmesh" | jget '["region_coarsening"]')" = 0.75 ]
 }
 
-# The N = 3 case of tests/hexlayout.bats's --smooth-layers test (N = 1 and 2 run there).
-@test "--smooth-layers 3: the look-ahead's quality is what hexsmooth --layers 3 then reaches" {
+# The N = 1 and 3 cases of tests/hexlayout.bats's --smooth-layers test (N = 2 runs there).
+@test "--smooth-layers 1 and 3: the look-ahead's quality is what hexsmooth --layers N then reaches" {
 	T="$BATS_TEST_TMPDIR"
-	smooth_layers_reach 3
+	smooth_layers_reach 1 3
 }
