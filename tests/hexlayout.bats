@@ -23,6 +23,8 @@ setup_file() {
 	hexgen cubesphere --cells 6 --radial 6 -a > "$S/cs0.hexmesh"
 	ball_ids "$S/cs0.hexmesh" 0 0 0 0.66 > "$S/cs.ids"
 	hexpillow --ids "$S/cs.ids" "$S/cs0.hexmesh" > "$S/cs.hexmesh" 2> /dev/null
+	# its chord layout's report (two tests read it)
+	hexlayout --chords --json "$S/cs.hexmesh" > "$S/cs.chords.json" 2> "$S/cs.chords.err"
 }
 
 
@@ -174,9 +176,7 @@ pillowed() {
 	# hexgen cubesphere: an inner cube of half-size 0.4 and 6 blocks to the sphere; a ball of
 	# radius 0.66 holds the inner cube's centre and part of every block, not its corners
 	cp "$S/cs.hexmesh" "$T/p.hexmesh"
-	run --separate-stderr hexlayout --chords --json "$T/p.hexmesh"
-	[ "$status" -eq 0 ]
-	[ "$(printf '%s' "$output" | jget '["components"]')" = 7 ]
+	[ "$(jget '["components"]' < "$S/cs.chords.json")" = 7 ]
 	# a box region has no singular edge inside: one component
 	[ "$(jget '["components"]' < "$S/l8.json")" = 1 ]
 	# a family of one direction crosses the inner cube and the 4 blocks around that direction,
@@ -196,7 +196,7 @@ pillowed() {
 
 @test "a chord layout over the 7 blocks of a cube-sphere: every component coarsened, predicted == actual, exact counts" {
 	cp "$S/cs.hexmesh" "$T/p.hexmesh"
-	run -0 hexlayout --chords --json "$T/p.hexmesh"
+	output=$(cat "$S/cs.chords.json")
 	[ "$(printf '%s' "$output" | jget '["chord_layout"]')" = true ]
 	[ "$(printf '%s' "$output" | jget '["components_left"]')" = 0 ]
 	[ "$(printf '%s' "$output" | jget '["prediction"]["accepted"]')" = true ]

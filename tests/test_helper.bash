@@ -21,3 +21,11 @@ assert_clean_failure() {
 # (counted as a skip; a slow test of its own belongs in tests/full/ instead).
 full_run() { [ -n "${HEXKIT_FULL:-}" ]; }
 long_test() { full_run || skip "long: runs in make check-full"; }
+
+# python3 is the system's (/usr/bin/python3, where the Debian packages the tests use are) when
+# there is one: a version manager's shim first on PATH (pyenv's is a bash script) costs five
+# times the interpreter's own start, and the tests start python3 a few hundred times.
+if [ -x /usr/bin/python3 ]; then
+	python3() { /usr/bin/python3 "$@"; }
+	export -f python3
+fi
