@@ -128,7 +128,7 @@ in_parallel() {
 	local fn="$1" t bad=0
 	shift
 	for t in "$@"; do
-		( "$fn" "$t" > "$T/$t.log" 2>&1 && rm "$T/$t.log" ) &
+		( trap - DEBUG; "$fn" "$t" > "$T/$t.log" 2>&1 && rm "$T/$t.log" ) &
 		[ "$(jobs -rp | wc -l)" -lt 2 ] || wait -n || true
 	done
 	wait

@@ -8,33 +8,35 @@ load invalid_helper
 
 setup() {
 	T="$BATS_TEST_TMPDIR"
-	hexgen box 12 12 12 > "$T/b.hexmesh"
+	# a 10^3 box, its interior 6^3 the region: coarsened by half in 0.6 CPU s (a 12^3 box,
+	# 2..10, takes 0.9 s, and the plumbing tests here run it ten times)
+	hexgen box 10 10 10 > "$T/b.hexmesh"
 }
 
 @test "the coarsened mesh goes to stdout, into the next stage" {
 	# a stage: read from stdin, piped on (two runs in all; --woodbury, the greedy layout, takes
 	# a third of the default's time, and the plumbing is the same)
-	hexcoarsen --woodbury --box 2,2,2,10,10,10 < "$T/b.hexmesh" | tee "$T/c.hexmesh" | hexconvert -o "$T/c.vtu"
+	hexcoarsen --woodbury --box 2,2,2,8,8,8 < "$T/b.hexmesh" | tee "$T/c.hexmesh" | hexconvert -o "$T/c.vtu"
 	head -c 200 "$T/c.vtu" | grep -q VTKFile
 	run -0 hexquality --check "$T/c.hexmesh"
 	[ "$(hexquality --json "$T/c.hexmesh" | jget '["region_coarsening"]')" = 0.5 ]
 	# -o FILE, the input named: the same mesh, and nothing on stdout
-	run -0 --separate-stderr hexcoarsen --woodbury --box 2,2,2,10,10,10 -o "$T/o.hexmesh" "$T/b.hexmesh"
+	run -0 --separate-stderr hexcoarsen --woodbury --box 2,2,2,8,8,8 -o "$T/o.hexmesh" "$T/b.hexmesh"
 	[ -z "$output" ] && [ -z "$stderr" ] || false
 	cmp "$T/o.hexmesh" "$T/c.hexmesh"
 }
 
 @test "reports: -v on stderr, --report FILE (text), --json FILE, '-' for stdout" {
-	hexcoarsen --woodbury -v --box 2,2,2,10,10,10 --report "$T/r.txt" --json "$T/r.json" "$T/b.hexmesh" > "$T/c.hexmesh" 2> "$T/err"
+	hexcoarsen --woodbury -v --box 2,2,2,8,8,8 --report "$T/r.txt" --json "$T/r.json" "$T/b.hexmesh" > "$T/c.hexmesh" 2> "$T/err"
 	head -n 1 "$T/c.hexmesh" | grep -q '^hexmesh 1 text'
 	grep -q "hexcoarsen: pass 1: region coarsening 50.0%" "$T/err"
 	grep -q "Min. scaled Jacobian" "$T/err"
 	cmp "$T/r.txt" <(hexquality < "$T/c.hexmesh")
 	cmp "$T/r.json" <(hexquality --json < "$T/c.hexmesh")
 	# --report - puts the report on stdout (the mesh only with -o)
-	run -0 --separate-stderr hexcoarsen --woodbury --box 2,2,2,10,10,10 --report - "$T/b.hexmesh"
+	run -0 --separate-stderr hexcoarsen --woodbury --box 2,2,2,8,8,8 --report - "$T/b.hexmesh"
 	[ "$output" = "$(cat "$T/r.txt")" ]
-	hexcoarsen --woodbury --box 2,2,2,10,10,10 --json - -o "$T/m.hexmesh" "$T/b.hexmesh" > "$T/j"
+	hexcoarsen --woodbury --box 2,2,2,8,8,8 --json - -o "$T/m.hexmesh" "$T/b.hexmesh" > "$T/j"
 	cmp "$T/j" "$T/r.json"
 	cmp "$T/m.hexmesh" "$T/c.hexmesh"
 }
@@ -51,7 +53,7 @@ setup() {
 	echo keep > "$T/ro.hexmesh"
 	mkdir "$T/dir"
 	# (the greedy layout, one pass: the destination is what is tested, and it is written last)
-	run --separate-stderr hexcoarsen --woodbury --passes 1 --box 2,2,2,10,10,10 -o "$T/dir" "$T/b.hexmesh"
+	run --separate-stderr hexcoarsen --woodbury --passes 1 --box 2,2,2,8,8,8 -o "$T/dir" "$T/b.hexmesh"
 	[ "$status" -eq 1 ]
 	assert_clean_failure hexcoarsen
 	[ -d "$T/dir" ] && [ -z "$(ls -A "$T/dir")" ] || false
@@ -120,12 +122,11 @@ setup() {
 }
 
 @test "-o writes through a symbolic link, keeps the file's mode and never replaces a device" {
-	hexgen box 12 12 12 > "$T/b.hexmesh"
 	echo old > "$T/target" && chmod 640 "$T/target" && ln -s target "$T/link" || false
-	run -0 hexcoarsen --woodbury --box 2,2,2,10,10,10 --passes 1 -o "$T/link" "$T/b.hexmesh"
+	run -0 hexcoarsen --woodbury --box 2,2,2,8,8,8 --passes 1 -o "$T/link" "$T/b.hexmesh"
 	[ -L "$T/link" ] && [ "$(stat -c %a "$T/target")" = 640 ] || false
 	head -n 1 "$T/target" | grep -q '^hexmesh 1 '
-	run -0 hexcoarsen --woodbury --box 2,2,2,10,10,10 --passes 1 -o /dev/null "$T/b.hexmesh"
+	run -0 hexcoarsen --woodbury --box 2,2,2,8,8,8 --passes 1 -o /dev/null "$T/b.hexmesh"
 	[ -c /dev/null ]
 	[ -z "$(ls "$T" | grep '\.tmp')" ]
 }
