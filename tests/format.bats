@@ -26,13 +26,44 @@ setup() { cd "$HEXKIT_ROOT"; }
 	[ "$stderr" = "hexinfo: <stdin>:12: id 0 out of range 1..8 in record 1 of @hexes -" ]
 }
 
-@test "fuzz-found inputs fail cleanly" {
-	for f in tests/fixtures/fuzz/*; do
-		[ -e "$f" ] || continue
-		run --separate-stderr hexinfo "$f"
-		[ "$status" -le 1 ] || { echo "$f: status $status"; return 1; }
-		if [ "$status" -eq 1 ]; then assert_clean_failure hexinfo || { echo "$f"; return 1; }; fi
+# cut_clean FILE: FILE cut at 7 points (k/8 of its bytes, k = 1..7), each read by hexconvert
+# (its format from the extension, as the name is kept): exit 0, or exit 1 with one stderr line
+# "hexconvert: FILE..." and nothing on stdout; REFUSED counts the exits 1.  (Without bats's
+# DEBUG trap, which would run on every command: 170 runs.)
+cut_clean() {
+	trap - DEBUG
+	local f="$1" n k c rc lines
+	n=$(wc -c < "$f")
+	c="$BATS_TEST_TMPDIR/cut/$(basename "$f")"
+	mkdir -p "$BATS_TEST_TMPDIR/cut"
+	for k in $(seq 7); do
+		head -c $((n * k / 8)) "$f" > "$c"
+		rc=0
+		hexconvert -q "$c" > "$BATS_TEST_TMPDIR/out" 2> "$BATS_TEST_TMPDIR/err" || rc=$?
+		[ "$rc" -eq 0 ] && continue
+		REFUSED=$((REFUSED + 1))
+		lines=$(wc -l < "$BATS_TEST_TMPDIR/err")
+		[ "$rc" -eq 1 ] && [ ! -s "$BATS_TEST_TMPDIR/out" ] && [ "$lines" -eq 1 ] && grep -q "^hexconvert: $c" "$BATS_TEST_TMPDIR/err" || {
+			echo "$f cut at $((n * k / 8)) of $n bytes: exit $rc, $(wc -c < "$BATS_TEST_TMPDIR/out") bytes on stdout, stderr:"
+			head -n 5 "$BATS_TEST_TMPDIR/err"
+			return 1
+		}
 	done
+}
+
+# (This test read tests/fixtures/fuzz/, which never existed, so it checked nothing; the issue 11
+# findings have their own regression tests, and the saved corpora are replayed under the
+# sanitizers in make check-full: here every corpus file, every format, truncated.)
+@test "the saved fuzz corpora cut short fail cleanly in every reader" {
+	local f n=0
+	REFUSED=0
+	for f in tests/fuzz/corpus/*/*; do
+		cut_clean "$f"
+		n=$((n + 1))
+	done
+	[ "$n" -ge 20 ]
+	# most cuts end mid-record: refused
+	[ "$REFUSED" -gt $((n * 7 / 2)) ] || { echo "only $REFUSED of $((n * 7)) cuts refused"; return 1; }
 }
 
 @test "huge announced counts fail in little memory" {

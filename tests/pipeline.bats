@@ -16,11 +16,12 @@ setup() {
 }
 
 @test "the pipeline is deterministic, text and binary alike" {
-	hexgen box 12 12 12 > "$T/b.hexmesh"
-	pipe "$T/b.hexmesh" "--box 2,2,2,10,10,10" 0.5 "$T/1.hexmesh"
-	pipe "$T/b.hexmesh" "--box 2,2,2,10,10,10" 0.5 "$T/2.hexmesh"
+	# (a 10^3 box, its interior 6^3: 0.4 CPU s a pipeline, the 12^3 box's 8^3 0.8 s)
+	hexgen box 10 10 10 > "$T/b.hexmesh"
+	pipe "$T/b.hexmesh" "--box 2,2,2,8,8,8" 0.5 "$T/1.hexmesh"
+	pipe "$T/b.hexmesh" "--box 2,2,2,8,8,8" 0.5 "$T/2.hexmesh"
 	cmp "$T/1.hexmesh" "$T/2.hexmesh"
-	hexgen box 12 12 12 -b | hexpillow --box 2,2,2,10,10,10 | hexlayout | hexpredict | hexcollapse |
+	hexgen box 10 10 10 -b | hexpillow --box 2,2,2,8,8,8 | hexlayout | hexpredict | hexcollapse |
 		hexextract | hexsmooth -a > "$T/3.hexmesh"
 	hexquality --json "$T/1.hexmesh" > "$T/q1"
 	hexquality --json "$T/3.hexmesh" > "$T/q3"
