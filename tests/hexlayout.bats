@@ -23,6 +23,8 @@ setup_file() {
 	hexgen cubesphere --cells 6 --radial 6 -a > "$S/cs0.hexmesh"
 	ball_ids "$S/cs0.hexmesh" 0 0 0 0.66 > "$S/cs.ids"
 	hexpillow --ids "$S/cs.ids" "$S/cs0.hexmesh" > "$S/cs.hexmesh" 2> /dev/null
+	# its chord layout's report (two tests read it)
+	hexlayout --chords --json "$S/cs.hexmesh" > "$S/cs.chords.json" 2> "$S/cs.chords.err"
 }
 
 
@@ -136,8 +138,9 @@ pillowed() {
 	[ "$(printf '%s' "$output" | jget '["collapses"]')" = 0 ]
 }
 
+# (N = 2, more than one layer; N = 1 and 3 in tests/full/hexlayout.bats: 1.2 CPU s a layout)
 @test "--smooth-layers N: the look-ahead's quality is what hexsmooth --layers N then reaches" {
-	smooth_layers_reach 1 2
+	smooth_layers_reach 2
 	run --separate-stderr hexlayout --smooth-layers -1 "$T/p.hm"
 	assert_clean_failure hexlayout
 	[ "$status" -eq 2 ]
@@ -173,9 +176,7 @@ pillowed() {
 	# hexgen cubesphere: an inner cube of half-size 0.4 and 6 blocks to the sphere; a ball of
 	# radius 0.66 holds the inner cube's centre and part of every block, not its corners
 	cp "$S/cs.hexmesh" "$T/p.hexmesh"
-	run --separate-stderr hexlayout --chords --json "$T/p.hexmesh"
-	[ "$status" -eq 0 ]
-	[ "$(printf '%s' "$output" | jget '["components"]')" = 7 ]
+	[ "$(jget '["components"]' < "$S/cs.chords.json")" = 7 ]
 	# a box region has no singular edge inside: one component
 	[ "$(jget '["components"]' < "$S/l8.json")" = 1 ]
 	# a family of one direction crosses the inner cube and the 4 blocks around that direction,
@@ -195,7 +196,7 @@ pillowed() {
 
 @test "a chord layout over the 7 blocks of a cube-sphere: every component coarsened, predicted == actual, exact counts" {
 	cp "$S/cs.hexmesh" "$T/p.hexmesh"
-	run -0 hexlayout --chords --json "$T/p.hexmesh"
+	output=$(cat "$S/cs.chords.json")
 	[ "$(printf '%s' "$output" | jget '["chord_layout"]')" = true ]
 	[ "$(printf '%s' "$output" | jget '["components_left"]')" = 0 ]
 	[ "$(printf '%s' "$output" | jget '["prediction"]["accepted"]')" = true ]
