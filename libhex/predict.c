@@ -530,15 +530,10 @@ struct face_ent {
 	int32_t next;
 };
 
-static int batch_valences(struct hexi_predictor *P, struct hexi_vmesh *vm, const struct hexi_kmap *ie,
-                          struct edge_acc *acc, struct face_ent **flp, size_t *nfl)
+/* A new generation of the per-node and per-hex marks (seen, hseen), made on first use. */
+static int next_gen(struct hexi_predictor *P)
 {
 	const struct hex_mesh *m = P->m;
-	const struct hex_adj *A = &P->a;
-	struct hexi_vec nodes = {0}, hexes = {0};
-	struct face_ent *fl = NULL;
-	size_t nf = 0, capf = 0;
-	int rc = -1;
 	if (!P->seen && !(P->seen = calloc(m->nnodes + 1, sizeof *P->seen)))
 		return -1;
 	if (!P->hseen && !(P->hseen = calloc(m->nhexes + 1, sizeof *P->hseen)))
@@ -548,6 +543,20 @@ static int batch_valences(struct hexi_predictor *P, struct hexi_vmesh *vm, const
 		memset(P->hseen, 0, (m->nhexes + 1) * sizeof *P->hseen);
 		P->gen = 1;
 	}
+	return 0;
+}
+
+static int batch_valences(struct hexi_predictor *P, struct hexi_vmesh *vm, const struct hexi_kmap *ie,
+                          struct edge_acc *acc, struct face_ent **flp, size_t *nfl)
+{
+	const struct hex_mesh *m = P->m;
+	const struct hex_adj *A = &P->a;
+	struct hexi_vec nodes = {0}, hexes = {0};
+	struct face_ent *fl = NULL;
+	size_t nf = 0, capf = 0;
+	int rc = -1;
+	if (next_gen(P))
+		return -1;
 	uint32_t gen = P->gen;
 	for (size_t t = 0; t < vm->touched.n; t++) {
 		int32_t n = vm->id[vm->touched.v[t]];
@@ -738,11 +747,18 @@ static int run_layout(struct hexi_predictor *P, const struct hex_layout *l, cons
 		if (P->keep && i + 1 == l->ncollapse && i >= start && snap_take(P, &vm, &th, p, l, l->ncollapse))
 			goto nomem;
 	}
-	/* Original edges of the touched region: hexes around every touched node. */
+	/* Original edges of the touched region: hexes around every touched node, each once (an
+	 * edge is first met at a hex's first visit, so the edges go into oe and ie in the same
+	 * order as visiting every hex at each of its touched nodes). */
 	p->after = p->before;
+	if (next_gen(P))
+		goto nomem;
 	for (size_t t = 0; t < vm.touched.n; t++) {
 		int32_t n = vm.id[vm.touched.v[t]];
 		for (int32_t j = A->off[n]; j < A->off[n + 1]; j++) {
+			if (P->hseen[A->list[j]] == P->gen)
+				continue;
+			P->hseen[A->list[j]] = P->gen;
 			const int32_t *hn = m->hex + 8 * (size_t)A->list[j];
 			for (int e = 0; e < 12; e++) {
 				int32_t x = hn[hex_edge_nodes[e][0]], y = hn[hex_edge_nodes[e][1]];
