@@ -595,11 +595,243 @@ static void sort8(int32_t s[8])
 		}
 }
 
+/* The face checks of a step, batched: the hexes around every node that is the first node of a
+ * face of a surviving touched hex (the queries hexi_vm_face_hexes would make) are imaged once,
+ * and the faces of those with 8 distinct nodes indexed by their node sets; a hex with fewer is
+ * kept apart and tested as hexi_vm_face_hexes tests it (hex_local_face), when it holds the
+ * query's first node.  face_query then gives, for a quad q of 4 distinct nodes, the number of
+ * surviving hexes hexi_vm_face_hexes(q) finds and one of them other than h: the same answers. */
+struct fidx_ent {
+	int32_t q[4]; /* sorted */
+	int32_t n, h[2], next;
+};
+struct fidx {
+	struct hexi_kmap head;  /* hash of the sorted quad -> first entry */
+	struct fidx_ent *e;
+	size_t ne, cap;
+	struct hexi_kmap done;  /* hexes imaged */
+	struct hexi_vec deg;    /* hexes with fewer than 8 distinct nodes: id, then 8 image nodes */
+};
+
+static void sort4(int32_t s[4])
+{
+	for (int i = 1; i < 4; i++)
+		for (int j = i; j > 0 && s[j - 1] > s[j]; j--) {
+			int32_t t = s[j];
+			s[j] = s[j - 1], s[j - 1] = t;
+		}
+}
+
+static uint64_t key4(const int32_t s[4])
+{
+	uint64_t h = 0x9e3779b97f4a7c15ULL;
+	for (int i = 0; i < 4; i++)
+		h = hexi_hash64(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
+	return h == UINT64_MAX ? 0 : h;
+}
+
+static int fidx_add_face(struct fidx *x, const int32_t q[4], int32_t hex)
+{
+	int32_t s[4] = {q[0], q[1], q[2], q[3]};
+	sort4(s);
+	int added;
+	int32_t *hd = hexi_kmap_put(&x->head, key4(s), -1, &added);
+	if (!hd)
+		return -1;
+	for (int32_t k = *hd; k >= 0; k = x->e[k].next)
+		if (memcmp(x->e[k].q, s, sizeof s) == 0) {
+			if (x->e[k].n < 2)
+				x->e[k].h[x->e[k].n] = hex;
+			x->e[k].n++;
+			return 0;
+		}
+	if (x->ne == x->cap) {
+		size_t cap = x->cap ? 2 * x->cap : 256;
+		struct fidx_ent *ne = realloc(x->e, cap * sizeof *ne);
+		if (!ne)
+			return -1;
+		x->e = ne, x->cap = cap;
+	}
+	struct fidx_ent *e = &x->e[x->ne];
+	memcpy(e->q, s, sizeof s);
+	e->n = 1, e->h[0] = hex, e->h[1] = -1, e->next = *hd;
+	*hd = (int32_t)x->ne++;
+	return 0;
+}
+
+static int fidx_node(struct hexi_vmesh *vm, struct fidx *x, int32_t v, struct hexi_vec *hs)
+{
+	if (hexi_vm_node_hexes(vm, v, hs))
+		return -1;
+	for (size_t j = 0; j < hs->n; j++) {
+		int added;
+		if (!hexi_kmap_put(&x->done, (uint64_t)hs->v[j], 0, &added))
+			return -1;
+		if (!added)
+			continue;
+		int32_t hn[8];
+		if (hexi_vm_hex(vm, hs->v[j], hn) != 8) {
+			if (hexi_vec_push(&x->deg, hs->v[j]))
+				return -1;
+			for (int c = 0; c < 8; c++)
+				if (hexi_vec_push(&x->deg, hn[c]))
+					return -1;
+			continue;
+		}
+		for (int f = 0; f < 6; f++) {
+			int32_t q[4];
+			for (int c = 0; c < 4; c++)
+				q[c] = hn[hex_face_nodes[f][c]];
+			if (fidx_add_face(x, q, hs->v[j]))
+				return -1;
+		}
+	}
+	return 0;
+}
+
+/* Surviving hexes with face q (4 distinct nodes): their number, and in *other one that is not
+ * h (-1 when none). */
+static size_t face_query(const struct fidx *x, const int32_t q[4], int32_t h, int32_t *other)
+{
+	int32_t s[4] = {q[0], q[1], q[2], q[3]};
+	sort4(s);
+	size_t n = 0;
+	*other = -1;
+	int32_t k = hexi_kmap_find(&x->head, key4(s));
+	for (; k >= 0; k = x->e[k].next)
+		if (memcmp(x->e[k].q, s, sizeof s) == 0) {
+			n = (size_t)x->e[k].n;
+			for (int i = 0; i < 2 && i < x->e[k].n; i++)
+				if (x->e[k].h[i] != h && *other < 0)
+					*other = x->e[k].h[i];
+			break;
+		}
+	for (size_t i = 0; i < x->deg.n; i += 9) {
+		const int32_t *hn = x->deg.v + i + 1;
+		int has = 0;
+		for (int c = 0; c < 8; c++)
+			has |= hn[c] == q[0];
+		if (has && hex_local_face(hn, q) >= 0) {
+			n++;
+			if (x->deg.v[i] != h && *other < 0)
+				*other = x->deg.v[i];
+		}
+	}
+	return n;
+}
+
+static void fidx_free(struct fidx *x)
+{
+	hexi_kmap_free(&x->head);
+	hexi_kmap_free(&x->done);
+	free(x->e);
+	hexi_vec_free(&x->deg);
+}
+
+/* The edge checks of a step, batched: the edges are grouped by their first node x, the hexes
+ * around x found once and imaged once for all of x's edges; each edge then counts its hexes and
+ * faces as hexi_vm_edge_valence does (ascending hexes, the same 64-hex limit): the same answers. */
+struct eacc {
+	int nh, nf;
+	uint64_t faces[2 * 64];
+	int seen[2 * 64];
+};
+
+static void eacc_hex(struct eacc *a, const int32_t hn[8], int32_t x, int32_t y)
+{
+	if (hex_local_edge(hn, x, y) < 0 || a->nh++ >= 64)
+		return;
+	int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
+	for (int f = 0; f < 6; f++) {
+		int hit = 0, k = 0;
+		int32_t o[4];
+		for (int c = 0; c < 4; c++) {
+			int l = hex_face_nodes[f][c];
+			if (l == lx || l == ly)
+				hit++;
+			else
+				o[k++] = hn[l];
+		}
+		if (hit != 2)
+			continue;
+		uint64_t key = o[0] < o[1] ? (uint64_t)(uint32_t)o[0] << 32 | (uint32_t)o[1]
+		                           : (uint64_t)(uint32_t)o[1] << 32 | (uint32_t)o[0];
+		int j = 0;
+		while (j < a->nf && a->faces[j] != key)
+			j++;
+		if (j == a->nf) {
+			a->faces[a->nf] = key;
+			a->seen[a->nf++] = 0;
+		}
+		a->seen[j]++;
+	}
+}
+
+static int cmp_pair_first(const void *p, const void *q)
+{
+	const int32_t *a = p, *b = q; /* (first node, edge index) */
+	return a[0] != b[0] ? (a[0] > b[0]) - (a[0] < b[0]) : (a[1] > b[1]) - (a[1] < b[1]);
+}
+
+/* For edges e[2i], e[2i+1] (i < n): out[3i..3i+2] = faces, hexes, boundary count as
+ * hexi_vm_edge_valence returns them. */
+static int edge_valences(struct hexi_vmesh *vm, const int32_t *e, size_t n, int *out)
+{
+	int32_t *ord = malloc((2 * n + 1) * sizeof *ord);
+	struct hexi_vec hs = {0};
+	struct eacc *acc = NULL;
+	size_t cacc = 0;
+	int rc = -1;
+	if (!ord)
+		return -1;
+	for (size_t i = 0; i < n; i++)
+		ord[2 * i] = e[2 * i], ord[2 * i + 1] = (int32_t)i;
+	qsort(ord, n, 2 * sizeof *ord, cmp_pair_first);
+	for (size_t b = 0; b < n;) {
+		size_t en = b;
+		while (en < n && ord[2 * en] == ord[2 * b])
+			en++;
+		int32_t x = ord[2 * b];
+		if (en - b > cacc) {
+			free(acc);
+			cacc = 2 * (en - b);
+			if (!(acc = malloc(cacc * sizeof *acc)))
+				goto out;
+		}
+		for (size_t k = 0; k < en - b; k++)
+			acc[k].nh = acc[k].nf = 0;
+		if (hexi_vm_node_hexes(vm, x, &hs))
+			goto out;
+		for (size_t j = 0; j < hs.n; j++) {
+			int32_t hn[8];
+			hexi_vm_hex(vm, hs.v[j], hn);
+			for (size_t k = 0; k < en - b; k++)
+				eacc_hex(&acc[k], hn, x, e[2 * (size_t)ord[2 * (b + k) + 1] + 1]);
+		}
+		for (size_t k = 0; k < en - b; k++) {
+			int nb = 0;
+			for (int j = 0; j < acc[k].nf; j++)
+				nb += acc[k].seen[j] == 1 ? 1 : acc[k].seen[j] > 2 ? 3 : 0;
+			int *o = out + 3 * (size_t)ord[2 * (b + k) + 1];
+			o[0] = acc[k].nf, o[1] = acc[k].nh, o[2] = nb;
+		}
+		b = en;
+	}
+	rc = 0;
+out:
+	free(ord);
+	free(acc);
+	hexi_vec_free(&hs);
+	return rc;
+}
+
 int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err)
 {
-	struct hexi_kmap cnt = {0}, thex = {0}, tedge = {0}, dup = {0};
+	struct hexi_kmap cnt = {0}, thex = {0}, tedge = {0}, dup = {0}, qdone = {0};
 	struct hexi_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
+	struct fidx fx = {0};
+	int *ev = NULL;
 	int added, rc = HEX_OK;
 	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
 	for (size_t i = 0; i < st->pair.n; i += 2) {
@@ -654,6 +886,19 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 	if (hl.n > 1)
 		qsort(hl.v, hl.n, sizeof *hl.v, cmp_i32);
 	size_t nsurv = hl.n;
+	/* the face checks' queries, batched (struct fidx) */
+	for (size_t i = 0; i < nsurv; i++) {
+		int32_t hn[8];
+		if (hexi_vm_hex(vm, hl.v[i], hn) != 8)
+			continue;
+		for (int f = 0; f < 6; f++) {
+			int32_t v = hn[hex_face_nodes[f][0]];
+			if (!hexi_kmap_put(&qdone, (uint64_t)(uint32_t)v, 0, &added))
+				goto nomem;
+			if (added && fidx_node(vm, &fx, v, &fh))
+				goto nomem;
+		}
+	}
 	for (size_t i = 0; i < st->remove.n; i++)
 		if (hexi_vec_push(&hl, st->remove.v[i]))
 			goto nomem;
@@ -690,28 +935,27 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 		}
 		int32_t nb[6];
 		for (int f = 0; f < 6; f++) {
-			int32_t q[4];
+			int32_t q[4], other;
 			for (int j = 0; j < 4; j++)
 				q[j] = hn[hex_face_nodes[f][j]];
-			if (hexi_vm_face_hexes(vm, q, &fh))
-				goto nomem;
+			size_t nfh = face_query(&fx, q, hl.v[i], &other);
 			nb[f] = -1;
-			if (fh.n > 2)
+			if (nfh > 2)
 				check_problem(c, &c->nonmanifold_faces, "face %ld,%ld,%ld,%ld would be shared by %zu hexes",
-				              ID(q[0]), ID(q[1]), ID(q[2]), ID(q[3]), fh.n);
-			else if (fh.n == 2)
-				nb[f] = fh.v[0] == hl.v[i] ? fh.v[1] : fh.v[0];
+				              ID(q[0]), ID(q[1]), ID(q[2]), ID(q[3]), nfh);
+			else if (nfh == 2)
+				nb[f] = other;
 			for (int g = 0; g < f; g++)
 				if (nb[f] >= 0 && nb[g] == nb[f] && hl.v[i] < nb[f])
 					check_problem(c, &c->face_doublets, "hexes %ld and %ld would share two faces (face doublet)",
 					              ID(hl.v[i]), ID(nb[f]));
 		}
 	}
+	ev = malloc((3 * (edges.n / 2) + 1) * sizeof *ev);
+	if (!ev || edge_valences(vm, edges.v, edges.n / 2, ev))
+		goto nomem;
 	for (size_t i = 0; i < edges.n; i += 2) {
-		int nh, nb;
-		int nf = hexi_vm_edge_valence(vm, edges.v[i], edges.v[i + 1], &nh, &nb);
-		if (nf < 0)
-			goto nomem;
+		int nf = ev[3 * (i / 2)], nh = ev[3 * (i / 2) + 1], nb = ev[3 * (i / 2) + 2];
 		if (nh == 0)
 			continue;
 		if (nb != 0 && nb != 2)
@@ -729,6 +973,9 @@ done:
 	hexi_kmap_free(&thex);
 	hexi_kmap_free(&tedge);
 	hexi_kmap_free(&dup);
+	hexi_kmap_free(&qdone);
+	fidx_free(&fx);
+	free(ev);
 	hexi_vec_free(&hl);
 	hexi_vec_free(&hs);
 	hexi_vec_free(&fh);
