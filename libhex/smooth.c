@@ -419,7 +419,17 @@ static void add_cross2(const double m[3], const double e[3], double s, double g[
  * So F and G are quadratic, D affine, and with L = ln F + ln G - 2 ln D:
  * grad c = c grad L, Hess c = c (grad L grad L^T + Hess L),
  * Hess L = HF/F - gF gF^T/F^2 + HG/G - gG gG^T/G^2 + 2 gD gD^T/D^2 (HD = 0). */
+/* As hexi_corner_cost_derivs; *k2 = corner_cost(p, q), bit for bit (the same vectors, and
+ * its sums in its order), HUGE_VAL when the corner is not positive. */
+static double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2);
+
 double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], double H[3][3])
+{
+	double k2;
+	return corner_cost_derivs2(p, q, k, g, H, &k2);
+}
+
+static double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2)
 {
 #if OPT_KIND != 1
 #error "analytic derivatives are written for OPT_KIND 1"
@@ -429,6 +439,7 @@ double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], do
 		for (int c = 0; c < 3; c++)
 			vec[i][c] = p[3 * corner_nb[q][i] + c] - p[3 * q + c];
 	double D = det3(vec[0], vec[1], vec[2]);
+	*k2 = HUGE_VAL;
 	if (!(D > 0))
 		return HUGE_VAL;
 	double F = dot(vec[0], vec[0]) + dot(vec[1], vec[1]) + dot(vec[2], vec[2]);
@@ -437,6 +448,8 @@ double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], do
 		double a[3], b[3], c[3];
 		cross3(vec[1], vec[2], a), cross3(vec[2], vec[0], b), cross3(vec[0], vec[1], c);
 		G = dot(a, a) + dot(b, b) + dot(c, c);
+		double kap = sqrt(F * G) / (3 * D);
+		*k2 = kap * kap;
 		for (int i = 0; i < 3; i++) {
 			gF[i] = -2 * (vec[0][i] + vec[1][i] + vec[2][i]);
 			gD[i] = -(a[i] + b[i] + c[i]);
@@ -453,6 +466,12 @@ double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], do
 		double a[3], b[3], c[3];
 		cross3(n1, n2, a), cross3(n2, m, b), cross3(m, n1, c);
 		G = dot(a, a) + dot(b, b) + dot(c, c);
+		/* corner_cost's cross products are those of (u, v, w) = vec in order: with m =
+		 * vec[sl], a, b, c are its (v x w, w x u, u x v) rotated by sl */
+		double da = dot(a, a), db = dot(b, b), dc = dot(c, c);
+		double Gc = sl == 0 ? da + db + dc : sl == 1 ? dc + da + db : db + dc + da;
+		double kap = sqrt(F * Gc) / (3 * D);
+		*k2 = kap * kap;
 		for (int i = 0; i < 3; i++)
 			gF[i] = 2 * m[i], gD[i] = a[i];
 		HF = 2;
@@ -491,24 +510,34 @@ static double node_cost(const struct nodecache *c, const double x[3])
 	return sum;
 }
 
-/* The gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs);
- * 0 when a corner is not positive. */
-static int node_cost_derivs(const struct nodecache *c, const double x[3], double g[3], double H[3][3])
+/* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the
+ * gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs); returns 0
+ * when a corner is not positive (g and H then incomplete). */
+static int node_cost_with_derivs(const struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
 {
+	double sum = 0;
+	int ok = 1;
 	memset(g, 0, 3 * sizeof *g);
 	memset(H, 0, 9 * sizeof **H);
 	for (int i = 0; i < c->nh; i++) {
-		double p[24];
+		double p[24], k2;
 		memcpy(p, c->p[i], sizeof p);
 		int k = c->local[i];
 		memcpy(p + 3 * k, x, 3 * sizeof *p);
-		if (!isfinite(hexi_corner_cost_derivs(p, k, k, g, H)))
-			return 0;
+		if (ok) {
+			ok = isfinite(corner_cost_derivs2(p, k, k, g, H, &k2));
+			sum += k2;
+		} else
+			sum += corner_cost(p, k);
 		for (int j = 0; j < 3; j++)
-			if (!isfinite(hexi_corner_cost_derivs(p, corner_nb[k][j], k, g, H)))
-				return 0;
+			if (ok) {
+				ok = isfinite(corner_cost_derivs2(p, corner_nb[k][j], k, g, H, &k2));
+				sum += k2;
+			} else
+				sum += corner_cost(p, corner_nb[k][j]);
 	}
-	return 1;
+	*f = sum;
+	return ok;
 }
 
 /* The node's free directions: the axes inside, the tangent plane of its surface, the tangent
@@ -645,16 +674,20 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 	if (!(len > 0))
 		return 0;
 	cache_node(m, s->a, nd->id, nc);
-	double f0 = node_cost(nc, x);
-	if (!isfinite(f0))
-		return 0;
-	double g[3], H[3][3], z[3] = {0, 0, 0}, q[3];
+	double f0, g[3], H[3][3], z[3] = {0, 0, 0}, q[3];
 	if (nd->dim == 3) {
-		/* inside: the free basis is the axes, so the exact derivatives in x are the ones */
-		if (!node_cost_derivs(nc, x, g, H))
+		/* inside: the free basis is the axes, so the exact derivatives in x are the ones;
+		 * the objective comes with them (node_cost_with_derivs) */
+		int ok = node_cost_with_derivs(nc, x, &f0, g, H);
+		if (!isfinite(f0) || !ok)
 			return 0;
-	} else if (!fd_derivs(s, nd, nc, x, b, d, len, f0, g, H))
-		return 0;
+	} else {
+		f0 = node_cost(nc, x);
+		if (!isfinite(f0))
+			return 0;
+		if (!fd_derivs(s, nd, nc, x, b, d, len, f0, g, H))
+			return 0;
+	}
 	double y[3];
 	if (!damped_newton(d, (const double(*)[3])H, g, y))
 		return 0;
