@@ -156,12 +156,8 @@ int main(int argc, char **argv)
 	struct hex_mesh *m = read_input(o.path);
 	struct hex_err err = {0};
 	struct hex_valence v;
-	if (o.topology) {
-		struct hex_adj a;
-		if (hex_adj_build(&a, m, &err) || hex_valence_count(m, &a, NULL, &v, &err))
-			die_err(&err);
-		hex_adj_free(&a);
-	}
+	if (o.topology && hex_valence_count(m, NULL, NULL, &v, &err))
+		die_err(&err);
 	struct hex_singularity sg;
 	if (o.singular && hex_singularity_build(m, NULL, &sg, &err))
 		die_err(&err);

@@ -511,21 +511,27 @@ int main(int argc, char **argv)
 		hex_mesh_free(m);
 		return EXIT_OK;
 	}
-	struct hex_adj a;
-	if (hex_adj_build(&a, m, &err))
+	/* The node-to-hex adjacency only for what needs it (the valence count alone makes its own
+	 * lighter lists). */
+	struct hex_adj a = {0};
+	int need_adj = o.out == OUT_CHECK || hex_mesh_find(m, SEC_PREDICTION, NULL) ||
+	               (mask && (o.out == OUT_JSON || o.out == OUT_REPORT));
+	if (need_adj && hex_adj_build(&a, m, &err))
 		die(code, "%s: %s", r.name, err.msg);
-	gather_predictions(m, &a, &r, code);
+	gather_predictions(m, &a, &r, code); /* a is built whenever there are predictions */
 	if (o.out == OUT_CHECK) {
 		int rc = run_check(m, &a, &r, o.since);
 		hex_adj_free(&a);
 		hex_mesh_free(m);
 		return rc;
 	}
-	if (hex_quality_summary(m, o.flags, mask, &r.q, &err) || hex_valence_count(m, &a, mask, &r.val, &err))
+	if (hex_quality_summary(m, o.flags, mask, &r.q, &err) ||
+	    hex_valence_count(m, need_adj ? &a : NULL, mask, &r.val, &err))
 		die(EXIT_FAIL, "%s: %s", r.name, err.msg);
 	if (mask && (o.out == OUT_JSON || o.out == OUT_REPORT))
 		gather_singular(m, &a, mask, &r);
-	hex_adj_free(&a);
+	if (need_adj)
+		hex_adj_free(&a);
 	gather_coarsening(m, o.flags, &r);
 	r.nodes = count_nodes(m, mask);
 	if (o.out == OUT_JSON)

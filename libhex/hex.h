@@ -278,7 +278,9 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *a, str
 /* Edge valence histogram without storing edges (lean: only the node-to-hex adjacency).
  * interior[k] / boundary[k] count edges with k quad faces, k < HEX_VALENCE_MAX (the last bin
  * holds k >= HEX_VALENCE_MAX-1).  mask, when not NULL, restricts to edges of hexes with
- * mask[h] != 0.  nonmanifold counts edges whose faces-hexes is not 0 or 1. */
+ * mask[h] != 0.  nonmanifold counts edges whose faces-hexes is not 0 or 1.  a may be NULL:
+ * the count then lists each node's corners itself (the adjacency's memory, none kept, faster
+ * than building a to count); ids must then be in range (HEX_EDATA otherwise). */
 #define HEX_VALENCE_MAX 16
 struct hex_valence {
 	size_t interior[HEX_VALENCE_MAX];

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "alloc_impl.h"
 #include "core_impl.h"
 
 /* Local edge joining corners i and j, -1 when they are not an edge. */
@@ -354,13 +355,19 @@ static int incidences_reserve(struct incidences *x, int need)
 	return 0;
 }
 
-static int node_edge_incidences(const struct hex_adj *a, const uint8_t *mask, int32_t n, struct incidences *x)
+/* The same from a corner list (8 * hex + the node's first corner in it, corner_lists): no
+ * search for the node's corner in each hex. */
+static int node_edge_incidences(const struct hex_adj *a, const int32_t *codes, const uint8_t *mask, int32_t n,
+                                struct incidences *x)
 {
 	int k = 0;
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
-		int32_t h = a->list[i];
+		int32_t h, l;
+		if (codes)
+			h = codes[i] >> 3, l = codes[i] & 7;
+		else
+			h = a->list[i], l = hex_local_node(a->hex + 8 * (size_t)h, n);
 		const int32_t *hn = a->hex + 8 * (size_t)h;
-		int l = hex_local_node(hn, n);
 		uint8_t in = mask ? mask[h] != 0 : 1;
 		for (int j = 0; j < 3; j++) {
 			int32_t b = hn[corner_nb[l][j]];
@@ -379,6 +386,7 @@ static int node_edge_incidences(const struct hex_adj *a, const uint8_t *mask, in
 
 struct valence_ctx {
 	const struct hex_adj *a;
+	const int32_t *codes; /* when not NULL, a->off indexes these corner codes (a->list unused) */
 	const uint8_t *mask;
 	struct hex_valence *part; /* one per chunk */
 	int failed;
@@ -408,7 +416,7 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 				break;
 			}
 		}
-		int k = node_edge_incidences(c->a, c->mask, (int32_t)n, &x);
+		int k = node_edge_incidences(c->a, c->codes, c->mask, (int32_t)n, &x);
 		memset(x.done, 0, (size_t)k);
 		for (int i = 0; i < k; i++) {
 			if (x.done[i])
@@ -462,16 +470,88 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	free(keys);
 }
 
+/* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
+ * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
+ * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
+ * need not search each hex for the node. */
+static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out)
+{
+	int32_t *off = hexi_big_calloc(m->nnodes + 1, sizeof *off);
+	int32_t *codes = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *codes);
+	uint8_t *rep = malloc(m->nhexes + 1);
+	if (!off || !codes || !rep) {
+		hexi_big_free(off), hexi_big_free(codes), free(rep);
+		return -1;
+	}
+	const int32_t *hx = m->hex;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		const int32_t *hn = hx + 8 * h;
+		/* Fast test for any repeat (lane-wise, vectorisable), exact bits only when needed. */
+		int32_t v[16];
+		memcpy(v, hn, 8 * sizeof *v);
+		memcpy(v + 8, v, 8 * sizeof *v);
+		int any = 0;
+		for (int d = 1; d <= 4; d++)
+			for (int i = 0; i < 8; i++)
+				any |= v[i] == v[i + d];
+		unsigned r = 0;
+		if (any)
+			for (int k = 1; k < 8; k++) {
+				int dup = 0;
+				for (int j = 0; j < k; j++)
+					dup |= hn[j] == hn[k];
+				r |= (unsigned)dup << k;
+			}
+		rep[h] = (uint8_t)r;
+		for (int k = 0; k < 8; k++)
+			off[hn[k]] += !((r >> k) & 1);
+	}
+	for (size_t n = 1; n < m->nnodes; n++)
+		off[n] += off[n - 1];
+	off[m->nnodes] = m->nnodes ? off[m->nnodes - 1] : 0;
+	for (size_t h = m->nhexes; h-- > 0;) {
+		const int32_t *hn = hx + 8 * h;
+		int32_t c = (int32_t)(8 * h);
+		if (!rep[h]) {
+			for (int k = 0; k < 8; k++)
+				codes[--off[hn[k]]] = c + k;
+			continue;
+		}
+		for (int k = 0; k < 8; k++)
+			if (!((rep[h] >> k) & 1))
+				codes[--off[hn[k]]] = c + k;
+	}
+	free(rep);
+	*off_out = off, *codes_out = codes;
+	return 0;
+}
+
 int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
                       struct hex_valence *v, struct hex_err *err)
 {
 	init_tables();
 	memset(v, 0, sizeof *v);
 	size_t nch = hexi_nchunks(m->nnodes);
-	struct valence_ctx c = {a, mask, calloc(nch + 1, sizeof *c.part), 0, NULL};
-	if (!c.part)
+	struct hex_adj own = {m->nnodes, m->nhexes, m->hex, NULL, NULL};
+	int32_t *codes = NULL;
+	if (!a) {
+		if (m->nhexes > (size_t)INT32_MAX / 8)
+			return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
+		for (size_t h = 0; h < 8 * m->nhexes; h++)
+			if (m->hex[h] < 0 || (size_t)m->hex[h] >= m->nnodes)
+				return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
+				                   (long)m->hex[h] + 1, m->nnodes);
+		if (corner_lists(m, &own.off, &codes))
+			return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
+		a = &own;
+	}
+	struct valence_ctx c = {a, codes, mask, calloc(nch + 1, sizeof *c.part), 0, NULL};
+	if (!c.part) {
+		hexi_big_free(own.off), hexi_big_free(codes);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
+	}
 	hexi_parallel_for(m->nnodes, valence_range, &c);
+	hexi_big_free(own.off), hexi_big_free(codes);
 	for (size_t i = 0; i < nch; i++) {
 		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
 			v->interior[k] += c.part[i].interior[k];
@@ -869,7 +949,7 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given,
 	}
 	uint8_t *bits = boundary_face_bits(a);
 	nch = hexi_nchunks(m->nnodes);
-	struct valence_ctx c = {a, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
+	struct valence_ctx c = {a, NULL, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
 	int rc = HEX_OK;
 	if (!bits || !c.part || !c.strict)
 		goto nomem;

@@ -186,6 +186,11 @@ TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
 		CHECK_EQ(v.interior_edges, r.interior_edges);
 		CHECK_EQ(v.boundary_edges, r.boundary_edges);
 		CHECK_EQ(v.nonmanifold, r.nonmanifold);
+		/* Without an adjacency (the count lists each node's corners itself): the same. */
+		struct hex_valence w;
+		CHECK_EQ(hex_valence_count(m, NULL, NULL, &w, &err), HEX_OK);
+		CHECK(memcmp(&v, &w, sizeof v) == 0);
+		CHECK_EQ(w.interior_edges, r.interior_edges);
 		if (trial == 3)
 			CHECK(v.nonmanifold > 0); /* holes this dense leave edges touching twice */
 		/* The full topology agrees on the counts. */
@@ -208,6 +213,36 @@ TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
 		hex_adj_free(&a);
 		hex_mesh_free(m);
 	}
+}
+
+/* hex_valence_count without an adjacency equals the count from hex_adj_build's, with masks,
+ * hexes with a repeated node; ids out of range are refused. */
+TEST(valence_without_adjacency_equals_valence_with_it)
+{
+	struct hex_mesh *m = box(8, 6, 5, 0.2);
+	/* Hex 3 gets corner 6 = corner 0 (a repeated node), hex 10 corners 2 = 5 = 7. */
+	m->hex[8 * 3 + 6] = m->hex[8 * 3 + 0];
+	m->hex[8 * 10 + 5] = m->hex[8 * 10 + 2], m->hex[8 * 10 + 7] = m->hex[8 * 10 + 2];
+	uint8_t *mask = malloc(m->nhexes);
+	uint64_t seed = 7;
+	for (size_t h = 0; h < m->nhexes; h++)
+		mask[h] = hexi_random_unit(&seed) < 0.3;
+	struct hex_adj a;
+	struct hex_err err;
+	CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+	for (int withmask = 0; withmask < 2; withmask++) {
+		struct hex_valence v, w;
+		CHECK_EQ(hex_valence_count(m, &a, withmask ? mask : NULL, &v, &err), HEX_OK);
+		CHECK_EQ(hex_valence_count(m, NULL, withmask ? mask : NULL, &w, &err), HEX_OK);
+		CHECK(memcmp(&v, &w, sizeof v) == 0);
+		CHECK(v.interior_edges + v.boundary_edges > 0);
+	}
+	m->hex[8 * 4 + 1] = (int32_t)m->nnodes;
+	struct hex_valence w;
+	CHECK_EQ(hex_valence_count(m, NULL, NULL, &w, &err), HEX_EDATA);
+	free(mask);
+	hex_adj_free(&a);
+	hex_mesh_free(m);
 }
 
 /* hex_mesh_validate counts non-manifold faces and edges without the whole-mesh topology;
@@ -267,6 +302,7 @@ int main(void)
 	RUN(check_basic_names_the_first_offender_across_chunks);
 	RUN(adjacency_lists_every_hex_once_ascending);
 	RUN(valence_matches_a_sorting_reference_on_meshes_with_holes);
+	RUN(valence_without_adjacency_equals_valence_with_it);
 	RUN(validate_nonmanifold_counts_match_the_full_topology);
 	return DONE();
 }
