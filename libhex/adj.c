@@ -11,11 +11,10 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
 	if (m->nhexes > (size_t)INT32_MAX / 8)
 		return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
-	a->off = calloc(m->nnodes + 1, sizeof *a->off);
-	a->list = malloc((8 * m->nhexes + 1) * sizeof *a->list);
-	/* The list is filled in node order from hex order: scattered writes, cheaper on huge
-	 * pages (fewer TLB misses). */
-	hexi_huge_advise(a->list, (8 * m->nhexes + 1) * sizeof *a->list);
+	/* Both from the big allocator: the offsets are filled whole, the list in node order from
+	 * hex order (scattered writes, cheaper on huge pages: fewer faults and TLB misses). */
+	a->off = hexi_big_calloc_whole(m->nnodes + 1, sizeof *a->off);
+	a->list = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *a->list);
 	/* Per hex, the corners repeating an earlier corner (0 for a valid hex). */
 	uint8_t *rep = malloc(m->nhexes + 1);
 	if (!a->off || !a->list || !rep) {
@@ -69,8 +68,8 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 
 void hex_adj_free(struct hex_adj *a)
 {
-	free(a->off);
-	free(a->list);
+	hexi_big_free(a->off);
+	hexi_big_free(a->list);
 	a->off = a->list = NULL;
 }
 

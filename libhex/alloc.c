@@ -90,6 +90,31 @@ void *hexi_big_alloc(size_t n)
 	return (char *)h + HEAD;
 }
 
+void *hexi_big_alloc_whole(size_t n)
+{
+#if BIG_MAPPED
+	if (n <= SIZE_MAX - HEAD - HUGE && n + HEAD >= HUGE / 4) {
+		size_t len = huge_round(n + HEAD);
+		struct head *h = map_aligned(len);
+		if (!h)
+			return NULL;
+		h->mapped = len, h->size = n;
+		return (char *)h + HEAD;
+	}
+#endif
+	return hexi_big_alloc(n);
+}
+
+void *hexi_big_calloc_whole(size_t n, size_t size)
+{
+	if (size && n > SIZE_MAX / size)
+		return NULL;
+	void *p = hexi_big_alloc_whole(n * size);
+	if (p && !head_of(p)->mapped)
+		memset(p, 0, n * size);
+	return p;
+}
+
 void *hexi_big_calloc(size_t n, size_t size)
 {
 	if (size && n > SIZE_MAX / size)

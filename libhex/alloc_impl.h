@@ -10,6 +10,11 @@ void *hexi_big_alloc(size_t n);               /* uninitialised; NULL when out of
 void *hexi_big_calloc(size_t n, size_t size); /* zeroed */
 void *hexi_big_realloc(void *p, size_t n);    /* p NULL: alloc; contents kept up to n */
 void hexi_big_free(void *p);                  /* p NULL: nothing */
+/* The same for an array that is filled (or read) whole: from 512 KB on, whole huge pages (one
+ * first-touch fault per 2 MB instead of per 4 KB, about 10 us each on the virtual machines
+ * measured; at most 2 MB more memory than asked). */
+void *hexi_big_alloc_whole(size_t n);
+void *hexi_big_calloc_whole(size_t n, size_t size);
 
 /* Advises transparent huge pages for the whole 2 MB extents inside a block from malloc
  * (Linux; elsewhere, or when the kernel says no, nothing changes): for large arrays that

@@ -339,11 +339,11 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 		size_t sz = type_size(s->type);
 		char *src = s->type == HEX_F64 ? (char *)s->f64 : s->type == HEX_I32 ? (char *)s->i32
 		                                                                     : (char *)s->text;
-		char *dst = hexi_big_calloc(newn * per + 1, sz);
-		uint8_t *seen = calloc(newn + 1, 1);
+		char *dst = hexi_big_calloc_whole(newn * per + 1, sz); /* filled whole */
+		uint8_t *seen = hexi_big_calloc_whole(newn + 1, 1); /* filled whole */
 		if (!dst || !seen) {
 			hexi_big_free(dst);
-			free(seen);
+			hexi_big_free(seen);
 			return HEX_ENOMEM;
 		}
 		/* The lowest old id wins for merged entities (callers combine values first). */
@@ -365,7 +365,7 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 				if (!((char **)dst)[j])
 					((char **)dst)[j] = calloc(1, 1);
 		}
-		free(seen);
+		hexi_big_free(seen);
 		hexi_big_free(src);
 		if (s->type == HEX_F64)
 			s->f64 = (double *)dst;
@@ -432,16 +432,16 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 	 * of the coordinates or the connectivity is made (the peak stays at one mesh). */
 	if (node_map) {
 		int inplace = compacts(node_map, old_nn);
-		double *x = inplace ? m->xyz : hexi_big_alloc((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
-		uint8_t *seen = calloc(new_nnodes + 1, 1);
+		double *x = inplace ? m->xyz : hexi_big_alloc_whole((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
+		uint8_t *seen = hexi_big_calloc_whole(new_nnodes + 1, 1); /* filled whole */
 		if (!x || !seen) {
 			if (!inplace)
 				hexi_big_free(x);
-			free(seen);
+			hexi_big_free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
 		move_records((char *)x, (const char *)m->xyz, 3 * sizeof *x, node_map, old_nn, new_nnodes, seen);
-		free(seen);
+		hexi_big_free(seen);
 		for (size_t h = 0; h < 8 * old_nh; h++)
 			m->hex[h] = node_map[m->hex[h]];
 		if (!inplace) {
@@ -453,16 +453,16 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 	}
 	if (hex_map) {
 		int inplace = compacts(hex_map, old_nh);
-		int32_t *hx = inplace ? m->hex : hexi_big_alloc((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
-		uint8_t *seen = calloc(new_nhexes + 1, 1);
+		int32_t *hx = inplace ? m->hex : hexi_big_alloc_whole((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
+		uint8_t *seen = hexi_big_calloc_whole(new_nhexes + 1, 1); /* filled whole */
 		if (!hx || !seen) {
 			if (!inplace)
 				hexi_big_free(hx);
-			free(seen);
+			hexi_big_free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
 		move_records((char *)hx, (const char *)m->hex, 8 * sizeof *hx, hex_map, old_nh, new_nhexes, seen);
-		free(seen);
+		hexi_big_free(seen);
 		if (!inplace) {
 			hexi_big_free(m->hex);
 			m->hex = hx;

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
 #include "ops_impl.h"
 #include "region_impl.h"
 #include "surface_impl.h"
@@ -740,7 +741,8 @@ done:
 int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err)
 {
 	size_t nn = m->nnodes, nh = m->nhexes;
-	int32_t *nmap = malloc((nn + 1) * sizeof *nmap), *hmap = malloc((nh + 1) * sizeof *hmap);
+	/* Filled whole: huge pages (hexi_big_alloc_whole); the caller frees them with hexi_big_free. */
+	int32_t *nmap = hexi_big_alloc_whole((nn + 1) * sizeof *nmap), *hmap = hexi_big_alloc_whole((nh + 1) * sizeof *hmap);
 	memset(maps, 0, sizeof *maps);
 	struct hexi_kmap orphan = {0};
 	struct hexi_vec hs = {0};
@@ -797,24 +799,46 @@ int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_map
 		int32_t k = vm->touched.v[t];
 		nmap[vm->id[k]] = vm->id[root_rec(vm, k)];
 	}
+	/* The orphans ascending, met in node order by a cursor (a hash lookup for every node of
+	 * the mesh cost more than the rest of the commit). */
+	hs.n = 0;
+	for (size_t i = 0; i < orphan.cap; i++)
+		if (orphan.key[i] != UINT64_MAX && hexi_vec_push(&hs, (int32_t)orphan.key[i]))
+			goto nomem;
+	size_t nor = hs.n;
+	if (nor > 1)
+		qsort(hs.v, nor, sizeof *hs.v, cmp_i32);
 	int32_t cnt = 0;
-	for (size_t i = 0; i < nn; i++) {
-		if (nmap[i] == (int32_t)i)
-			nmap[i] = hexi_kmap_get(&orphan, (uint64_t)i) ? -1 : cnt++;
-		else
+	for (size_t i = 0, o = 0; i < nn; i++) {
+		if (nmap[i] == (int32_t)i) {
+			while (o < nor && hs.v[o] < (int32_t)i)
+				o++;
+			nmap[i] = o < nor && hs.v[o] == (int32_t)i ? -1 : cnt++;
+		} else
 			nmap[i] = nmap[nmap[i]];
 	}
+	/* The removed hexes ascending, met by a cursor: the per-hex mask stays untouched (lazily
+	 * zeroed pages) away from the region. */
+	hs.n = 0;
+	for (size_t i = 0; i < vm->removed.n; i++)
+		if (hexi_vec_push(&hs, vm->removed.v[i]))
+			goto nomem;
+	if (hs.n > 1)
+		qsort(hs.v, hs.n, sizeof *hs.v, cmp_i32);
 	int32_t hc = 0;
-	for (size_t h = 0; h < nh; h++)
-		hmap[h] = hexi_vm_is_removed(vm, (int32_t)h) ? -1 : hc++;
+	for (size_t h = 0, o = 0; h < nh; h++) {
+		while (o < hs.n && hs.v[o] < (int32_t)h)
+			o++;
+		hmap[h] = o < hs.n && hs.v[o] == (int32_t)h ? -1 : hc++;
+	}
 	*maps = (struct hexi_vm_maps){nmap, (size_t)cnt, hmap, (size_t)hc};
 	nmap = hmap = NULL;
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
 done:
-	free(nmap);
-	free(hmap);
+	hexi_big_free(nmap);
+	hexi_big_free(hmap);
 	hexi_kmap_free(&orphan);
 	hexi_vec_free(&hs);
 	return rc;
@@ -934,7 +958,7 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 	if (rc || nsteps == 0) /* nothing to do: no adjacency, no renumbering; nothing touched */
 		return rc;
 	static const int rings[] = {3, 12, 0};
-	uint8_t *level = malloc(m->nnodes + 1);
+	uint8_t *level = hexi_big_alloc_whole(m->nnodes + 1); /* set whole (seed_region) */
 	if (!level)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
 	struct hexi_vm_maps maps = {0};
@@ -957,7 +981,7 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		 * they are never needed at the same time. */
 		hex_adj_free(&a);
 	}
-	free(level);
+	hexi_big_free(level);
 	if (!rc)
 		rc = hex_mesh_renumber(m, maps.node, maps.nnodes, maps.hex, maps.nhexes, err);
 	if (!rc && touched) {
@@ -974,8 +998,8 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		tv.v = NULL;
 	}
 	hexi_vec_free(&tv);
-	free(maps.node);
-	free(maps.hex);
+	hexi_big_free(maps.node);
+	hexi_big_free(maps.hex);
 	return rc;
 }
 

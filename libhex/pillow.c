@@ -16,6 +16,7 @@
 #include <stdio.h>
 
 #include "hex.h"
+#include "alloc_impl.h"
 #include "kmap_impl.h"
 
 static uint64_t edge_key(int32_t a, int32_t b)
@@ -218,9 +219,9 @@ static int local_adj(const struct hex_mesh *m, const struct ivec *K, struct hex_
 {
 	memset(a, 0, sizeof *a);
 	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
-	uint8_t *mark = calloc(m->nnodes + 1, 1);
+	uint8_t *mark = hexi_big_calloc_whole(m->nnodes + 1, 1); /* read whole by the pass */
 	struct ivec near = {0};
-	a->off = calloc(m->nnodes + 2, sizeof *a->off);
+	a->off = hexi_big_calloc_whole(m->nnodes + 2, sizeof *a->off); /* hex_adj_free frees it */
 	if (!mark || !a->off)
 		goto oom;
 	for (size_t i = 0; i < K->n; i++)
@@ -243,7 +244,7 @@ static int local_adj(const struct hex_mesh *m, const struct ivec *K, struct hex_
 	}
 	for (size_t n = 0; n < m->nnodes; n++)
 		a->off[n + 1] += a->off[n];
-	a->list = malloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
+	a->list = hexi_big_alloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
 	if (!a->list)
 		goto oom;
 	/* Fill using off[n+1] as a moving cursor, then shift back. */
@@ -260,11 +261,11 @@ static int local_adj(const struct hex_mesh *m, const struct ivec *K, struct hex_
 	for (size_t n = m->nnodes; n > 0; n--)
 		a->off[n] = a->off[n - 1];
 	a->off[0] = 0;
-	free(mark);
+	hexi_big_free(mark);
 	free(near.v);
 	return HEX_OK;
 oom:
-	free(mark);
+	hexi_big_free(mark);
 	free(near.v);
 	hex_adj_free(a);
 	return nomem(err);

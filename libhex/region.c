@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "alloc_impl.h"
 #include "region_impl.h"
 
 /* ---------------------------------------------------------------- ring levels */
@@ -45,7 +46,7 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint
 	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
 	if (m->nhexes > (size_t)INT32_MAX / 8)
 		return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
-	a->off = calloc(m->nnodes + 1, sizeof *a->off);
+	a->off = hexi_big_calloc_whole(m->nnodes + 1, sizeof *a->off); /* hex_adj_free frees it */
 	size_t nr = 0, cap = 1024;
 	int32_t *rh = malloc(cap * sizeof *rh);
 	if (!a->off || !rh)
@@ -77,7 +78,7 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint
 	for (size_t n = 1; n < m->nnodes; n++)
 		a->off[n] += a->off[n - 1];
 	a->off[m->nnodes] = m->nnodes ? a->off[m->nnodes - 1] : 0;
-	a->list = malloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
+	a->list = hexi_big_alloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
 	if (!a->list)
 		goto nomem;
 	/* Backwards over the region's hexes: every list ascending, as in hex_adj_build, so any
@@ -218,7 +219,7 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 	 * node in T.  Context hexes: a node at level 0 or 1, i.e. every hex sharing a node with a
 	 * core hex, so a core hex's duplicate, doublet and non-manifold flags are the same on the
 	 * sub-mesh of the context hexes as on the whole mesh. */
-	uint8_t *level = malloc(m->nnodes + 1);
+	uint8_t *level = hexi_big_alloc_whole(m->nnodes + 1); /* set whole */
 	struct hex_mesh sub;
 	memset(&sub, 0, sizeof sub);
 	int32_t *core = NULL, *ctx = NULL, *map = NULL;
@@ -230,7 +231,7 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 	memset(level, 0xff, m->nnodes + 1);
 	for (size_t i = 0; i < n; i++) {
 		if (nodes[i] < 0 || (size_t)nodes[i] >= m->nnodes) {
-			free(level);
+			hexi_big_free(level);
 			return hex_err_set(err, HEX_EARG, "local check: node id %ld out of range", (long)nodes[i] + 1);
 		}
 		level[nodes[i]] = 0;
@@ -310,7 +311,7 @@ done:
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the touched region");
 out:
-	free(level), free(core), free(ctx), free(map), free(flags), free(sub.hex), free(sub.xyz);
+	hexi_big_free(level), free(core), free(ctx), free(map), free(flags), free(sub.hex), free(sub.xyz);
 	hex_adj_free(&sa);
 	return rc;
 }

@@ -58,21 +58,25 @@ TEST(growth_keeps_contents)
 TEST(calloc_is_zero_at_every_size)
 {
 	size_t sizes[] = {1, 100, (size_t)1 << 19, (size_t)1 << 20, ((size_t)3 << 20) + 5};
-	for (size_t k = 0; k < sizeof sizes / sizeof *sizes; k++) {
-		unsigned char *p = hexi_big_calloc(sizes[k], 1);
+	for (size_t k = 0; k < 2 * (sizeof sizes / sizeof *sizes); k++) {
+		/* hexi_big_calloc, then hexi_big_calloc_whole (whole huge pages from 512 KB) */
+		size_t nk = sizeof sizes / sizeof *sizes, sz = sizes[k % nk];
+		unsigned char *p = k < nk ? hexi_big_calloc(sz, 1) : hexi_big_calloc_whole(sz, 1);
 		CHECK(p != NULL);
 		if (!p)
 			continue;
 		size_t nonzero = 0;
-		for (size_t i = 0; i < sizes[k]; i++)
+		for (size_t i = 0; i < sz; i++)
 			nonzero += p[i] != 0;
 		CHECK_EQ(nonzero, 0);
 		CHECK_EQ((uintptr_t)p % 16, 0);
-		p[sizes[k] - 1] = 1; /* writable to the end */
+		p[sz - 1] = 1; /* writable to the end */
 		hexi_big_free(p);
 	}
 	CHECK(hexi_big_calloc(SIZE_MAX / 2, 4) == NULL);
+	CHECK(hexi_big_calloc_whole(SIZE_MAX / 2, 4) == NULL);
 	CHECK(hexi_big_alloc(SIZE_MAX - 8) == NULL);
+	CHECK(hexi_big_alloc_whole(SIZE_MAX - 8) == NULL);
 }
 
 static char *write_mem(const struct hex_mesh *m, int variant, size_t *len)
