@@ -36,9 +36,9 @@ struct head {
 static struct head *head_of(void *p) { return (struct head *)(void *)((char *)p - HEAD); }
 
 #if BIG_MAPPED
-/* A block allocated at its final size ends on a small page (its last partial 2 MB extent
- * gets small pages, so it holds no more memory than malloc would); a growing block is whole
- * huge pages, since small pages at its end would stay small as it grows. */
+/* A block allocated at its final size ends on small pages when its last partial 2 MB extent
+ * is less than half used (so it holds at most 1 MB more than malloc would); a growing block
+ * is whole huge pages, since small pages at its end would stay small as it grows. */
 static size_t page_round(size_t n)
 {
 	long sz = sysconf(_SC_PAGESIZE);
@@ -75,7 +75,12 @@ void *hexi_big_alloc(size_t n)
 	struct head *h;
 #if BIG_MAPPED
 	if (n + HEAD >= MAP_MIN) {
+		/* The last 2 MB extent gets a huge page too when it is at least half used (at
+		 * most 1 MB more than asked; filling 1 to 2 MB of small pages costs 256 to 512
+		 * first-touch faults, about 10 us each on the virtual machines measured). */
 		size_t len = page_round(n + HEAD);
+		if (len % HUGE >= HUGE / 2)
+			len = huge_round(len);
 		if (!(h = map_aligned(len)))
 			return NULL;
 		h->mapped = len;
