@@ -25,7 +25,7 @@ int hexfmt_lex_init(struct hexfmt_lex *l, FILE *f, const char *name, struct hex_
 	l->err = err;
 	l->line = 1;
 	l->cap = 1 << 20;
-	l->buf = malloc(l->cap + 1);
+	l->buf = hexi_big_alloc_whole(l->cap + 1); /* filled whole: one huge page, not 256 faults */
 	if (!l->buf)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	l->buf[0] = 0;
@@ -49,7 +49,7 @@ void hexfmt_lex_memory(struct hexfmt_lex *l, const char *buf, size_t len, const 
 void hexfmt_lex_free(struct hexfmt_lex *l)
 {
 	if (!l->mem)
-		free(l->buf);
+		hexi_big_free(l->buf);
 	free(l->linebuf);
 	l->buf = l->linebuf = NULL;
 }
@@ -65,7 +65,7 @@ size_t hexfmt_avail(struct hexfmt_lex *l, size_t n)
 		l->pos = 0;
 	}
 	if (n > l->cap) {
-		char *b = realloc(l->buf, n + 1);
+		char *b = hexi_big_realloc(l->buf, n + 1);
 		if (!b)
 			return l->len - l->pos;
 		l->buf = b, l->cap = n;
@@ -543,7 +543,7 @@ int hexfmt_out_init(struct hexfmt_out *o, FILE *f)
 	o->len = 0;
 	o->cap = 1 << 20; /* a few large writes: a 1M-hex binary stream is about 65 of them */
 	o->failed = 0;
-	o->buf = malloc(o->cap);
+	o->buf = hexi_big_alloc_whole(o->cap); /* as the lexer's */
 	if (f && fileno(f) >= 0)
 		hexi_pipe_widen(fileno(f));
 	return o->buf ? HEX_OK : HEX_ENOMEM;
@@ -638,7 +638,7 @@ void hexfmt_out_i64(struct hexfmt_out *o, long long v)
 int hexfmt_out_close(struct hexfmt_out *o, struct hex_err *err)
 {
 	out_flush(o);
-	free(o->buf);
+	hexi_big_free(o->buf);
 	o->buf = NULL;
 	if (o->failed || fflush(o->f) != 0 || ferror(o->f))
 		return hex_err_set(err, HEX_EIO, "write error: %s", strerror(errno));
