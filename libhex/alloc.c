@@ -120,6 +120,25 @@ void *hexi_big_calloc_whole(size_t n, size_t size)
 	return p;
 }
 
+void *hexi_sparse_calloc(size_t n, size_t size)
+{
+	if (size && n > SIZE_MAX / size)
+		return NULL;
+#if BIG_MAPPED
+	size_t b = n * size;
+	if (b <= SIZE_MAX - HEAD - HUGE && b + HEAD >= ((size_t)64 << 10)) {
+		size_t len = page_round(b + HEAD);
+		char *raw = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+		if (raw == MAP_FAILED)
+			return NULL;
+		struct head *h = (struct head *)(void *)raw;
+		h->mapped = len, h->size = b;
+		return raw + HEAD;
+	}
+#endif
+	return hexi_big_calloc(n, size);
+}
+
 void *hexi_big_calloc(size_t n, size_t size)
 {
 	if (size && n > SIZE_MAX / size)

@@ -96,8 +96,8 @@ int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct h
 	memset(vm, 0, sizeof *vm);
 	vm->m = m, vm->a = a;
 	init_tables();
-	vm->recof = calloc(m->nnodes + 1, sizeof *vm->recof);
-	vm->rmask = calloc(m->nhexes + 1, 1);
+	vm->recof = hexi_sparse_calloc(m->nnodes + 1, sizeof *vm->recof);
+	vm->rmask = hexi_sparse_calloc(m->nhexes + 1, 1);
 	if (!vm->recof || !vm->rmask) {
 		hexi_vm_free(vm);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
@@ -107,8 +107,8 @@ int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct h
 
 void hexi_vm_free(struct hexi_vmesh *vm)
 {
-	free(vm->recof);
-	free(vm->rmask);
+	hexi_big_free(vm->recof);
+	hexi_big_free(vm->rmask);
 	hexi_vec_free(&vm->removed);
 	free(vm->id);
 	free(vm->parent);
@@ -119,6 +119,8 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 	free(vm->size);
 	hexi_vec_free(&vm->touched);
 	hexi_vec_free(&vm->tmp);
+	for (int i = 0; i < 4; i++)
+		hexi_kmap_free(&vm->apply_maps[i]);
 	memset(vm, 0, sizeof *vm);
 }
 
@@ -599,7 +601,9 @@ static void sort8(int32_t s[8])
 int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err)
 {
-	struct hexi_kmap cnt = {0}, thex = {0}, tedge = {0}, dup = {0};
+	struct hexi_kmap cnt = vm->apply_maps[0], thex = vm->apply_maps[1], tedge = vm->apply_maps[2],
+	                 dup = vm->apply_maps[3];
+	hexi_kmap_clear(&cnt), hexi_kmap_clear(&thex), hexi_kmap_clear(&tedge), hexi_kmap_clear(&dup);
 	struct hexi_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
 	int added, rc = HEX_OK;
 	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
@@ -726,10 +730,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory applying a step");
 done:
-	hexi_kmap_free(&cnt);
-	hexi_kmap_free(&thex);
-	hexi_kmap_free(&tedge);
-	hexi_kmap_free(&dup);
+	vm->apply_maps[0] = cnt, vm->apply_maps[1] = thex, vm->apply_maps[2] = tedge, vm->apply_maps[3] = dup;
 	hexi_vec_free(&hl);
 	hexi_vec_free(&hs);
 	hexi_vec_free(&fh);

@@ -41,7 +41,7 @@ struct hexi_check {
 struct hexi_vmesh {
 	const struct hex_mesh *m;
 	const struct hex_adj *a;
-	int32_t *recof;      /* per node: its record + 1, 0 when untouched (calloc: lazy pages) */
+	int32_t *recof;      /* per node: its record + 1, 0 when untouched (hexi_sparse_calloc) */
 	size_t n, cap;
 	int32_t *id, *parent, *next; /* per record: original id, parent record, circular members */
 	double *pos;                 /* per record, valid at roots: class position */
@@ -56,6 +56,9 @@ struct hexi_vmesh {
 	 * steps again on a wider region; NULL level: a is the whole mesh's. */
 	const uint8_t *level;
 	int rings, miss;
+	/* hexi_vm_apply's hash maps, kept from step to step (cleared, not freed: fresh tables
+	 * of a few hundred KB were new mappings, and their first-touch faults, at every step) */
+	struct hexi_kmap apply_maps[4];
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the

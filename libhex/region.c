@@ -281,7 +281,7 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 			goto done; /* a coincidence may be a crack: the whole check decides */
 	}
 	if (what & HEX_CHECK_TOPOLOGY && ncore) {
-		map = calloc(m->nnodes + 1, sizeof *map); /* lazily zeroed: pages near the region only */
+		map = hexi_sparse_calloc(m->nnodes + 1, sizeof *map); /* pages near the region only */
 		sub.hex = malloc(8 * nctx * sizeof *sub.hex);
 		flags = malloc(nctx + 1);
 		if (!map || !sub.hex || !flags)
@@ -311,7 +311,7 @@ done:
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the touched region");
 out:
-	hexi_big_free(level), free(core), free(ctx), free(map), free(flags), free(sub.hex), free(sub.xyz);
+	hexi_big_free(level), free(core), free(ctx), hexi_big_free(map), free(flags), free(sub.hex), free(sub.xyz);
 	hex_adj_free(&sa);
 	return rc;
 }

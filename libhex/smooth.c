@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
 #include "hex.h"
 #include "region_impl.h"
 #include "smooth_impl.h"
@@ -981,7 +982,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		st->inverted_before += q <= 0;
 	}
 	uint8_t *moved = calloc(s.nnode + 1, 1), *act = malloc(s.nnode + 1);
-	s.slot = calloc(m->nnodes + 1, sizeof *s.slot); /* lazily zeroed pages: touched near the set only */
+	s.slot = hexi_sparse_calloc(m->nnodes + 1, sizeof *s.slot); /* pages near the set only */
 	s.moved_at = calloc(s.nnode + 1, sizeof *s.moved_at);
 	s.seen_at = calloc(s.nnode + 1, sizeof *s.seen_at);
 	s.seen_min = calloc(s.nnode + 1, sizeof *s.seen_min);
@@ -1062,7 +1063,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
-	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), free(s.slot), free(start);
+	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
 	free(s.moved_at), free(s.seen_at), free(s.seen_min);
 	if (rc && moved_ids) {
 		free(*moved_ids);
