@@ -964,14 +964,18 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		return hex_err_set(err, HEX_ENOMEM, "out of memory carrying out the operation");
 	struct hexi_vm_maps maps = {0};
 	struct hexi_vec tv = {0};
+	/* The blocks' node ranges, for the region passes (NULL ranges when out of memory: whole
+	 * passes, the same result). */
+	struct hexi_blocks blk = {0, NULL};
+	(void)hexi_blocks_build(m, &blk);
 	rc = HEX_VM_MISS;
 	for (int t = 0; rc == HEX_VM_MISS; t++) {
 		struct hex_adj a;
 		int region = rings[t] > 0;
 		if (region) {
 			seed_region(m, l, which, level);
-			hexi_region_levels(m, level, rings[t]);
-			rc = hexi_adj_build_local(&a, m, level, rings[t], err);
+			hexi_region_levels(m, &blk, level, rings[t]);
+			rc = hexi_adj_build_local(&a, m, &blk, level, rings[t], err);
 		} else
 			rc = hex_adj_build(&a, m, err);
 		if (rc)
@@ -983,6 +987,7 @@ static int run_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 		hex_adj_free(&a);
 	}
 	hexi_big_free(level);
+	hexi_blocks_free(&blk);
 	if (!rc)
 		rc = hex_mesh_renumber(m, maps.node, maps.nnodes, maps.hex, maps.nhexes, err);
 	if (!rc && touched) {

@@ -17,7 +17,117 @@
 
 /* ---------------------------------------------------------------- ring levels */
 
-void hexi_region_levels(const struct hex_mesh *m, uint8_t *level, int rings)
+int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
+{
+	b->n = (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK;
+	b->range = malloc((4 * b->n + 1) * sizeof *b->range);
+	if (!b->range)
+		return b->n = 0, -1;
+	const int32_t *hx = m->hex;
+	for (size_t k = 0; k < b->n; k++) {
+		size_t h0 = k * HEXI_BLOCK, h1 = h0 + HEXI_BLOCK < m->nhexes ? h0 + HEXI_BLOCK : m->nhexes;
+		/* One lane per corner (8 lanes of constant count: vectorised), halves reduced after. */
+		int32_t lo[8], hi[8];
+		for (int c = 0; c < 8; c++)
+			lo[c] = INT32_MAX, hi[c] = INT32_MIN;
+		for (size_t h = h0; h < h1; h++) {
+			const int32_t *hn = hx + 8 * h;
+			for (int c = 0; c < 8; c++) {
+				lo[c] = hn[c] < lo[c] ? hn[c] : lo[c];
+				hi[c] = hn[c] > hi[c] ? hn[c] : hi[c];
+			}
+		}
+		int32_t *r = b->range + 4 * k;
+		r[0] = r[2] = INT32_MAX, r[1] = r[3] = INT32_MIN;
+		for (int c = 0; c < 8; c++) {
+			int32_t *q = r + 2 * (c >> 2);
+			q[0] = lo[c] < q[0] ? lo[c] : q[0];
+			q[1] = hi[c] > q[1] ? hi[c] : q[1];
+		}
+	}
+	return 0;
+}
+
+void hexi_blocks_free(struct hexi_blocks *b)
+{
+	free(b->range);
+	b->range = NULL, b->n = 0;
+}
+
+/* Which blocks can hold a node with level < below: the nodes counted by buckets of 64 ids,
+ * prefix sums over the buckets, a block kept when either of its ranges spans a bucket with
+ * such a node.  Exact in the direction that matters: a block with such a node is kept. */
+enum { BUCKET_SHIFT = 6 };
+struct block_filter {
+	size_t nbucket;
+	int32_t *pre; /* nbucket + 1 prefix counts */
+};
+
+static int filter_build(const struct hex_mesh *m, const uint8_t *level, uint8_t below, struct block_filter *f)
+{
+	f->nbucket = (m->nnodes >> BUCKET_SHIFT) + 1;
+	f->pre = calloc(f->nbucket + 1, sizeof *f->pre);
+	if (!f->pre)
+		return -1;
+	for (size_t n = 0; n < m->nnodes; n++)
+		f->pre[(n >> BUCKET_SHIFT) + 1] += level[n] < below;
+	for (size_t i = 1; i <= f->nbucket; i++)
+		f->pre[i] += f->pre[i - 1];
+	return 0;
+}
+
+static int block_kept(const struct block_filter *f, const int32_t *r)
+{
+	for (int half = 0; half < 2; half++) {
+		size_t lo = (size_t)(uint32_t)r[2 * half] >> BUCKET_SHIFT, hi = (size_t)(uint32_t)r[2 * half + 1] >> BUCKET_SHIFT;
+		if (lo < f->nbucket && hi < f->nbucket && f->pre[hi + 1] - f->pre[lo] > 0)
+			return 1;
+	}
+	return 0;
+}
+
+/* Hex ranges [*h0, *h1) to visit for a pass over the hexes with a node of level < below:
+ * the kept blocks, merged when consecutive; the whole mesh without blocks (or memory). */
+struct spans {
+	size_t n;
+	size_t *v; /* 2 per span: whole, or allocated */
+	size_t whole[2];
+};
+
+static void spans_make(const struct hex_mesh *m, const struct hexi_blocks *b, const uint8_t *level, uint8_t below,
+                       struct spans *s)
+{
+	struct block_filter f;
+	s->n = 1, s->v = s->whole;
+	s->whole[0] = 0, s->whole[1] = m->nhexes;
+	if (!b || !b->range || b->n != (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK || filter_build(m, level, below, &f))
+		return;
+	size_t *v = malloc((2 * b->n + 2) * sizeof *v), n = 0;
+	if (!v) {
+		free(f.pre);
+		return;
+	}
+	for (size_t k = 0; k < b->n; k++) {
+		if (!block_kept(&f, b->range + 4 * k))
+			continue;
+		size_t h0 = k * HEXI_BLOCK, h1 = h0 + HEXI_BLOCK < m->nhexes ? h0 + HEXI_BLOCK : m->nhexes;
+		if (n && v[2 * n - 1] == h0)
+			v[2 * n - 1] = h1;
+		else
+			v[2 * n] = h0, v[2 * n + 1] = h1, n++;
+	}
+	free(f.pre);
+	s->n = n, s->v = v;
+}
+
+static void spans_free(struct spans *s)
+{
+	if (s->v != s->whole)
+		free(s->v);
+	s->v = s->whole, s->n = 0;
+}
+
+void hexi_region_levels(const struct hex_mesh *m, const struct hexi_blocks *b, uint8_t *level, int rings)
 {
 	/* One pass per ring (Jacobi order, so a pass adds exactly one ring): a hex with a node
 	 * below ring r puts its other nodes at r.  Nodes set at r in this pass do not spread
@@ -25,22 +135,26 @@ void hexi_region_levels(const struct hex_mesh *m, uint8_t *level, int rings)
 	const int32_t *hx = m->hex;
 	for (int r = 1; r <= rings; r++) {
 		uint8_t lr = (uint8_t)r;
-		for (size_t h = 0; h < m->nhexes; h++) {
-			const int32_t *hn = hx + 8 * h;
-			uint8_t lo = level[hn[0]];
-			for (int k = 1; k < 8; k++)
-				lo = level[hn[k]] < lo ? level[hn[k]] : lo;
-			if (lo >= lr)
-				continue;
-			for (int k = 0; k < 8; k++)
-				if (level[hn[k]] > lr)
-					level[hn[k]] = lr;
-		}
+		struct spans sp;
+		spans_make(m, b, level, lr, &sp);
+		for (size_t i = 0; i < sp.n; i++)
+			for (size_t h = sp.v[2 * i]; h < sp.v[2 * i + 1]; h++) {
+				const int32_t *hn = hx + 8 * h;
+				uint8_t lo = level[hn[0]];
+				for (int k = 1; k < 8; k++)
+					lo = level[hn[k]] < lo ? level[hn[k]] : lo;
+				if (lo >= lr)
+					continue;
+				for (int k = 0; k < 8; k++)
+					if (level[hn[k]] > lr)
+						level[hn[k]] = lr;
+			}
+		spans_free(&sp);
 	}
 }
 
-int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint8_t *level, int rings,
-                        struct hex_err *err)
+int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const struct hexi_blocks *b,
+                        const uint8_t *level, int rings, struct hex_err *err)
 {
 	memset(a, 0, sizeof *a);
 	a->nnodes = m->nnodes, a->nhexes = m->nhexes, a->hex = m->hex;
@@ -49,12 +163,16 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint
 	a->off = hexi_big_calloc_whole(m->nnodes + 1, sizeof *a->off); /* hex_adj_free frees it */
 	size_t nr = 0, cap = 1024;
 	int32_t *rh = malloc(cap * sizeof *rh);
+	struct spans sp = {0, NULL, {0, 0}};
+	sp.v = sp.whole;
 	if (!a->off || !rh)
 		goto nomem;
 	/* One pass: the hexes with a covered node, counted at their covered nodes (a node
 	 * repeated in a hex once, as hex_adj_build does). */
 	uint8_t lr = (uint8_t)rings;
-	for (size_t h = 0; h < m->nhexes; h++) {
+	spans_make(m, b, level, (uint8_t)(lr + 1), &sp);
+	for (size_t i = 0; i < sp.n; i++)
+	for (size_t h = sp.v[2 * i]; h < sp.v[2 * i + 1]; h++) {
 		const int32_t *hn = m->hex + 8 * h;
 		uint8_t lo = level[hn[0]];
 		for (int k = 1; k < 8; k++)
@@ -75,6 +193,7 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint
 			a->off[hn[k]] += !dup && level[hn[k]] <= lr;
 		}
 	}
+	spans_free(&sp);
 	for (size_t n = 1; n < m->nnodes; n++)
 		a->off[n] += a->off[n - 1];
 	a->off[m->nnodes] = m->nnodes ? a->off[m->nnodes - 1] : 0;
@@ -94,9 +213,11 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const uint
 		}
 	}
 	free(rh);
+	spans_free(&sp);
 	return HEX_OK;
 nomem:
 	free(rh);
+	spans_free(&sp);
 	hex_adj_free(a);
 	return hex_err_set(err, HEX_ENOMEM, "out of memory building the region's adjacency");
 }
@@ -236,12 +357,22 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 		}
 		level[nodes[i]] = 0;
 	}
-	hexi_region_levels(m, level, 1);
+	/* The blocks of hexes that can hold a touched node or its neighbours (NULL ranges when
+	 * out of memory: whole passes, the same result). */
+	struct hexi_blocks blk = {0, NULL};
+	(void)hexi_blocks_build(m, &blk);
+	hexi_region_levels(m, &blk, level, 1);
+	struct spans sp;
+	spans_make(m, &blk, level, 2, &sp);
+	hexi_blocks_free(&blk);
 	size_t ncore = 0, nctx = 0, capc = 256, capx = 256;
 	core = malloc(capc * sizeof *core), ctx = malloc(capx * sizeof *ctx);
-	if (!core || !ctx)
+	if (!core || !ctx) {
+		spans_free(&sp);
 		goto nomem;
-	for (size_t h = 0; h < m->nhexes; h++) {
+	}
+	for (size_t i = 0; i < sp.n; i++)
+	for (size_t h = sp.v[2 * i]; h < sp.v[2 * i + 1]; h++) {
 		const int32_t *hn = m->hex + 8 * h;
 		uint8_t lo = level[hn[0]];
 		for (int k = 1; k < 8; k++)
@@ -250,8 +381,10 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 			continue;
 		if (nctx == capx) {
 			int32_t *g = realloc(ctx, 2 * capx * sizeof *g);
-			if (!g)
+			if (!g) {
+				spans_free(&sp);
 				goto nomem;
+			}
 			ctx = g, capx *= 2;
 		}
 		ctx[nctx++] = (int32_t)h;
@@ -265,6 +398,7 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 			core[ncore++] = (int32_t)h;
 		}
 	}
+	spans_free(&sp);
 	if (what & HEX_CHECK_GEOMETRY)
 		for (size_t i = 0; i < ncore; i++) {
 			double p[24];

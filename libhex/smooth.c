@@ -818,7 +818,7 @@ static int smooth_adj(struct hex_adj *a, const struct hex_mesh *m, const uint8_t
 	int rings = layers + SMOOTH_MARGIN;
 	if (!set || rings > 250)
 		return hex_adj_build(a, m, err);
-	uint8_t *level = malloc(m->nnodes + 1);
+	uint8_t *level = hexi_big_alloc_whole(m->nnodes + 1); /* set whole */
 	if (!level)
 		return hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 	memset(level, 0xff, m->nnodes + 1);
@@ -826,9 +826,12 @@ static int smooth_adj(struct hex_adj *a, const struct hex_mesh *m, const uint8_t
 		if (set[h])
 			for (int c = 0; c < 8; c++)
 				level[m->hex[8 * h + c]] = 0;
-	hexi_region_levels(m, level, rings);
-	int rc = hexi_adj_build_local(a, m, level, rings, err);
-	free(level);
+	struct hexi_blocks blk = {0, NULL};
+	(void)hexi_blocks_build(m, &blk); /* NULL ranges when out of memory: whole passes */
+	hexi_region_levels(m, &blk, level, rings);
+	int rc = hexi_adj_build_local(a, m, &blk, level, rings, err);
+	hexi_blocks_free(&blk);
+	hexi_big_free(level);
 	return rc;
 }
 

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "core_impl.h"
 #include "region_impl.h"
 #include "unit.h"
 
@@ -34,16 +35,19 @@ static void ring_distance(const struct hex_mesh *m, int32_t s, int *d)
 	}
 }
 
-TEST(levels_are_ring_distances_and_local_lists_equal_whole_ones)
+/* Levels from node seed, with and without the blocks' node ranges, against ring_distance;
+ * the local lists against the whole-mesh ones; returns the nodes covered. */
+static size_t check_levels(struct hex_mesh *m, int32_t seed, int use_blocks)
 {
-	struct hex_mesh *m = box(9, 8, 7, 0.2);
-	int32_t seed = 4 * 90 + 4 * 10 + 4; /* node (4,4,4) of the 10x9x8 nodes */
 	int *d = malloc(m->nnodes * sizeof *d);
 	uint8_t *level = malloc(m->nnodes);
+	struct hexi_blocks blk = {0, NULL};
+	if (use_blocks)
+		CHECK_EQ(hexi_blocks_build(m, &blk), 0);
 	ring_distance(m, seed, d);
 	memset(level, 0xff, m->nnodes);
 	level[seed] = 0;
-	hexi_region_levels(m, level, 3);
+	hexi_region_levels(m, use_blocks ? &blk : NULL, level, 3);
 	int ok = 1;
 	for (size_t n = 0; n < m->nnodes; n++)
 		ok &= d[n] <= 3 ? level[n] == d[n] : level[n] == 0xff;
@@ -51,7 +55,7 @@ TEST(levels_are_ring_distances_and_local_lists_equal_whole_ones)
 	struct hex_adj whole, local;
 	struct hex_err err;
 	CHECK_EQ(hex_adj_build(&whole, m, &err), HEX_OK);
-	CHECK_EQ(hexi_adj_build_local(&local, m, level, 3, &err), HEX_OK);
+	CHECK_EQ(hexi_adj_build_local(&local, m, use_blocks ? &blk : NULL, level, 3, &err), HEX_OK);
 	size_t covered = 0;
 	ok = 1;
 	for (size_t n = 0; n < m->nnodes; n++) {
@@ -65,9 +69,36 @@ TEST(levels_are_ring_distances_and_local_lists_equal_whole_ones)
 		ok &= len == 0 || !memcmp(local.list + local.off[n], whole.list + whole.off[n], (size_t)len * sizeof *local.list);
 	}
 	CHECK(ok);
-	CHECK_EQ(covered, (size_t)7 * 7 * 7); /* an interior node's 3 rings: a 7^3 block of nodes */
 	hex_adj_free(&whole), hex_adj_free(&local);
+	hexi_blocks_free(&blk);
 	free(d), free(level);
+	return covered;
+}
+
+TEST(levels_are_ring_distances_and_local_lists_equal_whole_ones)
+{
+	/* An interior node's 3 rings: a 7^3 block of nodes.  A box of 188 blocks of hexes
+	 * (most skipped), the same box with its hexes in a shuffled order (wide ranges: few
+	 * skipped), and a small box. */
+	struct hex_mesh *m = box(9, 8, 7, 0.2);
+	int32_t seed = 4 * 90 + 4 * 10 + 4; /* node (4,4,4) of the 10x9x8 nodes */
+	for (int b = 0; b < 2; b++)
+		CHECK_EQ(check_levels(m, seed, b), (size_t)7 * 7 * 7);
+	hex_mesh_free(m);
+	m = box(30, 20, 20, 0.1);
+	seed = 10 * 31 * 21 + 10 * 31 + 15; /* node (15,10,10) */
+	for (int b = 0; b < 2; b++)
+		CHECK_EQ(check_levels(m, seed, b), (size_t)7 * 7 * 7);
+	uint64_t st = 11;
+	for (size_t h = m->nhexes; h > 1; h--) {
+		size_t k = (size_t)(hexi_random_unit(&st) * (double)h);
+		int32_t t[8];
+		memcpy(t, m->hex + 8 * (h - 1), sizeof t);
+		memcpy(m->hex + 8 * (h - 1), m->hex + 8 * k, sizeof t);
+		memcpy(m->hex + 8 * k, t, sizeof t);
+	}
+	for (int b = 0; b < 2; b++)
+		CHECK_EQ(check_levels(m, seed, b), (size_t)7 * 7 * 7);
 	hex_mesh_free(m);
 }
 
