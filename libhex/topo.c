@@ -1009,12 +1009,20 @@ int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_
 			if (k > 2)
 				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
 		}
+	/* An edge's verdict depends on the edge alone: it is judged once, at its lowest hex,
+	 * and marks every hex around it (the hexes above find themselves listed and skip it),
+	 * unless more hexes share it than are listed (then each judges it, as before). */
 	struct pair_sink sink = {0, 0, 0, -1, flags};
 	for (size_t h = 0; h < m->nhexes; h++) {
 		const int32_t *hn = m->hex + 8 * h;
-		for (int e = 0; e < 12 && !(flags[h] & HEX_OFFENCE_NONMANIFOLD); e++) {
+		for (int e = 0; e < 12; e++) {
 			int32_t n0 = hn[hex_edge_nodes[e][0]], n1 = hn[hex_edge_nodes[e][1]], hs[64];
 			int k = hex_adj_edge_hexes(a, n0, n1, hs, 64), nbnd = 0, nonman = 0;
+			int shared = k >= 1 && k <= 64;
+			if (shared && hs[0] < (int32_t)h)
+				continue; /* judged at hs[0], which marked h */
+			if (!shared && (flags[h] & HEX_OFFENCE_NONMANIFOLD))
+				continue;
 			for (int i = 0; i < k && i < 64; i++) {
 				int le = hex_local_edge(a->hex + 8 * (size_t)hs[i], n0, n1);
 				for (int j = 0; j < 2; j++) {
@@ -1023,8 +1031,11 @@ int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_
 					nonman |= c > 2;
 				}
 			}
-			if (nonman || (nbnd != 0 && nbnd != 2))
+			if (nonman || (nbnd != 0 && nbnd != 2)) {
 				flags[h] |= HEX_OFFENCE_NONMANIFOLD;
+				for (int i = 0; shared && i < k; i++)
+					flags[hs[i]] |= HEX_OFFENCE_NONMANIFOLD;
+			}
 		}
 		pair_scan(m, a, (int32_t)h, &sink);
 	}
