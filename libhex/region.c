@@ -391,8 +391,10 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 		if (lo == 0) {
 			if (ncore == capc) {
 				int32_t *g = realloc(core, 2 * capc * sizeof *g);
-				if (!g)
+				if (!g) {
+					spans_free(&sp);
 					goto nomem;
+				}
 				core = g, capc *= 2;
 			}
 			core[ncore++] = (int32_t)h;
