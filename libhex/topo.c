@@ -470,10 +470,6 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	free(keys);
 }
 
-/* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
- * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
- * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
- * need not search each hex for the node. */
 /* Bit k set when corner k of hn repeats an earlier corner (0 for a valid hex): a lane-wise
  * test first (vectorisable), the exact bits only when some corner repeats. */
 static inline unsigned corner_repeats(const int32_t *hn)
@@ -496,6 +492,10 @@ static inline unsigned corner_repeats(const int32_t *hn)
 	return r;
 }
 
+/* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
+ * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
+ * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
+ * need not search each hex for the node. */
 static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out)
 {
 	int32_t *off = hexi_big_calloc(m->nnodes + 1, sizeof *off);
