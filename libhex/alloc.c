@@ -36,9 +36,9 @@ struct head {
 static struct head *head_of(void *p) { return (struct head *)(void *)((char *)p - HEAD); }
 
 #if BIG_MAPPED
-/* A block allocated at its final size ends on a small page (its last partial 2 MB extent
- * gets small pages, so it holds no more memory than malloc would); a growing block is whole
- * huge pages, since small pages at its end would stay small as it grows. */
+/* A block allocated at its final size ends on small pages when its last partial 2 MB extent
+ * is less than half used (so it holds at most 1 MB more than malloc would); a growing block
+ * is whole huge pages, since small pages at its end would stay small as it grows. */
 static size_t page_round(size_t n)
 {
 	long sz = sysconf(_SC_PAGESIZE);
@@ -75,7 +75,12 @@ void *hexi_big_alloc(size_t n)
 	struct head *h;
 #if BIG_MAPPED
 	if (n + HEAD >= MAP_MIN) {
+		/* The last 2 MB extent gets a huge page too when it is at least half used (at
+		 * most 1 MB more than asked; filling 1 to 2 MB of small pages costs 256 to 512
+		 * first-touch faults, about 10 us each on the virtual machines measured). */
 		size_t len = page_round(n + HEAD);
+		if (len % HUGE >= HUGE / 2)
+			len = huge_round(len);
 		if (!(h = map_aligned(len)))
 			return NULL;
 		h->mapped = len;
@@ -88,6 +93,50 @@ void *hexi_big_alloc(size_t n)
 	}
 	h->size = n;
 	return (char *)h + HEAD;
+}
+
+void *hexi_big_alloc_whole(size_t n)
+{
+#if BIG_MAPPED
+	if (n <= SIZE_MAX - HEAD - HUGE && n + HEAD >= HUGE / 4) {
+		size_t len = huge_round(n + HEAD);
+		struct head *h = map_aligned(len);
+		if (!h)
+			return NULL;
+		h->mapped = len, h->size = n;
+		return (char *)h + HEAD;
+	}
+#endif
+	return hexi_big_alloc(n);
+}
+
+void *hexi_big_calloc_whole(size_t n, size_t size)
+{
+	if (size && n > SIZE_MAX / size)
+		return NULL;
+	void *p = hexi_big_alloc_whole(n * size);
+	if (p && !head_of(p)->mapped)
+		memset(p, 0, n * size);
+	return p;
+}
+
+void *hexi_sparse_calloc(size_t n, size_t size)
+{
+	if (size && n > SIZE_MAX / size)
+		return NULL;
+#if BIG_MAPPED
+	size_t b = n * size;
+	if (b <= SIZE_MAX - HEAD - HUGE && b + HEAD >= ((size_t)64 << 10)) {
+		size_t len = page_round(b + HEAD);
+		char *raw = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+		if (raw == MAP_FAILED)
+			return NULL;
+		struct head *h = (struct head *)(void *)raw;
+		h->mapped = len, h->size = b;
+		return raw + HEAD;
+	}
+#endif
+	return hexi_big_calloc(n, size);
 }
 
 void *hexi_big_calloc(size_t n, size_t size)

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alloc_impl.h"
 #include "hex.h"
 #include "region_impl.h"
 #include "smooth_impl.h"
@@ -850,7 +851,7 @@ static int smooth_adj(struct hex_adj *a, const struct hex_mesh *m, const uint8_t
 	int rings = layers + SMOOTH_MARGIN;
 	if (!set || rings > 250)
 		return hex_adj_build(a, m, err);
-	uint8_t *level = malloc(m->nnodes + 1);
+	uint8_t *level = hexi_big_alloc_whole(m->nnodes + 1); /* set whole */
 	if (!level)
 		return hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 	memset(level, 0xff, m->nnodes + 1);
@@ -858,9 +859,12 @@ static int smooth_adj(struct hex_adj *a, const struct hex_mesh *m, const uint8_t
 		if (set[h])
 			for (int c = 0; c < 8; c++)
 				level[m->hex[8 * h + c]] = 0;
-	hexi_region_levels(m, level, rings);
-	int rc = hexi_adj_build_local(a, m, level, rings, err);
-	free(level);
+	struct hexi_blocks blk = {0, NULL};
+	(void)hexi_blocks_build(m, &blk); /* NULL ranges when out of memory: whole passes */
+	hexi_region_levels(m, &blk, level, rings);
+	int rc = hexi_adj_build_local(a, m, &blk, level, rings, err);
+	hexi_blocks_free(&blk);
+	hexi_big_free(level);
 	return rc;
 }
 
@@ -1014,7 +1018,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		st->inverted_before += q <= 0;
 	}
 	uint8_t *moved = calloc(s.nnode + 1, 1), *act = malloc(s.nnode + 1);
-	s.slot = calloc(m->nnodes + 1, sizeof *s.slot); /* lazily zeroed pages: touched near the set only */
+	s.slot = hexi_sparse_calloc(m->nnodes + 1, sizeof *s.slot); /* pages near the set only */
 	s.moved_at = calloc(s.nnode + 1, sizeof *s.moved_at);
 	s.seen_at = calloc(s.nnode + 1, sizeof *s.seen_at);
 	s.seen_min = calloc(s.nnode + 1, sizeof *s.seen_min);
@@ -1095,7 +1099,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
-	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), free(s.slot), free(start);
+	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
 	free(s.moved_at), free(s.seen_at), free(s.seen_min);
 	if (rc && moved_ids) {
 		free(*moved_ids);
