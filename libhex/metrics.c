@@ -339,8 +339,18 @@ typedef double lanes[LANES];
 
 /* On x86-64 the block runs with AVX2 where the processor has it (4 lanes per instruction
  * instead of SSE2's 2; no FMA, so the same bits), chosen once at load time; its steps are
- * inlined into it so that they are compiled for it too. */
-#if defined(__x86_64__) && defined(__linux__) && (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
+ * inlined into it so that they are compiled for it too.
+ * Not under ThreadSanitizer: the load-time resolver is instrumented and runs before the
+ * sanitizer's runtime is up (it crashes at start). */
+#if defined(__SANITIZE_THREAD__)
+#define NO_CLONES 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define NO_CLONES 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__linux__) && !defined(NO_CLONES) && \
+    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
 #define BLOCK_TARGETS __attribute__((target_clones("avx2", "default")))
 #define BLOCK_STEP static inline __attribute__((always_inline))
 #else
