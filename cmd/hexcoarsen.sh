@@ -189,7 +189,7 @@ attempt() {
 # $tmp/err), 2 rolled back ($why), 4 skipped (the same shaped set as an earlier size, or
 # one outside 0.6-1.5 times the selection's size).
 coarsen() {
-	cp "$tmp/input" "$tmp/mesh" || exit 1
+	cp "$tmp/start" "$tmp/mesh" || exit 1
 	zopt=""
 	[ "$1" = 1 ] || zopt="--size $1"
 	pass=1 got=0
@@ -236,7 +236,13 @@ coarsen() {
 # When none gives a result, the first refusal is reported.
 sizes=1
 case "$selopt" in --box | --sphere) [ -n "$fill" ] || sizes="1 0.8 1.25 0.7 1.5" ;; esac
-first="" why1="" bestz="" bestgot="" r1=""
+first="" why1="" bestz="" bestgot="" r1="" besta="" angle=""
+cp "$tmp/input" "$tmp/start" || exit 1
+# try_sizes: the coarsening at each size from $tmp/start (the boundary classified at $angle
+# degrees, or as the input says or hexpillow classifies it when empty); the best so far in
+# $tmp/best ($bestz, $bestgot, $besta), the first refusal in $first, $why1, $tmp/err1.
+try_sizes() {
+rm -f "$tmp/seen"
 for z in $sizes; do
 	coarsen "$z"
 	st=$?
@@ -250,7 +256,7 @@ for z in $sizes; do
 	fi
 	if [ "$st" -eq 0 ]; then
 		if [ -z "$bestz" ] || awk -v a="$got" -v b="$bestgot" 'BEGIN { exit !(a + 0 > b + 0) }'; then
-			bestz=$z bestgot=$got
+			bestz=$z bestgot=$got besta=$angle
 			cp "$tmp/mesh" "$tmp/best" && cp "$tmp/perr1" "$tmp/bestperr" || exit 1
 		fi
 		[ "$z" != 1 ] || r1="region coarsening $(awk -v x="$got" 'BEGIN { printf "%.1f%%", 100 * x }'), short of half the target"
@@ -269,6 +275,25 @@ for z in $sizes; do
 	fi
 	[ "$z" != 1 ] || [ "$st" -ne 3 ] || break
 done
+}
+try_sizes
+# A mesh without a geometry section has its boundary classified by hexclassify's default
+# feature angle (30 degrees), a guess: on a coarse mesh of a smooth free-form shape it makes
+# creases of the facets between neighbouring boundary quads (the HexDom fertility: 118 curves
+# and 264 vertices), and a collapse may not merge nodes of two different curves, so every
+# layout that removes more than the pillow adds can be refused for them.  When no size gives
+# half the target then, the whole is tried again with the boundary classified at 45 degrees
+# (its creases of 45 degrees or more stay), and one line says so when that result is kept.
+# Not when the first refusal is the pillow's (the selection is the user's to change).
+if ! hexinfo "$tmp/input" 2> /dev/null | grep -q '^ *@geometry ' && [ "${first:-0}" -ne 3 ] &&
+	{ [ -z "$bestz" ] || awk -v a="$bestgot" -v t="$ratio" 'BEGIN { exit !(a + 0 < t / 2) }'; } &&
+	hexclassify --angle 45 --no-check < "$tmp/input" > "$tmp/start" 2> /dev/null; then
+	r30=$r1
+	[ -z "$bestz" ] || r30="region coarsening $(awk -v x="$bestgot" 'BEGIN { printf "%.1f%%", 100 * x }')"
+	angle=45
+	[ -z "$verbose" ] || echo "$prog: no size reaches half the target with the boundary classified at 30 degrees; again at 45" >&2
+	try_sizes
+fi
 pass=1
 # What the stages said about the input (the classification they computed) is this tool's.
 notes() {
@@ -285,6 +310,7 @@ if [ -z "$bestz" ]; then
 fi
 mv "$tmp/best" "$tmp/mesh" || exit 1
 notes "$tmp/bestperr"
+[ -z "$besta" ] || echo "$prog: $name: no geometry section: classified the boundary with a feature angle of $besta degrees (hexclassify --angle $besta; at its default 30: $r30)" >&2
 # Which shaped set was kept, when not the first, and why the first was not (one line).
 if [ "$bestz" != 1 ]; then
 	shaped=$(sed -n "s/^hexpillow: <stdin>: shaped the region .*: \([0-9]*\) -> \([0-9]*\) hexes.*/\1 \2/p" "$tmp/bestperr")

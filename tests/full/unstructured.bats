@@ -137,3 +137,27 @@ EOF
 	[[ "$stderr" =~ $re ]]
 	awk -v n="${BASH_REMATCH[3]}" -v a="${BASH_REMATCH[4]}" 'BEGIN { exit !(a / n < 72 || a / n > 120) }'
 }
+
+@test "a mesh without geometry whose default classification blocks every layout is classified at 45 degrees, and coarsened (HexDom fertility, centre10)" {
+	f="$DATA/unstructured/hexdom_fertility_hex_improve.vtk"
+	[ -r "$f" ] || skip "unstructured meshes not present"
+	hexconvert -q -a -o "$T/fertility.in.hexmesh" "$f" < /dev/null
+	ball=0.381152,0.291043,0.161948,0.12578
+	# classified at hexclassify's default 30 degrees the coarse free-form surface has creases
+	# between neighbouring quads, more than at 45 (they are what a collapse may not merge)
+	run -0 hexclassify --no-check -o "$T/c30.hexmesh" "$T/fertility.in.hexmesh"
+	run -0 hexclassify --no-check --angle 45 -o "$T/c45.hexmesh" "$T/fertility.in.hexmesh"
+	curves() { hexconvert -a -o - "$1" | awk '/^@geometry/ { g = 1; next } /^@/ { g = 0 } g && $1 == 1 { c[$2] = 1 } END { print length(c) }'; }
+	[ "$(curves "$T/c45.hexmesh")" -lt "$(curves "$T/c30.hexmesh")" ]
+	# with them no size of the shaped ball gives a layout removing more than its pillow adds
+	run --separate-stderr -1 hexcoarsen --sphere "$ball" --ratio 0.5 -o "$T/x.hexmesh" "$T/c30.hexmesh"
+	[[ "$stderr" == *"region too small"* ]]
+	[ ! -e "$T/x.hexmesh" ]
+	# from the mesh without geometry hexcoarsen tries 45 degrees after 30, says so in one line
+	# naming the refusal at 30, and the region meets the done-when
+	work="$T" SWEEP_BIN="$ROOT/bin" sh "$ROOT/tests/full/sweep.sh" --one "$T/fertility" centre10 "$ball" > "$T/row"
+	sed 's/^/# /' "$T/row" >&3
+	[ "$(cut -f4 "$T/row")" = met ]
+	grep -q "^hexcoarsen: $T/fertility.in.hexmesh: no geometry section: classified the boundary with a feature angle of 45 degrees (hexclassify --angle 45; at its default 30: hexlayout: region too small: " "$T/fertility.centre10.err"
+	[ "$(grep -c 'feature angle of 45' "$T/fertility.centre10.err")" -eq 1 ]
+}
