@@ -310,11 +310,27 @@ static uint64_t pair_key(const struct hex_mesh *m, const struct hex_adj *a, size
 					q[j] = hn[hex_face_nodes[f][j]];
 				faces += hex_local_face(gn, q) >= 0;
 			}
-			for (int e = 0; e < 12; e++)
-				edges += hex_local_edge(gn, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]]) >= 0;
+			/* An edge doublet at an edge where two parts touch (more than two boundary faces)
+			 * is where that edge is: keyed by the positions of its ends, as a non-manifold
+			 * hex is (below).  Its hexes' other common nodes may lie on a boundary curve that
+			 * a smoothing slides them along (the HexDom fertility's doublets: two touching
+			 * edges' ends are vertices, a third common node is on a curve). */
+			uint64_t tk = 0;
+			for (int e = 0; e < 12; e++) {
+				int32_t n0 = hn[hex_edge_nodes[e][0]], n1 = hn[hex_edge_nodes[e][1]];
+				if (hex_local_edge(gn, n0, n1) < 0)
+					continue;
+				edges++;
+				int bnd = 0;
+				hex_edge_valence(a, n0, n1, NULL, &bnd);
+				if (bnd == 2)
+					tk += offence_key(kind, m->xyz + 3 * (size_t)n0) + offence_key(kind, m->xyz + 3 * (size_t)n1);
+			}
 			int k = shared == 8 ? HEX_CK_DUPLICATE
 			      : faces >= 2  ? HEX_CK_FACE_DOUBLET
 			      : faces == 0 && edges >= 2 ? HEX_CK_EDGE_DOUBLET : -1;
+			if (k == HEX_CK_EDGE_DOUBLET && tk)
+				sk = tk;
 			if (k == kind)
 				key ^= mix64(sk);
 		}

@@ -70,3 +70,72 @@ assert d["region_coarsening"] >= 0.25 and d["net_coarsening"] > 0, d
 PY
 	run -0 hexquality --check --since "$in" "$T/c.hexmesh"
 }
+
+@test "fertility low20: an edge doublet at a touching edge is where that edge is; a smoothing that slides its hexes' third common node along a curve keeps it the input's" {
+	mesh hexdom_fertility_hex_improve
+	in="$T/hexdom_fertility_hex_improve.hexmesh"
+	# from the hexes: each doublet pair (3+ common nodes, no common face, 2+ common edges;
+	# topo.c's rule), its common edges with more than two boundary faces (touching), and one
+	# common node on no touching edge; moved.hexmesh moves that node, moved2.hexmesh an end of
+	# a touching edge, each by a tenth of the shortest edge at it
+	python3 - "$in" "$T" <<'PY'
+import sys
+from collections import Counter, defaultdict
+src, T = sys.argv[1], sys.argv[2]
+L = open(src).read().split("\n")
+sec, i = {}, 0
+while i < len(L):
+    w = L[i].split()
+    if w and w[0].startswith("@") and w[0] != "@end":
+        n = int(w[3]); sec[w[0]] = (i, n); i += n + 1
+    else:
+        i += 1
+i0, nn = sec["@nodes"]
+xyz = [list(map(float, l.split())) for l in L[i0 + 1:i0 + 1 + nn]]
+i1, nh = sec["@hexes"]
+hexes = [list(map(int, l.split())) for l in L[i1 + 1:i1 + 1 + nh]]
+F = ((0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7))
+E = ((0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6), (3, 7))
+fc = Counter(frozenset(h[j] for j in f) for h in hexes for f in F)
+ebf = Counter()
+for h in hexes:
+    for f in F:
+        q = [h[j] for j in f]
+        if fc[frozenset(q)] == 1:
+            for k in range(4): ebf[frozenset((q[k], q[(k + 1) % 4]))] += 1
+at = defaultdict(set)
+for k, h in enumerate(hexes):
+    for n in h: at[n].add(k)
+free, touch = None, None
+for x in range(len(hexes)):
+    for y in sorted(set().union(*(at[n] for n in hexes[x]))):
+        if y <= x: continue
+        sh = set(hexes[x]) & set(hexes[y])
+        if len(sh) < 3 or len(sh) == 8: continue
+        if any(frozenset(hexes[x][j] for j in f) in {frozenset(hexes[y][j] for j in g) for g in F} for f in F): continue
+        ey = {frozenset((hexes[y][a], hexes[y][b])) for a, b in E}
+        common = [frozenset((hexes[x][a], hexes[x][b])) for a, b in E if frozenset((hexes[x][a], hexes[x][b])) in ey]
+        if len(common) < 2: continue
+        ends = set().union(*[e for e in common if ebf[e] > 2]) if any(ebf[e] > 2 for e in common) else set()
+        if ends and sh - ends and free is None:
+            free, touch = min(sh - ends), min(ends)
+assert free is not None, "no doublet with a common node off its touching edges"
+def move(n, out):
+    p = xyz[n - 1]
+    d = min(sum((xyz[m - 1][c] - p[c]) ** 2 for c in range(3)) ** 0.5
+            for h in hexes if n in h for a, b in E for m in (h[a], h[b]) if n in (h[a], h[b]) and m != n)
+    M = list(L)
+    q = list(p); q[0] += d / 10
+    M[i0 + n] = "%.17g %.17g %.17g" % tuple(q)
+    open(out, "w").write("\n".join(M))
+move(free, T + "/moved.hexmesh")
+move(touch, T + "/moved2.hexmesh")
+PY
+	run -0 hexquality --check --since "$in" "$T/moved.hexmesh"
+	run -1 hexquality --check --since "$in" "$T/moved2.hexmesh"
+	[[ "$output" == *"new since the input: "*" in an edge doublet"* ]]
+	# and the coarsening of low20 (the boundary classified at 45 degrees: its smoothing slides
+	# such a node) is not rolled back for it
+	run --separate-stderr hexcoarsen --sphere 0.221541,0.205854,0.16767,0.173775 --ratio 0.5 -o "$T/c.hexmesh" "$in"
+	[[ "$stderr" != *"new since the input"* ]]
+}
