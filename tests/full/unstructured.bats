@@ -161,3 +161,19 @@ EOF
 	grep -q "^hexcoarsen: $T/fertility.in.hexmesh: no geometry section: classified the boundary with a feature angle of 45 degrees (hexclassify --angle 45; at its default 30: hexlayout: region too small: " "$T/fertility.centre10.err"
 	[ "$(grep -c 'feature angle of 45' "$T/fertility.centre10.err")" -eq 1 ]
 }
+
+@test "the 45-degree classification and the touching edge's doublet kept where it is: HexDom fertility centre20 and centre30 are coarsened" {
+	f="$DATA/unstructured/hexdom_fertility_hex_improve.vtk"
+	[ -r "$f" ] || skip "unstructured meshes not present"
+	hexconvert -q -a -o "$T/fertility.in.hexmesh" "$f" < /dev/null
+	# refused on main: "region too small" at the default 30 degrees; at 45 every pass whose
+	# smoothing slid a common node of the input's edge doublets along its curve was rolled
+	# back ("new since the input: 4 hexes in an edge doublet")
+	for r in "centre20 0.381152,0.291043,0.161948,0.167515" "centre30 0.381152,0.291043,0.161948,0.220921"; do
+		set -- $r
+		work="$T" SWEEP_BIN="$ROOT/bin" sh "$ROOT/tests/full/sweep.sh" --one "$T/fertility" "$1" "$2" > "$T/row"
+		sed 's/^/# /' "$T/row" >&3
+		[ "$(cut -f4 "$T/row")" = met ]
+		grep -q ': no geometry section: classified the boundary with a feature angle of 45 degrees' "$T/fertility.$1.err"
+	done
+}
