@@ -287,7 +287,7 @@ try_sizes
 # Not when the first refusal is the pillow's (the selection is the user's to change).
 if ! hexinfo "$tmp/input" 2> /dev/null | grep -q '^ *@geometry ' && [ "${first:-0}" -ne 3 ] &&
 	{ [ -z "$bestz" ] || awk -v a="$bestgot" -v t="$ratio" 'BEGIN { exit !(a + 0 < t / 2) }'; } &&
-	hexclassify --angle 45 --no-check < "$tmp/input" > "$tmp/start" 2> /dev/null; then
+	hexclassify --angle 45 --force --no-check < "$tmp/input" > "$tmp/start" 2> /dev/null; then
 	r30=$r1
 	[ -z "$bestz" ] || r30="region coarsening $(awk -v x="$bestgot" 'BEGIN { printf "%.1f%%", 100 * x }')"
 	angle=45
