@@ -5,8 +5,9 @@
 # region loses >= 25% of its hexes, the mesh gets smaller, no new interior edge outside 3..5,
 # min scaled Jacobian >= min(0.3, the input's), hexquality --check passes, predicted == actual).
 # The balls are tests/full/regions.sh's on these meshes (centre10 etc.: 10-30% of the hexes).
-# The floor is what main meets at 2026-12-17 (3 of these 7: the deal.II ball's centre and two
-# butterfly regions); the goal is three in four.  Raise FLOOR when main does better.  Every
+# The floor is what the branch meets at 2026-12-25 (cover9: all 7; 3 on main at 2026-12-17, the
+# deal.II ball's centre and two butterfly regions); the goal is three in four.  Raise FLOOR when
+# main does better.  Every
 # refusal is one line naming what blocks it.  About 30 s of CPU (HexDom mount's centre30, the one
 # region coarsened short of the goal, is left to make sweep: it alone costs minutes).
 bats_require_minimum_version 1.5.0
@@ -15,7 +16,7 @@ load ../layout_helper
 ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
 PATH="$ROOT/bin:$PATH"
 DATA="${HEXKIT_DATA:-$ROOT/../shared/data}"
-FLOOR=3
+FLOOR=7
 
 setup() {
 	T="$BATS_TEST_TMPDIR"
@@ -34,7 +35,7 @@ gen:pillowbox:--cells:10:--inner:6 low20 2.86727,4.61972,4.57114,3.33667
 EOF
 }
 
-@test "unstructured meshes: the done-when on a fixed subset of regions (floor 3 of 7, goal 3 in 4)" {
+@test "unstructured meshes: the done-when on a fixed subset of regions (floor 7 of 7, goal 3 in 4)" {
 	for f in real/dealii_step97_sphere_r7.msh real/cinolib_rockerarm.mesh \
 		unstructured/hexdom_fertility_hex_improve.vtk; do
 		[ -r "$DATA/$f" ] || skip "real meshes not present"
