@@ -5,8 +5,9 @@
 # region loses >= 25% of its hexes, the mesh gets smaller, no new interior edge outside 3..5,
 # min scaled Jacobian >= min(0.3, the input's), hexquality --check passes, predicted == actual).
 # The balls are tests/full/regions.sh's on these meshes (centre10 etc.: 10-30% of the hexes).
-# The floor is what main meets at 2026-12-17 (3 of these 7: the deal.II ball's centre and two
-# butterfly regions); the goal is three in four.  Raise FLOOR when main does better.  Every
+# The floor is what the branch meets at 2026-12-25 (cover9: all 7; 3 on main at 2026-12-17, the
+# deal.II ball's centre and two butterfly regions); the goal is three in four.  Raise FLOOR when
+# main does better.  Every
 # refusal is one line naming what blocks it.  About 30 s of CPU (HexDom mount's centre30, the one
 # region coarsened short of the goal, is left to make sweep: it alone costs minutes).
 bats_require_minimum_version 1.5.0
@@ -15,7 +16,7 @@ load ../layout_helper
 ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
 PATH="$ROOT/bin:$PATH"
 DATA="${HEXKIT_DATA:-$ROOT/../shared/data}"
-FLOOR=3
+FLOOR=7
 
 setup() {
 	T="$BATS_TEST_TMPDIR"
@@ -34,7 +35,7 @@ gen:pillowbox:--cells:10:--inner:6 low20 2.86727,4.61972,4.57114,3.33667
 EOF
 }
 
-@test "unstructured meshes: the done-when on a fixed subset of regions (floor 3 of 7, goal 3 in 4)" {
+@test "unstructured meshes: the done-when on a fixed subset of regions (floor 7 of 7, goal 3 in 4)" {
 	for f in real/dealii_step97_sphere_r7.msh real/cinolib_rockerarm.mesh \
 		unstructured/hexdom_fertility_hex_improve.vtk; do
 		[ -r "$DATA/$f" ] || skip "real meshes not present"
@@ -136,4 +137,44 @@ EOF
 	re='boundary edge ([0-9]+)-([0-9]+): ([0-9]+) hexes over ([0-9]+) degrees'
 	[[ "$stderr" =~ $re ]]
 	awk -v n="${BASH_REMATCH[3]}" -v a="${BASH_REMATCH[4]}" 'BEGIN { exit !(a / n < 72 || a / n > 120) }'
+}
+
+@test "a mesh without geometry whose default classification blocks every layout is classified at 45 degrees, and coarsened (HexDom fertility, centre10)" {
+	f="$DATA/unstructured/hexdom_fertility_hex_improve.vtk"
+	[ -r "$f" ] || skip "unstructured meshes not present"
+	hexconvert -q -a -o "$T/fertility.in.hexmesh" "$f" < /dev/null
+	ball=0.381152,0.291043,0.161948,0.12578
+	# classified at hexclassify's default 30 degrees the coarse free-form surface has creases
+	# between neighbouring quads, more than at 45 (they are what a collapse may not merge)
+	run -0 hexclassify --no-check -o "$T/c30.hexmesh" "$T/fertility.in.hexmesh"
+	run -0 hexclassify --no-check --angle 45 -o "$T/c45.hexmesh" "$T/fertility.in.hexmesh"
+	curves() { hexconvert -a -o - "$1" | awk '/^@geometry/ { g = 1; next } /^@/ { g = 0 } g && $1 == 1 { c[$2] = 1 } END { print length(c) }'; }
+	[ "$(curves "$T/c45.hexmesh")" -lt "$(curves "$T/c30.hexmesh")" ]
+	# with them no size of the shaped ball gives a layout removing more than its pillow adds
+	run --separate-stderr -1 hexcoarsen --sphere "$ball" --ratio 0.5 -o "$T/x.hexmesh" "$T/c30.hexmesh"
+	[[ "$stderr" == *"region too small"* ]]
+	[ ! -e "$T/x.hexmesh" ]
+	# from the mesh without geometry hexcoarsen tries 45 degrees after 30, says so in one line
+	# naming the refusal at 30, and the region meets the done-when
+	work="$T" SWEEP_BIN="$ROOT/bin" sh "$ROOT/tests/full/sweep.sh" --one "$T/fertility" centre10 "$ball" > "$T/row"
+	sed 's/^/# /' "$T/row" >&3
+	[ "$(cut -f4 "$T/row")" = met ]
+	grep -q "^hexcoarsen: $T/fertility.in.hexmesh: no geometry section: classified the boundary with a feature angle of 45 degrees (hexclassify --angle 45; at its default 30: hexlayout: region too small: " "$T/fertility.centre10.err"
+	[ "$(grep -c 'feature angle of 45' "$T/fertility.centre10.err")" -eq 1 ]
+}
+
+@test "the 45-degree classification and the touching edge's doublet kept where it is: HexDom fertility centre20 and centre30 are coarsened" {
+	f="$DATA/unstructured/hexdom_fertility_hex_improve.vtk"
+	[ -r "$f" ] || skip "unstructured meshes not present"
+	hexconvert -q -a -o "$T/fertility.in.hexmesh" "$f" < /dev/null
+	# refused on main: "region too small" at the default 30 degrees; at 45 every pass whose
+	# smoothing slid a common node of the input's edge doublets along its curve was rolled
+	# back ("new since the input: 4 hexes in an edge doublet")
+	for r in "centre20 0.381152,0.291043,0.161948,0.167515" "centre30 0.381152,0.291043,0.161948,0.220921"; do
+		set -- $r
+		work="$T" SWEEP_BIN="$ROOT/bin" sh "$ROOT/tests/full/sweep.sh" --one "$T/fertility" "$1" "$2" > "$T/row"
+		sed 's/^/# /' "$T/row" >&3
+		[ "$(cut -f4 "$T/row")" = met ]
+		grep -q ': no geometry section: classified the boundary with a feature angle of 45 degrees' "$T/fertility.$1.err"
+	done
 }
