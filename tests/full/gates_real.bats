@@ -10,8 +10,10 @@
 #  - HexDom bunny has boundary edges where two parts touch; low20's smoothing used to slide
 #    them along their feature curve (called new: "8 hexes non-manifold"): their nodes are now
 #    vertices and stay.
-#  - HexDom hepta centre30: the fast pass 2 falls below min(0.3, the input's) minimum scaled
-#    Jacobian; it runs again with the look-ahead and the result keeps the floor.
+#  - HexDom bunny centre20 (shaped at 1x): the fast pass 2 falls below min(0.3, the input's)
+#    minimum scaled Jacobian; it runs again with the look-ahead, is still below and is rolled
+#    back, and the result (pass 1) keeps the floor.  (hepta centre30 showed this until the
+#    other shaped sizes: its 1x set is now refused by the smoothing and 1.25x meets it.)
 bats_require_minimum_version 1.5.0
 
 ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
@@ -57,15 +59,18 @@ mesh() {
 	[[ "$stderr" != *"new since the input"* ]]
 }
 
-@test "hepta centre30: a pass below the quality floor runs again with the look-ahead and keeps it" {
-	mesh hexdom_hepta_hex
-	in="$T/hexdom_hepta_hex.hexmesh"
-	run --separate-stderr -0 hexcoarsen -v --sphere -1.24204,4.93608,46.05,35.1185 --ratio 0.5 --json "$T/j" -o "$T/c.hexmesh" "$in"
-	[[ "$stderr" == *"below the floor 0.3 (--min-quality); again with the look-ahead"* ]]
-	python3 - "$T/j" <<'PY'
+@test "bunny centre20: a pass below the quality floor runs again with the look-ahead; still below, it is rolled back and the result keeps the floor" {
+	mesh hexdom_bunny_hex_improve
+	in="$T/hexdom_bunny_hex_improve.hexmesh"
+	run --separate-stderr -0 hexcoarsen -v --sphere 17408.4,46147.8,22653.3,10263.4 --ratio 0.5 --json "$T/j" -o "$T/c.hexmesh" "$in"
+	re='pass ([0-9]+): with a minimum scaled Jacobian of ([0-9.]+), below the floor ([0-9.]+) \(--min-quality\); again with the look-ahead'
+	[[ "$stderr" =~ $re ]]
+	n=${BASH_REMATCH[1]} floor=${BASH_REMATCH[3]}
+	[[ "$stderr" == *"pass $n rolled back: with a minimum scaled Jacobian of "*", below the floor $floor (--min-quality)"* ]]
+	python3 - "$T/j" "$floor" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-assert d["scaled_jacobian"]["min"] >= 0.3, d["scaled_jacobian"]
+assert d["scaled_jacobian"]["min"] >= float(sys.argv[2]) - 1e-9, d["scaled_jacobian"]
 assert d["region_coarsening"] >= 0.25 and d["net_coarsening"] > 0, d
 PY
 	run -0 hexquality --check --since "$in" "$T/c.hexmesh"
