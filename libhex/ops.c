@@ -349,21 +349,10 @@ int hexi_vm_edge_valence(struct hexi_vmesh *vm, int32_t x, int32_t y, int *nhex,
 		hexi_vm_hex(vm, hs->v[i], hn);
 		if (hex_local_edge(hn, x, y) < 0 || nh++ >= 64)
 			continue;
-		int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
-		for (int f = 0; f < 6; f++) {
-			int hit = 0, k = 0;
-			int32_t o[4];
-			for (int c = 0; c < 4; c++) {
-				int l = hex_face_nodes[f][c];
-				if (l == lx || l == ly)
-					hit++;
-				else
-					o[k++] = hn[l];
-			}
-			if (hit != 2)
-				continue;
-			uint64_t key = o[0] < o[1] ? (uint64_t)(uint32_t)o[0] << 32 | (uint32_t)o[1]
-			                           : (uint64_t)(uint32_t)o[1] << 32 | (uint32_t)o[0];
+		uint64_t keys[2];
+		int nk = hexi_edge_face_keys(hn, hex_local_node(hn, x), hex_local_node(hn, y), keys);
+		for (int f = 0; f < nk; f++) {
+			uint64_t key = keys[f];
 			int j = 0;
 			while (j < nf && faces[j] != key)
 				j++;
@@ -744,21 +733,10 @@ static void eacc_hex(struct eacc *a, const int32_t hn[8], int32_t x, int32_t y)
 {
 	if (hex_local_edge(hn, x, y) < 0 || a->nh++ >= 64)
 		return;
-	int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
-	for (int f = 0; f < 6; f++) {
-		int hit = 0, k = 0;
-		int32_t o[4];
-		for (int c = 0; c < 4; c++) {
-			int l = hex_face_nodes[f][c];
-			if (l == lx || l == ly)
-				hit++;
-			else
-				o[k++] = hn[l];
-		}
-		if (hit != 2)
-			continue;
-		uint64_t key = o[0] < o[1] ? (uint64_t)(uint32_t)o[0] << 32 | (uint32_t)o[1]
-		                           : (uint64_t)(uint32_t)o[1] << 32 | (uint32_t)o[0];
+	uint64_t keys[2];
+	int nk = hexi_edge_face_keys(hn, hex_local_node(hn, x), hex_local_node(hn, y), keys);
+	for (int f = 0; f < nk; f++) {
+		uint64_t key = keys[f];
 		int j = 0;
 		while (j < a->nf && a->faces[j] != key)
 			j++;

@@ -105,4 +105,27 @@ int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_map
 /* hexi_vm_commit's status when a region-mode overlay queried past its region (m unchanged). */
 #define HEX_VM_MISS 100
 
+/* The faces of hex hn holding both its local nodes lx and ly, each keyed by its other two
+ * nodes (lower id in the high half), in face order: two for an edge of the hex, one for a
+ * face diagonal.  Returns how many. */
+static inline int hexi_edge_face_keys(const int32_t hn[8], int lx, int ly, uint64_t key[2])
+{
+	int n = 0;
+	for (int f = 0; f < 6; f++) {
+		int hit = 0, k = 0;
+		int32_t o[4];
+		for (int c = 0; c < 4; c++) {
+			int l = hex_face_nodes[f][c];
+			if (l == lx || l == ly)
+				hit++;
+			else
+				o[k++] = hn[l];
+		}
+		if (hit == 2)
+			key[n++] = o[0] < o[1] ? (uint64_t)(uint32_t)o[0] << 32 | (uint32_t)o[1]
+			                       : (uint64_t)(uint32_t)o[1] << 32 | (uint32_t)o[0];
+	}
+	return n;
+}
+
 #endif

@@ -604,21 +604,10 @@ static int batch_valences(struct hexi_predictor *P, struct hexi_vmesh *vm, const
 			if (a->nh++ >= 64)
 				continue;
 			int32_t x = (int32_t)(key >> 32), y = (int32_t)(key & 0xffffffffu);
-			int lx = hex_local_node(hn, x), ly = hex_local_node(hn, y);
-			for (int f = 0; f < 6; f++) {
-				int hit = 0, k = 0;
-				int32_t o[4];
-				for (int c = 0; c < 4; c++) {
-					int l = hex_face_nodes[f][c];
-					if (l == lx || l == ly)
-						hit++;
-					else
-						o[k++] = hn[l];
-				}
-				if (hit != 2)
-					continue;
-				uint64_t fk = o[0] < o[1] ? (uint64_t)(uint32_t)o[0] << 32 | (uint32_t)o[1]
-				                          : (uint64_t)(uint32_t)o[1] << 32 | (uint32_t)o[0];
+			uint64_t keys[2];
+			int nk = hexi_edge_face_keys(hn, hex_local_node(hn, x), hex_local_node(hn, y), keys);
+			for (int f = 0; f < nk; f++) {
+				uint64_t fk = keys[f];
 				int32_t q = a->head;
 				while (q >= 0 && fl[q].key != fk)
 					q = fl[q].next;
