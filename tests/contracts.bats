@@ -90,13 +90,15 @@ check_examples() {
 # Every file of the bad-input corpus: non-zero exit, empty stdout, one stderr line
 # "TOOL: tests/fixtures/bad/FILE..." (located in the input), and with -o FILE no FILE.
 # A structural error (checked after parsing) must be the one EXPECT names, not another.
-# (Plain redirections, not bats' run: some 900 runs.)
+# (Plain redirections, not bats' run: some 900 runs.)  STRIDE=K: every Kth file only.
 check_bad_input() {
-	local t="$1" file msg want o=0 rc err extra
+	local t="$1" file msg want o=0 rc err extra i=0
 	local -a errl
 	"$t" --help | grep -q -- '-o FILE' && o=1
 	extra=$(needs "$t")
 	while IFS='	' read -r file msg; do
+		i=$((i + 1))
+		[ $(((i - 1) % ${STRIDE:-1})) -eq 0 ] || continue
 		rc=0
 		"$t" $extra "tests/fixtures/bad/$file" > "$T/$t.out" 2> "$T/$t.err" || rc=$?
 		mapfile -t errl < "$T/$t.err"
@@ -121,6 +123,9 @@ check_bad_input() {
 			{ printf '%s -o FILE %s: want no stdout and one stderr line, got:\n%s\n' "$t" "$file" "$(cat "$T/$t.err")"; return 1; }
 	done < tests/fixtures/bad/EXPECT
 }
+
+# check_bad_input, hexcoarsen on every fourth file only.
+bad_input_short() { if [ "$1" = hexcoarsen ]; then STRIDE=4 check_bad_input "$1"; else check_bad_input "$1"; fi; }
 
 # in_parallel FUNCTION TOOL...: FUNCTION TOOL for every tool, two at a time; the messages of
 # the failures, and a failure if any failed.
@@ -200,10 +205,18 @@ long_examples="hexcoarsen hexlayout"
 	in_parallel check_examples $long_examples
 }
 
-@test "(e) every file of the bad-input corpus fails cleanly in every mesh reader" {
+# hexcoarsen is a shell pipeline (a temporary directory, hexpillow, the message rewritten:
+# 0.1 CPU s a run, as much as all the other readers together): every fourth file here, every
+# file in a test of its own in make check-full.
+@test "(e) every file of the bad-input corpus fails cleanly in every mesh reader (hexcoarsen: every 4th)" {
 	n=$(wc -l < tests/fixtures/bad/EXPECT)
 	[ "$n" -eq "$(ls tests/fixtures/bad/*.hexmesh | wc -l)" ]
-	in_parallel check_bad_input $(readers)
+	in_parallel bad_input_short $(readers)
+}
+
+@test "(e) every file of the bad-input corpus fails cleanly in hexcoarsen (long: a pipeline a file)" {
+	long_test
+	in_parallel check_bad_input hexcoarsen
 }
 
 # The shared sample of (f) and (g), made once: a 12^3 box with a global unknown section, an unknown

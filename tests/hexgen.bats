@@ -250,7 +250,7 @@ interior valence 5 (5 hexes): 12 curves, length $2:12" ]
 }
 
 @test "unstructured families: VTK reads them and its Verdict scaled Jacobian agrees" {
-	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "no python3 vtk"
+	/usr/bin/python3 -c 'import vtkmodules.vtkFiltersVerdict' 2>/dev/null || skip "no python3 vtk"
 	for fam in cubesphere butterfly ljunction pillowbox; do
 		hexconvert -o "$TMP/$fam.vtk" "$S/$fam.hm"
 	done

@@ -213,7 +213,7 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 }
 
 @test "--verdict equals VTK's vtkMeshQuality bit for bit" {
-	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "python3-vtk9 is not installed"
+	/usr/bin/python3 -c 'import vtkmodules.vtkFiltersVerdict' 2>/dev/null || skip "python3-vtk9 is not installed"
 	hexgen box 8 7 6 --jitter 0.45 --seed 5 > "$T/j.hexmesh"
 	cube_mesh "1 2 3 4 5 6 7 8" "1 2 3 4 5 6 9 8" "1 2 3 4 5 10 11 8" "5 6 7 8 1 2 3 4" > "$T/odd.hexmesh"
 	run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$T/j.hexmesh" "$T/odd.hexmesh"
@@ -222,7 +222,7 @@ json_get() { python3 -c "import json,sys; d=json.load(sys.stdin); v=($1); print(
 }
 
 @test "--verdict equals VTK's vtkMeshQuality bit for bit on a Gmsh-written mesh" {
-	/usr/bin/python3 -c 'import vtk' 2>/dev/null || skip "python3-vtk9 is not installed"
+	/usr/bin/python3 -c 'import vtkmodules.vtkFiltersVerdict' 2>/dev/null || skip "python3-vtk9 is not installed"
 	[ -e "$DATA/gmsh/swept_cylinder.vtk" ] || skip "no shared data at $DATA"
 	run /usr/bin/python3 "$HEXKIT_ROOT/tests/vtk_crosscheck.py" "$DATA/gmsh/swept_cylinder.vtk"
 	[ "$status" -eq 0 ] || { echo "$output"; false; }

@@ -5,9 +5,18 @@ when every value of every MESH is identical to the bit, 1 otherwise; exits 77 wh
 importable."""
 import subprocess, sys
 try:
-    import vtk
+    # the four modules it uses, not the whole of `import vtk` (0.4 CPU s a start, these 0.07)
+    import types
+    from vtkmodules.vtkCommonCore import vtkPoints, vtkIdList
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid, VTK_HEXAHEDRON
+    from vtkmodules.vtkIOLegacy import vtkUnstructuredGridReader
+    from vtkmodules.vtkFiltersVerdict import vtkMeshQuality
 except ImportError:
     sys.exit(77)
+vtk = types.SimpleNamespace(vtkPoints=vtkPoints, vtkIdList=vtkIdList,
+                            vtkUnstructuredGrid=vtkUnstructuredGrid, VTK_HEXAHEDRON=VTK_HEXAHEDRON,
+                            vtkUnstructuredGridReader=vtkUnstructuredGridReader,
+                            vtkMeshQuality=vtkMeshQuality)
 
 def grid_from_hexmesh(path):
     lines = open(path).read().split('\n')
