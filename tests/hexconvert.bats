@@ -5,10 +5,9 @@ bats_require_minimum_version 1.5.0
 load test_helper
 
 setup() {
-	TMP="$(mktemp -d)"
+	TMP="$BATS_TEST_TMPDIR" # (bats removes it: no mktemp and rm a test)
 	hexgen box 3 2 2 --jitter 0.3 --seed 5 > "$TMP/box.hexmesh"
 }
-teardown() { rm -rf "$TMP"; }
 
 need_data() { [ -d "$DATA/real" ] || skip "no test meshes in $DATA"; }
 

@@ -6,32 +6,20 @@
 # hex's far corner: hex 43 inverted), DIR/flat.hexmesh (one hex whose top face is pressed
 # into the plane of its bottom face: degenerate), DIR/twisted.hexmesh (one hex whose top face
 # is turned by 150 degrees: inverted corners), DIR/coinciding.hexmesh (two hexes that do not
-# share their common face: nodes 13..16 sit on nodes 2, 5, 8, 11).
+# share their common face: nodes 13..16 sit on nodes 2, 5, 8, 11).  (awk, not python3: eight
+# suites make them, and a python3 start costs ten times an awk's.)
 make_invalid() {
 	local d="$1"
-	hexgen box 4 4 4 | python3 -c '
-import sys
-out = []; sec = None; k = 0
-for line in sys.stdin:
-    if line.startswith("@"):
-        sec = line.split()[0]; k = 0
-    elif sec == "@nodes":
-        k += 1
-        if k == 63: line = "2.9 2.9 2.9\n"
-    out.append(line)
-sys.stdout.write("".join(out))' > "$d/inverted.hexmesh"
+	hexgen box 4 4 4 | awk '/^@/ { sec = $1; k = 0; print; next }
+		sec == "@nodes" && ++k == 63 { print "2.9 2.9 2.9"; next } { print }' > "$d/inverted.hexmesh"
 	one_hex() {
-		python3 -c '
-import sys
-mode = sys.argv[1]
-p = [(0,0,0),(1,0,0),(1,1,0),(0,1,0)]
-if mode == "flat":
-    top = [(x + 0.3, y + 0.2, 0) for x, y, _ in p]
-else:
-    top = [(0, 0, 1), (1, 0, 1), (0, 1, 1), (1, 1, 1)]
-print("hexmesh 1 text\n@nodes - node 8 f64x3")
-for q in p + top: print("%.17g %.17g %.17g" % q)
-print("@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@end")' "$1"
+		awk -v mode="$1" 'BEGIN {
+			split("0 1 1 0", X); split("0 0 1 1", Y)
+			print "hexmesh 1 text\n@nodes - node 8 f64x3"
+			for (i = 1; i <= 4; i++) printf "%.17g %.17g %.17g\n", X[i], Y[i], 0
+			if (mode == "flat") { for (i = 1; i <= 4; i++) printf "%.17g %.17g %.17g\n", X[i] + 0.3, Y[i] + 0.2, 0 }
+			else print "0 0 1\n1 0 1\n0 1 1\n1 1 1"
+			print "@hexes - nodeid 1 i32x8\n1 2 3 4 5 6 7 8\n@end" }'
 	}
 	one_hex flat > "$d/flat.hexmesh"
 	one_hex twisted > "$d/twisted.hexmesh"

@@ -10,10 +10,9 @@ load test_helper
 PY=/usr/bin/python3
 
 setup() {
-	TMP="$(mktemp -d)"
+	TMP="$BATS_TEST_TMPDIR" # (bats removes it: no mktemp and rm a test)
 	cp "$HEXKIT_ROOT/samples/part.hexmesh" "$TMP/part.hexmesh"
 }
-teardown() { rm -rf "$TMP"; }
 
 # The mesh without its history (VTU cannot hold history).
 body() { grep -v '^hexconvert ' "$1" | sed '/^@history /,/^@/{/^@history /d;/^@end/!d}'; }
