@@ -1,7 +1,7 @@
 #!/usr/bin/env bats
 # make check-full: two make check suites at once in the same tree (as two people, or CI and a
 # person, run them), at full size: every unit and every tests/*.bats file, each suite with its
-# default jobs (the CPUs: bats --jobs where GNU parallel is installed, the units likewise), as
+# default jobs (the CPUs: bats files at once where GNU parallel is installed, units likewise), as
 # make check runs them once its build is done (the tree is built before check-full's tests, so
 # make check's build step would do nothing).  Each must pass on its own terms, so no test may
 # keep a file at a fixed path, and none may write into the tree (no file in it is newer than the
@@ -37,7 +37,8 @@ load ../test_helper
 		grep -qx "1\.\.$want" "$T/run$i" || { echo "run $i: not the $want bats tests"; grep '^1\.\.' "$T/run$i"; return 1; }
 		[ "$(grep -c '^# unit: ' "$T/run$i")" -eq "$(echo $units | wc -w)" ]
 		if [ "$(nproc)" -gt 1 ] && command -v parallel > /dev/null; then
-			grep -q "^# bats --jobs $(nproc): " "$T/run$i" || { echo "run $i: bats not in parallel"; return 1; }
+			grep -q "^# bats --jobs $(nproc) --no-parallelize-within-files: " "$T/run$i" ||
+				{ echo "run $i: bats files not in parallel"; return 1; }
 		fi
 	done
 	# the same tests ran in both
