@@ -507,8 +507,10 @@ BLOCK_STEP unsigned block_finish(const struct block *b, int s, lanes sj, struct 
 	return st;
 }
 
-/* The default metrics (flags 0) of the n <= LANES hexes hs[], as hex_metrics_eval gives them. */
-BLOCK_TARGETS static void block_eval(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out, unsigned *st)
+/* The default metrics (flags 0) of the n <= LANES hexes hs[], as hex_metrics_eval gives them.
+ * Named as an internal symbol though static: clang exports the clones' resolver under the
+ * function's name (tests/api.bats). */
+BLOCK_TARGETS static void hexi_block_eval(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out, unsigned *st)
 {
 	struct block b;
 	EACH(s)
@@ -547,7 +549,7 @@ BLOCK_TARGETS static void block_eval(const struct hex_mesh *m, const int32_t *hs
 void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out,
                         unsigned *st)
 {
-	block_eval(m, hs, n, out, st);
+	hexi_block_eval(m, hs, n, out, st);
 }
 
 /* ---------------------------------------------------------------- whole mesh */
@@ -575,7 +577,7 @@ static void all_range(void *vc, size_t b, size_t e, size_t chunk)
 			int n = e - h < LANES ? (int)(e - h) : LANES;
 			for (int i = 0; i < n; i++)
 				hs[i] = (int32_t)(h + (size_t)i);
-			block_eval(c->m, hs, n, &c->out[h], st);
+			hexi_block_eval(c->m, hs, n, &c->out[h], st);
 		}
 }
 
@@ -693,13 +695,13 @@ static void summary_range(void *vc, size_t b, size_t e, size_t chunk)
 		hs[n++] = (int32_t)h;
 		if (n < LANES && h + 1 < e)
 			continue;
-		block_eval(c->m, hs, n, x, st);
+		hexi_block_eval(c->m, hs, n, x, st);
 		for (int i = 0; i < n; i++)
 			summary_add(pt, &x[i], st[i]);
 		n = 0;
 	}
 	if (n) {
-		block_eval(c->m, hs, n, x, st);
+		hexi_block_eval(c->m, hs, n, x, st);
 		for (int i = 0; i < n; i++)
 			summary_add(pt, &x[i], st[i]);
 	}
