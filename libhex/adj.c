@@ -4,6 +4,7 @@
 
 #include "alloc_impl.h"
 #include "hex.h"
+#include "core_impl.h"
 
 int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *err)
 {
@@ -28,22 +29,7 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 	const int32_t *hx = m->hex;
 	for (size_t h = 0; h < m->nhexes; h++) {
 		const int32_t *hn = hx + 8 * h;
-		/* Fast test for any repeat (lane-wise, vectorisable), exact bits only when needed. */
-		int32_t v[16];
-		memcpy(v, hn, 8 * sizeof *v);
-		memcpy(v + 8, v, 8 * sizeof *v);
-		int any = 0;
-		for (int d = 1; d <= 4; d++)
-			for (int i = 0; i < 8; i++)
-				any |= v[i] == v[i + d];
-		unsigned r = 0;
-		if (any)
-			for (int k = 1; k < 8; k++) {
-				int dup = 0;
-				for (int j = 0; j < k; j++)
-					dup |= hn[j] == hn[k];
-				r |= (unsigned)dup << k;
-			}
+		unsigned r = hexi_corner_repeats(hn);
 		rep[h] = (uint8_t)r;
 		for (int k = 0; k < 8; k++)
 			a->off[hn[k]] += !((r >> k) & 1);

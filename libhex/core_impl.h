@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 /* Run fn(ctx, begin, end) over [0,n) in fixed chunks on up to hexi_threads() threads. The
  * split does not depend on the thread count, so reductions over chunks are deterministic. */
@@ -23,5 +24,27 @@ double hexi_random_unit(uint64_t *state); /* uniform in [0, 1) */
 #define HEXI_METRIC_LANES 8
 void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out,
                         unsigned *st);
+
+/* Bit k set when corner k of hn repeats an earlier corner (0 for a valid hex): a lane-wise
+ * test first (vectorisable), the exact bits only when some corner repeats. */
+static inline unsigned hexi_corner_repeats(const int32_t *hn)
+{
+	int32_t v[16];
+	memcpy(v, hn, 8 * sizeof *v);
+	memcpy(v + 8, v, 8 * sizeof *v);
+	int any = 0;
+	for (int d = 1; d <= 4; d++)
+		for (int i = 0; i < 8; i++)
+			any |= v[i] == v[i + d];
+	unsigned r = 0;
+	if (any)
+		for (int k = 1; k < 8; k++) {
+			int dup = 0;
+			for (int j = 0; j < k; j++)
+				dup |= hn[j] == hn[k];
+			r |= (unsigned)dup << k;
+		}
+	return r;
+}
 
 #endif

@@ -470,28 +470,6 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	free(keys);
 }
 
-/* Bit k set when corner k of hn repeats an earlier corner (0 for a valid hex): a lane-wise
- * test first (vectorisable), the exact bits only when some corner repeats. */
-static inline unsigned corner_repeats(const int32_t *hn)
-{
-	int32_t v[16];
-	memcpy(v, hn, 8 * sizeof *v);
-	memcpy(v + 8, v, 8 * sizeof *v);
-	int any = 0;
-	for (int d = 1; d <= 4; d++)
-		for (int i = 0; i < 8; i++)
-			any |= v[i] == v[i + d];
-	unsigned r = 0;
-	if (any)
-		for (int k = 1; k < 8; k++) {
-			int dup = 0;
-			for (int j = 0; j < k; j++)
-				dup |= hn[j] == hn[k];
-			r |= (unsigned)dup << k;
-		}
-	return r;
-}
-
 /* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
  * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
  * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
@@ -509,7 +487,7 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 	const int32_t *hx = m->hex;
 	for (size_t h = 0; h < m->nhexes; h++) {
 		const int32_t *hn = hx + 8 * h;
-		unsigned r = corner_repeats(hn);
+		unsigned r = hexi_corner_repeats(hn);
 		for (int k = 0; k < 8; k++)
 			off[hn[k]] += !((r >> k) & 1);
 	}
@@ -519,7 +497,7 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 	for (size_t h = m->nhexes; h-- > 0;) {
 		const int32_t *hn = hx + 8 * h;
 		int32_t c = (int32_t)(8 * h);
-		unsigned r = corner_repeats(hn);
+		unsigned r = hexi_corner_repeats(hn);
 		if (!r) {
 			for (int k = 0; k < 8; k++)
 				codes[--off[hn[k]]] = c + k;
