@@ -525,8 +525,7 @@ int main(int argc, char **argv)
 		hex_mesh_free(m);
 		return rc;
 	}
-	if (hex_quality_summary(m, o.flags, mask, &r.q, &err) ||
-	    hex_valence_count(m, need_adj ? &a : NULL, mask, &r.val, &err))
+	if (hex_quality_and_valences(m, o.flags, mask, need_adj ? &a : NULL, &r.q, &r.val, &err))
 		die(EXIT_FAIL, "%s: %s", r.name, err.msg);
 	if (mask && (o.out == OUT_JSON || o.out == OUT_REPORT))
 		gather_singular(m, &a, mask, &r);

@@ -395,6 +395,11 @@ struct hex_quality_report {
 };
 int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t *mask,
                         struct hex_quality_report *r, struct hex_err *err);
+/* hex_quality_summary and hex_valence_count of the same mesh and mask (a as for
+ * hex_valence_count), run at once where there are two threads: the same results as the two
+ * calls one after the other; on failure the first error of the two, in that order. */
+int hex_quality_and_valences(const struct hex_mesh *m, unsigned flags, const uint8_t *mask, const struct hex_adj *a,
+                             struct hex_quality_report *r, struct hex_valence *v, struct hex_err *err);
 
 /* Topological offenders by hex, for naming them (hex_mesh_validate counts them): flags[h]
  * (nhexes bytes) gets the HEX_OFFENCE_* bits of hex h; both hexes of a bad pair are flagged. */

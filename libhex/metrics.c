@@ -10,6 +10,7 @@
  *    and infinite condition, and a perfect cube of any size scores 1.
  * The Makefile compiles with -ffp-contract=off: FMA contraction would change the last bits. */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -748,4 +749,42 @@ int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t 
 	}
 	free(pt);
 	return HEX_OK;
+}
+
+/* The summary and the valence count are independent whole-mesh passes of about the same cost:
+ * with two or more threads the count runs on a thread of its own while the summary's chunks
+ * run here (each pass keeps its own fixed chunks, so the results are those of the two calls
+ * one after the other, for any thread count). */
+struct valence_job {
+	const struct hex_mesh *m;
+	const struct hex_adj *a;
+	const uint8_t *mask;
+	struct hex_valence *v;
+	struct hex_err err;
+	int rc;
+};
+
+static void *valence_job_run(void *p)
+{
+	struct valence_job *j = p;
+	j->rc = hex_valence_count(j->m, j->a, j->mask, j->v, &j->err);
+	return NULL;
+}
+
+int hex_quality_and_valences(const struct hex_mesh *m, unsigned flags, const uint8_t *mask, const struct hex_adj *a,
+                             struct hex_quality_report *r, struct hex_valence *v, struct hex_err *err)
+{
+	struct valence_job j = {m, a, mask, v, {0}, 0};
+	pthread_t tid;
+	if (hexi_threads() < 2 || pthread_create(&tid, NULL, valence_job_run, &j) != 0) {
+		int rc = hex_quality_summary(m, flags, mask, r, err);
+		return rc ? rc : hex_valence_count(m, a, mask, v, err);
+	}
+	int rc = hex_quality_summary(m, flags, mask, r, err);
+	pthread_join(tid, NULL);
+	if (rc)
+		return rc;
+	if (j.rc)
+		*err = j.err;
+	return j.rc;
 }

@@ -301,6 +301,63 @@ TEST(summary_is_deterministic_and_matches_per_hex_values)
 	hex_mesh_free(m);
 }
 
+/* hex_quality_and_valences runs the summary and the valence count at once: the results must be
+ * those of the two calls one after the other, for 1, 2 and 3 threads, with and without a mask
+ * and a given adjacency; an id out of range gives the summary's error. */
+TEST(summary_and_valences_at_once_equal_the_two_calls)
+{
+	double size[3] = {50, 40, 40};
+	struct hex_err err;
+	struct hex_mesh *m = hex_gen_box(50, 40, 40, size, 0.3, 5, &err); /* 80000 hexes, 2 chunks */
+	CHECK(m != NULL);
+	if (!m)
+		return;
+	uint8_t *region = calloc(m->nhexes, 1);
+	for (size_t h = 20000; h < 30000; h++)
+		region[h] = 1;
+	struct hex_pillow_opts po;
+	hex_pillow_defaults(&po);
+	CHECK(hex_pillow(m, region, &po, &err) == HEX_OK); /* valences other than 4 */
+	free(region);
+	uint8_t *mask = calloc(m->nhexes, 1);
+	for (size_t h = 0; h < m->nhexes; h += 3)
+		mask[h] = 1;
+	struct hex_adj a;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	const char *threads[] = {"1", "2", "3"};
+	for (int with = 0; with < 4; with++) {
+		const uint8_t *mk = with & 1 ? mask : NULL;
+		const struct hex_adj *ap = with & 2 ? &a : NULL;
+		struct hex_quality_report want, got;
+		struct hex_valence wv, gv;
+		setenv("HEXKIT_THREADS", "1", 1);
+		CHECK(hex_quality_summary(m, 0, mk, &want, &err) == HEX_OK);
+		CHECK(hex_valence_count(m, ap, mk, &wv, &err) == HEX_OK);
+		CHECK(wv.interior_edges > 0);
+		for (int t = 0; t < 3; t++) {
+			setenv("HEXKIT_THREADS", threads[t], 1);
+			memset(&got, 0xa5, sizeof got);
+			memset(&gv, 0xa5, sizeof gv);
+			CHECK(hex_quality_and_valences(m, 0, mk, ap, &got, &gv, &err) == HEX_OK);
+			CHECK(summaries_equal(&want, &got));
+			CHECK(memcmp(&wv, &gv, sizeof wv) == 0);
+		}
+	}
+	unsetenv("HEXKIT_THREADS");
+	hex_adj_free(&a);
+	/* A bad id: both passes refuse it; the summary's message is the one given. */
+	struct hex_quality_report r;
+	struct hex_valence v;
+	struct hex_err e1 = {0}, e2 = {0};
+	m->hex[8 * 7 + 3] = (int32_t)m->nnodes;
+	CHECK(hex_quality_summary(m, 0, NULL, &r, &e1) == HEX_EDATA);
+	CHECK(hex_quality_and_valences(m, 0, NULL, NULL, &r, &v, &e2) == HEX_EDATA);
+	CHECK(strcmp(e1.msg, e2.msg) == 0);
+	CHECK(strstr(e2.msg, "hex 8:") != NULL);
+	free(mask);
+	hex_mesh_free(m);
+}
+
 /* hex_quality_summary evaluates the default metrics 8 hexes at a time (structure of arrays);
  * each hex must get hex_metrics_eval's bits whatever lane it sits in.  Meshes of 1 to 19
  * disjoint random hexes of every kind (jittered, sheared, inverted, collapsed, tiny and huge
@@ -445,6 +502,7 @@ int main(void)
 	RUN(collapsed_and_flat_hexes_are_degenerate);
 	RUN(metrics_are_scale_invariant);
 	RUN(summary_is_deterministic_and_matches_per_hex_values);
+	RUN(summary_and_valences_at_once_equal_the_two_calls);
 	RUN(summary_blocks_equal_per_hex_metrics);
 	RUN(summary_counts_inverted_and_degenerate);
 	RUN(offenders_are_named_by_hex);

@@ -115,6 +115,12 @@ static void pipeline(struct run *out)
 	if (hex_quality_summary(m, 0, NULL, &q, &err))
 		goto fail;
 	h = fnv(h, &q.stat[HEX_M_SCALED_JACOBIAN].min, sizeof(double));
+	struct hex_quality_report q2;
+	struct hex_valence val;
+	if (hex_quality_and_valences(m, 0, NULL, NULL, &q2, &val, &err)) /* a thread of its own inside */
+		goto fail;
+	h = fnv(h, &q2.stat[HEX_M_SCALED_JACOBIAN].min, sizeof(double));
+	h = fnv(h, &val, sizeof val);
 	struct hex_validity v;
 	if (hex_mesh_validate(m, &v, &err))
 		goto fail;
