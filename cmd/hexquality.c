@@ -80,6 +80,25 @@ static void gather_predictions(const struct hex_mesh *m, const struct hex_adj *a
 			const int32_t *v = s->i32 + 5 * i;
 			if (v[0] < 0 || (size_t)v[0] >= m->nnodes || v[1] < 0 || (size_t)v[1] >= m->nnodes)
 				die(code, "%s: section '%s' record %zu: node id out of range", r->name, SEC_PREDICTION, i + 1);
+		}
+		/* Without the whole adjacency, the lists within a ring of the predicted edges' nodes
+		 * only (a region's few thousand nodes, two passes over the connectivity). */
+		struct hex_adj own = {0};
+		struct hex_err err = {0};
+		if (!a) {
+			int32_t *ends = malloc((2 * s->count + 1) * sizeof *ends);
+			if (!ends)
+				die(code, "%s: out of memory", r->name);
+			for (size_t i = 0; i < s->count; i++)
+				ends[2 * i] = s->i32[5 * i], ends[2 * i + 1] = s->i32[5 * i + 1];
+			int rc = hex_adj_build_at(&own, m, ends, 2 * s->count, 1, &err);
+			free(ends);
+			if (rc)
+				die(code, "%s: %s", r->name, err.msg);
+			a = &own;
+		}
+		for (size_t i = 0; i < s->count; i++) {
+			const int32_t *v = s->i32 + 5 * i;
 			int nhex = 0, bnd = 0;
 			int faces = hex_edge_valence(a, v[0], v[1], &nhex, &bnd);
 			if (faces != v[2] || nhex != v[3] || (bnd != 0) != (v[4] != 0)) {
@@ -87,6 +106,7 @@ static void gather_predictions(const struct hex_mesh *m, const struct hex_adj *a
 				append_id_pair(r->mismatch_list, sizeof r->mismatch_list, v[0], v[1]);
 			}
 		}
+		hex_adj_free(&own);
 	}
 	s = hex_mesh_find(m, SEC_PREDICTED_VALENCE, NULL);
 	if (s) {
@@ -514,11 +534,10 @@ int main(int argc, char **argv)
 	/* The node-to-hex adjacency only for what needs it (the valence count alone makes its own
 	 * lighter lists). */
 	struct hex_adj a = {0};
-	int need_adj = o.out == OUT_CHECK || hex_mesh_find(m, SEC_PREDICTION, NULL) ||
-	               (mask && (o.out == OUT_JSON || o.out == OUT_REPORT));
+	int need_adj = o.out == OUT_CHECK || (mask && (o.out == OUT_JSON || o.out == OUT_REPORT));
 	if (need_adj && hex_adj_build(&a, m, &err))
 		die(code, "%s: %s", r.name, err.msg);
-	gather_predictions(m, &a, &r, code); /* a is built whenever there are predictions */
+	gather_predictions(m, need_adj ? &a : NULL, &r, code);
 	if (o.out == OUT_CHECK) {
 		int rc = run_check(m, &a, &r, o.since);
 		hex_adj_free(&a);

@@ -228,6 +228,14 @@ struct hex_adj {
 
 int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *err);
 void hex_adj_free(struct hex_adj *a);
+/* The adjacency near the given nodes only (ids must be in range, repeats allowed): the lists
+ * of the nodes within `rings` (0..254) rings of hexes of them complete and ascending as
+ * hex_adj_build's, every other list empty, so a query whose nodes are all covered answers as on
+ * the whole adjacency (hex_edge_valence of an edge of given nodes needs rings 1: it looks at its
+ * faces' diagonal corners).  A pass over the connectivity per ring, for a report that queries
+ * a few edges of a large mesh.  hex_adj_free frees it. */
+int hex_adj_build_at(struct hex_adj *a, const struct hex_mesh *m, const int32_t *nodes, size_t n, int rings,
+                     struct hex_err *err);
 /* Hexes containing both nodes a and b (an edge), ascending; returns the count (<= max are
  * stored). */
 int hex_adj_edge_hexes(const struct hex_adj *a, int32_t n0, int32_t n1, int32_t *out, int max);

@@ -451,3 +451,30 @@ out:
 	hex_adj_free(&sa);
 	return rc;
 }
+
+int hex_adj_build_at(struct hex_adj *a, const struct hex_mesh *m, const int32_t *nodes, size_t n, int rings,
+                     struct hex_err *err)
+{
+	memset(a, 0, sizeof *a);
+	if (rings < 0 || rings > 254)
+		return hex_err_set(err, HEX_EARG, "rings %d out of range 0..254", rings);
+	for (size_t h = 0; h < 8 * m->nhexes; h++)
+		if (m->hex[h] < 0 || (size_t)m->hex[h] >= m->nnodes)
+			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
+			                   (long)m->hex[h] + 1, m->nnodes);
+	uint8_t *level = malloc(m->nnodes + 1);
+	if (!level)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory building the adjacency");
+	memset(level, 255, m->nnodes + 1);
+	for (size_t i = 0; i < n; i++) {
+		if (nodes[i] < 0 || (size_t)nodes[i] >= m->nnodes) {
+			free(level);
+			return hex_err_set(err, HEX_EARG, "node id %ld out of range 1..%zu", (long)nodes[i] + 1, m->nnodes);
+		}
+		level[nodes[i]] = 0;
+	}
+	hexi_region_levels(m, NULL, level, rings);
+	int rc = hexi_adj_build_local(a, m, NULL, level, rings, err);
+	free(level);
+	return rc;
+}

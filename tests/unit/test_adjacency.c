@@ -163,6 +163,80 @@ static void reference_valence(const struct hex_mesh *m, struct hex_valence *v)
 	free(faces), free(edges), free(mult), free(inc);
 }
 
+/* hex_adj_build_at: the lists within 0, 1 and 2 rings of the given nodes equal hex_adj_build's
+ * (a node repeated in a hex listed once, holes, repeats in the node list), every other list
+ * empty; rings found independently (a node is in ring r+1 when it shares a hex with ring r);
+ * with 1 ring an edge's valence is the whole adjacency's; bad ids and rings refused. */
+TEST(adjacency_at_given_nodes_equals_the_whole_one_there)
+{
+	struct hex_mesh *m = box(12, 9, 7, 0.2);
+	CHECK(m != NULL);
+	if (!m)
+		return;
+	uint8_t *keep = malloc(m->nhexes);
+	for (size_t h = 0; h < m->nhexes; h++)
+		keep[h] = h % 7 != 3; /* holes */
+	drop_hexes(m, keep);
+	free(keep);
+	m->hex[8 * 5 + 6] = m->hex[8 * 5 + 7]; /* a repeated corner */
+	struct hex_err err = {0};
+	struct hex_adj whole, at;
+	CHECK(hex_adj_build(&whole, m, &err) == HEX_OK);
+	int32_t nodes[] = {0, 17, 17, m->hex[8 * 5 + 7], (int32_t)m->nnodes - 1, 250, 3, 0};
+	size_t nn = sizeof nodes / sizeof *nodes;
+	for (int rings = 0; rings <= 2; rings++) {
+		/* the covered nodes, ring by ring over the hexes */
+		uint8_t *in = calloc(m->nnodes, 1), *next = calloc(m->nnodes, 1);
+		for (size_t i = 0; i < nn; i++)
+			in[nodes[i]] = 1;
+		for (int r = 0; r < rings; r++) {
+			memcpy(next, in, m->nnodes);
+			for (size_t h = 0; h < m->nhexes; h++) {
+				int any = 0;
+				for (int k = 0; k < 8; k++)
+					any |= in[m->hex[8 * h + k]];
+				for (int k = 0; any && k < 8; k++)
+					next[m->hex[8 * h + k]] = 1;
+			}
+			memcpy(in, next, m->nnodes);
+		}
+		CHECK(hex_adj_build_at(&at, m, nodes, nn, rings, &err) == HEX_OK);
+		size_t listed = 0, covered = 0;
+		for (size_t n = 0; n < m->nnodes; n++) {
+			int32_t c = at.off[n + 1] - at.off[n], w = whole.off[n + 1] - whole.off[n];
+			covered += in[n];
+			if (!in[n]) {
+				CHECK_EQ(c, 0);
+				continue;
+			}
+			CHECK_EQ(c, w);
+			if (c == w)
+				CHECK(memcmp(at.list + at.off[n], whole.list + whole.off[n], (size_t)c * sizeof *at.list) == 0);
+			listed += (size_t)c;
+		}
+		CHECK(listed > 0);
+		CHECK(rings == 0 ? covered == 6 : covered > 6);
+		if (rings == 1) {
+			int32_t e0 = m->hex[8 * 5 + 7], e1 = m->hex[8 * 5 + 3]; /* an edge of hex 5 */
+			int32_t ends[] = {e0, e1};
+			hex_adj_free(&at);
+			CHECK(hex_adj_build_at(&at, m, ends, 2, 1, &err) == HEX_OK);
+			int nh = -1, bd = -1, nh2 = -2, bd2 = -2;
+			CHECK_EQ(hex_edge_valence(&at, e0, e1, &nh, &bd), hex_edge_valence(&whole, e0, e1, &nh2, &bd2));
+			CHECK_EQ(nh, nh2);
+			CHECK_EQ(bd, bd2);
+		}
+		hex_adj_free(&at);
+		free(in), free(next);
+	}
+	int32_t bad[] = {4, (int32_t)m->nnodes};
+	CHECK(hex_adj_build_at(&at, m, bad, 2, 1, &err) == HEX_EARG);
+	CHECK(at.off == NULL && at.list == NULL);
+	CHECK(hex_adj_build_at(&at, m, nodes, nn, 255, &err) == HEX_EARG);
+	hex_adj_free(&whole);
+	hex_mesh_free(m);
+}
+
 TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
 {
 	for (int trial = 0; trial < 4; trial++) {
@@ -301,6 +375,7 @@ int main(void)
 {
 	RUN(check_basic_names_the_first_offender_across_chunks);
 	RUN(adjacency_lists_every_hex_once_ascending);
+	RUN(adjacency_at_given_nodes_equals_the_whole_one_there);
 	RUN(valence_matches_a_sorting_reference_on_meshes_with_holes);
 	RUN(valence_without_adjacency_equals_valence_with_it);
 	RUN(validate_nonmanifold_counts_match_the_full_topology);
