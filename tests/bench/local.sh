@@ -5,7 +5,8 @@
 # in the README); then every stage is timed alone from its own input, best of BENCH_RUNS
 # (default 3) runs, wall and CPU (user + system) seconds:
 #   copy        hexconvert -b from stdin to stdout (read and write, nothing else)
-#   hexcollapse, hexextract, hexsmooth   the pipeline's stages on the pipeline's streams
+#   hexpillow   the head stage on the box (no validity stamp yet: its whole input check included)
+#   hexpredict, hexcollapse, hexextract, hexsmooth   the pipeline's stages on its streams
 #   hexquality_json   hexquality --json of the box, against VTK 9.1 reading the same mesh
 #                     as a default .vtu (zlib, base64) and computing the scaled Jacobian,
 #                     in-process, best of the same number of runs
@@ -36,6 +37,9 @@ time_stage() {
 }
 {
 	time_stage copy "hexconvert -b" in.hexb
+	# the head stage: the box has no validity stamp, so this includes the whole input check
+	time_stage hexpillow "hexpillow --box $lo,$lo,$lo,$hi,$hi,$hi" in.hexb
+	time_stage hexpredict hexpredict l
 	time_stage hexcollapse hexcollapse q
 	time_stage hexextract hexextract c
 	time_stage hexsmooth hexsmooth e
@@ -67,8 +71,8 @@ print('vtk_default_read_sj_cpu_s %.3f' % bcpu)
 PY
 fi
 awk '{ v[$1] = $2 } END {
-	split("hexcollapse hexextract hexsmooth", st, " ")
-	for (i = 1; i <= 3; i++) {
+	split("hexpillow hexpredict hexcollapse hexextract hexsmooth", st, " ")
+	for (i = 1; i <= 5; i++) {
 		if (v["copy_s"] > 0) printf "ratio_%s_over_copy %.2f\n", st[i], v[st[i] "_s"] / v["copy_s"]
 		if (v["copy_cpu_s"] > 0) printf "ratio_cpu_%s_over_copy %.2f\n", st[i], v[st[i] "_cpu_s"] / v["copy_cpu_s"]
 	}
