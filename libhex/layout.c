@@ -180,12 +180,78 @@ static int sheet_class(const struct hex_mesh *m, int32_t h, const struct hexi_km
 	return found;
 }
 
+static int cmp_i32v(const void *x, const void *y)
+{
+	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
+	return (p > q) - (p < q);
+}
+
+/* The sheet through edge (n0,n1), as hex_sheet_find walks it: its hexes in the region or the
+ * pillow (ascending: hex_sheet_find's sorted hexes less the others), its edges in
+ * hex_sheet_find's order (the queue) and es = its edge set (ekey).  What hex_sheet_find adds
+ * and the search does not read is not computed: the sorted list of every hex (a sheet of a
+ * box crosses the whole mesh: 10,000 hexes for 30 in the region) and the closed and
+ * self-touching flags (a face search around every edge of the sheet).  hcls (per hex, kept
+ * zero between calls): the class a hex was reached by + 1, as hex_sheet_find's hex map. */
+static int sheet_walk(struct state *st, int32_t n0, int32_t n1, uint8_t *hcls, struct ivec *local,
+                      struct ivec *edges, struct ivec *all, struct hexi_kmap *es)
+{
+	const struct hex_mesh *m = st->m;
+	int32_t hs[64];
+	local->n = edges->n = all->n = 0;
+	if (es->cap)
+		hexi_kmap_clear(es);
+	if (hex_adj_edge_hexes(&st->a, n0, n1, hs, 64) == 0)
+		return hex_err_set(st->err, HEX_EARG, "nodes %ld and %ld are not joined by a hex edge", (long)n0 + 1,
+		                   (long)n1 + 1);
+	int added, rc = HEX_OK;
+	if (!kput(es, ekey(n0, n1), 0, &added) || ivec_push(edges, n0 < n1 ? n0 : n1) ||
+	    ivec_push(edges, n0 < n1 ? n1 : n0))
+		goto nomem;
+	for (size_t qi = 0; qi < edges->n / 2; qi++) {
+		int32_t x = edges->v[2 * qi], y = edges->v[2 * qi + 1];
+		int k = hex_adj_edge_hexes(&st->a, x, y, hs, 64);
+		if (k > 64)
+			k = 64;
+		for (int i = 0; i < k; i++) {
+			const int32_t *hn = m->hex + 8 * (size_t)hs[i];
+			int cls = hex_edge_class[hex_local_edge(hn, x, y)];
+			if (hcls[hs[i]])
+				continue;
+			hcls[hs[i]] = (uint8_t)(cls + 1);
+			if (ivec_push(all, hs[i]) || ((st->rmask[hs[i]] || st->pmask[hs[i]]) && ivec_push(local, hs[i])))
+				goto nomem;
+			for (int e = 0; e < 12; e++) {
+				if (hex_edge_class[e] != cls)
+					continue;
+				int32_t u = hn[hex_edge_nodes[e][0]], v = hn[hex_edge_nodes[e][1]];
+				if (!kput(es, ekey(u, v), 0, &added))
+					goto nomem;
+				if (added && (ivec_push(edges, u < v ? u : v) || ivec_push(edges, u < v ? v : u)))
+					goto nomem;
+			}
+		}
+	}
+	qsort(local->v, local->n, sizeof *local->v, cmp_i32v);
+	goto done;
+nomem:
+	rc = nomem(st);
+done:
+	for (size_t i = 0; i < all->n; i++)
+		hcls[all->v[i]] = 0;
+	return rc;
+}
+
 /* Find every sheet through a region edge; fill rsheet, local hexes, columns and seeds. */
 static int find_sheets(struct state *st)
 {
 	const struct hex_mesh *m = st->m;
 	struct hexi_kmap es = {0}, cov = {0};
+	struct ivec sloc = {0}, sedge = {0}, sall = {0};
+	uint8_t *hcls = calloc(m->nhexes + 1, 1);
 	int rc = HEX_OK;
+	if (!hcls)
+		return nomem(st);
 	for (size_t ri = 0; ri < st->rh.n; ri++) {
 		int32_t h = st->rh.v[ri];
 		const int32_t *hn = m->hex + 8 * (size_t)h;
@@ -195,15 +261,15 @@ static int find_sheets(struct state *st)
 			int e = 0;
 			while (hex_edge_class[e] != c)
 				e++;
-			struct hex_sheet s;
-			rc = hex_sheet_find(m, &st->a, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], &s, st->err);
-			if (rc)
+			if ((rc = sheet_walk(st, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], hcls, &sloc, &sedge, &sall,
+			                     &es)))
 				goto out;
+			const int32_t *sed = sedge.v;
+			size_t nsed = sedge.n / 2;
 			if (st->nsheets == st->capsheets) {
 				size_t cap = st->capsheets ? 2 * st->capsheets : 64;
 				struct lsheet *p = realloc(st->sh, cap * sizeof *p);
 				if (!p) {
-					hex_sheet_free(&s);
 					rc = nomem(st);
 					goto out;
 				}
@@ -214,26 +280,14 @@ static int find_sheets(struct state *st)
 			memset(L, 0, sizeof *L);
 			L->usable = 1, L->family = -1, L->pos = -1, L->fmin = 1.0;
 			L->seed[0] = L->seed[1] = -1;
-			if (es.cap)
-				hexi_kmap_clear(&es);
-			int added;
-			for (size_t i = 0; i < s.nedges; i++)
-				if (!kput(&es, ekey(s.edges[2 * i], s.edges[2 * i + 1]), 0, &added)) {
-					hex_sheet_free(&s);
-					rc = nomem(st);
-					goto out;
-				}
-			for (size_t i = 0; i < s.nhexes; i++) {
-				int32_t x = s.hexes[i];
-				if (!st->rmask[x] && !st->pmask[x])
-					continue;
+			for (size_t i = 0; i < sloc.n; i++) {
+				int32_t x = sloc.v[i];
 				int cls = sheet_class(m, x, &es);
 				if (cls < 0) {
 					L->usable = 0, L->why = "self-intersecting in the region";
 					continue;
 				}
 				if (ivec_push(&L->local, x)) {
-					hex_sheet_free(&s);
 					rc = nomem(st);
 					goto out;
 				}
@@ -248,17 +302,16 @@ static int find_sheets(struct state *st)
 				}
 			}
 			/* Seed: the first sheet edge inside R that no collapse touches. */
-			for (size_t i = 0; i < s.nedges && L->seed[0] < 0; i++) {
-				int32_t u = s.edges[2 * i], v = s.edges[2 * i + 1];
+			for (size_t i = 0; i < nsed && L->seed[0] < 0; i++) {
+				int32_t u = sed[2 * i], v = sed[2 * i + 1];
 				if (st->nr[u] && st->nr[v] && !st->np[u] && !st->np[v])
 					L->seed[0] = u, L->seed[1] = v;
 			}
-			for (size_t i = 0; i < s.nedges && L->seed[0] < 0; i++) {
-				int32_t u = s.edges[2 * i], v = s.edges[2 * i + 1];
+			for (size_t i = 0; i < nsed && L->seed[0] < 0; i++) {
+				int32_t u = sed[2 * i], v = sed[2 * i + 1];
 				if (st->nr[u] && st->nr[v])
 					L->seed[0] = u, L->seed[1] = v;
 			}
-			hex_sheet_free(&s);
 			if (!L->ncol) {
 				L->usable = 0, L->why = "does not cross the pillow";
 				continue;
@@ -337,6 +390,8 @@ static int find_sheets(struct state *st)
 out:
 	hexi_kmap_free(&es);
 	hexi_kmap_free(&cov);
+	free(sloc.v), free(sedge.v), free(sall.v);
+	free(hcls);
 	return rc;
 }
 
@@ -1193,12 +1248,6 @@ struct local {
 	struct hexi_predictor *more[63];
 	int nmore;
 };
-
-static int cmp_i32v(const void *x, const void *y)
-{
-	int32_t p = *(const int32_t *)x, q = *(const int32_t *)y;
-	return (p > q) - (p < q);
-}
 
 static int local_build(struct state *st, struct local *L, int layers)
 {

@@ -241,6 +241,84 @@ TEST(a_chord_layout_is_exact_predicted_equals_actual)
 	hex_mesh_free(m);
 }
 
+/* The sheets through the region's edges, counted with hex_sheet_find (distinct edge sets:
+ * keyed by their least edge), against the search's count: the search walks each sheet
+ * itself, keeping only its region and pillow hexes and its edges (layout.c, sheet_walk). */
+static size_t sheets_through_region(const struct hex_mesh *m, int *self)
+{
+	struct hex_err err;
+	struct hex_adj a;
+	CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+	uint8_t *rm = hex_mesh_set_mask(m, "region", &err);
+	CHECK(rm != NULL);
+	uint64_t *key = NULL;
+	size_t n = 0;
+	*self = 0;
+	for (size_t h = 0; h < m->nhexes; h++) {
+		if (!rm[h])
+			continue;
+		const int32_t *hn = m->hex + 8 * h;
+		for (int c = 0; c < 3; c++) {
+			int e = 0;
+			while (hex_edge_class[e] != c)
+				e++;
+			struct hex_sheet s;
+			CHECK(hex_sheet_find(m, &a, hn[hex_edge_nodes[e][0]], hn[hex_edge_nodes[e][1]], &s, &err) == HEX_OK);
+			uint64_t k = UINT64_MAX;
+			for (size_t i = 0; i < s.nedges; i++) {
+				uint64_t x = (uint64_t)(uint32_t)s.edges[2 * i] << 32 | (uint32_t)s.edges[2 * i + 1];
+				k = x < k ? x : k;
+			}
+			*self |= s.self_intersecting;
+			hex_sheet_free(&s);
+			size_t j = 0;
+			while (j < n && key[j] != k)
+				j++;
+			if (j == n) {
+				key = realloc(key, (n + 1) * sizeof *key);
+				key[n++] = k;
+			}
+		}
+	}
+	free(key);
+	free(rm);
+	hex_adj_free(&a);
+	return n;
+}
+
+TEST(the_search_finds_every_sheet_hex_sheet_find_finds)
+{
+	struct hex_err err;
+	struct hex_mesh *ms[2];
+	ms[0] = pillowed(8, 2);
+	/* a cube-sphere's region: its sheets leave the region and wrap around the sphere */
+	ms[1] = hex_gen_cubesphere(1.0, 4, 4, 0, 1, &err);
+	CHECK(ms[1] != NULL);
+	{
+		uint8_t *rm = hex_mesh_set_mask(ms[1], "region", &err);
+		struct hex_pillow_opts po;
+		hex_pillow_defaults(&po);
+		CHECK(rm != NULL && hex_pillow(ms[1], rm, &po, &err) == HEX_OK);
+		free(rm);
+	}
+	for (int i = 0; i < 2; i++) {
+		int self;
+		size_t want = sheets_through_region(ms[i], &self);
+		CHECK(!self); /* a sheet crossing itself in the region is found once per crossing hex */
+		struct hex_layout_opts o;
+		hex_layout_defaults(&o);
+		o.mode = HEX_LAYOUT_WOODBURY;
+		struct hex_layout l;
+		struct hex_layout_report r;
+		int rc = hex_layout_find(ms[i], &o, &l, &r, &err);
+		CHECK(rc == HEX_OK || rc == HEX_EREFUSED);
+		CHECK(want > 0);
+		CHECK_EQ(r.nsheets, want);
+		hex_layout_free(&l);
+		hex_mesh_free(ms[i]);
+	}
+}
+
 int main(void)
 {
 	RUN(one_pass_every_other_sheet_removes_n3_over_2_minus_3n2_net);
@@ -248,5 +326,7 @@ int main(void)
 	RUN(small_region_and_missing_sections_are_refused);
 	RUN(chords_and_pieces_of_a_pillowed_box);
 	RUN(a_chord_layout_is_exact_predicted_equals_actual);
+	RUN(the_search_finds_every_sheet_hex_sheet_find_finds);
 	return DONE();
 }
+
