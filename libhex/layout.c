@@ -208,14 +208,30 @@ static int sheet_walk(struct state *st, int32_t n0, int32_t n1, uint8_t *hcls, s
 	if (!kput(es, ekey(n0, n1), 0, &added) || ivec_push(edges, n0 < n1 ? n0 : n1) ||
 	    ivec_push(edges, n0 < n1 ? n1 : n0))
 		goto nomem;
+	const struct hex_adj *A = &st->a;
 	for (size_t qi = 0; qi < edges->n / 2; qi++) {
 		int32_t x = edges->v[2 * qi], y = edges->v[2 * qi + 1];
-		int k = hex_adj_edge_hexes(&st->a, x, y, hs, 64);
-		if (k > 64)
-			k = 64;
+		/* The first 64 hexes at the edge, ascending, with their local edge: hex_adj_edge_hexes'
+		 * merge of the two lists, the local edge it tests kept for the class. */
+		const int32_t *p = A->list + A->off[x], *pe = A->list + A->off[x + 1];
+		const int32_t *q = A->list + A->off[y], *qe = A->list + A->off[y + 1];
+		int8_t le[64];
+		int k = 0;
+		while (p < pe && q < qe && k < 64) {
+			if (*p < *q)
+				p++;
+			else if (*q < *p)
+				q++;
+			else {
+				int l = hex_local_edge(m->hex + 8 * (size_t)*p, x, y);
+				if (l >= 0)
+					hs[k] = *p, le[k++] = (int8_t)l;
+				p++, q++;
+			}
+		}
 		for (int i = 0; i < k; i++) {
 			const int32_t *hn = m->hex + 8 * (size_t)hs[i];
-			int cls = hex_edge_class[hex_local_edge(hn, x, y)];
+			int cls = hex_edge_class[le[i]];
 			if (hcls[hs[i]])
 				continue;
 			hcls[hs[i]] = (uint8_t)(cls + 1);
