@@ -40,12 +40,11 @@ static void geom_range(void *vc, size_t b, size_t e, size_t chunk)
 	struct geom_ctx *c = vc;
 	for (size_t h = b; h < e; h += HEXI_METRIC_LANES) {
 		int32_t hs[HEXI_METRIC_LANES];
-		struct hex_metrics x[HEXI_METRIC_LANES];
 		unsigned st[HEXI_METRIC_LANES];
 		int n = e - h < HEXI_METRIC_LANES ? (int)(e - h) : HEXI_METRIC_LANES;
 		for (int i = 0; i < n; i++)
 			hs[i] = (int32_t)(h + (size_t)i);
-		hexi_metrics_block(c->m, hs, n, x, st);
+		hexi_metrics_status(c->m, hs, n, st);
 		for (int i = 0; i < n; i++)
 			c->st[h + (size_t)i] = (uint8_t)st[i];
 	}
@@ -180,13 +179,13 @@ out:
  * on a face shared by more than two hexes) into hb, and for every node the node it coincides
  * with (-1: none) into on. */
 #define OVERLAP 0x80u
-static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, uint8_t *hb, int32_t *on,
-                   struct hex_err *err)
+static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, int basic_done, uint8_t *hb,
+                   int32_t *on, struct hex_err *err)
 {
 	memset(hb, 0, m->nhexes);
 	for (size_t n = 0; n < m->nnodes; n++)
 		on[n] = -1;
-	int brc = hex_mesh_check_basic(m, "mesh", err);
+	int brc = basic_done ? HEX_OK : hex_mesh_check_basic(m, "mesh", err);
 	if (brc)
 		return brc;
 	if (what & HEX_CHECK_GEOMETRY) {
@@ -216,8 +215,8 @@ static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsign
 		rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 	struct hex_validity v;
 	memset(&v, 0, sizeof v);
-	if (!rc)
-		rc = hex_mesh_validate_adj(m, a, &v, err);
+	if (!rc && hexi_topo_offences(m, a, &v))
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
 	/* The offender search costs more than the counts: only when there is something to name. */
 	if (!rc && v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
 		uint8_t *flags = malloc(m->nhexes + 1);
@@ -384,15 +383,17 @@ int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsi
 	}
 	struct hex_adj own = {0};
 	int rc = HEX_OK;
+	int basic_done = 0;
 	if (!a && what & HEX_CHECK_TOPOLOGY) {
 		rc = hex_mesh_check_basic(m, "mesh", err);
+		basic_done = 1;
 		if (!rc && hex_adj_build(&own, m, err))
 			rc = err ? err->status : HEX_ENOMEM;
 		if (!rc)
 			a = &own;
 	}
 	if (!rc)
-		rc = collect(m, a, what, hb, on, err);
+		rc = collect(m, a, what, basic_done, hb, on, err);
 	size_t nbad = 0;
 	for (size_t h = 0; !rc && h < m->nhexes; h++)
 		nbad += hb[h] != 0;

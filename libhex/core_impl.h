@@ -24,6 +24,16 @@ double hexi_random_unit(uint64_t *state); /* uniform in [0, 1) */
 #define HEXI_METRIC_LANES 8
 void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out,
                         unsigned *st);
+/* The status bits alone (HEX_DEGENERATE, HEX_INVERTED) of the same hexes: the same bits. */
+void hexi_metrics_status(const struct hex_mesh *m, const int32_t *hs, int n, unsigned *st);
+
+/* hex_mesh_validate_adj's topological counts alone (non-manifold faces and edges, duplicates,
+ * face and edge doublets, first_bad among them) into v, for a mesh that passed
+ * hex_mesh_check_basic and its adjacency a: no node or orientation test (topo.c).  -1: out
+ * of memory. */
+struct hex_validity;
+struct hex_adj;
+int hexi_topo_offences(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v);
 
 /* Bit k set when corner k of hn repeats an earlier corner (0 for a valid hex): a lane-wise
  * test first (vectorisable), the exact bits only when some corner repeats. */

@@ -552,6 +552,49 @@ void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, stru
 	hexi_block_eval(m, hs, n, out, st);
 }
 
+/* Only the status bits of the block (HEX_DEGENERATE, HEX_INVERTED), as block_finish returns
+ * them: they depend on the frames' determinants and edge lengths alone, so the corner terms
+ * (condition numbers, cube roots) and the scaled Jacobian's square roots are not computed.
+ * The same lanes take hex_metrics_eval's rescaled path as in hexi_block_eval. */
+BLOCK_TARGETS static void hexi_block_status(const struct hex_mesh *m, const int32_t *hs, int n, unsigned *st)
+{
+	struct block b;
+	EACH(s)
+	{
+		const int32_t *hn = m->hex + 8 * (size_t)hs[s < n ? s : n - 1];
+		for (int k = 0; k < 8; k++)
+			for (int c = 0; c < 3; c++)
+				b.p[3 * k + c][s] = m->xyz[3 * (size_t)hn[k] + c];
+	}
+	block_frames(&b);
+	lanes hi, lo, mindet, pos;
+	EACH(s) hi[s] = 0, lo[s] = b.len2[0][0][s], mindet[s] = b.det[8][s], pos[s] = 1;
+	for (int k = 0; k < 8; k++)
+		for (int j = 0; j < 3; j++)
+			EACH(s) hi[s] = max2(hi[s], b.len2[k][j][s]), lo[s] = min2(lo[s], b.len2[k][j][s]);
+	for (int j = 0; j < 3; j++)
+		EACH(s) lo[s] = min2(lo[s], b.len2[8][j][s] / 16);
+	for (int k = 0; k < 8; k++)
+		EACH(s) mindet[s] = min2(mindet[s], b.det[k][s]), pos[s] = b.det[k][s] > 0 ? pos[s] : 0;
+	for (int s = 0; s < n; s++) {
+		if (!(hi[s] >= 1e-80 && hi[s] <= 1e80)) {
+			double p[24];
+			struct hex_metrics x;
+			for (int i = 0; i < 24; i++)
+				p[i] = b.p[i][s];
+			st[s] = hex_metrics_eval(p, 0, &x);
+		} else if (!(hi[s] > 0) || lo[s] <= DEGENERATE_RATIO * DEGENERATE_RATIO * hi[s])
+			st[s] = HEX_DEGENERATE;
+		else
+			st[s] = mindet[s] > 0 && pos[s] > 0 ? 0 : HEX_INVERTED;
+	}
+}
+
+void hexi_metrics_status(const struct hex_mesh *m, const int32_t *hs, int n, unsigned *st)
+{
+	hexi_block_status(m, hs, n, st);
+}
+
 /* ---------------------------------------------------------------- whole mesh */
 
 struct all_ctx {

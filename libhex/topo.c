@@ -392,6 +392,8 @@ struct valence_ctx {
 	int failed;
 	size_t *strict;           /* when not NULL, per chunk: edges hex_topo_build flags
 	                             HEX_NONMANIFOLD (also faces - hexes != 0 or 1 as expected) */
+	uint8_t *over;            /* when not NULL, per chunk: 1 when a face key is seen more than
+	                             twice at an edge, that is some face has more than two hexes */
 };
 
 /* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
@@ -450,6 +452,8 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 					q++;
 				faces++;
 				nb += q - p == 1;
+				if (q - p > 2 && c->over)
+					c->over[chunk] = 1;
 				p = q;
 			}
 			if (c->strict && ((nb != 0 && nb != 2) || faces - nh != (nb ? 1 : 0)))
@@ -530,7 +534,7 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 			return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
 		a = &own;
 	}
-	struct valence_ctx c = {a, codes, mask, calloc(nch + 1, sizeof *c.part), 0, NULL};
+	struct valence_ctx c = {a, codes, mask, calloc(nch + 1, sizeof *c.part), 0, NULL, NULL};
 	if (!c.part) {
 		hexi_big_free(own.off), hexi_big_free(codes);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
@@ -753,30 +757,58 @@ struct pair_sink {
 	uint8_t *flags;    /* when not NULL: HEX_OFFENCE_* bits of both hexes */
 };
 
-static void pair_scan(const struct hex_mesh *m, const struct hex_adj *a, int32_t h, struct pair_sink *s)
+/* The later hexes sharing a node with h, with the corners of h each shares, gathered in a
+ * small open-addressing table keyed by hex id (no sort of the candidates); its slots are
+ * emptied again after each hex, so one table serves a whole range. */
+enum { PAIR_CAP = 8 * 64, PAIR_TAB = 1024 };
+struct pair_tab {
+	int32_t g[PAIR_TAB];   /* -1: empty */
+	uint8_t mask[PAIR_TAB]; /* corners of h shared with g */
+	int16_t used[PAIR_CAP];
+};
+
+static void pair_tab_init(struct pair_tab *t)
 {
-	enum { CAP = 8 * 64 };
-	uint64_t cand[CAP]; /* later hex << 3 | corner of h it shares */
+	for (int i = 0; i < PAIR_TAB; i++)
+		t->g[i] = -1;
+}
+
+static int popcount8(unsigned x)
+{
+	x = x - ((x >> 1) & 0x55u);
+	x = (x & 0x33u) + ((x >> 2) & 0x33u);
+	return (int)((x + (x >> 4)) & 0x0fu);
+}
+
+static void pair_scan(const struct hex_mesh *m, const struct hex_adj *a, int32_t h, struct pair_sink *s,
+                      struct pair_tab *t)
+{
 	const int32_t *hn = m->hex + 8 * (size_t)h;
-	int k = 0;
+	int k = 0, nu = 0;
+	/* At most PAIR_CAP candidates (later hex, corner), met corner by corner in list order. */
 	for (int c = 0; c < 8; c++)
-		for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < CAP; i++)
-			if (a->list[i] > h)
-				cand[k++] = (uint64_t)a->list[i] << 3 | (unsigned)c;
-	for (int i = 1; i < k; i++) { /* insertion sort: a few dozen candidates */
-		uint64_t x = cand[i];
-		int j = i;
-		for (; j > 0 && cand[j - 1] > x; j--)
-			cand[j] = cand[j - 1];
-		cand[j] = x;
-	}
-	for (int i = 0; i < k;) {
-		int j = i;
-		unsigned mask = 0; /* corners of h shared with g */
-		int32_t gid = (int32_t)(cand[i] >> 3);
-		while (j < k && (int32_t)(cand[j] >> 3) == gid)
-			mask |= 1u << (cand[j++] & 7);
-		int shared = j - i;
+		for (int32_t i = a->off[hn[c]]; i < a->off[hn[c] + 1] && k < PAIR_CAP; i++) {
+			int32_t g = a->list[i];
+			if (g <= h)
+				continue;
+			k++;
+			unsigned at = ((uint32_t)g * 2654435761u) >> 22;
+			while (t->g[at] >= 0 && t->g[at] != g)
+				at = (at + 1) & (PAIR_TAB - 1);
+			if (t->g[at] < 0) {
+				t->g[at] = g, t->mask[at] = 0;
+				t->used[nu++] = (int16_t)at;
+			}
+			t->mask[at] |= (uint8_t)(1u << c);
+		}
+	for (int u = 0; u < nu; u++) {
+		int at = t->used[u];
+		int32_t gid = t->g[at];
+		unsigned mask = t->mask[at];
+		t->g[at] = -1;
+		int shared = popcount8(mask);
+		if (shared < 3)
+			continue;
 		const int32_t *g = m->hex + 8 * (size_t)gid;
 		if (shared == 4) {
 			/* The common case, a face neighbour: 4 shared nodes that are a face of both
@@ -785,10 +817,8 @@ static void pair_scan(const struct hex_mesh *m, const struct hex_adj *a, int32_t
 			while (f < 6 && mask != face_mask[f])
 				f++;
 			if (f < 6 && is_face_of(g, hn[hex_face_nodes[f][0]], hn[hex_face_nodes[f][1]],
-			                        hn[hex_face_nodes[f][2]], hn[hex_face_nodes[f][3]])) {
-				i = j;
+			                        hn[hex_face_nodes[f][2]], hn[hex_face_nodes[f][3]]))
 				continue;
-			}
 		}
 		if (shared >= 3) {
 			int faces = 0, edges = 0;
@@ -814,7 +844,6 @@ static void pair_scan(const struct hex_mesh *m, const struct hex_adj *a, int32_t
 				s->flags[gid] |= bit;
 			}
 		}
-		i = j;
 	}
 }
 
@@ -829,8 +858,10 @@ static void pairs_range(void *vc, size_t b, size_t e, size_t chunk)
 	struct pairs_ctx *c = vc;
 	struct pair_sink *s = &c->part[chunk];
 	*s = (struct pair_sink){0, 0, 0, -1, NULL};
+	struct pair_tab t;
+	pair_tab_init(&t);
 	for (size_t h = b; h < e; h++)
-		pair_scan(c->m, c->a, (int32_t)h, s);
+		pair_scan(c->m, c->a, (int32_t)h, s, &t);
 }
 
 /* Counts of bad pairs into v, on all cores (chunks reduced in order: deterministic). */
@@ -874,6 +905,62 @@ static void orient_range(void *vc, size_t b, size_t e, size_t chunk)
 				p[2] = h + 1;
 		}
 	}
+}
+
+/* Non-manifold faces and edges and the bad pairs into v, from the node-to-hex adjacency alone
+ * (the whole-mesh topology would cost several times the mesh in memory): a face is
+ * non-manifold when more than 2 hexes have it, counted at its lowest hex; an edge as
+ * hex_topo_build flags it.  The edge pass sees every face at each of its edges, so the face
+ * search runs only when it saw a face of more than two hexes.  -1: out of memory. */
+static int topo_offences(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
+{
+	size_t nch = hexi_nchunks(m->nnodes);
+	struct valence_ctx c = {a, NULL, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t)),
+	                        calloc(nch + 1, 1)};
+	uint8_t *bits = NULL;
+	int rc = 0, over = 0;
+	if (!c.part || !c.strict || !c.over)
+		goto nomem;
+	hexi_parallel_for(m->nnodes, valence_range, &c);
+	if (c.failed)
+		goto nomem;
+	for (size_t i = 0; i < nch; i++) {
+		v->nonmanifold_edges += c.strict[i];
+		over |= c.over[i];
+	}
+	if (over) {
+		if (!(bits = boundary_face_bits(a)))
+			goto nomem;
+		for (size_t h = 0; h < m->nhexes; h++) {
+			if (!(bits[h] & 64u))
+				continue;
+			for (int f = 0; f < 6; f++) {
+				int32_t hs[8];
+				int k = face_hexes(a, (int32_t)h, f, hs, 8);
+				if (k > 2 && hs[0] == (int32_t)h) {
+					v->nonmanifold_faces++;
+					if (v->first_bad < 0)
+						v->first_bad = (int32_t)h;
+				}
+			}
+		}
+	}
+	if (check_pairs(m, a, v))
+		goto nomem;
+	goto done;
+nomem:
+	rc = -1;
+done:
+	free(bits), free(c.part), free(c.strict), free(c.over);
+	return rc;
+}
+
+int hexi_topo_offences(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v)
+{
+	init_tables();
+	memset(v, 0, sizeof *v);
+	v->first_bad = -1;
+	return topo_offences(m, a, v);
 }
 
 int hex_mesh_validate(const struct hex_mesh *m, struct hex_validity *v, struct hex_err *err)
@@ -922,9 +1009,7 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given,
 			v->first_bad = (int32_t)(oc.part[i][2] - 1);
 	}
 	free(oc.part);
-	/* Non-manifold faces and edges from the node-to-hex adjacency alone (the whole-mesh
-	 * topology would cost several times the mesh in memory): a face is non-manifold when more
-	 * than 2 hexes have it, counted at its lowest hex; an edge as hex_topo_build flags it. */
+	/* The topology from the node-to-hex adjacency (topo_offences). */
 	struct hex_adj own;
 	const struct hex_adj *a = given;
 	if (!a) {
@@ -932,35 +1017,9 @@ int hex_mesh_validate_adj(const struct hex_mesh *m, const struct hex_adj *given,
 			return err ? err->status : HEX_ENOMEM;
 		a = &own;
 	}
-	uint8_t *bits = boundary_face_bits(a);
-	nch = hexi_nchunks(m->nnodes);
-	struct valence_ctx c = {a, NULL, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t))};
-	int rc = HEX_OK;
-	if (!bits || !c.part || !c.strict)
-		goto nomem;
-	for (size_t h = 0; h < m->nhexes; h++) {
-		if (!(bits[h] & 64u))
-			continue;
-		for (int f = 0; f < 6; f++) {
-			int32_t hs[8];
-			int k = face_hexes(a, (int32_t)h, f, hs, 8);
-			if (k > 2 && hs[0] == (int32_t)h) {
-				v->nonmanifold_faces++;
-				if (v->first_bad < 0)
-					v->first_bad = (int32_t)h;
-			}
-		}
-	}
-	hexi_parallel_for(m->nnodes, valence_range, &c);
-	for (size_t i = 0; i < nch; i++)
-		v->nonmanifold_edges += c.strict[i];
-	if (c.failed || check_pairs(m, a, v))
-		goto nomem;
-	goto done;
-nomem:
-	rc = hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
-done:
-	free(bits), free(c.part), free(c.strict);
+	int rc = topo_offences(m, a, v);
+	if (rc)
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
 	if (a == &own)
 		hex_adj_free(&own);
 	return rc;
@@ -991,6 +1050,12 @@ int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_
 	 * and marks every hex around it (the hexes above find themselves listed and skip it),
 	 * unless more hexes share it than are listed (then each judges it, as before). */
 	struct pair_sink sink = {0, 0, 0, -1, flags};
+	struct pair_tab *tab = malloc(sizeof *tab);
+	if (!tab) {
+		free(fc);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory naming the offending hexes");
+	}
+	pair_tab_init(tab);
 	for (size_t h = 0; h < m->nhexes; h++) {
 		const int32_t *hn = m->hex + 8 * h;
 		for (int e = 0; e < 12; e++) {
@@ -1015,8 +1080,9 @@ int hex_mesh_offenders(const struct hex_mesh *m, const struct hex_adj *a, uint8_
 					flags[hs[i]] |= HEX_OFFENCE_NONMANIFOLD;
 			}
 		}
-		pair_scan(m, a, (int32_t)h, &sink);
+		pair_scan(m, a, (int32_t)h, &sink, tab);
 	}
+	free(tab);
 	free(fc);
 	return HEX_OK;
 }
