@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "alloc_impl.h"
 #include "core_impl.h"
 
 const char *const hex_check_names[HEX_CK_NKINDS] = {
@@ -84,28 +85,35 @@ static int cmp_face(const void *x, const void *y)
  * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
  * the boundary faces all of whose nodes coincide with another node are sorted.  on[n] (nnodes,
  * -1 on entry) gets the node that node n coincides with. */
-static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, int32_t *on)
+/* The position hash in COINC_PARTS parts by the hash's top bits, each its own table, one task
+ * each: a position belongs to one part, whose nodes are met in id order, so every node gets
+ * the lowest node at its position as when one table took them all (whatever the threads). */
+enum { COINC_PARTS = 2 };
+struct coinc_ctx {
+	const struct hex_mesh *m;
+	int32_t *rep, *slot; /* slot: COINC_PARTS tables of cap entries */
+	uint8_t *used;
+	size_t cap, n[COINC_PARTS];
+};
+
+static void coinc_part(void *vc, size_t b, size_t e, size_t part)
 {
-	struct hex_adj own = {0};
-	const struct hex_adj *a = given;
-	size_t nn = m->nnodes, cap = 16, k = 0, nf = 0;
-	while (cap < 2 * nn)
-		cap *= 2;
-	int32_t *rep = malloc((nn + 1) * sizeof *rep), *slot = malloc(cap * sizeof *slot), *faces = NULL;
-	uint8_t *used = calloc(nn + 1, 1);
-	int rc = -1;
-	if (!rep || !slot || !used)
-		goto out;
+	(void)b, (void)e;
+	struct coinc_ctx *c = vc;
+	const struct hex_mesh *m = c->m;
+	size_t cap = c->cap, ncoinc = 0;
+	int32_t *slot = c->slot + part * cap, *rep = c->rep;
+	uint8_t *used = c->used;
 	memset(slot, 0xff, cap * sizeof *slot);
-	for (size_t i = 0; i < 8 * m->nhexes; i++)
-		used[m->hex[i]] = 1;
-	size_t ncoinc = 0;
-	for (size_t n = 0; n < nn; n++) {
+	for (size_t n = 0; n < m->nnodes; n++) {
+		const double *p = m->xyz + 3 * n;
+		uint64_t hash = node_hash(p);
+		if ((size_t)(hash >> 63) != part) /* the top bit: COINC_PARTS == 2 */
+			continue;
 		rep[n] = (int32_t)n;
 		if (!used[n])
 			continue;
-		const double *p = m->xyz + 3 * n;
-		for (size_t s = node_hash(p) & (cap - 1);; s = (s + 1) & (cap - 1)) {
+		for (size_t s = hash & (cap - 1);; s = (s + 1) & (cap - 1)) {
 			if (slot[s] < 0) {
 				slot[s] = (int32_t)n;
 				break;
@@ -117,6 +125,34 @@ static int check_coincident(const struct hex_mesh *m, const struct hex_adj *give
 			}
 		}
 	}
+	c->n[part] = ncoinc;
+}
+
+static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, int32_t *on)
+{
+	struct hex_adj own = {0};
+	const struct hex_adj *a = given;
+	size_t nn = m->nnodes, cap = 16, k = 0, nf = 0;
+	while (COINC_PARTS * cap < 2 * nn)
+		cap *= 2;
+	int32_t *rep = hexi_big_alloc_whole((nn + 1) * sizeof *rep), *faces = NULL;
+	int32_t *slot = hexi_big_alloc_whole(COINC_PARTS * cap * sizeof *slot);
+	uint8_t *used = a ? hexi_big_alloc_whole(nn + 1) : hexi_big_calloc_whole(nn + 1, 1);
+	int rc = -1;
+	if (!rep || !slot || !used)
+		goto out;
+	/* The nodes some hex has: from the adjacency's offsets when there is one. */
+	if (a)
+		for (size_t n = 0; n < nn; n++)
+			used[n] = a->off[n + 1] > a->off[n];
+	else
+		for (size_t i = 0; i < 8 * m->nhexes; i++)
+			used[m->hex[i]] = 1;
+	struct coinc_ctx cc = {m, rep, slot, used, cap, {0}};
+	hexi_parallel_for(COINC_PARTS * (size_t)HEXI_CHUNK, coinc_part, &cc);
+	size_t ncoinc = 0;
+	for (int i = 0; i < COINC_PARTS; i++)
+		ncoinc += cc.n[i];
 	if (!ncoinc) {
 		rc = 0;
 		goto out;
@@ -169,7 +205,7 @@ static int check_coincident(const struct hex_mesh *m, const struct hex_adj *give
 			on[n] = rep[n];
 	rc = 0;
 out:
-	free(rep), free(slot), free(used), free(faces);
+	hexi_big_free(rep), hexi_big_free(slot), hexi_big_free(used), free(faces);
 	if (a == &own)
 		hex_adj_free(&own);
 	return rc;
@@ -189,15 +225,15 @@ static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsign
 	if (brc)
 		return brc;
 	if (what & HEX_CHECK_GEOMETRY) {
-		struct geom_ctx g = {m, malloc(m->nhexes + 1)};
+		struct geom_ctx g = {m, hexi_big_alloc_whole(m->nhexes + 1)};
 		if (!g.st || hexi_parallel_for(m->nhexes, geom_range, &g)) {
-			free(g.st);
+			hexi_big_free(g.st);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 		}
 		for (size_t h = 0; h < m->nhexes; h++)
 			if (g.st[h])
 				hb[h] |= (uint8_t)(1u << (g.st[h] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED));
-		free(g.st);
+		hexi_big_free(g.st);
 	}
 	if (what & HEX_CHECK_NODES && !(what & HEX_CHECK_TOPOLOGY))
 		return check_coincident(m, given, on) ? hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh") : HEX_OK;
@@ -375,10 +411,10 @@ int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsi
 		check_clear(tolerated);
 	if (base_out)
 		base_out->n = 0, base_out->key = NULL;
-	uint8_t *hb = malloc(m->nhexes + 1), *reach = NULL;
-	int32_t *on = malloc((m->nnodes + 1) * sizeof *on);
+	uint8_t *hb = hexi_big_alloc_whole(m->nhexes + 1), *reach = NULL;
+	int32_t *on = hexi_big_alloc_whole((m->nnodes + 1) * sizeof *on);
 	if (!hb || !on) {
-		free(hb), free(on);
+		hexi_big_free(hb), hexi_big_free(on);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 	}
 	struct hex_adj own = {0};
@@ -482,7 +518,7 @@ int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsi
 	if (base_out)
 		qsort(base_out->key, base_out->n, sizeof *base_out->key, cmp_u64);
 out:
-	free(hb), free(on), free(reach);
+	hexi_big_free(hb), hexi_big_free(on), free(reach);
 	if (a == &own)
 		hex_adj_free(&own);
 	if (rc && base_out)
