@@ -360,12 +360,31 @@ int main(int argc, char **argv)
 			        inname, adj.valence_net, adj.valence_left, adj.valence_msg);
 	}
 	free(given);
+	size_t nn0 = m->nnodes, nh0 = m->nhexes;
 	if (hex_pillow(m, mask, &o.po, &err))
 		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s%s", inname, err.msg, hint(&err, &o.po),
 		    o.exact && err.status == HEX_EREFUSED ? " (without --exact hexpillow adjusts the region)" : "");
 	free(mask);
-	if (!o.nocheck)
-		gate_output(m, inname, HEX_CHECK_ALL);
+	if (!o.nocheck) {
+		/* The pillow moves no node: it adds the twins (ids from nn0) and the layer's hexes
+		 * (from nh0), each made of interface nodes and their twins, and gives the shrink
+		 * set's hexes the twins in place of their interface nodes.  Every hex it changed or
+		 * made has a node of the new layer, and every node whose hexes changed is one: those
+		 * are the touched nodes (the local output check of a vouched input). */
+		int32_t *touched = NULL;
+		size_t nt = 0;
+		uint8_t *seen = calloc(m->nnodes + 1, 1);
+		if (seen && (touched = malloc((8 * (m->nhexes - nh0) + (m->nnodes - nn0) + 1) * sizeof *touched))) {
+			for (size_t i = nn0; i < m->nnodes; i++)
+				seen[i] = 1, touched[nt++] = (int32_t)i;
+			for (size_t i = 8 * nh0; i < 8 * m->nhexes; i++)
+				if (!seen[m->hex[i]])
+					seen[m->hex[i]] = 1, touched[nt++] = m->hex[i];
+		}
+		free(seen);
+		gate_output_local(m, inname, HEX_CHECK_ALL, touched, nt); /* NULL: the whole check */
+		free(touched);
+	}
 	if (hex_mesh_add_history(m, "hexpillow", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);
