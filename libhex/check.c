@@ -29,10 +29,10 @@ static void check_clear(struct hex_gate_check *c)
 	c->pair[0] = c->pair[1] = -1;
 }
 
-/* hex_metrics_eval's flags of every hex, on all cores. */
+/* hex_metrics_eval's flags of every hex, on all cores, as the hex's offence bit. */
 struct geom_ctx {
 	const struct hex_mesh *m;
-	uint8_t *st;
+	uint8_t *hb;
 };
 
 static void geom_range(void *vc, size_t b, size_t e, size_t chunk)
@@ -47,7 +47,8 @@ static void geom_range(void *vc, size_t b, size_t e, size_t chunk)
 			hs[i] = (int32_t)(h + (size_t)i);
 		hexi_metrics_status(c->m, hs, n, st);
 		for (int i = 0; i < n; i++)
-			c->st[h + (size_t)i] = (uint8_t)st[i];
+			c->hb[h + (size_t)i] =
+				st[i] ? (uint8_t)(1u << (st[i] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED)) : 0;
 	}
 }
 
@@ -225,15 +226,9 @@ static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsign
 	if (brc)
 		return brc;
 	if (what & HEX_CHECK_GEOMETRY) {
-		struct geom_ctx g = {m, hexi_big_alloc_whole(m->nhexes + 1)};
-		if (!g.st || hexi_parallel_for(m->nhexes, geom_range, &g)) {
-			hexi_big_free(g.st);
+		struct geom_ctx g = {m, hb}; /* the first bits set in hb */
+		if (hexi_parallel_for(m->nhexes, geom_range, &g))
 			return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
-		}
-		for (size_t h = 0; h < m->nhexes; h++)
-			if (g.st[h])
-				hb[h] |= (uint8_t)(1u << (g.st[h] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED));
-		hexi_big_free(g.st);
 	}
 	if (what & HEX_CHECK_NODES && !(what & HEX_CHECK_TOPOLOGY))
 		return check_coincident(m, given, on) ? hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh") : HEX_OK;
