@@ -623,7 +623,7 @@ static struct hex_check_base input_base;
 static int have_input_base;
 
 static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
-                              int rings, unsigned handled)
+                              int rings, unsigned handled, const struct hex_adj *a)
 {
 	hex_check_base_free(&input_base);
 	have_input_base = 0;
@@ -632,7 +632,7 @@ static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned wha
 	struct hex_err err = {0};
 	struct hex_gate_check c, away;
 	struct hex_check_policy pol = {reach, rings, NULL, handled};
-	if (hex_mesh_check_split(m, NULL, what, &pol, &c, &away, &input_base, &err))
+	if (hex_mesh_check_split(m, a, what, &pol, &c, &away, &input_base, &err))
 		die_free(m, code, "%s: %s", name, err.msg);
 	have_input_base = 1;
 	char msg[512], fix[256] = "";
@@ -662,13 +662,19 @@ static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned wha
 
 void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
 {
-	gate_input_policy(m, name, what, code, NULL, 0, 0);
+	gate_input_policy(m, name, what, code, NULL, 0, 0, NULL);
 }
 
 void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
                      unsigned handled)
 {
-	gate_input_policy(m, name, what, code, reach, rings, handled);
+	gate_input_policy(m, name, what, code, reach, rings, handled, NULL);
+}
+
+void gate_input_near_adj(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
+                         int rings, unsigned handled, const struct hex_adj *a)
+{
+	gate_input_policy(m, name, what, code, reach, rings, handled, a);
 }
 
 void gate_output(struct hex_mesh *m, const char *name, unsigned what)

@@ -110,6 +110,10 @@ void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, cons
  * input did not have (the same kind at the same place), "new: WHAT". */
 void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
                      unsigned handled);
+/* The same with a, the node-to-hex adjacency of m the tool has already built (NULL: the
+ * check builds its own when it needs one). */
+void gate_input_near_adj(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
+                         int rings, unsigned handled, const struct hex_adj *a);
 
 /* A tool that needs the geometric classification and finds none computes it as hexclassify
  * does by default (hex_classify_features, HEX_FEATURE_ANGLE_DEFAULT), says so in one stderr

@@ -77,6 +77,10 @@ static const char *hint(const struct hex_err *err, const struct hex_pillow_opts 
  * it: shape the selection along the mesh's layers first (hex_region_shape) and say so.  The
  * key is the centroid's distance from the centre in units of the radius (the box's
  * half-extents, the largest of the three), so the nearest hexes seed the shaped set. */
+/* The node-to-hex adjacency of the input, built once for the shaping and the input gate
+ * (file scope: still reachable when a gate dies). */
+static struct hex_adj shared_adj;
+
 static void shape_selection(const struct hex_mesh *m, const char *inname, const double *g0, int box, int grow_only,
                             double size, uint8_t *mask, struct hex_region_shaping *res)
 {
@@ -127,7 +131,7 @@ static void shape_selection(const struct hex_mesh *m, const char *inname, const 
 		key[h] = mask[h] ? (k <= 1 ? k : 1) : 2; /* exactly the selection has key <= 1 */
 	}
 	struct hex_err err = {0};
-	if (hex_region_shape(m, key, mask, grow_only, size, res, &err))
+	if (hex_region_shape_adj(m, shared_adj.off ? &shared_adj : NULL, key, mask, grow_only, size, res, &err))
 		die(EXIT_FAIL, "%s: %s", inname, err.msg);
 	if (given) {
 		res->given = n0, res->added = res->dropped = 0;
@@ -309,6 +313,10 @@ int main(int argc, char **argv)
 	if (shape) {
 		if (!(given = malloc(m->nhexes + 1)))
 			die(EXIT_FAIL, "out of memory");
+		/* Kept for the input gate unless the untangling (which moves nodes and allocates
+		 * its own) runs between them. */
+		if (!o.nocheck && !o.untangle && hex_adj_build(&shared_adj, m, &err))
+			die(EXIT_FAIL, "%s: %s", inname, err.msg);
 		memcpy(given, mask, m->nhexes);
 		shape_selection(m, inname, o.sel == SEL_BOX ? o.box : o.sphere, o.sel == SEL_BOX, o.fill, o.size, mask,
 		                &shaping);
@@ -319,8 +327,10 @@ int main(int argc, char **argv)
 	 * ring are the input's own and pass; doublets and non-manifold edges are the pillow's to
 	 * separate (it adjusts the set around them); the output gate refuses any it keeps. */
 	if (!o.nocheck)
-		gate_input_near(m, inname, HEX_CHECK_ALL, EXIT_FAIL, mask, 1,
-		                1u << HEX_CK_FACE_DOUBLET | 1u << HEX_CK_EDGE_DOUBLET | 1u << HEX_CK_NONMANIFOLD);
+		gate_input_near_adj(m, inname, HEX_CHECK_ALL, EXIT_FAIL, mask, 1,
+		                    1u << HEX_CK_FACE_DOUBLET | 1u << HEX_CK_EDGE_DOUBLET | 1u << HEX_CK_NONMANIFOLD,
+		                    shared_adj.off ? &shared_adj : NULL);
+	hex_adj_free(&shared_adj); /* the retries below shape with their own */
 	/* Twins move along the boundary's curves and surfaces: the classification says which. */
 	classify_missing(m, inname);
 	if (!o.exact) {

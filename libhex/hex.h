@@ -522,6 +522,10 @@ struct hex_region_shaping {
 };
 int hex_region_shape(const struct hex_mesh *m, const double *key, uint8_t *mask, int grow_only, double size,
                      struct hex_region_shaping *res, struct hex_err *err);
+/* The same with a, the node-to-hex adjacency of m (hex_adj_build), when the caller has it or
+ * needs it afterwards (NULL: built and freed inside). */
+int hex_region_shape_adj(const struct hex_mesh *m, const struct hex_adj *a, const double *key, uint8_t *mask,
+                         int grow_only, double size, struct hex_region_shaping *res, struct hex_err *err);
 
 /* ------------------------------------------------------------------ collapse and extraction */
 

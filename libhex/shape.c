@@ -19,7 +19,8 @@
 
 struct shape {
 	const struct hex_mesh *m;
-	struct hex_adj a;
+	const struct hex_adj *a; /* the caller's, or own */
+	struct hex_adj own;
 	uint8_t *in;
 	int32_t *members; /* hexes now in the set, in the order they joined */
 	size_t nmembers;
@@ -66,7 +67,7 @@ static long closure(struct shape *s, const int32_t *order, size_t k, size_t limi
 	while (s->nstack) {
 		int32_t n1 = s->stack[--s->nstack], n0 = s->stack[--s->nstack];
 		int32_t hs[64];
-		int nh = hex_adj_edge_hexes(&s->a, n0, n1, hs, 64), kin = 0;
+		int nh = hex_adj_edge_hexes(s->a, n0, n1, hs, 64), kin = 0;
 		if (nh > 64)
 			continue;
 		for (int i = 0; i < nh; i++)
@@ -74,7 +75,7 @@ static long closure(struct shape *s, const int32_t *order, size_t k, size_t limi
 		if (kin == nh || 2 * kin <= nh)
 			continue;
 		int bnd = 0;
-		hex_edge_valence(&s->a, n0, n1, NULL, &bnd);
+		hex_edge_valence(s->a, n0, n1, NULL, &bnd);
 		if (bnd)
 			continue; /* the mesh's boundary bounds the set there */
 		for (int i = 0; i < nh; i++)
@@ -103,6 +104,12 @@ static int by_key(const void *x, const void *y)
 int hex_region_shape(const struct hex_mesh *m, const double *key, uint8_t *mask, int grow_only, double size,
                      struct hex_region_shaping *res, struct hex_err *err)
 {
+	return hex_region_shape_adj(m, NULL, key, mask, grow_only, size, res, err);
+}
+
+int hex_region_shape_adj(const struct hex_mesh *m, const struct hex_adj *a, const double *key, uint8_t *mask,
+                         int grow_only, double size, struct hex_region_shaping *res, struct hex_err *err)
+{
 	memset(res, 0, sizeof *res);
 	struct shape s;
 	memset(&s, 0, sizeof s);
@@ -115,8 +122,11 @@ int hex_region_shape(const struct hex_mesh *m, const double *key, uint8_t *mask,
 	res->given = res->shaped = n0;
 	if (!n0)
 		return HEX_OK;
-	if (hex_adj_build(&s.a, m, err))
-		return err->status;
+	if (!(s.a = a)) {
+		if (hex_adj_build(&s.own, m, err))
+			return err->status;
+		s.a = &s.own;
+	}
 	s.in = calloc(m->nhexes + 1, 1);
 	/* a closure larger than this cannot be nearest the given size (monotone in k) */
 	size_t limit = grow_only ? 4 * n0 + 64 : 2 * n0 + 16;
@@ -194,7 +204,7 @@ keep:
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "shaping the region: out of memory");
 out:
-	hex_adj_free(&s.a);
+	hex_adj_free(&s.own); /* (zeroed when not built) */
 	free(s.in), free(s.members), free(s.stack), free(order);
 	return rc;
 }
