@@ -17,7 +17,7 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 	a->off = hexi_big_calloc_whole(m->nnodes + 1, sizeof *a->off);
 	a->list = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *a->list);
 	/* Per hex, the corners repeating an earlier corner (0 for a valid hex). */
-	uint8_t *rep = hexi_big_alloc_whole(m->nhexes + 1);
+	uint8_t *rep = hexi_big_alloc(m->nhexes + 1);
 	if (!a->off || !a->list || !rep) {
 		hexi_big_free(rep);
 		hex_adj_free(a);

@@ -136,9 +136,9 @@ static int check_coincident(const struct hex_mesh *m, const struct hex_adj *give
 	size_t nn = m->nnodes, cap = 16, k = 0, nf = 0;
 	while (COINC_PARTS * cap < 2 * nn)
 		cap *= 2;
-	int32_t *rep = hexi_big_alloc_whole((nn + 1) * sizeof *rep), *faces = NULL;
-	int32_t *slot = hexi_big_alloc_whole(COINC_PARTS * cap * sizeof *slot);
-	uint8_t *used = a ? hexi_big_alloc_whole(nn + 1) : hexi_big_calloc_whole(nn + 1, 1);
+	int32_t *rep = hexi_big_alloc((nn + 1) * sizeof *rep), *faces = NULL;
+	int32_t *slot = hexi_big_alloc(COINC_PARTS * cap * sizeof *slot);
+	uint8_t *used = a ? hexi_big_alloc(nn + 1) : hexi_big_calloc(nn + 1, 1);
 	int rc = -1;
 	if (!rep || !slot || !used)
 		goto out;
@@ -406,8 +406,8 @@ int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsi
 		check_clear(tolerated);
 	if (base_out)
 		base_out->n = 0, base_out->key = NULL;
-	uint8_t *hb = hexi_big_alloc_whole(m->nhexes + 1), *reach = NULL;
-	int32_t *on = hexi_big_alloc_whole((m->nnodes + 1) * sizeof *on);
+	uint8_t *hb = hexi_big_alloc(m->nhexes + 1), *reach = NULL;
+	int32_t *on = hexi_big_alloc((m->nnodes + 1) * sizeof *on);
 	if (!hb || !on) {
 		hexi_big_free(hb), hexi_big_free(on);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
