@@ -119,6 +119,10 @@ static void shape_selection(const struct hex_mesh *m, const char *inname, const 
 	}
 	for (size_t h = 0; h < m->nhexes; h++) {
 		double c[3], k = 0;
+		if (!mask[h]) { /* the key matters only inside the selection */
+			key[h] = 2;
+			continue;
+		}
 		centroid(m, h, c);
 		for (int d = 0; d < 3; d++) {
 			if (box) {
@@ -128,7 +132,7 @@ static void shape_selection(const struct hex_mesh *m, const char *inname, const 
 			} else
 				k += (c[d] - g[d]) * (c[d] - g[d]) / (g[3] * g[3]);
 		}
-		key[h] = mask[h] ? (k <= 1 ? k : 1) : 2; /* exactly the selection has key <= 1 */
+		key[h] = k <= 1 ? k : 1; /* exactly the selection has key <= 1 */
 	}
 	struct hex_err err = {0};
 	if (hex_region_shape_adj(m, shared_adj.off ? &shared_adj : NULL, key, mask, grow_only, size, res, &err))
