@@ -80,12 +80,6 @@ static int cmp_face(const void *x, const void *y)
 	return 0;
 }
 
-/* Unmerged coinciding nodes: boundary faces of two hexes whose nodes sit at the same four
- * positions, so the face between them is not shared (a crack the mesh does not mean: the
- * repair is to merge the nodes).  Bodies that only touch at a node or along an edge are
- * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
- * the boundary faces all of whose nodes coincide with another node are sorted.  on[n] (nnodes,
- * -1 on entry) gets the node that node n coincides with. */
 /* The position hash in COINC_PARTS parts by the hash's top bits, each its own table, one task
  * each: a position belongs to one part, whose nodes are met in id order, so every node gets
  * the lowest node at its position as when one table took them all (whatever the threads). */
@@ -129,6 +123,12 @@ static void coinc_part(void *vc, size_t b, size_t e, size_t part)
 	c->n[part] = ncoinc;
 }
 
+/* Unmerged coinciding nodes: boundary faces of two hexes whose nodes sit at the same four
+ * positions, so the face between them is not shared (a crack the mesh does not mean: the
+ * repair is to merge the nodes).  Bodies that only touch at a node or along an edge are
+ * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
+ * the boundary faces all of whose nodes coincide with another node are sorted.  on[n] (nnodes,
+ * -1 on entry) gets the node that node n coincides with. */
 static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, int32_t *on)
 {
 	struct hex_adj own = {0};
