@@ -77,6 +77,10 @@ static const char *hint(const struct hex_err *err, const struct hex_pillow_opts 
  * it: shape the selection along the mesh's layers first (hex_region_shape) and say so.  The
  * key is the centroid's distance from the centre in units of the radius (the box's
  * half-extents, the largest of the three), so the nearest hexes seed the shaped set. */
+/* The node-to-hex adjacency of the input, built once for the shaping and the input gate
+ * (file scope: still reachable when a gate dies). */
+static struct hex_adj shared_adj;
+
 static void shape_selection(const struct hex_mesh *m, const char *inname, const double *g0, int box, int grow_only,
                             double size, uint8_t *mask, struct hex_region_shaping *res)
 {
@@ -115,6 +119,10 @@ static void shape_selection(const struct hex_mesh *m, const char *inname, const 
 	}
 	for (size_t h = 0; h < m->nhexes; h++) {
 		double c[3], k = 0;
+		if (!mask[h]) { /* the key matters only inside the selection */
+			key[h] = 2;
+			continue;
+		}
 		centroid(m, h, c);
 		for (int d = 0; d < 3; d++) {
 			if (box) {
@@ -124,10 +132,10 @@ static void shape_selection(const struct hex_mesh *m, const char *inname, const 
 			} else
 				k += (c[d] - g[d]) * (c[d] - g[d]) / (g[3] * g[3]);
 		}
-		key[h] = mask[h] ? (k <= 1 ? k : 1) : 2; /* exactly the selection has key <= 1 */
+		key[h] = k <= 1 ? k : 1; /* exactly the selection has key <= 1 */
 	}
 	struct hex_err err = {0};
-	if (hex_region_shape(m, key, mask, grow_only, size, res, &err))
+	if (hex_region_shape_adj(m, shared_adj.off ? &shared_adj : NULL, key, mask, grow_only, size, res, &err))
 		die(EXIT_FAIL, "%s: %s", inname, err.msg);
 	if (given) {
 		res->given = n0, res->added = res->dropped = 0;
@@ -309,6 +317,10 @@ int main(int argc, char **argv)
 	if (shape) {
 		if (!(given = malloc(m->nhexes + 1)))
 			die(EXIT_FAIL, "out of memory");
+		/* Kept for the input gate unless the untangling (which moves nodes and allocates
+		 * its own) runs between them. */
+		if (!o.nocheck && !o.untangle && hex_adj_build(&shared_adj, m, &err))
+			die(EXIT_FAIL, "%s: %s", inname, err.msg);
 		memcpy(given, mask, m->nhexes);
 		shape_selection(m, inname, o.sel == SEL_BOX ? o.box : o.sphere, o.sel == SEL_BOX, o.fill, o.size, mask,
 		                &shaping);
@@ -319,8 +331,10 @@ int main(int argc, char **argv)
 	 * ring are the input's own and pass; doublets and non-manifold edges are the pillow's to
 	 * separate (it adjusts the set around them); the output gate refuses any it keeps. */
 	if (!o.nocheck)
-		gate_input_near(m, inname, HEX_CHECK_ALL, EXIT_FAIL, mask, 1,
-		                1u << HEX_CK_FACE_DOUBLET | 1u << HEX_CK_EDGE_DOUBLET | 1u << HEX_CK_NONMANIFOLD);
+		gate_input_near_adj(m, inname, HEX_CHECK_ALL, EXIT_FAIL, mask, 1,
+		                    1u << HEX_CK_FACE_DOUBLET | 1u << HEX_CK_EDGE_DOUBLET | 1u << HEX_CK_NONMANIFOLD,
+		                    shared_adj.off ? &shared_adj : NULL);
+	hex_adj_free(&shared_adj); /* the retries below shape with their own */
 	/* Twins move along the boundary's curves and surfaces: the classification says which. */
 	classify_missing(m, inname);
 	if (!o.exact) {
@@ -360,12 +374,31 @@ int main(int argc, char **argv)
 			        inname, adj.valence_net, adj.valence_left, adj.valence_msg);
 	}
 	free(given);
+	size_t nn0 = m->nnodes, nh0 = m->nhexes;
 	if (hex_pillow(m, mask, &o.po, &err))
 		die(err.status == HEX_EARG ? EXIT_USAGE : EXIT_FAIL, "%s: %s%s%s", inname, err.msg, hint(&err, &o.po),
 		    o.exact && err.status == HEX_EREFUSED ? " (without --exact hexpillow adjusts the region)" : "");
 	free(mask);
-	if (!o.nocheck)
-		gate_output(m, inname, HEX_CHECK_ALL);
+	if (!o.nocheck) {
+		/* The pillow moves no node: it adds the twins (ids from nn0) and the layer's hexes
+		 * (from nh0), each made of interface nodes and their twins, and gives the shrink
+		 * set's hexes the twins in place of their interface nodes.  Every hex it changed or
+		 * made has a node of the new layer, and every node whose hexes changed is one: those
+		 * are the touched nodes (the local output check of a vouched input). */
+		int32_t *touched = NULL;
+		size_t nt = 0;
+		uint8_t *seen = calloc(m->nnodes + 1, 1);
+		if (seen && (touched = malloc((8 * (m->nhexes - nh0) + (m->nnodes - nn0) + 1) * sizeof *touched))) {
+			for (size_t i = nn0; i < m->nnodes; i++)
+				seen[i] = 1, touched[nt++] = (int32_t)i;
+			for (size_t i = 8 * nh0; i < 8 * m->nhexes; i++)
+				if (!seen[m->hex[i]])
+					seen[m->hex[i]] = 1, touched[nt++] = m->hex[i];
+		}
+		free(seen);
+		gate_output_local(m, inname, HEX_CHECK_ALL, touched, nt); /* NULL: the whole check */
+		free(touched);
+	}
 	if (hex_mesh_add_history(m, "hexpillow", argc, argv))
 		die(EXIT_FAIL, "out of memory");
 	write_output(m, output_variant(o.variant, m), o.out);

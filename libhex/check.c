@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "hex.h"
+#include "alloc_impl.h"
 #include "core_impl.h"
 
 const char *const hex_check_names[HEX_CK_NKINDS] = {
@@ -28,10 +29,10 @@ static void check_clear(struct hex_gate_check *c)
 	c->pair[0] = c->pair[1] = -1;
 }
 
-/* hex_metrics_eval's flags of every hex, on all cores. */
+/* hex_metrics_eval's flags of every hex, on all cores, as the hex's offence bit. */
 struct geom_ctx {
 	const struct hex_mesh *m;
-	uint8_t *st;
+	uint8_t *hb;
 };
 
 static void geom_range(void *vc, size_t b, size_t e, size_t chunk)
@@ -40,14 +41,14 @@ static void geom_range(void *vc, size_t b, size_t e, size_t chunk)
 	struct geom_ctx *c = vc;
 	for (size_t h = b; h < e; h += HEXI_METRIC_LANES) {
 		int32_t hs[HEXI_METRIC_LANES];
-		struct hex_metrics x[HEXI_METRIC_LANES];
 		unsigned st[HEXI_METRIC_LANES];
 		int n = e - h < HEXI_METRIC_LANES ? (int)(e - h) : HEXI_METRIC_LANES;
 		for (int i = 0; i < n; i++)
 			hs[i] = (int32_t)(h + (size_t)i);
-		hexi_metrics_block(c->m, hs, n, x, st);
+		hexi_metrics_status(c->m, hs, n, st);
 		for (int i = 0; i < n; i++)
-			c->st[h + (size_t)i] = (uint8_t)st[i];
+			c->hb[h + (size_t)i] =
+				st[i] ? (uint8_t)(1u << (st[i] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED)) : 0;
 	}
 }
 
@@ -79,34 +80,35 @@ static int cmp_face(const void *x, const void *y)
 	return 0;
 }
 
-/* Unmerged coinciding nodes: boundary faces of two hexes whose nodes sit at the same four
- * positions, so the face between them is not shared (a crack the mesh does not mean: the
- * repair is to merge the nodes).  Bodies that only touch at a node or along an edge are
- * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
- * the boundary faces all of whose nodes coincide with another node are sorted.  on[n] (nnodes,
- * -1 on entry) gets the node that node n coincides with. */
-static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, int32_t *on)
+/* The position hash in COINC_PARTS parts by the hash's top bits, each its own table, one task
+ * each: a position belongs to one part, whose nodes are met in id order, so every node gets
+ * the lowest node at its position as when one table took them all (whatever the threads). */
+enum { COINC_PARTS = 2 };
+struct coinc_ctx {
+	const struct hex_mesh *m;
+	int32_t *rep, *slot; /* slot: COINC_PARTS tables of cap entries */
+	uint8_t *used;
+	size_t cap, n[COINC_PARTS];
+};
+
+static void coinc_part(void *vc, size_t b, size_t e, size_t part)
 {
-	struct hex_adj own = {0};
-	const struct hex_adj *a = given;
-	size_t nn = m->nnodes, cap = 16, k = 0, nf = 0;
-	while (cap < 2 * nn)
-		cap *= 2;
-	int32_t *rep = malloc((nn + 1) * sizeof *rep), *slot = malloc(cap * sizeof *slot), *faces = NULL;
-	uint8_t *used = calloc(nn + 1, 1);
-	int rc = -1;
-	if (!rep || !slot || !used)
-		goto out;
+	(void)b, (void)e;
+	struct coinc_ctx *c = vc;
+	const struct hex_mesh *m = c->m;
+	size_t cap = c->cap, ncoinc = 0;
+	int32_t *slot = c->slot + part * cap, *rep = c->rep;
+	uint8_t *used = c->used;
 	memset(slot, 0xff, cap * sizeof *slot);
-	for (size_t i = 0; i < 8 * m->nhexes; i++)
-		used[m->hex[i]] = 1;
-	size_t ncoinc = 0;
-	for (size_t n = 0; n < nn; n++) {
+	for (size_t n = 0; n < m->nnodes; n++) {
+		const double *p = m->xyz + 3 * n;
+		uint64_t hash = node_hash(p);
+		if ((size_t)(hash >> 63) != part) /* the top bit: COINC_PARTS == 2 */
+			continue;
 		rep[n] = (int32_t)n;
 		if (!used[n])
 			continue;
-		const double *p = m->xyz + 3 * n;
-		for (size_t s = node_hash(p) & (cap - 1);; s = (s + 1) & (cap - 1)) {
+		for (size_t s = hash & (cap - 1);; s = (s + 1) & (cap - 1)) {
 			if (slot[s] < 0) {
 				slot[s] = (int32_t)n;
 				break;
@@ -118,6 +120,40 @@ static int check_coincident(const struct hex_mesh *m, const struct hex_adj *give
 			}
 		}
 	}
+	c->n[part] = ncoinc;
+}
+
+/* Unmerged coinciding nodes: boundary faces of two hexes whose nodes sit at the same four
+ * positions, so the face between them is not shared (a crack the mesh does not mean: the
+ * repair is to merge the nodes).  Bodies that only touch at a node or along an edge are
+ * left alone.  Positions are hashed (open addressing on the coordinate bits: linear); only
+ * the boundary faces all of whose nodes coincide with another node are sorted.  on[n] (nnodes,
+ * -1 on entry) gets the node that node n coincides with. */
+static int check_coincident(const struct hex_mesh *m, const struct hex_adj *given, int32_t *on)
+{
+	struct hex_adj own = {0};
+	const struct hex_adj *a = given;
+	size_t nn = m->nnodes, cap = 16, k = 0, nf = 0;
+	while (COINC_PARTS * cap < 2 * nn)
+		cap *= 2;
+	int32_t *rep = hexi_big_alloc((nn + 1) * sizeof *rep), *faces = NULL;
+	int32_t *slot = hexi_big_alloc(COINC_PARTS * cap * sizeof *slot);
+	uint8_t *used = a ? hexi_big_alloc(nn + 1) : hexi_big_calloc(nn + 1, 1);
+	int rc = -1;
+	if (!rep || !slot || !used)
+		goto out;
+	/* The nodes some hex has: from the adjacency's offsets when there is one. */
+	if (a)
+		for (size_t n = 0; n < nn; n++)
+			used[n] = a->off[n + 1] > a->off[n];
+	else
+		for (size_t i = 0; i < 8 * m->nhexes; i++)
+			used[m->hex[i]] = 1;
+	struct coinc_ctx cc = {m, rep, slot, used, cap, {0}};
+	hexi_parallel_for(COINC_PARTS * (size_t)HEXI_CHUNK, coinc_part, &cc);
+	size_t ncoinc = 0;
+	for (int i = 0; i < COINC_PARTS; i++)
+		ncoinc += cc.n[i];
 	if (!ncoinc) {
 		rc = 0;
 		goto out;
@@ -170,7 +206,7 @@ static int check_coincident(const struct hex_mesh *m, const struct hex_adj *give
 			on[n] = rep[n];
 	rc = 0;
 out:
-	free(rep), free(slot), free(used), free(faces);
+	hexi_big_free(rep), hexi_big_free(slot), hexi_big_free(used), free(faces);
 	if (a == &own)
 		hex_adj_free(&own);
 	return rc;
@@ -180,25 +216,19 @@ out:
  * on a face shared by more than two hexes) into hb, and for every node the node it coincides
  * with (-1: none) into on. */
 #define OVERLAP 0x80u
-static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, uint8_t *hb, int32_t *on,
-                   struct hex_err *err)
+static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsigned what, int basic_done, uint8_t *hb,
+                   int32_t *on, struct hex_err *err)
 {
 	memset(hb, 0, m->nhexes);
 	for (size_t n = 0; n < m->nnodes; n++)
 		on[n] = -1;
-	int brc = hex_mesh_check_basic(m, "mesh", err);
+	int brc = basic_done ? HEX_OK : hex_mesh_check_basic(m, "mesh", err);
 	if (brc)
 		return brc;
 	if (what & HEX_CHECK_GEOMETRY) {
-		struct geom_ctx g = {m, malloc(m->nhexes + 1)};
-		if (!g.st || hexi_parallel_for(m->nhexes, geom_range, &g)) {
-			free(g.st);
+		struct geom_ctx g = {m, hb}; /* the first bits set in hb */
+		if (hexi_parallel_for(m->nhexes, geom_range, &g))
 			return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
-		}
-		for (size_t h = 0; h < m->nhexes; h++)
-			if (g.st[h])
-				hb[h] |= (uint8_t)(1u << (g.st[h] & HEX_DEGENERATE ? HEX_CK_DEGENERATE : HEX_CK_INVERTED));
-		free(g.st);
 	}
 	if (what & HEX_CHECK_NODES && !(what & HEX_CHECK_TOPOLOGY))
 		return check_coincident(m, given, on) ? hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh") : HEX_OK;
@@ -216,8 +246,8 @@ static int collect(const struct hex_mesh *m, const struct hex_adj *given, unsign
 		rc = hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 	struct hex_validity v;
 	memset(&v, 0, sizeof v);
-	if (!rc)
-		rc = hex_mesh_validate_adj(m, a, &v, err);
+	if (!rc && hexi_topo_offences(m, a, &v))
+		rc = hex_err_set(err, HEX_ENOMEM, "out of memory validating the mesh");
 	/* The offender search costs more than the counts: only when there is something to name. */
 	if (!rc && v.duplicates + v.face_doublets + v.edge_doublets + v.nonmanifold_faces + v.nonmanifold_edges) {
 		uint8_t *flags = malloc(m->nhexes + 1);
@@ -376,23 +406,25 @@ int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsi
 		check_clear(tolerated);
 	if (base_out)
 		base_out->n = 0, base_out->key = NULL;
-	uint8_t *hb = malloc(m->nhexes + 1), *reach = NULL;
-	int32_t *on = malloc((m->nnodes + 1) * sizeof *on);
+	uint8_t *hb = hexi_big_alloc(m->nhexes + 1), *reach = NULL;
+	int32_t *on = hexi_big_alloc((m->nnodes + 1) * sizeof *on);
 	if (!hb || !on) {
-		free(hb), free(on);
+		hexi_big_free(hb), hexi_big_free(on);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory checking the mesh");
 	}
 	struct hex_adj own = {0};
 	int rc = HEX_OK;
+	int basic_done = 0;
 	if (!a && what & HEX_CHECK_TOPOLOGY) {
 		rc = hex_mesh_check_basic(m, "mesh", err);
+		basic_done = 1;
 		if (!rc && hex_adj_build(&own, m, err))
 			rc = err ? err->status : HEX_ENOMEM;
 		if (!rc)
 			a = &own;
 	}
 	if (!rc)
-		rc = collect(m, a, what, hb, on, err);
+		rc = collect(m, a, what, basic_done, hb, on, err);
 	size_t nbad = 0;
 	for (size_t h = 0; !rc && h < m->nhexes; h++)
 		nbad += hb[h] != 0;
@@ -481,7 +513,7 @@ int hex_mesh_check_split(const struct hex_mesh *m, const struct hex_adj *a, unsi
 	if (base_out)
 		qsort(base_out->key, base_out->n, sizeof *base_out->key, cmp_u64);
 out:
-	free(hb), free(on), free(reach);
+	hexi_big_free(hb), hexi_big_free(on), free(reach);
 	if (a == &own)
 		hex_adj_free(&own);
 	if (rc && base_out)
