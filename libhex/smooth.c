@@ -90,9 +90,25 @@ struct nodecache {
 	/* the order cached_min_below visits the hexes: the one that stopped it last comes
 	 * first, since a trial position is usually rejected by the same worst hex */
 	int order[64];
+	/* node_cost's last position: per hex, the determinant and the squared-length product
+	 * of each corner it moves (its own, then its 3 neighbours'), as corner_sj forms them */
+	double det[64][4], len2[64][4];
 };
 
-static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c)
+/* Hex i of the cache with the node at x: its corner positions, the node's own slot
+ * overwritten in place (every reader puts its trial position there first, and the cached
+ * minimum of the other corners does not read it), so no copy of the 24 doubles. */
+static double *cache_at(struct nodecache *c, int i, const double x[3])
+{
+	double *p = c->p[i];
+	memcpy(p + 3 * c->local[i], x, 3 * sizeof *p);
+	return p;
+}
+
+/* The cache of node n: its hexes' corners, and the minimum of the corners it does not move
+ * unless without_fixed (then -HUGE_VAL: the Newton pass knows they are above its floor). */
+static void cache_node_fixed(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c,
+                             int without_fixed)
 {
 	c->nh = 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1] && c->nh < 64; j++) {
@@ -100,8 +116,8 @@ static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_
 		double *p = c->p[c->nh];
 		hex_corners(m, h, p);
 		int k = hex_local_node(m->hex + 8 * (size_t)h, n);
-		double f = HUGE_VAL;
-		for (int q = 0; q < 8; q++)
+		double f = without_fixed ? -HUGE_VAL : HUGE_VAL;
+		for (int q = 0; q < 8 && !without_fixed; q++)
 			if (q != k && q != corner_nb[k][0] && q != corner_nb[k][1] && q != corner_nb[k][2]) {
 				double v = corner_sj(p, q);
 				f = v < f ? v : f;
@@ -109,6 +125,35 @@ static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_
 		c->hex[c->nh] = h, c->local[c->nh] = k, c->fixed[c->nh] = f, c->order[c->nh] = c->nh;
 		c->nh++;
 	}
+}
+
+static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c)
+{
+	cache_node_fixed(m, a, n, c, 0);
+}
+
+/* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
+ * centre with the node at x, is below stop: cached_min_below(c, x, stop) < stop without
+ * the corners the node does not move (the caller knows they are not below) and without
+ * recomputing the moved corners (their scaled Jacobians come from node_cost's determinants
+ * and length products, bit for bit corner_sj's). */
+static int moved_below(struct nodecache *c, const double x[3], double stop)
+{
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], below = 0;
+		for (int j = 0; j < 4 && !below; j++) {
+			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
+			below = v < stop;
+		}
+		if (!below)
+			below = centre_sj(cache_at(c, i, x)) < stop;
+		if (below) {
+			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+			c->order[0] = i;
+			return 1;
+		}
+	}
+	return 0;
 }
 
 /* Minimum scaled Jacobian of the cached hexes with node n at position x: equal, bit for bit,
@@ -129,9 +174,7 @@ static double cached_min_below(struct nodecache *c, const double x[3], double st
 	double mn = HUGE_VAL;
 	for (int r = 0; r < c->nh; r++) {
 		int i = c->order[r], k = c->local[i];
-		double p[24];
-		memcpy(p, c->p[i], sizeof p);
-		memcpy(p + 3 * k, x, 3 * sizeof *p);
+		const double *p = cache_at(c, i, x);
 		double q = c->fixed[i];
 		if (!(q < stop)) {
 			double v = corner_sj(p, k);
@@ -191,12 +234,14 @@ struct smoother {
 
 static void note_move(struct smoother *s, size_t i) { s->moved_at[i] = ++s->tick; }
 
-/* Whether no node of node i's hexes moved since the pattern pass last looked at it. */
-static int unchanged_since_seen(const struct smoother *s, size_t i)
+/* Whether no node of node i's hexes moved since tick seen (0: never, so changed).  Every
+ * pass reads nothing but the positions of the nodes of node i's hexes (its cache, its
+ * Laplacian target and free basis come from them; the boundary pieces are fixed), so a
+ * visit that left the node where it was gives the same answer again while this holds. */
+static int unchanged_since(const struct smoother *s, size_t i, uint64_t seen)
 {
 	const struct hex_adj *a = s->a;
 	int32_t n = s->node[i].id;
-	uint64_t seen = s->seen_at[i];
 	if (!seen)
 		return 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
@@ -370,7 +415,18 @@ static void cross3(const double a[3], const double b[3], double o[3])
 	o[0] = a[1] * b[2] - a[2] * b[1], o[1] = a[2] * b[0] - a[0] * b[2], o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+/* corner_cost, and the corner's determinant and product of squared edge lengths in *det
+ * and *len2, the same bits as corner_sj's (the same vectors, sums and products in its
+ * order), so corner_sj's value is sqrt(*len2) > 0 ? *det / sqrt(*len2) : -1. */
+static double corner_cost_dl(const double p[24], int k, double *det, double *len2);
+
 static double corner_cost(const double p[24], int k)
+{
+	double det, len2;
+	return corner_cost_dl(p, k, &det, &len2);
+}
+
+static double corner_cost_dl(const double p[24], int k, double *det, double *len2)
 {
 	double u[3], v[3], w[3];
 	for (int c = 0; c < 3; c++) {
@@ -378,7 +434,8 @@ static double corner_cost(const double p[24], int k)
 		v[c] = p[3 * corner_nb[k][1] + c] - p[3 * k + c];
 		w[c] = p[3 * corner_nb[k][2] + c] - p[3 * k + c];
 	}
-	double d = det3(u, v, w);
+	double d = det3(u, v, w), uu = dot(u, u), vv = dot(v, v), ww = dot(w, w);
+	*det = d, *len2 = uu * vv * ww;
 	if (!(d > 0))
 		return HUGE_VAL;
 #if OPT_KIND == 0
@@ -387,7 +444,7 @@ static double corner_cost(const double p[24], int k)
 #else
 	double a[3], b[3], c[3];
 	cross3(v, w, a), cross3(w, u, b), cross3(u, v, c);
-	double kap = sqrt((dot(u, u) + dot(v, v) + dot(w, w)) * (dot(a, a) + dot(b, b) + dot(c, c))) / (3 * d);
+	double kap = sqrt((uu + vv + ww) * (dot(a, a) + dot(b, b) + dot(c, c))) / (3 * d);
 	double k2 = kap * kap;
 #if OPT_KIND == 1
 	return k2;
@@ -496,17 +553,15 @@ static double corner_cost_derivs2(const double p[24], int q, int k, double g[3],
 	return cost;
 }
 
-static double node_cost(const struct nodecache *c, const double x[3])
+static double node_cost(struct nodecache *c, const double x[3])
 {
 	double sum = 0;
 	for (int i = 0; i < c->nh; i++) {
-		double p[24];
-		memcpy(p, c->p[i], sizeof p);
+		const double *p = cache_at(c, i, x);
 		int k = c->local[i];
-		memcpy(p + 3 * k, x, 3 * sizeof *p);
-		sum += corner_cost(p, k);
+		sum += corner_cost_dl(p, k, &c->det[i][0], &c->len2[i][0]);
 		for (int j = 0; j < 3; j++)
-			sum += corner_cost(p, corner_nb[k][j]);
+			sum += corner_cost_dl(p, corner_nb[k][j], &c->det[i][j + 1], &c->len2[i][j + 1]);
 	}
 	return sum;
 }
@@ -514,17 +569,16 @@ static double node_cost(const struct nodecache *c, const double x[3])
 /* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the
  * gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs); returns 0
  * when a corner is not positive (g and H then incomplete). */
-static int node_cost_with_derivs(const struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
+static int node_cost_with_derivs(struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
 {
 	double sum = 0;
 	int ok = 1;
 	memset(g, 0, 3 * sizeof *g);
 	memset(H, 0, 9 * sizeof **H);
 	for (int i = 0; i < c->nh; i++) {
-		double p[24], k2;
-		memcpy(p, c->p[i], sizeof p);
+		double k2;
+		const double *p = cache_at(c, i, x);
 		int k = c->local[i];
-		memcpy(p + 3 * k, x, 3 * sizeof *p);
 		if (ok) {
 			ok = isfinite(corner_cost_derivs2(p, k, k, g, H, &k2));
 			sum += k2;
@@ -629,7 +683,7 @@ static int damped_newton(int d, const double H[3][3], const double g[3], double 
 /* A boundary node's gradient and Hessian in its free basis, through the projection onto
  * the reconstructed boundary: central differences of step h from 1 + 2d + 2d(d-1) values of
  * node_cost; 0 when one is not finite. */
-static int fd_derivs(const struct smoother *s, const struct snode *nd, const struct nodecache *nc, const double x[3],
+static int fd_derivs(const struct smoother *s, const struct snode *nd, struct nodecache *nc, const double x[3],
                      double b[3][3], int d, double len, double f0, double g[3], double H[3][3])
 {
 	double h = 1e-3 * len, fp[3], fm[3], z[3] = {0, 0, 0}, q[3];
@@ -664,7 +718,7 @@ static int fd_derivs(const struct smoother *s, const struct snode *nd, const str
  * every hex of the node at or above min(its minimum before, floor), so the minimum over the
  * smoothed hexes never falls below floor.  Returns the relative decrease of the objective
  * (0 when the node stays). */
-static double newton_step(struct smoother *s, const struct snode *nd, struct nodecache *nc, double floor)
+static double newton_step(struct smoother *s, const struct snode *nd, struct nodecache *nc, double floor, int bounded)
 {
 	struct hex_mesh *m = s->m;
 	double *x = m->xyz + 3 * (size_t)nd->id, b[3][3], t[3];
@@ -674,7 +728,7 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 	double len = laplace_target(s, nd, t);
 	if (!(len > 0))
 		return 0;
-	cache_node(m, s->a, nd->id, nc);
+	cache_node_fixed(m, s->a, nd->id, nc, bounded);
 	double f0, g[3], H[3][3], z[3] = {0, 0, 0}, q[3];
 	if (nd->dim == 3) {
 		/* inside: the free basis is the axes, so the exact derivatives in x are the ones;
@@ -701,7 +755,13 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 	double alpha = ly > 0.5 * len ? 0.5 * len / ly : 1; /* a step of at most half an edge */
 	/* The bar is need = min(the node's minimum before, floor).  A trial at or above floor
 	 * passes whatever the minimum before was, so that minimum (a full pass over the node's
-	 * hexes) is computed only for a trial below floor: the same answers, fewer corners. */
+	 * hexes) is computed only for a trial below floor: the same answers, fewer corners.
+	 * When bounded (see newton_pass) every hex of the smoothed set is at or above floor
+	 * through the sweep (floor is their minimum at its start, and each move keeps the
+	 * node's hexes at or above it), so the minimum before is too and a trial below floor
+	 * fails; the corners the node does not move are at or above floor: only its moved
+	 * corners and its hexes' centres are tested, with the moved corners' values from
+	 * node_cost.  The same answers again. */
 	double before = HUGE_VAL;
 	int have_before = 0;
 	for (int ls = 0; ls < 12; ls++, alpha *= 0.5) {
@@ -711,7 +771,10 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 		double f = node_cost(nc, q);
 		if (!(f < f0 + 1e-4 * alpha * slope))
 			continue;
-		if (cached_min_below(nc, q, floor) < floor) {
+		if (bounded) {
+			if (moved_below(nc, q, floor))
+				continue;
+		} else if (cached_min_below(nc, q, floor) < floor) {
 			if (!have_before)
 				before = cached_min(nc, x), have_before = 1;
 			if (!(before < floor) || cached_min_below(nc, q, before) < before)
@@ -735,6 +798,24 @@ static double set_min(const struct hex_mesh *m, const int32_t *hl, size_t nh)
 	return mn;
 }
 
+/* Whether every coordinate of the smoothed hexes' nodes is below lim in magnitude.  Below
+ * 1e100 every scaled Jacobian is finite or -1 (no product of three differences overflows),
+ * never NaN, so a hex's minimum (scaled_jac, which starts from the centre) is at most each
+ * of its corners' values, whatever the order: a sweep (whose steps are at most half an edge)
+ * stays far from overflow.  NaN is skipped by one minimum and not the other. */
+static int coords_below(const struct smoother *s, double lim)
+{
+	for (size_t i = 0; i < s->nh; i++) {
+		const int32_t *hn = s->m->hex + 8 * (size_t)s->hl[i];
+		for (int c = 0; c < 8; c++) {
+			const double *x = s->m->xyz + 3 * (size_t)hn[c];
+			if (!(fabs(x[0]) < lim && fabs(x[1]) < lim && fabs(x[2]) < lim))
+				return 0;
+		}
+	}
+	return 1;
+}
+
 /* Pass 2: node-wise damped Newton on the objective (see node_cost), every free node in
  * ascending order, until no node lowers its objective by more than 1e-4 of it; the floor,
  * the minimum over the smoothed hexes at the start of each sweep, never drops. */
@@ -748,13 +829,14 @@ static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, stru
 	memset(act, 1, s->nnode);
 	for (int it = 0; it < iterations; it++) {
 		double floor = set_min(m, s->hl, s->nh), gain = 0;
+		int bounded = coords_below(s, 1e100);
 		for (size_t i = 0; i < s->nnode; i++) {
 			int32_t n = s->node[i].id;
 			if (!(act[i] & 1))
 				continue;
 			if (a->off[n + 1] - a->off[n] > 64)
 				continue; /* the cache holds 64 hexes: a node with more stays for pass 3 */
-			double r = newton_step(s, &s->node[i], nc, floor);
+			double r = newton_step(s, &s->node[i], nc, floor, bounded);
 			if (r > 0)
 				moved[i] = 1;
 			gain = r > gain ? r : gain;
@@ -784,8 +866,9 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 		for (size_t i = 0; i < s->nnode; i++) {
 			struct snode *nd = &s->node[i];
 			double *x = m->xyz + 3 * (size_t)nd->id, cur;
-			if (s->seen_min[i] >= 0.9 && unchanged_since_seen(s, i))
-				continue; /* the same minimum as last time: still above the bar */
+			if (unchanged_since(s, i, s->seen_at[i]))
+				continue; /* the same look as last time: above the bar, or a search that
+				           * found no better position (a node that moved is changed) */
 			int cached = s->a->off[nd->id + 1] - s->a->off[nd->id] <= 64;
 			if (cached) {
 				cache_node(m, s->a, nd->id, nc);
