@@ -228,8 +228,7 @@ struct smoother {
 	 * and have not changed since it last looked (its minimum would be the same): the tick
 	 * of each free node's last move, and of the pattern pass's last look at it and the
 	 * minimum it found. */
-	uint64_t tick, *moved_at, *seen_at;
-	double *seen_min;
+	uint64_t tick, *moved_at, *seen_at, *lap_at; /* lap_at: the Laplacian pass's last look */
 };
 
 static void note_move(struct smoother *s, size_t i) { s->moved_at[i] = ++s->tick; }
@@ -875,7 +874,7 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 				cur = cached_min(nc, x); /* = local_min, bit for bit */
 			} else
 				cur = local_min(s, nd->id);
-			s->seen_at[i] = s->tick, s->seen_min[i] = cur;
+			s->seen_at[i] = s->tick;
 			if (cur >= 0.9)
 				continue;
 			double t[3];
@@ -1104,9 +1103,9 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	s.slot = hexi_sparse_calloc(m->nnodes + 1, sizeof *s.slot); /* pages near the set only */
 	s.moved_at = calloc(s.nnode + 1, sizeof *s.moved_at);
 	s.seen_at = calloc(s.nnode + 1, sizeof *s.seen_at);
-	s.seen_min = calloc(s.nnode + 1, sizeof *s.seen_min);
+	s.lap_at = calloc(s.nnode + 1, sizeof *s.lap_at);
 	s.tick = 1; /* seen_at 0: never looked at */
-	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.seen_min) {
+	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.lap_at) {
 		free(moved), free(act);
 		goto nomem;
 	}
@@ -1127,6 +1126,9 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		size_t accepted = 0;
 		for (size_t i = 0; i < s.nnode; i++) {
 			struct snode *nd = &s.node[i];
+			if (unchanged_since(&s, i, s.lap_at[i]))
+				continue; /* rejected or at its target last time, and nothing changed */
+			s.lap_at[i] = s.tick;
 			double t[3];
 			laplace_target(&s, nd, t);
 			project(&s, nd, t);
@@ -1183,7 +1185,7 @@ nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
-	free(s.moved_at), free(s.seen_at), free(s.seen_min);
+	free(s.moved_at), free(s.seen_at), free(s.lap_at);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
