@@ -37,7 +37,7 @@ static double det3(const double u[3], const double v[3], const double w[3])
 static const int corner_nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
                                      {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
 
-static double corner_sj(const double p[24], int k)
+static inline __attribute__((always_inline)) double corner_sj(const double p[24], int k)
 {
 	double u[3], v[3], w[3];
 	for (int c = 0; c < 3; c++) {
