@@ -78,6 +78,84 @@ static double scaled_jac(const double p[24])
 	return best;
 }
 
+/* ---------------------------------------------------------------- per-node data */
+
+struct snode {
+	int32_t id;
+	int dim;          /* 1 curve, 2 surface, 3 interior (vertices and fixed nodes are not listed) */
+	size_t off, n;    /* reconstructed boundary pieces: quad patches (dim 2) or curve segments (dim 1) */
+};
+
+struct smoother {
+	struct hex_mesh *m;
+	const struct hex_adj *a;
+	const uint8_t *in; /* smoothed hexes */
+	struct snode *node;
+	size_t nnode;
+	double *piece;     /* HEXI_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
+	size_t npiece, cappiece;
+	const int32_t *hl; /* the smoothed hexes */
+	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
+	size_t nh;
+	/* Move stamps, so the pattern pass skips a node whose hexes are all at or above its bar
+	 * and have not changed since it last looked (its minimum would be the same): the tick
+	 * of each free node's last move, and of the pattern pass's last look at it and the
+	 * minimum it found. */
+	uint64_t tick, *moved_at, *seen_at, *lap_at; /* lap_at: the Laplacian pass's last look */
+	/* The smoothed hexes' scaled Jacobians by corner (0..7) and centre (8), as corner_sj
+	 * and centre_sj give them, each valid (bit set in sjok) while none of the nodes it
+	 * reads moved since it was computed: note_move clears what a move changes.  hrow: per
+	 * mesh hex its row (index in hl) + 1, 0 outside the smoothed hexes. */
+	int32_t *hrow;
+	double (*sj)[9];
+	uint16_t *sjok;
+};
+
+/* The table entries a move of local node k changes: its corner, its 3 neighbours', the centre. */
+static uint16_t moved_mask(int k)
+{
+	return (uint16_t)(1u << k | 1u << corner_nb[k][0] | 1u << corner_nb[k][1] | 1u << corner_nb[k][2] | 1u << 8);
+}
+
+static void note_move(struct smoother *s, size_t i)
+{
+	s->moved_at[i] = ++s->tick;
+	int32_t n = s->node[i].id;
+	for (int32_t j = s->a->off[n]; j < s->a->off[n + 1]; j++) {
+		int32_t h = s->a->list[j], r = s->hrow[h];
+		if (r) /* always: a free node's hexes are all smoothed */
+			s->sjok[r - 1] &= (uint16_t)~moved_mask(hex_local_node(s->m->hex + 8 * (size_t)h, n));
+	}
+}
+
+/* Entry q (corner 0..7, centre 8) of table row r, p the hex's corner positions now. */
+static double table_sj(struct smoother *s, int32_t r, const double p[24], int q)
+{
+	if (s->sjok[r] >> q & 1)
+		return s->sj[r][q];
+	double v = q < 8 ? corner_sj(p, q) : centre_sj(p);
+	s->sj[r][q] = v;
+	s->sjok[r] |= (uint16_t)(1u << q);
+	return v;
+}
+
+/* The scaled Jacobian of row r's hex as scaled_jac computes it (the centre, then the
+ * corners in order): hex_sj, bit for bit. */
+static double table_hex_sj(struct smoother *s, int32_t r)
+{
+	const double *v = s->sj[r];
+	if (s->sjok[r] != 0x1ff) {
+		double p[24];
+		hex_corners(s->m, s->hl[r], p);
+		for (int q = 0; q < 9; q++)
+			table_sj(s, r, p, q);
+	}
+	double best = v[8];
+	for (int k = 0; k < 8; k++)
+		best = v[k] < best ? v[k] : best;
+	return best;
+}
+
 /* Moving one node changes only its own corner, the corners of its 3 neighbours and the
  * centre; the pattern search caches the minimum of the 4 others per hex, and the hexes'
  * corner positions (the other nodes stay while one node is optimised). */
@@ -93,6 +171,8 @@ struct nodecache {
 	/* node_cost's last position: per hex, the determinant and the squared-length product
 	 * of each corner it moves (its own, then its 3 neighbours'), as corner_sj forms them */
 	double det[64][4], len2[64][4];
+	int32_t tix[64];   /* each hex's row in the smoother's table (struct smoother, sj) */
+	double mv[64][5];  /* moved_below's values: the moved corners (as det), the centre */
 };
 
 /* Hex i of the cache with the node at x: its corner positions, the node's own slot
@@ -107,29 +187,53 @@ static double *cache_at(struct nodecache *c, int i, const double x[3])
 
 /* The cache of node n: its hexes' corners, and the minimum of the corners it does not move
  * unless without_fixed (then -HUGE_VAL: the Newton pass knows they are above its floor). */
-static void cache_node_fixed(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c,
-                             int without_fixed)
+static void cache_node_fixed(struct smoother *s, int32_t n, struct nodecache *c, int without_fixed)
 {
+	const struct hex_mesh *m = s->m;
+	const struct hex_adj *a = s->a;
 	c->nh = 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1] && c->nh < 64; j++) {
 		int32_t h = a->list[j];
 		double *p = c->p[c->nh];
 		hex_corners(m, h, p);
 		int k = hex_local_node(m->hex + 8 * (size_t)h, n);
+		int32_t r = s->hrow[h] - 1; /* a free node's hexes are all smoothed */
 		double f = without_fixed ? -HUGE_VAL : HUGE_VAL;
 		for (int q = 0; q < 8 && !without_fixed; q++)
 			if (q != k && q != corner_nb[k][0] && q != corner_nb[k][1] && q != corner_nb[k][2]) {
-				double v = corner_sj(p, q);
+				double v = table_sj(s, r, p, q);
 				f = v < f ? v : f;
 			}
-		c->hex[c->nh] = h, c->local[c->nh] = k, c->fixed[c->nh] = f, c->order[c->nh] = c->nh;
+		c->hex[c->nh] = h, c->local[c->nh] = k, c->fixed[c->nh] = f, c->order[c->nh] = c->nh, c->tix[c->nh] = r;
 		c->nh++;
 	}
 }
 
-static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c)
+static void cache_node(struct smoother *s, int32_t n, struct nodecache *c)
 {
-	cache_node_fixed(m, a, n, c, 0);
+	cache_node_fixed(s, n, c, 0);
+}
+
+/* cached_min(c, x) with the node at its position x now, the values from the table where
+ * they are valid (the same visits, values and minima in the same order: bit for bit). */
+static double cached_min_now(struct smoother *s, struct nodecache *c, const double x[3])
+{
+	double mn = HUGE_VAL;
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], k = c->local[i];
+		int32_t t = c->tix[i];
+		const double *p = cache_at(c, i, x);
+		double q = c->fixed[i], v = table_sj(s, t, p, k);
+		q = v < q ? v : q;
+		for (int j = 0; j < 3; j++) {
+			v = table_sj(s, t, p, corner_nb[k][j]);
+			q = v < q ? v : q;
+		}
+		v = table_sj(s, t, p, 8);
+		q = v < q ? v : q;
+		mn = q < mn ? q : mn;
+	}
+	return mn;
 }
 
 /* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
@@ -143,10 +247,11 @@ static int moved_below(struct nodecache *c, const double x[3], double stop)
 		int i = c->order[r], below = 0;
 		for (int j = 0; j < 4 && !below; j++) {
 			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
+			c->mv[i][j] = v;
 			below = v < stop;
 		}
 		if (!below)
-			below = centre_sj(cache_at(c, i, x)) < stop;
+			below = (c->mv[i][4] = centre_sj(cache_at(c, i, x))) < stop;
 		if (below) {
 			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
 			c->order[0] = i;
@@ -205,33 +310,6 @@ static double hex_sj(const struct hex_mesh *m, int32_t h)
 	return scaled_jac(p);
 }
 
-/* ---------------------------------------------------------------- per-node data */
-
-struct snode {
-	int32_t id;
-	int dim;          /* 1 curve, 2 surface, 3 interior (vertices and fixed nodes are not listed) */
-	size_t off, n;    /* reconstructed boundary pieces: quad patches (dim 2) or curve segments (dim 1) */
-};
-
-struct smoother {
-	struct hex_mesh *m;
-	const struct hex_adj *a;
-	const uint8_t *in; /* smoothed hexes */
-	struct snode *node;
-	size_t nnode;
-	double *piece;     /* HEXI_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
-	size_t npiece, cappiece;
-	const int32_t *hl; /* the smoothed hexes */
-	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
-	size_t nh;
-	/* Move stamps, so the pattern pass skips a node whose hexes are all at or above its bar
-	 * and have not changed since it last looked (its minimum would be the same): the tick
-	 * of each free node's last move, and of the pattern pass's last look at it and the
-	 * minimum it found. */
-	uint64_t tick, *moved_at, *seen_at, *lap_at; /* lap_at: the Laplacian pass's last look */
-};
-
-static void note_move(struct smoother *s, size_t i) { s->moved_at[i] = ++s->tick; }
 
 /* Whether no node of node i's hexes moved since tick seen (0: never, so changed).  Every
  * pass reads nothing but the positions of the nodes of node i's hexes (its cache, its
@@ -727,7 +805,7 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 	double len = laplace_target(s, nd, t);
 	if (!(len > 0))
 		return 0;
-	cache_node_fixed(m, s->a, nd->id, nc, bounded);
+	cache_node_fixed(s, nd->id, nc, bounded);
 	double f0, g[3], H[3][3], z[3] = {0, 0, 0}, q[3];
 	if (nd->dim == 3) {
 		/* inside: the free basis is the axes, so the exact derivatives in x are the ones;
@@ -781,17 +859,27 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 		}
 		memcpy(x, q, sizeof q);
 		note_move(s, (size_t)(nd - s->node));
+		if (bounded) /* moved_below computed every value the move changed: keep them */
+			for (int i = 0; i < nc->nh; i++) {
+				int32_t t = nc->tix[i];
+				int k = nc->local[i];
+				s->sj[t][k] = nc->mv[i][0];
+				for (int j = 0; j < 3; j++)
+					s->sj[t][corner_nb[k][j]] = nc->mv[i][j + 1];
+				s->sj[t][8] = nc->mv[i][4];
+				s->sjok[t] |= moved_mask(k);
+			}
 		return (f0 - f) / f0;
 	}
 	return 0;
 }
 
-/* Minimum scaled Jacobian of the listed hexes. */
-static double set_min(const struct hex_mesh *m, const int32_t *hl, size_t nh)
+/* Minimum scaled Jacobian of the smoothed hexes (from the table: hex_sj's, bit for bit). */
+static double set_min(struct smoother *s)
 {
 	double mn = HUGE_VAL;
-	for (size_t i = 0; i < nh; i++) {
-		double q = hex_sj(m, hl[i]);
+	for (size_t i = 0; i < s->nh; i++) {
+		double q = table_hex_sj(s, (int32_t)i);
 		mn = q < mn ? q : mn;
 	}
 	return mn;
@@ -820,14 +908,13 @@ static int coords_below(const struct smoother *s, double lim)
  * the minimum over the smoothed hexes at the start of each sweep, never drops. */
 static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc, uint8_t *act)
 {
-	struct hex_mesh *m = s->m;
 	const struct hex_adj *a = s->a;
 	/* Active set: the first sweep visits every node, later sweeps the nodes that share a hex
 	 * with a node the sweep before moved by more than 1e-4 of its objective (the others'
 	 * objectives have not changed, so their Newton step would be the same no-op). */
 	memset(act, 1, s->nnode);
 	for (int it = 0; it < iterations; it++) {
-		double floor = set_min(m, s->hl, s->nh), gain = 0;
+		double floor = set_min(s), gain = 0;
 		int bounded = coords_below(s, 1e100);
 		for (size_t i = 0; i < s->nnode; i++) {
 			int32_t n = s->node[i].id;
@@ -870,8 +957,8 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 				           * found no better position (a node that moved is changed) */
 			int cached = s->a->off[nd->id + 1] - s->a->off[nd->id] <= 64;
 			if (cached) {
-				cache_node(m, s->a, nd->id, nc);
-				cur = cached_min(nc, x); /* = local_min, bit for bit */
+				cache_node(s, nd->id, nc);
+				cur = cached_min_now(s, nc, x); /* = local_min, bit for bit */
 			} else
 				cur = local_min(s, nd->id);
 			s->seen_at[i] = s->tick;
@@ -973,7 +1060,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
 	double *start = NULL; /* the free nodes' positions before (moved_ids) */
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
 		goto nomem;
@@ -1104,13 +1191,18 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	s.moved_at = calloc(s.nnode + 1, sizeof *s.moved_at);
 	s.seen_at = calloc(s.nnode + 1, sizeof *s.seen_at);
 	s.lap_at = calloc(s.nnode + 1, sizeof *s.lap_at);
+	s.hrow = hexi_sparse_calloc(m->nhexes + 1, sizeof *s.hrow); /* pages near the set only */
+	s.sj = malloc((nh + 1) * sizeof *s.sj);
+	s.sjok = calloc(nh + 1, sizeof *s.sjok); /* nothing valid yet */
 	s.tick = 1; /* seen_at 0: never looked at */
-	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.lap_at) {
+	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.lap_at || !s.hrow || !s.sj || !s.sjok) {
 		free(moved), free(act);
 		goto nomem;
 	}
 	for (size_t i = 0; i < s.nnode; i++)
 		s.slot[s.node[i].id] = (int32_t)i + 1;
+	for (size_t i = 0; i < nh; i++)
+		s.hrow[hl[i]] = (int32_t)i + 1;
 	if (moved_ids) {
 		if (!(start = malloc((3 * s.nnode + 1) * sizeof *start))) {
 			free(moved), free(act);
@@ -1137,8 +1229,8 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 				continue;
 			double before, after;
 			if (a.off[nd->id + 1] - a.off[nd->id] <= 64) {
-				cache_node(m, &a, nd->id, &nc);
-				before = cached_min(&nc, x), after = cached_min_below(&nc, t, before);
+				cache_node(&s, nd->id, &nc);
+				before = cached_min_now(&s, &nc, x), after = cached_min_below(&nc, t, before);
 			} else
 				before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
 			if (after >= before) {
@@ -1153,13 +1245,13 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	}
 	/* An inverted start is untangled (pattern search, signed objective) before the Newton
 	 * pass, whose barrier needs positive corners; the pattern search polishes last. */
-	if (set_min(m, hl, nh) <= 0)
+	if (set_min(&s) <= 0)
 		pattern_pass(&s, o->iterations, moved, &nc);
 	for (int round = 0; round < SMOOTH_ROUNDS; round++) {
-		double q = set_min(m, hl, nh);
+		double q = set_min(&s);
 		newton_pass(&s, o->iterations, moved, &nc, act);
 		pattern_pass(&s, o->iterations, moved, &nc);
-		if (set_min(m, hl, nh) < q + 1e-3)
+		if (set_min(&s) < q + 1e-3)
 			break; /* another round would not pay */
 	}
 	for (size_t i = 0; i < s.nnode; i++)
@@ -1186,6 +1278,7 @@ nomem:
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
 	free(s.moved_at), free(s.seen_at), free(s.lap_at);
+	hexi_big_free(s.hrow), free(s.sj), free(s.sjok);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
