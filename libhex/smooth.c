@@ -495,7 +495,7 @@ static void cross3(const double a[3], const double b[3], double o[3])
 /* corner_cost, and the corner's determinant and product of squared edge lengths in *det
  * and *len2, the same bits as corner_sj's (the same vectors, sums and products in its
  * order), so corner_sj's value is sqrt(*len2) > 0 ? *det / sqrt(*len2) : -1. */
-static double corner_cost_dl(const double p[24], int k, double *det, double *len2);
+static inline __attribute__((always_inline)) double corner_cost_dl(const double p[24], int k, double *det, double *len2);
 
 static double corner_cost(const double p[24], int k)
 {
@@ -503,7 +503,7 @@ static double corner_cost(const double p[24], int k)
 	return corner_cost_dl(p, k, &det, &len2);
 }
 
-static double corner_cost_dl(const double p[24], int k, double *det, double *len2)
+static inline __attribute__((always_inline)) double corner_cost_dl(const double p[24], int k, double *det, double *len2)
 {
 	double u[3], v[3], w[3];
 	for (int c = 0; c < 3; c++) {
@@ -536,7 +536,7 @@ double hexi_corner_cost(const double p[24], int k) { return corner_cost(p, k); }
 
 /* Add 2|e|^2 s m - 2 (m.e) s e and 2|e|^2 I - 2 e e^T: the gradient and Hessian of |m x e|^2
  * in x, where m moves with s x (s = +1 or -1) and e is fixed. */
-static void add_cross2(const double m[3], const double e[3], double s, double g[3], double H[3][3])
+static inline __attribute__((always_inline)) void add_cross2(const double m[3], const double e[3], double s, double g[3], double H[3][3])
 {
 	double ee = dot(e, e), me = dot(m, e);
 	for (int i = 0; i < 3; i++) {
@@ -556,7 +556,7 @@ static void add_cross2(const double m[3], const double e[3], double s, double g[
  * Hess L = HF/F - gF gF^T/F^2 + HG/G - gG gG^T/G^2 + 2 gD gD^T/D^2 (HD = 0). */
 /* As hexi_corner_cost_derivs; *k2 = corner_cost(p, q), bit for bit (the same vectors, and
  * its sums in its order), HUGE_VAL when the corner is not positive. */
-static double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2);
+static inline __attribute__((always_inline)) double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2);
 
 double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], double H[3][3])
 {
@@ -564,7 +564,7 @@ double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], do
 	return corner_cost_derivs2(p, q, k, g, H, &k2);
 }
 
-static double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2)
+static inline __attribute__((always_inline)) double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2)
 {
 #if OPT_KIND != 1
 #error "analytic derivatives are written for OPT_KIND 1"
