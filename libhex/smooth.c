@@ -535,13 +535,13 @@ static inline __attribute__((always_inline)) double corner_cost_dl(const double 
 double hexi_corner_cost(const double p[24], int k) { return corner_cost(p, k); }
 
 /* Add 2|e|^2 s m - 2 (m.e) s e and 2|e|^2 I - 2 e e^T: the gradient and Hessian of |m x e|^2
- * in x, where m moves with s x (s = +1 or -1) and e is fixed. */
+ * in x, where m moves with s x (s = +1 or -1) and e is fixed (the Hessian's upper triangle). */
 static inline __attribute__((always_inline)) void add_cross2(const double m[3], const double e[3], double s, double g[3], double H[3][3])
 {
 	double ee = dot(e, e), me = dot(m, e);
 	for (int i = 0; i < 3; i++) {
 		g[i] += s * 2 * (ee * m[i] - me * e[i]);
-		for (int j = 0; j < 3; j++)
+		for (int j = i; j < 3; j++) /* the upper triangle: all corner_cost_derivs2 reads */
 			H[i][j] += 2 * ((i == j ? ee : 0) - e[i] * e[j]);
 	}
 }
