@@ -109,6 +109,8 @@ struct smoother {
 	int32_t *hrow;
 	double (*sj)[9];
 	uint16_t *sjok;
+	int32_t *nbr;      /* each node's laplace_nbrs, node i's from nbr_off[i] to nbr_off[i + 1] */
+	size_t *nbr_off;
 };
 
 /* The table entries a move of local node k changes: its corner, its 3 neighbours', the centre. */
@@ -432,11 +434,12 @@ static double try_at(struct smoother *s, int32_t n, const double p[3])
 	return q;
 }
 
-/* Laplacian target: mean of the edge neighbours (curve neighbours for a curve node). */
-static double laplace_target(const struct smoother *s, const struct snode *nd, double t[3])
+/* The Laplacian target's neighbours of a node: its edge neighbours (curve neighbours for a
+ * curve node), in nb[64]; returns how many.  The topology and the classification do not
+ * change while smoothing, so each node's list is made once (struct smoother, nbr). */
+static int laplace_nbrs(const struct smoother *s, const struct snode *nd, int32_t nb[64])
 {
 	int32_t n = nd->id;
-	int32_t nb[64];
 	int k = 0;
 	int32_t ent = 0;
 	if (nd->dim == 1) {
@@ -458,6 +461,16 @@ static double laplace_target(const struct smoother *s, const struct snode *nd, d
 			}
 		}
 	}
+	return k;
+}
+
+/* Laplacian target: mean of the node's laplace_nbrs; returns their mean distance. */
+static double laplace_target(const struct smoother *s, const struct snode *nd, double t[3])
+{
+	int32_t n = nd->id;
+	size_t i0 = s->nbr_off[nd - s->node];
+	const int32_t *nb = s->nbr + i0;
+	int k = (int)(s->nbr_off[nd - s->node + 1] - i0);
 	double len = 0;
 	t[0] = t[1] = t[2] = 0;
 	const double *p = s->m->xyz + 3 * (size_t)n;
@@ -1060,7 +1073,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
 	double *start = NULL; /* the free nodes' positions before (moved_ids) */
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
 		goto nomem;
@@ -1203,6 +1216,37 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		s.slot[s.node[i].id] = (int32_t)i + 1;
 	for (size_t i = 0; i < nh; i++)
 		s.hrow[hl[i]] = (int32_t)i + 1;
+	s.nbr_off = malloc((s.nnode + 1) * sizeof *s.nbr_off);
+	if (!s.nbr_off) {
+		free(moved), free(act);
+		goto nomem;
+	}
+	{
+		size_t cap = 8 * s.nnode + 64, len = 0;
+		if (!(s.nbr = malloc(cap * sizeof *s.nbr))) {
+			free(moved), free(act);
+			goto nomem;
+		}
+		for (size_t i = 0; i < s.nnode; i++) {
+			int32_t nb[64];
+			int k = laplace_nbrs(&s, &s.node[i], nb);
+			if (len + (size_t)k > cap) {
+				size_t c2 = 2 * cap;
+				while (c2 < len + (size_t)k)
+					c2 *= 2;
+				int32_t *p = realloc(s.nbr, c2 * sizeof *p);
+				if (!p) {
+					free(moved), free(act);
+					goto nomem;
+				}
+				s.nbr = p, cap = c2;
+			}
+			s.nbr_off[i] = len;
+			memcpy(s.nbr + len, nb, (size_t)k * sizeof *nb);
+			len += (size_t)k;
+		}
+		s.nbr_off[s.nnode] = len;
+	}
 	if (moved_ids) {
 		if (!(start = malloc((3 * s.nnode + 1) * sizeof *start))) {
 			free(moved), free(act);
@@ -1278,7 +1322,7 @@ nomem:
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
 	free(s.moved_at), free(s.seen_at), free(s.lap_at);
-	hexi_big_free(s.hrow), free(s.sj), free(s.sjok);
+	hexi_big_free(s.hrow), free(s.sj), free(s.sjok), free(s.nbr), free(s.nbr_off);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
