@@ -464,6 +464,22 @@ static int laplace_nbrs(const struct smoother *s, const struct snode *nd, int32_
 	return k;
 }
 
+/* The mean distance to the node's laplace_nbrs (laplace_target's value, bit for bit: the
+ * same sum in the same order), without the target. */
+static double laplace_len(const struct smoother *s, const struct snode *nd)
+{
+	size_t i0 = s->nbr_off[nd - s->node];
+	const int32_t *nb = s->nbr + i0;
+	int k = (int)(s->nbr_off[nd - s->node + 1] - i0);
+	double len = 0;
+	const double *p = s->m->xyz + 3 * (size_t)nd->id;
+	for (int i = 0; i < k; i++) {
+		const double *x = s->m->xyz + 3 * (size_t)nb[i];
+		len += sqrt((x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) + (x[2] - p[2]) * (x[2] - p[2]));
+	}
+	return k ? len / k : 0;
+}
+
 /* Laplacian target: mean of the node's laplace_nbrs; returns their mean distance. */
 static double laplace_target(const struct smoother *s, const struct snode *nd, double t[3])
 {
@@ -811,11 +827,11 @@ static int fd_derivs(const struct smoother *s, const struct snode *nd, struct no
 static double newton_step(struct smoother *s, const struct snode *nd, struct nodecache *nc, double floor, int bounded)
 {
 	struct hex_mesh *m = s->m;
-	double *x = m->xyz + 3 * (size_t)nd->id, b[3][3], t[3];
+	double *x = m->xyz + 3 * (size_t)nd->id, b[3][3];
 	int d = free_basis(s, nd, b);
 	if (!d)
 		return 0;
-	double len = laplace_target(s, nd, t);
+	double len = laplace_len(s, nd);
 	if (!(len > 0))
 		return 0;
 	cache_node_fixed(s, nd->id, nc, bounded);
@@ -977,8 +993,7 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 			s->seen_at[i] = s->tick;
 			if (cur >= 0.9)
 				continue;
-			double t[3];
-			double step = 0.25 * laplace_target(s, nd, t);
+			double step = 0.25 * laplace_len(s, nd);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
 				double bestq = cur, bestp[3];
 				for (int d = 0; d < 6; d++) {
