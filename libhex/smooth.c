@@ -993,6 +993,16 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 			s->seen_at[i] = s->tick;
 			if (cur >= 0.9)
 				continue;
+			if (cached) {
+				/* A corner the node does not move at the minimum rejects every trial
+				 * (each trial's bar is just above the minimum, and those corners are
+				 * the same at every trial): the search would end where it starts. */
+				int futile = 0;
+				for (int h = 0; h < nc->nh; h++)
+					futile |= nc->fixed[h] <= cur;
+				if (futile)
+					continue;
+			}
 			double step = 0.25 * laplace_len(s, nd);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
 				double bestq = cur, bestp[3];
