@@ -970,6 +970,15 @@ static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, stru
 	}
 }
 
+/* Whether a corner the node does not move is at or below cur (its hexes' minimum). */
+static int fixed_at_min(const struct nodecache *c, double cur)
+{
+	int at = 0;
+	for (int h = 0; h < c->nh; h++)
+		at |= c->fixed[h] <= cur;
+	return at;
+}
+
 /* Pass 3: pattern search on the node's worst hex, for nodes whose hexes are below 0.9
  * (inverted hexes have a negative objective, so they are untangled first). */
 static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc)
@@ -993,16 +1002,11 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 			s->seen_at[i] = s->tick;
 			if (cur >= 0.9)
 				continue;
-			if (cached) {
-				/* A corner the node does not move at the minimum rejects every trial
-				 * (each trial's bar is just above the minimum, and those corners are
-				 * the same at every trial): the search would end where it starts. */
-				int futile = 0;
-				for (int h = 0; h < nc->nh; h++)
-					futile |= nc->fixed[h] <= cur;
-				if (futile)
-					continue;
-			}
+			/* A corner the node does not move at the minimum refuses every trial (each
+			 * trial's bar is just above the minimum, and those corners are the same at
+			 * every trial): the search would end where it is. */
+			if (cached && fixed_at_min(nc, cur))
+				continue;
 			double step = 0.25 * laplace_len(s, nd);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
 				double bestq = cur, bestp[3];
@@ -1022,6 +1026,8 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 					sweep_gain = bestq - cur > sweep_gain ? bestq - cur : sweep_gain;
 					cur = bestq;
 					moved[i] = 1;
+					if (cached && fixed_at_min(nc, cur))
+						break; /* the same from here on */
 				} else {
 					step *= 0.5;
 					level++;
