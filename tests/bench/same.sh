@@ -7,7 +7,9 @@
 # degenerate hexes, two at extreme scales), hexes meeting at edges only, a pillowed jittered
 # box region, the README pipeline's streams of a 30^3 box and the real meshes present under
 # $HEXKIT_DATA (default ../shared/data; converted by hexconvert -b); hexpillow (its gates) on
-# two boxes; hexcollapse and hexextract on the pipeline's streams.
+# two boxes; hexcollapse and hexextract on the pipeline's streams; hexsmooth on the pipeline's
+# last stream, the pillowed jittered box, the inverted box and the cylinder; hexlayout on the
+# pipeline's pillowed stream.
 # Prints one line per difference and "N runs, M differ"; exits 1 when any differs.
 set -e
 cd "$(dirname "$0")/../.."
@@ -83,5 +85,11 @@ same q "$tmp/q" hexcollapse
 same c "$tmp/c" hexextract
 same q "$tmp/q" hexcollapse -a
 same c "$tmp/c" hexextract -a
+# the smoother (hexsmooth, and hexlayout's look-ahead, which smooths each candidate)
+same e "$tmp/e" hexsmooth
+same jp "$tmp/jp" hexsmooth -v
+same inverted "$tmp/inverted" hexsmooth --all --untangle -v
+same cylinder samples/cylinder.hexmesh hexsmooth --all -v
+same p "$tmp/p" hexlayout --ratio 0.5
 echo "$runs runs, $bad differ"
 [ "$bad" -eq 0 ]
