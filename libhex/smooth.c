@@ -97,10 +97,9 @@ struct smoother {
 	const int32_t *hl; /* the smoothed hexes */
 	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
 	size_t nh;
-	/* Move stamps, so the pattern pass skips a node whose hexes are all at or above its bar
-	 * and have not changed since it last looked (its minimum would be the same): the tick
-	 * of each free node's last move, and of the pattern pass's last look at it and the
-	 * minimum it found. */
+	/* Move stamps, so the pattern and Laplacian passes skip a node whose hexes have not
+	 * changed since their last look at it left it where it was (the look would be the
+	 * same): the tick of each free node's last move, and of each pass's last look. */
 	uint64_t tick, *moved_at, *seen_at, *lap_at; /* lap_at: the Laplacian pass's last look */
 	/* The smoothed hexes' scaled Jacobians by corner (0..7) and centre (8), as corner_sj
 	 * and centre_sj give them, each valid (bit set in sjok) while none of the nodes it
