@@ -37,7 +37,7 @@ static double det3(const double u[3], const double v[3], const double w[3])
 static const int corner_nb[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
                                      {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
 
-static double corner_sj(const double p[24], int k)
+static inline __attribute__((always_inline)) double corner_sj(const double p[24], int k)
 {
 	double u[3], v[3], w[3];
 	for (int c = 0; c < 3; c++) {
@@ -78,6 +78,85 @@ static double scaled_jac(const double p[24])
 	return best;
 }
 
+/* ---------------------------------------------------------------- per-node data */
+
+struct snode {
+	int32_t id;
+	int dim;          /* 1 curve, 2 surface, 3 interior (vertices and fixed nodes are not listed) */
+	size_t off, n;    /* reconstructed boundary pieces: quad patches (dim 2) or curve segments (dim 1) */
+};
+
+struct smoother {
+	struct hex_mesh *m;
+	const struct hex_adj *a;
+	const uint8_t *in; /* smoothed hexes */
+	struct snode *node;
+	size_t nnode;
+	double *piece;     /* HEXI_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
+	size_t npiece, cappiece;
+	const int32_t *hl; /* the smoothed hexes */
+	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
+	size_t nh;
+	/* Move stamps, so the pattern and Laplacian passes skip a node whose hexes have not
+	 * changed since their last look at it left it where it was (the look would be the
+	 * same): the tick of each free node's last move, and of each pass's last look. */
+	uint64_t tick, *moved_at, *seen_at, *lap_at; /* lap_at: the Laplacian pass's last look */
+	/* The smoothed hexes' scaled Jacobians by corner (0..7) and centre (8), as corner_sj
+	 * and centre_sj give them, each valid (bit set in sjok) while none of the nodes it
+	 * reads moved since it was computed: note_move clears what a move changes.  hrow: per
+	 * mesh hex its row (index in hl) + 1, 0 outside the smoothed hexes. */
+	int32_t *hrow;
+	double (*sj)[9];
+	uint16_t *sjok;
+	int32_t *nbr;      /* each node's laplace_nbrs, node i's from nbr_off[i] to nbr_off[i + 1] */
+	size_t *nbr_off;
+};
+
+/* The table entries a move of local node k changes: its corner, its 3 neighbours', the centre. */
+static uint16_t moved_mask(int k)
+{
+	return (uint16_t)(1u << k | 1u << corner_nb[k][0] | 1u << corner_nb[k][1] | 1u << corner_nb[k][2] | 1u << 8);
+}
+
+static void note_move(struct smoother *s, size_t i)
+{
+	s->moved_at[i] = ++s->tick;
+	int32_t n = s->node[i].id;
+	for (int32_t j = s->a->off[n]; j < s->a->off[n + 1]; j++) {
+		int32_t h = s->a->list[j], r = s->hrow[h];
+		if (r) /* always: a free node's hexes are all smoothed */
+			s->sjok[r - 1] &= (uint16_t)~moved_mask(hex_local_node(s->m->hex + 8 * (size_t)h, n));
+	}
+}
+
+/* Entry q (corner 0..7, centre 8) of table row r, p the hex's corner positions now. */
+static double table_sj(struct smoother *s, int32_t r, const double p[24], int q)
+{
+	if (s->sjok[r] >> q & 1)
+		return s->sj[r][q];
+	double v = q < 8 ? corner_sj(p, q) : centre_sj(p);
+	s->sj[r][q] = v;
+	s->sjok[r] |= (uint16_t)(1u << q);
+	return v;
+}
+
+/* The scaled Jacobian of row r's hex as scaled_jac computes it (the centre, then the
+ * corners in order): hex_sj, bit for bit. */
+static double table_hex_sj(struct smoother *s, int32_t r)
+{
+	const double *v = s->sj[r];
+	if (s->sjok[r] != 0x1ff) {
+		double p[24];
+		hex_corners(s->m, s->hl[r], p);
+		for (int q = 0; q < 9; q++)
+			table_sj(s, r, p, q);
+	}
+	double best = v[8];
+	for (int k = 0; k < 8; k++)
+		best = v[k] < best ? v[k] : best;
+	return best;
+}
+
 /* Moving one node changes only its own corner, the corners of its 3 neighbours and the
  * centre; the pattern search caches the minimum of the 4 others per hex, and the hexes'
  * corner positions (the other nodes stay while one node is optimised). */
@@ -90,25 +169,97 @@ struct nodecache {
 	/* the order cached_min_below visits the hexes: the one that stopped it last comes
 	 * first, since a trial position is usually rejected by the same worst hex */
 	int order[64];
+	/* node_cost's last position: per hex, the determinant and the squared-length product
+	 * of each corner it moves (its own, then its 3 neighbours'), as corner_sj forms them */
+	double det[64][4], len2[64][4];
+	int32_t tix[64];   /* each hex's row in the smoother's table (struct smoother, sj) */
+	double mv[64][5];  /* moved_below's values: the moved corners (as det), the centre */
 };
 
-static void cache_node(const struct hex_mesh *m, const struct hex_adj *a, int32_t n, struct nodecache *c)
+/* Hex i of the cache with the node at x: its corner positions, the node's own slot
+ * overwritten in place (every reader puts its trial position there first, and the cached
+ * minimum of the other corners does not read it), so no copy of the 24 doubles. */
+static double *cache_at(struct nodecache *c, int i, const double x[3])
 {
+	double *p = c->p[i];
+	memcpy(p + 3 * c->local[i], x, 3 * sizeof *p);
+	return p;
+}
+
+/* The cache of node n: its hexes' corners, and the minimum of the corners it does not move
+ * unless without_fixed (then -HUGE_VAL: the Newton pass knows they are above its floor). */
+static void cache_node_fixed(struct smoother *s, int32_t n, struct nodecache *c, int without_fixed)
+{
+	const struct hex_mesh *m = s->m;
+	const struct hex_adj *a = s->a;
 	c->nh = 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1] && c->nh < 64; j++) {
 		int32_t h = a->list[j];
 		double *p = c->p[c->nh];
 		hex_corners(m, h, p);
 		int k = hex_local_node(m->hex + 8 * (size_t)h, n);
-		double f = HUGE_VAL;
-		for (int q = 0; q < 8; q++)
+		int32_t r = s->hrow[h] - 1; /* a free node's hexes are all smoothed */
+		double f = without_fixed ? -HUGE_VAL : HUGE_VAL;
+		for (int q = 0; q < 8 && !without_fixed; q++)
 			if (q != k && q != corner_nb[k][0] && q != corner_nb[k][1] && q != corner_nb[k][2]) {
-				double v = corner_sj(p, q);
+				double v = table_sj(s, r, p, q);
 				f = v < f ? v : f;
 			}
-		c->hex[c->nh] = h, c->local[c->nh] = k, c->fixed[c->nh] = f, c->order[c->nh] = c->nh;
+		c->hex[c->nh] = h, c->local[c->nh] = k, c->fixed[c->nh] = f, c->order[c->nh] = c->nh, c->tix[c->nh] = r;
 		c->nh++;
 	}
+}
+
+static void cache_node(struct smoother *s, int32_t n, struct nodecache *c)
+{
+	cache_node_fixed(s, n, c, 0);
+}
+
+/* cached_min(c, x) with the node at its position x now, the values from the table where
+ * they are valid (the same visits, values and minima in the same order: bit for bit). */
+static double cached_min_now(struct smoother *s, struct nodecache *c, const double x[3])
+{
+	double mn = HUGE_VAL;
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], k = c->local[i];
+		int32_t t = c->tix[i];
+		const double *p = cache_at(c, i, x);
+		double q = c->fixed[i], v = table_sj(s, t, p, k);
+		q = v < q ? v : q;
+		for (int j = 0; j < 3; j++) {
+			v = table_sj(s, t, p, corner_nb[k][j]);
+			q = v < q ? v : q;
+		}
+		v = table_sj(s, t, p, 8);
+		q = v < q ? v : q;
+		mn = q < mn ? q : mn;
+	}
+	return mn;
+}
+
+/* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
+ * centre with the node at x, is below stop: cached_min_below(c, x, stop) < stop without
+ * the corners the node does not move (the caller knows they are not below) and without
+ * recomputing the moved corners (their scaled Jacobians come from node_cost's determinants
+ * and length products, bit for bit corner_sj's). */
+static int moved_below(struct nodecache *c, const double x[3], double stop)
+{
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], below = 0;
+		for (int j = 0; j < 4 && !below; j++) {
+			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
+			c->mv[i][j] = v;
+			below = v < stop;
+		}
+		if (!below)
+			below = (c->mv[i][4] = centre_sj(cache_at(c, i, x))) < stop;
+		if (below) {
+			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+			c->order[0] = i;
+			return 1;
+		}
+	}
+	return 0;
 }
 
 /* Minimum scaled Jacobian of the cached hexes with node n at position x: equal, bit for bit,
@@ -129,9 +280,7 @@ static double cached_min_below(struct nodecache *c, const double x[3], double st
 	double mn = HUGE_VAL;
 	for (int r = 0; r < c->nh; r++) {
 		int i = c->order[r], k = c->local[i];
-		double p[24];
-		memcpy(p, c->p[i], sizeof p);
-		memcpy(p + 3 * k, x, 3 * sizeof *p);
+		const double *p = cache_at(c, i, x);
 		double q = c->fixed[i];
 		if (!(q < stop)) {
 			double v = corner_sj(p, k);
@@ -162,41 +311,15 @@ static double hex_sj(const struct hex_mesh *m, int32_t h)
 	return scaled_jac(p);
 }
 
-/* ---------------------------------------------------------------- per-node data */
 
-struct snode {
-	int32_t id;
-	int dim;          /* 1 curve, 2 surface, 3 interior (vertices and fixed nodes are not listed) */
-	size_t off, n;    /* reconstructed boundary pieces: quad patches (dim 2) or curve segments (dim 1) */
-};
-
-struct smoother {
-	struct hex_mesh *m;
-	const struct hex_adj *a;
-	const uint8_t *in; /* smoothed hexes */
-	struct snode *node;
-	size_t nnode;
-	double *piece;     /* HEXI_PIECE doubles a piece: the reconstructed boundary (surface_impl.h) */
-	size_t npiece, cappiece;
-	const int32_t *hl; /* the smoothed hexes */
-	int32_t *slot;     /* per mesh node: its index in node + 1, 0 when it does not move */
-	size_t nh;
-	/* Move stamps, so the pattern pass skips a node whose hexes are all at or above its bar
-	 * and have not changed since it last looked (its minimum would be the same): the tick
-	 * of each free node's last move, and of the pattern pass's last look at it and the
-	 * minimum it found. */
-	uint64_t tick, *moved_at, *seen_at;
-	double *seen_min;
-};
-
-static void note_move(struct smoother *s, size_t i) { s->moved_at[i] = ++s->tick; }
-
-/* Whether no node of node i's hexes moved since the pattern pass last looked at it. */
-static int unchanged_since_seen(const struct smoother *s, size_t i)
+/* Whether no node of node i's hexes moved since tick seen (0: never, so changed).  Every
+ * pass reads nothing but the positions of the nodes of node i's hexes (its cache, its
+ * Laplacian target and free basis come from them; the boundary pieces are fixed), so a
+ * visit that left the node where it was gives the same answer again while this holds. */
+static int unchanged_since(const struct smoother *s, size_t i, uint64_t seen)
 {
 	const struct hex_adj *a = s->a;
 	int32_t n = s->node[i].id;
-	uint64_t seen = s->seen_at[i];
 	if (!seen)
 		return 0;
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
@@ -310,11 +433,12 @@ static double try_at(struct smoother *s, int32_t n, const double p[3])
 	return q;
 }
 
-/* Laplacian target: mean of the edge neighbours (curve neighbours for a curve node). */
-static double laplace_target(const struct smoother *s, const struct snode *nd, double t[3])
+/* The Laplacian target's neighbours of a node: its edge neighbours (curve neighbours for a
+ * curve node), in nb[64]; returns how many.  The topology and the classification do not
+ * change while smoothing, so each node's list is made once (struct smoother, nbr). */
+static int laplace_nbrs(const struct smoother *s, const struct snode *nd, int32_t nb[64])
 {
 	int32_t n = nd->id;
-	int32_t nb[64];
 	int k = 0;
 	int32_t ent = 0;
 	if (nd->dim == 1) {
@@ -336,6 +460,32 @@ static double laplace_target(const struct smoother *s, const struct snode *nd, d
 			}
 		}
 	}
+	return k;
+}
+
+/* The mean distance to the node's laplace_nbrs (laplace_target's value, bit for bit: the
+ * same sum in the same order), without the target. */
+static double laplace_len(const struct smoother *s, const struct snode *nd)
+{
+	size_t i0 = s->nbr_off[nd - s->node];
+	const int32_t *nb = s->nbr + i0;
+	int k = (int)(s->nbr_off[nd - s->node + 1] - i0);
+	double len = 0;
+	const double *p = s->m->xyz + 3 * (size_t)nd->id;
+	for (int i = 0; i < k; i++) {
+		const double *x = s->m->xyz + 3 * (size_t)nb[i];
+		len += sqrt((x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) + (x[2] - p[2]) * (x[2] - p[2]));
+	}
+	return k ? len / k : 0;
+}
+
+/* Laplacian target: mean of the node's laplace_nbrs; returns their mean distance. */
+static double laplace_target(const struct smoother *s, const struct snode *nd, double t[3])
+{
+	int32_t n = nd->id;
+	size_t i0 = s->nbr_off[nd - s->node];
+	const int32_t *nb = s->nbr + i0;
+	int k = (int)(s->nbr_off[nd - s->node + 1] - i0);
 	double len = 0;
 	t[0] = t[1] = t[2] = 0;
 	const double *p = s->m->xyz + 3 * (size_t)n;
@@ -370,7 +520,18 @@ static void cross3(const double a[3], const double b[3], double o[3])
 	o[0] = a[1] * b[2] - a[2] * b[1], o[1] = a[2] * b[0] - a[0] * b[2], o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+/* corner_cost, and the corner's determinant and product of squared edge lengths in *det
+ * and *len2, the same bits as corner_sj's (the same vectors, sums and products in its
+ * order), so corner_sj's value is sqrt(*len2) > 0 ? *det / sqrt(*len2) : -1. */
+static inline __attribute__((always_inline)) double corner_cost_dl(const double p[24], int k, double *det, double *len2);
+
 static double corner_cost(const double p[24], int k)
+{
+	double det, len2;
+	return corner_cost_dl(p, k, &det, &len2);
+}
+
+static inline __attribute__((always_inline)) double corner_cost_dl(const double p[24], int k, double *det, double *len2)
 {
 	double u[3], v[3], w[3];
 	for (int c = 0; c < 3; c++) {
@@ -378,7 +539,8 @@ static double corner_cost(const double p[24], int k)
 		v[c] = p[3 * corner_nb[k][1] + c] - p[3 * k + c];
 		w[c] = p[3 * corner_nb[k][2] + c] - p[3 * k + c];
 	}
-	double d = det3(u, v, w);
+	double d = det3(u, v, w), uu = dot(u, u), vv = dot(v, v), ww = dot(w, w);
+	*det = d, *len2 = uu * vv * ww;
 	if (!(d > 0))
 		return HUGE_VAL;
 #if OPT_KIND == 0
@@ -387,7 +549,7 @@ static double corner_cost(const double p[24], int k)
 #else
 	double a[3], b[3], c[3];
 	cross3(v, w, a), cross3(w, u, b), cross3(u, v, c);
-	double kap = sqrt((dot(u, u) + dot(v, v) + dot(w, w)) * (dot(a, a) + dot(b, b) + dot(c, c))) / (3 * d);
+	double kap = sqrt((uu + vv + ww) * (dot(a, a) + dot(b, b) + dot(c, c))) / (3 * d);
 	double k2 = kap * kap;
 #if OPT_KIND == 1
 	return k2;
@@ -401,13 +563,13 @@ static double corner_cost(const double p[24], int k)
 double hexi_corner_cost(const double p[24], int k) { return corner_cost(p, k); }
 
 /* Add 2|e|^2 s m - 2 (m.e) s e and 2|e|^2 I - 2 e e^T: the gradient and Hessian of |m x e|^2
- * in x, where m moves with s x (s = +1 or -1) and e is fixed. */
-static void add_cross2(const double m[3], const double e[3], double s, double g[3], double H[3][3])
+ * in x, where m moves with s x (s = +1 or -1) and e is fixed (the Hessian's upper triangle). */
+static inline __attribute__((always_inline)) void add_cross2(const double m[3], const double e[3], double s, double g[3], double H[3][3])
 {
 	double ee = dot(e, e), me = dot(m, e);
 	for (int i = 0; i < 3; i++) {
 		g[i] += s * 2 * (ee * m[i] - me * e[i]);
-		for (int j = 0; j < 3; j++)
+		for (int j = i; j < 3; j++) /* the upper triangle: all corner_cost_derivs2 reads */
 			H[i][j] += 2 * ((i == j ? ee : 0) - e[i] * e[j]);
 	}
 }
@@ -422,7 +584,7 @@ static void add_cross2(const double m[3], const double e[3], double s, double g[
  * Hess L = HF/F - gF gF^T/F^2 + HG/G - gG gG^T/G^2 + 2 gD gD^T/D^2 (HD = 0). */
 /* As hexi_corner_cost_derivs; *k2 = corner_cost(p, q), bit for bit (the same vectors, and
  * its sums in its order), HUGE_VAL when the corner is not positive. */
-static double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2);
+static inline __attribute__((always_inline)) double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2);
 
 double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], double H[3][3])
 {
@@ -430,7 +592,7 @@ double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], do
 	return corner_cost_derivs2(p, q, k, g, H, &k2);
 }
 
-static double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2)
+static inline __attribute__((always_inline)) double corner_cost_derivs2(const double p[24], int q, int k, double g[3], double H[3][3], double *k2)
 {
 #if OPT_KIND != 1
 #error "analytic derivatives are written for OPT_KIND 1"
@@ -496,17 +658,15 @@ static double corner_cost_derivs2(const double p[24], int q, int k, double g[3],
 	return cost;
 }
 
-static double node_cost(const struct nodecache *c, const double x[3])
+static double node_cost(struct nodecache *c, const double x[3])
 {
 	double sum = 0;
 	for (int i = 0; i < c->nh; i++) {
-		double p[24];
-		memcpy(p, c->p[i], sizeof p);
+		const double *p = cache_at(c, i, x);
 		int k = c->local[i];
-		memcpy(p + 3 * k, x, 3 * sizeof *p);
-		sum += corner_cost(p, k);
+		sum += corner_cost_dl(p, k, &c->det[i][0], &c->len2[i][0]);
 		for (int j = 0; j < 3; j++)
-			sum += corner_cost(p, corner_nb[k][j]);
+			sum += corner_cost_dl(p, corner_nb[k][j], &c->det[i][j + 1], &c->len2[i][j + 1]);
 	}
 	return sum;
 }
@@ -514,17 +674,16 @@ static double node_cost(const struct nodecache *c, const double x[3])
 /* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the
  * gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs); returns 0
  * when a corner is not positive (g and H then incomplete). */
-static int node_cost_with_derivs(const struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
+static int node_cost_with_derivs(struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
 {
 	double sum = 0;
 	int ok = 1;
 	memset(g, 0, 3 * sizeof *g);
 	memset(H, 0, 9 * sizeof **H);
 	for (int i = 0; i < c->nh; i++) {
-		double p[24], k2;
-		memcpy(p, c->p[i], sizeof p);
+		double k2;
+		const double *p = cache_at(c, i, x);
 		int k = c->local[i];
-		memcpy(p + 3 * k, x, 3 * sizeof *p);
 		if (ok) {
 			ok = isfinite(corner_cost_derivs2(p, k, k, g, H, &k2));
 			sum += k2;
@@ -629,7 +788,7 @@ static int damped_newton(int d, const double H[3][3], const double g[3], double 
 /* A boundary node's gradient and Hessian in its free basis, through the projection onto
  * the reconstructed boundary: central differences of step h from 1 + 2d + 2d(d-1) values of
  * node_cost; 0 when one is not finite. */
-static int fd_derivs(const struct smoother *s, const struct snode *nd, const struct nodecache *nc, const double x[3],
+static int fd_derivs(const struct smoother *s, const struct snode *nd, struct nodecache *nc, const double x[3],
                      double b[3][3], int d, double len, double f0, double g[3], double H[3][3])
 {
 	double h = 1e-3 * len, fp[3], fm[3], z[3] = {0, 0, 0}, q[3];
@@ -664,17 +823,17 @@ static int fd_derivs(const struct smoother *s, const struct snode *nd, const str
  * every hex of the node at or above min(its minimum before, floor), so the minimum over the
  * smoothed hexes never falls below floor.  Returns the relative decrease of the objective
  * (0 when the node stays). */
-static double newton_step(struct smoother *s, const struct snode *nd, struct nodecache *nc, double floor)
+static double newton_step(struct smoother *s, const struct snode *nd, struct nodecache *nc, double floor, int bounded)
 {
 	struct hex_mesh *m = s->m;
-	double *x = m->xyz + 3 * (size_t)nd->id, b[3][3], t[3];
+	double *x = m->xyz + 3 * (size_t)nd->id, b[3][3];
 	int d = free_basis(s, nd, b);
 	if (!d)
 		return 0;
-	double len = laplace_target(s, nd, t);
+	double len = laplace_len(s, nd);
 	if (!(len > 0))
 		return 0;
-	cache_node(m, s->a, nd->id, nc);
+	cache_node_fixed(s, nd->id, nc, bounded);
 	double f0, g[3], H[3][3], z[3] = {0, 0, 0}, q[3];
 	if (nd->dim == 3) {
 		/* inside: the free basis is the axes, so the exact derivatives in x are the ones;
@@ -701,7 +860,13 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 	double alpha = ly > 0.5 * len ? 0.5 * len / ly : 1; /* a step of at most half an edge */
 	/* The bar is need = min(the node's minimum before, floor).  A trial at or above floor
 	 * passes whatever the minimum before was, so that minimum (a full pass over the node's
-	 * hexes) is computed only for a trial below floor: the same answers, fewer corners. */
+	 * hexes) is computed only for a trial below floor: the same answers, fewer corners.
+	 * When bounded (see newton_pass) every hex of the smoothed set is at or above floor
+	 * through the sweep (floor is their minimum at its start, and each move keeps the
+	 * node's hexes at or above it), so the minimum before is too and a trial below floor
+	 * fails; the corners the node does not move are at or above floor: only its moved
+	 * corners and its hexes' centres are tested, with the moved corners' values from
+	 * node_cost.  The same answers again. */
 	double before = HUGE_VAL;
 	int have_before = 0;
 	for (int ls = 0; ls < 12; ls++, alpha *= 0.5) {
@@ -711,7 +876,10 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 		double f = node_cost(nc, q);
 		if (!(f < f0 + 1e-4 * alpha * slope))
 			continue;
-		if (cached_min_below(nc, q, floor) < floor) {
+		if (bounded) {
+			if (moved_below(nc, q, floor))
+				continue;
+		} else if (cached_min_below(nc, q, floor) < floor) {
 			if (!have_before)
 				before = cached_min(nc, x), have_before = 1;
 			if (!(before < floor) || cached_min_below(nc, q, before) < before)
@@ -719,20 +887,48 @@ static double newton_step(struct smoother *s, const struct snode *nd, struct nod
 		}
 		memcpy(x, q, sizeof q);
 		note_move(s, (size_t)(nd - s->node));
+		if (bounded) /* moved_below computed every value the move changed: keep them */
+			for (int i = 0; i < nc->nh; i++) {
+				int32_t t = nc->tix[i];
+				int k = nc->local[i];
+				s->sj[t][k] = nc->mv[i][0];
+				for (int j = 0; j < 3; j++)
+					s->sj[t][corner_nb[k][j]] = nc->mv[i][j + 1];
+				s->sj[t][8] = nc->mv[i][4];
+				s->sjok[t] |= moved_mask(k);
+			}
 		return (f0 - f) / f0;
 	}
 	return 0;
 }
 
-/* Minimum scaled Jacobian of the listed hexes. */
-static double set_min(const struct hex_mesh *m, const int32_t *hl, size_t nh)
+/* Minimum scaled Jacobian of the smoothed hexes (from the table: hex_sj's, bit for bit). */
+static double set_min(struct smoother *s)
 {
 	double mn = HUGE_VAL;
-	for (size_t i = 0; i < nh; i++) {
-		double q = hex_sj(m, hl[i]);
+	for (size_t i = 0; i < s->nh; i++) {
+		double q = table_hex_sj(s, (int32_t)i);
 		mn = q < mn ? q : mn;
 	}
 	return mn;
+}
+
+/* Whether every coordinate of the smoothed hexes' nodes is below lim in magnitude.  Below
+ * 1e100 every scaled Jacobian is finite or -1 (no product of three differences overflows),
+ * never NaN, so a hex's minimum (scaled_jac, which starts from the centre) is at most each
+ * of its corners' values, whatever the order: a sweep (whose steps are at most half an edge)
+ * stays far from overflow.  NaN is skipped by one minimum and not the other. */
+static int coords_below(const struct smoother *s, double lim)
+{
+	for (size_t i = 0; i < s->nh; i++) {
+		const int32_t *hn = s->m->hex + 8 * (size_t)s->hl[i];
+		for (int c = 0; c < 8; c++) {
+			const double *x = s->m->xyz + 3 * (size_t)hn[c];
+			if (!(fabs(x[0]) < lim && fabs(x[1]) < lim && fabs(x[2]) < lim))
+				return 0;
+		}
+	}
+	return 1;
 }
 
 /* Pass 2: node-wise damped Newton on the objective (see node_cost), every free node in
@@ -740,21 +936,21 @@ static double set_min(const struct hex_mesh *m, const int32_t *hl, size_t nh)
  * the minimum over the smoothed hexes at the start of each sweep, never drops. */
 static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc, uint8_t *act)
 {
-	struct hex_mesh *m = s->m;
 	const struct hex_adj *a = s->a;
 	/* Active set: the first sweep visits every node, later sweeps the nodes that share a hex
 	 * with a node the sweep before moved by more than 1e-4 of its objective (the others'
 	 * objectives have not changed, so their Newton step would be the same no-op). */
 	memset(act, 1, s->nnode);
 	for (int it = 0; it < iterations; it++) {
-		double floor = set_min(m, s->hl, s->nh), gain = 0;
+		double floor = set_min(s), gain = 0;
+		int bounded = coords_below(s, 1e100);
 		for (size_t i = 0; i < s->nnode; i++) {
 			int32_t n = s->node[i].id;
 			if (!(act[i] & 1))
 				continue;
 			if (a->off[n + 1] - a->off[n] > 64)
 				continue; /* the cache holds 64 hexes: a node with more stays for pass 3 */
-			double r = newton_step(s, &s->node[i], nc, floor);
+			double r = newton_step(s, &s->node[i], nc, floor, bounded);
 			if (r > 0)
 				moved[i] = 1;
 			gain = r > gain ? r : gain;
@@ -773,6 +969,15 @@ static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, stru
 	}
 }
 
+/* Whether a corner the node does not move is at or below cur (its hexes' minimum). */
+static int fixed_at_min(const struct nodecache *c, double cur)
+{
+	int at = 0;
+	for (int h = 0; h < c->nh; h++)
+		at |= c->fixed[h] <= cur;
+	return at;
+}
+
 /* Pass 3: pattern search on the node's worst hex, for nodes whose hexes are below 0.9
  * (inverted hexes have a negative objective, so they are untangled first). */
 static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, struct nodecache *nc)
@@ -784,19 +989,24 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 		for (size_t i = 0; i < s->nnode; i++) {
 			struct snode *nd = &s->node[i];
 			double *x = m->xyz + 3 * (size_t)nd->id, cur;
-			if (s->seen_min[i] >= 0.9 && unchanged_since_seen(s, i))
-				continue; /* the same minimum as last time: still above the bar */
+			if (unchanged_since(s, i, s->seen_at[i]))
+				continue; /* the same look as last time: above the bar, or a search that
+				           * found no better position (a node that moved is changed) */
 			int cached = s->a->off[nd->id + 1] - s->a->off[nd->id] <= 64;
 			if (cached) {
-				cache_node(m, s->a, nd->id, nc);
-				cur = cached_min(nc, x); /* = local_min, bit for bit */
+				cache_node(s, nd->id, nc);
+				cur = cached_min_now(s, nc, x); /* = local_min, bit for bit */
 			} else
 				cur = local_min(s, nd->id);
-			s->seen_at[i] = s->tick, s->seen_min[i] = cur;
+			s->seen_at[i] = s->tick;
 			if (cur >= 0.9)
 				continue;
-			double t[3];
-			double step = 0.25 * laplace_target(s, nd, t);
+			/* A corner the node does not move at the minimum refuses every trial (each
+			 * trial's bar is just above the minimum, and those corners are the same at
+			 * every trial): the search would end where it is. */
+			if (cached && fixed_at_min(nc, cur))
+				continue;
+			double step = 0.25 * laplace_len(s, nd);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
 				double bestq = cur, bestp[3];
 				for (int d = 0; d < 6; d++) {
@@ -815,6 +1025,8 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 					sweep_gain = bestq - cur > sweep_gain ? bestq - cur : sweep_gain;
 					cur = bestq;
 					moved[i] = 1;
+					if (cached && fixed_at_min(nc, cur))
+						break; /* the same from here on */
 				} else {
 					step *= 0.5;
 					level++;
@@ -891,7 +1103,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
 	double *start = NULL; /* the free nodes' positions before (moved_ids) */
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
 	size_t nh = 0, capn = 0, nn = 0;
 	if (!in)
 		goto nomem;
@@ -1021,14 +1233,50 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	s.slot = hexi_sparse_calloc(m->nnodes + 1, sizeof *s.slot); /* pages near the set only */
 	s.moved_at = calloc(s.nnode + 1, sizeof *s.moved_at);
 	s.seen_at = calloc(s.nnode + 1, sizeof *s.seen_at);
-	s.seen_min = calloc(s.nnode + 1, sizeof *s.seen_min);
+	s.lap_at = calloc(s.nnode + 1, sizeof *s.lap_at);
+	s.hrow = hexi_sparse_calloc(m->nhexes + 1, sizeof *s.hrow); /* pages near the set only */
+	s.sj = malloc((nh + 1) * sizeof *s.sj);
+	s.sjok = calloc(nh + 1, sizeof *s.sjok); /* nothing valid yet */
 	s.tick = 1; /* seen_at 0: never looked at */
-	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.seen_min) {
+	if (!moved || !act || !s.slot || !s.moved_at || !s.seen_at || !s.lap_at || !s.hrow || !s.sj || !s.sjok) {
 		free(moved), free(act);
 		goto nomem;
 	}
 	for (size_t i = 0; i < s.nnode; i++)
 		s.slot[s.node[i].id] = (int32_t)i + 1;
+	for (size_t i = 0; i < nh; i++)
+		s.hrow[hl[i]] = (int32_t)i + 1;
+	s.nbr_off = malloc((s.nnode + 1) * sizeof *s.nbr_off);
+	if (!s.nbr_off) {
+		free(moved), free(act);
+		goto nomem;
+	}
+	{
+		size_t cap = 8 * s.nnode + 64, len = 0;
+		if (!(s.nbr = malloc(cap * sizeof *s.nbr))) {
+			free(moved), free(act);
+			goto nomem;
+		}
+		for (size_t i = 0; i < s.nnode; i++) {
+			int32_t nb[64];
+			int k = laplace_nbrs(&s, &s.node[i], nb);
+			if (len + (size_t)k > cap) {
+				size_t c2 = 2 * cap;
+				while (c2 < len + (size_t)k)
+					c2 *= 2;
+				int32_t *p = realloc(s.nbr, c2 * sizeof *p);
+				if (!p) {
+					free(moved), free(act);
+					goto nomem;
+				}
+				s.nbr = p, cap = c2;
+			}
+			s.nbr_off[i] = len;
+			memcpy(s.nbr + len, nb, (size_t)k * sizeof *nb);
+			len += (size_t)k;
+		}
+		s.nbr_off[s.nnode] = len;
+	}
 	if (moved_ids) {
 		if (!(start = malloc((3 * s.nnode + 1) * sizeof *start))) {
 			free(moved), free(act);
@@ -1044,6 +1292,9 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		size_t accepted = 0;
 		for (size_t i = 0; i < s.nnode; i++) {
 			struct snode *nd = &s.node[i];
+			if (unchanged_since(&s, i, s.lap_at[i]))
+				continue; /* rejected or at its target last time, and nothing changed */
+			s.lap_at[i] = s.tick;
 			double t[3];
 			laplace_target(&s, nd, t);
 			project(&s, nd, t);
@@ -1052,8 +1303,8 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 				continue;
 			double before, after;
 			if (a.off[nd->id + 1] - a.off[nd->id] <= 64) {
-				cache_node(m, &a, nd->id, &nc);
-				before = cached_min(&nc, x), after = cached_min_below(&nc, t, before);
+				cache_node(&s, nd->id, &nc);
+				before = cached_min_now(&s, &nc, x), after = cached_min_below(&nc, t, before);
 			} else
 				before = local_min(&s, nd->id), after = try_at(&s, nd->id, t);
 			if (after >= before) {
@@ -1068,13 +1319,13 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	}
 	/* An inverted start is untangled (pattern search, signed objective) before the Newton
 	 * pass, whose barrier needs positive corners; the pattern search polishes last. */
-	if (set_min(m, hl, nh) <= 0)
+	if (set_min(&s) <= 0)
 		pattern_pass(&s, o->iterations, moved, &nc);
 	for (int round = 0; round < SMOOTH_ROUNDS; round++) {
-		double q = set_min(m, hl, nh);
+		double q = set_min(&s);
 		newton_pass(&s, o->iterations, moved, &nc, act);
 		pattern_pass(&s, o->iterations, moved, &nc);
-		if (set_min(m, hl, nh) < q + 1e-3)
+		if (set_min(&s) < q + 1e-3)
 			break; /* another round would not pay */
 	}
 	for (size_t i = 0; i < s.nnode; i++)
@@ -1100,7 +1351,8 @@ nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "smooth: out of memory");
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
-	free(s.moved_at), free(s.seen_at), free(s.seen_min);
+	free(s.moved_at), free(s.seen_at), free(s.lap_at);
+	hexi_big_free(s.hrow), free(s.sj), free(s.sjok), free(s.nbr), free(s.nbr_off);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
