@@ -119,8 +119,11 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 	free(vm->size);
 	hexi_vec_free(&vm->touched);
 	hexi_vec_free(&vm->tmp);
-	for (int i = 0; i < 4; i++)
+	for (int i = 0; i < 7; i++)
 		hexi_kmap_free(&vm->apply_maps[i]);
+	for (int i = 0; i < 6; i++)
+		hexi_vec_free(&vm->apply_vecs[i]);
+	free(vm->fidx_e);
 	memset(vm, 0, sizeof *vm);
 }
 
@@ -712,14 +715,6 @@ static size_t face_query(const struct fidx *x, const int32_t q[4], int32_t h, in
 	return n;
 }
 
-static void fidx_free(struct fidx *x)
-{
-	hexi_kmap_free(&x->head);
-	hexi_kmap_free(&x->done);
-	free(x->e);
-	hexi_vec_free(&x->deg);
-}
-
 /* The edge checks of a step, batched: the edges are grouped by their first node x, the hexes
  * around x found once and imaged once for all of x's edges; each edge then counts its hexes and
  * faces as hexi_vm_edge_valence does (ascending hexes, the same 64-hex limit): the same answers. */
@@ -809,11 +804,17 @@ out:
 int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err)
 {
+	/* Maps, vectors and the face index live in the overlay from step to step, emptied here:
+	 * grown afresh at every step they were most of a stage's first-touch page faults. */
+	for (int i = 0; i < 7; i++)
+		hexi_kmap_clear(&vm->apply_maps[i]);
+	for (int i = 0; i < 6; i++)
+		vm->apply_vecs[i].n = 0;
 	struct hexi_kmap cnt = vm->apply_maps[0], thex = vm->apply_maps[1], tedge = vm->apply_maps[2],
-	                 dup = vm->apply_maps[3], qdone = {0};
-	hexi_kmap_clear(&cnt), hexi_kmap_clear(&thex), hexi_kmap_clear(&tedge), hexi_kmap_clear(&dup);
-	struct hexi_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
-	struct fidx fx = {0};
+	                 dup = vm->apply_maps[3], qdone = vm->apply_maps[4];
+	struct hexi_vec hl = vm->apply_vecs[0], hs = vm->apply_vecs[1], fh = vm->apply_vecs[2],
+	                roots = vm->apply_vecs[3], edges = vm->apply_vecs[4];
+	struct fidx fx = {vm->apply_maps[5], vm->fidx_e, 0, vm->fidx_cap, vm->apply_maps[6], vm->apply_vecs[5]};
 	int *ev = NULL;
 	int added, rc = HEX_OK;
 	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
@@ -953,14 +954,11 @@ nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory applying a step");
 done:
 	vm->apply_maps[0] = cnt, vm->apply_maps[1] = thex, vm->apply_maps[2] = tedge, vm->apply_maps[3] = dup;
-	hexi_kmap_free(&qdone);
-	fidx_free(&fx);
+	vm->apply_maps[4] = qdone, vm->apply_maps[5] = fx.head, vm->apply_maps[6] = fx.done;
+	vm->apply_vecs[0] = hl, vm->apply_vecs[1] = hs, vm->apply_vecs[2] = fh, vm->apply_vecs[3] = roots;
+	vm->apply_vecs[4] = edges, vm->apply_vecs[5] = fx.deg;
+	vm->fidx_e = fx.e, vm->fidx_cap = fx.cap;
 	free(ev);
-	hexi_vec_free(&hl);
-	hexi_vec_free(&hs);
-	hexi_vec_free(&fh);
-	hexi_vec_free(&roots);
-	hexi_vec_free(&edges);
 	return rc;
 }
 

@@ -58,7 +58,10 @@ struct hexi_vmesh {
 	int rings, miss;
 	/* hexi_vm_apply's hash maps, kept from step to step (cleared, not freed: fresh tables
 	 * of a few hundred KB were new mappings, and their first-touch faults, at every step) */
-	struct hexi_kmap apply_maps[4];
+	struct hexi_kmap apply_maps[7]; /* cnt, thex, tedge, dup, qdone, the face index's head, done */
+	struct hexi_vec apply_vecs[6];  /* hl, hs, fh, roots, edges, the face index's deg */
+	void *fidx_e;                   /* the face index's entries (fidx), and their capacity */
+	size_t fidx_cap;
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
