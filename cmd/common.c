@@ -242,7 +242,7 @@ FILE *open_input(const char *path, int fail_code)
 	return f;
 }
 
-struct hex_mesh *read_input_code(const char *path, int fail_code)
+static struct hex_mesh *read_mesh(const char *path, int fail_code)
 {
 	struct hex_err err = {0};
 	FILE *f = open_input(path, fail_code);
@@ -252,9 +252,39 @@ struct hex_mesh *read_input_code(const char *path, int fail_code)
 		fclose(f);
 	if (!m)
 		die(fail_code, "%s", err.msg);
+	return m;
+}
+
+static void check_basic(struct hex_mesh *m, const char *name, int fail_code)
+{
+	struct hex_err err = {0};
 	/* Every tool needs ids in range, 8 distinct nodes a hex and finite coordinates. */
 	if (hex_mesh_check_basic(m, name, &err))
 		die_free(m, fail_code, "%s", err.msg);
+}
+
+struct hex_mesh *read_input_code(const char *path, int fail_code)
+{
+	struct hex_mesh *m = read_mesh(path, fail_code);
+	check_basic(m, input_name(path), fail_code);
+	return m;
+}
+
+static int stamp_valid(const struct hex_mesh *m);
+static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
+                              int rings, unsigned handled, int stamp_tried);
+
+struct hex_mesh *read_input_gated(const char *path, unsigned what, int fail_code)
+{
+	struct hex_mesh *m = read_mesh(path, fail_code);
+	/* A matching validity stamp vouches for every check, hex_mesh_check_basic's among them:
+	 * this is the very mesh a gate passed whole (see "validity stamp" below), so its ids are
+	 * in range, its hexes have 8 distinct nodes and its coordinates are finite.  The digest
+	 * is then the input gate's only pass (the basic check was a third of the copy stage). */
+	if (stamp_valid(m))
+		return m;
+	check_basic(m, input_name(path), fail_code);
+	gate_input_policy(m, input_name(path), what, fail_code, NULL, 0, 0, 1);
 	return m;
 }
 
@@ -623,11 +653,13 @@ static struct hex_check_base input_base;
 static int have_input_base;
 
 static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
-                              int rings, unsigned handled)
+                              int rings, unsigned handled, int stamp_tried)
 {
 	hex_check_base_free(&input_base);
 	have_input_base = 0;
-	if (stamp_valid(m)) /* provenance: a gate passed this very mesh (see the stamp above) */
+	/* provenance: a gate passed this very mesh (see the stamp above); stamp_tried: the
+	 * caller found that it does not match */
+	if (!stamp_tried && stamp_valid(m))
 		return;
 	struct hex_err err = {0};
 	struct hex_gate_check c, away;
@@ -662,13 +694,13 @@ static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned wha
 
 void gate_input(struct hex_mesh *m, const char *name, unsigned what, int code)
 {
-	gate_input_policy(m, name, what, code, NULL, 0, 0);
+	gate_input_policy(m, name, what, code, NULL, 0, 0, 0);
 }
 
 void gate_input_near(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach, int rings,
                      unsigned handled)
 {
-	gate_input_policy(m, name, what, code, reach, rings, handled);
+	gate_input_policy(m, name, what, code, reach, rings, handled, 0);
 }
 
 void gate_output(struct hex_mesh *m, const char *name, unsigned what)

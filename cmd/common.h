@@ -58,6 +58,9 @@ FILE *open_input(const char *path, int fail_code);
  * a located message and exit 1 (read_input_code: the given code). */
 struct hex_mesh *read_input(const char *path);
 struct hex_mesh *read_input_code(const char *path, int fail_code);
+/* read_input then gate_input(what, fail_code) for the tools that gate their input first: a
+ * matching validity stamp (common.c) vouches for the basic check too, which is then skipped. */
+struct hex_mesh *read_input_gated(const char *path, unsigned what, int fail_code);
 /* Output variant: -a / -b choose, else the input's variant. */
 int output_variant(int forced, const struct hex_mesh *in);
 /* Write the mesh to path (NULL = stdout); refuses binary to a terminal.  A regular file (or a

@@ -56,10 +56,8 @@ int main(int argc, char **argv)
 		if (bd) /* rotate so the merged diagonal is labels 0 and 2 */
 			q[0] = o.quad[1], q[1] = o.quad[2], q[2] = o.quad[3], q[3] = o.quad[0];
 	}
-	struct hex_mesh *m = read_input(o.in);
+	struct hex_mesh *m = o.nocheck ? read_input(o.in) : read_input_gated(o.in, HEX_CHECK_ALL, EXIT_FAIL);
 	const char *name = input_name(o.in);
-	if (!o.nocheck)
-		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL);
 	struct hex_layout one = {1, 0, q, NULL}; /* --quad: a layout of one collapse */
 	finish_layout_tool(m, o.have_quad ? &one : NULL, HEX_LAYOUT_COLLAPSE, HEX_SEC_COLLAPSE, name, argc, argv,
 	                   o.variant, o.out, !o.nocheck);

@@ -42,10 +42,8 @@ int main(int argc, char **argv)
 		die(EXIT_USAGE, "unexpected operand '%s'", argv[st.ind]);
 	if (o.have_edge && o.edge[0] == o.edge[1])
 		die(EXIT_USAGE, "--edge %ld,%ld: the two nodes must differ", (long)o.edge[0] + 1, (long)o.edge[1] + 1);
-	struct hex_mesh *m = read_input(o.in);
+	struct hex_mesh *m = o.nocheck ? read_input(o.in) : read_input_gated(o.in, HEX_CHECK_ALL, EXIT_FAIL);
 	const char *name = input_name(o.in);
-	if (!o.nocheck)
-		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL);
 	struct hex_layout one = {0, 1, NULL, o.edge}; /* --edge: a layout of one extraction */
 	finish_layout_tool(m, o.have_edge ? &one : NULL, HEX_LAYOUT_EXTRACT, HEX_SEC_EXTRACT, name, argc, argv,
 	                   o.variant, o.out, !o.nocheck);

@@ -327,7 +327,8 @@ static void move_records(char *dst, const char *src, size_t rec, const int32_t *
 
 /* Remap one section after renumbering. */
 static int renumber_section(struct hex_section *s, const int32_t *node_map, size_t old_nn,
-                            size_t new_nn, const int32_t *hex_map, size_t old_nh, size_t new_nh)
+                            size_t new_nn, const int32_t *hex_map, size_t old_nh, size_t new_nh, int node_compacts,
+                            int hex_compacts)
 {
 	size_t per = s->type == HEX_TEXT ? 1 : (size_t)s->ncomp;
 	if ((s->attach == HEX_ATTACH_NODE && node_map) || (s->attach == HEX_ATTACH_HEX && hex_map)) {
@@ -339,6 +340,21 @@ static int renumber_section(struct hex_section *s, const int32_t *node_map, size
 		size_t sz = type_size(s->type);
 		char *src = s->type == HEX_F64 ? (char *)s->f64 : s->type == HEX_I32 ? (char *)s->i32
 		                                                                     : (char *)s->text;
+		if (s->type != HEX_TEXT && (s->attach == HEX_ATTACH_NODE ? node_compacts : hex_compacts)) {
+			/* A compacting map moves the records down in place, as the coordinates are (no
+			 * new mesh-sized array and its first-touch faults); new ids no old one maps to
+			 * read zero, as in a fresh array. */
+			uint8_t *seen = hexi_big_calloc_whole(newn + 1, 1); /* filled whole */
+			if (!seen)
+				return HEX_ENOMEM;
+			move_records(src, src, per * sz, map, oldn, newn, seen);
+			for (size_t j = 0; j < newn; j++)
+				if (!seen[j])
+					memset(src + j * per * sz, 0, per * sz);
+			hexi_big_free(seen);
+			s->count = newn;
+			return HEX_OK;
+		}
 		char *dst = hexi_big_calloc_whole(newn * per + 1, sz); /* filled whole */
 		uint8_t *seen = hexi_big_calloc_whole(newn + 1, 1); /* filled whole */
 		if (!dst || !seen) {
@@ -429,9 +445,10 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 {
 	size_t old_nn = m->nnodes, old_nh = m->nhexes;
 	/* Operations remove and merge in place, so the maps usually compact: then no second copy
-	 * of the coordinates or the connectivity is made (the peak stays at one mesh). */
+	 * of the coordinates, the connectivity or a section is made (the peak stays at one mesh). */
+	int node_compacts = node_map && compacts(node_map, old_nn), hex_compacts = hex_map && compacts(hex_map, old_nh);
 	if (node_map) {
-		int inplace = compacts(node_map, old_nn);
+		int inplace = node_compacts;
 		double *x = inplace ? m->xyz : hexi_big_alloc_whole((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
 		uint8_t *seen = hexi_big_calloc_whole(new_nnodes + 1, 1); /* filled whole */
 		if (!x || !seen) {
@@ -442,8 +459,14 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 		}
 		move_records((char *)x, (const char *)m->xyz, 3 * sizeof *x, node_map, old_nn, new_nnodes, seen);
 		hexi_big_free(seen);
+		/* Ids below the first one the map moves stay: no gather, no write (the head of
+		 * the connectivity is left untouched). */
+		int32_t first = 0;
+		while ((size_t)first < old_nn && node_map[first] == first)
+			first++;
 		for (size_t h = 0; h < 8 * old_nh; h++)
-			m->hex[h] = node_map[m->hex[h]];
+			if (m->hex[h] >= first)
+				m->hex[h] = node_map[m->hex[h]];
 		if (!inplace) {
 			hexi_big_free(m->xyz);
 			m->xyz = x;
@@ -452,7 +475,7 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 		m->nnodes = new_nnodes;
 	}
 	if (hex_map) {
-		int inplace = compacts(hex_map, old_nh);
+		int inplace = hex_compacts;
 		int32_t *hx = inplace ? m->hex : hexi_big_alloc_whole((new_nhexes ? 8 * new_nhexes : 1) * sizeof *hx);
 		uint8_t *seen = hexi_big_calloc_whole(new_nhexes + 1, 1); /* filled whole */
 		if (!hx || !seen) {
@@ -472,7 +495,7 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 	}
 	for (size_t i = 0; i < m->nsections; i++) {
 		int rc = renumber_section(&m->sections[i], node_map, old_nn, m->nnodes, hex_map, old_nh,
-		                          m->nhexes);
+		                          m->nhexes, node_compacts, hex_compacts);
 		if (rc == HEX_ENOMEM)
 			return hex_err_set(err, rc, "out of memory");
 		if (rc)

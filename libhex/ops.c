@@ -962,16 +962,17 @@ done:
 	return rc;
 }
 
-int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err)
+int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, int32_t **spare,
+                   struct hex_err *err)
 {
 	size_t nn = m->nnodes, nh = m->nhexes;
 	/* Filled whole: huge pages (hexi_big_alloc_whole); the caller frees them with hexi_big_free. */
-	int32_t *nmap = hexi_big_alloc_whole((nn + 1) * sizeof *nmap), *hmap = hexi_big_alloc_whole((nh + 1) * sizeof *hmap);
+	int32_t *nmap = NULL, *hmap = hexi_big_alloc_whole((nh + 1) * sizeof *hmap);
 	memset(maps, 0, sizeof *maps);
 	struct hexi_kmap orphan = {0};
 	struct hexi_vec hs = {0};
 	int added, rc = HEX_OK;
-	if (!nmap || !hmap)
+	if (!hmap)
 		goto nomem;
 	/* Nodes left without any hex (every hex around them removed) are dropped. */
 	for (size_t i = 0; i < vm->removed.n; i++) {
@@ -988,6 +989,12 @@ int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_map
 		rc = HEX_VM_MISS;
 		goto done;
 	}
+	/* The node map in the caller's spare block when it gives one (the adjacency's offsets,
+	 * no longer needed: no second mesh-sized array and its first-touch faults). */
+	if (spare && *spare)
+		nmap = *spare, *spare = NULL;
+	else if (!(nmap = hexi_big_alloc_whole((nn + 1) * sizeof *nmap)))
+		goto nomem;
 	/* Merged classes: position and classification of the root, node fields averaged. */
 	struct hex_section *geo = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	for (size_t t = 0; t < vm->touched.n; t++) {
@@ -1074,7 +1081,7 @@ done:
  * the first problem, then commit into m and return the renumbering in maps.  HEX_VM_MISS
  * (m unchanged) when a query reached past the region. */
 static int try_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
-                     const struct hex_adj *a, const uint8_t *level, int rings, struct hexi_vm_maps *maps,
+                     struct hex_adj *a, const uint8_t *level, int rings, struct hexi_vm_maps *maps,
                      struct hexi_vec *touched, struct hex_err *err)
 {
 	struct hexi_vmesh vm;
@@ -1120,8 +1127,10 @@ static int try_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 	}
 	if (vm.miss) /* whatever the steps found, they found it on a partial view */
 		rc = HEX_VM_MISS;
+	/* The adjacency's offsets (one per node and one more, a big block) become the node map:
+	 * the commit asks nothing of the adjacency after its orphan search. */
 	if (!rc)
-		rc = hexi_vm_commit(&vm, m, maps, err);
+		rc = hexi_vm_commit(&vm, m, maps, &a->off, err);
 	/* The result's changed nodes, in the input's ids (mapped after the renumbering): the
 	 * merged nodes and the nodes of removed hexes. */
 	for (size_t t = 0; !rc && touched && t < vm.touched.n; t++)

@@ -97,14 +97,17 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 /* Carry the overlay out on the mesh: merged positions and classification and node fields
  * averaged over the merged nodes are written into m; maps gets the renumbering (removed hexes
  * and orphan nodes -1) for hex_mesh_renumber, which the caller runs after freeing the overlay
- * and the adjacency (peak memory).  The caller frees maps->node and maps->hex. */
+ * and the adjacency (peak memory).  The caller frees maps->node and maps->hex.  spare (or
+ * NULL): a hexi_big block of at least nnodes + 1 int32 the commit may take for maps->node
+ * (then *spare becomes NULL). */
 struct hexi_vm_maps {
 	int32_t *node;
 	size_t nnodes;
 	int32_t *hex;
 	size_t nhexes;
 };
-int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err);
+int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, int32_t **spare,
+                   struct hex_err *err);
 /* hexi_vm_commit's status when a region-mode overlay queried past its region (m unchanged). */
 #define HEX_VM_MISS 100
 
