@@ -114,3 +114,24 @@ setup() { T="$BATS_TEST_TMPDIR"; }
 @test "validity gate: an inverted, flat, twisted or coinciding-node input is refused in one line" {
 	refuses_invalid 1 hexcollapse 
 }
+
+@test "validity stamp: a stamped input edited after stamping gets the basic check again (both tools)" {
+	hexgen box 4 4 4 | hexpillow --box 1,1,1,3,3,3 > "$T/p.hm"
+	grep -qx '@checked - global 1 text' "$T/p.hm"
+	# the stamp matches: passed on, and the result is the input's (no steps) with its stamp
+	run -0 --separate-stderr hexcollapse "$T/p.hm"
+	[ "$(printf '%s\n' "$output" | grep -c '^@checked ')" -eq 1 ]
+	# hex 1's second corner made its first, node 5 made non-finite: the stamp left in place no
+	# longer matches, and the basic check names the offender as for an unstamped input
+	awk '/^@/ { sec = $1; k = 0; print; next } sec == "@hexes" && ++k == 1 { $2 = $1 } { print }' "$T/p.hm" > "$T/rep.hm"
+	awk '/^@/ { sec = $1; k = 0; print; next } sec == "@nodes" && ++k == 5 { $0 = "nan 0 0" } { print }' "$T/p.hm" > "$T/nan.hm"
+	for tool in hexcollapse hexextract; do
+		grep -qx '@checked - global 1 text' "$T/rep.hm"
+		run -1 --separate-stderr $tool "$T/rep.hm"
+		[ -z "$output" ]
+		[ "$stderr" = "$tool: $T/rep.hm: hex 1: node 1 appears twice" ]
+		run -1 --separate-stderr $tool "$T/nan.hm"
+		[ -z "$output" ]
+		[ "$stderr" = "$tool: $T/nan.hm: node 5 has a non-finite coordinate" ]
+	done
+}
