@@ -303,6 +303,25 @@ int hexi_vm_node_hexes(struct hexi_vmesh *vm, int32_t n, struct hexi_vec *out)
 	return 0;
 }
 
+/* Whether image node n keeps a surviving hex: hexi_vm_node_hexes(n) is not empty (and the
+ * same region misses noted), without gathering and sorting the lists. */
+static int vm_node_kept(struct hexi_vmesh *vm, int32_t n)
+{
+	const struct hex_adj *a = vm->a;
+	int kept = 0;
+	int32_t k0 = vm->recof[n] ? root_rec(vm, vm->recof[n] - 1) : -1, k = k0;
+	do {
+		int32_t v = k0 < 0 ? n : vm->id[k];
+		if (vm->level && vm->level[v] > vm->rings)
+			vm->miss = 1;
+		for (int32_t i = a->off[v]; i < a->off[v + 1] && !kept; i++)
+			kept = !hexi_vm_is_removed(vm, a->list[i]);
+		if (k0 >= 0)
+			k = vm->next[k];
+	} while (k0 >= 0 && k != k0);
+	return kept;
+}
+
 int hexi_vm_edge_hexes(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_vec *out)
 {
 	if (hexi_vm_node_hexes(vm, x, out))
@@ -978,12 +997,9 @@ int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_map
 	for (size_t i = 0; i < vm->removed.n; i++) {
 		int32_t hn[8];
 		hexi_vm_hex(vm, vm->removed.v[i], hn);
-		for (int k = 0; k < 8; k++) {
-			if (hexi_vm_node_hexes(vm, hn[k], &hs))
+		for (int k = 0; k < 8; k++)
+			if (!vm_node_kept(vm, hn[k]) && !hexi_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
 				goto nomem;
-			if (hs.n == 0 && !hexi_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
-				goto nomem;
-		}
 	}
 	if (vm->miss) { /* an answer above came from past the region: nothing written yet */
 		rc = HEX_VM_MISS;

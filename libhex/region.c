@@ -17,7 +17,23 @@
 
 /* ---------------------------------------------------------------- ring levels */
 
-int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
+/* On x86-64 with AVX2 (chosen at load time, as metrics.c's block): 8 corners' minima and
+ * maxima in one instruction each (SSE2 has no 32-bit min/max: compares and blends). */
+#if defined(__SANITIZE_THREAD__)
+#define NO_CLONES 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define NO_CLONES 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__linux__) && !defined(NO_CLONES) && \
+    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
+#define BLOCKS_TARGETS __attribute__((target_clones("avx2", "default")))
+#else
+#define BLOCKS_TARGETS
+#endif
+
+BLOCKS_TARGETS int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
 {
 	b->n = (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK;
 	b->range = malloc((4 * b->n + 1) * sizeof *b->range);
