@@ -325,6 +325,28 @@ static void move_records(char *dst, const char *src, size_t rec, const int32_t *
 	}
 }
 
+/* move_records for the connectivity moved down in place (map[i] <= i), its node ids from
+ * first on remapped on the way (node_map): one pass instead of a remapping pass and a move. */
+static void move_hexes_mapped(int32_t *hx, const int32_t *map, size_t oldn, size_t newn, uint8_t *seen,
+                              const int32_t *node_map, int32_t first)
+{
+	for (size_t i = 0; i < oldn; i++) {
+		int32_t j = map[i];
+		if (!(j >= 0 && (size_t)j < newn && !seen[j]))
+			continue;
+		seen[j] = 1;
+		int32_t *d = hx + 8 * (size_t)j;
+		const int32_t *s = hx + 8 * i;
+		if (d == s) {
+			for (int k = 0; k < 8; k++)
+				if (d[k] >= first)
+					d[k] = node_map[d[k]];
+		} else
+			for (int k = 0; k < 8; k++)
+				d[k] = s[k] >= first ? node_map[s[k]] : s[k];
+	}
+}
+
 /* Remap one section after renumbering. */
 static int renumber_section(struct hex_section *s, const int32_t *node_map, size_t old_nn,
                             size_t new_nn, const int32_t *hex_map, size_t old_nh, size_t new_nh, int node_compacts,
@@ -447,6 +469,7 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 	/* Operations remove and merge in place, so the maps usually compact: then no second copy
 	 * of the coordinates, the connectivity or a section is made (the peak stays at one mesh). */
 	int node_compacts = node_map && compacts(node_map, old_nn), hex_compacts = hex_map && compacts(hex_map, old_nh);
+	int32_t first = 0; /* the first node id node_map changes */
 	if (node_map) {
 		int inplace = node_compacts;
 		double *x = inplace ? m->xyz : hexi_big_alloc_whole((new_nnodes ? 3 * new_nnodes : 1) * sizeof *x);
@@ -460,13 +483,14 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 		move_records((char *)x, (const char *)m->xyz, 3 * sizeof *x, node_map, old_nn, new_nnodes, seen);
 		hexi_big_free(seen);
 		/* Ids below the first one the map moves stay: no gather, no write (the head of
-		 * the connectivity is left untouched). */
-		int32_t first = 0;
+		 * the connectivity is left untouched).  A compacting hex map remaps the ids as it
+		 * moves the hexes (one pass over the connectivity, below). */
 		while ((size_t)first < old_nn && node_map[first] == first)
 			first++;
-		for (size_t h = 0; h < 8 * old_nh; h++)
-			if (m->hex[h] >= first)
-				m->hex[h] = node_map[m->hex[h]];
+		if (!(hex_map && hex_compacts))
+			for (size_t h = 0; h < 8 * old_nh; h++)
+				if (m->hex[h] >= first)
+					m->hex[h] = node_map[m->hex[h]];
 		if (!inplace) {
 			hexi_big_free(m->xyz);
 			m->xyz = x;
@@ -484,7 +508,10 @@ int hex_mesh_renumber(struct hex_mesh *m, const int32_t *node_map, size_t new_nn
 			hexi_big_free(seen);
 			return hex_err_set(err, HEX_ENOMEM, "out of memory");
 		}
-		move_records((char *)hx, (const char *)m->hex, 8 * sizeof *hx, hex_map, old_nh, new_nhexes, seen);
+		if (node_map && inplace)
+			move_hexes_mapped(hx, hex_map, old_nh, new_nhexes, seen, node_map, first);
+		else
+			move_records((char *)hx, (const char *)m->hex, 8 * sizeof *hx, hex_map, old_nh, new_nhexes, seen);
 		hexi_big_free(seen);
 		if (!inplace) {
 			hexi_big_free(m->hex);

@@ -251,16 +251,33 @@ static uint64_t mix(uint64_t h, uint64_t w)
  * position-dependent chain, so a changed, moved or swapped word changes the digest. */
 static void digest_words(const unsigned char *p, size_t nbytes, uint64_t lane[8])
 {
+	/* The lanes in eight scalar locals: p is a character pointer, which may alias lane[], so
+	 * through the array every word was a load and a store of its lane, and a local array is
+	 * "vectorised" with emulated 64-bit multiplies; in registers the loop runs 4x faster. */
+	uint64_t v0 = lane[0], v1 = lane[1], v2 = lane[2], v3 = lane[3], v4 = lane[4], v5 = lane[5], v6 = lane[6],
+	         v7 = lane[7];
 	size_t i = 0;
-	for (; i + 64 <= nbytes; i += 64)
-		for (int l = 0; l < 8; l++) {
-			uint64_t w;
-			memcpy(&w, p + i + 8 * (size_t)l, 8);
-			uint64_t h = (lane[l] ^ w) * 0xff51afd7ed558ccdu;
-			lane[l] = h ^ (h >> 32);
-		}
+#define DIGEST_STEP(v, l)                                                                          \
+	do {                                                                                       \
+		uint64_t w_, h_;                                                                   \
+		memcpy(&w_, p + i + 8 * (l), 8);                                                   \
+		h_ = ((v) ^ w_) * 0xff51afd7ed558ccdu;                                             \
+		(v) = h_ ^ (h_ >> 32);                                                             \
+	} while (0)
+	for (; i + 64 <= nbytes; i += 64) {
+		DIGEST_STEP(v0, 0);
+		DIGEST_STEP(v1, 1);
+		DIGEST_STEP(v2, 2);
+		DIGEST_STEP(v3, 3);
+		DIGEST_STEP(v4, 4);
+		DIGEST_STEP(v5, 5);
+		DIGEST_STEP(v6, 6);
+		DIGEST_STEP(v7, 7);
+	}
+#undef DIGEST_STEP
 	for (; i < nbytes; i++)
-		lane[0] = mix(lane[0], p[i]);
+		v0 = mix(v0, p[i]);
+	lane[0] = v0, lane[1] = v1, lane[2] = v2, lane[3] = v3, lane[4] = v4, lane[5] = v5, lane[6] = v6, lane[7] = v7;
 }
 
 uint64_t hex_mesh_digest(const struct hex_mesh *m)
