@@ -85,7 +85,17 @@ static int filter_build(const struct hex_mesh *m, const uint8_t *level, uint8_t 
 	f->pre = calloc(f->nbucket + 1, sizeof *f->pre);
 	if (!f->pre)
 		return -1;
-	for (size_t n = 0; n < m->nnodes; n++)
+	/* Counted a bucket at a time into a local (vectorised; one read-modify-write of pre[] a
+	 * node was a store-to-load chain, most of a ring pass), then the prefix sums. */
+	size_t full = m->nnodes >> BUCKET_SHIFT;
+	for (size_t b = 0; b < full; b++) {
+		const uint8_t *lv = level + (b << BUCKET_SHIFT);
+		int32_t c = 0;
+		for (int j = 0; j < 1 << BUCKET_SHIFT; j++)
+			c += lv[j] < below;
+		f->pre[b + 1] = c;
+	}
+	for (size_t n = full << BUCKET_SHIFT; n < m->nnodes; n++)
 		f->pre[(n >> BUCKET_SHIFT) + 1] += level[n] < below;
 	for (size_t i = 1; i <= f->nbucket; i++)
 		f->pre[i] += f->pre[i - 1];
