@@ -126,6 +126,19 @@ void *hexi_sparse_calloc(size_t n, size_t size)
 		return NULL;
 #if BIG_MAPPED
 	size_t b = n * size;
+	if (b <= SIZE_MAX - HEAD - HUGE && b + HEAD >= MAP_MIN) {
+		/* From 1 MB on, huge pages: a region's nodes touch pages all over the array (a 20^3
+		 * region of a 100^3 box: a few rows of every layer), and each first touch of a small
+		 * page costs about 9 us on the virtual machines measured (twice when read before
+		 * written: the zero page, then its copy), a 2 MB extent zeroed 0.11 ms.  Extents
+		 * never touched still cost nothing. */
+		size_t len = huge_round(b + HEAD);
+		struct head *h = map_aligned(len);
+		if (!h)
+			return NULL;
+		h->mapped = len, h->size = b;
+		return (char *)h + HEAD;
+	}
 	if (b <= SIZE_MAX - HEAD - HUGE && b + HEAD >= ((size_t)64 << 10)) {
 		size_t len = page_round(b + HEAD);
 		char *raw = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);

@@ -16,9 +16,9 @@ void hexi_big_free(void *p);                  /* p NULL: nothing */
 void *hexi_big_alloc_whole(size_t n);
 void *hexi_big_calloc_whole(size_t n, size_t size);
 /* A zeroed array of which only a few pages are touched (per-node lookups near a region): from
- * 64 KB on Linux its own mapping on small pages, so untouched pages cost nothing (calloc may
- * take it from the heap and clear it whole, once glibc's mapping threshold has grown).  Freed
- * with hexi_big_free. */
+ * 64 KB on Linux its own mapping, on small pages below 1 MB and huge pages from there on, so
+ * untouched pages (extents) cost nothing (calloc may take it from the heap and clear it whole,
+ * once glibc's mapping threshold has grown).  Freed with hexi_big_free. */
 void *hexi_sparse_calloc(size_t n, size_t size);
 
 /* Advises transparent huge pages for the whole 2 MB extents inside a block from malloc

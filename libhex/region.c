@@ -33,12 +33,10 @@
 #define BLOCKS_TARGETS
 #endif
 
-BLOCKS_TARGETS int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
+/* Static, as metrics.c's cloned block: clang resolves a cloned function called from other
+ * files under another name (the link failed); named hexi_ since clang exports the resolver. */
+BLOCKS_TARGETS static void hexi_blocks_fill(const struct hex_mesh *m, struct hexi_blocks *b)
 {
-	b->n = (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK;
-	b->range = malloc((4 * b->n + 1) * sizeof *b->range);
-	if (!b->range)
-		return b->n = 0, -1;
 	const int32_t *hx = m->hex;
 	for (size_t k = 0; k < b->n; k++) {
 		size_t h0 = k * HEXI_BLOCK, h1 = h0 + HEXI_BLOCK < m->nhexes ? h0 + HEXI_BLOCK : m->nhexes;
@@ -61,6 +59,15 @@ BLOCKS_TARGETS int hexi_blocks_build(const struct hex_mesh *m, struct hexi_block
 			q[1] = hi[c] > q[1] ? hi[c] : q[1];
 		}
 	}
+}
+
+int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
+{
+	b->n = (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK;
+	b->range = malloc((4 * b->n + 1) * sizeof *b->range);
+	if (!b->range)
+		return b->n = 0, -1;
+	hexi_blocks_fill(m, b);
 	return 0;
 }
 
@@ -223,7 +230,7 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const stru
 	for (size_t n = 1; n < m->nnodes; n++)
 		a->off[n] += a->off[n - 1];
 	a->off[m->nnodes] = m->nnodes ? a->off[m->nnodes - 1] : 0;
-	a->list = hexi_big_alloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
+	a->list = hexi_big_alloc_whole(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list); /* filled whole */
 	if (!a->list)
 		goto nomem;
 	/* Backwards over the region's hexes: every list ascending, as in hex_adj_build, so any
