@@ -120,13 +120,13 @@ void *hexi_big_calloc_whole(size_t n, size_t size)
 	return p;
 }
 
-void *hexi_sparse_calloc(size_t n, size_t size)
+static void *sparse_calloc(size_t n, size_t size, int huge)
 {
 	if (size && n > SIZE_MAX / size)
 		return NULL;
 #if BIG_MAPPED
 	size_t b = n * size;
-	if (b <= SIZE_MAX - HEAD - HUGE && b + HEAD >= MAP_MIN) {
+	if (huge && b <= SIZE_MAX - HEAD - HUGE && b + HEAD >= MAP_MIN) {
 		/* From 1 MB on, huge pages: a region's nodes touch pages all over the array (a 20^3
 		 * region of a 100^3 box: a few rows of every layer), and each first touch of a small
 		 * page costs about 9 us on the virtual machines measured (twice when read before
@@ -148,9 +148,14 @@ void *hexi_sparse_calloc(size_t n, size_t size)
 		h->mapped = len, h->size = b;
 		return raw + HEAD;
 	}
+#else
+	(void)huge;
 #endif
 	return hexi_big_calloc(n, size);
 }
+
+void *hexi_sparse_calloc(size_t n, size_t size) { return sparse_calloc(n, size, 0); }
+void *hexi_sparse_calloc_huge(size_t n, size_t size) { return sparse_calloc(n, size, 1); }
 
 void *hexi_big_calloc(size_t n, size_t size)
 {

@@ -16,10 +16,14 @@ void hexi_big_free(void *p);                  /* p NULL: nothing */
 void *hexi_big_alloc_whole(size_t n);
 void *hexi_big_calloc_whole(size_t n, size_t size);
 /* A zeroed array of which only a few pages are touched (per-node lookups near a region): from
- * 64 KB on Linux its own mapping, on small pages below 1 MB and huge pages from there on, so
- * untouched pages (extents) cost nothing (calloc may take it from the heap and clear it whole,
- * once glibc's mapping threshold has grown).  Freed with hexi_big_free. */
+ * 64 KB on Linux its own mapping on small pages, so untouched pages cost nothing (calloc may
+ * take it from the heap and clear it whole, once glibc's mapping threshold has grown).  Freed
+ * with hexi_big_free.  _huge: from 1 MB on, on huge pages (untouched 2 MB extents cost
+ * nothing), for a region spread over the whole id range (a box region: rows of every layer),
+ * where small pages were hundreds of first-touch faults; up to 2 MB resident per extent
+ * touched, so not for the overlays hexpredict keeps many of. */
 void *hexi_sparse_calloc(size_t n, size_t size);
+void *hexi_sparse_calloc_huge(size_t n, size_t size);
 
 /* Advises transparent huge pages for the whole 2 MB extents inside a block from malloc
  * (Linux; elsewhere, or when the kernel says no, nothing changes): for large arrays that

@@ -90,19 +90,27 @@ static void check_problem(struct hexi_check *c, size_t *counter, const char *fmt
 
 /* ---------------------------------------------------------------- the overlay */
 
-int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
-                struct hex_err *err)
+/* huge: the per-node and per-hex arrays on huge pages (hexi_sparse_calloc_huge), for the one
+ * overlay of a layout's steps (hexpredict keeps several: small pages there). */
+static int vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a, int huge,
+                   struct hex_err *err)
 {
 	memset(vm, 0, sizeof *vm);
 	vm->m = m, vm->a = a;
 	init_tables();
-	vm->recof = hexi_sparse_calloc(m->nnodes + 1, sizeof *vm->recof);
-	vm->rmask = hexi_sparse_calloc(m->nhexes + 1, 1);
+	vm->recof = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nnodes + 1, sizeof *vm->recof);
+	vm->rmask = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nhexes + 1, 1);
 	if (!vm->recof || !vm->rmask) {
 		hexi_vm_free(vm);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
 	return HEX_OK;
+}
+
+int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
+                struct hex_err *err)
+{
+	return vm_init(vm, m, a, 0, err);
 }
 
 void hexi_vm_free(struct hexi_vmesh *vm)
@@ -1101,7 +1109,7 @@ static int try_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
                      struct hexi_vec *touched, struct hex_err *err)
 {
 	struct hexi_vmesh vm;
-	int rc = hexi_vm_init(&vm, m, a, err);
+	int rc = vm_init(&vm, m, a, 1, err);
 	if (rc)
 		return rc;
 	vm.level = level, vm.rings = rings;

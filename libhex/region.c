@@ -467,7 +467,7 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 			goto done; /* a coincidence may be a crack: the whole check decides */
 	}
 	if (what & HEX_CHECK_TOPOLOGY && ncore) {
-		map = hexi_sparse_calloc(m->nnodes + 1, sizeof *map); /* pages near the region only */
+		map = hexi_sparse_calloc_huge(m->nnodes + 1, sizeof *map); /* extents near the region only */
 		sub.hex = malloc(8 * nctx * sizeof *sub.hex);
 		flags = malloc(nctx + 1);
 		if (!map || !sub.hex || !flags)
