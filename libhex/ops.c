@@ -90,19 +90,27 @@ static void check_problem(struct hexi_check *c, size_t *counter, const char *fmt
 
 /* ---------------------------------------------------------------- the overlay */
 
-int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
-                struct hex_err *err)
+/* huge: the per-node and per-hex arrays on huge pages (hexi_sparse_calloc_huge), for the one
+ * overlay of a layout's steps (hexpredict keeps several: small pages there). */
+static int vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a, int huge,
+                   struct hex_err *err)
 {
 	memset(vm, 0, sizeof *vm);
 	vm->m = m, vm->a = a;
 	init_tables();
-	vm->recof = hexi_sparse_calloc(m->nnodes + 1, sizeof *vm->recof);
-	vm->rmask = hexi_sparse_calloc(m->nhexes + 1, 1);
+	vm->recof = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nnodes + 1, sizeof *vm->recof);
+	vm->rmask = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nhexes + 1, 1);
 	if (!vm->recof || !vm->rmask) {
 		hexi_vm_free(vm);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
 	return HEX_OK;
+}
+
+int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct hex_adj *a,
+                struct hex_err *err)
+{
+	return vm_init(vm, m, a, 0, err);
 }
 
 void hexi_vm_free(struct hexi_vmesh *vm)
@@ -119,8 +127,11 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 	free(vm->size);
 	hexi_vec_free(&vm->touched);
 	hexi_vec_free(&vm->tmp);
-	for (int i = 0; i < 4; i++)
+	for (int i = 0; i < 7; i++)
 		hexi_kmap_free(&vm->apply_maps[i]);
+	for (int i = 0; i < 6; i++)
+		hexi_vec_free(&vm->apply_vecs[i]);
+	free(vm->fidx_e);
 	memset(vm, 0, sizeof *vm);
 }
 
@@ -298,6 +309,25 @@ int hexi_vm_node_hexes(struct hexi_vmesh *vm, int32_t n, struct hexi_vec *out)
 			out->v[u++] = out->v[i];
 	out->n = u;
 	return 0;
+}
+
+/* Whether image node n keeps a surviving hex: hexi_vm_node_hexes(n) is not empty (and the
+ * same region misses noted), without gathering and sorting the lists. */
+static int vm_node_kept(struct hexi_vmesh *vm, int32_t n)
+{
+	const struct hex_adj *a = vm->a;
+	int kept = 0;
+	int32_t k0 = vm->recof[n] ? root_rec(vm, vm->recof[n] - 1) : -1, k = k0;
+	do {
+		int32_t v = k0 < 0 ? n : vm->id[k];
+		if (vm->level && vm->level[v] > vm->rings)
+			vm->miss = 1;
+		for (int32_t i = a->off[v]; i < a->off[v + 1] && !kept; i++)
+			kept = !hexi_vm_is_removed(vm, a->list[i]);
+		if (k0 >= 0)
+			k = vm->next[k];
+	} while (k0 >= 0 && k != k0);
+	return kept;
 }
 
 int hexi_vm_edge_hexes(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_vec *out)
@@ -712,14 +742,6 @@ static size_t face_query(const struct fidx *x, const int32_t q[4], int32_t h, in
 	return n;
 }
 
-static void fidx_free(struct fidx *x)
-{
-	hexi_kmap_free(&x->head);
-	hexi_kmap_free(&x->done);
-	free(x->e);
-	hexi_vec_free(&x->deg);
-}
-
 /* The edge checks of a step, batched: the edges are grouped by their first node x, the hexes
  * around x found once and imaged once for all of x's edges; each edge then counts its hexes and
  * faces as hexi_vm_edge_valence does (ascending hexes, the same 64-hex limit): the same answers. */
@@ -809,11 +831,17 @@ out:
 int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err)
 {
+	/* Maps, vectors and the face index live in the overlay from step to step, emptied here:
+	 * grown afresh at every step they were most of a stage's first-touch page faults. */
+	for (int i = 0; i < 7; i++)
+		hexi_kmap_clear(&vm->apply_maps[i]);
+	for (int i = 0; i < 6; i++)
+		vm->apply_vecs[i].n = 0;
 	struct hexi_kmap cnt = vm->apply_maps[0], thex = vm->apply_maps[1], tedge = vm->apply_maps[2],
-	                 dup = vm->apply_maps[3], qdone = {0};
-	hexi_kmap_clear(&cnt), hexi_kmap_clear(&thex), hexi_kmap_clear(&tedge), hexi_kmap_clear(&dup);
-	struct hexi_vec hl = {0}, hs = {0}, fh = {0}, roots = {0}, edges = {0};
-	struct fidx fx = {0};
+	                 dup = vm->apply_maps[3], qdone = vm->apply_maps[4];
+	struct hexi_vec hl = vm->apply_vecs[0], hs = vm->apply_vecs[1], fh = vm->apply_vecs[2],
+	                roots = vm->apply_vecs[3], edges = vm->apply_vecs[4];
+	struct fidx fx = {vm->apply_maps[5], vm->fidx_e, 0, vm->fidx_cap, vm->apply_maps[6], vm->apply_vecs[5]};
 	int *ev = NULL;
 	int added, rc = HEX_OK;
 	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
@@ -953,43 +981,44 @@ nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory applying a step");
 done:
 	vm->apply_maps[0] = cnt, vm->apply_maps[1] = thex, vm->apply_maps[2] = tedge, vm->apply_maps[3] = dup;
-	hexi_kmap_free(&qdone);
-	fidx_free(&fx);
+	vm->apply_maps[4] = qdone, vm->apply_maps[5] = fx.head, vm->apply_maps[6] = fx.done;
+	vm->apply_vecs[0] = hl, vm->apply_vecs[1] = hs, vm->apply_vecs[2] = fh, vm->apply_vecs[3] = roots;
+	vm->apply_vecs[4] = edges, vm->apply_vecs[5] = fx.deg;
+	vm->fidx_e = fx.e, vm->fidx_cap = fx.cap;
 	free(ev);
-	hexi_vec_free(&hl);
-	hexi_vec_free(&hs);
-	hexi_vec_free(&fh);
-	hexi_vec_free(&roots);
-	hexi_vec_free(&edges);
 	return rc;
 }
 
-int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err)
+int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, int32_t **spare,
+                   struct hex_err *err)
 {
 	size_t nn = m->nnodes, nh = m->nhexes;
 	/* Filled whole: huge pages (hexi_big_alloc_whole); the caller frees them with hexi_big_free. */
-	int32_t *nmap = hexi_big_alloc_whole((nn + 1) * sizeof *nmap), *hmap = hexi_big_alloc_whole((nh + 1) * sizeof *hmap);
+	int32_t *nmap = NULL, *hmap = hexi_big_alloc_whole((nh + 1) * sizeof *hmap);
 	memset(maps, 0, sizeof *maps);
 	struct hexi_kmap orphan = {0};
 	struct hexi_vec hs = {0};
 	int added, rc = HEX_OK;
-	if (!nmap || !hmap)
+	if (!hmap)
 		goto nomem;
 	/* Nodes left without any hex (every hex around them removed) are dropped. */
 	for (size_t i = 0; i < vm->removed.n; i++) {
 		int32_t hn[8];
 		hexi_vm_hex(vm, vm->removed.v[i], hn);
-		for (int k = 0; k < 8; k++) {
-			if (hexi_vm_node_hexes(vm, hn[k], &hs))
+		for (int k = 0; k < 8; k++)
+			if (!vm_node_kept(vm, hn[k]) && !hexi_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
 				goto nomem;
-			if (hs.n == 0 && !hexi_kmap_put(&orphan, (uint64_t)hn[k], 0, &added))
-				goto nomem;
-		}
 	}
 	if (vm->miss) { /* an answer above came from past the region: nothing written yet */
 		rc = HEX_VM_MISS;
 		goto done;
 	}
+	/* The node map in the caller's spare block when it gives one (the adjacency's offsets,
+	 * no longer needed: no second mesh-sized array and its first-touch faults). */
+	if (spare && *spare)
+		nmap = *spare, *spare = NULL;
+	else if (!(nmap = hexi_big_alloc_whole((nn + 1) * sizeof *nmap)))
+		goto nomem;
 	/* Merged classes: position and classification of the root, node fields averaged. */
 	struct hex_section *geo = hex_mesh_find(m, HEX_SEC_GEOMETRY, NULL);
 	for (size_t t = 0; t < vm->touched.n; t++) {
@@ -1076,11 +1105,11 @@ done:
  * the first problem, then commit into m and return the renumbering in maps.  HEX_VM_MISS
  * (m unchanged) when a query reached past the region. */
 static int try_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned which, int single,
-                     const struct hex_adj *a, const uint8_t *level, int rings, struct hexi_vm_maps *maps,
+                     struct hex_adj *a, const uint8_t *level, int rings, struct hexi_vm_maps *maps,
                      struct hexi_vec *touched, struct hex_err *err)
 {
 	struct hexi_vmesh vm;
-	int rc = hexi_vm_init(&vm, m, a, err);
+	int rc = vm_init(&vm, m, a, 1, err);
 	if (rc)
 		return rc;
 	vm.level = level, vm.rings = rings;
@@ -1122,8 +1151,10 @@ static int try_steps(struct hex_mesh *m, const struct hex_layout *l, unsigned wh
 	}
 	if (vm.miss) /* whatever the steps found, they found it on a partial view */
 		rc = HEX_VM_MISS;
+	/* The adjacency's offsets (one per node and one more, a big block) become the node map:
+	 * the commit asks nothing of the adjacency after its orphan search. */
 	if (!rc)
-		rc = hexi_vm_commit(&vm, m, maps, err);
+		rc = hexi_vm_commit(&vm, m, maps, &a->off, err);
 	/* The result's changed nodes, in the input's ids (mapped after the renumbering): the
 	 * merged nodes and the nodes of removed hexes. */
 	for (size_t t = 0; !rc && touched && t < vm.touched.n; t++)

@@ -58,7 +58,10 @@ struct hexi_vmesh {
 	int rings, miss;
 	/* hexi_vm_apply's hash maps, kept from step to step (cleared, not freed: fresh tables
 	 * of a few hundred KB were new mappings, and their first-touch faults, at every step) */
-	struct hexi_kmap apply_maps[4];
+	struct hexi_kmap apply_maps[7]; /* cnt, thex, tedge, dup, qdone, the face index's head, done */
+	struct hexi_vec apply_vecs[6];  /* hl, hs, fh, roots, edges, the face index's deg */
+	void *fidx_e;                   /* the face index's entries (fidx), and their capacity */
+	size_t fidx_cap;
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
@@ -94,14 +97,17 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 /* Carry the overlay out on the mesh: merged positions and classification and node fields
  * averaged over the merged nodes are written into m; maps gets the renumbering (removed hexes
  * and orphan nodes -1) for hex_mesh_renumber, which the caller runs after freeing the overlay
- * and the adjacency (peak memory).  The caller frees maps->node and maps->hex. */
+ * and the adjacency (peak memory).  The caller frees maps->node and maps->hex.  spare (or
+ * NULL): a hexi_big block of at least nnodes + 1 int32 the commit may take for maps->node
+ * (then *spare becomes NULL). */
 struct hexi_vm_maps {
 	int32_t *node;
 	size_t nnodes;
 	int32_t *hex;
 	size_t nhexes;
 };
-int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, struct hex_err *err);
+int hexi_vm_commit(struct hexi_vmesh *vm, struct hex_mesh *m, struct hexi_vm_maps *maps, int32_t **spare,
+                   struct hex_err *err);
 /* hexi_vm_commit's status when a region-mode overlay queried past its region (m unchanged). */
 #define HEX_VM_MISS 100
 

@@ -17,12 +17,26 @@
 
 /* ---------------------------------------------------------------- ring levels */
 
-int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
+/* On x86-64 with AVX2 (chosen at load time, as metrics.c's block): 8 corners' minima and
+ * maxima in one instruction each (SSE2 has no 32-bit min/max: compares and blends). */
+#if defined(__SANITIZE_THREAD__)
+#define NO_CLONES 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define NO_CLONES 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__linux__) && !defined(NO_CLONES) && \
+    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
+#define BLOCKS_TARGETS __attribute__((target_clones("avx2", "default")))
+#else
+#define BLOCKS_TARGETS
+#endif
+
+/* Static, as metrics.c's cloned block: clang resolves a cloned function called from other
+ * files under another name (the link failed); named hexi_ since clang exports the resolver. */
+BLOCKS_TARGETS static void hexi_blocks_fill(const struct hex_mesh *m, struct hexi_blocks *b)
 {
-	b->n = (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK;
-	b->range = malloc((4 * b->n + 1) * sizeof *b->range);
-	if (!b->range)
-		return b->n = 0, -1;
 	const int32_t *hx = m->hex;
 	for (size_t k = 0; k < b->n; k++) {
 		size_t h0 = k * HEXI_BLOCK, h1 = h0 + HEXI_BLOCK < m->nhexes ? h0 + HEXI_BLOCK : m->nhexes;
@@ -45,6 +59,15 @@ int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
 			q[1] = hi[c] > q[1] ? hi[c] : q[1];
 		}
 	}
+}
+
+int hexi_blocks_build(const struct hex_mesh *m, struct hexi_blocks *b)
+{
+	b->n = (m->nhexes + HEXI_BLOCK - 1) / HEXI_BLOCK;
+	b->range = malloc((4 * b->n + 1) * sizeof *b->range);
+	if (!b->range)
+		return b->n = 0, -1;
+	hexi_blocks_fill(m, b);
 	return 0;
 }
 
@@ -69,7 +92,17 @@ static int filter_build(const struct hex_mesh *m, const uint8_t *level, uint8_t 
 	f->pre = calloc(f->nbucket + 1, sizeof *f->pre);
 	if (!f->pre)
 		return -1;
-	for (size_t n = 0; n < m->nnodes; n++)
+	/* Counted a bucket at a time into a local (vectorised; one read-modify-write of pre[] a
+	 * node was a store-to-load chain, most of a ring pass), then the prefix sums. */
+	size_t full = m->nnodes >> BUCKET_SHIFT;
+	for (size_t b = 0; b < full; b++) {
+		const uint8_t *lv = level + (b << BUCKET_SHIFT);
+		int32_t c = 0;
+		for (int j = 0; j < 1 << BUCKET_SHIFT; j++)
+			c += lv[j] < below;
+		f->pre[b + 1] = c;
+	}
+	for (size_t n = full << BUCKET_SHIFT; n < m->nnodes; n++)
 		f->pre[(n >> BUCKET_SHIFT) + 1] += level[n] < below;
 	for (size_t i = 1; i <= f->nbucket; i++)
 		f->pre[i] += f->pre[i - 1];
@@ -197,7 +230,7 @@ int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const stru
 	for (size_t n = 1; n < m->nnodes; n++)
 		a->off[n] += a->off[n - 1];
 	a->off[m->nnodes] = m->nnodes ? a->off[m->nnodes - 1] : 0;
-	a->list = hexi_big_alloc(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list);
+	a->list = hexi_big_alloc_whole(((size_t)a->off[m->nnodes] + 1) * sizeof *a->list); /* filled whole */
 	if (!a->list)
 		goto nomem;
 	/* Backwards over the region's hexes: every list ascending, as in hex_adj_build, so any
@@ -235,16 +268,33 @@ static uint64_t mix(uint64_t h, uint64_t w)
  * position-dependent chain, so a changed, moved or swapped word changes the digest. */
 static void digest_words(const unsigned char *p, size_t nbytes, uint64_t lane[8])
 {
+	/* The lanes in eight scalar locals: p is a character pointer, which may alias lane[], so
+	 * through the array every word was a load and a store of its lane, and a local array is
+	 * "vectorised" with emulated 64-bit multiplies; in registers the loop runs 4x faster. */
+	uint64_t v0 = lane[0], v1 = lane[1], v2 = lane[2], v3 = lane[3], v4 = lane[4], v5 = lane[5], v6 = lane[6],
+	         v7 = lane[7];
 	size_t i = 0;
-	for (; i + 64 <= nbytes; i += 64)
-		for (int l = 0; l < 8; l++) {
-			uint64_t w;
-			memcpy(&w, p + i + 8 * (size_t)l, 8);
-			uint64_t h = (lane[l] ^ w) * 0xff51afd7ed558ccdu;
-			lane[l] = h ^ (h >> 32);
-		}
+#define DIGEST_STEP(v, l)                                                                          \
+	do {                                                                                       \
+		uint64_t w_, h_;                                                                   \
+		memcpy(&w_, p + i + 8 * (l), 8);                                                   \
+		h_ = ((v) ^ w_) * 0xff51afd7ed558ccdu;                                             \
+		(v) = h_ ^ (h_ >> 32);                                                             \
+	} while (0)
+	for (; i + 64 <= nbytes; i += 64) {
+		DIGEST_STEP(v0, 0);
+		DIGEST_STEP(v1, 1);
+		DIGEST_STEP(v2, 2);
+		DIGEST_STEP(v3, 3);
+		DIGEST_STEP(v4, 4);
+		DIGEST_STEP(v5, 5);
+		DIGEST_STEP(v6, 6);
+		DIGEST_STEP(v7, 7);
+	}
+#undef DIGEST_STEP
 	for (; i < nbytes; i++)
-		lane[0] = mix(lane[0], p[i]);
+		v0 = mix(v0, p[i]);
+	lane[0] = v0, lane[1] = v1, lane[2] = v2, lane[3] = v3, lane[4] = v4, lane[5] = v5, lane[6] = v6, lane[7] = v7;
 }
 
 uint64_t hex_mesh_digest(const struct hex_mesh *m)
@@ -417,7 +467,7 @@ int hex_mesh_check_local(const struct hex_mesh *m, const int32_t *nodes, size_t 
 			goto done; /* a coincidence may be a crack: the whole check decides */
 	}
 	if (what & HEX_CHECK_TOPOLOGY && ncore) {
-		map = hexi_sparse_calloc(m->nnodes + 1, sizeof *map); /* pages near the region only */
+		map = hexi_sparse_calloc_huge(m->nnodes + 1, sizeof *map); /* extents near the region only */
 		sub.hex = malloc(8 * nctx * sizeof *sub.hex);
 		flags = malloc(nctx + 1);
 		if (!map || !sub.hex || !flags)
