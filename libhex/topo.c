@@ -478,7 +478,7 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
  * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
  * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
  * need not search each hex for the node. */
-static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out)
+static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out, size_t *bad)
 {
 	int32_t *off = hexi_big_calloc(m->nnodes + 1, sizeof *off);
 	int32_t *codes = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *codes);
@@ -486,12 +486,27 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 		hexi_big_free(off), hexi_big_free(codes);
 		return -1;
 	}
-	/* The repeats are found again in the second pass (no per-hex array: it would add to
-	 * the peak, which is the mesh and these lists). */
+	/* The ids' range is tested here, hex by hex before its counts (one pass over the ids
+	 * fewer).  The repeats are found again in the second pass, and only when the first saw
+	 * some (no per-hex array: it would add to the peak, which is the mesh and these lists). */
 	const int32_t *hx = m->hex;
+	uint32_t nn = (uint32_t)(m->nnodes < (size_t)UINT32_MAX ? m->nnodes : UINT32_MAX);
+	size_t nrep = 0;
 	for (size_t h = 0; h < m->nhexes; h++) {
 		const int32_t *hn = hx + 8 * h;
+		int out = 0;
+		for (int k = 0; k < 8; k++)
+			out |= (uint32_t)hn[k] >= nn;
+		if (out) {
+			int k = 0;
+			while ((uint32_t)hn[k] < nn)
+				k++;
+			*bad = 8 * h + (size_t)k;
+			hexi_big_free(off), hexi_big_free(codes);
+			return 1;
+		}
 		unsigned r = hexi_corner_repeats(hn);
+		nrep += r != 0;
 		for (int k = 0; k < 8; k++)
 			off[hn[k]] += !((r >> k) & 1);
 	}
@@ -501,7 +516,7 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 	for (size_t h = m->nhexes; h-- > 0;) {
 		const int32_t *hn = hx + 8 * h;
 		int32_t c = (int32_t)(8 * h);
-		unsigned r = hexi_corner_repeats(hn);
+		unsigned r = nrep ? hexi_corner_repeats(hn) : 0;
 		if (!r) {
 			for (int k = 0; k < 8; k++)
 				codes[--off[hn[k]]] = c + k;
@@ -526,11 +541,12 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 	if (!a) {
 		if (m->nhexes > (size_t)INT32_MAX / 8)
 			return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
-		for (size_t h = 0; h < 8 * m->nhexes; h++)
-			if (m->hex[h] < 0 || (size_t)m->hex[h] >= m->nnodes)
-				return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
-				                   (long)m->hex[h] + 1, m->nnodes);
-		if (corner_lists(m, &own.off, &codes))
+		size_t h = 0;
+		int rc = corner_lists(m, &own.off, &codes, &h);
+		if (rc > 0)
+			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
+			                   (long)m->hex[h] + 1, m->nnodes);
+		if (rc)
 			return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
 		a = &own;
 	}
