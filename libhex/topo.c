@@ -396,6 +396,86 @@ struct valence_ctx {
 	                             twice at an edge, that is some face has more than two hexes */
 };
 
+/* One edge's counts from its hexes' 2 nh face keys (reordered): the 2 face keys of each hex,
+ * sorted: faces are the distinct keys, boundary faces those seen once. */
+static inline void tally_edge(struct valence_ctx *c, struct hex_valence *v, size_t chunk, uint64_t *keys, int nh)
+{
+	int nk = 2 * nh;
+	for (int p = 1; p < nk; p++) {
+		uint64_t key = keys[p];
+		int at = p;
+		for (; at > 0 && keys[at - 1] > key; at--)
+			keys[at] = keys[at - 1];
+		keys[at] = key;
+	}
+	int faces = 0, nb = 0;
+	for (int p = 0; p < nk;) {
+		int q = p + 1;
+		while (q < nk && keys[q] == keys[p])
+			q++;
+		faces++;
+		nb += q - p == 1;
+		if (q - p > 2 && c->over)
+			c->over[chunk] = 1;
+		p = q;
+	}
+	if (c->strict && ((nb != 0 && nb != 2) || faces - nh != (nb ? 1 : 0)))
+		c->strict[chunk]++;
+	int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
+	if (nb == 0) {
+		v->interior[bin]++;
+		v->interior_edges++;
+	} else {
+		v->boundary[bin]++;
+		v->boundary_edges++;
+		if (nb != 2)
+			v->nonmanifold++;
+	}
+}
+
+/* A node of at most DIRECT_HEXES hexes: the keys are written straight
+ * into their edge's slot (the edges found in a short list of the distinct far nodes), with no
+ * incidence list to group afterwards. */
+#define DIRECT_HEXES 16
+static void node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chunk, int32_t n)
+{
+	const struct hex_adj *a = c->a;
+	const int32_t *codes = c->codes;
+	const uint8_t *mask = c->mask;
+	int32_t far[3 * DIRECT_HEXES];
+	int cnt[3 * DIRECT_HEXES];
+	uint8_t in[3 * DIRECT_HEXES];
+	uint64_t keys[3 * DIRECT_HEXES][6 * DIRECT_HEXES]; /* a hex repeating b: up to 3 at an edge */
+	int nd = 0;
+	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
+		int32_t h, l;
+		if (codes)
+			h = codes[i] >> 3, l = codes[i] & 7;
+		else
+			h = a->list[i], l = hex_local_node(a->hex + 8 * (size_t)h, n);
+		const int32_t *hn = a->hex + 8 * (size_t)h;
+		uint8_t im = mask ? mask[h] != 0 : 1;
+		for (int j = 0; j < 3; j++) {
+			int32_t b = hn[corner_nb[l][j]];
+			if (b <= n)
+				continue;
+			int g = 0;
+			while (g < nd && far[g] != b)
+				g++;
+			if (g == nd)
+				far[nd] = b, cnt[nd] = 0, in[nd] = 0, nd++;
+			const int8_t *cd = &edge_face_cd[l][j][0][0];
+			uint64_t *w = &keys[g][2 * cnt[g]++];
+			w[0] = (uint64_t)(uint32_t)hn[cd[0]] << 32 | (uint32_t)hn[cd[1]];
+			w[1] = (uint64_t)(uint32_t)hn[cd[2]] << 32 | (uint32_t)hn[cd[3]];
+			in[g] |= im;
+		}
+	}
+	for (int g = 0; g < nd; g++)
+		if (in[g])
+			tally_edge(c, v, chunk, keys[g], cnt[g]);
+}
+
 /* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
  * faces (distinct keys) and boundary faces (keys seen once) are counted from the edge's own
  * incidences, with no whole-mesh face search.  The counts do not depend on the order the
@@ -408,6 +488,10 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	struct incidences x = {0, NULL, NULL, NULL, NULL};
 	uint64_t *keys = NULL;
 	for (size_t n = b; n < e; n++) {
+		if (c->a->off[n + 1] - c->a->off[n] <= DIRECT_HEXES) {
+			node_direct(c, v, chunk, (int32_t)n);
+			continue;
+		}
 		int need = node_cap(c->a, (int32_t)n);
 		if (need > x.cap) {
 			uint64_t *q = realloc(keys, 2 * (size_t)need * sizeof *q);
@@ -436,38 +520,7 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 				}
 			if (!inmask)
 				continue;
-			/* The 2 face keys of each hex, sorted: faces are the distinct keys, boundary
-			 * faces those seen once. */
-			for (int p = 1; p < nk; p++) {
-				uint64_t key = keys[p];
-				int at = p;
-				for (; at > 0 && keys[at - 1] > key; at--)
-					keys[at] = keys[at - 1];
-				keys[at] = key;
-			}
-			int faces = 0, nb = 0;
-			for (int p = 0; p < nk;) {
-				int q = p + 1;
-				while (q < nk && keys[q] == keys[p])
-					q++;
-				faces++;
-				nb += q - p == 1;
-				if (q - p > 2 && c->over)
-					c->over[chunk] = 1;
-				p = q;
-			}
-			if (c->strict && ((nb != 0 && nb != 2) || faces - nh != (nb ? 1 : 0)))
-				c->strict[chunk]++;
-			int bin = faces < HEX_VALENCE_MAX ? faces : HEX_VALENCE_MAX - 1;
-			if (nb == 0) {
-				v->interior[bin]++;
-				v->interior_edges++;
-			} else {
-				v->boundary[bin]++;
-				v->boundary_edges++;
-				if (nb != 2)
-					v->nonmanifold++;
-			}
+			tally_edge(c, v, chunk, keys, nh);
 		}
 	}
 	free(x.b), free(x.key), free(x.inmask);

@@ -1,5 +1,6 @@
 /* Adjacency, basic checks and valence counting against brute-force references built by
  * sorting (an independent path from the node-local code in libhex). */
+#include <math.h>
 #include <stdlib.h>
 
 #include "hex.h"
@@ -289,6 +290,132 @@ TEST(valence_matches_a_sorting_reference_on_meshes_with_holes)
 	}
 }
 
+/* A pie of n hexes around the edge (c0, c1) placed at x0: the ends of that edge have n hexes
+ * each and the edge n faces. */
+static void add_fan(struct hex_mesh *m, int n, double x0)
+{
+	int32_t c0 = hex_mesh_add_node(m, x0, 0, 0), c1 = hex_mesh_add_node(m, x0, 0, 1);
+	int32_t p[2][64], q[2][64];
+	for (int i = 0; i < n; i++)
+		for (int z = 0; z < 2; z++) {
+			double t = 6.283185307179586 * i / n, u = 6.283185307179586 * (i + 0.5) / n;
+			p[z][i] = hex_mesh_add_node(m, x0 + cos(t), sin(t), z);
+			q[z][i] = hex_mesh_add_node(m, x0 + 1.5 * cos(u), 1.5 * sin(u), z);
+		}
+	for (int i = 0; i < n; i++) {
+		int j = (i + 1) % n;
+		int32_t h[8] = {c0, p[0][i], q[0][i], p[0][j], c1, p[1][i], q[1][i], p[1][j]};
+		hex_mesh_add_hex(m, h);
+	}
+}
+
+/* The valence count, its strict and face counts against independent references (sorted quads;
+ * the whole-mesh topology) on meshes that stress the node-local grouping: nodes with more
+ * hexes than the short-list path takes (a pie of 20 hexes: an edge of 20 faces, binned last)
+ * and fewer (12), hexes sharing two faces, two faces at an edge sharing the node next to one
+ * end, duplicated hexes (faces of 3 hexes), holes and boundary edges; with repeated corners
+ * (whose degenerate faces the sorted quads name differently) the edge count by sorting. */
+TEST(valence_matches_the_references_on_stressed_meshes)
+{
+	for (int trial = 0; trial < 5; trial++) {
+		struct hex_mesh *m = box(7, 6, 5, 0.2);
+		uint64_t seed = 300 + (uint64_t)trial;
+		uint8_t *keep = malloc(m->nhexes);
+		for (size_t h = 0; h < m->nhexes; h++)
+			keep[h] = hexi_random_unit(&seed) >= 0.08 * trial;
+		drop_hexes(m, keep);
+		free(keep);
+		add_fan(m, 20, 20);
+		add_fan(m, 12, 30);
+		if (trial & 1) { /* the second fan's first hex duplicated: faces of 3 hexes */
+			int32_t copy[8];
+			memcpy(copy, m->hex + 8 * (m->nhexes - 12), sizeof copy);
+			hex_mesh_add_hex(m, copy);
+		}
+		/* Beside a free hex A: B shares A's bottom and front faces; C shares A's nodes 0, 4
+		 * and 7 and its bottom face, so at the edge (0, 1) C's and A's front faces share
+		 * the node next to 0 and differ next to 1. */
+		int32_t A[8];
+		for (int k = 0; k < 8; k++)
+			A[k] = hex_mesh_add_node(m, 40 + (k & 1), (k >> 1) & 1, k >> 2);
+		int32_t e0 = hex_mesh_add_node(m, 40, 2, 1), e1 = hex_mesh_add_node(m, 41, 2, 1);
+		int32_t f0 = hex_mesh_add_node(m, 41, -1, 1), f1 = hex_mesh_add_node(m, 41, -1, 2);
+		int32_t B[8] = {A[0], A[1], A[2], A[3], A[4], A[5], e1, e0};
+		int32_t C[8] = {A[0], A[1], A[2], A[3], A[4], f0, f1, A[7]};
+		hex_mesh_add_hex(m, A);
+		if (trial >= 2)
+			hex_mesh_add_hex(m, B);
+		if (trial != 1)
+			hex_mesh_add_hex(m, C);
+		if (trial == 4) { /* repeated corners: in a box hex, and at the 20-hex fan's centre */
+			m->hex[8 * 5 + 6] = m->hex[8 * 5 + 7];
+			m->hex[8 * (m->nhexes - 40) + 2] = m->hex[8 * (m->nhexes - 40) + 1];
+		}
+		struct hex_adj a;
+		struct hex_err err;
+		struct hex_valence v, w, r;
+		CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+		CHECK_EQ(hex_valence_count(m, &a, NULL, &v, &err), HEX_OK);
+		CHECK_EQ(hex_valence_count(m, NULL, NULL, &w, &err), HEX_OK);
+		CHECK(memcmp(&v, &w, sizeof v) == 0);
+		if (trial == 4) {
+			/* Degenerate faces are named differently by the sorted quads; the edge count
+			 * by sorting: distinct pairs of distinct nodes joined by a hex edge, a node
+			 * repeated in a hex seen at its first corner only (as the adjacency lists the
+			 * hex once, so an edge met only at a later repeat is not counted). */
+			int32_t *pairs = malloc(24 * m->nhexes * sizeof *pairs);
+			size_t np = 0, nedges = 0;
+			for (size_t h = 0; h < m->nhexes; h++)
+				for (int e = 0; e < 12; e++) {
+					const int32_t *hn = m->hex + 8 * h;
+					int c0 = hex_edge_nodes[e][0], c1 = hex_edge_nodes[e][1];
+					int32_t p0 = hn[c0], p1 = hn[c1];
+					int low = p0 < p1 ? c0 : c1; /* the edge is seen from its lower node */
+					if (hex_local_node(hn, hn[low]) != low)
+						continue;
+					if (p0 != p1)
+						pairs[2 * np] = p0 < p1 ? p0 : p1, pairs[2 * np + 1] = p0 < p1 ? p1 : p0, np++;
+				}
+			qsort(pairs, np, 2 * sizeof *pairs, cmp_pair);
+			for (size_t i = 0; i < np; i++)
+				nedges += i == 0 || memcmp(pairs + 2 * i, pairs + 2 * (i - 1), 2 * sizeof *pairs) != 0;
+			free(pairs);
+			CHECK_EQ(v.interior_edges + v.boundary_edges, nedges);
+			CHECK(v.nonmanifold > 0);
+			hex_adj_free(&a);
+			hex_mesh_free(m);
+			continue;
+		}
+		reference_valence(m, &r);
+		for (int b = 0; b < HEX_VALENCE_MAX; b++) {
+			CHECK_EQ(v.interior[b], r.interior[b]);
+			CHECK_EQ(v.boundary[b], r.boundary[b]);
+		}
+		CHECK_EQ(v.interior_edges, r.interior_edges);
+		CHECK_EQ(v.boundary_edges, r.boundary_edges);
+		CHECK_EQ(v.nonmanifold, r.nonmanifold);
+		CHECK(r.interior[HEX_VALENCE_MAX - 1] + r.boundary[HEX_VALENCE_MAX - 1] > 0); /* the 20-face edge */
+		CHECK(r.interior[12] > 0);
+		/* Strict (hex_topo_build's HEX_NONMANIFOLD) and face counts: the topology's. */
+		struct hex_validity val;
+		struct hex_topo t;
+		CHECK_EQ(hex_mesh_validate(m, &val, &err), HEX_OK);
+		CHECK_EQ(hex_topo_build(&t, m, &a, &err), HEX_OK);
+		size_t nf = 0, ne = 0;
+		for (size_t f = 0; f < t.nfaces; f++)
+			nf += t.face_nhex[f] > 2;
+		for (size_t e = 0; e < t.nedges; e++)
+			ne += (t.edge_flag[e] & HEX_NONMANIFOLD) != 0;
+		CHECK_EQ(val.nonmanifold_faces, nf);
+		CHECK_EQ(val.nonmanifold_edges, ne);
+		/* Trial 0 is clean; then the duplicate or the hexes sharing A's bottom face. */
+		CHECK(trial ? nf > 0 && ne > 0 && v.nonmanifold > 0 : nf == 0 && ne == 0 && v.nonmanifold == 0);
+		hex_topo_free(&t);
+		hex_adj_free(&a);
+		hex_mesh_free(m);
+	}
+}
+
 /* hex_valence_count without an adjacency equals the count from hex_adj_build's, with masks,
  * hexes with a repeated node; ids out of range are refused. */
 TEST(valence_without_adjacency_equals_valence_with_it)
@@ -377,6 +504,7 @@ int main(void)
 	RUN(adjacency_lists_every_hex_once_ascending);
 	RUN(adjacency_at_given_nodes_equals_the_whole_one_there);
 	RUN(valence_matches_a_sorting_reference_on_meshes_with_holes);
+	RUN(valence_matches_the_references_on_stressed_meshes);
 	RUN(valence_without_adjacency_equals_valence_with_it);
 	RUN(validate_nonmanifold_counts_match_the_full_topology);
 	return DONE();
