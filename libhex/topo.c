@@ -433,11 +433,12 @@ static inline void tally_edge(struct valence_ctx *c, struct hex_valence *v, size
 	}
 }
 
-/* A node of at most DIRECT_HEXES hexes: the keys are written straight
- * into their edge's slot (the edges found in a short list of the distinct far nodes), with no
- * incidence list to group afterwards. */
+/* A node of at most DIRECT_HEXES hexes: the keys are written straight into their edge's slot
+ * (the edges found in a short list of the distinct far nodes), with no incidence list to group
+ * afterwards.  -1, nothing counted, when an edge has more incidences than a slot holds (only
+ * hexes with repeated corners give an edge more incidences than the node has hexes). */
 #define DIRECT_HEXES 16
-static void node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chunk, int32_t n)
+static int node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chunk, int32_t n)
 {
 	const struct hex_adj *a = c->a;
 	const int32_t *codes = c->codes;
@@ -445,7 +446,7 @@ static void node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chu
 	int32_t far[3 * DIRECT_HEXES];
 	int cnt[3 * DIRECT_HEXES];
 	uint8_t in[3 * DIRECT_HEXES];
-	uint64_t keys[3 * DIRECT_HEXES][6 * DIRECT_HEXES]; /* a hex repeating b: up to 3 at an edge */
+	uint64_t keys[3 * DIRECT_HEXES][2 * DIRECT_HEXES];
 	int nd = 0;
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
 		int32_t h, l;
@@ -464,6 +465,8 @@ static void node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chu
 				g++;
 			if (g == nd)
 				far[nd] = b, cnt[nd] = 0, in[nd] = 0, nd++;
+			if (cnt[g] == DIRECT_HEXES)
+				return -1; /* hexes repeating b: more incidences than hexes at n */
 			const int8_t *cd = &edge_face_cd[l][j][0][0];
 			uint64_t *w = &keys[g][2 * cnt[g]++];
 			w[0] = (uint64_t)(uint32_t)hn[cd[0]] << 32 | (uint32_t)hn[cd[1]];
@@ -474,6 +477,7 @@ static void node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chu
 	for (int g = 0; g < nd; g++)
 		if (in[g])
 			tally_edge(c, v, chunk, keys[g], cnt[g]);
+	return 0;
 }
 
 /* Edge valences are node-local: the faces at an edge belong to the hexes at the edge, so the
@@ -488,10 +492,8 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	struct incidences x = {0, NULL, NULL, NULL, NULL};
 	uint64_t *keys = NULL;
 	for (size_t n = b; n < e; n++) {
-		if (c->a->off[n + 1] - c->a->off[n] <= DIRECT_HEXES) {
-			node_direct(c, v, chunk, (int32_t)n);
+		if (c->a->off[n + 1] - c->a->off[n] <= DIRECT_HEXES && node_direct(c, v, chunk, (int32_t)n) == 0)
 			continue;
-		}
 		int need = node_cap(c->a, (int32_t)n);
 		if (need > x.cap) {
 			uint64_t *q = realloc(keys, 2 * (size_t)need * sizeof *q);

@@ -347,9 +347,19 @@ TEST(valence_matches_the_references_on_stressed_meshes)
 			hex_mesh_add_hex(m, B);
 		if (trial != 1)
 			hex_mesh_add_hex(m, C);
-		if (trial == 4) { /* repeated corners: in a box hex, and at the 20-hex fan's centre */
+		if (trial == 4) { /* repeated corners: in a box hex, at the 20-hex fan's centre, and 6
+		                   * hexes whose corner 0's 3 neighbours are one node (an edge of 18
+		                   * incidences at a node of 6 hexes) */
 			m->hex[8 * 5 + 6] = m->hex[8 * 5 + 7];
 			m->hex[8 * (m->nhexes - 40) + 2] = m->hex[8 * (m->nhexes - 40) + 1];
+			int32_t n0 = hex_mesh_add_node(m, 50, 0, 0), n1 = hex_mesh_add_node(m, 51, 0, 0);
+			for (int i = 0; i < 6; i++) {
+				int32_t h[8] = {n0, n1, 0, n1, n1, 0, 0, 0};
+				for (int k = 0; k < 8; k++)
+					if (k == 2 || k >= 5)
+						h[k] = hex_mesh_add_node(m, 50 + k, 1 + i, 1);
+				hex_mesh_add_hex(m, h);
+			}
 		}
 		struct hex_adj a;
 		struct hex_err err;
