@@ -671,33 +671,240 @@ static double node_cost(struct nodecache *c, const double x[3])
 	return sum;
 }
 
-/* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the
- * gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs); returns 0
- * when a corner is not positive (g and H then incomplete). */
-static int node_cost_with_derivs(struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
+
+/* ---------------------------------------------------------------- the derivatives in lanes */
+
+/* node_cost_with_derivs's corner terms 8 hexes at a time, as structure of arrays (lane s
+ * of every array belongs to hex s of the block), so that the compiler vectorises each step
+ * across the hexes (as hexi_block_eval in metrics.c).  Every lane does corner_cost_derivs2's
+ * operations in its order (-ffp-contract=off: no FMA), computed whatever the sign of the
+ * determinant, so each term has its bits; node_cost_with_derivs then adds the terms in the
+ * corners' order, scalar, as before.  The square root of kappa^2 is taken in the scalar
+ * sum (a vectorised sqrt needs -fno-math-errno). */
+#define DL 8
+#define DEACH(s) for (int s = 0; s < DL; s++)
+typedef double dlanes[DL];
+
+/* On x86-64 the block runs with AVX2 where the processor has it (4 lanes per instruction;
+ * no FMA, so the same bits), chosen once at load time.  Not under ThreadSanitizer (the
+ * load-time resolver runs before its runtime is up), as in metrics.c. */
+#if defined(__SANITIZE_THREAD__)
+#define SMOOTH_NO_CLONES 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define SMOOTH_NO_CLONES 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__linux__) && !defined(SMOOTH_NO_CLONES) && \
+    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
+#define DERIV_TARGETS __attribute__((target_clones("avx2", "default")))
+#else
+#define DERIV_TARGETS
+#endif
+
+/* A term t of a hex (0: the node's own corner k, 1..3: its neighbour corner_nb[k][t - 1]):
+ * the determinant D, the cost corner_cost_derivs2 returns (F G / (9 D^2)), F Gc and 3 D (so
+ * kappa^2 = (sqrt(F Gc) / (3 D))^2 as it computes *k2), the gradient terms cost gL and the
+ * Hessian's upper triangle cost (gL gL^T + Hess L) by rows. */
+struct dterms {
+	dlanes D[4], cost[4], fg[4], d3[4], gt[4][3], ht[4][6];
+};
+
+/* Which of its vectors moves with the node at a neighbour corner: corner_nb[q][sl] == k for
+ * q = corner_nb[k][j], the same for every k. */
+/* The loops inside a lane are unrolled, so that the loop over the lanes vectorises. */
+#define LANE_UNROLL _Pragma("GCC unroll 9")
+
+enum { NB_SLOT0 = 1, NB_SLOT1 = 0, NB_SLOT2 = 2 };
+
+/* corner_cost_derivs2's add_cross2, into zeroed gG and HG (the same expressions). */
+static inline __attribute__((always_inline)) void lane_cross2(const double m[3], const double e[3], double s, double g[3], double H[3][3])
+{
+	double ee = dot(e, e), me = dot(m, e);
+	LANE_UNROLL
+	for (int i = 0; i < 3; i++) {
+		g[i] += s * 2 * (ee * m[i] - me * e[i]);
+		LANE_UNROLL
+		for (int j = i; j < 3; j++)
+			H[i][j] += 2 * ((i == j ? ee : 0) - e[i] * e[j]);
+	}
+}
+
+/* One lane's term: corner_cost_derivs2's operations on the corner's vectors vec (in
+ * corner_nb's order), own (q == k) or a neighbour whose vector sl moves. */
+static inline __attribute__((always_inline)) void lane_term(const double vec[3][3], int own, int sl, double *oD,
+                                                            double *ocost, double *ofg, double *od3, double gt[3],
+                                                            double ht[6])
+{
+	double D = det3(vec[0], vec[1], vec[2]);
+	double F = dot(vec[0], vec[0]) + dot(vec[1], vec[1]) + dot(vec[2], vec[2]);
+	double gF[3], gG[3] = {0, 0, 0}, gD[3], HF, HG[3][3] = {{0}}, G, Gc;
+	if (own) {
+		double a[3], b[3], c[3];
+		cross3(vec[1], vec[2], a), cross3(vec[2], vec[0], b), cross3(vec[0], vec[1], c);
+		G = dot(a, a) + dot(b, b) + dot(c, c);
+		Gc = G;
+		LANE_UNROLL
+		for (int i = 0; i < 3; i++) {
+			gF[i] = -2 * (vec[0][i] + vec[1][i] + vec[2][i]);
+			gD[i] = -(a[i] + b[i] + c[i]);
+		}
+		HF = 6;
+		LANE_UNROLL
+		for (int i = 0; i < 3; i++) {
+			const double *m = vec[(i + 1) % 3], *n = vec[(i + 2) % 3];
+			double e[3] = {n[0] - m[0], n[1] - m[1], n[2] - m[2]};
+			lane_cross2(m, e, -1, gG, HG);
+		}
+	} else {
+		const double *m = vec[sl], *n1 = vec[(sl + 1) % 3], *n2 = vec[(sl + 2) % 3];
+		double a[3], b[3], c[3];
+		cross3(n1, n2, a), cross3(n2, m, b), cross3(m, n1, c);
+		G = dot(a, a) + dot(b, b) + dot(c, c);
+		double da = dot(a, a), db = dot(b, b), dc = dot(c, c);
+		Gc = sl == 0 ? da + db + dc : sl == 1 ? dc + da + db : db + dc + da;
+		LANE_UNROLL
+		for (int i = 0; i < 3; i++)
+			gF[i] = 2 * m[i], gD[i] = a[i];
+		HF = 2;
+		lane_cross2(m, n1, 1, gG, HG);
+		lane_cross2(m, n2, 1, gG, HG);
+	}
+	*oD = D, *ofg = F * Gc, *od3 = 3 * D;
+	double iF = 1 / F, iG = 1 / G, iD = 1 / D, cost = F * G * (iD * iD) / 9, gL[3], uF[3], uG[3], uD[3];
+	*ocost = cost;
+	LANE_UNROLL
+	for (int i = 0; i < 3; i++) {
+		uF[i] = gF[i] * iF, uG[i] = gG[i] * iG, uD[i] = gD[i] * iD;
+		gL[i] = uF[i] + uG[i] - 2 * uD[i];
+		gt[i] = cost * gL[i];
+	}
+	int h = 0;
+	LANE_UNROLL
+	for (int i = 0; i < 3; i++)
+		LANE_UNROLL
+		for (int j = i; j < 3; j++) {
+			double hl = (i == j ? HF * iF : 0) - uF[i] * uF[j] + HG[i][j] * iG - uG[i] * uG[j] + 2 * uD[i] * uD[j];
+			ht[h++] = cost * (gL[i] * gL[j] + hl);
+		}
+}
+
+/* Term t of every lane from its 4 points P (the corner, then its corner_nb). */
+static inline __attribute__((always_inline)) void lane_block(const dlanes P[4][3], int own, int sl, struct dterms *o, int t)
+{
+	DEACH(s)
+	{
+		double vec[3][3], gt[3], ht[6];
+		LANE_UNROLL
+		for (int v = 0; v < 3; v++)
+			LANE_UNROLL
+			for (int c = 0; c < 3; c++)
+				vec[v][c] = P[v + 1][c][s] - P[0][c][s];
+		lane_term((const double(*)[3])vec, own, sl, &o->D[t][s], &o->cost[t][s], &o->fg[t][s], &o->d3[t][s], gt, ht);
+		LANE_UNROLL
+		for (int i = 0; i < 3; i++)
+			o->gt[t][i][s] = gt[i];
+		LANE_UNROLL
+		for (int i = 0; i < 6; i++)
+			o->ht[t][i][s] = ht[i];
+	}
+}
+
+/* The 4 terms of hexes 0..n-1 (n <= DL) of p, the node at local[i] of hex i; the lanes
+ * from n on repeat hex n - 1 (computed, not used).  Named as an internal symbol though
+ * static: clang exports the clones' resolver under the function's name (tests/api.bats). */
+DERIV_TARGETS static void hexi_smooth_terms(const double (*p)[24], const int *local, int n, struct dterms *o)
+{
+	dlanes P[4][4][3];
+	for (int s = 0; s < DL; s++) {
+		int i = s < n ? s : n - 1, k = local[i];
+		const double *x = p[i];
+		for (int t = 0; t < 4; t++) {
+			int q = t ? corner_nb[k][t - 1] : k;
+			for (int c = 0; c < 3; c++) {
+				P[t][0][c][s] = x[3 * q + c];
+				for (int v = 0; v < 3; v++)
+					P[t][v + 1][c][s] = x[3 * corner_nb[q][v] + c];
+			}
+		}
+	}
+	lane_block((const dlanes(*)[3])P[0], 1, 0, o, 0);
+	lane_block((const dlanes(*)[3])P[1], 0, NB_SLOT0, o, 1);
+	lane_block((const dlanes(*)[3])P[2], 0, NB_SLOT1, o, 2);
+	lane_block((const dlanes(*)[3])P[3], 0, NB_SLOT2, o, 3);
+}
+
+/* node_cost_with_derivs of hexes 0..nh-1 of p (the node at local[i] of hex i, its position
+ * already there): the terms in lanes, then added in the corners' order (each hex's own
+ * corner, then its 3 neighbours'), as the scalar loop did; 0 at the first corner that is
+ * not positive or whose cost is not finite (the caller then ignores f, g and H). */
+static int derivs_lanes(const double (*p)[24], const int *local, int nh, double *f, double g[3], double H[3][3])
+{
+	double sum = 0, h6[6] = {0, 0, 0, 0, 0, 0};
+	struct dterms o;
+	memset(g, 0, 3 * sizeof *g);
+	for (int b = 0; b < nh; b += DL) {
+		int n = nh - b < DL ? nh - b : DL;
+		hexi_smooth_terms(p + b, local + b, n, &o);
+		for (int s = 0; s < n; s++)
+			for (int t = 0; t < 4; t++) {
+				if (!(o.D[t][s] > 0) || !isfinite(o.cost[t][s]))
+					return 0;
+				double kap = sqrt(o.fg[t][s]) / o.d3[t][s];
+				sum += kap * kap;
+				for (int i = 0; i < 3; i++)
+					g[i] += o.gt[t][i][s];
+				for (int i = 0; i < 6; i++)
+					h6[i] += o.ht[t][i][s];
+			}
+	}
+	*f = sum;
+	H[0][0] = h6[0], H[0][1] = H[1][0] = h6[1], H[0][2] = H[2][0] = h6[2];
+	H[1][1] = h6[3], H[1][2] = H[2][1] = h6[4], H[2][2] = h6[5];
+	return 1;
+}
+
+/* The scalar sum derivs_lanes replaced (kept for tests/unit/test_smooth.c): each corner's
+ * corner_cost_derivs2 added as it is computed. */
+static int derivs_scalar(const double (*p)[24], const int *local, int nh, double *f, double g[3], double H[3][3])
 {
 	double sum = 0;
 	int ok = 1;
 	memset(g, 0, 3 * sizeof *g);
 	memset(H, 0, 9 * sizeof **H);
-	for (int i = 0; i < c->nh; i++) {
+	for (int i = 0; i < nh; i++) {
 		double k2;
-		const double *p = cache_at(c, i, x);
-		int k = c->local[i];
+		int k = local[i];
 		if (ok) {
-			ok = isfinite(corner_cost_derivs2(p, k, k, g, H, &k2));
+			ok = isfinite(corner_cost_derivs2(p[i], k, k, g, H, &k2));
 			sum += k2;
 		} else
-			sum += corner_cost(p, k);
+			sum += corner_cost(p[i], k);
 		for (int j = 0; j < 3; j++)
 			if (ok) {
-				ok = isfinite(corner_cost_derivs2(p, corner_nb[k][j], k, g, H, &k2));
+				ok = isfinite(corner_cost_derivs2(p[i], corner_nb[k][j], k, g, H, &k2));
 				sum += k2;
 			} else
-				sum += corner_cost(p, corner_nb[k][j]);
+				sum += corner_cost(p[i], corner_nb[k][j]);
 	}
 	*f = sum;
 	return ok;
+}
+
+int hexi_node_cost_derivs(int nh, const double (*p)[24], const int *local, int lanes, double *f, double g[3],
+                          double H[3][3])
+{
+	return (lanes ? derivs_lanes : derivs_scalar)(p, local, nh, f, g, H);
+}
+
+/* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the
+ * gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs); returns 0
+ * when a corner is not positive (g and H then incomplete). */
+static int node_cost_with_derivs(struct nodecache *c, const double x[3], double *f, double g[3], double H[3][3])
+{
+	for (int i = 0; i < c->nh; i++)
+		cache_at(c, i, x);
+	return derivs_lanes((const double(*)[24])c->p, c->local, c->nh, f, g, H);
 }
 
 /* The node's free directions: the axes inside, the tangent plane of its surface, the tangent

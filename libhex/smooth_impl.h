@@ -15,4 +15,12 @@ double hexi_corner_cost(const double p[24], int k);
  * in the moving node and its two norm sums are quadratic. */
 double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], double H[3][3]);
 
+/* The objective's value *f, gradient g and Hessian H in the node's position summed over the
+ * nh hexes p (the node at corner local[i] of hex i, the same position in each), over the
+ * corners the node moves: as the smoother computes them (lanes != 0: the corner terms 8
+ * hexes at a time) or by the scalar sum that version replaced; the same bits.  Returns 0
+ * when a corner is not positive (f, g and H then not meaningful). */
+int hexi_node_cost_derivs(int nh, const double (*p)[24], const int *local, int lanes, double *f, double g[3],
+                          double H[3][3]);
+
 #endif

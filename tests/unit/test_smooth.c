@@ -315,6 +315,54 @@ TEST(analytic_derivatives_match_finite_differences)
 	CHECK(g[0] == 0 && g[1] == 0 && g[2] == 0);
 }
 
+/* hexi_node_cost_derivs's lanes against its scalar sum, bit for bit: random hexes around a
+ * random node (1..64 of them, so full and partial blocks of 8), each with the node at a
+ * random corner, at three scales, mostly valid, some with an inverted corner (both 0). */
+TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
+{
+	static const double cube[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+	static double p[64][24];
+	int local[64];
+	uint64_t r = 987654321;
+	int same = 0, valid = 0, cases = 400;
+	for (int t = 0; t < cases; t++) {
+		double scale = t % 3 == 0 ? 1e-3 : t % 3 == 1 ? 1 : 1e3, x[3];
+		r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+		int nh = 1 + (int)(r >> 33) % 64;
+		double jit = t % 4 == 3 ? 1.2 : 0.5; /* larger: inverted corners */
+		for (int c = 0; c < 3; c++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			x[c] = scale * ((double)(r >> 11) / 9007199254740992.0 - 0.5);
+		}
+		for (int i = 0; i < nh; i++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			local[i] = (int)(r >> 40) % 8;
+			for (int j = 0; j < 24; j++) {
+				r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+				p[i][j] = scale * (cube[j] - cube[j % 3 + 3 * local[i]] +
+				                   jit * ((double)(r >> 11) / 9007199254740992.0 - 0.5)) + x[j % 3];
+			}
+			memcpy(p[i] + 3 * local[i], x, sizeof x);
+		}
+		double f[2], g[2][3], H[2][3][3];
+		int ok[2];
+		for (int l = 0; l < 2; l++)
+			ok[l] = hexi_node_cost_derivs(nh, (const double(*)[24])p, local, l, &f[l], g[l], H[l]);
+		if (ok[0] != ok[1])
+			continue;
+		valid += ok[0];
+		if (!ok[0]) {
+			same++;
+			continue;
+		}
+		same += memcmp(&f[0], &f[1], sizeof f[0]) == 0 && memcmp(g[0], g[1], sizeof g[0]) == 0 &&
+		        memcmp(H[0], H[1], sizeof H[0]) == 0;
+	}
+	printf("# %d nodes, %d with every corner positive: %d the same bits\n", cases, valid, same);
+	CHECK(same == cases);
+	CHECK(valid > cases / 4 && valid < cases);
+}
+
 int main(void)
 {
 	RUN(smoothing_a_pillowed_region_keeps_quality_boundary_and_outside);
@@ -322,5 +370,6 @@ int main(void)
 	RUN(zero_iterations_change_nothing);
 	RUN(reconstruction_puts_chord_midpoints_back_on_the_cylinder);
 	RUN(analytic_derivatives_match_finite_differences);
+	RUN(derivative_lanes_equal_the_scalar_sum_bit_for_bit);
 	return DONE();
 }
