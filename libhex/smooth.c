@@ -658,19 +658,6 @@ static inline __attribute__((always_inline)) double corner_cost_derivs2(const do
 	return cost;
 }
 
-static double node_cost(struct nodecache *c, const double x[3])
-{
-	double sum = 0;
-	for (int i = 0; i < c->nh; i++) {
-		const double *p = cache_at(c, i, x);
-		int k = c->local[i];
-		sum += corner_cost_dl(p, k, &c->det[i][0], &c->len2[i][0]);
-		for (int j = 0; j < 3; j++)
-			sum += corner_cost_dl(p, corner_nb[k][j], &c->det[i][j + 1], &c->len2[i][j + 1]);
-	}
-	return sum;
-}
-
 
 /* ---------------------------------------------------------------- the derivatives in lanes */
 
@@ -682,6 +669,9 @@ static double node_cost(struct nodecache *c, const double x[3])
  * corners' order, scalar, as before.  The square root of kappa^2 is taken in the scalar
  * sum (a vectorised sqrt needs -fno-math-errno). */
 #define DL 8
+#ifdef __NO_MATH_ERRNO__
+#define LANE_SQRT 1
+#endif
 #define DEACH(s) for (int s = 0; s < DL; s++)
 typedef double dlanes[DL];
 
@@ -707,7 +697,7 @@ typedef double dlanes[DL];
  * kappa^2 = (sqrt(F Gc) / (3 D))^2 as it computes *k2), the gradient terms cost gL and the
  * Hessian's upper triangle cost (gL gL^T + Hess L) by rows. */
 struct dterms {
-	dlanes D[4], cost[4], fg[4], d3[4], gt[4][3], ht[4][6];
+	dlanes D[4], cost[4], fg[4], d3[4], k2[4], gt[4][3], ht[4][6];
 };
 
 /* Which of its vectors moves with the node at a neighbour corner: corner_nb[q][sl] == k for
@@ -733,7 +723,7 @@ static inline __attribute__((always_inline)) void lane_cross2(const double m[3],
 /* One lane's term: corner_cost_derivs2's operations on the corner's vectors vec (in
  * corner_nb's order), own (q == k) or a neighbour whose vector sl moves. */
 static inline __attribute__((always_inline)) void lane_term(const double vec[3][3], int own, int sl, double *oD,
-                                                            double *ocost, double *ofg, double *od3, double gt[3],
+                                                            double *ocost, double *ofg, double *od3, double *ok2, double gt[3],
                                                             double ht[6])
 {
 	double D = det3(vec[0], vec[1], vec[2]);
@@ -771,6 +761,11 @@ static inline __attribute__((always_inline)) void lane_term(const double vec[3][
 		lane_cross2(m, n2, 1, gG, HG);
 	}
 	*oD = D, *ofg = F * Gc, *od3 = 3 * D;
+	(void)ok2;
+#ifdef LANE_SQRT
+	double kap = sqrt(*ofg) / *od3;
+	*ok2 = kap * kap;
+#endif
 	double iF = 1 / F, iG = 1 / G, iD = 1 / D, cost = F * G * (iD * iD) / 9, gL[3], uF[3], uG[3], uD[3];
 	*ocost = cost;
 	LANE_UNROLL
@@ -790,7 +785,7 @@ static inline __attribute__((always_inline)) void lane_term(const double vec[3][
 }
 
 /* Term t of every lane from its 4 points P (the corner, then its corner_nb). */
-static inline __attribute__((always_inline)) void lane_block(const dlanes P[4][3], int own, int sl, struct dterms *o, int t)
+static inline __attribute__((always_inline)) void lane_block(const dlanes Q[8][3], int q, int own, int sl, struct dterms *o, int t)
 {
 	DEACH(s)
 	{
@@ -799,8 +794,8 @@ static inline __attribute__((always_inline)) void lane_block(const dlanes P[4][3
 		for (int v = 0; v < 3; v++)
 			LANE_UNROLL
 			for (int c = 0; c < 3; c++)
-				vec[v][c] = P[v + 1][c][s] - P[0][c][s];
-		lane_term((const double(*)[3])vec, own, sl, &o->D[t][s], &o->cost[t][s], &o->fg[t][s], &o->d3[t][s], gt, ht);
+				vec[v][c] = Q[corner_nb[q][v]][c][s] - Q[q][c][s];
+		lane_term((const double(*)[3])vec, own, sl, &o->D[t][s], &o->cost[t][s], &o->fg[t][s], &o->d3[t][s], &o->k2[t][s], gt, ht);
 		LANE_UNROLL
 		for (int i = 0; i < 3; i++)
 			o->gt[t][i][s] = gt[i];
@@ -810,28 +805,83 @@ static inline __attribute__((always_inline)) void lane_block(const dlanes P[4][3
 	}
 }
 
+/* Hex i's corners renumbered so that the node is corner 0: corner c of the renumbered hex
+ * is corner canon[k][c] of the hex (k the node's corner), a rotation of the cube that maps
+ * every corner's frame (the corner, then its corner_nb) onto the renumbered corner's frame
+ * in order, so each term's vectors are the same differences of the same points and the
+ * lanes index the points by constants: the own corner 0, the neighbours 1, 3, 4
+ * (corner_nb[0]), whose frames use corners 0, 1, 2, 3, 4, 5, 7 (6 is not read). */
+static const int8_t canon[8][8] = {{0, 1, 2, 3, 4, 5, 6, 7}, {1, 2, 3, 0, 5, 6, 7, 4}, {2, 3, 0, 1, 6, 7, 4, 5},
+                                   {3, 0, 1, 2, 7, 4, 5, 6}, {4, 7, 6, 5, 0, 3, 2, 1}, {5, 4, 7, 6, 1, 0, 3, 2},
+                                   {6, 5, 4, 7, 2, 1, 0, 3}, {7, 6, 5, 4, 3, 2, 1, 0}};
+
+/* The renumbered corners of hexes 0..n-1 of p in lanes (Q[c][x][s]: coordinate x of corner
+ * c of lane s's hex; corner 6 not filled); the lanes from n on repeat hex n - 1 (computed,
+ * not used). */
+static inline __attribute__((always_inline)) void lane_gather(const double (*p)[24], const int *local, int n, dlanes Q[8][3])
+{
+	for (int s = 0; s < DL; s++) {
+		int i = s < n ? s : n - 1;
+		const int8_t *r = canon[local[i]];
+		const double *x = p[i];
+		for (int c = 0; c < 8; c++)
+			if (c != 6)
+				for (int y = 0; y < 3; y++)
+					Q[c][y][s] = x[3 * r[c] + y];
+	}
+}
+
+/* corner_cost_dl's values of term t in every lane: the determinant, the product of squared
+ * edge lengths, F G and 3 D (kappa^2 = (sqrt(F G) / (3 D))^2 where D > 0). */
+struct cterms {
+	dlanes D[4], len2[4], fg[4], d3[4], k2[4];
+};
+
+static inline __attribute__((always_inline)) void lane_cost_block(const dlanes Q[8][3], int q, struct cterms *o, int t)
+{
+	DEACH(s)
+	{
+		double vec[3][3];
+		LANE_UNROLL
+		for (int v = 0; v < 3; v++)
+			LANE_UNROLL
+			for (int c = 0; c < 3; c++)
+				vec[v][c] = Q[corner_nb[q][v]][c][s] - Q[q][c][s];
+		const double *u = vec[0], *v = vec[1], *w = vec[2];
+		double d = det3(u, v, w), uu = dot(u, u), vv = dot(v, v), ww = dot(w, w), a[3], b[3], c[3];
+		o->D[t][s] = d, o->len2[t][s] = uu * vv * ww;
+		cross3(v, w, a), cross3(w, u, b), cross3(u, v, c);
+		o->fg[t][s] = (uu + vv + ww) * (dot(a, a) + dot(b, b) + dot(c, c));
+		o->d3[t][s] = 3 * d;
+#ifdef LANE_SQRT
+		double kap = sqrt(o->fg[t][s]) / o->d3[t][s];
+		o->k2[t][s] = kap * kap;
+#endif
+	}
+}
+
+/* The 4 terms' corner_cost_dl values of hexes 0..n-1 (n <= DL) of p (see hexi_smooth_terms). */
+DERIV_TARGETS static void hexi_smooth_costs(const double (*p)[24], const int *local, int n, struct cterms *o)
+{
+	dlanes Q[8][3];
+	lane_gather(p, local, n, Q);
+	lane_cost_block((const dlanes(*)[3])Q, 0, o, 0);
+	lane_cost_block((const dlanes(*)[3])Q, 1, o, 1);
+	lane_cost_block((const dlanes(*)[3])Q, 3, o, 2);
+	lane_cost_block((const dlanes(*)[3])Q, 4, o, 3);
+}
+
 /* The 4 terms of hexes 0..n-1 (n <= DL) of p, the node at local[i] of hex i; the lanes
  * from n on repeat hex n - 1 (computed, not used).  Named as an internal symbol though
  * static: clang exports the clones' resolver under the function's name (tests/api.bats). */
 DERIV_TARGETS static void hexi_smooth_terms(const double (*p)[24], const int *local, int n, struct dterms *o)
 {
-	dlanes P[4][4][3];
-	for (int s = 0; s < DL; s++) {
-		int i = s < n ? s : n - 1, k = local[i];
-		const double *x = p[i];
-		for (int t = 0; t < 4; t++) {
-			int q = t ? corner_nb[k][t - 1] : k;
-			for (int c = 0; c < 3; c++) {
-				P[t][0][c][s] = x[3 * q + c];
-				for (int v = 0; v < 3; v++)
-					P[t][v + 1][c][s] = x[3 * corner_nb[q][v] + c];
-			}
-		}
-	}
-	lane_block((const dlanes(*)[3])P[0], 1, 0, o, 0);
-	lane_block((const dlanes(*)[3])P[1], 0, NB_SLOT0, o, 1);
-	lane_block((const dlanes(*)[3])P[2], 0, NB_SLOT1, o, 2);
-	lane_block((const dlanes(*)[3])P[3], 0, NB_SLOT2, o, 3);
+	dlanes Q[8][3];
+	lane_gather(p, local, n, Q);
+	lane_block((const dlanes(*)[3])Q, 0, 1, 0, o, 0);
+	lane_block((const dlanes(*)[3])Q, 1, 0, NB_SLOT0, o, 1);
+	lane_block((const dlanes(*)[3])Q, 3, 0, NB_SLOT1, o, 2);
+	lane_block((const dlanes(*)[3])Q, 4, 0, NB_SLOT2, o, 3);
 }
 
 /* node_cost_with_derivs of hexes 0..nh-1 of p (the node at local[i] of hex i, its position
@@ -850,8 +900,12 @@ static int derivs_lanes(const double (*p)[24], const int *local, int nh, double 
 			for (int t = 0; t < 4; t++) {
 				if (!(o.D[t][s] > 0) || !isfinite(o.cost[t][s]))
 					return 0;
+#ifdef LANE_SQRT
+				sum += o.k2[t][s];
+#else
 				double kap = sqrt(o.fg[t][s]) / o.d3[t][s];
 				sum += kap * kap;
+#endif
 				for (int i = 0; i < 3; i++)
 					g[i] += o.gt[t][i][s];
 				for (int i = 0; i < 6; i++)
@@ -895,6 +949,61 @@ int hexi_node_cost_derivs(int nh, const double (*p)[24], const int *local, int l
                           double H[3][3])
 {
 	return (lanes ? derivs_lanes : derivs_scalar)(p, local, nh, f, g, H);
+}
+
+/* node_cost of hexes 0..nh-1 of p (the node's position already there), each moved
+ * corner's determinant and squared-length product in det and len2: the corners in lanes,
+ * their kappa^2 added in order, scalar (corner_cost_dl's operations: the same bits). */
+static double cost_lanes(const double (*p)[24], const int *local, int nh, double (*det)[4], double (*len2)[4])
+{
+	double sum = 0;
+	struct cterms o;
+	for (int b = 0; b < nh; b += DL) {
+		int n = nh - b < DL ? nh - b : DL;
+		hexi_smooth_costs(p + b, local + b, n, &o);
+		for (int s = 0; s < n; s++)
+			for (int t = 0; t < 4; t++) {
+				det[b + s][t] = o.D[t][s], len2[b + s][t] = o.len2[t][s];
+				if (o.D[t][s] > 0) {
+#ifdef LANE_SQRT
+					sum += o.k2[t][s];
+#else
+					double kap = sqrt(o.fg[t][s]) / o.d3[t][s];
+					sum += kap * kap;
+#endif
+				} else
+					sum += HUGE_VAL;
+			}
+	}
+	return sum;
+}
+
+/* The scalar loop cost_lanes replaced (kept for tests/unit/test_smooth.c). */
+static double cost_scalar(const double (*p)[24], const int *local, int nh, double (*det)[4], double (*len2)[4])
+{
+	double sum = 0;
+	for (int i = 0; i < nh; i++) {
+		int k = local[i];
+		sum += corner_cost_dl(p[i], k, &det[i][0], &len2[i][0]);
+		for (int j = 0; j < 3; j++)
+			sum += corner_cost_dl(p[i], corner_nb[k][j], &det[i][j + 1], &len2[i][j + 1]);
+	}
+	return sum;
+}
+
+double hexi_node_cost(int nh, const double (*p)[24], const int *local, int lanes, double (*det)[4], double (*len2)[4])
+{
+	return (lanes ? cost_lanes : cost_scalar)(p, local, nh, det, len2);
+}
+
+/* The objective at node c's position x: kappa^2 summed over the corners it moves, its hexes
+ * in the cache's order, each hex's own corner then its 3 neighbours' (and their
+ * determinants and squared-length products in c->det and c->len2, for moved_below). */
+static double node_cost(struct nodecache *c, const double x[3])
+{
+	for (int i = 0; i < c->nh; i++)
+		cache_at(c, i, x);
+	return cost_lanes((const double(*)[24])c->p, c->local, c->nh, c->det, c->len2);
 }
 
 /* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the

@@ -23,4 +23,9 @@ double hexi_corner_cost_derivs(const double p[24], int q, int k, double g[3], do
 int hexi_node_cost_derivs(int nh, const double (*p)[24], const int *local, int lanes, double *f, double g[3],
                           double H[3][3]);
 
+/* The objective's value over the same corners, as the smoother computes it (lanes != 0) or
+ * by the scalar sum that replaced; each corner's determinant and product of squared edge
+ * lengths in det[i][0..3] (own corner, then its 3 neighbours').  The same bits. */
+double hexi_node_cost(int nh, const double (*p)[24], const int *local, int lanes, double (*det)[4], double (*len2)[4]);
+
 #endif

@@ -315,7 +315,7 @@ TEST(analytic_derivatives_match_finite_differences)
 	CHECK(g[0] == 0 && g[1] == 0 && g[2] == 0);
 }
 
-/* hexi_node_cost_derivs's lanes against its scalar sum, bit for bit: random hexes around a
+/* hexi_node_cost_derivs's and hexi_node_cost's lanes against their scalar sums, bit for bit: random hexes around a
  * random node (1..64 of them, so full and partial blocks of 8), each with the node at a
  * random corner, at three scales, mostly valid, some with an inverted corner (both 0). */
 TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
@@ -324,7 +324,7 @@ TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
 	static double p[64][24];
 	int local[64];
 	uint64_t r = 987654321;
-	int same = 0, valid = 0, cases = 400;
+	int same = 0, valid = 0, cases = 400, costs_same = 0;
 	for (int t = 0; t < cases; t++) {
 		double scale = t % 3 == 0 ? 1e-3 : t % 3 == 1 ? 1 : 1e3, x[3];
 		r = r * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -344,10 +344,17 @@ TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
 			}
 			memcpy(p[i] + 3 * local[i], x, sizeof x);
 		}
-		double f[2], g[2][3], H[2][3][3];
+		double f[2], g[2][3], H[2][3][3], c[2];
+		static double det[2][64][4], len2[2][64][4];
+		for (int l = 0; l < 2; l++)
+			c[l] = hexi_node_cost(nh, (const double(*)[24])p, local, l, det[l], len2[l]);
+		costs_same += memcmp(&c[0], &c[1], sizeof c[0]) == 0 && memcmp(det[0], det[1], (size_t)nh * sizeof det[0][0]) == 0 &&
+		              memcmp(len2[0], len2[1], (size_t)nh * sizeof len2[0][0]) == 0;
 		int ok[2];
 		for (int l = 0; l < 2; l++)
 			ok[l] = hexi_node_cost_derivs(nh, (const double(*)[24])p, local, l, &f[l], g[l], H[l]);
+		/* the derivatives' value is the objective's, bit for bit */
+		costs_same -= ok[0] && memcmp(&f[0], &c[0], sizeof f[0]) != 0;
 		if (ok[0] != ok[1])
 			continue;
 		valid += ok[0];
@@ -358,8 +365,10 @@ TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
 		same += memcmp(&f[0], &f[1], sizeof f[0]) == 0 && memcmp(g[0], g[1], sizeof g[0]) == 0 &&
 		        memcmp(H[0], H[1], sizeof H[0]) == 0;
 	}
-	printf("# %d nodes, %d with every corner positive: %d the same bits\n", cases, valid, same);
+	printf("# %d nodes, %d with every corner positive: derivatives %d, objective %d the same bits\n", cases, valid,
+	       same, costs_same);
 	CHECK(same == cases);
+	CHECK(costs_same == cases);
 	CHECK(valid > cases / 4 && valid < cases);
 }
 
