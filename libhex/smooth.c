@@ -9,6 +9,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "alloc_impl.h"
 #include "hex.h"
@@ -669,9 +672,6 @@ static inline __attribute__((always_inline)) double corner_cost_derivs2(const do
  * corners' order, scalar, as before.  The square root of kappa^2 is taken in the scalar
  * sum (a vectorised sqrt needs -fno-math-errno). */
 #define DL 8
-#ifdef __NO_MATH_ERRNO__
-#define LANE_SQRT 1
-#endif
 #define DEACH(s) for (int s = 0; s < DL; s++)
 typedef double dlanes[DL];
 
@@ -723,7 +723,7 @@ static inline __attribute__((always_inline)) void lane_cross2(const double m[3],
 /* One lane's term: corner_cost_derivs2's operations on the corner's vectors vec (in
  * corner_nb's order), own (q == k) or a neighbour whose vector sl moves. */
 static inline __attribute__((always_inline)) void lane_term(const double vec[3][3], int own, int sl, double *oD,
-                                                            double *ocost, double *ofg, double *od3, double *ok2, double gt[3],
+                                                            double *ocost, double *ofg, double *od3, double gt[3],
                                                             double ht[6])
 {
 	double D = det3(vec[0], vec[1], vec[2]);
@@ -761,11 +761,6 @@ static inline __attribute__((always_inline)) void lane_term(const double vec[3][
 		lane_cross2(m, n2, 1, gG, HG);
 	}
 	*oD = D, *ofg = F * Gc, *od3 = 3 * D;
-	(void)ok2;
-#ifdef LANE_SQRT
-	double kap = sqrt(*ofg) / *od3;
-	*ok2 = kap * kap;
-#endif
 	double iF = 1 / F, iG = 1 / G, iD = 1 / D, cost = F * G * (iD * iD) / 9, gL[3], uF[3], uG[3], uD[3];
 	*ocost = cost;
 	LANE_UNROLL
@@ -795,13 +790,32 @@ static inline __attribute__((always_inline)) void lane_block(const dlanes Q[8][3
 			LANE_UNROLL
 			for (int c = 0; c < 3; c++)
 				vec[v][c] = Q[corner_nb[q][v]][c][s] - Q[q][c][s];
-		lane_term((const double(*)[3])vec, own, sl, &o->D[t][s], &o->cost[t][s], &o->fg[t][s], &o->d3[t][s], &o->k2[t][s], gt, ht);
+		lane_term((const double(*)[3])vec, own, sl, &o->D[t][s], &o->cost[t][s], &o->fg[t][s], &o->d3[t][s], gt, ht);
 		LANE_UNROLL
 		for (int i = 0; i < 3; i++)
 			o->gt[t][i][s] = gt[i];
 		LANE_UNROLL
 		for (int i = 0; i < 6; i++)
 			o->ht[t][i][s] = ht[i];
+	}
+}
+
+/* kappa^2 = (sqrt(F G) / (3 D))^2 of every lane, as corner_cost_dl and corner_cost_derivs2
+ * compute it.  The square roots in lanes: a loop of sqrt vectorises only without errno
+ * (-fno-math-errno), else SSE2's sqrtpd two at a time (correctly rounded, as sqrt). */
+static inline __attribute__((always_inline)) void lane_k2(const double *fg, const double *d3, double *k2)
+{
+	dlanes r;
+#if defined(__NO_MATH_ERRNO__) || !defined(__SSE2__)
+	DEACH(s) r[s] = sqrt(fg[s]);
+#else
+	for (int s = 0; s < DL; s += 2)
+		_mm_storeu_pd(r + s, _mm_sqrt_pd(_mm_loadu_pd(fg + s)));
+#endif
+	DEACH(s)
+	{
+		double kap = r[s] / d3[s];
+		k2[s] = kap * kap;
 	}
 }
 
@@ -853,10 +867,6 @@ static inline __attribute__((always_inline)) void lane_cost_block(const dlanes Q
 		cross3(v, w, a), cross3(w, u, b), cross3(u, v, c);
 		o->fg[t][s] = (uu + vv + ww) * (dot(a, a) + dot(b, b) + dot(c, c));
 		o->d3[t][s] = 3 * d;
-#ifdef LANE_SQRT
-		double kap = sqrt(o->fg[t][s]) / o->d3[t][s];
-		o->k2[t][s] = kap * kap;
-#endif
 	}
 }
 
@@ -869,6 +879,8 @@ DERIV_TARGETS static void hexi_smooth_costs(const double (*p)[24], const int *lo
 	lane_cost_block((const dlanes(*)[3])Q, 1, o, 1);
 	lane_cost_block((const dlanes(*)[3])Q, 3, o, 2);
 	lane_cost_block((const dlanes(*)[3])Q, 4, o, 3);
+	for (int t = 0; t < 4; t++)
+		lane_k2(o->fg[t], o->d3[t], o->k2[t]);
 }
 
 /* The 4 terms of hexes 0..n-1 (n <= DL) of p, the node at local[i] of hex i; the lanes
@@ -882,6 +894,8 @@ DERIV_TARGETS static void hexi_smooth_terms(const double (*p)[24], const int *lo
 	lane_block((const dlanes(*)[3])Q, 1, 0, NB_SLOT0, o, 1);
 	lane_block((const dlanes(*)[3])Q, 3, 0, NB_SLOT1, o, 2);
 	lane_block((const dlanes(*)[3])Q, 4, 0, NB_SLOT2, o, 3);
+	for (int t = 0; t < 4; t++)
+		lane_k2(o->fg[t], o->d3[t], o->k2[t]);
 }
 
 /* node_cost_with_derivs of hexes 0..nh-1 of p (the node at local[i] of hex i, its position
@@ -900,12 +914,7 @@ static int derivs_lanes(const double (*p)[24], const int *local, int nh, double 
 			for (int t = 0; t < 4; t++) {
 				if (!(o.D[t][s] > 0) || !isfinite(o.cost[t][s]))
 					return 0;
-#ifdef LANE_SQRT
 				sum += o.k2[t][s];
-#else
-				double kap = sqrt(o.fg[t][s]) / o.d3[t][s];
-				sum += kap * kap;
-#endif
 				for (int i = 0; i < 3; i++)
 					g[i] += o.gt[t][i][s];
 				for (int i = 0; i < 6; i++)
@@ -965,12 +974,7 @@ static double cost_lanes(const double (*p)[24], const int *local, int nh, double
 			for (int t = 0; t < 4; t++) {
 				det[b + s][t] = o.D[t][s], len2[b + s][t] = o.len2[t][s];
 				if (o.D[t][s] > 0) {
-#ifdef LANE_SQRT
 					sum += o.k2[t][s];
-#else
-					double kap = sqrt(o.fg[t][s]) / o.d3[t][s];
-					sum += kap * kap;
-#endif
 				} else
 					sum += HUGE_VAL;
 			}
