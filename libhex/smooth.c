@@ -669,8 +669,7 @@ static inline __attribute__((always_inline)) double corner_cost_derivs2(const do
  * across the hexes (as hexi_block_eval in metrics.c).  Every lane does corner_cost_derivs2's
  * operations in its order (-ffp-contract=off: no FMA), computed whatever the sign of the
  * determinant, so each term has its bits; node_cost_with_derivs then adds the terms in the
- * corners' order, scalar, as before.  The square root of kappa^2 is taken in the scalar
- * sum (a vectorised sqrt needs -fno-math-errno). */
+ * corners' order, scalar, as before.  node_cost's corners likewise (hexi_smooth_costs). */
 #define DL 8
 #define DEACH(s) for (int s = 0; s < DL; s++)
 typedef double dlanes[DL];
@@ -700,11 +699,11 @@ struct dterms {
 	dlanes D[4], cost[4], fg[4], d3[4], k2[4], gt[4][3], ht[4][6];
 };
 
-/* Which of its vectors moves with the node at a neighbour corner: corner_nb[q][sl] == k for
- * q = corner_nb[k][j], the same for every k. */
 /* The loops inside a lane are unrolled, so that the loop over the lanes vectorises. */
 #define LANE_UNROLL _Pragma("GCC unroll 9")
 
+/* Which of its vectors moves with the node at a neighbour corner: corner_nb[q][sl] == k for
+ * q = corner_nb[k][j], sl = NB_SLOTj, the same for every k. */
 enum { NB_SLOT0 = 1, NB_SLOT1 = 0, NB_SLOT2 = 2 };
 
 /* corner_cost_derivs2's add_cross2, into zeroed gG and HG (the same expressions). */
