@@ -44,9 +44,9 @@ all: $(TOOLS) $(SCRIPTBIN) build/libhex.a
 $(STAMP):
 	@mkdir -p build && rm -f build/.flags-* && touch $@
 
-# The metrics' square roots vectorise only without errno (their arguments are never negative:
-# same values).
-build/libhex/metrics.o: FPFLAGS += -fno-math-errno
+# The metrics' and the smoother's square roots vectorise only without errno (neither reads
+# errno: the same values).
+build/libhex/metrics.o build/libhex/smooth.o: FPFLAGS += -fno-math-errno
 build/%.o: %.c libhex/hex.h $(wildcard libhex/*_impl.h) $(wildcard cmd/common.h) $(wildcard tests/unit/unit.h) $(STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALLFLAGS) -c $< -o $@
