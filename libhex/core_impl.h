@@ -15,6 +15,28 @@ size_t hexi_nchunks(size_t n);
 int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx);
 int hexi_threads(void); /* HEXKIT_THREADS or the number of online cores (at most 64) */
 
+/* HEXI_AVX2_CLONES before a static function: on x86-64 Linux it is compiled twice, for AVX2
+ * and for the baseline, and the loader picks one once (target_clones; no FMA is enabled, so
+ * both give the same bits).  Empty elsewhere, and under ThreadSanitizer, whose runtime is not
+ * up when the instrumented load-time resolver runs (it crashes at start).  HEXI_HAVE_CLONES
+ * is 1 where it is not empty.  The function stays static or hexi_-named: clang exports the
+ * resolver under the function's own name. */
+#if defined(__SANITIZE_THREAD__)
+#define HEXI_NO_CLONES 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define HEXI_NO_CLONES 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__linux__) && !defined(HEXI_NO_CLONES) && \
+    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
+#define HEXI_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#define HEXI_HAVE_CLONES 1
+#else
+#define HEXI_AVX2_CLONES
+#define HEXI_HAVE_CLONES 0
+#endif
+
 /* A deterministic 64-bit generator (splitmix64) for the generators' jitter and for tests. */
 uint64_t hexi_random(uint64_t *state);
 double hexi_random_unit(uint64_t *state); /* uniform in [0, 1) */

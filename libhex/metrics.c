@@ -339,23 +339,12 @@ int hex_is_degenerate(const double p[24])
 typedef double lanes[LANES];
 
 /* On x86-64 the block runs with AVX2 where the processor has it (4 lanes per instruction
- * instead of SSE2's 2; no FMA, so the same bits), chosen once at load time; its steps are
- * inlined into it so that they are compiled for it too.
- * Not under ThreadSanitizer: the load-time resolver is instrumented and runs before the
- * sanitizer's runtime is up (it crashes at start). */
-#if defined(__SANITIZE_THREAD__)
-#define NO_CLONES 1
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define NO_CLONES 1
-#endif
-#endif
-#if defined(__x86_64__) && defined(__linux__) && !defined(NO_CLONES) && \
-    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
-#define BLOCK_TARGETS __attribute__((target_clones("avx2", "default")))
+ * instead of SSE2's 2; HEXI_AVX2_CLONES, core_impl.h); its steps are inlined into it so that
+ * they are compiled for it too. */
+#define BLOCK_TARGETS HEXI_AVX2_CLONES
+#if HEXI_HAVE_CLONES
 #define BLOCK_STEP static inline __attribute__((always_inline))
 #else
-#define BLOCK_TARGETS
 #define BLOCK_STEP static inline
 #endif
 
@@ -508,19 +497,25 @@ BLOCK_STEP unsigned block_finish(const struct block *b, int s, lanes sj, struct 
 	return st;
 }
 
+/* The corners of hexes hs[0..n) into the lanes (the last hex repeated in the lanes past n). */
+BLOCK_STEP void block_load(struct block *b, const struct hex_mesh *m, const int32_t *hs, int n)
+{
+	EACH(s)
+	{
+		const int32_t *hn = m->hex + 8 * (size_t)hs[s < n ? s : n - 1];
+		for (int k = 0; k < 8; k++)
+			for (int c = 0; c < 3; c++)
+				b->p[3 * k + c][s] = m->xyz[3 * (size_t)hn[k] + c];
+	}
+}
+
 /* The default metrics (flags 0) of the n <= LANES hexes hs[], as hex_metrics_eval gives them.
  * Named as an internal symbol though static: clang exports the clones' resolver under the
  * function's name (tests/api.bats). */
 BLOCK_TARGETS static void hexi_block_eval(const struct hex_mesh *m, const int32_t *hs, int n, struct hex_metrics *out, unsigned *st)
 {
 	struct block b;
-	EACH(s)
-	{
-		const int32_t *hn = m->hex + 8 * (size_t)hs[s < n ? s : n - 1];
-		for (int k = 0; k < 8; k++)
-			for (int c = 0; c < 3; c++)
-				b.p[3 * k + c][s] = m->xyz[3 * (size_t)hn[k] + c];
-	}
+	block_load(&b, m, hs, n);
 	block_frames(&b);
 	block_corner_terms(&b);
 	lanes sj, hi;
@@ -560,13 +555,7 @@ void hexi_metrics_block(const struct hex_mesh *m, const int32_t *hs, int n, stru
 BLOCK_TARGETS static void hexi_block_status(const struct hex_mesh *m, const int32_t *hs, int n, unsigned *st)
 {
 	struct block b;
-	EACH(s)
-	{
-		const int32_t *hn = m->hex + 8 * (size_t)hs[s < n ? s : n - 1];
-		for (int k = 0; k < 8; k++)
-			for (int c = 0; c < 3; c++)
-				b.p[3 * k + c][s] = m->xyz[3 * (size_t)hn[k] + c];
-	}
+	block_load(&b, m, hs, n);
 	block_frames(&b);
 	lanes hi, lo, mindet, pos;
 	EACH(s) hi[s] = 0, lo[s] = b.len2[0][0][s], mindet[s] = b.det[8][s], pos[s] = 1;

@@ -13,25 +13,14 @@
 
 #include "hex.h"
 #include "alloc_impl.h"
+#include "core_impl.h"
 #include "region_impl.h"
 
 /* ---------------------------------------------------------------- ring levels */
 
-/* On x86-64 with AVX2 (chosen at load time, as metrics.c's block): 8 corners' minima and
- * maxima in one instruction each (SSE2 has no 32-bit min/max: compares and blends). */
-#if defined(__SANITIZE_THREAD__)
-#define NO_CLONES 1
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define NO_CLONES 1
-#endif
-#endif
-#if defined(__x86_64__) && defined(__linux__) && !defined(NO_CLONES) && \
-    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
-#define BLOCKS_TARGETS __attribute__((target_clones("avx2", "default")))
-#else
-#define BLOCKS_TARGETS
-#endif
+/* On x86-64 with AVX2 (HEXI_AVX2_CLONES, core_impl.h): 8 corners' minima and maxima in one
+ * instruction each (SSE2 has no 32-bit min/max: compares and blends). */
+#define BLOCKS_TARGETS HEXI_AVX2_CLONES
 
 /* Static, as metrics.c's cloned block: clang resolves a cloned function called from other
  * files under another name (the link failed); named hexi_ since clang exports the resolver. */

@@ -13,8 +13,9 @@
 #include <emmintrin.h>
 #endif
 
-#include "alloc_impl.h"
 #include "hex.h"
+#include "alloc_impl.h"
+#include "core_impl.h"
 #include "region_impl.h"
 #include "smooth_impl.h"
 #include "surface_impl.h"
@@ -674,22 +675,9 @@ static inline __attribute__((always_inline)) double corner_cost_derivs2(const do
 #define DEACH(s) for (int s = 0; s < DL; s++)
 typedef double dlanes[DL];
 
-/* On x86-64 the block runs with AVX2 where the processor has it (4 lanes per instruction;
- * no FMA, so the same bits), chosen once at load time.  Not under ThreadSanitizer (the
- * load-time resolver runs before its runtime is up), as in metrics.c. */
-#if defined(__SANITIZE_THREAD__)
-#define SMOOTH_NO_CLONES 1
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define SMOOTH_NO_CLONES 1
-#endif
-#endif
-#if defined(__x86_64__) && defined(__linux__) && !defined(SMOOTH_NO_CLONES) && \
-    (defined(__clang__) ? __clang_major__ >= 14 : __GNUC__ >= 8)
-#define DERIV_TARGETS __attribute__((target_clones("avx2", "default")))
-#else
-#define DERIV_TARGETS
-#endif
+/* On x86-64 the lanes run with AVX2 where the processor has it (4 lanes per instruction;
+ * HEXI_AVX2_CLONES, core_impl.h). */
+#define DERIV_TARGETS HEXI_AVX2_CLONES
 
 /* A term t of a hex (0: the node's own corner k, 1..3: its neighbour corner_nb[k][t - 1]):
  * the determinant D, the cost corner_cost_derivs2 returns (F G / (9 D^2)), F Gc and 3 D (so

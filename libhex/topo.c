@@ -355,6 +355,19 @@ static int incidences_reserve(struct incidences *x, int need)
 	return 0;
 }
 
+/* Node n's i-th hex in a (its corner in *l): from the corner code (8 * hex + corner) when the
+ * lists are corner_lists', else searched in the hex. */
+static inline int32_t node_corner(const struct hex_adj *a, const int32_t *codes, int32_t i, int32_t n, int *l)
+{
+	if (codes) {
+		*l = codes[i] & 7;
+		return codes[i] >> 3;
+	}
+	int32_t h = a->list[i];
+	*l = hex_local_node(a->hex + 8 * (size_t)h, n);
+	return h;
+}
+
 /* The same from a corner list (8 * hex + the node's first corner in it, corner_lists): no
  * search for the node's corner in each hex. */
 static int node_edge_incidences(const struct hex_adj *a, const int32_t *codes, const uint8_t *mask, int32_t n,
@@ -362,11 +375,8 @@ static int node_edge_incidences(const struct hex_adj *a, const int32_t *codes, c
 {
 	int k = 0;
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
-		int32_t h, l;
-		if (codes)
-			h = codes[i] >> 3, l = codes[i] & 7;
-		else
-			h = a->list[i], l = hex_local_node(a->hex + 8 * (size_t)h, n);
+		int l;
+		int32_t h = node_corner(a, codes, i, n, &l);
 		const int32_t *hn = a->hex + 8 * (size_t)h;
 		uint8_t in = mask ? mask[h] != 0 : 1;
 		for (int j = 0; j < 3; j++) {
@@ -449,11 +459,8 @@ static int node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chun
 	uint64_t keys[3 * DIRECT_HEXES][2 * DIRECT_HEXES];
 	int nd = 0;
 	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
-		int32_t h, l;
-		if (codes)
-			h = codes[i] >> 3, l = codes[i] & 7;
-		else
-			h = a->list[i], l = hex_local_node(a->hex + 8 * (size_t)h, n);
+		int l;
+		int32_t h = node_corner(a, codes, i, n, &l);
 		const int32_t *hn = a->hex + 8 * (size_t)h;
 		uint8_t im = mask ? mask[h] != 0 : 1;
 		for (int j = 0; j < 3; j++) {
