@@ -519,32 +519,48 @@ static int stamp_valid(const struct hex_mesh *m)
 /* A check of `what` found nothing on the mesh now held: with what the input was known to
  * pass, is every check vouched for?  Then stamp it (stamp: an output gate; the input gate
  * writes nothing, so a stage that passes its input through writes it unchanged). */
+static void stamp_write(struct hex_mesh *m, const char *rec);
 static void gate_passed(struct hex_mesh *m, unsigned what, int stamp)
 {
 	gate_vouched |= what;
 	if (gate_vouched != HEX_CHECK_ALL || !stamp)
 		return;
-	struct hex_section *s = hex_mesh_find(m, "checked", NULL);
-	if (s && (s->attach != HEX_ATTACH_GLOBAL || s->type != HEX_TEXT || s->count != 1)) {
-		hex_mesh_remove_section(m, s); /* not ours to read: replaced */
-		s = NULL;
-	}
-	if (!s && !(s = hex_mesh_add_section(m, "checked", "-", HEX_ATTACH_GLOBAL, HEX_TEXT, 1, 1)))
-		die_free(m, EXIT_FAIL, "out of memory");
 	char rec[40];
 	snprintf(rec, sizeof rec, "1 %016llx", (unsigned long long)hex_mesh_digest(m));
+	stamp_write(m, rec);
+}
+
+/* The stamp goes last, replacing any "checked" section: so a stage writes the same stream
+ * whether its input came stamped (from hexgen, hexconvert --check or a stage) or not. */
+static void stamp_write(struct hex_mesh *m, const char *rec)
+{
 	char *t = malloc(strlen(rec) + 1);
 	if (!t)
 		die_free(m, EXIT_FAIL, "out of memory");
 	strcpy(t, rec);
+	for (struct hex_section *old; (old = hex_mesh_find(m, "checked", NULL));)
+		hex_mesh_remove_section(m, old);
+	struct hex_section *s = hex_mesh_add_section(m, "checked", "-", HEX_ATTACH_GLOBAL, HEX_TEXT, 1, 1);
+	if (!s) {
+		free(t);
+		die_free(m, EXIT_FAIL, "out of memory");
+	}
 	free(s->text[0]);
 	s->text[0] = t;
 }
 
 void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n)
 {
-	if (touched && !n && gate_vouched == HEX_CHECK_ALL)
-		return; /* nothing changed: the input's stamp, if any, still holds */
+	if (touched && !n && gate_vouched == HEX_CHECK_ALL) {
+		/* nothing changed: the input's stamp, if any, still holds (moved last, as written) */
+		const struct hex_section *s = hex_mesh_find(m, "checked", NULL);
+		if (s && stamp_valid(m)) {
+			char rec[40];
+			snprintf(rec, sizeof rec, "%s", s->text[0]);
+			stamp_write(m, rec);
+		}
+		return;
+	}
 	if (touched && gate_vouched == HEX_CHECK_ALL) {
 		struct hex_err err = {0};
 		int clean = 0;
@@ -688,7 +704,8 @@ static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned wha
 		         len ? ", " : "");
 	}
 	size_t len = strlen(fix);
-	snprintf(fix + len, sizeof fix - len, "%s--no-check to go on anyway", len ? "; or " : "");
+	snprintf(fix + len, sizeof fix - len, "%s%s", len ? "; or " : "",
+	         strcmp(progname, "hexconvert") == 0 ? "leave out --check to convert it unchecked" : "--no-check to go on anyway");
 	die_free(m, code, "%s: invalid input: %s; %s", name, msg, fix);
 }
 
@@ -728,6 +745,26 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 	hex_check_describe(&c, msg, sizeof msg);
 	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s%s); nothing written", name,
 	         had ? "new: " : "", msg);
+}
+
+int gate_stamp(struct hex_mesh *m, const char *name, int refuse)
+{
+	if (refuse) {
+		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL); /* dies on an invalid mesh */
+		hex_check_base_free(&input_base);
+		have_input_base = 0;
+		gate_passed(m, HEX_CHECK_ALL, 1);
+		return 1;
+	}
+	struct hex_err err = {0};
+	struct hex_gate_check c;
+	struct hex_check_policy pol = {NULL, 0, NULL, 0};
+	if (hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, NULL, NULL, &err))
+		die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+	if (hex_check_total(&c))
+		return 0;
+	gate_passed(m, HEX_CHECK_ALL, 1);
+	return 1;
 }
 
 /* ---------------------------------------------------------------- classification when missing */

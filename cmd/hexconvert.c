@@ -8,15 +8,15 @@
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: hexconvert [-a | -b] [-f FORMAT] [-t FORMAT] [--merge-nodes TOL] [--keep-orientation]\n"
-	           "                  [--drop-nonhex] [--drop-degenerate] [--strict] [--compress METHOD] [-q] [-o FILE]\n"
-	           "                  [FILE]\n");
+	           "                  [--drop-nonhex] [--drop-degenerate] [--strict] [--compress METHOD] [--check] [-q]\n"
+	           "                  [-o FILE] [FILE]\n");
 }
 
 static const struct opt opts[] = {
 	{"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"from", 'f', 1, 'f'}, {"to", 't', 1, 't'},
 	{"merge-nodes", 0, 1, 'm'}, {"keep-orientation", 0, 0, 'k'}, {"drop-nonhex", 0, 0, 'd'}, {"drop-degenerate", 0, 0, 'D'},
 	{"strict", 0, 0, 's'}, {"quiet", 'q', 0, 'q'}, {"output", 'o', 1, 'o'}, {"help", 'h', 0, 'h'},
-	{"version", 0, 0, 'V'}, {"compress", 0, 1, 'z'}, {NULL, 0, 0, 0}};
+	{"version", 0, 0, 'V'}, {"compress", 0, 1, 'z'}, {"check", 0, 0, 'c'}, {NULL, 0, 0, 0}};
 
 static void on_warn(void *ctx, const char *msg)
 {
@@ -51,7 +51,8 @@ int main(int argc, char **argv)
 		int quiet;            /* -q: no reports or warnings on stderr */
 		const char *out;      /* -o FILE, default stdout */
 		int compress;         /* --compress zlib|lz4|none (VTU), default none */
-	} o = {-1, HEX_FORMAT_AUTO, -1, -1, 0, 0, 0, 0, 0, NULL, -1};
+		int check;            /* --check: refuse an invalid mesh; stamp a valid native one */
+	} o = {-1, HEX_FORMAT_AUTO, -1, -1, 0, 0, 0, 0, 0, NULL, -1, 0};
 	struct optstate st = {argc, argv, 0, NULL};
 	const char *in = NULL;
 	/* Options may follow the operand (hexconvert in.vtk -o out.hexmesh); "--" ends them. */
@@ -97,6 +98,7 @@ int main(int argc, char **argv)
 		case 's': o.strict = 1; break;
 		case 'q': o.quiet = 1; break;
 		case 'o': o.out = st.arg; break;
+		case 'c': o.check = 1; break;
 		case 'h': usage(stdout); return EXIT_OK;
 		case 'V': printf("hexconvert %s\n", hex_version()); return EXIT_OK;
 		case 'z':
@@ -139,6 +141,10 @@ int main(int argc, char **argv)
 	/* History is a hexmesh notion: a foreign target would only have to drop it again. */
 	if (o.to == HEX_FORMAT_NATIVE && hex_mesh_add_history(m, "hexconvert", argc, argv))
 		die(EXIT_FAIL, "out of memory");
+	/* After the import's repairs (--merge-nodes, orientation): the mesh as it is written.  The
+	 * stamp lets the stages after check only where they act; other formats cannot carry it. */
+	if (o.check)
+		gate_stamp(m, name, 1);
 	int variant = output_variant(o.variant, m);
 	if (o.to == HEX_FORMAT_NATIVE)
 		write_output(m, variant, o.out);

@@ -6,19 +6,19 @@
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: hexgen box NX NY NZ [--size SX,SY,SZ] [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	fprintf(f, "usage: hexgen box NX NY NZ [--size SX,SY,SZ] [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
 	           "       hexgen cylinder [--radius R] [--height H] [--angular NA] [--radial NR] [--axial NZ]\n"
-	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "              [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
 	           "       hexgen part [--size W] [--angular NA] [--radial NR] [--layers NZ] [--boss-layers NB]\n"
-	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "              [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
 	           "       hexgen blocks [--levels K] [--cells N] [--size L] [--region-depth D]\n"
-	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "              [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
 	           "       hexgen cubesphere [--radius R] [--cells N] [--radial NR]\n"
-	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
+	           "              [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
 	           "       hexgen butterfly [--radius R] [--height H] [--cells N] [--axial NZ] [--radial NR]\n"
-	           "              [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
-	           "       hexgen ljunction [--cells N] [--size L] [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n"
-	           "       hexgen pillowbox [--cells N] [--inner K] [--jitter FRACTION] [--seed N] [-a | -b] [-o FILE]\n");
+	           "              [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
+	           "       hexgen ljunction [--cells N] [--size L] [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n"
+	           "       hexgen pillowbox [--cells N] [--inner K] [--jitter FRACTION] [--seed N] [--no-check] [-a | -b] [-o FILE]\n");
 }
 
 static const struct opt opts[] = {
@@ -26,9 +26,9 @@ static const struct opt opts[] = {
 	{"height", 0, 1, 'H'}, {"angular", 0, 1, 'A'}, {"radial", 0, 1, 'R'}, {"axial", 0, 1, 'Z'},
 	{"layers", 0, 1, 'L'}, {"boss-layers", 0, 1, 'B'}, {"levels", 0, 1, 'K'}, {"cells", 0, 1, 'N'},
 	{"region-depth", 0, 1, 'D'}, {"inner", 0, 1, 'I'}, {"text", 'a', 0, 'a'}, {"binary", 'b', 0, 'b'}, {"output", 'o', 1, 'o'},
-	{"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
+	{"no-check", 0, 0, 'C'}, {"help", 'h', 0, 'h'}, {"version", 0, 0, 'V'}, {NULL, 0, 0, 0}};
 
-/* Family-specific options (keys); the rest (jitter, seed, -a, -b, -o) apply to all. */
+/* Family-specific options (keys); the rest (jitter, seed, --no-check, -a, -b, -o) apply to all. */
 static const struct {
 	const char *name;
 	const char *keys;
@@ -67,7 +67,8 @@ int main(int argc, char **argv)
 		int variant;      /* -a text (default) / -b binary */
 		const char *out;  /* -o FILE, default stdout */
 		int have_size, have_cells;
-	} o = {{0, 0, 0}, 0, 1, 1, 4, 8, 4, 16, 4, 3, 3, 4, 5, 2, HEX_TEXT_VARIANT, NULL, 0, 0};
+		int nocheck;      /* --no-check: write the mesh without the whole check and its stamp */
+	} o = {{0, 0, 0}, 0, 1, 1, 4, 8, 4, 16, 4, 3, 3, 4, 5, 2, HEX_TEXT_VARIANT, NULL, 0, 0, 0};
 	if (argc < 2) {
 		die(EXIT_USAGE, "missing family (" FAMILY_LIST ")");
 	}
@@ -125,6 +126,7 @@ int main(int argc, char **argv)
 		case 'a': o.variant = HEX_TEXT_VARIANT; break;
 		case 'b': o.variant = HEX_BINARY_VARIANT; break;
 		case 'o': o.out = st.arg; break;
+		case 'C': o.nocheck = 1; break;
 		case 'h': usage(stdout); return EXIT_OK;
 		case 'V': printf("hexgen %s\n", hex_version()); return EXIT_OK;
 		}
@@ -166,6 +168,10 @@ int main(int argc, char **argv)
 		die_err(&err);
 	if (hex_mesh_add_history(m, "hexgen", argc, argv))
 		die(EXIT_FAIL, "out of memory");
+	/* The whole check, once, here: a valid mesh goes out stamped, so every stage after checks
+	 * only where it acts (a jittered mesh may fail it: it is written as asked, unstamped). */
+	if (!o.nocheck && !gate_stamp(m, "hexgen", 0))
+		warn_msg("note: the mesh fails the validity check (hexquality --check says where): written unstamped");
 	write_output(m, o.variant, o.out);
 	hex_mesh_free(m);
 	return EXIT_OK;

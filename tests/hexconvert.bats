@@ -544,3 +544,24 @@ stack() {
 	cmp -n "$h1" "$t/one" "$t/seven"
 	[ "$(hexinfo --json "$t/seven" | grep -o '"hexes": [0-9]*')" = '"hexes": 27000' ]
 }
+
+@test "--check refuses an invalid mesh (nothing written), stamps a valid one last, checks only in other formats" {
+	# node (3,2,2) pushed through its neighbours: 4 inverted hexes
+	hexgen box 6 5 4 --no-check | awk 'NR == 104 { $0 = "5.2 2.1 2.3" } 1' > "$TMP/inv.hm"
+	run -1 --separate-stderr hexconvert --check "$TMP/inv.hm"
+	[ -z "$output" ]
+	[ "$stderr" = "hexconvert: $TMP/inv.hm: invalid input: 4 hexes inverted: 40 46 70 76; untangle it first (hexsmooth --untangle); or leave out --check to convert it unchecked" ]
+	run -1 hexconvert --check -q "$TMP/inv.hm" -o "$TMP/inv.vtu"
+	[ ! -e "$TMP/inv.vtu" ]
+	# without --check it converts as before
+	run -0 hexconvert -q "$TMP/inv.hm" -o "$TMP/inv.vtu"
+	# a valid mesh: stamped, the stamp last even when the input had one earlier in the stream
+	hexgen box 3 2 2 | awk '/^@history/ { h = 1 } h && /^@checked/ { print "@note - global 1 text"; print "x" } 1' > "$TMP/early.hm"
+	run -0 hexconvert --check "$TMP/early.hm"
+	[ "$(printf '%s\n' "$output" | grep -c '^@checked')" -eq 1 ]
+	[ "$(printf '%s\n' "$output" | tail -n 3 | head -n 1)" = "@checked - global 1 text" ]
+	# foreign formats carry no stamp: the check alone
+	run -0 hexconvert --check -q "$TMP/box.hexmesh" -o "$TMP/box.vtu"
+	! grep -q checked "$TMP/box.vtu"
+}
+

@@ -125,6 +125,34 @@ setup_file() {
 	grep -qx 'hexgen 0.1.0 part --angular 4 -o '"$TMP/p.hm" "$TMP/p.hm"
 }
 
+@test "the output is checked whole and stamped last; --no-check leaves it unstamped; a stage writes the same either way" {
+	for fam in "box 3 2 2" "cylinder --angular 4" "part --angular 4" "blocks --levels 2 --cells 2 --region-depth 2" "cubesphere --cells 2" \
+		"butterfly --cells 2 --axial 2" "ljunction --cells 2" "pillowbox --cells 4"; do
+		# shellcheck disable=SC2086 # the family and its options are words
+		hexgen $fam > "$TMP/s.hm"
+		# the stamp is the last section: one record, a 16-digit digest
+		[ "$(tail -n 3 "$TMP/s.hm" | head -n 1)" = "@checked - global 1 text" ]
+		tail -n 2 "$TMP/s.hm" | head -n 1 | grep -Eqx '1 [0-9a-f]{16}'
+		# shellcheck disable=SC2086
+		hexgen $fam --no-check > "$TMP/u.hm"
+		! grep -q '^@checked' "$TMP/u.hm"
+		# hexconvert --check stamps the same mesh with the same record
+		[ "$(hexconvert --check "$TMP/u.hm" | tail -n 2)" = "$(tail -n 2 "$TMP/s.hm")" ]
+	done
+	# hexpillow trusts the stamp: the same output as after its own whole check (but the history)
+	hexgen box 6 6 6 | hexpillow --box 2,2,2,4,4,4 | grep -v '^hexgen ' > "$TMP/ps"
+	hexgen box 6 6 6 --no-check | hexpillow --box 2,2,2,4,4,4 | grep -v '^hexgen ' > "$TMP/pu"
+	cmp "$TMP/ps" "$TMP/pu"
+	grep -qx '@checked - global 1 text' "$TMP/ps"
+	# an edited coordinate makes the stamp stale: the next gate checks the whole mesh again
+	hexgen box 6 5 4 | awk 'NR == 104 { $0 = "5.2 2.1 2.3" } 1' > "$TMP/inv.hm"
+	run -0 --separate-stderr hexpillow --box 1,1,1,2,2,2 "$TMP/inv.hm"
+	[ "$stderr" = "hexpillow: $TMP/inv.hm: left to the operation and the output gate (away from the region or of a kind it resolves): 4 hexes inverted: 40 46 70 76" ]
+	run -1 --separate-stderr hexpillow --box 2,1,1,4,3,3 "$TMP/inv.hm"
+	[ -z "$output" ]
+	[[ "$stderr" == *"invalid input: 4 hexes inverted: 40 46 70 76"* ]]
+}
+
 @test "bad arguments: one stderr line, exit 2, empty stdout" {
 	for args in "" "cone" "box" "box 2 2" "box 0 2 2" "box 2 2 2 --jitter 0.5" "box 2 2 2 --size 1,1" \
 		"box 2 2 2 --size 1,0,1" "box 2 2 2 --radius 1" "box 2 2 2 extra" "cylinder --angular 1" \
