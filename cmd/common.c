@@ -668,6 +668,20 @@ void finish_layout_tool(struct hex_mesh *m, const struct hex_layout *step, unsig
 static struct hex_check_base input_base;
 static int have_input_base;
 
+/* The repairs of what a failed check found: untangling, merging ("" when neither helps). */
+static void repair_hint(const struct hex_gate_check *c, char *fix, size_t cap)
+{
+	int self = strcmp(progname, "hexsmooth") == 0;
+	fix[0] = '\0';
+	if (c->count[HEX_CK_INVERTED] + c->count[HEX_CK_DEGENERATE])
+		snprintf(fix, cap, "%s", self ? "untangle it with --untangle" : "untangle it first (hexsmooth --untangle)");
+	if (c->count[HEX_CK_COINCIDENT]) {
+		size_t len = strlen(fix);
+		snprintf(fix + len, cap - len, "%smerge the coinciding nodes first (hexconvert --merge-nodes TOL)",
+		         len ? ", " : "");
+	}
+}
+
 static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
                               int rings, unsigned handled, const struct hex_adj *a, int stamp_tried)
 {
@@ -695,17 +709,9 @@ static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned wha
 		return;
 	}
 	hex_check_describe(&c, msg, sizeof msg);
-	int self = strcmp(progname, "hexsmooth") == 0;
-	if (c.count[HEX_CK_INVERTED] + c.count[HEX_CK_DEGENERATE])
-		snprintf(fix, sizeof fix, "%s", self ? "untangle it with --untangle" : "untangle it first (hexsmooth --untangle)");
-	if (c.count[HEX_CK_COINCIDENT]) {
-		size_t len = strlen(fix);
-		snprintf(fix + len, sizeof fix - len, "%smerge the coinciding nodes first (hexconvert --merge-nodes TOL)",
-		         len ? ", " : "");
-	}
+	repair_hint(&c, fix, sizeof fix);
 	size_t len = strlen(fix);
-	snprintf(fix + len, sizeof fix - len, "%s%s", len ? "; or " : "",
-	         strcmp(progname, "hexconvert") == 0 ? "leave out --check to convert it unchecked" : "--no-check to go on anyway");
+	snprintf(fix + len, sizeof fix - len, "%s--no-check to go on anyway", len ? "; or " : "");
 	die_free(m, code, "%s: invalid input: %s; %s", name, msg, fix);
 }
 
@@ -747,15 +753,8 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 	         had ? "new: " : "", msg);
 }
 
-int gate_stamp(struct hex_mesh *m, const char *name, int refuse)
+int stamp_if_valid(struct hex_mesh *m, const char *name)
 {
-	if (refuse) {
-		gate_input(m, name, HEX_CHECK_ALL, EXIT_FAIL); /* dies on an invalid mesh */
-		hex_check_base_free(&input_base);
-		have_input_base = 0;
-		gate_passed(m, HEX_CHECK_ALL, 1);
-		return 1;
-	}
 	struct hex_err err = {0};
 	struct hex_gate_check c;
 	struct hex_check_policy pol = {NULL, 0, NULL, 0};
@@ -765,6 +764,29 @@ int gate_stamp(struct hex_mesh *m, const char *name, int refuse)
 		return 0;
 	gate_passed(m, HEX_CHECK_ALL, 1);
 	return 1;
+}
+
+void gate_check_stamp(struct hex_mesh *m, const char *name)
+{
+	if (stamp_valid(m)) { /* this very mesh passed: the stamp holds, written last */
+		gate_passed(m, HEX_CHECK_ALL, 1);
+		return;
+	}
+	struct hex_err err = {0};
+	struct hex_gate_check c;
+	struct hex_check_policy pol = {NULL, 0, NULL, 0};
+	if (hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, NULL, NULL, &err))
+		die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+	if (!hex_check_total(&c)) {
+		gate_passed(m, HEX_CHECK_ALL, 1);
+		return;
+	}
+	char msg[512], fix[256];
+	hex_check_describe(&c, msg, sizeof msg);
+	repair_hint(&c, fix, sizeof fix);
+	size_t len = strlen(fix);
+	snprintf(fix + len, sizeof fix - len, "%sleave out --check to convert it unchecked", len ? "; or " : "");
+	die_free(m, EXIT_FAIL, "%s: invalid input: %s; %s", name, msg, fix);
 }
 
 /* ---------------------------------------------------------------- classification when missing */

@@ -106,10 +106,12 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what);
  * are checked (hex_mesh_check_local); anything found goes to the whole check.  Both gates
  * stamp a mesh that passed every check (the "checked" section, see common.c). */
 void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n);
-/* The whole check of a mesh a tool made or converted (hexgen, hexconvert --check): when it
- * passes, the mesh is stamped, so the stages after check only where they act (returns 1).
- * refuse: an invalid mesh dies as gate_input's does; 0: it is left unstamped (returns 0). */
-int gate_stamp(struct hex_mesh *m, const char *name, int refuse);
+/* The whole check of a mesh a tool made or converted: when it passes, the mesh is stamped,
+ * so the stages after it check only where they act.  stamp_if_valid (hexgen) leaves an
+ * invalid mesh unstamped and returns 0; gate_check_stamp (hexconvert --check) refuses it as
+ * gate_input does. */
+int stamp_if_valid(struct hex_mesh *m, const char *name);
+void gate_check_stamp(struct hex_mesh *m, const char *name);
 /* gate_input for an operation confined to the hexes reach (nhexes bytes) and rings rings
  * around them, which resolves the kinds handled (1 << HEX_CK_*) itself (hex_mesh_check_split's
  * policy): defects beyond reach, and handled ones, pass with one stderr note "FILE: left to the

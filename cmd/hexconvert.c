@@ -144,7 +144,7 @@ int main(int argc, char **argv)
 	/* After the import's repairs (--merge-nodes, orientation): the mesh as it is written.  The
 	 * stamp lets the stages after check only where they act; other formats cannot carry it. */
 	if (o.check)
-		gate_stamp(m, name, 1);
+		gate_check_stamp(m, name);
 	int variant = output_variant(o.variant, m);
 	if (o.to == HEX_FORMAT_NATIVE)
 		write_output(m, variant, o.out);

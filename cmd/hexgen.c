@@ -170,7 +170,7 @@ int main(int argc, char **argv)
 		die(EXIT_FAIL, "out of memory");
 	/* The whole check, once, here: a valid mesh goes out stamped, so every stage after checks
 	 * only where it acts (a jittered mesh may fail it: it is written as asked, unstamped). */
-	if (!o.nocheck && !gate_stamp(m, "hexgen", 0))
+	if (!o.nocheck && !stamp_if_valid(m, "hexgen"))
 		warn_msg("note: the mesh fails the validity check (hexquality --check says where): written unstamped");
 	write_output(m, o.variant, o.out);
 	hex_mesh_free(m);

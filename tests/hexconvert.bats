@@ -562,6 +562,6 @@ stack() {
 	[ "$(printf '%s\n' "$output" | tail -n 3 | head -n 1)" = "@checked - global 1 text" ]
 	# foreign formats carry no stamp: the check alone
 	run -0 hexconvert --check -q "$TMP/box.hexmesh" -o "$TMP/box.vtu"
-	! grep -q checked "$TMP/box.vtu"
+	[ "$(grep -c checked "$TMP/box.vtu")" -eq 0 ]
 }
 

@@ -135,7 +135,7 @@ setup_file() {
 		tail -n 2 "$TMP/s.hm" | head -n 1 | grep -Eqx '1 [0-9a-f]{16}'
 		# shellcheck disable=SC2086
 		hexgen $fam --no-check > "$TMP/u.hm"
-		! grep -q '^@checked' "$TMP/u.hm"
+		[ "$(grep -c '^@checked' "$TMP/u.hm")" -eq 0 ]
 		# hexconvert --check stamps the same mesh with the same record
 		[ "$(hexconvert --check "$TMP/u.hm" | tail -n 2)" = "$(tail -n 2 "$TMP/s.hm")" ]
 	done

@@ -27,9 +27,10 @@ load test_helper
 	[ "${lines[0]}" = "variant  text" ]
 	[ "${lines[1]}" = "nodes    24" ]
 	[ "${lines[2]}" = "hexes    6" ]
-	[ "${lines[3]}" = "sections 2" ]
+	[ "${lines[3]}" = "sections 3" ]
 	[ "${lines[4]}" = "  @geometry - node 24 i32x2" ]
 	[ "${lines[5]}" = "  @history - global 1 text" ]
+	[ "${lines[6]}" = "  @checked - global 1 text" ]
 }
 
 @test "--topology: N^3 box has 3N(N+1)^2 edges, 3N(N-1)^2 interior ones of valence 4" {
@@ -75,11 +76,11 @@ load test_helper
 
 @test "--singularities: a structured box has none, 1 component, 3 sheets, 3 chords" {
 	run -0 sh -c 'hexgen box 4 3 5 --jitter 0.3 | hexinfo --singularities'
-	[ "${lines[6]}" = "singular edges 0 (interior 0, boundary 0, non-manifold left out 0)" ]
-	[ "${lines[7]}" = "singular curves 0 (interior 0, boundary 0, closed 0)" ]
-	[ "${lines[8]}" = "singular nodes 0" ]
-	[ "${lines[9]}" = "base complex   components 1, sheets 3, chords 3 (separatrix faces 0)" ]
-	[ "${#lines[@]}" -eq 10 ]
+	[ "${lines[7]}" = "singular edges 0 (interior 0, boundary 0, non-manifold left out 0)" ]
+	[ "${lines[8]}" = "singular curves 0 (interior 0, boundary 0, closed 0)" ]
+	[ "${lines[9]}" = "singular nodes 0" ]
+	[ "${lines[10]}" = "base complex   components 1, sheets 3, chords 3 (separatrix faces 0)" ]
+	[ "${#lines[@]}" -eq 11 ]
 }
 
 @test "--singularities: the swept O-grid cylinder, 4 valence-3 curves end to end, 5 blocks" {

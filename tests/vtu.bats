@@ -15,7 +15,8 @@ setup() {
 }
 
 # The mesh without its history (VTU cannot hold history).
-body() { grep -v '^hexconvert ' "$1" | sed '/^@history /,/^@/{/^@history /d;/^@end/!d}'; }
+# the mesh without its history and validity stamp (VTU carries neither)
+body() { grep -v '^hexconvert ' "$1" | sed '/^@checked /,+1d' | sed '/^@history /,/^@/{/^@history /d;/^@end/!d}'; }
 
 @test "every VTU variant reads back the same mesh (sets, geometry, several 32 KB blocks)" {
 	hexgen box 30 30 30 --jitter 0.3 --seed 2 > "$TMP/big.hexmesh"

@@ -5,7 +5,10 @@
 # in the README); then every stage is timed alone from its own input, best of BENCH_RUNS
 # (default 3) runs, wall and CPU (user + system) seconds:
 #   copy        hexconvert -b from stdin to stdout (read and write, nothing else)
-#   hexpillow   the head stage on the box (no validity stamp yet: its whole input check included)
+#   hexpillow   the head stage on the box as hexgen writes it (checked and stamped: the stage
+#               checks only where it acts)
+#   hexpillow_unstamped   the same on the box without the stamp (hexgen --no-check, as a foreign
+#               file arrives): the whole input check included
 #   hexpredict, hexcollapse, hexextract, hexsmooth   the pipeline's stages on its streams
 #   hexquality_json   hexquality --json of the box, against VTK 9.1 reading the same mesh
 #                     as a default .vtu (zlib, base64) and computing the scaled Jacobian,
@@ -18,6 +21,7 @@ cd "$(dirname "$0")/../.."
 runs=${BENCH_RUNS:-3}
 lo=$((n / 2 - 10)) hi=$((n / 2 + 10))
 hexgen box $n $n $n -b > "$tmp/in.hexb"
+hexgen box $n $n $n -b --no-check > "$tmp/in_u.hexb"
 echo "hexes $((n * n * n))"
 hexpillow --box $lo,$lo,$lo,$hi,$hi,$hi < "$tmp/in.hexb" > "$tmp/p"
 hexlayout --ratio 0.5 < "$tmp/p" > "$tmp/l"
@@ -37,8 +41,10 @@ time_stage() {
 }
 {
 	time_stage copy "hexconvert -b" in.hexb
-	# the head stage: the box has no validity stamp, so this includes the whole input check
+	# the head stage on the stamped box (hexgen's default), then on the unstamped one, which
+	# includes the whole input check
 	time_stage hexpillow "hexpillow --box $lo,$lo,$lo,$hi,$hi,$hi" in.hexb
+	time_stage hexpillow_unstamped "hexpillow --box $lo,$lo,$lo,$hi,$hi,$hi" in_u.hexb
 	time_stage hexpredict hexpredict l
 	time_stage hexcollapse hexcollapse q
 	time_stage hexextract hexextract c
@@ -71,7 +77,7 @@ print('vtk_default_read_sj_cpu_s %.3f' % bcpu)
 PY
 fi
 awk '{ v[$1] = $2 } END {
-	split("hexpillow hexpredict hexcollapse hexextract hexsmooth", st, " ")
+	split("hexpillow hexpillow_unstamped hexpredict hexcollapse hexextract hexsmooth", st, " ")
 	for (i = 1; i <= 5; i++) {
 		if (v["copy_s"] > 0) printf "ratio_%s_over_copy %.2f\n", st[i], v[st[i] "_s"] / v["copy_s"]
 		if (v["copy_cpu_s"] > 0) printf "ratio_cpu_%s_over_copy %.2f\n", st[i], v[st[i] "_cpu_s"] / v["copy_cpu_s"]

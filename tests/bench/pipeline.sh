@@ -1,5 +1,6 @@
 #!/bin/sh
-# The coarsening pipeline on a 1,000,000-hex box (BENCH_N^3, default 100^3, binary stream) with
+# The coarsening pipeline on a 1,000,000-hex box (BENCH_N^3, default 100^3, binary stream, checked
+# and stamped as hexgen writes it, so its head stage checks only where it acts) with
 # a 20x20x20 interior region: wall and CPU seconds and peak memory of every stage run alone
 # from a file (hexlayout in its default --all mode, and --woodbury), the whole pipeline as one shell pipe
 # (best of BENCH_PIPE_RUNS, default 3), and its floor: the same 7-process pipe where the 6
