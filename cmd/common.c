@@ -288,6 +288,14 @@ struct hex_mesh *read_input_gated(const char *path, unsigned what, int fail_code
 	return m;
 }
 
+struct hex_mesh *read_input_stamped(const char *path, int fail_code, int *vouched)
+{
+	struct hex_mesh *m = read_mesh(path, fail_code);
+	if (!(*vouched = stamp_valid(m))) /* see read_input_gated */
+		check_basic(m, input_name(path), fail_code);
+	return m;
+}
+
 int output_variant(int forced, const struct hex_mesh *in)
 {
 	if (forced >= 0)

@@ -58,6 +58,9 @@ FILE *open_input(const char *path, int fail_code);
  * a located message and exit 1 (read_input_code: the given code). */
 struct hex_mesh *read_input(const char *path);
 struct hex_mesh *read_input_code(const char *path, int fail_code);
+/* read_input for a tool that gates its input later (near where it acts): a matching
+ * validity stamp vouches for the basic check as well (*vouched = 1), as in read_input_gated. */
+struct hex_mesh *read_input_stamped(const char *path, int fail_code, int *vouched);
 /* read_input then gate_input(what, fail_code) for the tools that gate their input first: a
  * matching validity stamp (common.c) vouches for the basic check too, which is then skipped. */
 struct hex_mesh *read_input_gated(const char *path, unsigned what, int fail_code);

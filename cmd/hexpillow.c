@@ -270,7 +270,8 @@ int main(int argc, char **argv)
 	const char *in = st.ind < argc ? argv[st.ind] : NULL;
 	const char *inname = input_name(in);
 
-	struct hex_mesh *m = read_input(in);
+	int vouched; /* a matching stamp: the input gate will check nothing */
+	struct hex_mesh *m = read_input_stamped(in, EXIT_FAIL, &vouched);
 	struct hex_err err = {0};
 	uint8_t *mask = calloc(m->nhexes + 1, 1);
 	if (!mask)
@@ -318,8 +319,9 @@ int main(int argc, char **argv)
 		if (!(given = malloc(m->nhexes + 1)))
 			die(EXIT_FAIL, "out of memory");
 		/* Kept for the input gate unless the untangling (which moves nodes and allocates
-		 * its own) runs between them. */
-		if (!o.nocheck && !o.untangle && hex_adj_build(&shared_adj, m, &err))
+		 * its own) runs between them; a vouched input needs none there, and the shaping
+		 * alone builds the lists around the selection only. */
+		if (!o.nocheck && !o.untangle && !vouched && hex_adj_build(&shared_adj, m, &err))
 			die(EXIT_FAIL, "%s: %s", inname, err.msg);
 		memcpy(given, mask, m->nhexes);
 		shape_selection(m, inname, o.sel == SEL_BOX ? o.box : o.sphere, o.sel == SEL_BOX, o.fill, o.size, mask,

@@ -127,14 +127,22 @@ int hex_local_edge(const int32_t *hn, int32_t a, int32_t b)
 	return -1;
 }
 
+/* The first face f whose corners equal q's nodes in 4 (corner, q node) pairs.  Each corner's
+ * matches are counted once (eq), so a face's count is the sum of its corners' (the same sum as
+ * comparing all 16 pairs); no face reaches 4 when all 8 corners together do not, which is
+ * most hexes a lookup tries. */
 int hex_local_face(const int32_t *hn, const int32_t q[4])
 {
+	int eq[8], total = 0;
+	for (int i = 0; i < 8; i++) {
+		eq[i] = (hn[i] == q[0]) + (hn[i] == q[1]) + (hn[i] == q[2]) + (hn[i] == q[3]);
+		total += eq[i];
+	}
+	if (total < 4)
+		return -1;
 	for (int f = 0; f < 6; f++) {
-		int hit = 0;
-		for (int i = 0; i < 4; i++)
-			for (int j = 0; j < 4; j++)
-				hit += hn[hex_face_nodes[f][i]] == q[j];
-		if (hit == 4)
+		const int *c = hex_face_nodes[f];
+		if (eq[c[0]] + eq[c[1]] + eq[c[2]] + eq[c[3]] == 4)
 			return f;
 	}
 	return -1;

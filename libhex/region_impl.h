@@ -28,4 +28,10 @@ void hexi_region_levels(const struct hex_mesh *m, const struct hexi_blocks *b, u
 int hexi_adj_build_local(struct hex_adj *a, const struct hex_mesh *m, const struct hexi_blocks *b,
                         const uint8_t *level, int rings, struct hex_err *err);
 
+/* hex_region_shape on the lists of `rings` (1..254) rings of the selection's nodes, redone on
+ * the whole mesh's when a closure reads past them (*whole = 1, when whole is not NULL): the
+ * same result (hex_region_shape_adj without an adjacency uses 8 rings). */
+int hexi_region_shape_rings(const struct hex_mesh *m, int rings, const double *key, uint8_t *mask, int grow_only,
+                            double size, struct hex_region_shaping *res, int *whole, struct hex_err *err);
+
 #endif

@@ -16,11 +16,14 @@
 #include <string.h>
 
 #include "hex.h"
+#include "region_impl.h"
 
 struct shape {
 	const struct hex_mesh *m;
 	const struct hex_adj *a; /* the caller's, or own */
 	struct hex_adj own;
+	const uint8_t *level;    /* own built over `rings` rings of the selection only (NULL: whole) */
+	int rings;
 	uint8_t *in;
 	int32_t *members; /* hexes now in the set, in the order they joined */
 	size_t nmembers;
@@ -55,7 +58,9 @@ static int join(struct shape *s, int32_t h)
 }
 
 /* The closure of the first k hexes of order; its size, or limit + 1 once it grows past
- * limit (sizes are monotone in k, so a search needs no more); -1 out of memory. */
+ * limit (sizes are monotone in k, so a search needs no more); -1 out of memory; -2 when an
+ * edge it reads lies beyond a local adjacency's reach (its answers would not be the whole
+ * mesh's: hex_edge_valence reads the lists of the nodes one ring past the edge's). */
 static long closure(struct shape *s, const int32_t *order, size_t k, size_t limit)
 {
 	for (size_t i = 0; i < s->nmembers; i++)
@@ -66,6 +71,8 @@ static long closure(struct shape *s, const int32_t *order, size_t k, size_t limi
 			return -1;
 	while (s->nstack) {
 		int32_t n1 = s->stack[--s->nstack], n0 = s->stack[--s->nstack];
+		if (s->level && (s->level[n0] >= s->rings || s->level[n1] >= s->rings))
+			return -2;
 		int32_t hs[64];
 		int nh = hex_adj_edge_hexes(s->a, n0, n1, hs, 64), kin = 0;
 		if (nh > 64)
@@ -107,13 +114,40 @@ int hex_region_shape(const struct hex_mesh *m, const double *key, uint8_t *mask,
 	return hex_region_shape_adj(m, NULL, key, mask, grow_only, size, res, err);
 }
 
+/* The rings of a first, local try: a closure that reaches further (a selection whose
+ * staircase runs far along the layers) is redone on the whole mesh's adjacency. */
+#define SHAPE_RINGS 8
+
+static int shape_run(const struct hex_mesh *m, const struct hex_adj *a, int local, const double *key, uint8_t *mask,
+                     int grow_only, double size, struct hex_region_shaping *res, struct hex_err *err);
+
+int hexi_region_shape_rings(const struct hex_mesh *m, int rings, const double *key, uint8_t *mask, int grow_only,
+                            double size, struct hex_region_shaping *res, int *whole, struct hex_err *err)
+{
+	int rc = shape_run(m, NULL, rings, key, mask, grow_only, size, res, err);
+	if (whole)
+		*whole = rc == -2;
+	return rc != -2 ? rc : shape_run(m, NULL, 0, key, mask, grow_only, size, res, err);
+}
+
 int hex_region_shape_adj(const struct hex_mesh *m, const struct hex_adj *a, const double *key, uint8_t *mask,
                          int grow_only, double size, struct hex_region_shaping *res, struct hex_err *err)
+{
+	if (!a)
+		return hexi_region_shape_rings(m, SHAPE_RINGS, key, mask, grow_only, size, res, NULL, err);
+	return shape_run(m, a, 0, key, mask, grow_only, size, res, err);
+}
+
+/* local > 0: the adjacency over `local` rings of the selection's nodes (a NULL), -2 when a
+ * closure reads past it (mask then untouched); 0: a, or the whole mesh's when NULL. */
+static int shape_run(const struct hex_mesh *m, const struct hex_adj *a, int local, const double *key, uint8_t *mask,
+                     int grow_only, double size, struct hex_region_shaping *res, struct hex_err *err)
 {
 	memset(res, 0, sizeof *res);
 	struct shape s;
 	memset(&s, 0, sizeof s);
 	s.m = m;
+	uint8_t *level = NULL;
 	int32_t *order = NULL;
 	int rc = HEX_OK;
 	size_t n0 = 0;
@@ -122,7 +156,25 @@ int hex_region_shape_adj(const struct hex_mesh *m, const struct hex_adj *a, cons
 	res->given = res->shaped = n0;
 	if (!n0)
 		return HEX_OK;
-	if (!(s.a = a)) {
+	if (local) {
+		if (!(level = malloc(m->nnodes + 1)))
+			return hex_err_set(err, HEX_ENOMEM, "shaping the region: out of memory");
+		memset(level, 0xff, m->nnodes + 1);
+		for (size_t h = 0; h < m->nhexes; h++)
+			if (key[h] <= 1)
+				for (int c = 0; c < 8; c++)
+					level[m->hex[8 * h + c]] = 0;
+		struct hexi_blocks blk = {0, NULL};
+		(void)hexi_blocks_build(m, &blk); /* NULL ranges when out of memory: whole passes */
+		hexi_region_levels(m, &blk, level, local);
+		rc = hexi_adj_build_local(&s.own, m, &blk, level, local, err);
+		hexi_blocks_free(&blk);
+		if (rc) {
+			free(level);
+			return rc;
+		}
+		s.a = &s.own, s.level = level, s.rings = local;
+	} else if (!(s.a = a)) {
 		if (hex_adj_build(&s.own, m, err))
 			return err->status;
 		s.a = &s.own;
@@ -151,7 +203,7 @@ int hex_region_shape_adj(const struct hex_mesh *m, const struct hex_adj *a, cons
 	free(kv);
 	long full = closure(&s, order, n0, limit);
 	if (full < 0)
-		goto nomem;
+		goto failed;
 	if ((size_t)full == n0 && !(!grow_only && size > 0 && size < 1))
 		goto keep; /* no concave edge: the set is already bounded by layers (and big enough) */
 	size_t best = n0;
@@ -167,23 +219,29 @@ int hex_region_shape_adj(const struct hex_mesh *m, const struct hex_adj *a, cons
 		while (lo < hi) {
 			size_t mid = lo + (hi - lo) / 2;
 			long c = closure(&s, order, mid, limit);
-			if (c < 0)
-				goto nomem;
+			if (c < 0) {
+				full = c;
+				goto failed;
+			}
 			if ((size_t)c >= target)
 				hi = mid;
 			else
 				lo = mid + 1;
 		}
-		long c1 = closure(&s, order, lo, limit), c0 = lo > 1 ? closure(&s, order, lo - 1, limit) : 0;
-		if (c1 < 0 || c0 < 0)
-			goto nomem;
+		long c1 = closure(&s, order, lo, limit), c0 = c1 >= 0 && lo > 1 ? closure(&s, order, lo - 1, limit) : 0;
+		if (c1 < 0 || c0 < 0) {
+			full = c1 < 0 ? c1 : c0;
+			goto failed;
+		}
 		best = lo;
 		if (lo > 1 && (size_t)c1 - target > target - (size_t)c0)
 			best = lo - 1;
 	}
 	long c = closure(&s, order, best, limit);
-	if (c < 0)
-		goto nomem;
+	if (c < 0) {
+		full = c;
+		goto failed;
+	}
 	if ((size_t)c > limit)
 		goto keep;
 	memset(mask, 0, m->nhexes);
@@ -201,10 +259,15 @@ keep:
 	for (size_t h = 0; h < m->nhexes; h++)
 		mask[h] = key[h] <= 1;
 	goto out;
+failed:
+	if (full == -2) {
+		rc = -2; /* beyond the local reach: redone on the whole mesh */
+		goto out;
+	}
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "shaping the region: out of memory");
 out:
 	hex_adj_free(&s.own); /* (zeroed when not built) */
-	free(s.in), free(s.members), free(s.stack), free(order);
+	free(s.in), free(s.members), free(s.stack), free(order), free(level);
 	return rc;
 }

@@ -508,6 +508,40 @@ TEST(validate_nonmanifold_counts_match_the_full_topology)
 	}
 }
 
+/* hex_local_face against its definition (the first face with 4 equal (corner, q node) pairs
+ * of the 16), on random corners from a small alphabet: repeated nodes in the hex and in q. */
+TEST(local_face_matches_its_pairwise_definition)
+{
+	uint64_t r = 12345;
+	int found = 0;
+	for (int t = 0; t < 200000; t++) {
+		int32_t hn[8], q[4];
+		for (int i = 0; i < 12; i++) {
+			r = r * 6364136223846793005ull + 1442695040888963407ull;
+			int32_t v = (int32_t)((r >> 33) % (t % 3 == 0 ? 5 : 12));
+			if (i < 8)
+				hn[i] = v;
+			else
+				q[i - 8] = v;
+		}
+		if (t % 4 == 1) /* a real face of the hex, its corners rotated */
+			for (int i = 0; i < 4; i++)
+				q[i] = hn[hex_face_nodes[t % 6][(i + t) % 4]];
+		int want = -1;
+		for (int f = 0; f < 6 && want < 0; f++) {
+			int hit = 0;
+			for (int i = 0; i < 4; i++)
+				for (int j = 0; j < 4; j++)
+					hit += hn[hex_face_nodes[f][i]] == q[j];
+			if (hit == 4)
+				want = f;
+		}
+		CHECK_EQ(hex_local_face(hn, q), want);
+		found += want >= 0;
+	}
+	CHECK(found > 50000);
+}
+
 int main(void)
 {
 	RUN(check_basic_names_the_first_offender_across_chunks);
@@ -517,5 +551,6 @@ int main(void)
 	RUN(valence_matches_the_references_on_stressed_meshes);
 	RUN(valence_without_adjacency_equals_valence_with_it);
 	RUN(validate_nonmanifold_counts_match_the_full_topology);
+	RUN(local_face_matches_its_pairwise_definition);
 	return DONE();
 }

@@ -1,9 +1,13 @@
 /* Shaping a selection along the mesh's layers (hex_region_shape): the shaped set has no
  * concave interior edge, a structured grid's shaped ball is a box of about the ball's size,
  * a box is kept as given, growing a ball gives its bounding box, on unstructured meshes too. */
+#include <math.h>
 #include <stdlib.h>
 
+#include <string.h>
+
 #include "hex.h"
+#include "region_impl.h"
 #include "unit.h"
 
 /* Concave interior edges of a set, counted from the adjacency: an edge not on the boundary
@@ -203,10 +207,62 @@ TEST(shaped_sets_of_unstructured_meshes_have_no_concave_edge)
 	CHECK(shaped >= 6); /* balls in these meshes have steps: most are shaped */
 }
 
+/* The first, local try (the lists of a few rings of the selection) gives the whole mesh
+ * adjacency's result, and falls back to it when a closure reads past its rings: with 1 and
+ * 2 rings most shapings fall back, with 8 most do not; every result is the whole one's. */
+TEST(shaping_on_rings_of_the_selection_equals_shaping_on_the_whole_mesh)
+{
+	struct hex_err err;
+	double bsize[3] = {14, 14, 14};
+	struct hex_mesh *ms[3] = {hex_gen_box(14, 14, 14, bsize, 0.2, 5, &err), hex_gen_cubesphere(1, 6, 6, 0, 1, &err),
+	                          hex_gen_ljunction(6, 1, 0, 1, &err)};
+	int local = 0, fell = 0, runs = 0;
+	for (int i = 0; i < 3; i++) {
+		struct hex_mesh *m = ms[i];
+		CHECK(m != NULL);
+		if (!m)
+			continue;
+		struct hex_adj a;
+		CHECK(hex_adj_build(&a, m, &err) == HEX_OK);
+		double c[3] = {0, 0, 0};
+		for (size_t v = 0; v < m->nnodes; v++)
+			for (int k = 0; k < 3; k++)
+				c[k] += m->xyz[3 * v + k] / (double)m->nnodes;
+		double span = 0;
+		for (size_t v = 0; v < m->nnodes; v++)
+			span = fabs(m->xyz[3 * v] - c[0]) > span ? fabs(m->xyz[3 * v] - c[0]) : span;
+		double *key = malloc(m->nhexes * sizeof *key);
+		uint8_t *want = malloc(m->nhexes), *got = malloc(m->nhexes);
+		for (double f = 0.15; f <= 0.46; f += 0.1)
+			for (int g = 0; g < 2; g++)
+				for (int z = 0; z < 3; z++) {
+					double size = z == 0 ? 1 : z == 1 ? 0.5 : 1.5;
+					struct hex_region_shaping rw, rg;
+					ball(m, c, f * span, key, want);
+					CHECK(hex_region_shape_adj(m, &a, key, want, g, size, &rw, &err) == HEX_OK);
+					int rings[4] = {1, 2, 3, 8};
+					for (int r = 0; r < 4; r++) {
+						int whole = -1;
+						ball(m, c, f * span, key, got);
+						CHECK(hexi_region_shape_rings(m, rings[r], key, got, g, size, &rg, &whole, &err) == HEX_OK);
+						CHECK(memcmp(got, want, m->nhexes) == 0);
+						CHECK(rg.given == rw.given && rg.shaped == rw.shaped && rg.added == rw.added &&
+						      rg.dropped == rw.dropped && rg.seeds == rw.seeds);
+						local += whole == 0, fell += whole == 1, runs++;
+					}
+				}
+		hex_adj_free(&a);
+		free(key), free(want), free(got);
+		hex_mesh_free(m);
+	}
+	CHECK(local > runs / 4 && fell > runs / 8); /* both paths taken, often */
+}
+
 int main(void)
 {
 	RUN(a_grid_ball_becomes_a_box_of_about_its_size);
 	RUN(a_box_is_kept_and_a_grown_ball_is_its_bounding_box);
 	RUN(shaped_sets_of_unstructured_meshes_have_no_concave_edge);
+	RUN(shaping_on_rings_of_the_selection_equals_shaping_on_the_whole_mesh);
 	return DONE();
 }
