@@ -560,13 +560,7 @@ static void stamp_write(struct hex_mesh *m, const char *rec)
 void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n)
 {
 	if (touched && !n && gate_vouched == HEX_CHECK_ALL) {
-		/* nothing changed: the input's stamp, if any, still holds (moved last, as written) */
-		const struct hex_section *s = hex_mesh_find(m, "checked", NULL);
-		if (s && stamp_valid(m)) {
-			char rec[40];
-			snprintf(rec, sizeof rec, "%s", s->text[0]);
-			stamp_write(m, rec);
-		}
+		gate_passed(m, what, 1); /* nothing changed: the input passed, so does this (stamped) */
 		return;
 	}
 	if (touched && gate_vouched == HEX_CHECK_ALL) {
