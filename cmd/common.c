@@ -288,6 +288,14 @@ struct hex_mesh *read_input_gated(const char *path, unsigned what, int fail_code
 	return m;
 }
 
+struct hex_mesh *read_input_stamped(const char *path, int fail_code, int *vouched)
+{
+	struct hex_mesh *m = read_mesh(path, fail_code);
+	if (!(*vouched = stamp_valid(m))) /* see read_input_gated */
+		check_basic(m, input_name(path), fail_code);
+	return m;
+}
+
 int output_variant(int forced, const struct hex_mesh *in)
 {
 	if (forced >= 0)
@@ -519,32 +527,42 @@ static int stamp_valid(const struct hex_mesh *m)
 /* A check of `what` found nothing on the mesh now held: with what the input was known to
  * pass, is every check vouched for?  Then stamp it (stamp: an output gate; the input gate
  * writes nothing, so a stage that passes its input through writes it unchanged). */
+static void stamp_write(struct hex_mesh *m, const char *rec);
 static void gate_passed(struct hex_mesh *m, unsigned what, int stamp)
 {
 	gate_vouched |= what;
 	if (gate_vouched != HEX_CHECK_ALL || !stamp)
 		return;
-	struct hex_section *s = hex_mesh_find(m, "checked", NULL);
-	if (s && (s->attach != HEX_ATTACH_GLOBAL || s->type != HEX_TEXT || s->count != 1)) {
-		hex_mesh_remove_section(m, s); /* not ours to read: replaced */
-		s = NULL;
-	}
-	if (!s && !(s = hex_mesh_add_section(m, "checked", "-", HEX_ATTACH_GLOBAL, HEX_TEXT, 1, 1)))
-		die_free(m, EXIT_FAIL, "out of memory");
 	char rec[40];
 	snprintf(rec, sizeof rec, "1 %016llx", (unsigned long long)hex_mesh_digest(m));
+	stamp_write(m, rec);
+}
+
+/* The stamp goes last, replacing any "checked" section: so a stage writes the same stream
+ * whether its input came stamped (from hexgen, hexconvert --check or a stage) or not. */
+static void stamp_write(struct hex_mesh *m, const char *rec)
+{
 	char *t = malloc(strlen(rec) + 1);
 	if (!t)
 		die_free(m, EXIT_FAIL, "out of memory");
 	strcpy(t, rec);
+	for (struct hex_section *old; (old = hex_mesh_find(m, "checked", NULL));)
+		hex_mesh_remove_section(m, old);
+	struct hex_section *s = hex_mesh_add_section(m, "checked", "-", HEX_ATTACH_GLOBAL, HEX_TEXT, 1, 1);
+	if (!s) {
+		free(t);
+		die_free(m, EXIT_FAIL, "out of memory");
+	}
 	free(s->text[0]);
 	s->text[0] = t;
 }
 
 void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n)
 {
-	if (touched && !n && gate_vouched == HEX_CHECK_ALL)
-		return; /* nothing changed: the input's stamp, if any, still holds */
+	if (touched && !n && gate_vouched == HEX_CHECK_ALL) {
+		gate_passed(m, what, 1); /* nothing changed: the input passed, so does this (stamped) */
+		return;
+	}
 	if (touched && gate_vouched == HEX_CHECK_ALL) {
 		struct hex_err err = {0};
 		int clean = 0;
@@ -652,6 +670,20 @@ void finish_layout_tool(struct hex_mesh *m, const struct hex_layout *step, unsig
 static struct hex_check_base input_base;
 static int have_input_base;
 
+/* The repairs of what a failed check found: untangling, merging ("" when neither helps). */
+static void repair_hint(const struct hex_gate_check *c, char *fix, size_t cap)
+{
+	int self = strcmp(progname, "hexsmooth") == 0;
+	fix[0] = '\0';
+	if (c->count[HEX_CK_INVERTED] + c->count[HEX_CK_DEGENERATE])
+		snprintf(fix, cap, "%s", self ? "untangle it with --untangle" : "untangle it first (hexsmooth --untangle)");
+	if (c->count[HEX_CK_COINCIDENT]) {
+		size_t len = strlen(fix);
+		snprintf(fix + len, cap - len, "%smerge the coinciding nodes first (hexconvert --merge-nodes TOL)",
+		         len ? ", " : "");
+	}
+}
+
 static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned what, int code, const uint8_t *reach,
                               int rings, unsigned handled, const struct hex_adj *a, int stamp_tried)
 {
@@ -679,14 +711,7 @@ static void gate_input_policy(struct hex_mesh *m, const char *name, unsigned wha
 		return;
 	}
 	hex_check_describe(&c, msg, sizeof msg);
-	int self = strcmp(progname, "hexsmooth") == 0;
-	if (c.count[HEX_CK_INVERTED] + c.count[HEX_CK_DEGENERATE])
-		snprintf(fix, sizeof fix, "%s", self ? "untangle it with --untangle" : "untangle it first (hexsmooth --untangle)");
-	if (c.count[HEX_CK_COINCIDENT]) {
-		size_t len = strlen(fix);
-		snprintf(fix + len, sizeof fix - len, "%smerge the coinciding nodes first (hexconvert --merge-nodes TOL)",
-		         len ? ", " : "");
-	}
+	repair_hint(&c, fix, sizeof fix);
 	size_t len = strlen(fix);
 	snprintf(fix + len, sizeof fix - len, "%s--no-check to go on anyway", len ? "; or " : "");
 	die_free(m, code, "%s: invalid input: %s; %s", name, msg, fix);
@@ -728,6 +753,42 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what)
 	hex_check_describe(&c, msg, sizeof msg);
 	die_free(m, EXIT_FAIL, "%s: refused: the result would be invalid (%s%s); nothing written", name,
 	         had ? "new: " : "", msg);
+}
+
+int stamp_if_valid(struct hex_mesh *m, const char *name)
+{
+	struct hex_err err = {0};
+	struct hex_gate_check c;
+	struct hex_check_policy pol = {NULL, 0, NULL, 0};
+	if (hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, NULL, NULL, &err))
+		die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+	if (hex_check_total(&c))
+		return 0;
+	gate_passed(m, HEX_CHECK_ALL, 1);
+	return 1;
+}
+
+void gate_check_stamp(struct hex_mesh *m, const char *name)
+{
+	if (stamp_valid(m)) { /* this very mesh passed: the stamp holds, written last */
+		gate_passed(m, HEX_CHECK_ALL, 1);
+		return;
+	}
+	struct hex_err err = {0};
+	struct hex_gate_check c;
+	struct hex_check_policy pol = {NULL, 0, NULL, 0};
+	if (hex_mesh_check_split(m, NULL, HEX_CHECK_ALL, &pol, &c, NULL, NULL, &err))
+		die_free(m, EXIT_FAIL, "%s: %s", name, err.msg);
+	if (!hex_check_total(&c)) {
+		gate_passed(m, HEX_CHECK_ALL, 1);
+		return;
+	}
+	char msg[512], fix[256];
+	hex_check_describe(&c, msg, sizeof msg);
+	repair_hint(&c, fix, sizeof fix);
+	size_t len = strlen(fix);
+	snprintf(fix + len, sizeof fix - len, "%sleave out --check to convert it unchecked", len ? "; or " : "");
+	die_free(m, EXIT_FAIL, "%s: invalid input: %s; %s", name, msg, fix);
 }
 
 /* ---------------------------------------------------------------- classification when missing */

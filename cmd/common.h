@@ -58,6 +58,9 @@ FILE *open_input(const char *path, int fail_code);
  * a located message and exit 1 (read_input_code: the given code). */
 struct hex_mesh *read_input(const char *path);
 struct hex_mesh *read_input_code(const char *path, int fail_code);
+/* read_input for a tool that gates its input later (near where it acts): a matching
+ * validity stamp vouches for the basic check as well (*vouched = 1), as in read_input_gated. */
+struct hex_mesh *read_input_stamped(const char *path, int fail_code, int *vouched);
 /* read_input then gate_input(what, fail_code) for the tools that gate their input first: a
  * matching validity stamp (common.c) vouches for the basic check too, which is then skipped. */
 struct hex_mesh *read_input_gated(const char *path, unsigned what, int fail_code);
@@ -106,6 +109,12 @@ void gate_output(struct hex_mesh *m, const char *name, unsigned what);
  * are checked (hex_mesh_check_local); anything found goes to the whole check.  Both gates
  * stamp a mesh that passed every check (the "checked" section, see common.c). */
 void gate_output_local(struct hex_mesh *m, const char *name, unsigned what, const int32_t *touched, size_t n);
+/* The whole check of a mesh a tool made or converted: when it passes, the mesh is stamped,
+ * so the stages after it check only where they act.  stamp_if_valid (hexgen) leaves an
+ * invalid mesh unstamped and returns 0; gate_check_stamp (hexconvert --check) refuses it as
+ * gate_input does. */
+int stamp_if_valid(struct hex_mesh *m, const char *name);
+void gate_check_stamp(struct hex_mesh *m, const char *name);
 /* gate_input for an operation confined to the hexes reach (nhexes bytes) and rings rings
  * around them, which resolves the kinds handled (1 << HEX_CK_*) itself (hex_mesh_check_split's
  * policy): defects beyond reach, and handled ones, pass with one stderr note "FILE: left to the
