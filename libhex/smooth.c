@@ -1276,6 +1276,210 @@ static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, stru
 	}
 }
 
+/* ---------------------------------------------------------------- the pattern trials in lanes */
+
+/* A pattern round tries the 6 positions X[d] around the node in order, each by
+ * cached_min_below(c, X[d], nextafter(bestq, +inf)) with bestq the best so far (from the
+ * node's minimum cur): trial d is taken when its minimum m_d over the node's hexes is above
+ * bestq, and bestq becomes m_d (a value below the stop is at most bestq, so an early stop is
+ * a refusal).  In lanes (trials_lanes) the 6 trials go together, hex by hex: lane d holds the
+ * node at X[d], and each lane does corner_sj's and centre_sj's operations on the same points
+ * in their order (-ffp-contract=off), so every (trial, hex) value has cached_min_below's bits. */
+
+/* The lanes: up to 4 trials (those not refused yet) at a time, one vector of 4 doubles with
+ * AVX2 (two of 2 without). */
+#define TL 4
+#define TEACH(s) for (int s = 0; s < TL; s++)
+typedef double tlanes[TL];
+
+/* corner_sj's value from its length product's root l and quotient t (l > 0 ? t : -1), into
+ * m (v < m ? v : m).  The quotient taken whatever l, in a loop of its own: a quotient under
+ * the condition (which may trap) keeps the loop from vectorising. */
+static inline __attribute__((always_inline)) void lane_pick_min(const double *l, const double *t, double *m)
+{
+	TEACH(s)
+	{
+		double v = l[s] > 0 ? t[s] : -1;
+		m[s] = v < m[s] ? v : m[s];
+	}
+}
+
+/* Coordinate y of corner c of lane s's hex: the node (corner K) at X[.][s], the other corners
+ * fixed (the same in every lane, so the compiler computes what depends on them alone once,
+ * outside the lanes: the same operations, the same bits). */
+#define TP(c, y, s) ((c) == K ? X[y][s] : p[3 * (c) + (y)])
+
+/* corner_sj of corner q in every lane, into m as cached_min_below's minimum takes it. */
+static inline __attribute__((always_inline)) void lane_sj_min(const double p[24], const int K, const int q,
+                                                              const tlanes X[3], double *m)
+{
+	const int a = corner_nb[q][0], b = corner_nb[q][1], e = corner_nb[q][2];
+	tlanes l, t;
+	TEACH(s)
+	{
+		double u[3], v[3], w[3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			u[c] = TP(a, c, s) - TP(q, c, s);
+			v[c] = TP(b, c, s) - TP(q, c, s);
+			w[c] = TP(e, c, s) - TP(q, c, s);
+		}
+		l[s] = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+		            (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+		t[s] = det3(u, v, w) / l[s];
+	}
+	lane_pick_min(l, t, m);
+}
+
+/* centre_sj in every lane, into m likewise. */
+static inline __attribute__((always_inline)) void lane_centre_min(const double p[24], const int K, const tlanes X[3],
+                                                                  double *m)
+{
+	tlanes l, t;
+	TEACH(s)
+	{
+		double x[3][3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			x[0][c] = (TP(1, c, s) + TP(2, c, s) + TP(5, c, s) + TP(6, c, s)) -
+			          (TP(0, c, s) + TP(3, c, s) + TP(4, c, s) + TP(7, c, s));
+			x[1][c] = (TP(2, c, s) + TP(3, c, s) + TP(6, c, s) + TP(7, c, s)) -
+			          (TP(0, c, s) + TP(1, c, s) + TP(4, c, s) + TP(5, c, s));
+			x[2][c] = (TP(4, c, s) + TP(5, c, s) + TP(6, c, s) + TP(7, c, s)) -
+			          (TP(0, c, s) + TP(1, c, s) + TP(2, c, s) + TP(3, c, s));
+		}
+		l[s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+		            (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+		            (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+		t[s] = det3(x[0], x[1], x[2]) / l[s];
+	}
+	lane_pick_min(l, t, m);
+}
+#undef TP
+
+/* Hex p with its node (corner K, a constant where inlined) at lane s's position X[.][s]: its
+ * minimum q[s] as cached_min_below forms it (fixed, the node's corner, its 3 neighbours', the
+ * centre), lane by lane. */
+static inline __attribute__((always_inline)) void trial_hex(const double p[24], const int K, const tlanes X[3],
+                                                            double fixed, double *q)
+{
+	TEACH(s) q[s] = fixed;
+	lane_sj_min(p, K, K, X, q);
+	lane_sj_min(p, K, corner_nb[K][0], X, q);
+	lane_sj_min(p, K, corner_nb[K][1], X, q);
+	lane_sj_min(p, K, corner_nb[K][2], X, q);
+	lane_centre_min(p, K, X, q);
+}
+
+/* trial_hex with the node at corner k of hex p, made for each k. */
+DERIV_TARGETS static void hexi_smooth_trial_hex(const double p[24], int k, const tlanes X[3], double fixed, double *q)
+{
+	switch (k) {
+	case 0: trial_hex(p, 0, X, fixed, q); break;
+	case 1: trial_hex(p, 1, X, fixed, q); break;
+	case 2: trial_hex(p, 2, X, fixed, q); break;
+	case 3: trial_hex(p, 3, X, fixed, q); break;
+	case 4: trial_hex(p, 4, X, fixed, q); break;
+	case 5: trial_hex(p, 5, X, fixed, q); break;
+	case 6: trial_hex(p, 6, X, fixed, q); break;
+	default: trial_hex(p, 7, X, fixed, q); break;
+	}
+}
+
+/* Hex i first in the cache's visiting order (it refused a trial: it probably refuses the next). */
+static void visit_first(struct nodecache *c, int i)
+{
+	int r = 0;
+	while (c->order[r] != i)
+		r++;
+	memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+	c->order[0] = i;
+}
+
+/* The round of trials X[0..5] from the node's minimum cur, the scalar way (the loop
+ * trials_lanes replaced, kept for tests/unit/test_smooth.c): the trial taken last (-1: none),
+ * the best value in *best. */
+static int trials_scalar(struct nodecache *c, const double X[6][3], double cur, double *best)
+{
+	double bestq = cur;
+	int bd = -1;
+	for (int d = 0; d < 6; d++) {
+		double q = cached_min_below(c, X[d], nextafter(bestq, HUGE_VAL));
+		if (q > bestq)
+			bestq = q, bd = d;
+	}
+	*best = bestq;
+	return bd;
+}
+
+/* trials_scalar's answer with the 6 trials in lanes, hex by hex in the visiting order.
+ * Lane d is refused once its minimum so far is below stop = nextafter(cur, +inf), that is at
+ * most cur: its m_d is at most cur, at most every bestq, which trials_scalar refuses too.
+ * Once every lane is refused the rest cannot change that; a lane never refused has visited
+ * every hex, so its minimum is m_d: the same values, the minimum of the same (trial, hex)
+ * values (never NaN: each starts from the fixed corners' minimum, never NaN, and takes a value
+ * only when it is smaller; so a minimum's value does not depend on the visiting order, but
+ * for the sign of a zero, which no caller can tell: they compare it, take nextafter up and
+ * subtract it from a different value), taken as trials_scalar takes them (m_d > bestq, in
+ * the trials' order).  The visiting order is a heuristic only (which hex refuses first): each
+ * refused trial's first refusing hex goes first, in the trials' order, as trials_scalar's
+ * early stops leave it. */
+static int trials_lanes(struct nodecache *c, const double X[6][3], double cur, double *best)
+{
+	double mn[6], stop = nextafter(cur, HUGE_VAL);
+	int alive = 0x3f, by[6];
+	for (int d = 0; d < 6; d++)
+		mn[d] = HUGE_VAL;
+	for (int r = 0; r < c->nh && alive; r++) {
+		int i = c->order[r], id[6], na = 0;
+		for (int d = 0; d < 6; d++)
+			if (alive >> d & 1)
+				id[na++] = d;
+		for (int g = 0; g < na; g += TL) {
+			tlanes Xl[3], q;
+			TEACH(s)
+			{
+				int d = id[g + s < na ? g + s : na - 1]; /* the lanes past the last repeat it */
+				for (int y = 0; y < 3; y++)
+					Xl[y][s] = X[d][y];
+			}
+			hexi_smooth_trial_hex(c->p[i], c->local[i], (const tlanes *)Xl, c->fixed[i], q);
+			for (int s = 0; s < TL && g + s < na; s++) {
+				int d = id[g + s];
+				mn[d] = q[s] < mn[d] ? q[s] : mn[d];
+				if (mn[d] < stop)
+					alive &= ~(1 << d), by[d] = i;
+			}
+		}
+	}
+	for (int d = 0; d < 6; d++)
+		if (!(alive >> d & 1))
+			visit_first(c, by[d]);
+	double bestq = cur;
+	int bd = -1;
+	for (int d = 0; d < 6; d++)
+		if (alive >> d & 1 && mn[d] > bestq)
+			bestq = mn[d], bd = d;
+	*best = bestq;
+	return bd;
+}
+
+int hexi_pattern_trials(int nh, const double (*p)[24], const int *local, const double *fixed, const double X[6][3],
+                        double cur, int lanes, double *best)
+{
+	struct nodecache *c = malloc(sizeof *c);
+	if (!c)
+		return -2;
+	c->nh = nh;
+	for (int i = 0; i < nh; i++) {
+		memcpy(c->p[i], p[i], sizeof c->p[i]);
+		c->local[i] = local[i], c->fixed[i] = fixed[i], c->order[i] = i;
+	}
+	int bd = (lanes ? trials_lanes : trials_scalar)(c, X, cur, best);
+	free(c);
+	return bd;
+}
+
 /* Whether a corner the node does not move is at or below cur (its hexes' minimum). */
 static int fixed_at_min(const struct nodecache *c, double cur)
 {
@@ -1315,17 +1519,22 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 				continue;
 			double step = 0.25 * laplace_len(s, nd);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
-				double bestq = cur, bestp[3];
+				double bestq = cur, bestp[3], X[6][3];
 				for (int d = 0; d < 6; d++) {
-					double p[3];
 					for (int c = 0; c < 3; c++)
-						p[c] = x[c] + step * dirs[d][c];
-					project(s, nd, p);
-					/* only a value above bestq counts: stop below the next double up */
-					double q = cached ? cached_min_below(nc, p, nextafter(bestq, HUGE_VAL)) : try_at(s, nd->id, p);
-					if (q > bestq)
-						bestq = q, memcpy(bestp, p, sizeof bestp);
+						X[d][c] = x[c] + step * dirs[d][c];
+					project(s, nd, X[d]);
 				}
+				if (cached) { /* cached_min_below's answers, the 6 trials in lanes */
+					int d = trials_lanes(nc, (const double(*)[3])X, cur, &bestq);
+					if (d >= 0)
+						memcpy(bestp, X[d], sizeof bestp);
+				} else
+					for (int d = 0; d < 6; d++) {
+						double q = try_at(s, nd->id, X[d]);
+						if (q > bestq)
+							bestq = q, memcpy(bestp, X[d], sizeof bestp);
+					}
 				if (bestq > cur + 1e-9) {
 					memcpy(x, bestp, sizeof bestp);
 					note_move(s, i);

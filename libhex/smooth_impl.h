@@ -28,4 +28,13 @@ int hexi_node_cost_derivs(int nh, const double (*p)[24], const int *local, int l
  * lengths in det[i][0..3] (own corner, then its 3 neighbours').  The same bits. */
 double hexi_node_cost(int nh, const double (*p)[24], const int *local, int lanes, double (*det)[4], double (*len2)[4]);
 
+/* One round of the pattern search at a node of nh hexes p (the node at corner local[i] of
+ * hex i, fixed[i] the minimum of the corners it does not move): the 6 trial positions X in
+ * order from the node's minimum cur, each taken when its minimum is above the best so far;
+ * the trial taken last (-1: none), the best in *best.  As the smoother does it (lanes != 0:
+ * the 6 trials in lanes) or by the scalar loop that replaced; the same answers, bit for bit.
+ * -2: out of memory. */
+int hexi_pattern_trials(int nh, const double (*p)[24], const int *local, const double *fixed, const double X[6][3],
+                        double cur, int lanes, double *best);
+
 #endif

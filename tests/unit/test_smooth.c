@@ -372,6 +372,75 @@ TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
 	CHECK(valid > cases / 4 && valid < cases);
 }
 
+/* hexi_pattern_trials's lanes against the scalar loop they replaced, bit for bit: random
+ * nodes (1..64 hexes, the node at a random corner, three scales, some hexes inverted, the
+ * fixed corners' minimum random and sometimes at or below the trials' values), 6 trials
+ * around the node, and the node's minimum cur at, just above and just below the trials' own
+ * minima (each found by the scalar loop alone) and in between: the trial taken and the best
+ * value the same. */
+TEST(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit)
+{
+	static const double cube[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+	static const double dirs[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+	static double p[64][24];
+	int local[64];
+	double fixed[64];
+	uint64_t r = 123456789;
+	int cases = 0, same = 0, taken = 0, none = 0, nodes = 300;
+	for (int t = 0; t < nodes; t++) {
+		double scale = t % 3 == 0 ? 1e-3 : t % 3 == 1 ? 1 : 1e3, x[3], X[6][3];
+		r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+		int nh = 1 + (int)(r >> 33) % 64;
+		double jit = t % 4 == 3 ? 1.2 : 0.5;
+		for (int c = 0; c < 3; c++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			x[c] = scale * ((double)(r >> 11) / 9007199254740992.0 - 0.5);
+		}
+		for (int i = 0; i < nh; i++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			local[i] = (int)(r >> 40) % 8;
+			fixed[i] = (r >> 20) % 5 == 0 ? HUGE_VAL : (double)(r >> 24 & 0xffff) / 65536.0 * 1.2 - 0.1;
+			for (int j = 0; j < 24; j++) {
+				r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+				p[i][j] = scale * (cube[j] - cube[j % 3 + 3 * local[i]] +
+				                   jit * ((double)(r >> 11) / 9007199254740992.0 - 0.5)) + x[j % 3];
+			}
+			memcpy(p[i] + 3 * local[i], x, sizeof x); /* the node: no reader uses it */
+		}
+		r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+		double step = scale * (0.02 + 0.3 * (double)(r >> 11) / 9007199254740992.0);
+		for (int d = 0; d < 6; d++)
+			for (int c = 0; c < 3; c++)
+				X[d][c] = x[c] + step * dirs[d][c];
+		/* each trial's minimum: the trial alone (all six the same) from far below */
+		double m[6], curs[20];
+		int nc = 0;
+		for (int d = 0; d < 6; d++) {
+			double Y[6][3];
+			for (int e = 0; e < 6; e++)
+				memcpy(Y[e], X[d], sizeof Y[e]);
+			CHECK(hexi_pattern_trials(nh, (const double(*)[24])p, local, fixed, (const double(*)[3])Y, -2, 0, &m[d]) == 0);
+			curs[nc++] = m[d], curs[nc++] = nextafter(m[d], -HUGE_VAL);
+			if (d % 2)
+				curs[nc++] = nextafter(m[d], HUGE_VAL);
+		}
+		curs[nc++] = -2, curs[nc++] = 0.5 * (m[0] + m[3]);
+		for (int k = 0; k < nc; k++) {
+			double best[2];
+			int bd[2];
+			for (int l = 0; l < 2; l++)
+				bd[l] = hexi_pattern_trials(nh, (const double(*)[24])p, local, fixed, (const double(*)[3])X, curs[k], l,
+				                            &best[l]);
+			cases++;
+			same += bd[0] == bd[1] && memcmp(&best[0], &best[1], sizeof best[0]) == 0;
+			taken += bd[0] >= 0, none += bd[0] == -1;
+		}
+	}
+	printf("# %d rounds: %d the same, %d with a trial taken, %d with none\n", cases, same, taken, none);
+	CHECK(same == cases);
+	CHECK(taken > cases / 4 && none > cases / 4);
+}
+
 int main(void)
 {
 	RUN(smoothing_a_pillowed_region_keeps_quality_boundary_and_outside);
@@ -380,5 +449,6 @@ int main(void)
 	RUN(reconstruction_puts_chord_midpoints_back_on_the_cylinder);
 	RUN(analytic_derivatives_match_finite_differences);
 	RUN(derivative_lanes_equal_the_scalar_sum_bit_for_bit);
+	RUN(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit);
 	return DONE();
 }
