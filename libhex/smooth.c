@@ -241,31 +241,6 @@ static double cached_min_now(struct smoother *s, struct nodecache *c, const doub
 	return mn;
 }
 
-/* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
- * centre with the node at x, is below stop: cached_min_below(c, x, stop) < stop without
- * the corners the node does not move (the caller knows they are not below) and without
- * recomputing the moved corners (their scaled Jacobians come from node_cost's determinants
- * and length products, bit for bit corner_sj's). */
-static int moved_below(struct nodecache *c, const double x[3], double stop)
-{
-	for (int r = 0; r < c->nh; r++) {
-		int i = c->order[r], below = 0;
-		for (int j = 0; j < 4 && !below; j++) {
-			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
-			c->mv[i][j] = v;
-			below = v < stop;
-		}
-		if (!below)
-			below = (c->mv[i][4] = centre_sj(cache_at(c, i, x))) < stop;
-		if (below) {
-			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
-			c->order[0] = i;
-			return 1;
-		}
-	}
-	return 0;
-}
-
 /* Minimum scaled Jacobian of the cached hexes with node n at position x: equal, bit for bit,
  * to recomputing every corner (a minimum does not depend on the order). */
 static double cached_min_below(struct nodecache *c, const double x[3], double stop);
@@ -995,6 +970,131 @@ static double node_cost(struct nodecache *c, const double x[3])
 	for (int i = 0; i < c->nh; i++)
 		cache_at(c, i, x);
 	return cost_lanes((const double(*)[24])c->p, c->local, c->nh, c->det, c->len2);
+}
+
+/* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
+ * centre with the node at x, is below stop: cached_min_below(c, x, stop) < stop without
+ * the corners the node does not move (the caller knows they are not below) and without
+ * recomputing the moved corners (their scaled Jacobians come from node_cost's determinants
+ * and length products, bit for bit corner_sj's).  Their values in c->mv (all of them when
+ * none is below).  The scalar loop, kept for tests/unit/test_smooth.c: moved_below does the
+ * same in lanes. */
+static int moved_below_scalar(struct nodecache *c, const double x[3], double stop)
+{
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], below = 0;
+		for (int j = 0; j < 4 && !below; j++) {
+			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
+			c->mv[i][j] = v;
+			below = v < stop;
+		}
+		if (!below)
+			below = (c->mv[i][4] = centre_sj(cache_at(c, i, x))) < stop;
+		if (below) {
+			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+			c->order[0] = i;
+			return 1;
+		}
+	}
+	return 0;
+}
+
+/* moved_below's 5 values of hexes 0..n-1 (n <= DL) of p (the node's position there): the
+ * moved corners' l > 0 ? det / l : -1 with l = sqrt(len2), and centre_sj, in lanes (the same
+ * operations: the same bits); the lanes from n on repeat hex n - 1 (computed, not used).
+ * The quotients are taken whatever l and chosen in a loop of their own (lane_pick), so
+ * that the loops vectorise. */
+static inline __attribute__((always_inline)) void lane_pick(const double *l, const double *t, double *v)
+{
+	DEACH(s) v[s] = l[s] > 0 ? t[s] : -1;
+}
+
+DERIV_TARGETS static void hexi_smooth_moved_vals(const double (*p)[24], const double (*det)[4], const double (*len2)[4],
+                                                 int n, double (*mv)[5])
+{
+	dlanes P[8][3], l[5], t[5], v[5];
+	for (int s = 0; s < DL; s++) {
+		int i = s < n ? s : n - 1;
+		for (int c = 0; c < 8; c++)
+			for (int y = 0; y < 3; y++)
+				P[c][y][s] = p[i][3 * c + y];
+		for (int j = 0; j < 4; j++)
+			l[j][s] = len2[i][j], t[j][s] = det[i][j];
+	}
+	for (int j = 0; j < 4; j++)
+		DEACH(s)
+		{
+			l[j][s] = sqrt(l[j][s]);
+			t[j][s] = t[j][s] / l[j][s];
+		}
+	DEACH(s)
+	{
+		double x[3][3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			x[0][c] = (P[1][c][s] + P[2][c][s] + P[5][c][s] + P[6][c][s]) -
+			          (P[0][c][s] + P[3][c][s] + P[4][c][s] + P[7][c][s]);
+			x[1][c] = (P[2][c][s] + P[3][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[4][c][s] + P[5][c][s]);
+			x[2][c] = (P[4][c][s] + P[5][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[2][c][s] + P[3][c][s]);
+		}
+		l[4][s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+		               (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+		               (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+		t[4][s] = det3(x[0], x[1], x[2]) / l[4][s];
+	}
+	for (int j = 0; j < 5; j++)
+		lane_pick(l[j], t[j], v[j]);
+	for (int s = 0; s < n; s++)
+		for (int j = 0; j < 5; j++)
+			mv[s][j] = v[j][s];
+}
+
+/* moved_below_scalar's answer and order, its values in lanes: every hex's 5 values first
+ * (they are all needed when none is below, the usual case: the step is taken), then the
+ * same scan in the visiting order for the first hex with one below stop.  The values of the
+ * hexes the scalar loop would not have reached are written too; c->mv is read only when none
+ * is below, and then both computed every value. */
+static int moved_below(struct nodecache *c, const double x[3], double stop)
+{
+	for (int i = 0; i < c->nh; i++)
+		cache_at(c, i, x);
+	for (int b = 0; b < c->nh; b += DL)
+		hexi_smooth_moved_vals((const double(*)[24])c->p + b, (const double(*)[4])c->det + b,
+		                       (const double(*)[4])c->len2 + b, c->nh - b < DL ? c->nh - b : DL, c->mv + b);
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], below = 0;
+		for (int j = 0; j < 5; j++)
+			below |= c->mv[i][j] < stop;
+		if (below) {
+			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+			c->order[0] = i;
+			return 1;
+		}
+	}
+	return 0;
+}
+
+int hexi_moved_below(int nh, const double (*p)[24], const int *local, const double x[3], const double (*det)[4],
+                     const double (*len2)[4], double stop, int lanes, double (*mv)[5])
+{
+	struct nodecache *c = malloc(sizeof *c);
+	if (!c)
+		return -2;
+	c->nh = nh;
+	for (int i = 0; i < nh; i++) {
+		memcpy(c->p[i], p[i], sizeof c->p[i]);
+		memcpy(c->det[i], det[i], sizeof c->det[i]);
+		memcpy(c->len2[i], len2[i], sizeof c->len2[i]);
+		c->local[i] = local[i], c->order[i] = i;
+	}
+	int below = (lanes ? moved_below : moved_below_scalar)(c, x, stop);
+	int first = below ? c->order[0] : -1;
+	if (!below)
+		memcpy(mv, c->mv, (size_t)nh * sizeof *mv);
+	free(c);
+	return first;
 }
 
 /* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the

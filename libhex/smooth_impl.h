@@ -28,6 +28,15 @@ int hexi_node_cost_derivs(int nh, const double (*p)[24], const int *local, int l
  * lengths in det[i][0..3] (own corner, then its 3 neighbours').  The same bits. */
 double hexi_node_cost(int nh, const double (*p)[24], const int *local, int lanes, double (*det)[4], double (*len2)[4]);
 
+/* Whether a corner the node at x moves (its determinant det[i][j] and squared-length product
+ * len2[i][j], j = 0..3 as hexi_node_cost gives them) or a hex's centre has a scaled Jacobian
+ * below stop, as the Newton pass's line search asks it: -1 when none is (every value then in
+ * mv[i], the 4 corners and the centre), else the first hex (in order) with one below.  As the
+ * smoother does it (lanes != 0: the values in lanes) or by the scalar loop that replaced;
+ * the same answers and values, bit for bit.  -2: out of memory. */
+int hexi_moved_below(int nh, const double (*p)[24], const int *local, const double x[3], const double (*det)[4],
+                     const double (*len2)[4], double stop, int lanes, double (*mv)[5]);
+
 /* One round of the pattern search at a node of nh hexes p (the node at corner local[i] of
  * hex i, fixed[i] the minimum of the corners it does not move): the 6 trial positions X in
  * order from the node's minimum cur, each taken when its minimum is above the best so far;

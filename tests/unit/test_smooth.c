@@ -441,6 +441,65 @@ TEST(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit)
 	CHECK(taken > cases / 4 && none > cases / 4);
 }
 
+/* hexi_moved_below's lanes against the scalar loop they replaced, bit for bit: random nodes
+ * as above, the moved corners' determinants and length products from hexi_node_cost, and
+ * stop at, just above and just below the values themselves (all of them found by the scalar
+ * loop with no stop) and far on either side: the same first hex below, or none and the same
+ * values. */
+TEST(moved_below_lanes_equal_the_scalar_loop_bit_for_bit)
+{
+	static const double cube[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+	static double p[64][24], det[64][4], len2[64][4], mv[2][64][5];
+	int local[64];
+	uint64_t r = 55555;
+	int cases = 0, same = 0, below = 0, none = 0, nodes = 300;
+	for (int t = 0; t < nodes; t++) {
+		double scale = t % 3 == 0 ? 1e-3 : t % 3 == 1 ? 1 : 1e3, x[3];
+		r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+		int nh = 1 + (int)(r >> 33) % 64;
+		double jit = t % 4 == 3 ? 1.2 : 0.5;
+		for (int c = 0; c < 3; c++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			x[c] = scale * ((double)(r >> 11) / 9007199254740992.0 - 0.5);
+		}
+		for (int i = 0; i < nh; i++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			local[i] = (int)(r >> 40) % 8;
+			for (int j = 0; j < 24; j++) {
+				r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+				p[i][j] = scale * (cube[j] - cube[j % 3 + 3 * local[i]] +
+				                   jit * ((double)(r >> 11) / 9007199254740992.0 - 0.5)) + x[j % 3];
+			}
+			if (t % 5 == 4)
+				memset(p[i] + 3 * (local[i] ^ 1), 0, 3 * sizeof p[i][0]); /* far corners: some flat */
+			memcpy(p[i] + 3 * local[i], x, sizeof x);
+		}
+		hexi_node_cost(nh, (const double(*)[24])p, local, 1, det, len2);
+		CHECK(hexi_moved_below(nh, (const double(*)[24])p, local, x, (const double(*)[4])det,
+		                       (const double(*)[4])len2, -HUGE_VAL, 0, mv[0]) == -1);
+		double stops[8];
+		int ns = 0;
+		for (int k = 0; k < 2; k++) {
+			r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+			double v = mv[0][(r >> 33) % (uint64_t)nh][(r >> 20) % 5];
+			stops[ns++] = v, stops[ns++] = nextafter(v, HUGE_VAL), stops[ns++] = nextafter(v, -HUGE_VAL);
+		}
+		stops[ns++] = -2, stops[ns++] = 2;
+		for (int k = 0; k < ns; k++) {
+			int first[2];
+			for (int l = 0; l < 2; l++)
+				first[l] = hexi_moved_below(nh, (const double(*)[24])p, local, x, (const double(*)[4])det,
+				                            (const double(*)[4])len2, stops[k], l, mv[l]);
+			cases++;
+			same += first[0] == first[1] && (first[0] >= 0 || memcmp(mv[0], mv[1], (size_t)nh * sizeof mv[0][0]) == 0);
+			below += first[0] >= 0, none += first[0] == -1;
+		}
+	}
+	printf("# %d line-search tests: %d the same, %d with a value below, %d with none\n", cases, same, below, none);
+	CHECK(same == cases);
+	CHECK(below > cases / 4 && none > cases / 8);
+}
+
 int main(void)
 {
 	RUN(smoothing_a_pillowed_region_keeps_quality_boundary_and_outside);
@@ -450,5 +509,6 @@ int main(void)
 	RUN(analytic_derivatives_match_finite_differences);
 	RUN(derivative_lanes_equal_the_scalar_sum_bit_for_bit);
 	RUN(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit);
+	RUN(moved_below_lanes_equal_the_scalar_loop_bit_for_bit);
 	return DONE();
 }
