@@ -114,6 +114,7 @@ struct smoother {
 	uint16_t *sjok;
 	int32_t *nbr;      /* each node's laplace_nbrs, node i's from nbr_off[i] to nbr_off[i + 1] */
 	size_t *nbr_off;
+	uint8_t *bf;       /* per mesh hex: bnd_faces's answer (bit 7: known), 0 until asked */
 };
 
 /* The table entries a move of local node k changes: its corner, its 3 neighbours', the centre. */
@@ -328,15 +329,33 @@ static int push_piece(struct smoother *s, const double *x, int len)
 	return 0;
 }
 
-static int is_boundary_node(const struct hex_adj *a, int32_t n)
+/* Bit f set when face f of hex h is on the boundary (hex_adj_neighbor -1), each hex's six
+ * asked once: a face is asked by each of its 4 nodes, and a node's by every hex around it
+ * (the adjacency does not change while smoothing). */
+static unsigned bnd_faces(struct smoother *s, int32_t h)
 {
+	uint8_t *b = &s->bf[h];
+	if (!(*b & 0x80)) {
+		unsigned v = 0x80;
+		for (int f = 0; f < 6; f++)
+			if (hex_adj_neighbor(s->a, h, f) == -1)
+				v |= 1u << f;
+		*b = (uint8_t)v;
+	}
+	return *b & 0x3fu;
+}
+
+static int is_boundary_node(struct smoother *s, int32_t n)
+{
+	const struct hex_adj *a = s->a;
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
 		const int32_t *hn = a->hex + 8 * (size_t)a->list[j];
+		unsigned bf = bnd_faces(s, a->list[j]);
 		for (int f = 0; f < 6; f++) {
 			int has = 0;
 			for (int c = 0; c < 4; c++)
 				has |= hn[hex_face_nodes[f][c]] == n;
-			if (has && hex_adj_neighbor(a, a->list[j], f) == -1)
+			if (has && bf >> f & 1)
 				return 1;
 		}
 	}
@@ -355,7 +374,7 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 			int has = 0;
 			for (int c = 0; c < 4; c++)
 				q[c] = hn[hex_face_nodes[f][c]], has |= q[c] == n;
-			if (!has || hex_adj_neighbor(a, h, f) != -1)
+			if (!has || !(bnd_faces(s, h) >> f & 1))
 				continue;
 			int32_t fe = hexi_bnd_face_entity(s->m, q);
 			if (fe != ent && fe != 0)
@@ -1719,9 +1738,10 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
 	double *start = NULL; /* the free nodes' positions before (moved_ids) */
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
 	size_t nh = 0, capn = 0, nn = 0;
-	if (!in)
+	s.bf = hexi_sparse_calloc(m->nhexes + 1, 1); /* pages near the set only */
+	if (!in || !s.bf)
 		goto nomem;
 	/* The smoothed hexes: the set plus `layers` rings of hexes sharing a node. */
 	hl = malloc((m->nhexes + 1) * sizeof *hl);
@@ -1774,7 +1794,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		if (fixed)
 			continue;
 		int dim = has_geom ? hex_mesh_node_dim(m, n, &ent) : 3;
-		int bnd = is_boundary_node(&a, n);
+		int bnd = is_boundary_node(&s, n);
 		if (bnd && (dim == 3 || dim == 0))
 			continue; /* vertices, and boundary nodes without a classification, stay */
 		if (!bnd && dim < 3)
@@ -1794,7 +1814,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 					int has = 0;
 					for (int c = 0; c < 4; c++)
 						has |= hn[hex_face_nodes[f][c]] == n;
-					if (!has || hex_adj_neighbor(&a, a.list[j], f) != -1)
+					if (!has || !(bnd_faces(&s, a.list[j]) >> f & 1))
 						continue;
 					for (int c = 0; c < 4; c++) {
 						int32_t x = hn[hex_face_nodes[f][c]];
@@ -1968,7 +1988,7 @@ nomem:
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
 	free(s.moved_at), free(s.seen_at), free(s.lap_at);
-	hexi_big_free(s.hrow), free(s.sj), free(s.sjok), free(s.nbr), free(s.nbr_off);
+	hexi_big_free(s.hrow), free(s.sj), free(s.sjok), free(s.nbr), free(s.nbr_off), hexi_big_free(s.bf);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
