@@ -134,15 +134,22 @@ static void note_move(struct smoother *s, size_t i)
 	}
 }
 
-/* Entry q (corner 0..7, centre 8) of table row r, p the hex's corner positions now. */
-static double table_sj(struct smoother *s, int32_t r, const double p[24], int q)
+/* Entry q (corner 0..7, centre 8) of table row r, p the hex's corner positions now: the
+ * test inline where it is read (most reads find the entry valid), the value computed out
+ * of line. */
+static __attribute__((noinline)) double table_fill(struct smoother *s, int32_t r, const double p[24], int q)
 {
-	if (s->sjok[r] >> q & 1)
-		return s->sj[r][q];
 	double v = q < 8 ? corner_sj(p, q) : centre_sj(p);
 	s->sj[r][q] = v;
 	s->sjok[r] |= (uint16_t)(1u << q);
 	return v;
+}
+
+static inline double table_sj(struct smoother *s, int32_t r, const double p[24], int q)
+{
+	if (s->sjok[r] >> q & 1)
+		return s->sj[r][q];
+	return table_fill(s, r, p, q);
 }
 
 /* The scaled Jacobian of row r's hex as scaled_jac computes it (the centre, then the
