@@ -1512,6 +1512,74 @@ DERIV_TARGETS static void hexi_smooth_trial_hex(const double p[24], int k, const
 	}
 }
 
+/* The same values for lanes of different hexes: lane s is hex hp[s] with its node (corner
+ * k[s]) at X[.][s].  Each lane's hex is read twice: as it is (P, for the centre, whose sums
+ * run in the hex's corner order) and renumbered so the node is corner 0 (Q: corner c of Q is
+ * corner canon[k][c] of P, a rotation that keeps every corner's frame in order, so corner c
+ * of Q has corner canon[k][c]'s vectors, the same differences of the same points: the own
+ * corner is Q's 0, its neighbours corner_nb[k][0..2] are Q's 1, 3 and 4), so the corners are
+ * read by constant indices. */
+static inline __attribute__((always_inline)) void pair_sj_min(const tlanes Q[8][3], const int q, double *m)
+{
+	const int a = corner_nb[q][0], b = corner_nb[q][1], e = corner_nb[q][2];
+	tlanes l, t;
+	TEACH(s)
+	{
+		double u[3], v[3], w[3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			u[c] = Q[a][c][s] - Q[q][c][s];
+			v[c] = Q[b][c][s] - Q[q][c][s];
+			w[c] = Q[e][c][s] - Q[q][c][s];
+		}
+		l[s] = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+		            (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+		t[s] = det3(u, v, w) / l[s];
+	}
+	lane_pick_min(l, t, m);
+}
+
+DERIV_TARGETS static void hexi_smooth_trial_pairs(const double *const hp[TL], const int k[TL], const tlanes X[3],
+                                                  const double fixed[TL], double *q)
+{
+	tlanes P[8][3], Q[8][3], l, t;
+	for (int s = 0; s < TL; s++) {
+		for (int c = 0; c < 8; c++)
+			for (int y = 0; y < 3; y++)
+				P[c][y][s] = hp[s][3 * c + y];
+		for (int y = 0; y < 3; y++)
+			P[k[s]][y][s] = X[y][s];
+		const int8_t *r = canon[k[s]];
+		for (int c = 0; c < 8; c++)
+			if (c != 6)
+				for (int y = 0; y < 3; y++)
+					Q[c][y][s] = P[r[c]][y][s];
+		q[s] = fixed[s];
+	}
+	pair_sj_min((const tlanes(*)[3])Q, 0, q);
+	pair_sj_min((const tlanes(*)[3])Q, 1, q);
+	pair_sj_min((const tlanes(*)[3])Q, 3, q);
+	pair_sj_min((const tlanes(*)[3])Q, 4, q);
+	TEACH(s)
+	{
+		double x[3][3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			x[0][c] = (P[1][c][s] + P[2][c][s] + P[5][c][s] + P[6][c][s]) -
+			          (P[0][c][s] + P[3][c][s] + P[4][c][s] + P[7][c][s]);
+			x[1][c] = (P[2][c][s] + P[3][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[4][c][s] + P[5][c][s]);
+			x[2][c] = (P[4][c][s] + P[5][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[2][c][s] + P[3][c][s]);
+		}
+		l[s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+		            (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+		            (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+		t[s] = det3(x[0], x[1], x[2]) / l[s];
+	}
+	lane_pick_min(l, t, q);
+}
+
 /* Hex i first in the cache's visiting order (it refused a trial: it probably refuses the next). */
 static void visit_first(struct nodecache *c, int i)
 {
@@ -1556,26 +1624,58 @@ static int trials_lanes(struct nodecache *c, const double X[6][3], double cur, d
 	int alive = 0x3f, by[6];
 	for (int d = 0; d < 6; d++)
 		mn[d] = HUGE_VAL;
-	for (int r = 0; r < c->nh && alive; r++) {
-		int i = c->order[r], id[6], na = 0;
+	for (int r = 0; r < c->nh && alive;) {
+		int id[6], na = 0;
 		for (int d = 0; d < 6; d++)
 			if (alive >> d & 1)
 				id[na++] = d;
-		for (int g = 0; g < na; g += TL) {
-			tlanes Xl[3], q;
-			TEACH(s)
-			{
-				int d = id[g + s < na ? g + s : na - 1]; /* the lanes past the last repeat it */
-				for (int y = 0; y < 3; y++)
-					Xl[y][s] = X[d][y];
+		if (na > 2) { /* one hex, the trials in lanes (the fixed corners' terms computed once) */
+			int i = c->order[r++];
+			for (int g = 0; g < na; g += TL) {
+				tlanes Xl[3], q;
+				TEACH(s)
+				{
+					int d = id[g + s < na ? g + s : na - 1]; /* the lanes past the last repeat it */
+					for (int y = 0; y < 3; y++)
+						Xl[y][s] = X[d][y];
+				}
+				hexi_smooth_trial_hex(c->p[i], c->local[i], (const tlanes *)Xl, c->fixed[i], q);
+				for (int s = 0; s < TL && g + s < na; s++) {
+					int d = id[g + s];
+					mn[d] = q[s] < mn[d] ? q[s] : mn[d];
+					if (mn[d] < stop)
+						alive &= ~(1 << d), by[d] = i;
+				}
 			}
-			hexi_smooth_trial_hex(c->p[i], c->local[i], (const tlanes *)Xl, c->fixed[i], q);
-			for (int s = 0; s < TL && g + s < na; s++) {
-				int d = id[g + s];
-				mn[d] = q[s] < mn[d] ? q[s] : mn[d];
-				if (mn[d] < stop)
-					alive &= ~(1 << d), by[d] = i;
+			continue;
+		}
+		/* 1 or 2 trials left (most of them taken, so they visit every hex): the next 4 / na
+		 * hexes for each at once, each lane a (hex, trial) pair, taken in the visiting order;
+		 * a pair of a trial refused at an earlier hex of the same lanes is not used */
+		const double *hp[TL];
+		int kk[TL], pd[TL], pi[TL], np = 0;
+		double fx[TL];
+		tlanes Xl[3], q;
+		for (; r < c->nh && np + na <= TL; r++)
+			for (int j = 0; j < na; j++, np++) {
+				int i = c->order[r];
+				hp[np] = c->p[i], kk[np] = c->local[i], fx[np] = c->fixed[i], pd[np] = id[j], pi[np] = i;
 			}
+		TEACH(s)
+		{
+			int t = s < np ? s : np - 1; /* the lanes past the last repeat it */
+			hp[s] = hp[t], kk[s] = kk[t], fx[s] = fx[t];
+			for (int y = 0; y < 3; y++)
+				Xl[y][s] = X[pd[t]][y];
+		}
+		hexi_smooth_trial_pairs(hp, kk, (const tlanes *)Xl, fx, q);
+		for (int t = 0; t < np; t++) {
+			int d = pd[t];
+			if (!(alive >> d & 1))
+				continue;
+			mn[d] = q[t] < mn[d] ? q[t] : mn[d];
+			if (mn[d] < stop)
+				alive &= ~(1 << d), by[d] = pi[t];
 		}
 	}
 	for (int d = 0; d < 6; d++)
