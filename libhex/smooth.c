@@ -676,9 +676,15 @@ static inline __attribute__((always_inline)) double corner_cost_derivs2(const do
 #define DEACH(s) for (int s = 0; s < DL; s++)
 typedef double dlanes[DL];
 
-/* On x86-64 the lanes run with AVX2 where the processor has it (4 lanes per instruction;
- * HEXI_AVX2_CLONES, core_impl.h). */
-#define DERIV_TARGETS HEXI_AVX2_CLONES
+/* On x86-64 the lanes run with AVX-512 or AVX2 where the processor has it (8 or 4 lanes per
+ * instruction), where HEXI_AVX2_CLONES would (core_impl.h): the same operations lane by lane
+ * in every clone (no FMA: -ffp-contract=off; square roots and quotients correctly rounded
+ * at any width), so the same bits. */
+#if HEXI_HAVE_CLONES
+#define DERIV_TARGETS __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define DERIV_TARGETS
+#endif
 
 /* A term t of a hex (0: the node's own corner k, 1..3: its neighbour corner_nb[k][t - 1]):
  * the determinant D, the cost corner_cost_derivs2 returns (F G / (9 D^2)), F Gc and 3 D (so
