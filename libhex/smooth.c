@@ -261,8 +261,9 @@ static double cached_min(struct nodecache *c, const double x[3])
 /* The same, returning as soon as a value is below stop (then some value below stop, not
  * necessarily the minimum): a caller that only asks "is it below stop?" gets the answer of
  * the whole minimum at the cost of the corners up to the first one below.  Only the order
- * of the visits (c->order) changes, never the cache's hex order that node_cost sums in. */
-static double cached_min_below(struct nodecache *c, const double x[3], double stop)
+ * of the visits (c->order) changes, never the cache's hex order that node_cost sums in.
+ * The scalar loop, kept for tests/unit/test_smooth.c: cached_min_below does it in lanes. */
+static double cached_min_below_scalar(struct nodecache *c, const double x[3], double stop)
 {
 	double mn = HUGE_VAL;
 	for (int r = 0; r < c->nh; r++) {
@@ -1586,6 +1587,43 @@ DERIV_TARGETS static void hexi_smooth_trial_pairs(const double *const hp[TL], co
 	lane_pick_min(l, t, q);
 }
 
+/* cached_min_below_scalar's answer with the hexes in lanes, 4 at a time in the visiting
+ * order (hexi_smooth_trial_pairs, every lane the same position x): the same values, their
+ * minimum in the same order, and the same stop (at the first hex in order whose minimum takes
+ * it below stop, which then goes first): the same value, or a value below stop when the
+ * scalar loop stops too (its callers ask only whether it is below stop; a hex whose fixed
+ * corners are below stop has its moved values computed as well here, which only lowers the
+ * value returned below stop). */
+static double cached_min_below(struct nodecache *c, const double x[3], double stop)
+{
+	double mn = HUGE_VAL;
+	tlanes Xl[3];
+	TEACH(s)
+	for (int y = 0; y < 3; y++)
+		Xl[y][s] = x[y];
+	for (int r = 0; r < c->nh; r += TL) {
+		const double *hp[TL];
+		int kk[TL], n = c->nh - r < TL ? c->nh - r : TL;
+		double fx[TL], q[TL];
+		TEACH(s)
+		{
+			int i = c->order[r + (s < n ? s : n - 1)]; /* the lanes past the last repeat it */
+			hp[s] = c->p[i], kk[s] = c->local[i], fx[s] = c->fixed[i];
+		}
+		hexi_smooth_trial_pairs(hp, kk, (const tlanes *)Xl, fx, q);
+		for (int s = 0; s < n; s++) {
+			mn = q[s] < mn ? q[s] : mn;
+			if (mn < stop) {
+				int i = c->order[r + s];
+				memmove(c->order + 1, c->order, (size_t)(r + s) * sizeof *c->order);
+				c->order[0] = i;
+				return mn;
+			}
+		}
+	}
+	return mn;
+}
+
 /* Hex i first in the cache's visiting order (it refused a trial: it probably refuses the next). */
 static void visit_first(struct nodecache *c, int i)
 {
@@ -1604,7 +1642,7 @@ static int trials_scalar(struct nodecache *c, const double X[6][3], double cur, 
 	double bestq = cur;
 	int bd = -1;
 	for (int d = 0; d < 6; d++) {
-		double q = cached_min_below(c, X[d], nextafter(bestq, HUGE_VAL));
+		double q = cached_min_below_scalar(c, X[d], nextafter(bestq, HUGE_VAL));
 		if (q > bestq)
 			bestq = q, bd = d;
 	}
@@ -1694,6 +1732,23 @@ static int trials_lanes(struct nodecache *c, const double X[6][3], double cur, d
 			bestq = mn[d], bd = d;
 	*best = bestq;
 	return bd;
+}
+
+double hexi_min_below(int nh, const double (*p)[24], const int *local, const double *fixed, const double x[3],
+                      double stop, int lanes, int *first)
+{
+	struct nodecache *c = malloc(sizeof *c);
+	if (!c)
+		return NAN;
+	c->nh = nh;
+	for (int i = 0; i < nh; i++) {
+		memcpy(c->p[i], p[i], sizeof c->p[i]);
+		c->local[i] = local[i], c->fixed[i] = fixed[i], c->order[i] = i;
+	}
+	double v = (lanes ? cached_min_below : cached_min_below_scalar)(c, x, stop);
+	*first = c->order[0];
+	free(c);
+	return v;
 }
 
 int hexi_pattern_trials(int nh, const double (*p)[24], const int *local, const double *fixed, const double X[6][3],

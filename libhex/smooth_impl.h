@@ -37,6 +37,15 @@ double hexi_node_cost(int nh, const double (*p)[24], const int *local, int lanes
 int hexi_moved_below(int nh, const double (*p)[24], const int *local, const double x[3], const double (*det)[4],
                      const double (*len2)[4], double stop, int lanes, double (*mv)[5]);
 
+/* The minimum scaled Jacobian of the nh hexes p (as for hexi_pattern_trials) with the node at
+ * x, or as soon as it is below stop some value below stop, as the Laplacian pass and the
+ * Newton pass's unbounded line search ask it; *first: the hex it stopped at (which then goes
+ * first in the visiting order), else 0.  As the smoother does it (lanes != 0: 4 hexes at a
+ * time) or by the scalar loop that replaced; the same value when not below stop, and a value
+ * below stop at the same hex when below.  NaN: out of memory. */
+double hexi_min_below(int nh, const double (*p)[24], const int *local, const double *fixed, const double x[3],
+                      double stop, int lanes, int *first);
+
 /* One round of the pattern search at a node of nh hexes p (the node at corner local[i] of
  * hex i, fixed[i] the minimum of the corners it does not move): the 6 trial positions X in
  * order from the node's minimum cur, each taken when its minimum is above the best so far;

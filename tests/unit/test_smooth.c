@@ -377,7 +377,8 @@ TEST(derivative_lanes_equal_the_scalar_sum_bit_for_bit)
  * fixed corners' minimum random and sometimes at or below the trials' values), 6 trials
  * around the node, and the node's minimum cur at, just above and just below the trials' own
  * minima (each found by the scalar loop alone) and in between: the trial taken and the best
- * value the same. */
+ * value the same.  And hexi_min_below's lanes at each trial position, stopped at those
+ * values: below at the same hex, or the same value. */
 TEST(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit)
 {
 	static const double cube[24] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
@@ -386,7 +387,7 @@ TEST(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit)
 	int local[64];
 	double fixed[64];
 	uint64_t r = 123456789;
-	int cases = 0, same = 0, taken = 0, none = 0, nodes = 300;
+	int cases = 0, same = 0, taken = 0, none = 0, nodes = 300, mcases = 0, msame = 0, mbelow = 0;
 	for (int t = 0; t < nodes; t++) {
 		double scale = t % 3 == 0 ? 1e-3 : t % 3 == 1 ? 1 : 1e3, x[3], X[6][3];
 		r = r * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -425,6 +426,18 @@ TEST(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit)
 				curs[nc++] = nextafter(m[d], HUGE_VAL);
 		}
 		curs[nc++] = -2, curs[nc++] = 0.5 * (m[0] + m[3]);
+		/* hexi_min_below at each trial position, stopped at the same values */
+		for (int d = 0; d < 6; d++)
+			for (int k = 0; k < nc; k += 3) {
+				int first[2];
+				double v[2];
+				for (int l = 0; l < 2; l++)
+					v[l] = hexi_min_below(nh, (const double(*)[24])p, local, fixed, X[d], curs[k], l, &first[l]);
+				int below = v[0] < curs[k];
+				mcases++, mbelow += below;
+				msame += below == (v[1] < curs[k]) && first[0] == first[1] &&
+				         (below || memcmp(&v[0], &v[1], sizeof v[0]) == 0);
+			}
 		for (int k = 0; k < nc; k++) {
 			double best[2];
 			int bd[2];
@@ -439,6 +452,9 @@ TEST(pattern_trial_lanes_equal_the_scalar_loop_bit_for_bit)
 	printf("# %d rounds: %d the same, %d with a trial taken, %d with none\n", cases, same, taken, none);
 	CHECK(same == cases);
 	CHECK(taken > cases / 4 && none > cases / 4);
+	printf("# %d minima: %d the same, %d stopped below\n", mcases, msame, mbelow);
+	CHECK(msame == mcases);
+	CHECK(mbelow > mcases / 8 && mbelow < 7 * mcases / 8);
 }
 
 /* hexi_moved_below's lanes against the scalar loop they replaced, bit for bit: random nodes
