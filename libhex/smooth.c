@@ -1412,15 +1412,15 @@ static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, stru
 /* ---------------------------------------------------------------- the pattern trials in lanes */
 
 /* A pattern round tries the 6 positions X[d] around the node in order, each by
- * cached_min_below(c, X[d], nextafter(bestq, +inf)) with bestq the best so far (from the
+ * cached_min_below_scalar(c, X[d], nextafter(bestq, +inf)) with bestq the best so far (from the
  * node's minimum cur): trial d is taken when its minimum m_d over the node's hexes is above
  * bestq, and bestq becomes m_d (a value below the stop is at most bestq, so an early stop is
  * a refusal).  In lanes (trials_lanes) the 6 trials go together, hex by hex: lane d holds the
  * node at X[d], and each lane does corner_sj's and centre_sj's operations on the same points
- * in their order (-ffp-contract=off), so every (trial, hex) value has cached_min_below's bits. */
+ * in their order (-ffp-contract=off), so every (trial, hex) value has the scalar loop's bits. */
 
 /* The lanes: up to 4 trials (those not refused yet) at a time, one vector of 4 doubles with
- * AVX2 (two of 2 without). */
+ * AVX2 or AVX-512 (two of 2 without). */
 #define TL 4
 #define TEACH(s) for (int s = 0; s < TL; s++)
 typedef double tlanes[TL];
@@ -1650,7 +1650,8 @@ static int trials_scalar(struct nodecache *c, const double X[6][3], double cur, 
 	return bd;
 }
 
-/* trials_scalar's answer with the 6 trials in lanes, hex by hex in the visiting order.
+/* trials_scalar's answer with the 6 trials in lanes, hex by hex in the visiting order (the
+ * last 1 or 2 trials several hexes at a time, in lanes of (hex, trial) pairs).
  * Lane d is refused once its minimum so far is below stop = nextafter(cur, +inf), that is at
  * most cur: its m_d is at most cur, at most every bestq, which trials_scalar refuses too.
  * Once every lane is refused the rest cannot change that; a lane never refused has visited
