@@ -114,6 +114,7 @@ struct smoother {
 	uint16_t *sjok;
 	int32_t *nbr;      /* each node's laplace_nbrs, node i's from nbr_off[i] to nbr_off[i + 1] */
 	size_t *nbr_off;
+	uint8_t *bf;       /* per mesh hex: bnd_faces's answer (bit 7: known), 0 until asked */
 };
 
 /* The table entries a move of local node k changes: its corner, its 3 neighbours', the centre. */
@@ -133,15 +134,22 @@ static void note_move(struct smoother *s, size_t i)
 	}
 }
 
-/* Entry q (corner 0..7, centre 8) of table row r, p the hex's corner positions now. */
-static double table_sj(struct smoother *s, int32_t r, const double p[24], int q)
+/* Entry q (corner 0..7, centre 8) of table row r, p the hex's corner positions now: the
+ * test inline where it is read (most reads find the entry valid), the value computed out
+ * of line. */
+static __attribute__((noinline)) double table_fill(struct smoother *s, int32_t r, const double p[24], int q)
 {
-	if (s->sjok[r] >> q & 1)
-		return s->sj[r][q];
 	double v = q < 8 ? corner_sj(p, q) : centre_sj(p);
 	s->sj[r][q] = v;
 	s->sjok[r] |= (uint16_t)(1u << q);
 	return v;
+}
+
+static inline double table_sj(struct smoother *s, int32_t r, const double p[24], int q)
+{
+	if (s->sjok[r] >> q & 1)
+		return s->sj[r][q];
+	return table_fill(s, r, p, q);
 }
 
 /* The scaled Jacobian of row r's hex as scaled_jac computes it (the centre, then the
@@ -241,31 +249,6 @@ static double cached_min_now(struct smoother *s, struct nodecache *c, const doub
 	return mn;
 }
 
-/* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
- * centre with the node at x, is below stop: cached_min_below(c, x, stop) < stop without
- * the corners the node does not move (the caller knows they are not below) and without
- * recomputing the moved corners (their scaled Jacobians come from node_cost's determinants
- * and length products, bit for bit corner_sj's). */
-static int moved_below(struct nodecache *c, const double x[3], double stop)
-{
-	for (int r = 0; r < c->nh; r++) {
-		int i = c->order[r], below = 0;
-		for (int j = 0; j < 4 && !below; j++) {
-			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
-			c->mv[i][j] = v;
-			below = v < stop;
-		}
-		if (!below)
-			below = (c->mv[i][4] = centre_sj(cache_at(c, i, x))) < stop;
-		if (below) {
-			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
-			c->order[0] = i;
-			return 1;
-		}
-	}
-	return 0;
-}
-
 /* Minimum scaled Jacobian of the cached hexes with node n at position x: equal, bit for bit,
  * to recomputing every corner (a minimum does not depend on the order). */
 static double cached_min_below(struct nodecache *c, const double x[3], double stop);
@@ -278,8 +261,9 @@ static double cached_min(struct nodecache *c, const double x[3])
 /* The same, returning as soon as a value is below stop (then some value below stop, not
  * necessarily the minimum): a caller that only asks "is it below stop?" gets the answer of
  * the whole minimum at the cost of the corners up to the first one below.  Only the order
- * of the visits (c->order) changes, never the cache's hex order that node_cost sums in. */
-static double cached_min_below(struct nodecache *c, const double x[3], double stop)
+ * of the visits (c->order) changes, never the cache's hex order that node_cost sums in.
+ * The scalar loop, kept for tests/unit/test_smooth.c: cached_min_below does it in lanes. */
+static double cached_min_below_scalar(struct nodecache *c, const double x[3], double stop)
 {
 	double mn = HUGE_VAL;
 	for (int r = 0; r < c->nh; r++) {
@@ -353,15 +337,33 @@ static int push_piece(struct smoother *s, const double *x, int len)
 	return 0;
 }
 
-static int is_boundary_node(const struct hex_adj *a, int32_t n)
+/* Bit f set when face f of hex h is on the boundary (hex_adj_neighbor -1), each hex's six
+ * asked once: a face is asked by each of its 4 nodes, and a node's by every hex around it
+ * (the adjacency does not change while smoothing). */
+static unsigned bnd_faces(struct smoother *s, int32_t h)
 {
+	uint8_t *b = &s->bf[h];
+	if (!(*b & 0x80)) {
+		unsigned v = 0x80;
+		for (int f = 0; f < 6; f++)
+			if (hex_adj_neighbor(s->a, h, f) == -1)
+				v |= 1u << f;
+		*b = (uint8_t)v;
+	}
+	return *b & 0x3fu;
+}
+
+static int is_boundary_node(struct smoother *s, int32_t n)
+{
+	const struct hex_adj *a = s->a;
 	for (int32_t j = a->off[n]; j < a->off[n + 1]; j++) {
 		const int32_t *hn = a->hex + 8 * (size_t)a->list[j];
+		unsigned bf = bnd_faces(s, a->list[j]);
 		for (int f = 0; f < 6; f++) {
 			int has = 0;
 			for (int c = 0; c < 4; c++)
 				has |= hn[hex_face_nodes[f][c]] == n;
-			if (has && hex_adj_neighbor(a, a->list[j], f) == -1)
+			if (has && bf >> f & 1)
 				return 1;
 		}
 	}
@@ -380,7 +382,7 @@ static int add_quads_at(struct smoother *s, int32_t n, int32_t ent, int32_t *see
 			int has = 0;
 			for (int c = 0; c < 4; c++)
 				q[c] = hn[hex_face_nodes[f][c]], has |= q[c] == n;
-			if (!has || hex_adj_neighbor(a, h, f) != -1)
+			if (!has || !(bnd_faces(s, h) >> f & 1))
 				continue;
 			int32_t fe = hexi_bnd_face_entity(s->m, q);
 			if (fe != ent && fe != 0)
@@ -675,9 +677,15 @@ static inline __attribute__((always_inline)) double corner_cost_derivs2(const do
 #define DEACH(s) for (int s = 0; s < DL; s++)
 typedef double dlanes[DL];
 
-/* On x86-64 the lanes run with AVX2 where the processor has it (4 lanes per instruction;
- * HEXI_AVX2_CLONES, core_impl.h). */
-#define DERIV_TARGETS HEXI_AVX2_CLONES
+/* On x86-64 the lanes run with AVX-512 or AVX2 where the processor has it (8 or 4 lanes per
+ * instruction), where HEXI_AVX2_CLONES would (core_impl.h): the same operations lane by lane
+ * in every clone (no FMA: -ffp-contract=off; square roots and quotients correctly rounded
+ * at any width), so the same bits. */
+#if HEXI_HAVE_CLONES
+#define DERIV_TARGETS __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define DERIV_TARGETS
+#endif
 
 /* A term t of a hex (0: the node's own corner k, 1..3: its neighbour corner_nb[k][t - 1]):
  * the determinant D, the cost corner_cost_derivs2 returns (F G / (9 D^2)), F Gc and 3 D (so
@@ -997,6 +1005,131 @@ static double node_cost(struct nodecache *c, const double x[3])
 	return cost_lanes((const double(*)[24])c->p, c->local, c->nh, c->det, c->len2);
 }
 
+/* Whether a corner node_cost(c, x) last evaluated (the corners node n moves), or a hex's
+ * centre with the node at x, is below stop: cached_min_below(c, x, stop) < stop without
+ * the corners the node does not move (the caller knows they are not below) and without
+ * recomputing the moved corners (their scaled Jacobians come from node_cost's determinants
+ * and length products, bit for bit corner_sj's).  Their values in c->mv (all of them when
+ * none is below).  The scalar loop, kept for tests/unit/test_smooth.c: moved_below does the
+ * same in lanes. */
+static int moved_below_scalar(struct nodecache *c, const double x[3], double stop)
+{
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], below = 0;
+		for (int j = 0; j < 4 && !below; j++) {
+			double l = sqrt(c->len2[i][j]), v = l > 0 ? c->det[i][j] / l : -1;
+			c->mv[i][j] = v;
+			below = v < stop;
+		}
+		if (!below)
+			below = (c->mv[i][4] = centre_sj(cache_at(c, i, x))) < stop;
+		if (below) {
+			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+			c->order[0] = i;
+			return 1;
+		}
+	}
+	return 0;
+}
+
+/* moved_below's 5 values of hexes 0..n-1 (n <= DL) of p (the node's position there): the
+ * moved corners' l > 0 ? det / l : -1 with l = sqrt(len2), and centre_sj, in lanes (the same
+ * operations: the same bits); the lanes from n on repeat hex n - 1 (computed, not used).
+ * The quotients are taken whatever l and chosen in a loop of their own (lane_pick), so
+ * that the loops vectorise. */
+static inline __attribute__((always_inline)) void lane_pick(const double *l, const double *t, double *v)
+{
+	DEACH(s) v[s] = l[s] > 0 ? t[s] : -1;
+}
+
+DERIV_TARGETS static void hexi_smooth_moved_vals(const double (*p)[24], const double (*det)[4], const double (*len2)[4],
+                                                 int n, double (*mv)[5])
+{
+	dlanes P[8][3], l[5], t[5], v[5];
+	for (int s = 0; s < DL; s++) {
+		int i = s < n ? s : n - 1;
+		for (int c = 0; c < 8; c++)
+			for (int y = 0; y < 3; y++)
+				P[c][y][s] = p[i][3 * c + y];
+		for (int j = 0; j < 4; j++)
+			l[j][s] = len2[i][j], t[j][s] = det[i][j];
+	}
+	for (int j = 0; j < 4; j++)
+		DEACH(s)
+		{
+			l[j][s] = sqrt(l[j][s]);
+			t[j][s] = t[j][s] / l[j][s];
+		}
+	DEACH(s)
+	{
+		double x[3][3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			x[0][c] = (P[1][c][s] + P[2][c][s] + P[5][c][s] + P[6][c][s]) -
+			          (P[0][c][s] + P[3][c][s] + P[4][c][s] + P[7][c][s]);
+			x[1][c] = (P[2][c][s] + P[3][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[4][c][s] + P[5][c][s]);
+			x[2][c] = (P[4][c][s] + P[5][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[2][c][s] + P[3][c][s]);
+		}
+		l[4][s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+		               (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+		               (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+		t[4][s] = det3(x[0], x[1], x[2]) / l[4][s];
+	}
+	for (int j = 0; j < 5; j++)
+		lane_pick(l[j], t[j], v[j]);
+	for (int s = 0; s < n; s++)
+		for (int j = 0; j < 5; j++)
+			mv[s][j] = v[j][s];
+}
+
+/* moved_below_scalar's answer and order, its values in lanes: every hex's 5 values first
+ * (they are all needed when none is below, the usual case: the step is taken), then the
+ * same scan in the visiting order for the first hex with one below stop.  The values of the
+ * hexes the scalar loop would not have reached are written too; c->mv is read only when none
+ * is below, and then both computed every value. */
+static int moved_below(struct nodecache *c, const double x[3], double stop)
+{
+	for (int i = 0; i < c->nh; i++)
+		cache_at(c, i, x);
+	for (int b = 0; b < c->nh; b += DL)
+		hexi_smooth_moved_vals((const double(*)[24])c->p + b, (const double(*)[4])c->det + b,
+		                       (const double(*)[4])c->len2 + b, c->nh - b < DL ? c->nh - b : DL, c->mv + b);
+	for (int r = 0; r < c->nh; r++) {
+		int i = c->order[r], below = 0;
+		for (int j = 0; j < 5; j++)
+			below |= c->mv[i][j] < stop;
+		if (below) {
+			memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+			c->order[0] = i;
+			return 1;
+		}
+	}
+	return 0;
+}
+
+int hexi_moved_below(int nh, const double (*p)[24], const int *local, const double x[3], const double (*det)[4],
+                     const double (*len2)[4], double stop, int lanes, double (*mv)[5])
+{
+	struct nodecache *c = malloc(sizeof *c);
+	if (!c)
+		return -2;
+	c->nh = nh;
+	for (int i = 0; i < nh; i++) {
+		memcpy(c->p[i], p[i], sizeof c->p[i]);
+		memcpy(c->det[i], det[i], sizeof c->det[i]);
+		memcpy(c->len2[i], len2[i], sizeof c->len2[i]);
+		c->local[i] = local[i], c->order[i] = i;
+	}
+	int below = (lanes ? moved_below : moved_below_scalar)(c, x, stop);
+	int first = below ? c->order[0] : -1;
+	if (!below)
+		memcpy(mv, c->mv, (size_t)nh * sizeof *mv);
+	free(c);
+	return first;
+}
+
 /* node_cost(c, x) in *f (bit for bit: the same corners summed in the same order), and the
  * gradient and Hessian of node_cost in x (analytic, see hexi_corner_cost_derivs); returns 0
  * when a corner is not positive (g and H then incomplete). */
@@ -1276,6 +1409,365 @@ static void newton_pass(struct smoother *s, int iterations, uint8_t *moved, stru
 	}
 }
 
+/* ---------------------------------------------------------------- the pattern trials in lanes */
+
+/* A pattern round tries the 6 positions X[d] around the node in order, each by
+ * cached_min_below_scalar(c, X[d], nextafter(bestq, +inf)) with bestq the best so far (from the
+ * node's minimum cur): trial d is taken when its minimum m_d over the node's hexes is above
+ * bestq, and bestq becomes m_d (a value below the stop is at most bestq, so an early stop is
+ * a refusal).  In lanes (trials_lanes) the 6 trials go together, hex by hex: lane d holds the
+ * node at X[d], and each lane does corner_sj's and centre_sj's operations on the same points
+ * in their order (-ffp-contract=off), so every (trial, hex) value has the scalar loop's bits. */
+
+/* The lanes: up to 4 trials (those not refused yet) at a time, one vector of 4 doubles with
+ * AVX2 or AVX-512 (two of 2 without). */
+#define TL 4
+#define TEACH(s) for (int s = 0; s < TL; s++)
+typedef double tlanes[TL];
+
+/* corner_sj's value from its length product's root l and quotient t (l > 0 ? t : -1), into
+ * m (v < m ? v : m).  The quotient taken whatever l, in a loop of its own: a quotient under
+ * the condition (which may trap) keeps the loop from vectorising. */
+static inline __attribute__((always_inline)) void lane_pick_min(const double *l, const double *t, double *m)
+{
+	TEACH(s)
+	{
+		double v = l[s] > 0 ? t[s] : -1;
+		m[s] = v < m[s] ? v : m[s];
+	}
+}
+
+/* Coordinate y of corner c of lane s's hex: the node (corner K) at X[.][s], the other corners
+ * fixed (the same in every lane, so the compiler computes what depends on them alone once,
+ * outside the lanes: the same operations, the same bits). */
+#define TP(c, y, s) ((c) == K ? X[y][s] : p[3 * (c) + (y)])
+
+/* corner_sj of corner q in every lane, into m as cached_min_below's minimum takes it. */
+static inline __attribute__((always_inline)) void lane_sj_min(const double p[24], const int K, const int q,
+                                                              const tlanes X[3], double *m)
+{
+	const int a = corner_nb[q][0], b = corner_nb[q][1], e = corner_nb[q][2];
+	tlanes l, t;
+	TEACH(s)
+	{
+		double u[3], v[3], w[3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			u[c] = TP(a, c, s) - TP(q, c, s);
+			v[c] = TP(b, c, s) - TP(q, c, s);
+			w[c] = TP(e, c, s) - TP(q, c, s);
+		}
+		l[s] = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+		            (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+		t[s] = det3(u, v, w) / l[s];
+	}
+	lane_pick_min(l, t, m);
+}
+
+/* centre_sj in every lane, into m likewise. */
+static inline __attribute__((always_inline)) void lane_centre_min(const double p[24], const int K, const tlanes X[3],
+                                                                  double *m)
+{
+	tlanes l, t;
+	TEACH(s)
+	{
+		double x[3][3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			x[0][c] = (TP(1, c, s) + TP(2, c, s) + TP(5, c, s) + TP(6, c, s)) -
+			          (TP(0, c, s) + TP(3, c, s) + TP(4, c, s) + TP(7, c, s));
+			x[1][c] = (TP(2, c, s) + TP(3, c, s) + TP(6, c, s) + TP(7, c, s)) -
+			          (TP(0, c, s) + TP(1, c, s) + TP(4, c, s) + TP(5, c, s));
+			x[2][c] = (TP(4, c, s) + TP(5, c, s) + TP(6, c, s) + TP(7, c, s)) -
+			          (TP(0, c, s) + TP(1, c, s) + TP(2, c, s) + TP(3, c, s));
+		}
+		l[s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+		            (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+		            (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+		t[s] = det3(x[0], x[1], x[2]) / l[s];
+	}
+	lane_pick_min(l, t, m);
+}
+#undef TP
+
+/* Hex p with its node (corner K, a constant where inlined) at lane s's position X[.][s]: its
+ * minimum q[s] as cached_min_below forms it (fixed, the node's corner, its 3 neighbours', the
+ * centre), lane by lane. */
+static inline __attribute__((always_inline)) void trial_hex(const double p[24], const int K, const tlanes X[3],
+                                                            double fixed, double *q)
+{
+	TEACH(s) q[s] = fixed;
+	lane_sj_min(p, K, K, X, q);
+	lane_sj_min(p, K, corner_nb[K][0], X, q);
+	lane_sj_min(p, K, corner_nb[K][1], X, q);
+	lane_sj_min(p, K, corner_nb[K][2], X, q);
+	lane_centre_min(p, K, X, q);
+}
+
+/* trial_hex with the node at corner k of hex p, made for each k. */
+DERIV_TARGETS static void hexi_smooth_trial_hex(const double p[24], int k, const tlanes X[3], double fixed, double *q)
+{
+	switch (k) {
+	case 0: trial_hex(p, 0, X, fixed, q); break;
+	case 1: trial_hex(p, 1, X, fixed, q); break;
+	case 2: trial_hex(p, 2, X, fixed, q); break;
+	case 3: trial_hex(p, 3, X, fixed, q); break;
+	case 4: trial_hex(p, 4, X, fixed, q); break;
+	case 5: trial_hex(p, 5, X, fixed, q); break;
+	case 6: trial_hex(p, 6, X, fixed, q); break;
+	default: trial_hex(p, 7, X, fixed, q); break;
+	}
+}
+
+/* The same values for lanes of different hexes: lane s is hex hp[s] with its node (corner
+ * k[s]) at X[.][s].  Each lane's hex is read twice: as it is (P, for the centre, whose sums
+ * run in the hex's corner order) and renumbered so the node is corner 0 (Q: corner c of Q is
+ * corner canon[k][c] of P, a rotation that keeps every corner's frame in order, so corner c
+ * of Q has corner canon[k][c]'s vectors, the same differences of the same points: the own
+ * corner is Q's 0, its neighbours corner_nb[k][0..2] are Q's 1, 3 and 4), so the corners are
+ * read by constant indices. */
+static inline __attribute__((always_inline)) void pair_sj_min(const tlanes Q[8][3], const int q, double *m)
+{
+	const int a = corner_nb[q][0], b = corner_nb[q][1], e = corner_nb[q][2];
+	tlanes l, t;
+	TEACH(s)
+	{
+		double u[3], v[3], w[3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			u[c] = Q[a][c][s] - Q[q][c][s];
+			v[c] = Q[b][c][s] - Q[q][c][s];
+			w[c] = Q[e][c][s] - Q[q][c][s];
+		}
+		l[s] = sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) *
+		            (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+		t[s] = det3(u, v, w) / l[s];
+	}
+	lane_pick_min(l, t, m);
+}
+
+DERIV_TARGETS static void hexi_smooth_trial_pairs(const double *const hp[TL], const int k[TL], const tlanes X[3],
+                                                  const double fixed[TL], double *q)
+{
+	tlanes P[8][3], Q[8][3], l, t;
+	for (int s = 0; s < TL; s++) {
+		for (int c = 0; c < 8; c++)
+			for (int y = 0; y < 3; y++)
+				P[c][y][s] = hp[s][3 * c + y];
+		for (int y = 0; y < 3; y++)
+			P[k[s]][y][s] = X[y][s];
+		const int8_t *r = canon[k[s]];
+		for (int c = 0; c < 8; c++)
+			if (c != 6)
+				for (int y = 0; y < 3; y++)
+					Q[c][y][s] = P[r[c]][y][s];
+		q[s] = fixed[s];
+	}
+	pair_sj_min((const tlanes(*)[3])Q, 0, q);
+	pair_sj_min((const tlanes(*)[3])Q, 1, q);
+	pair_sj_min((const tlanes(*)[3])Q, 3, q);
+	pair_sj_min((const tlanes(*)[3])Q, 4, q);
+	TEACH(s)
+	{
+		double x[3][3];
+		LANE_UNROLL
+		for (int c = 0; c < 3; c++) {
+			x[0][c] = (P[1][c][s] + P[2][c][s] + P[5][c][s] + P[6][c][s]) -
+			          (P[0][c][s] + P[3][c][s] + P[4][c][s] + P[7][c][s]);
+			x[1][c] = (P[2][c][s] + P[3][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[4][c][s] + P[5][c][s]);
+			x[2][c] = (P[4][c][s] + P[5][c][s] + P[6][c][s] + P[7][c][s]) -
+			          (P[0][c][s] + P[1][c][s] + P[2][c][s] + P[3][c][s]);
+		}
+		l[s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+		            (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+		            (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+		t[s] = det3(x[0], x[1], x[2]) / l[s];
+	}
+	lane_pick_min(l, t, q);
+}
+
+/* cached_min_below_scalar's answer with the hexes in lanes, 4 at a time in the visiting
+ * order (hexi_smooth_trial_pairs, every lane the same position x): the same values, their
+ * minimum in the same order, and the same stop (at the first hex in order whose minimum takes
+ * it below stop, which then goes first): the same value, or a value below stop when the
+ * scalar loop stops too (its callers ask only whether it is below stop; a hex whose fixed
+ * corners are below stop has its moved values computed as well here, which only lowers the
+ * value returned below stop). */
+static double cached_min_below(struct nodecache *c, const double x[3], double stop)
+{
+	double mn = HUGE_VAL;
+	tlanes Xl[3];
+	TEACH(s)
+	for (int y = 0; y < 3; y++)
+		Xl[y][s] = x[y];
+	for (int r = 0; r < c->nh; r += TL) {
+		const double *hp[TL];
+		int kk[TL], n = c->nh - r < TL ? c->nh - r : TL;
+		double fx[TL], q[TL];
+		TEACH(s)
+		{
+			int i = c->order[r + (s < n ? s : n - 1)]; /* the lanes past the last repeat it */
+			hp[s] = c->p[i], kk[s] = c->local[i], fx[s] = c->fixed[i];
+		}
+		hexi_smooth_trial_pairs(hp, kk, (const tlanes *)Xl, fx, q);
+		for (int s = 0; s < n; s++) {
+			mn = q[s] < mn ? q[s] : mn;
+			if (mn < stop) {
+				int i = c->order[r + s];
+				memmove(c->order + 1, c->order, (size_t)(r + s) * sizeof *c->order);
+				c->order[0] = i;
+				return mn;
+			}
+		}
+	}
+	return mn;
+}
+
+/* Hex i first in the cache's visiting order (it refused a trial: it probably refuses the next). */
+static void visit_first(struct nodecache *c, int i)
+{
+	int r = 0;
+	while (c->order[r] != i)
+		r++;
+	memmove(c->order + 1, c->order, (size_t)r * sizeof *c->order);
+	c->order[0] = i;
+}
+
+/* The round of trials X[0..5] from the node's minimum cur, the scalar way (the loop
+ * trials_lanes replaced, kept for tests/unit/test_smooth.c): the trial taken last (-1: none),
+ * the best value in *best. */
+static int trials_scalar(struct nodecache *c, const double X[6][3], double cur, double *best)
+{
+	double bestq = cur;
+	int bd = -1;
+	for (int d = 0; d < 6; d++) {
+		double q = cached_min_below_scalar(c, X[d], nextafter(bestq, HUGE_VAL));
+		if (q > bestq)
+			bestq = q, bd = d;
+	}
+	*best = bestq;
+	return bd;
+}
+
+/* trials_scalar's answer with the 6 trials in lanes, hex by hex in the visiting order (the
+ * last 1 or 2 trials several hexes at a time, in lanes of (hex, trial) pairs).
+ * Lane d is refused once its minimum so far is below stop = nextafter(cur, +inf), that is at
+ * most cur: its m_d is at most cur, at most every bestq, which trials_scalar refuses too.
+ * Once every lane is refused the rest cannot change that; a lane never refused has visited
+ * every hex, so its minimum is m_d: the same values, the minimum of the same (trial, hex)
+ * values (never NaN: each starts from the fixed corners' minimum, never NaN, and takes a value
+ * only when it is smaller; so a minimum's value does not depend on the visiting order, but
+ * for the sign of a zero, which no caller can tell: they compare it, take nextafter up and
+ * subtract it from a different value), taken as trials_scalar takes them (m_d > bestq, in
+ * the trials' order).  The visiting order is a heuristic only (which hex refuses first): each
+ * refused trial's first refusing hex goes first, in the trials' order, as trials_scalar's
+ * early stops leave it. */
+static int trials_lanes(struct nodecache *c, const double X[6][3], double cur, double *best)
+{
+	double mn[6], stop = nextafter(cur, HUGE_VAL);
+	int alive = 0x3f, by[6];
+	for (int d = 0; d < 6; d++)
+		mn[d] = HUGE_VAL;
+	for (int r = 0; r < c->nh && alive;) {
+		int id[6], na = 0;
+		for (int d = 0; d < 6; d++)
+			if (alive >> d & 1)
+				id[na++] = d;
+		if (na > 2) { /* one hex, the trials in lanes (the fixed corners' terms computed once) */
+			int i = c->order[r++];
+			for (int g = 0; g < na; g += TL) {
+				tlanes Xl[3], q;
+				TEACH(s)
+				{
+					int d = id[g + s < na ? g + s : na - 1]; /* the lanes past the last repeat it */
+					for (int y = 0; y < 3; y++)
+						Xl[y][s] = X[d][y];
+				}
+				hexi_smooth_trial_hex(c->p[i], c->local[i], (const tlanes *)Xl, c->fixed[i], q);
+				for (int s = 0; s < TL && g + s < na; s++) {
+					int d = id[g + s];
+					mn[d] = q[s] < mn[d] ? q[s] : mn[d];
+					if (mn[d] < stop)
+						alive &= ~(1 << d), by[d] = i;
+				}
+			}
+			continue;
+		}
+		/* 1 or 2 trials left (most of them taken, so they visit every hex): the next 4 / na
+		 * hexes for each at once, each lane a (hex, trial) pair, taken in the visiting order;
+		 * a pair of a trial refused at an earlier hex of the same lanes is not used */
+		const double *hp[TL];
+		int kk[TL], pd[TL], pi[TL], np = 0;
+		double fx[TL];
+		tlanes Xl[3], q;
+		for (; r < c->nh && np + na <= TL; r++)
+			for (int j = 0; j < na; j++, np++) {
+				int i = c->order[r];
+				hp[np] = c->p[i], kk[np] = c->local[i], fx[np] = c->fixed[i], pd[np] = id[j], pi[np] = i;
+			}
+		TEACH(s)
+		{
+			int t = s < np ? s : np - 1; /* the lanes past the last repeat it */
+			hp[s] = hp[t], kk[s] = kk[t], fx[s] = fx[t];
+			for (int y = 0; y < 3; y++)
+				Xl[y][s] = X[pd[t]][y];
+		}
+		hexi_smooth_trial_pairs(hp, kk, (const tlanes *)Xl, fx, q);
+		for (int t = 0; t < np; t++) {
+			int d = pd[t];
+			if (!(alive >> d & 1))
+				continue;
+			mn[d] = q[t] < mn[d] ? q[t] : mn[d];
+			if (mn[d] < stop)
+				alive &= ~(1 << d), by[d] = pi[t];
+		}
+	}
+	for (int d = 0; d < 6; d++)
+		if (!(alive >> d & 1))
+			visit_first(c, by[d]);
+	double bestq = cur;
+	int bd = -1;
+	for (int d = 0; d < 6; d++)
+		if (alive >> d & 1 && mn[d] > bestq)
+			bestq = mn[d], bd = d;
+	*best = bestq;
+	return bd;
+}
+
+double hexi_min_below(int nh, const double (*p)[24], const int *local, const double *fixed, const double x[3],
+                      double stop, int lanes, int *first)
+{
+	struct nodecache *c = malloc(sizeof *c);
+	if (!c)
+		return NAN;
+	c->nh = nh;
+	for (int i = 0; i < nh; i++) {
+		memcpy(c->p[i], p[i], sizeof c->p[i]);
+		c->local[i] = local[i], c->fixed[i] = fixed[i], c->order[i] = i;
+	}
+	double v = (lanes ? cached_min_below : cached_min_below_scalar)(c, x, stop);
+	*first = c->order[0];
+	free(c);
+	return v;
+}
+
+int hexi_pattern_trials(int nh, const double (*p)[24], const int *local, const double *fixed, const double X[6][3],
+                        double cur, int lanes, double *best)
+{
+	struct nodecache *c = malloc(sizeof *c);
+	if (!c)
+		return -2;
+	c->nh = nh;
+	for (int i = 0; i < nh; i++) {
+		memcpy(c->p[i], p[i], sizeof c->p[i]);
+		c->local[i] = local[i], c->fixed[i] = fixed[i], c->order[i] = i;
+	}
+	int bd = (lanes ? trials_lanes : trials_scalar)(c, X, cur, best);
+	free(c);
+	return bd;
+}
+
 /* Whether a corner the node does not move is at or below cur (its hexes' minimum). */
 static int fixed_at_min(const struct nodecache *c, double cur)
 {
@@ -1315,17 +1807,22 @@ static void pattern_pass(struct smoother *s, int iterations, uint8_t *moved, str
 				continue;
 			double step = 0.25 * laplace_len(s, nd);
 			for (int level = 0, rounds = 0; level < 6 && step > 0 && rounds < 24; rounds++) {
-				double bestq = cur, bestp[3];
+				double bestq = cur, bestp[3], X[6][3];
 				for (int d = 0; d < 6; d++) {
-					double p[3];
 					for (int c = 0; c < 3; c++)
-						p[c] = x[c] + step * dirs[d][c];
-					project(s, nd, p);
-					/* only a value above bestq counts: stop below the next double up */
-					double q = cached ? cached_min_below(nc, p, nextafter(bestq, HUGE_VAL)) : try_at(s, nd->id, p);
-					if (q > bestq)
-						bestq = q, memcpy(bestp, p, sizeof bestp);
+						X[d][c] = x[c] + step * dirs[d][c];
+					project(s, nd, X[d]);
 				}
+				if (cached) { /* cached_min_below's answers, the 6 trials in lanes */
+					int d = trials_lanes(nc, (const double(*)[3])X, cur, &bestq);
+					if (d >= 0)
+						memcpy(bestp, X[d], sizeof bestp);
+				} else
+					for (int d = 0; d < 6; d++) {
+						double q = try_at(s, nd->id, X[d]);
+						if (q > bestq)
+							bestq = q, memcpy(bestp, X[d], sizeof bestp);
+					}
 				if (bestq > cur + 1e-9) {
 					memcpy(x, bestp, sizeof bestp);
 					note_move(s, i);
@@ -1410,9 +1907,10 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 	uint8_t *in = calloc(m->nhexes + 1, 1);
 	int32_t *hl = NULL, *nl = NULL, *seen = NULL;
 	double *start = NULL; /* the free nodes' positions before (moved_ids) */
-	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+	struct smoother s = {m, &a, in, NULL, 0, NULL, 0, 0, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
 	size_t nh = 0, capn = 0, nn = 0;
-	if (!in)
+	s.bf = hexi_sparse_calloc(m->nhexes + 1, 1); /* pages near the set only */
+	if (!in || !s.bf)
 		goto nomem;
 	/* The smoothed hexes: the set plus `layers` rings of hexes sharing a node. */
 	hl = malloc((m->nhexes + 1) * sizeof *hl);
@@ -1465,7 +1963,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 		if (fixed)
 			continue;
 		int dim = has_geom ? hex_mesh_node_dim(m, n, &ent) : 3;
-		int bnd = is_boundary_node(&a, n);
+		int bnd = is_boundary_node(&s, n);
 		if (bnd && (dim == 3 || dim == 0))
 			continue; /* vertices, and boundary nodes without a classification, stay */
 		if (!bnd && dim < 3)
@@ -1485,7 +1983,7 @@ int hex_smooth_moved(struct hex_mesh *m, const uint8_t *set, const struct hex_sm
 					int has = 0;
 					for (int c = 0; c < 4; c++)
 						has |= hn[hex_face_nodes[f][c]] == n;
-					if (!has || hex_adj_neighbor(&a, a.list[j], f) != -1)
+					if (!has || !(bnd_faces(&s, a.list[j]) >> f & 1))
 						continue;
 					for (int c = 0; c < 4; c++) {
 						int32_t x = hn[hex_face_nodes[f][c]];
@@ -1659,7 +2157,7 @@ nomem:
 out:
 	free(in), free(hl), free(nl), free(seen), free(s.node), free(s.piece), hexi_big_free(s.slot), free(start);
 	free(s.moved_at), free(s.seen_at), free(s.lap_at);
-	hexi_big_free(s.hrow), free(s.sj), free(s.sjok), free(s.nbr), free(s.nbr_off);
+	hexi_big_free(s.hrow), free(s.sj), free(s.sjok), free(s.nbr), free(s.nbr_off), hexi_big_free(s.bf);
 	if (rc && moved_ids) {
 		free(*moved_ids);
 		*moved_ids = NULL, *nmoved = 0;
