@@ -47,13 +47,38 @@ static int cmp_i32(const void *x, const void *y)
 
 /* Local tables: the edge between two corners and the class of each face's edges. */
 static int8_t corner_edge[8][8];
+/* The three corners joined to each corner by an edge, and for the edge of corners i and j the
+ * other two corners of each face through it, in the order hexi_edge_face_keys meets them. */
+static int8_t corner_nbr[8][3], edge_face_other[8][8][2][2];
 static void build_tables(void)
 {
 	memset(corner_edge, -1, sizeof corner_edge);
+	memset(corner_nbr, -1, sizeof corner_nbr);
+	memset(edge_face_other, -1, sizeof edge_face_other);
 	for (int e = 0; e < 12; e++) {
 		int i = hex_edge_nodes[e][0], j = hex_edge_nodes[e][1];
 		corner_edge[i][j] = corner_edge[j][i] = (int8_t)e;
 	}
+	for (int i = 0; i < 8; i++)
+		for (int j = 0, k = 0; j < 8; j++) {
+			if (corner_edge[i][j] < 0)
+				continue;
+			corner_nbr[i][k++] = (int8_t)j;
+			int n = 0;
+			for (int f = 0; f < 6; f++) {
+				int hit = 0, o = 0;
+				int8_t other[4];
+				for (int c = 0; c < 4; c++) {
+					int l = hex_face_nodes[f][c];
+					if (l == i || l == j)
+						hit++;
+					else
+						other[o++] = (int8_t)l;
+				}
+				if (hit == 2 && n < 2)
+					edge_face_other[i][j][n][0] = other[0], edge_face_other[i][j][n++][1] = other[1];
+			}
+		}
 }
 
 /* Built once, whichever thread calls first: libhex may be called from several threads. */
@@ -96,7 +121,7 @@ static int vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct
                    struct hex_err *err)
 {
 	memset(vm, 0, sizeof *vm);
-	vm->m = m, vm->a = a;
+	vm->m = m, vm->a = a, vm->huge = huge;
 	init_tables();
 	vm->recof = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nnodes + 1, sizeof *vm->recof);
 	vm->rmask = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nhexes + 1, 1);
@@ -127,11 +152,15 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 	free(vm->size);
 	hexi_vec_free(&vm->touched);
 	hexi_vec_free(&vm->tmp);
-	for (int i = 0; i < 7; i++)
+	for (int i = 0; i < 3; i++)
 		hexi_kmap_free(&vm->apply_maps[i]);
-	for (int i = 0; i < 6; i++)
+	for (int i = 0; i < 7; i++)
 		hexi_vec_free(&vm->apply_vecs[i]);
-	free(vm->fidx_e);
+	hexi_big_free(vm->hc);
+	hexi_big_free(vm->nc);
+	hexi_vec_free(&vm->img);
+	hexi_vec_free(&vm->lists);
+	hexi_big_free(vm->ftab);
 	memset(vm, 0, sizeof *vm);
 }
 
@@ -399,6 +428,190 @@ int hexi_vm_edge_valence(struct hexi_vmesh *vm, int32_t x, int32_t y, int *nhex,
 	return nf;
 }
 
+/* ---------------------------------------------------------------- caches
+ *
+ * Within one call of a step's finding or of hexi_vm_apply after its unions the overlay does
+ * not change, and the same hexes are imaged and the same nodes' hex lists gathered again and
+ * again (a hex around a step's edges at each of its corners, a node's list for its faces and
+ * for its edges).  cache_begin starts a call; cimg and clist give hexi_vm_hex's and
+ * hexi_vm_node_hexes's answers, computed once per call.  Marks (per hex, per node) are flags
+ * of the same stamps: sets of one call without a hash map. */
+
+enum { C_IMG = 1, C_THEX = 2, C_DONE = 4 };                 /* per hex */
+enum { C_LIST = 1, C_QDONE = 2, C_ROOT = 4, C_GROUP = 8 };  /* per node */
+#define GEN_MAX (UINT32_MAX >> 4)
+
+/* A face of the face index (see face_query): the sorted quad, how many hexes have it and the
+ * first two of them; gen: the call it belongs to (an older one: an empty slot). */
+struct fent {
+	int32_t q[4];
+	int32_t n, h[2];
+	uint32_t gen;
+};
+
+static int vec_reserve(struct hexi_vec *v, size_t more)
+{
+	if (v->n + more <= v->cap)
+		return 0;
+	size_t cap = v->cap ? 2 * v->cap : 256;
+	while (cap < v->n + more)
+		cap *= 2;
+	int32_t *p = realloc(v->v, cap * sizeof *p);
+	if (!p)
+		return -1;
+	v->v = p, v->cap = cap;
+	return 0;
+}
+
+static int cache_begin(struct hexi_vmesh *vm)
+{
+	if (vm->gen == GEN_MAX) { /* after 2^28 calls: every stamp reset */
+		hexi_big_free(vm->hc);
+		hexi_big_free(vm->nc);
+		vm->hc = vm->nc = NULL;
+		if (vm->ftab)
+			memset(vm->ftab, 0, vm->fcap * sizeof(struct fent));
+		vm->gen = 0;
+	}
+	if (!vm->hc) {
+		void *(*al)(size_t, size_t) = vm->huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc;
+		vm->hc = al(vm->m->nhexes + 1, sizeof *vm->hc);
+		vm->nc = al(vm->m->nnodes + 1, sizeof *vm->nc);
+		if (!vm->hc || !vm->nc) {
+			hexi_big_free(vm->hc);
+			hexi_big_free(vm->nc);
+			vm->hc = vm->nc = NULL;
+			return -1;
+		}
+	}
+	vm->gen++;
+	vm->img.n = vm->lists.n = 0;
+	vm->fn = 0;
+	return 0;
+}
+
+static inline unsigned cflags(const struct hexi_vslot *s, uint32_t gen)
+{
+	return s->stamp >> 4 == gen ? s->stamp & 15 : 0;
+}
+
+/* Sets flag f of the call; 1 when it was not set. */
+static inline int cmark(struct hexi_vslot *s, uint32_t gen, unsigned f)
+{
+	uint32_t cur = s->stamp >> 4 == gen ? s->stamp : gen << 4;
+	if (cur & f)
+		return 0;
+	s->stamp = cur | f;
+	return 1;
+}
+
+/* hexi_vm_hex(h) of the call. */
+static int cimg(struct hexi_vmesh *vm, int32_t h, int32_t out[8])
+{
+	struct hexi_vslot *s = &vm->hc[h];
+	if (cflags(s, vm->gen) & C_IMG) {
+		const int32_t *p = vm->img.v + s->slot;
+		memcpy(out, p + 1, 8 * sizeof *out);
+		return p[0];
+	}
+	int d = hexi_vm_hex(vm, h, out);
+	size_t k = vm->img.n;
+	if (k <= INT32_MAX - 9 && !vec_reserve(&vm->img, 9)) { /* else uncached: the same answer */
+		vm->img.v[k] = d;
+		memcpy(vm->img.v + k + 1, out, 8 * sizeof *out);
+		vm->img.n = k + 9;
+		cmark(s, vm->gen, C_IMG);
+		s->slot = (int32_t)k;
+	}
+	return d;
+}
+
+static void sort_small(int32_t *v, size_t n)
+{
+	if (n > 32) {
+		qsort(v, n, sizeof *v, cmp_i32);
+		return;
+	}
+	for (size_t i = 1; i < n; i++) {
+		int32_t t = v[i];
+		size_t j = i;
+		for (; j > 0 && v[j - 1] > t; j--)
+			v[j] = v[j - 1];
+		v[j] = t;
+	}
+}
+
+/* hexi_vm_node_hexes(n) of the call: vm->lists.v[*off] hexes at vm->lists.v + *off + 1
+ * (valid until the next clist: the pool may move).  -1 when out of memory. */
+static int clist(struct hexi_vmesh *vm, int32_t n, size_t *off)
+{
+	struct hexi_vslot *s = &vm->nc[n];
+	if (cflags(s, vm->gen) & C_LIST) {
+		*off = (size_t)s->slot;
+		return 0;
+	}
+	struct hexi_vec *L = &vm->lists;
+	size_t k = L->n;
+	if (hexi_vec_push(L, 0))
+		return -1;
+	if (!vm->recof[n]) {
+		if (push_node_list(vm, n, L))
+			return -1;
+	} else {
+		int32_t k0 = root_rec(vm, vm->recof[n] - 1), r = k0;
+		do {
+			if (push_node_list(vm, vm->id[r], L))
+				return -1;
+			r = vm->next[r];
+		} while (r != k0);
+		int32_t *v = L->v + k + 1;
+		size_t c = L->n - k - 1, u = 0;
+		sort_small(v, c);
+		for (size_t i = 0; i < c; i++)
+			if (!u || v[i] != v[u - 1])
+				v[u++] = v[i];
+		L->n = k + 1 + u;
+	}
+	L->v[k] = (int32_t)(L->n - k - 1);
+	*off = k;
+	if (k <= INT32_MAX) {
+		cmark(s, vm->gen, C_LIST);
+		s->slot = (int32_t)k;
+	}
+	return 0;
+}
+
+/* hexi_vm_edge_hexes and hexi_vm_face_hexes of the call. */
+static int cedge_hexes(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_vec *out)
+{
+	size_t off;
+	out->n = 0;
+	if (clist(vm, x, &off))
+		return -1;
+	for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
+		int32_t h = vm->lists.v[off + 1 + j], hn[8];
+		cimg(vm, h, hn);
+		if (hex_local_edge(hn, x, y) >= 0 && hexi_vec_push(out, h))
+			return -1;
+	}
+	return 0;
+}
+
+static int cface_hexes(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_vec *out)
+{
+	size_t off;
+	out->n = 0;
+	if (clist(vm, q[0], &off))
+		return -1;
+	for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
+		int32_t h = vm->lists.v[off + 1 + j], hn[8];
+		cimg(vm, h, hn);
+		if (hex_local_face(hn, q) >= 0 && hexi_vec_push(out, h))
+			return -1;
+	}
+	return 0;
+}
+
 /* ---------------------------------------------------------------- steps */
 
 #define ID(x) ((long)(x) + 1)
@@ -510,7 +723,7 @@ int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_
 	struct hexi_vec hs = {0}, fh = {0}, cls = {0};
 	struct hexi_kmap edges = {0}, hexes = {0}, nodes = {0};
 	int rc = HEX_OK, added, selfx = 0;
-	if (hexi_vm_edge_hexes(vm, x, y, &hs))
+	if (cache_begin(vm) || cedge_hexes(vm, x, y, &hs))
 		goto nomem;
 	if (x == y || hs.n == 0) {
 		rc = hex_err_set(err, HEX_EARG, "nodes %ld and %ld are not joined by a hex edge", ID(x), ID(y));
@@ -521,11 +734,11 @@ int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_
 		goto nomem;
 	for (size_t qi = 0; qi < st->pair.n / 2; qi++) {
 		int32_t u = st->pair.v[2 * qi], v = st->pair.v[2 * qi + 1];
-		if (hexi_vm_edge_hexes(vm, u, v, &hs))
+		if (cedge_hexes(vm, u, v, &hs))
 			goto nomem;
 		for (size_t i = 0; i < hs.n; i++) {
 			int32_t hn[8];
-			hexi_vm_hex(vm, hs.v[i], hn);
+			cimg(vm, hs.v[i], hn);
 			int k = hex_edge_class[hex_local_edge(hn, u, v)];
 			int32_t *hv = hexi_kmap_put(&hexes, (uint64_t)hs.v[i], k, &added);
 			if (!hv)
@@ -563,7 +776,7 @@ int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_
 	 * boundary would merge two boundary surfaces. */
 	for (size_t i = 0; i < st->remove.n; i++) {
 		int32_t hn[8];
-		hexi_vm_hex(vm, st->remove.v[i], hn);
+		cimg(vm, st->remove.v[i], hn);
 		int nb = 0;
 		for (int f = 0; f < 6; f++) {
 			if (face_has_class(f, cls.v[i]))
@@ -571,7 +784,7 @@ int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_
 			int32_t q[4];
 			for (int j = 0; j < 4; j++)
 				q[j] = hn[hex_face_nodes[f][j]];
-			if (hexi_vm_face_hexes(vm, q, &fh))
+			if (cface_hexes(vm, q, &fh))
 				goto nomem;
 			nb += fh.n == 1;
 		}
@@ -619,22 +832,11 @@ static void sort8(int32_t s[8])
 
 /* The face checks of a step, batched: the hexes around every node that is the first node of a
  * face of a surviving touched hex (the queries hexi_vm_face_hexes would make) are imaged once,
- * and the faces of those with 8 distinct nodes indexed by their node sets; a hex with fewer is
- * kept apart and tested as hexi_vm_face_hexes tests it (hex_local_face), when it holds the
- * query's first node.  face_query then gives, for a quad q of 4 distinct nodes, the number of
- * surviving hexes hexi_vm_face_hexes(q) finds and one of them other than h: the same answers. */
-struct fidx_ent {
-	int32_t q[4]; /* sorted */
-	int32_t n, h[2], next;
-};
-struct fidx {
-	struct hexi_kmap head;  /* hash of the sorted quad -> first entry */
-	struct fidx_ent *e;
-	size_t ne, cap;
-	struct hexi_kmap done;  /* hexes imaged */
-	struct hexi_vec deg;    /* hexes with fewer than 8 distinct nodes: id, then 8 image nodes */
-};
-
+ * and the faces of those with 8 distinct nodes indexed by their node sets (vm->ftab, struct
+ * fent); a hex with fewer is kept apart (deg: id, then 8 image nodes) and tested as
+ * hexi_vm_face_hexes tests it (hex_local_face), when it holds the query's first node.
+ * face_query then gives, for a quad q of 4 distinct nodes, the number of surviving hexes
+ * hexi_vm_face_hexes(q) finds and one of them other than h: the same answers. */
 static void sort4(int32_t s[4])
 {
 	for (int i = 1; i < 4; i++)
@@ -644,67 +846,72 @@ static void sort4(int32_t s[4])
 		}
 }
 
-static uint64_t key4(const int32_t s[4])
+static size_t quad_slot(const struct hexi_vmesh *vm, const int32_t s[4])
 {
-	uint64_t h = 0x9e3779b97f4a7c15ULL;
-	for (int i = 0; i < 4; i++)
-		h = hexi_hash64(h ^ (uint32_t)s[i]) + 0x9e3779b97f4a7c15ULL;
-	return h == UINT64_MAX ? 0 : h;
+	uint64_t a = (uint64_t)(uint32_t)s[0] << 32 | (uint32_t)s[1];
+	uint64_t b = (uint64_t)(uint32_t)s[2] << 32 | (uint32_t)s[3];
+	size_t mask = vm->fcap - 1, j = (size_t)hexi_hash64(a ^ hexi_hash64(b) * 0x9e3779b97f4a7c15ULL) & mask;
+	const struct fent *t = vm->ftab;
+	while (t[j].gen == vm->gen && (t[j].q[0] != s[0] || t[j].q[1] != s[1] || t[j].q[2] != s[2] || t[j].q[3] != s[3]))
+		j = (j + 1) & mask;
+	return j;
 }
 
-static int fidx_add_face(struct fidx *x, const int32_t q[4], int32_t hex)
+static int ftab_grow(struct hexi_vmesh *vm)
 {
-	int32_t s[4] = {q[0], q[1], q[2], q[3]};
-	sort4(s);
-	int added;
-	int32_t *hd = hexi_kmap_put(&x->head, key4(s), -1, &added);
-	if (!hd)
+	size_t ocap = vm->fcap, cap = ocap ? 2 * ocap : 4096;
+	struct fent *old = vm->ftab, *t = hexi_big_calloc_whole(cap, sizeof *t); /* gen 0: empty */
+	if (!t)
 		return -1;
-	for (int32_t k = *hd; k >= 0; k = x->e[k].next)
-		if (memcmp(x->e[k].q, s, sizeof s) == 0) {
-			if (x->e[k].n < 2)
-				x->e[k].h[x->e[k].n] = hex;
-			x->e[k].n++;
-			return 0;
-		}
-	if (x->ne == x->cap) {
-		size_t cap = x->cap ? 2 * x->cap : 256;
-		struct fidx_ent *ne = realloc(x->e, cap * sizeof *ne);
-		if (!ne)
-			return -1;
-		x->e = ne, x->cap = cap;
-	}
-	struct fidx_ent *e = &x->e[x->ne];
-	memcpy(e->q, s, sizeof s);
-	e->n = 1, e->h[0] = hex, e->h[1] = -1, e->next = *hd;
-	*hd = (int32_t)x->ne++;
+	vm->ftab = t, vm->fcap = cap;
+	for (size_t i = 0; i < ocap; i++)
+		if (old[i].gen == vm->gen)
+			t[quad_slot(vm, old[i].q)] = old[i];
+	hexi_big_free(old);
 	return 0;
 }
 
-static int fidx_node(struct hexi_vmesh *vm, struct fidx *x, int32_t v, struct hexi_vec *hs)
+static int fidx_add_face(struct hexi_vmesh *vm, const int32_t q[4], int32_t hex)
 {
-	if (hexi_vm_node_hexes(vm, v, hs))
+	if (2 * (vm->fn + 1) > vm->fcap && ftab_grow(vm))
 		return -1;
-	for (size_t j = 0; j < hs->n; j++) {
-		int added;
-		if (!hexi_kmap_put(&x->done, (uint64_t)hs->v[j], 0, &added))
-			return -1;
-		if (!added)
+	int32_t s[4] = {q[0], q[1], q[2], q[3]};
+	sort4(s);
+	struct fent *e = (struct fent *)vm->ftab + quad_slot(vm, s);
+	if (e->gen == vm->gen) {
+		if (e->n < 2)
+			e->h[e->n] = hex;
+		e->n++;
+		return 0;
+	}
+	memcpy(e->q, s, sizeof s);
+	e->n = 1, e->h[0] = hex, e->h[1] = -1, e->gen = vm->gen;
+	vm->fn++;
+	return 0;
+}
+
+static int fidx_node(struct hexi_vmesh *vm, struct hexi_vec *deg, int32_t v)
+{
+	size_t off;
+	if (clist(vm, v, &off))
+		return -1;
+	for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
+		int32_t h = vm->lists.v[off + 1 + j], hn[8];
+		if (!cmark(&vm->hc[h], vm->gen, C_DONE))
 			continue;
-		int32_t hn[8];
-		if (hexi_vm_hex(vm, hs->v[j], hn) != 8) {
-			if (hexi_vec_push(&x->deg, hs->v[j]))
+		if (cimg(vm, h, hn) != 8) {
+			if (vec_reserve(deg, 9))
 				return -1;
+			deg->v[deg->n++] = h;
 			for (int c = 0; c < 8; c++)
-				if (hexi_vec_push(&x->deg, hn[c]))
-					return -1;
+				deg->v[deg->n++] = hn[c];
 			continue;
 		}
 		for (int f = 0; f < 6; f++) {
 			int32_t q[4];
 			for (int c = 0; c < 4; c++)
 				q[c] = hn[hex_face_nodes[f][c]];
-			if (fidx_add_face(x, q, hs->v[j]))
+			if (fidx_add_face(vm, q, h))
 				return -1;
 		}
 	}
@@ -713,135 +920,167 @@ static int fidx_node(struct hexi_vmesh *vm, struct fidx *x, int32_t v, struct he
 
 /* Surviving hexes with face q (4 distinct nodes): their number, and in *other one that is not
  * h (-1 when none). */
-static size_t face_query(const struct fidx *x, const int32_t q[4], int32_t h, int32_t *other)
+static size_t face_query(const struct hexi_vmesh *vm, const struct hexi_vec *deg, const int32_t q[4], int32_t h,
+                         int32_t *other)
 {
 	int32_t s[4] = {q[0], q[1], q[2], q[3]};
 	sort4(s);
 	size_t n = 0;
 	*other = -1;
-	int32_t k = hexi_kmap_find(&x->head, key4(s));
-	for (; k >= 0; k = x->e[k].next)
-		if (memcmp(x->e[k].q, s, sizeof s) == 0) {
-			n = (size_t)x->e[k].n;
-			for (int i = 0; i < 2 && i < x->e[k].n; i++)
-				if (x->e[k].h[i] != h && *other < 0)
-					*other = x->e[k].h[i];
-			break;
+	if (vm->fcap) {
+		const struct fent *e = (const struct fent *)vm->ftab + quad_slot(vm, s);
+		if (e->gen == vm->gen) {
+			n = (size_t)e->n;
+			for (int i = 0; i < 2 && i < e->n; i++)
+				if (e->h[i] != h && *other < 0)
+					*other = e->h[i];
 		}
-	for (size_t i = 0; i < x->deg.n; i += 9) {
-		const int32_t *hn = x->deg.v + i + 1;
+	}
+	for (size_t i = 0; i < deg->n; i += 9) {
+		const int32_t *hn = deg->v + i + 1;
 		int has = 0;
 		for (int c = 0; c < 8; c++)
 			has |= hn[c] == q[0];
 		if (has && hex_local_face(hn, q) >= 0) {
 			n++;
-			if (x->deg.v[i] != h && *other < 0)
-				*other = x->deg.v[i];
+			if (deg->v[i] != h && *other < 0)
+				*other = deg->v[i];
 		}
 	}
 	return n;
 }
 
 /* The edge checks of a step, batched: the edges are grouped by their first node x, the hexes
- * around x found once and imaged once for all of x's edges; each edge then counts its hexes and
- * faces as hexi_vm_edge_valence does (ascending hexes, the same 64-hex limit): the same answers. */
+ * around x listed and imaged once (the call's caches) for all of x's edges; each edge then
+ * counts its hexes and faces as hexi_vm_edge_valence does (ascending hexes, the same 64-hex
+ * limit): the same answers. */
 struct eacc {
 	int nh, nf;
 	uint64_t faces[2 * 64];
 	int seen[2 * 64];
 };
 
+static void eacc_key(struct eacc *a, uint64_t key)
+{
+	int j = 0;
+	while (j < a->nf && a->faces[j] != key)
+		j++;
+	if (j == a->nf) {
+		a->faces[a->nf] = key;
+		a->seen[a->nf++] = 0;
+	}
+	a->seen[j]++;
+}
+
+/* Any hex (repeated image nodes too), as hexi_vm_edge_valence counts it. */
 static void eacc_hex(struct eacc *a, const int32_t hn[8], int32_t x, int32_t y)
 {
 	if (hex_local_edge(hn, x, y) < 0 || a->nh++ >= 64)
 		return;
 	uint64_t keys[2];
 	int nk = hexi_edge_face_keys(hn, hex_local_node(hn, x), hex_local_node(hn, y), keys);
-	for (int f = 0; f < nk; f++) {
-		uint64_t key = keys[f];
-		int j = 0;
-		while (j < a->nf && a->faces[j] != key)
-			j++;
-		if (j == a->nf) {
-			a->faces[a->nf] = key;
-			a->seen[a->nf++] = 0;
-		}
-		a->seen[j]++;
-	}
+	for (int f = 0; f < nk; f++)
+		eacc_key(a, keys[f]);
 }
 
-static int cmp_pair_first(const void *p, const void *q)
+/* A hex of 8 distinct image nodes, x its corner lx: the edge (x,y) is a hex edge when y is a
+ * neighbour corner, and its two faces' other corners come from the table (as
+ * hexi_edge_face_keys keys them). */
+static void eacc_hex8(struct eacc *a, const int32_t hn[8], int lx, int32_t y)
 {
-	const int32_t *a = p, *b = q; /* (first node, edge index) */
-	return a[0] != b[0] ? (a[0] > b[0]) - (a[0] < b[0]) : (a[1] > b[1]) - (a[1] < b[1]);
+	int ly = -1;
+	for (int c = 0; c < 3; c++)
+		if (hn[corner_nbr[lx][c]] == y)
+			ly = corner_nbr[lx][c];
+	if (ly < 0 || a->nh++ >= 64)
+		return;
+	for (int f = 0; f < 2; f++) {
+		int32_t o0 = hn[edge_face_other[lx][ly][f][0]], o1 = hn[edge_face_other[lx][ly][f][1]];
+		eacc_key(a, o0 < o1 ? (uint64_t)(uint32_t)o0 << 32 | (uint32_t)o1 : (uint64_t)(uint32_t)o1 << 32 | (uint32_t)o0);
+	}
 }
 
 /* For edges e[2i], e[2i+1] (i < n): out[3i..3i+2] = faces, hexes, boundary count as
- * hexi_vm_edge_valence returns them. */
-static int edge_valences(struct hexi_vmesh *vm, const int32_t *e, size_t n, int *out)
+ * hexi_vm_edge_valence returns them.  link, xs, grp: scratch. */
+static int edge_valences(struct hexi_vmesh *vm, const int32_t *e, size_t n, int *out, struct hexi_vec *link,
+                         struct hexi_vec *xs, struct hexi_vec *grp)
 {
-	int32_t *ord = malloc((2 * n + 1) * sizeof *ord);
-	struct hexi_vec hs = {0};
 	struct eacc *acc = NULL;
 	size_t cacc = 0;
 	int rc = -1;
-	if (!ord)
+	/* the edges of each first node, linked through the node's slot */
+	link->n = xs->n = 0;
+	if (vec_reserve(link, n))
 		return -1;
-	for (size_t i = 0; i < n; i++)
-		ord[2 * i] = e[2 * i], ord[2 * i + 1] = (int32_t)i;
-	qsort(ord, n, 2 * sizeof *ord, cmp_pair_first);
-	for (size_t b = 0; b < n;) {
-		size_t en = b;
-		while (en < n && ord[2 * en] == ord[2 * b])
-			en++;
-		int32_t x = ord[2 * b];
-		if (en - b > cacc) {
+	for (size_t i = 0; i < n; i++) {
+		struct hexi_vslot *s = &vm->nc[e[2 * i]];
+		if (cmark(s, vm->gen, C_GROUP)) {
+			s->link = -1;
+			if (hexi_vec_push(xs, e[2 * i]))
+				return -1;
+		}
+		link->v[i] = s->link, s->link = (int32_t)i;
+	}
+	for (size_t b = 0; b < xs->n; b++) {
+		int32_t x = xs->v[b];
+		grp->n = 0;
+		for (int32_t i = vm->nc[x].link; i >= 0; i = link->v[i])
+			if (hexi_vec_push(grp, i))
+				goto out;
+		size_t k = grp->n;
+		if (k > cacc) {
 			free(acc);
-			cacc = 2 * (en - b);
+			cacc = 2 * k;
 			if (!(acc = malloc(cacc * sizeof *acc)))
 				goto out;
 		}
-		for (size_t k = 0; k < en - b; k++)
-			acc[k].nh = acc[k].nf = 0;
-		if (hexi_vm_node_hexes(vm, x, &hs))
+		for (size_t g = 0; g < k; g++)
+			acc[g].nh = acc[g].nf = 0;
+		size_t off;
+		if (clist(vm, x, &off))
 			goto out;
-		for (size_t j = 0; j < hs.n; j++) {
+		for (size_t j = 0, nl = (size_t)vm->lists.v[off]; j < nl; j++) {
 			int32_t hn[8];
-			hexi_vm_hex(vm, hs.v[j], hn);
-			for (size_t k = 0; k < en - b; k++)
-				eacc_hex(&acc[k], hn, x, e[2 * (size_t)ord[2 * (b + k) + 1] + 1]);
+			int lx = -1;
+			if (cimg(vm, vm->lists.v[off + 1 + j], hn) == 8)
+				for (int c = 0; c < 8; c++)
+					if (hn[c] == x)
+						lx = c;
+			for (size_t g = 0; g < k; g++) {
+				int32_t y = e[2 * (size_t)grp->v[g] + 1];
+				if (lx >= 0)
+					eacc_hex8(&acc[g], hn, lx, y);
+				else
+					eacc_hex(&acc[g], hn, x, y);
+			}
 		}
-		for (size_t k = 0; k < en - b; k++) {
+		for (size_t g = 0; g < k; g++) {
 			int nb = 0;
-			for (int j = 0; j < acc[k].nf; j++)
-				nb += acc[k].seen[j] == 1 ? 1 : acc[k].seen[j] > 2 ? 3 : 0;
-			int *o = out + 3 * (size_t)ord[2 * (b + k) + 1];
-			o[0] = acc[k].nf, o[1] = acc[k].nh, o[2] = nb;
+			for (int j = 0; j < acc[g].nf; j++)
+				nb += acc[g].seen[j] == 1 ? 1 : acc[g].seen[j] > 2 ? 3 : 0;
+			int *o = out + 3 * (size_t)grp->v[g];
+			o[0] = acc[g].nf, o[1] = acc[g].nh, o[2] = nb;
 		}
-		b = en;
 	}
 	rc = 0;
 out:
-	free(ord);
 	free(acc);
-	hexi_vec_free(&hs);
 	return rc;
 }
 
 int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi_check *c,
                  struct hex_err *err)
 {
-	/* Maps, vectors and the face index live in the overlay from step to step, emptied here:
-	 * grown afresh at every step they were most of a stage's first-touch page faults. */
-	for (int i = 0; i < 7; i++)
+	/* Maps and vectors live in the overlay from step to step, emptied here: grown afresh at
+	 * every step they were most of a stage's first-touch page faults. */
+	for (int i = 0; i < 3; i++)
 		hexi_kmap_clear(&vm->apply_maps[i]);
-	for (int i = 0; i < 6; i++)
+	for (int i = 0; i < 7; i++)
 		vm->apply_vecs[i].n = 0;
-	struct hexi_kmap cnt = vm->apply_maps[0], thex = vm->apply_maps[1], tedge = vm->apply_maps[2],
-	                 dup = vm->apply_maps[3], qdone = vm->apply_maps[4];
-	struct hexi_vec hl = vm->apply_vecs[0], hs = vm->apply_vecs[1], fh = vm->apply_vecs[2],
-	                roots = vm->apply_vecs[3], edges = vm->apply_vecs[4];
-	struct fidx fx = {vm->apply_maps[5], vm->fidx_e, 0, vm->fidx_cap, vm->apply_maps[6], vm->apply_vecs[5]};
+	struct hexi_kmap cnt = vm->apply_maps[0], tedge = vm->apply_maps[1], dup = vm->apply_maps[2];
+	struct hexi_vec hl = vm->apply_vecs[0], xs = vm->apply_vecs[1], grp = vm->apply_vecs[2],
+	                roots = vm->apply_vecs[3], edges = vm->apply_vecs[4], deg = vm->apply_vecs[5],
+	                link = vm->apply_vecs[6];
 	int *ev = NULL;
 	int added, rc = HEX_OK;
 	/* Merge groups of more than two nodes, and the geometric tests of every pair. */
@@ -875,38 +1114,35 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 	for (size_t i = 0; i < st->pair.n; i += 2)
 		if (st->pair.v[i] != st->pair.v[i + 1] && vm_union(vm, st->pair.v[i], st->pair.v[i + 1], st->kind == 'c'))
 			goto nomem;
+	/* The overlay is the step's result from here on: the call's caches. */
+	if (cache_begin(vm))
+		goto nomem;
 	/* The touched region: surviving hexes on merged nodes; edges of those and of the
 	 * removed hexes. */
-	for (size_t i = 0; i < st->pair.n; i++)
-		if (hexi_vec_push(&roots, hexi_vm_find(vm, st->pair.v[i])))
-			goto nomem;
-	for (size_t i = 0; i < roots.n; i++) {
-		if (!hexi_kmap_put(&cnt, (uint64_t)roots.v[i] | (1ULL << 40), 0, &added))
-			goto nomem;
-		if (!added)
+	for (size_t i = 0; i < st->pair.n; i++) {
+		int32_t r = hexi_vm_find(vm, st->pair.v[i]);
+		size_t off;
+		if (!cmark(&vm->nc[r], vm->gen, C_ROOT))
 			continue;
-		if (hexi_vm_node_hexes(vm, roots.v[i], &hs))
+		if (clist(vm, r, &off))
 			goto nomem;
-		for (size_t j = 0; j < hs.n; j++) {
-			if (!hexi_kmap_put(&thex, (uint64_t)hs.v[j], 0, &added))
-				goto nomem;
-			if (added && hexi_vec_push(&hl, hs.v[j]))
+		for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
+			int32_t h = vm->lists.v[off + 1 + j];
+			if (cmark(&vm->hc[h], vm->gen, C_THEX) && hexi_vec_push(&hl, h))
 				goto nomem;
 		}
 	}
 	if (hl.n > 1)
 		qsort(hl.v, hl.n, sizeof *hl.v, cmp_i32);
 	size_t nsurv = hl.n;
-	/* the face checks' queries, batched (struct fidx) */
+	/* the face checks' queries, batched (the face index) */
 	for (size_t i = 0; i < nsurv; i++) {
 		int32_t hn[8];
-		if (hexi_vm_hex(vm, hl.v[i], hn) != 8)
+		if (cimg(vm, hl.v[i], hn) != 8)
 			continue;
 		for (int f = 0; f < 6; f++) {
 			int32_t v = hn[hex_face_nodes[f][0]];
-			if (!hexi_kmap_put(&qdone, (uint64_t)(uint32_t)v, 0, &added))
-				goto nomem;
-			if (added && fidx_node(vm, &fx, v, &fh))
+			if (cmark(&vm->nc[v], vm->gen, C_QDONE) && fidx_node(vm, &deg, v))
 				goto nomem;
 		}
 	}
@@ -915,7 +1151,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 			goto nomem;
 	for (size_t i = 0; i < hl.n; i++) {
 		int32_t hn[8];
-		int nd = hexi_vm_hex(vm, hl.v[i], hn);
+		int nd = cimg(vm, hl.v[i], hn);
 		for (int e = 0; e < 12; e++) {
 			int32_t p = hn[hex_edge_nodes[e][0]], r = hn[hex_edge_nodes[e][1]];
 			if (p == r)
@@ -939,7 +1175,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 			goto nomem;
 		if (!added) {
 			int32_t o[8];
-			hexi_vm_hex(vm, *d, o);
+			cimg(vm, *d, o);
 			sort8(o);
 			if (memcmp(o, s, sizeof s) == 0)
 				check_problem(c, &c->duplicates, "hexes %ld and %ld would have the same nodes", ID(*d), ID(hl.v[i]));
@@ -949,7 +1185,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 			int32_t q[4], other;
 			for (int j = 0; j < 4; j++)
 				q[j] = hn[hex_face_nodes[f][j]];
-			size_t nfh = face_query(&fx, q, hl.v[i], &other);
+			size_t nfh = face_query(vm, &deg, q, hl.v[i], &other);
 			nb[f] = -1;
 			if (nfh > 2)
 				check_problem(c, &c->nonmanifold_faces, "face %ld,%ld,%ld,%ld would be shared by %zu hexes",
@@ -963,7 +1199,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 		}
 	}
 	ev = malloc((3 * (edges.n / 2) + 1) * sizeof *ev);
-	if (!ev || edge_valences(vm, edges.v, edges.n / 2, ev))
+	if (!ev || edge_valences(vm, edges.v, edges.n / 2, ev, &link, &xs, &grp))
 		goto nomem;
 	for (size_t i = 0; i < edges.n; i += 2) {
 		int nf = ev[3 * (i / 2)], nh = ev[3 * (i / 2) + 1], nb = ev[3 * (i / 2) + 2];
@@ -980,11 +1216,9 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory applying a step");
 done:
-	vm->apply_maps[0] = cnt, vm->apply_maps[1] = thex, vm->apply_maps[2] = tedge, vm->apply_maps[3] = dup;
-	vm->apply_maps[4] = qdone, vm->apply_maps[5] = fx.head, vm->apply_maps[6] = fx.done;
-	vm->apply_vecs[0] = hl, vm->apply_vecs[1] = hs, vm->apply_vecs[2] = fh, vm->apply_vecs[3] = roots;
-	vm->apply_vecs[4] = edges, vm->apply_vecs[5] = fx.deg;
-	vm->fidx_e = fx.e, vm->fidx_cap = fx.cap;
+	vm->apply_maps[0] = cnt, vm->apply_maps[1] = tedge, vm->apply_maps[2] = dup;
+	vm->apply_vecs[0] = hl, vm->apply_vecs[1] = xs, vm->apply_vecs[2] = grp, vm->apply_vecs[3] = roots;
+	vm->apply_vecs[4] = edges, vm->apply_vecs[5] = deg, vm->apply_vecs[6] = link;
 	free(ev);
 	return rc;
 }

@@ -58,10 +58,25 @@ struct hexi_vmesh {
 	int rings, miss;
 	/* hexi_vm_apply's hash maps, kept from step to step (cleared, not freed: fresh tables
 	 * of a few hundred KB were new mappings, and their first-touch faults, at every step) */
-	struct hexi_kmap apply_maps[7]; /* cnt, thex, tedge, dup, qdone, the face index's head, done */
-	struct hexi_vec apply_vecs[6];  /* hl, hs, fh, roots, edges, the face index's deg */
-	void *fidx_e;                   /* the face index's entries (fidx), and their capacity */
-	size_t fidx_cap;
+	struct hexi_kmap apply_maps[3]; /* cnt, tedge, dup */
+	struct hexi_vec apply_vecs[7];  /* hl, hs, fh, roots, edges, the face index's deg, edge links */
+	/* One call's caches (ops.c, "caches"): a step's finding and its checks ask for the same
+	 * hexes' images and the same nodes' hex lists many times; within one call (the overlay
+	 * unchanged) each is computed once.  Per hex and per node a stamp (gen << 4 | flags: a
+	 * stamp of an older generation holds no flag) and a slot in the pools; the arrays are
+	 * allocated at the first call, as recof and rmask are. */
+	int huge;                     /* the arrays on huge pages (vm_init) */
+	uint32_t gen;
+	struct hexi_vslot *hc, *nc;   /* per hex: image; per node: hex list, and a link */
+	struct hexi_vec img;          /* per imaged hex: distinct count, then its 8 image nodes */
+	struct hexi_vec lists;        /* per listed node: count, then its hexes ascending */
+	void *ftab;                   /* the face index (ops.c, struct fent): open addressing */
+	size_t fcap, fn;
+};
+
+struct hexi_vslot {
+	uint32_t stamp;
+	int32_t slot, link;
 };
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
