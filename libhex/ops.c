@@ -821,13 +821,15 @@ static uint64_t key8(const int32_t s[8])
 	return h;
 }
 
+/* Batcher's odd-even merge sort of 8 (19 min/max pairs, branch-free: see sort4). */
 static void sort8(int32_t s[8])
 {
-	for (int i = 1; i < 8; i++)
-		for (int j = i; j > 0 && s[j - 1] > s[j]; j--) {
-			int32_t t = s[j];
-			s[j] = s[j - 1], s[j - 1] = t;
-		}
+	static const int8_t net[19][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3}, {4, 6}, {5, 7}, {1, 2}, {5, 6},
+	                                  {0, 4}, {1, 5}, {2, 6}, {3, 7}, {2, 4}, {3, 5}, {1, 2}, {3, 4}, {5, 6}};
+	for (int i = 0; i < 19; i++) {
+		int32_t a = s[net[i][0]], b = s[net[i][1]];
+		s[net[i][0]] = a < b ? a : b, s[net[i][1]] = a < b ? b : a;
+	}
 }
 
 /* The face checks of a step, batched: the hexes around every node that is the first node of a
@@ -837,13 +839,20 @@ static void sort8(int32_t s[8])
  * hexi_vm_face_hexes tests it (hex_local_face), when it holds the query's first node.
  * face_query then gives, for a quad q of 4 distinct nodes, the number of surviving hexes
  * hexi_vm_face_hexes(q) finds and one of them other than h: the same answers. */
+/* A sorting network of min/max pairs: no data-dependent branch (the insertion sort's
+ * mispredictions were half of indexing a face). */
+#define CSWAP(a, b)                                                                               \
+	do {                                                                                      \
+		int32_t lo_ = (a) < (b) ? (a) : (b), hi_ = (a) < (b) ? (b) : (a);                 \
+		(a) = lo_, (b) = hi_;                                                             \
+	} while (0)
 static void sort4(int32_t s[4])
 {
-	for (int i = 1; i < 4; i++)
-		for (int j = i; j > 0 && s[j - 1] > s[j]; j--) {
-			int32_t t = s[j];
-			s[j] = s[j - 1], s[j - 1] = t;
-		}
+	CSWAP(s[0], s[1]);
+	CSWAP(s[2], s[3]);
+	CSWAP(s[0], s[2]);
+	CSWAP(s[1], s[3]);
+	CSWAP(s[1], s[2]);
 }
 
 static size_t quad_slot(const struct hexi_vmesh *vm, const int32_t s[4])
@@ -859,7 +868,7 @@ static size_t quad_slot(const struct hexi_vmesh *vm, const int32_t s[4])
 
 static int ftab_grow(struct hexi_vmesh *vm)
 {
-	size_t ocap = vm->fcap, cap = ocap ? 2 * ocap : 4096;
+	size_t ocap = vm->fcap, cap = ocap ? 2 * ocap : vm->huge ? 32768 : 4096; /* 1 MB: one huge page */
 	struct fent *old = vm->ftab, *t = hexi_big_calloc_whole(cap, sizeof *t); /* gen 0: empty */
 	if (!t)
 		return -1;
