@@ -156,8 +156,7 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 		hexi_kmap_free(&vm->apply_maps[i]);
 	for (int i = 0; i < 7; i++)
 		hexi_vec_free(&vm->apply_vecs[i]);
-	hexi_big_free(vm->hc);
-	hexi_big_free(vm->nc);
+	hexi_big_free(vm->hc); /* vm->nc with it */
 	hexi_vec_free(&vm->img);
 	hexi_vec_free(&vm->lists);
 	hexi_big_free(vm->ftab);
@@ -467,22 +466,16 @@ static int cache_begin(struct hexi_vmesh *vm)
 {
 	if (vm->gen == GEN_MAX) { /* after 2^28 calls: every stamp reset */
 		hexi_big_free(vm->hc);
-		hexi_big_free(vm->nc);
 		vm->hc = vm->nc = NULL;
 		if (vm->ftab)
 			memset(vm->ftab, 0, vm->fcap * sizeof(struct fent));
 		vm->gen = 0;
 	}
-	if (!vm->hc) {
+	if (!vm->hc) { /* one mapping for both (its first extent is faulted by its head) */
 		void *(*al)(size_t, size_t) = vm->huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc;
-		vm->hc = al(vm->m->nhexes + 1, sizeof *vm->hc);
-		vm->nc = al(vm->m->nnodes + 1, sizeof *vm->nc);
-		if (!vm->hc || !vm->nc) {
-			hexi_big_free(vm->hc);
-			hexi_big_free(vm->nc);
-			vm->hc = vm->nc = NULL;
+		if (!(vm->hc = al(vm->m->nhexes + vm->m->nnodes + 2, sizeof *vm->hc)))
 			return -1;
-		}
+		vm->nc = vm->hc + vm->m->nhexes + 1;
 	}
 	vm->gen++;
 	vm->img.n = vm->lists.n = 0;
@@ -591,7 +584,10 @@ static int cedge_hexes(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_
 	for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
 		int32_t h = vm->lists.v[off + 1 + j], hn[8];
 		cimg(vm, h, hn);
-		if (hex_local_edge(hn, x, y) >= 0 && hexi_vec_push(out, h))
+		int has = 0; /* a hex without y has no edge (x,y): 8 compares instead of 24 */
+		for (int c = 0; c < 8; c++)
+			has |= hn[c] == y;
+		if (has && hex_local_edge(hn, x, y) >= 0 && hexi_vec_push(out, h))
 			return -1;
 	}
 	return 0;
@@ -605,8 +601,12 @@ static int cface_hexes(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_ve
 		return -1;
 	for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
 		int32_t h = vm->lists.v[off + 1 + j], hn[8];
-		cimg(vm, h, hn);
-		if (hex_local_face(hn, q) >= 0 && hexi_vec_push(out, h))
+		/* A hex of 8 distinct nodes without q[2] has no face q: 8 compares, not 96 (with a
+		 * repeated node hex_local_face's count can reach 4 otherwise: no shortcut). */
+		int has = cimg(vm, h, hn) != 8;
+		for (int c = 0; c < 8; c++)
+			has |= hn[c] == q[2];
+		if (has && hex_local_face(hn, q) >= 0 && hexi_vec_push(out, h))
 			return -1;
 	}
 	return 0;
