@@ -123,12 +123,20 @@ static int vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct
 	memset(vm, 0, sizeof *vm);
 	vm->m = m, vm->a = a, vm->huge = huge;
 	init_tables();
-	vm->recof = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nnodes + 1, sizeof *vm->recof);
-	vm->rmask = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(m->nhexes + 1, 1);
-	if (!vm->recof || !vm->rmask) {
+	/* One lazily zeroed mapping for the per-hex and per-node arrays (the calls' slots, recof,
+	 * rmask): each mapping's first extent is faulted by its head, whatever the region. */
+	size_t nh = m->nhexes + 1, nn = m->nnodes + 1;
+	if (nh + nn > SIZE_MAX / 32)
+		return hex_err_set(err, HEX_ENOMEM, "out of memory");
+	vm->hc = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(
+		(nh + nn) * sizeof *vm->hc + nn * sizeof *vm->recof + nh, 1);
+	if (!vm->hc) {
 		hexi_vm_free(vm);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
 	}
+	vm->nc = vm->hc + nh;
+	vm->recof = (int32_t *)(void *)(vm->nc + nn);
+	vm->rmask = (uint8_t *)(vm->recof + nn);
 	return HEX_OK;
 }
 
@@ -140,8 +148,7 @@ int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct h
 
 void hexi_vm_free(struct hexi_vmesh *vm)
 {
-	hexi_big_free(vm->recof);
-	hexi_big_free(vm->rmask);
+	hexi_big_free(vm->hc); /* nc, recof and rmask with it */
 	hexi_vec_free(&vm->removed);
 	free(vm->id);
 	free(vm->parent);
@@ -156,7 +163,6 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 		hexi_kmap_free(&vm->apply_maps[i]);
 	for (int i = 0; i < 7; i++)
 		hexi_vec_free(&vm->apply_vecs[i]);
-	hexi_big_free(vm->hc); /* vm->nc with it */
 	hexi_vec_free(&vm->img);
 	hexi_vec_free(&vm->lists);
 	hexi_big_free(vm->ftab);
@@ -465,17 +471,10 @@ static int vec_reserve(struct hexi_vec *v, size_t more)
 static int cache_begin(struct hexi_vmesh *vm)
 {
 	if (vm->gen == GEN_MAX) { /* after 2^28 calls: every stamp reset */
-		hexi_big_free(vm->hc);
-		vm->hc = vm->nc = NULL;
+		memset(vm->hc, 0, (vm->m->nhexes + vm->m->nnodes + 2) * sizeof *vm->hc);
 		if (vm->ftab)
 			memset(vm->ftab, 0, vm->fcap * sizeof(struct fent));
 		vm->gen = 0;
-	}
-	if (!vm->hc) { /* one mapping for both (its first extent is faulted by its head) */
-		void *(*al)(size_t, size_t) = vm->huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc;
-		if (!(vm->hc = al(vm->m->nhexes + vm->m->nnodes + 2, sizeof *vm->hc)))
-			return -1;
-		vm->nc = vm->hc + vm->m->nhexes + 1;
 	}
 	vm->gen++;
 	vm->img.n = vm->lists.n = 0;
@@ -628,7 +627,7 @@ int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_s
 	struct hexi_vec hs = {0}, sec = {0}, hex = {0};
 	struct hexi_kmap seen = {0}, nodes = {0};
 	int rc = HEX_OK, added;
-	if (hexi_vm_face_hexes(vm, q, &hs))
+	if (cache_begin(vm) || cface_hexes(vm, q, &hs))
 		goto nomem;
 	if (hs.n == 0) {
 		rc = hex_err_set(err, HEX_EARG, "nodes %ld,%ld,%ld,%ld are not a quad of the mesh", ID(q[0]),
@@ -641,7 +640,7 @@ int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_s
 		goto done;
 	}
 	int32_t h0[8];
-	hexi_vm_hex(vm, hs.v[0], h0);
+	cimg(vm, hs.v[0], h0);
 	for (int i = 0; i < 4; i++)
 		if (hex_local_edge(h0, q[i], q[(i + 1) % 4]) < 0) {
 			rc = hex_err_set(err, HEX_EARG, "quad %ld,%ld,%ld,%ld: nodes are not in cyclic order",
@@ -666,7 +665,7 @@ int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_s
 				break;
 			}
 			int32_t hn[8];
-			hexi_vm_hex(vm, h, hn);
+			cimg(vm, h, hn);
 			if (hexi_vec_push(&hex, h) || hex_opposite_quad(hn, cur, nxt))
 				goto nomem;
 			if (hex_same_quad(nxt, q)) {
@@ -676,7 +675,7 @@ int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_s
 			for (int i = 0; i < 4; i++)
 				if (hexi_vec_push(&sec, nxt[i]))
 					goto nomem;
-			if (hexi_vm_face_hexes(vm, nxt, &hs))
+			if (cface_hexes(vm, nxt, &hs))
 				goto nomem;
 			if (hs.n != 2)
 				break;

@@ -64,7 +64,7 @@ struct hexi_vmesh {
 	 * hexes' images and the same nodes' hex lists many times; within one call (the overlay
 	 * unchanged) each is computed once.  Per hex and per node a stamp (gen << 4 | flags: a
 	 * stamp of an older generation holds no flag) and a slot in the pools; the arrays are
-	 * allocated at the first call, as recof and rmask are. */
+	 * in one lazily zeroed mapping with recof and rmask (vm_init). */
 	int huge;                     /* the arrays on huge pages (vm_init) */
 	uint32_t gen;
 	struct hexi_vslot *hc, *nc;   /* per hex: image; per node: hex list, and a link */
