@@ -123,19 +123,14 @@ static int vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct
 	memset(vm, 0, sizeof *vm);
 	vm->m = m, vm->a = a, vm->huge = huge;
 	init_tables();
-	/* One lazily zeroed mapping for the per-hex and per-node arrays (the calls' slots, recof,
-	 * rmask): each mapping's first extent is faulted by its head, whatever the region. */
+	/* One lazily zeroed mapping for recof and rmask: each mapping's first extent is faulted
+	 * by its head, whatever the region. */
 	size_t nh = m->nhexes + 1, nn = m->nnodes + 1;
-	if (nh + nn > SIZE_MAX / 32)
+	if (nn > SIZE_MAX / 8 - nh)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
-	vm->hc = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(
-		(nh + nn) * sizeof *vm->hc + nn * sizeof *vm->recof + nh, 1);
-	if (!vm->hc) {
-		hexi_vm_free(vm);
+	vm->recof = (huge ? hexi_sparse_calloc_huge : hexi_sparse_calloc)(nn * sizeof *vm->recof + nh, 1);
+	if (!vm->recof)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory");
-	}
-	vm->nc = vm->hc + nh;
-	vm->recof = (int32_t *)(void *)(vm->nc + nn);
 	vm->rmask = (uint8_t *)(vm->recof + nn);
 	return HEX_OK;
 }
@@ -148,7 +143,14 @@ int hexi_vm_init(struct hexi_vmesh *vm, const struct hex_mesh *m, const struct h
 
 void hexi_vm_free(struct hexi_vmesh *vm)
 {
-	hexi_big_free(vm->hc); /* nc, recof and rmask with it */
+	hexi_big_free(vm->recof); /* rmask with it */
+	if (vm->hc.own)
+		hexi_big_free(vm->hc.e);
+	if (vm->nc.own)
+		hexi_big_free(vm->nc.e);
+	if (vm->fown)
+		hexi_big_free(vm->ftab);
+	hexi_big_free(vm->cblock);
 	hexi_vec_free(&vm->removed);
 	free(vm->id);
 	free(vm->parent);
@@ -165,7 +167,6 @@ void hexi_vm_free(struct hexi_vmesh *vm)
 		hexi_vec_free(&vm->apply_vecs[i]);
 	hexi_vec_free(&vm->img);
 	hexi_vec_free(&vm->lists);
-	hexi_big_free(vm->ftab);
 	memset(vm, 0, sizeof *vm);
 }
 
@@ -468,17 +469,101 @@ static int vec_reserve(struct hexi_vec *v, size_t more)
 	return 0;
 }
 
+/* The tables (hexi_big blocks: a layout's overlay starts at 32768 entries, 512 KB on one huge
+ * page; hexpredict's small overlays at 1024). */
+static int ctab_alloc(struct hexi_ctab *t, size_t cap)
+{
+	struct hexi_vslot *e = hexi_big_calloc_whole(cap, sizeof *e); /* stamp 0: empty */
+	if (!e)
+		return -1;
+	t->e = e, t->cap = cap, t->n = 0, t->own = 1;
+	int b = 0;
+	while (((size_t)1 << b) < cap)
+		b++;
+	t->shift = 32 - b;
+	return 0;
+}
+
+/* The entry of id in the call, or the empty one where it goes. */
+static size_t ctab_pos(const struct hexi_ctab *t, int32_t id, uint32_t gen)
+{
+	size_t j = (size_t)(((uint32_t)id * 2654435761u) >> t->shift), mask = t->cap - 1;
+	while (t->e[j].stamp >> 4 == gen && t->e[j].key != id)
+		j = (j + 1) & mask;
+	return j;
+}
+
+static int ctab_grow(struct hexi_ctab *t, uint32_t gen)
+{
+	struct hexi_ctab o = *t;
+	if (ctab_alloc(t, 2 * o.cap)) {
+		*t = o;
+		return -1;
+	}
+	for (size_t i = 0; i < o.cap; i++)
+		if (o.e[i].stamp >> 4 == gen) {
+			t->e[ctab_pos(t, o.e[i].key, gen)] = o.e[i];
+			t->n++;
+		}
+	if (o.own)
+		hexi_big_free(o.e);
+	return 0;
+}
+
+/* The slot of id in the call, created empty; when the table cannot grow, a scratch slot that
+ * holds nothing (the answers are computed afresh) and the call fails (coom). */
+static struct hexi_vslot *cslot(struct hexi_vmesh *vm, struct hexi_ctab *t, int32_t id)
+{
+	if (2 * (t->n + 1) > t->cap && ctab_grow(t, vm->gen)) {
+		vm->coom = 1;
+		vm->cnone = (struct hexi_vslot){id, vm->gen << 4, 0, -1};
+		return &vm->cnone;
+	}
+	struct hexi_vslot *e = &t->e[ctab_pos(t, id, vm->gen)];
+	if (e->stamp >> 4 != vm->gen) {
+		*e = (struct hexi_vslot){id, vm->gen << 4, 0, -1};
+		t->n++;
+	}
+	return e;
+}
+
 static int cache_begin(struct hexi_vmesh *vm)
 {
 	if (vm->gen == GEN_MAX) { /* after 2^28 calls: every stamp reset */
-		memset(vm->hc, 0, (vm->m->nhexes + vm->m->nnodes + 2) * sizeof *vm->hc);
+		if (vm->hc.e)
+			memset(vm->hc.e, 0, vm->hc.cap * sizeof *vm->hc.e);
+		if (vm->nc.e)
+			memset(vm->nc.e, 0, vm->nc.cap * sizeof *vm->nc.e);
 		if (vm->ftab)
 			memset(vm->ftab, 0, vm->fcap * sizeof(struct fent));
 		vm->gen = 0;
 	}
+	if (!vm->hc.e && vm->huge) {
+		/* 2 MB: the two tables of 32768 entries (512 KB each) and the face index of 32768
+		 * faces (1 MB), zeroed (empty), on one huge page */
+		enum { CAP = 32768 };
+		char *b = hexi_big_calloc_whole(2 * CAP * sizeof(struct hexi_vslot) + CAP * sizeof(struct fent), 1);
+		if (!b)
+			return -1;
+		vm->cblock = b;
+		struct hexi_ctab t = {(struct hexi_vslot *)(void *)b, CAP, 0, 32 - 15, 0};
+		vm->hc = t;
+		t.e += CAP;
+		vm->nc = t;
+		vm->ftab = b + 2 * CAP * sizeof(struct hexi_vslot), vm->fcap = CAP, vm->fown = 0;
+	}
+	if (!vm->hc.e) {
+		if (ctab_alloc(&vm->hc, 1024) || ctab_alloc(&vm->nc, 1024)) {
+			hexi_big_free(vm->hc.e);
+			memset(&vm->hc, 0, sizeof vm->hc);
+			return -1;
+		}
+	}
 	vm->gen++;
+	vm->hc.n = vm->nc.n = 0;
 	vm->img.n = vm->lists.n = 0;
 	vm->fn = 0;
+	vm->coom = 0;
 	return 0;
 }
 
@@ -500,7 +585,7 @@ static inline int cmark(struct hexi_vslot *s, uint32_t gen, unsigned f)
 /* hexi_vm_hex(h) of the call. */
 static int cimg(struct hexi_vmesh *vm, int32_t h, int32_t out[8])
 {
-	struct hexi_vslot *s = &vm->hc[h];
+	struct hexi_vslot *s = cslot(vm, &vm->hc, h);
 	if (cflags(s, vm->gen) & C_IMG) {
 		const int32_t *p = vm->img.v + s->slot;
 		memcpy(out, p + 1, 8 * sizeof *out);
@@ -537,7 +622,7 @@ static void sort_small(int32_t *v, size_t n)
  * (valid until the next clist: the pool may move).  -1 when out of memory. */
 static int clist(struct hexi_vmesh *vm, int32_t n, size_t *off)
 {
-	struct hexi_vslot *s = &vm->nc[n];
+	struct hexi_vslot *s = cslot(vm, &vm->nc, n);
 	if (cflags(s, vm->gen) & C_LIST) {
 		*off = (size_t)s->slot;
 		return 0;
@@ -697,6 +782,8 @@ int hexi_vm_column_step(struct hexi_vmesh *vm, const int32_t q[4], struct hexi_s
 		if (hexi_vec_push(&st->pair, sec.v[k]) || hexi_vec_push(&st->pair, sec.v[k + 2]))
 			goto nomem;
 	st->remove = hex, hex.v = NULL;
+	if (vm->coom)
+		goto nomem;
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a column");
@@ -791,6 +878,8 @@ int hexi_vm_sheet_step(struct hexi_vmesh *vm, int32_t x, int32_t y, struct hexi_
 			check_problem(c, &c->pinches, "sheet through edge %ld,%ld pinches: hex %ld has both side faces on the boundary",
 			              ID(x), ID(y), ID(st->remove.v[i]));
 	}
+	if (vm->coom)
+		goto nomem;
 	goto done;
 nomem:
 	rc = hex_err_set(err, HEX_ENOMEM, "out of memory finding a sheet");
@@ -867,7 +956,7 @@ static size_t quad_slot(const struct hexi_vmesh *vm, const int32_t s[4])
 
 static int ftab_grow(struct hexi_vmesh *vm)
 {
-	size_t ocap = vm->fcap, cap = ocap ? 2 * ocap : vm->huge ? 32768 : 4096; /* 1 MB: one huge page */
+	size_t ocap = vm->fcap, cap = ocap ? 2 * ocap : 4096;
 	struct fent *old = vm->ftab, *t = hexi_big_calloc_whole(cap, sizeof *t); /* gen 0: empty */
 	if (!t)
 		return -1;
@@ -875,7 +964,9 @@ static int ftab_grow(struct hexi_vmesh *vm)
 	for (size_t i = 0; i < ocap; i++)
 		if (old[i].gen == vm->gen)
 			t[quad_slot(vm, old[i].q)] = old[i];
-	hexi_big_free(old);
+	if (vm->fown)
+		hexi_big_free(old);
+	vm->fown = 1;
 	return 0;
 }
 
@@ -905,7 +996,7 @@ static int fidx_node(struct hexi_vmesh *vm, struct hexi_vec *deg, int32_t v)
 		return -1;
 	for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
 		int32_t h = vm->lists.v[off + 1 + j], hn[8];
-		if (!cmark(&vm->hc[h], vm->gen, C_DONE))
+		if (!cmark(cslot(vm, &vm->hc, h), vm->gen, C_DONE))
 			continue;
 		if (cimg(vm, h, hn) != 8) {
 			if (vec_reserve(deg, 9))
@@ -1021,7 +1112,7 @@ static int edge_valences(struct hexi_vmesh *vm, const int32_t *e, size_t n, int 
 	if (vec_reserve(link, n))
 		return -1;
 	for (size_t i = 0; i < n; i++) {
-		struct hexi_vslot *s = &vm->nc[e[2 * i]];
+		struct hexi_vslot *s = cslot(vm, &vm->nc, e[2 * i]);
 		if (cmark(s, vm->gen, C_GROUP)) {
 			s->link = -1;
 			if (hexi_vec_push(xs, e[2 * i]))
@@ -1032,7 +1123,7 @@ static int edge_valences(struct hexi_vmesh *vm, const int32_t *e, size_t n, int 
 	for (size_t b = 0; b < xs->n; b++) {
 		int32_t x = xs->v[b];
 		grp->n = 0;
-		for (int32_t i = vm->nc[x].link; i >= 0; i = link->v[i])
+		for (int32_t i = cslot(vm, &vm->nc, x)->link; i >= 0; i = link->v[i])
 			if (hexi_vec_push(grp, i))
 				goto out;
 		size_t k = grp->n;
@@ -1130,13 +1221,13 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 	for (size_t i = 0; i < st->pair.n; i++) {
 		int32_t r = hexi_vm_find(vm, st->pair.v[i]);
 		size_t off;
-		if (!cmark(&vm->nc[r], vm->gen, C_ROOT))
+		if (!cmark(cslot(vm, &vm->nc, r), vm->gen, C_ROOT))
 			continue;
 		if (clist(vm, r, &off))
 			goto nomem;
 		for (size_t j = 0, n = (size_t)vm->lists.v[off]; j < n; j++) {
 			int32_t h = vm->lists.v[off + 1 + j];
-			if (cmark(&vm->hc[h], vm->gen, C_THEX) && hexi_vec_push(&hl, h))
+			if (cmark(cslot(vm, &vm->hc, h), vm->gen, C_THEX) && hexi_vec_push(&hl, h))
 				goto nomem;
 		}
 	}
@@ -1150,7 +1241,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 			continue;
 		for (int f = 0; f < 6; f++) {
 			int32_t v = hn[hex_face_nodes[f][0]];
-			if (cmark(&vm->nc[v], vm->gen, C_QDONE) && fidx_node(vm, &deg, v))
+			if (cmark(cslot(vm, &vm->nc, v), vm->gen, C_QDONE) && fidx_node(vm, &deg, v))
 				goto nomem;
 		}
 	}
@@ -1207,7 +1298,7 @@ int hexi_vm_apply(struct hexi_vmesh *vm, const struct hexi_step *st, struct hexi
 		}
 	}
 	ev = malloc((3 * (edges.n / 2) + 1) * sizeof *ev);
-	if (!ev || edge_valences(vm, edges.v, edges.n / 2, ev, &link, &xs, &grp))
+	if (!ev || edge_valences(vm, edges.v, edges.n / 2, ev, &link, &xs, &grp) || vm->coom)
 		goto nomem;
 	for (size_t i = 0; i < edges.n; i += 2) {
 		int nf = ev[3 * (i / 2)], nh = ev[3 * (i / 2) + 1], nb = ev[3 * (i / 2) + 2];

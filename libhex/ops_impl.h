@@ -38,6 +38,18 @@ struct hexi_check {
 	char msg[512]; /* first problem, 1-based ids of the input stream */
 };
 
+struct hexi_vslot {
+	int32_t key;
+	uint32_t stamp;
+	int32_t slot, link;
+};
+struct hexi_ctab {
+	struct hexi_vslot *e;
+	size_t cap, n; /* n: entries of the current call */
+	int shift;     /* 32 - log2(cap) */
+	int own;       /* e is its own block (else in the overlay's cblock) */
+};
+
 struct hexi_vmesh {
 	const struct hex_mesh *m;
 	const struct hex_adj *a;
@@ -62,22 +74,25 @@ struct hexi_vmesh {
 	struct hexi_vec apply_vecs[7];  /* hl, hs, fh, roots, edges, the face index's deg, edge links */
 	/* One call's caches (ops.c, "caches"): a step's finding and its checks ask for the same
 	 * hexes' images and the same nodes' hex lists many times; within one call (the overlay
-	 * unchanged) each is computed once.  Per hex and per node a stamp (gen << 4 | flags: a
-	 * stamp of an older generation holds no flag) and a slot in the pools; the arrays are
-	 * in one lazily zeroed mapping with recof and rmask (vm_init). */
+	 * unchanged) each is computed once.  Per hex and per node met in the call, in a hash
+	 * table of the region's size: a stamp (gen << 4 | flags: an entry of an older call is an
+	 * empty slot, so nothing is cleared) and a slot in the pools.  (Mesh-sized arrays on
+	 * huge pages cost about 16 MB of peak memory: the region's ids span a quarter of the
+	 * mesh's.) */
 	int huge;                     /* the arrays on huge pages (vm_init) */
 	uint32_t gen;
-	struct hexi_vslot *hc, *nc;   /* per hex: image; per node: hex list, and a link */
+	struct hexi_ctab hc, nc;      /* per hex: image; per node: hex list, and a link */
+	int coom;                     /* a table could not grow: the call fails (out of memory) */
+	struct hexi_vslot cnone;      /* the slot given meanwhile */
 	struct hexi_vec img;          /* per imaged hex: distinct count, then its 8 image nodes */
 	struct hexi_vec lists;        /* per listed node: count, then its hexes ascending */
 	void *ftab;                   /* the face index (ops.c, struct fent): open addressing */
 	size_t fcap, fn;
+	int fown;                     /* ftab is its own block (else in cblock) */
+	void *cblock;                 /* a layout's overlay: the first tables and face index in one
+	                               * 2 MB block (one huge page) */
 };
 
-struct hexi_vslot {
-	uint32_t stamp;
-	int32_t slot, link;
-};
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
  * touched region. */
