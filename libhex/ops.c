@@ -441,7 +441,7 @@ int hexi_vm_edge_valence(struct hexi_vmesh *vm, int32_t x, int32_t y, int *nhex,
  * again (a hex around a step's edges at each of its corners, a node's list for its faces and
  * for its edges).  cache_begin starts a call; cimg and clist give hexi_vm_hex's and
  * hexi_vm_node_hexes's answers, computed once per call.  Marks (per hex, per node) are flags
- * of the same stamps: sets of one call without a hash map. */
+ * of the same entries' stamps: sets of one call without another hash map. */
 
 enum { C_IMG = 1, C_THEX = 2, C_DONE = 4 };                 /* per hex */
 enum { C_LIST = 1, C_QDONE = 2, C_ROOT = 4, C_GROUP = 8 };  /* per node */

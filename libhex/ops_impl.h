@@ -71,7 +71,7 @@ struct hexi_vmesh {
 	/* hexi_vm_apply's hash maps, kept from step to step (cleared, not freed: fresh tables
 	 * of a few hundred KB were new mappings, and their first-touch faults, at every step) */
 	struct hexi_kmap apply_maps[3]; /* cnt, tedge, dup */
-	struct hexi_vec apply_vecs[7];  /* hl, hs, fh, roots, edges, the face index's deg, edge links */
+	struct hexi_vec apply_vecs[7];  /* hl, xs, grp, roots, edges, the face index's deg, edge links */
 	/* One call's caches (ops.c, "caches"): a step's finding and its checks ask for the same
 	 * hexes' images and the same nodes' hex lists many times; within one call (the overlay
 	 * unchanged) each is computed once.  Per hex and per node met in the call, in a hash
@@ -79,7 +79,7 @@ struct hexi_vmesh {
 	 * empty slot, so nothing is cleared) and a slot in the pools.  (Mesh-sized arrays on
 	 * huge pages cost about 16 MB of peak memory: the region's ids span a quarter of the
 	 * mesh's.) */
-	int huge;                     /* the arrays on huge pages (vm_init) */
+	int huge;                     /* recof and rmask on huge pages, the caches in cblock (vm_init) */
 	uint32_t gen;
 	struct hexi_ctab hc, nc;      /* per hex: image; per node: hex list, and a link */
 	int coom;                     /* a table could not grow: the call fails (out of memory) */
@@ -92,7 +92,6 @@ struct hexi_vmesh {
 	void *cblock;                 /* a layout's overlay: the first tables and face index in one
 	                               * 2 MB block (one huge page) */
 };
-
 
 /* Allocates two lazily zeroed per-node and per-hex arrays; everything else grows with the
  * touched region. */
