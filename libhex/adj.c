@@ -16,9 +16,24 @@ int hex_adj_build(struct hex_adj *a, const struct hex_mesh *m, struct hex_err *e
 	 * hex order (scattered writes, cheaper on huge pages: fewer faults and TLB misses). */
 	a->off = hexi_big_calloc_whole(m->nnodes + 1, sizeof *a->off);
 	a->list = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *a->list);
+	if (!a->off || !a->list) {
+		hex_adj_free(a);
+		return hex_err_set(err, HEX_ENOMEM, "out of memory building node-to-hex adjacency");
+	}
+	/* The same arrays by node ranges on threads where that is the faster (ids are in range, as
+	 * for the serial sort: the callers checked them; one out of range is an error there). */
+	size_t bad = 0;
+	int rc = hexi_node_lists(m, 0, a->off, a->list, &bad);
+	if (rc > 0) {
+		hex_adj_free(a);
+		return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", bad / 8 + 1,
+		                   (long)m->hex[bad] + 1, m->nnodes);
+	}
+	if (rc == 0)
+		return HEX_OK;
 	/* Per hex, the corners repeating an earlier corner (0 for a valid hex). */
 	uint8_t *rep = hexi_big_alloc(m->nhexes + 1);
-	if (!a->off || !a->list || !rep) {
+	if (!rep) {
 		hexi_big_free(rep);
 		hex_adj_free(a);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory building node-to-hex adjacency");

@@ -14,6 +14,9 @@ typedef void (*hexi_range_fn)(void *ctx, size_t begin, size_t end, size_t chunk)
 size_t hexi_nchunks(size_t n);
 int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx);
 int hexi_threads(void); /* HEXKIT_THREADS or the number of online cores (at most 64) */
+/* fn(ctx, t, t + 1, t) for each task t < ntasks, on up to hexi_threads() threads (tasks taken
+ * in order as threads come free). */
+int hexi_parallel_tasks(size_t ntasks, hexi_range_fn fn, void *ctx);
 
 /* HEXI_AVX2_CLONES before a static function: on x86-64 Linux it is compiled twice, for AVX2
  * and for the baseline, and the loader picks one once (target_clones; no FMA is enabled, so
@@ -56,6 +59,19 @@ void hexi_metrics_status(const struct hex_mesh *m, const int32_t *hs, int n, uns
 struct hex_validity;
 struct hex_adj;
 int hexi_topo_offences(const struct hex_mesh *m, const struct hex_adj *a, struct hex_validity *v);
+
+/* The node-to-hex lists of m by a counting sort on threads (topo.c): off (nnodes + 1, zeroed)
+ * and list (8 nhexes) exactly as the serial sort leaves them, entries hex ids or, with codes,
+ * 8 * hex + the node's first corner in it.  0; 1 with *bad the first corner (8 * hex + k)
+ * whose node id is out of range; -1, nothing done, where the serial sort is the better (one
+ * thread, a small mesh, ids spread so the node ranges would share most hexes) or out of memory. */
+struct hex_mesh;
+int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad);
+/* The same in nparts node ranges over blocks of `block` hexes (hexi_node_lists: one part per
+ * thread, blocks of 1024), with always also where the serial sort would be the better (for
+ * tests: the arrays are the serial sort's for any nparts and block). */
+int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
+                          size_t nparts, size_t block, int always);
 
 /* Bit k set when corner k of hn repeats an earlier corner (0 for a valid hex): a lane-wise
  * test first (vectorisable), the exact bits only when some corner repeats. */

@@ -22,7 +22,7 @@ int hexi_threads(void)
 size_t hexi_nchunks(size_t n) { return (n + HEXI_CHUNK - 1) / HEXI_CHUNK; }
 
 struct job {
-	size_t n, nchunks;
+	size_t n, nchunks, step;
 	size_t next; /* guarded by lock */
 	pthread_mutex_t lock;
 	hexi_range_fn fn;
@@ -38,29 +38,40 @@ static void *worker(void *arg)
 		pthread_mutex_unlock(&j->lock);
 		if (c >= j->nchunks)
 			return NULL;
-		size_t b = c * HEXI_CHUNK, e = b + HEXI_CHUNK < j->n ? b + HEXI_CHUNK : j->n;
+		size_t b = c * j->step, e = b + j->step < j->n ? b + j->step : j->n;
 		j->fn(j->ctx, b, e, c);
 	}
 }
 
-int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx)
+static int run_job(struct job *j)
 {
-	struct job j = {n, hexi_nchunks(n), 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
 	int nt = hexi_threads();
-	if ((size_t)nt > j.nchunks)
-		nt = (int)j.nchunks;
+	if ((size_t)nt > j->nchunks)
+		nt = (int)j->nchunks;
 	if (nt <= 1) {
-		worker(&j);
+		worker(j);
 		return HEX_OK;
 	}
 	pthread_t tid[64];
 	int started = 0;
 	for (int i = 1; i < nt; i++)
-		if (pthread_create(&tid[started], NULL, worker, &j) == 0)
+		if (pthread_create(&tid[started], NULL, worker, j) == 0)
 			started++;
-	worker(&j);
+	worker(j);
 	for (int i = 0; i < started; i++)
 		pthread_join(tid[i], NULL);
-	pthread_mutex_destroy(&j.lock);
+	pthread_mutex_destroy(&j->lock);
 	return HEX_OK;
+}
+
+int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx)
+{
+	struct job j = {n, hexi_nchunks(n), HEXI_CHUNK, 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
+	return run_job(&j);
+}
+
+int hexi_parallel_tasks(size_t ntasks, hexi_range_fn fn, void *ctx)
+{
+	struct job j = {ntasks, ntasks, 1, 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
+	return run_job(&j);
 }

@@ -2,12 +2,14 @@
  * sequence, and the exact merge-map predictor of ALGORITHMS.md 3.5, both on the virtual
  * overlay of ops_impl.h.  The mesh is never changed. */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "ops_impl.h"
 #include "predict_impl.h"
+#include "core_impl.h"
 
 /* Slots per image edge in the prediction's source list (src below). */
 enum { SRC_STRIDE = 5 };
@@ -494,6 +496,36 @@ static const int32_t *orig_edge(struct hexi_predictor *P, int32_t x, int32_t y)
 	return P->ev3.v + 3 * (size_t)*i;
 }
 
+/* hex_predict's whole-mesh count (the histogram before the layout) on a thread of its own while
+ * the layout is predicted: the prediction reads the histogram only to start its own from it and
+ * then adds and takes one per changed edge (hist_add, modulo 2^64), so it runs from an empty
+ * histogram and the count is added after: the same sums. */
+struct count_job {
+	const struct hex_mesh *m;
+	const struct hex_adj *a;
+	struct hex_valence v;
+	struct hex_err err;
+	int rc;
+};
+
+static void *count_job_run(void *arg)
+{
+	struct count_job *j = arg;
+	j->rc = hex_valence_count(j->m, j->a, NULL, &j->v, &j->err);
+	return NULL;
+}
+
+static void hist_plus(struct hex_valence *to, const struct hex_valence *add)
+{
+	for (int k = 0; k < HEX_VALENCE_MAX; k++) {
+		to->interior[k] += add->interior[k];
+		to->boundary[k] += add->boundary[k];
+	}
+	to->nonmanifold += add->nonmanifold;
+	to->interior_edges += add->interior_edges;
+	to->boundary_edges += add->boundary_edges;
+}
+
 int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const struct hex_predict_opts *o,
                 struct hex_prediction *p, struct hex_err *err)
 {
@@ -501,12 +533,37 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 	int rc = hex_mesh_check_basic(m, "mesh", err);
 	if (rc)
 		return rc;
+	/* hexi_predictor_init, with the count beside the prediction (P.before stays empty) */
 	struct hexi_predictor P;
-	if ((rc = hexi_predictor_init(&P, m, 0, err)))
+	memset(&P, 0, sizeof P);
+	P.m = m;
+	if ((rc = hex_adj_build(&P.a, m, err)))
 		return rc;
+	struct count_job j = {m, &P.a, {{0}, {0}, 0, 0, 0}, {0}, 0};
+	pthread_t tid;
+	int threaded = hexi_threads() >= 2 && pthread_create(&tid, NULL, count_job_run, &j) == 0;
+	if (!threaded)
+		count_job_run(&j);
+	if (!threaded && j.rc) { /* as hexi_predictor_init's failure */
+		*err = j.err;
+		hexi_predictor_free(&P);
+		return j.rc;
+	}
 	rc = hexi_predictor_run(&P, l, o, p, err);
+	if (threaded)
+		pthread_join(tid, NULL);
 	hexi_predictor_free(&P);
-	return rc;
+	if (j.rc) { /* the count's error first, as when it ran before the prediction */
+		if (!rc)
+			hex_prediction_free(p);
+		*err = j.err;
+		return j.rc;
+	}
+	if (rc)
+		return rc;
+	p->before = j.v;
+	hist_plus(&p->after, &j.v);
+	return HEX_OK;
 }
 
 /* The valences of the image edges in ie (value: index < ie.n), all at once: each surviving

@@ -536,6 +536,193 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	free(keys);
 }
 
+/* ---- node lists on threads (hexi_node_lists): the counting sort of hex_adj_build and
+ * corner_lists split by node range, so each part counts, sums and fills only its own nodes'
+ * offsets and list entries (no two threads write one entry) and the arrays are exactly the
+ * serial sort's, whatever the threads and parts.  Each part reads only the blocks of hexes
+ * whose id range meets its nodes (found in one pass over the blocks first, which also finds the
+ * first id out of range and the blocks with repeated corners). */
+#define LIST_BLOCK 1024 /* hexes per block of the id ranges */
+#define LIST_TASK 64    /* blocks per task of the block pass */
+#define LIST_MIN_HEXES 32768
+
+struct lists_ctx {
+	const int32_t *hx;
+	size_t nhexes, nblocks, block;
+	uint32_t nn;
+	int codes;           /* entries 8 * hex + corner (corner_lists) or hex ids (hex_adj_build) */
+	uint32_t *bmin, *bmax; /* per block: least and greatest id (as unsigned: a negative id is large) */
+	uint8_t *brep;       /* per block: some hex repeats a corner */
+	size_t *bbad;        /* per block: first corner (8 * hex + k) out of range, or SIZE_MAX */
+	uint32_t *plo;       /* nparts + 1 node bounds */
+	int32_t *off, *list;
+	int32_t *ptotal, *pbase;
+};
+
+/* The blocks' id ranges (8 lanes of constant count: vectorised, one instruction each for the
+ * minima and maxima on AVX2, HEXI_AVX2_CLONES; as region.c's blocks) and first ids out of
+ * range.  Static and hexi_-named as region.c's cloned function. */
+HEXI_AVX2_CLONES static void hexi_lists_blocks(void *vc, size_t t, size_t te, size_t chunk)
+{
+	(void)te, (void)chunk;
+	struct lists_ctx *c = vc;
+	size_t b0 = t * LIST_TASK, b1 = b0 + LIST_TASK < c->nblocks ? b0 + LIST_TASK : c->nblocks;
+	for (size_t b = b0; b < b1; b++) {
+		size_t h0 = b * c->block, h1 = h0 + c->block < c->nhexes ? h0 + c->block : c->nhexes;
+		const uint32_t *u = (const uint32_t *)(const void *)(c->hx + 8 * h0);
+		uint32_t lo[8], hi[8];
+		for (int k = 0; k < 8; k++)
+			lo[k] = UINT32_MAX, hi[k] = 0;
+		for (size_t h = 0; h < h1 - h0; h++)
+			for (int k = 0; k < 8; k++) {
+				lo[k] = u[8 * h + k] < lo[k] ? u[8 * h + k] : lo[k];
+				hi[k] = u[8 * h + k] > hi[k] ? u[8 * h + k] : hi[k];
+			}
+		uint32_t mn = UINT32_MAX, mx = 0;
+		for (int k = 0; k < 8; k++) {
+			mn = lo[k] < mn ? lo[k] : mn;
+			mx = hi[k] > mx ? hi[k] : mx;
+		}
+		c->bmin[b] = mn, c->bmax[b] = mx;
+		c->bbad[b] = SIZE_MAX;
+		if (mx >= c->nn) {
+			size_t i = 0;
+			while (u[i] < c->nn)
+				i++;
+			c->bbad[b] = 8 * h0 + i;
+		}
+	}
+}
+
+static int block_meets(const struct lists_ctx *c, size_t b, uint32_t lo, uint32_t hi)
+{
+	return c->bmax[b] >= lo && c->bmin[b] < hi;
+}
+
+/* A part's counts and their sums; the repeated corners' test as the serial sort's, and each
+ * block's "some hex repeats a corner" kept by the part holding its least id (one writer). */
+static void lists_count(void *vc, size_t p, size_t pe, size_t chunk)
+{
+	(void)pe, (void)chunk;
+	struct lists_ctx *c = vc;
+	uint32_t lo = c->plo[p], hi = c->plo[p + 1], span = hi - lo;
+	int32_t *off = c->off;
+	for (size_t b = 0; b < c->nblocks; b++) {
+		if (!block_meets(c, b, lo, hi))
+			continue;
+		size_t h0 = b * c->block, h1 = h0 + c->block < c->nhexes ? h0 + c->block : c->nhexes;
+		unsigned any = 0;
+		if (c->bmin[b] >= lo && c->bmax[b] < hi) {
+			for (size_t h = h0; h < h1; h++) {
+				const int32_t *hn = c->hx + 8 * h;
+				unsigned r = hexi_corner_repeats(hn);
+				any |= r;
+				for (int k = 0; k < 8; k++)
+					off[hn[k]] += !((r >> k) & 1);
+			}
+		} else {
+			for (size_t h = h0; h < h1; h++) {
+				const int32_t *hn = c->hx + 8 * h;
+				unsigned r = hexi_corner_repeats(hn);
+				any |= r;
+				for (int k = 0; k < 8; k++)
+					if (!((r >> k) & 1) && (uint32_t)hn[k] - lo < span)
+						off[hn[k]]++;
+			}
+		}
+		if (c->bmin[b] >= lo && c->bmin[b] < hi)
+			c->brep[b] = any != 0;
+	}
+	for (uint32_t n = lo + 1; n < hi; n++)
+		off[n] += off[n - 1];
+	c->ptotal[p] = hi > lo ? off[hi - 1] : 0;
+}
+
+static void lists_fill(void *vc, size_t p, size_t pe, size_t chunk)
+{
+	(void)pe, (void)chunk;
+	struct lists_ctx *c = vc;
+	uint32_t lo = c->plo[p], hi = c->plo[p + 1], span = hi - lo;
+	int32_t *off = c->off, *list = c->list, base = c->pbase[p];
+	for (uint32_t n = lo; n < hi; n++)
+		off[n] += base;
+	int sh = c->codes ? 3 : 0;
+	for (size_t b = c->nblocks; b-- > 0;) {
+		if (!block_meets(c, b, lo, hi))
+			continue;
+		size_t h0 = b * c->block, h1 = h0 + c->block < c->nhexes ? h0 + c->block : c->nhexes;
+		int inside = c->bmin[b] >= lo && c->bmax[b] < hi;
+		for (size_t h = h1; h-- > h0;) {
+			const int32_t *hn = c->hx + 8 * h;
+			int32_t v = (int32_t)(h << sh);
+			int dk = c->codes; /* the corner in the code */
+			unsigned r = c->brep[b] ? hexi_corner_repeats(hn) : 0;
+			if (inside && !r) {
+				for (int k = 0; k < 8; k++)
+					list[--off[hn[k]]] = v + dk * k;
+				continue;
+			}
+			for (int k = 0; k < 8; k++)
+				if (!((r >> k) & 1) && (uint32_t)hn[k] - lo < span)
+					list[--off[hn[k]]] = v + dk * k;
+		}
+	}
+}
+
+int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
+                          size_t nparts, size_t block, int always)
+{
+	if (!nparts || !block || m->nnodes >= (size_t)INT32_MAX || m->nhexes > (size_t)INT32_MAX / 8)
+		return -1;
+	struct lists_ctx c = {m->hex, m->nhexes, (m->nhexes + block - 1) / block, block, (uint32_t)m->nnodes, codes,
+	                      NULL, NULL, NULL, NULL, NULL, off, list, NULL, NULL};
+	size_t np = nparts;
+	c.bmin = malloc(c.nblocks * (2 * sizeof *c.bmin + sizeof *c.bbad + 1) + (np + 1) * sizeof *c.plo +
+	                2 * np * sizeof *c.ptotal + 1);
+	if (!c.bmin)
+		return -1;
+	c.bmax = c.bmin + c.nblocks;
+	c.bbad = (size_t *)(void *)(c.bmax + c.nblocks);
+	c.ptotal = (int32_t *)(void *)(c.bbad + c.nblocks);
+	c.pbase = c.ptotal + np;
+	c.plo = (uint32_t *)(void *)(c.pbase + np);
+	c.brep = (uint8_t *)(c.plo + np + 1);
+	hexi_parallel_tasks((c.nblocks + LIST_TASK - 1) / LIST_TASK, hexi_lists_blocks, &c);
+	for (size_t b = 0; b < c.nblocks; b++)
+		if (c.bbad[b] != SIZE_MAX) {
+			*bad = c.bbad[b];
+			free(c.bmin);
+			return 1;
+		}
+	/* equal node ranges, their bounds on 64-byte lines of off (none written by two parts) */
+	for (size_t p = 0; p <= np; p++)
+		c.plo[p] = (uint32_t)(p == np ? m->nnodes : (m->nnodes * p / np) & ~(size_t)15);
+	size_t reads = 0;
+	for (size_t p = 0; p < np; p++)
+		for (size_t b = 0; b < c.nblocks; b++)
+			reads += block_meets(&c, b, c.plo[p], c.plo[p + 1]);
+	if (!always && reads > c.nblocks + c.nblocks / 2) {
+		free(c.bmin);
+		return -1;
+	}
+	hexi_parallel_tasks(np, lists_count, &c);
+	int32_t sum = 0;
+	for (size_t p = 0; p < np; p++)
+		c.pbase[p] = sum, sum += c.ptotal[p];
+	hexi_parallel_tasks(np, lists_fill, &c);
+	off[m->nnodes] = sum;
+	free(c.bmin);
+	return 0;
+}
+
+int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad)
+{
+	int nt = hexi_threads();
+	if (nt < 2 || m->nhexes < LIST_MIN_HEXES || m->nnodes < 16 * (size_t)nt)
+		return -1;
+	return hexi_node_lists_split(m, codes, off, list, bad, (size_t)nt, LIST_BLOCK, 0);
+}
+
 /* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
  * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
  * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
@@ -551,6 +738,14 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 	/* The ids' range is tested here, hex by hex before its counts (one pass over the ids
 	 * fewer).  The repeats are found again in the second pass, and only when the first saw
 	 * some (no per-hex array: it would add to the peak, which is the mesh and these lists). */
+	int rc = hexi_node_lists(m, 1, off, codes, bad);
+	if (rc >= 0) {
+		if (rc)
+			hexi_big_free(off), hexi_big_free(codes);
+		else
+			*off_out = off, *codes_out = codes;
+		return rc;
+	}
 	const int32_t *hx = m->hex;
 	uint32_t nn = (uint32_t)(m->nnodes < (size_t)UINT32_MAX ? m->nnodes : UINT32_MAX);
 	size_t nrep = 0;

@@ -309,6 +309,56 @@ static void add_fan(struct hex_mesh *m, int n, double x0)
 	}
 }
 
+/* The stressed meshes of valence_matches_the_references_on_stressed_meshes (trials 0..4) on
+ * an nx x ny x nz box. */
+static struct hex_mesh *stressed_mesh(int trial, int nx, int ny, int nz)
+{
+	struct hex_mesh *m = box(nx, ny, nz, 0.2);
+	uint64_t seed = 300 + (uint64_t)trial;
+	uint8_t *keep = malloc(m->nhexes);
+	for (size_t h = 0; h < m->nhexes; h++)
+		keep[h] = hexi_random_unit(&seed) >= 0.08 * trial;
+	drop_hexes(m, keep);
+	free(keep);
+	add_fan(m, 20, 20);
+	add_fan(m, 12, 30);
+	if (trial & 1) { /* the second fan's first hex duplicated: faces of 3 hexes */
+		int32_t copy[8];
+		memcpy(copy, m->hex + 8 * (m->nhexes - 12), sizeof copy);
+		hex_mesh_add_hex(m, copy);
+	}
+	/* Beside a free hex A: B shares A's bottom and front faces; C shares A's nodes 0, 4
+	 * and 7 and its bottom face, so at the edge (0, 1) C's and A's front faces share
+	 * the node next to 0 and differ next to 1. */
+	int32_t A[8];
+	for (int k = 0; k < 8; k++)
+		A[k] = hex_mesh_add_node(m, 40 + (k & 1), (k >> 1) & 1, k >> 2);
+	int32_t e0 = hex_mesh_add_node(m, 40, 2, 1), e1 = hex_mesh_add_node(m, 41, 2, 1);
+	int32_t f0 = hex_mesh_add_node(m, 41, -1, 1), f1 = hex_mesh_add_node(m, 41, -1, 2);
+	int32_t B[8] = {A[0], A[1], A[2], A[3], A[4], A[5], e1, e0};
+	int32_t C[8] = {A[0], A[1], A[2], A[3], A[4], f0, f1, A[7]};
+	hex_mesh_add_hex(m, A);
+	if (trial >= 2)
+		hex_mesh_add_hex(m, B);
+	if (trial != 1)
+		hex_mesh_add_hex(m, C);
+	if (trial == 4) { /* repeated corners: in a box hex, at the 20-hex fan's centre, and 6
+	                   * hexes whose corner 0's 3 neighbours are one node (an edge of 18
+	                   * incidences at a node of 6 hexes) */
+		m->hex[8 * 5 + 6] = m->hex[8 * 5 + 7];
+		m->hex[8 * (m->nhexes - 40) + 2] = m->hex[8 * (m->nhexes - 40) + 1];
+		int32_t n0 = hex_mesh_add_node(m, 50, 0, 0), n1 = hex_mesh_add_node(m, 51, 0, 0);
+		for (int i = 0; i < 6; i++) {
+			int32_t h[8] = {n0, n1, 0, n1, n1, 0, 0, 0};
+			for (int k = 0; k < 8; k++)
+				if (k == 2 || k >= 5)
+					h[k] = hex_mesh_add_node(m, 50 + k, 1 + i, 1);
+			hex_mesh_add_hex(m, h);
+		}
+	}
+	return m;
+}
+
 /* The valence count, its strict and face counts against independent references (sorted quads;
  * the whole-mesh topology) on meshes that stress the node-local grouping: nodes with more
  * hexes than the short-list path takes (a pie of 20 hexes: an edge of 20 faces, binned last)
@@ -318,49 +368,7 @@ static void add_fan(struct hex_mesh *m, int n, double x0)
 TEST(valence_matches_the_references_on_stressed_meshes)
 {
 	for (int trial = 0; trial < 5; trial++) {
-		struct hex_mesh *m = box(7, 6, 5, 0.2);
-		uint64_t seed = 300 + (uint64_t)trial;
-		uint8_t *keep = malloc(m->nhexes);
-		for (size_t h = 0; h < m->nhexes; h++)
-			keep[h] = hexi_random_unit(&seed) >= 0.08 * trial;
-		drop_hexes(m, keep);
-		free(keep);
-		add_fan(m, 20, 20);
-		add_fan(m, 12, 30);
-		if (trial & 1) { /* the second fan's first hex duplicated: faces of 3 hexes */
-			int32_t copy[8];
-			memcpy(copy, m->hex + 8 * (m->nhexes - 12), sizeof copy);
-			hex_mesh_add_hex(m, copy);
-		}
-		/* Beside a free hex A: B shares A's bottom and front faces; C shares A's nodes 0, 4
-		 * and 7 and its bottom face, so at the edge (0, 1) C's and A's front faces share
-		 * the node next to 0 and differ next to 1. */
-		int32_t A[8];
-		for (int k = 0; k < 8; k++)
-			A[k] = hex_mesh_add_node(m, 40 + (k & 1), (k >> 1) & 1, k >> 2);
-		int32_t e0 = hex_mesh_add_node(m, 40, 2, 1), e1 = hex_mesh_add_node(m, 41, 2, 1);
-		int32_t f0 = hex_mesh_add_node(m, 41, -1, 1), f1 = hex_mesh_add_node(m, 41, -1, 2);
-		int32_t B[8] = {A[0], A[1], A[2], A[3], A[4], A[5], e1, e0};
-		int32_t C[8] = {A[0], A[1], A[2], A[3], A[4], f0, f1, A[7]};
-		hex_mesh_add_hex(m, A);
-		if (trial >= 2)
-			hex_mesh_add_hex(m, B);
-		if (trial != 1)
-			hex_mesh_add_hex(m, C);
-		if (trial == 4) { /* repeated corners: in a box hex, at the 20-hex fan's centre, and 6
-		                   * hexes whose corner 0's 3 neighbours are one node (an edge of 18
-		                   * incidences at a node of 6 hexes) */
-			m->hex[8 * 5 + 6] = m->hex[8 * 5 + 7];
-			m->hex[8 * (m->nhexes - 40) + 2] = m->hex[8 * (m->nhexes - 40) + 1];
-			int32_t n0 = hex_mesh_add_node(m, 50, 0, 0), n1 = hex_mesh_add_node(m, 51, 0, 0);
-			for (int i = 0; i < 6; i++) {
-				int32_t h[8] = {n0, n1, 0, n1, n1, 0, 0, 0};
-				for (int k = 0; k < 8; k++)
-					if (k == 2 || k >= 5)
-						h[k] = hex_mesh_add_node(m, 50 + k, 1 + i, 1);
-				hex_mesh_add_hex(m, h);
-			}
-		}
+		struct hex_mesh *m = stressed_mesh(trial, 7, 6, 5);
 		struct hex_adj a;
 		struct hex_err err;
 		struct hex_valence v, w, r;
@@ -456,6 +464,132 @@ TEST(valence_without_adjacency_equals_valence_with_it)
 	hex_mesh_free(m);
 }
 
+/* hexi_node_lists_split (the node lists by node ranges on threads) against the serial counting
+ * sort (hex_adj_build at 1 thread): the same offsets and lists, hex ids or corner codes (the
+ * code's corner the node's first in its hex), for any number of parts, block size and thread
+ * count; on the stressed meshes (repeated corners, duplicated hexes, fans), a box of them large
+ * enough for hexi_node_lists to take the threads, and a box with its node ids shuffled (where
+ * it leaves the sort to the serial path).  Then the count, hex_adj_build and the first id out
+ * of range at 1, 2 and 3 threads: the 1-thread results. */
+static void lists_equal_serial(const struct hex_mesh *m, const struct hex_adj *ref)
+{
+	static const size_t parts[] = {1, 2, 3, 5}, blocks[] = {1, 3, 64, 1024};
+	int32_t *off = malloc((m->nnodes + 1) * sizeof *off), *list = malloc((8 * m->nhexes + 1) * sizeof *list);
+	size_t total = (size_t)ref->off[m->nnodes];
+	const char *threads[] = {"1", "2", "3"};
+	for (int t = 0; t < 3; t++) {
+		setenv("HEXKIT_THREADS", threads[t], 1);
+		for (int codes = 0; codes < 2; codes++)
+			for (int p = 0; p < 4; p++)
+				for (int b = 0; b < 4; b++) {
+					size_t bad = 0;
+					memset(off, 0, (m->nnodes + 1) * sizeof *off);
+					memset(list, 0xa5, (8 * m->nhexes + 1) * sizeof *list);
+					CHECK_EQ(hexi_node_lists_split(m, codes, off, list, &bad, parts[p], blocks[b], 1), 0);
+					CHECK(memcmp(off, ref->off, (m->nnodes + 1) * sizeof *off) == 0);
+					size_t same = 0;
+					for (size_t n = 0; n < m->nnodes; n++)
+						for (int32_t i = ref->off[n]; i < ref->off[n + 1]; i++) {
+							int32_t h = ref->list[i];
+							same += codes ? list[i] >> 3 == h &&
+							                    (list[i] & 7) == hex_local_node(m->hex + 8 * (size_t)h, (int32_t)n)
+							              : list[i] == h;
+						}
+					CHECK_EQ(same, total);
+				}
+	}
+	unsetenv("HEXKIT_THREADS");
+	free(off), free(list);
+}
+
+static void count_equal_serial(struct hex_mesh *m, const struct hex_adj *ref)
+{
+	struct hex_err err;
+	struct hex_valence v1, w1;
+	setenv("HEXKIT_THREADS", "1", 1);
+	CHECK_EQ(hex_valence_count(m, NULL, NULL, &v1, &err), HEX_OK);
+	CHECK_EQ(hex_valence_count(m, ref, NULL, &w1, &err), HEX_OK);
+	CHECK(memcmp(&v1, &w1, sizeof v1) == 0);
+	const char *threads[] = {"2", "3"};
+	for (int t = 0; t < 2; t++) {
+		setenv("HEXKIT_THREADS", threads[t], 1);
+		struct hex_valence v, w;
+		struct hex_adj a;
+		memset(&v, 0xa5, sizeof v), memset(&w, 0xa5, sizeof w);
+		CHECK_EQ(hex_valence_count(m, NULL, NULL, &v, &err), HEX_OK);
+		CHECK(memcmp(&v, &v1, sizeof v) == 0);
+		CHECK_EQ(hex_adj_build(&a, m, &err), HEX_OK);
+		CHECK(memcmp(a.off, ref->off, (m->nnodes + 1) * sizeof *a.off) == 0);
+		CHECK(memcmp(a.list, ref->list, (size_t)ref->off[m->nnodes] * sizeof *a.list) == 0);
+		CHECK_EQ(hex_valence_count(m, &a, NULL, &w, &err), HEX_OK);
+		CHECK(memcmp(&w, &v1, sizeof w) == 0);
+		hex_adj_free(&a);
+	}
+	/* Two ids out of range, the first (a negative one) named, as at 1 thread. */
+	size_t at = 8 * (m->nhexes / 2) + 5, later = 8 * (m->nhexes - 3) + 2;
+	int32_t keep = m->hex[at], keep2 = m->hex[later];
+	m->hex[at] = -3, m->hex[later] = (int32_t)m->nnodes;
+	char want[sizeof err.msg];
+	setenv("HEXKIT_THREADS", "1", 1);
+	CHECK_EQ(hex_valence_count(m, NULL, NULL, &v1, &err), HEX_EDATA);
+	memcpy(want, err.msg, sizeof want);
+	CHECK(strstr(want, "node id -2 out of range") != NULL);
+	for (int t = 0; t < 2; t++) {
+		setenv("HEXKIT_THREADS", threads[t], 1);
+		struct hex_valence v;
+		struct hex_adj a;
+		CHECK_EQ(hex_valence_count(m, NULL, NULL, &v, &err), HEX_EDATA);
+		CHECK(strcmp(err.msg, want) == 0);
+		int32_t *off = calloc(m->nnodes + 1, sizeof *off), *list = malloc(8 * m->nhexes * sizeof *list);
+		size_t bad = 0;
+		CHECK_EQ(hexi_node_lists_split(m, 1, off, list, &bad, 3, 64, 1), 1);
+		CHECK_EQ(bad, at);
+		free(off), free(list);
+		if (m->nhexes >= 32768) { /* the threaded sort refuses the ids too (the serial one cannot) */
+			CHECK_EQ(hex_adj_build(&a, m, &err), HEX_EDATA);
+			CHECK(strstr(err.msg, "node id -2 out of range") != NULL);
+		}
+	}
+	unsetenv("HEXKIT_THREADS");
+	m->hex[at] = keep, m->hex[later] = keep2;
+}
+
+TEST(node_lists_on_threads_equal_the_serial_sort)
+{
+	struct hex_err err;
+	for (int trial = 0; trial < 7; trial++) {
+		struct hex_mesh *m = trial < 5 ? stressed_mesh(trial, 7, 6, 5)
+		                     : trial == 5 ? stressed_mesh(4, 44, 40, 36) : box(34, 34, 34, 0);
+		if (trial == 6) { /* node ids shuffled: every block spans the whole id range */
+			int32_t *perm = malloc(m->nnodes * sizeof *perm);
+			uint64_t seed = 11;
+			for (size_t n = 0; n < m->nnodes; n++)
+				perm[n] = (int32_t)n;
+			for (size_t n = m->nnodes; n-- > 1;) {
+				size_t j = (size_t)(hexi_random_unit(&seed) * (double)(n + 1));
+				int32_t x = perm[n];
+				perm[n] = perm[j], perm[j] = x;
+			}
+			for (size_t i = 0; i < 8 * m->nhexes; i++)
+				m->hex[i] = perm[m->hex[i]];
+			free(perm);
+		}
+		struct hex_adj ref;
+		setenv("HEXKIT_THREADS", "1", 1);
+		CHECK_EQ(hex_adj_build(&ref, m, &err), HEX_OK);
+		/* hexi_node_lists takes the threads on the large stressed mesh only */
+		setenv("HEXKIT_THREADS", "2", 1);
+		int32_t *off = calloc(m->nnodes + 1, sizeof *off), *list = malloc((8 * m->nhexes + 1) * sizeof *list);
+		size_t bad = 0;
+		CHECK_EQ(hexi_node_lists(m, 1, off, list, &bad), trial == 5 ? 0 : -1);
+		free(off), free(list);
+		lists_equal_serial(m, &ref);
+		count_equal_serial(m, &ref);
+		hex_adj_free(&ref);
+		hex_mesh_free(m);
+	}
+}
+
 /* hex_mesh_validate counts non-manifold faces and edges without the whole-mesh topology;
  * they must equal what hex_topo_build finds. */
 TEST(validate_nonmanifold_counts_match_the_full_topology)
@@ -515,6 +649,7 @@ int main(void)
 	RUN(adjacency_at_given_nodes_equals_the_whole_one_there);
 	RUN(valence_matches_a_sorting_reference_on_meshes_with_holes);
 	RUN(valence_matches_the_references_on_stressed_meshes);
+	RUN(node_lists_on_threads_equal_the_serial_sort);
 	RUN(valence_without_adjacency_equals_valence_with_it);
 	RUN(validate_nonmanifold_counts_match_the_full_topology);
 	return DONE();

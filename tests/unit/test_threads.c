@@ -130,6 +130,27 @@ static void pipeline(struct run *out)
 	for (int fmt = HEX_FORMAT_NATIVE; fmt < HEX_FORMAT_COUNT; fmt++)
 		h = export_digest(h, m, fmt, &err, &out->bad);
 	hex_mesh_free(m);
+	/* A box large enough for the node lists on threads (hex_adj_build, the valence count's
+	 * own corner lists) beside the summary. */
+	double bsize[3] = {40, 30, 30};
+	m = hex_gen_box(40, 30, 30, bsize, 0.2, 3, &err);
+	if (!m)
+		goto fail;
+	struct hex_adj a;
+	if (hex_adj_build(&a, m, &err))
+		goto fail;
+	h = fnv(h, a.off, (m->nnodes + 1) * sizeof *a.off);
+	h = fnv(h, a.list, 8 * m->nhexes * sizeof *a.list);
+	rc = hex_valence_count(m, &a, NULL, &val, &err);
+	hex_adj_free(&a);
+	if (rc)
+		goto fail;
+	h = fnv(h, &val, sizeof val);
+	if (hex_quality_and_valences(m, 0, NULL, NULL, &q2, &val, &err))
+		goto fail;
+	h = fnv(h, &q2.stat[HEX_M_SCALED_JACOBIAN].min, sizeof(double));
+	h = fnv(h, &val, sizeof val);
+	hex_mesh_free(m);
 	out->digest = h;
 	return;
 fail:
@@ -183,6 +204,7 @@ TEST(four_threads_get_the_single_thread_result)
 
 int main(void)
 {
+	setenv("HEXKIT_THREADS", "3", 1); /* the library's own threads too, whatever the machine */
 	RUN(four_threads_get_the_single_thread_result);
 	return DONE();
 }
