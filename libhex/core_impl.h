@@ -17,6 +17,10 @@ int hexi_threads(void); /* HEXKIT_THREADS or the number of online cores (at most
 /* fn(ctx, t, t + 1, t) for each task t < ntasks, on up to hexi_threads() threads (tasks taken
  * in order as threads come free). */
 int hexi_parallel_tasks(size_t ntasks, hexi_range_fn fn, void *ctx);
+/* The same on up to nt threads (nt < 1: hexi_threads()), for a pass that runs beside another
+ * thread's work: the chunks and so the results are the same. */
+int hexi_parallel_for_at(size_t n, hexi_range_fn fn, void *ctx, int nt);
+int hexi_parallel_tasks_at(size_t ntasks, hexi_range_fn fn, void *ctx, int nt);
 
 /* HEXI_AVX2_CLONES before a static function: on x86-64 Linux it is compiled twice, for AVX2
  * and for the baseline, and the loader picks one once (target_clones; no FMA is enabled, so
@@ -72,6 +76,13 @@ int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *
  * tests: the arrays are the serial sort's for any nparts and block). */
 int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
                           size_t nparts, size_t block, int always);
+
+/* hex_valence_count on up to nt threads (nt < 1: hexi_threads()): the same results. */
+struct hex_adj;
+struct hex_valence;
+struct hex_err;
+int hexi_valence_count_at(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
+                          struct hex_valence *v, struct hex_err *err, int nt);
 
 /* Bit k set when corner k of hn repeats an earlier corner (0 for a valid hex): a lane-wise
  * test first (vectorisable), the exact bits only when some corner repeats. */

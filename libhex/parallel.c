@@ -43,9 +43,10 @@ static void *worker(void *arg)
 	}
 }
 
-static int run_job(struct job *j)
+static int run_job(struct job *j, int nt)
 {
-	int nt = hexi_threads();
+	if (nt < 1)
+		nt = hexi_threads();
 	if ((size_t)nt > j->nchunks)
 		nt = (int)j->nchunks;
 	if (nt <= 1) {
@@ -64,14 +65,18 @@ static int run_job(struct job *j)
 	return HEX_OK;
 }
 
-int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx)
+int hexi_parallel_for_at(size_t n, hexi_range_fn fn, void *ctx, int nt)
 {
 	struct job j = {n, hexi_nchunks(n), HEXI_CHUNK, 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
-	return run_job(&j);
+	return run_job(&j, nt);
 }
 
-int hexi_parallel_tasks(size_t ntasks, hexi_range_fn fn, void *ctx)
+int hexi_parallel_for(size_t n, hexi_range_fn fn, void *ctx) { return hexi_parallel_for_at(n, fn, ctx, 0); }
+
+int hexi_parallel_tasks_at(size_t ntasks, hexi_range_fn fn, void *ctx, int nt)
 {
 	struct job j = {ntasks, ntasks, 1, 0, PTHREAD_MUTEX_INITIALIZER, fn, ctx};
-	return run_job(&j);
+	return run_job(&j, nt);
 }
+
+int hexi_parallel_tasks(size_t ntasks, hexi_range_fn fn, void *ctx) { return hexi_parallel_tasks_at(ntasks, fn, ctx, 0); }

@@ -505,13 +505,13 @@ struct count_job {
 	const struct hex_adj *a;
 	struct hex_valence v;
 	struct hex_err err;
-	int rc;
+	int rc, nt;
 };
 
 static void *count_job_run(void *arg)
 {
 	struct count_job *j = arg;
-	j->rc = hex_valence_count(j->m, j->a, NULL, &j->v, &j->err);
+	j->rc = hexi_valence_count_at(j->m, j->a, NULL, &j->v, &j->err, j->nt);
 	return NULL;
 }
 
@@ -539,9 +539,11 @@ int hex_predict(const struct hex_mesh *m, const struct hex_layout *l, const stru
 	P.m = m;
 	if ((rc = hex_adj_build(&P.a, m, err)))
 		return rc;
-	struct count_job j = {m, &P.a, {{0}, {0}, 0, 0, 0}, {0}, 0};
+	/* the prediction is one thread: the count takes the others (same chunks, same sums) */
+	int nt = hexi_threads();
+	struct count_job j = {m, &P.a, {{0}, {0}, 0, 0, 0}, {0}, 0, nt > 1 ? nt - 1 : 1};
 	pthread_t tid;
-	int threaded = hexi_threads() >= 2 && pthread_create(&tid, NULL, count_job_run, &j) == 0;
+	int threaded = nt >= 2 && pthread_create(&tid, NULL, count_job_run, &j) == 0;
 	if (!threaded)
 		count_job_run(&j);
 	if (!threaded && j.rc) { /* as hexi_predictor_init's failure */

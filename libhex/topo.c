@@ -669,8 +669,8 @@ static void lists_fill(void *vc, size_t p, size_t pe, size_t chunk)
 	}
 }
 
-int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
-                          size_t nparts, size_t block, int always)
+static int node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
+                            size_t nparts, size_t block, int always, int nt)
 {
 	if (!nparts || !block || m->nnodes >= (size_t)INT32_MAX || m->nhexes > (size_t)INT32_MAX / 8)
 		return -1;
@@ -687,7 +687,7 @@ int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int
 	c.pbase = c.ptotal + np;
 	c.plo = (uint32_t *)(void *)(c.pbase + np);
 	c.brep = (uint8_t *)(c.plo + np + 1);
-	hexi_parallel_tasks((c.nblocks + LIST_TASK - 1) / LIST_TASK, hexi_lists_blocks, &c);
+	hexi_parallel_tasks_at((c.nblocks + LIST_TASK - 1) / LIST_TASK, hexi_lists_blocks, &c, nt);
 	for (size_t b = 0; b < c.nblocks; b++)
 		if (c.bbad[b] != SIZE_MAX) {
 			*bad = c.bbad[b];
@@ -705,29 +705,42 @@ int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int
 		free(c.bmin);
 		return -1;
 	}
-	hexi_parallel_tasks(np, lists_count, &c);
+	hexi_parallel_tasks_at(np, lists_count, &c, nt);
 	int32_t sum = 0;
 	for (size_t p = 0; p < np; p++)
 		c.pbase[p] = sum, sum += c.ptotal[p];
-	hexi_parallel_tasks(np, lists_fill, &c);
+	hexi_parallel_tasks_at(np, lists_fill, &c, nt);
 	off[m->nnodes] = sum;
 	free(c.bmin);
 	return 0;
 }
 
-int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad)
+int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
+                          size_t nparts, size_t block, int always)
 {
-	int nt = hexi_threads();
+	return node_lists_split(m, codes, off, list, bad, nparts, block, always, 0);
+}
+
+/* hexi_node_lists on up to nt threads (nt < 1: hexi_threads()). */
+static int node_lists_at(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad, int nt)
+{
+	if (nt < 1)
+		nt = hexi_threads();
 	if (nt < 2 || m->nhexes < LIST_MIN_HEXES || m->nnodes < 16 * (size_t)nt)
 		return -1;
-	return hexi_node_lists_split(m, codes, off, list, bad, (size_t)nt, LIST_BLOCK, 0);
+	return node_lists_split(m, codes, off, list, bad, (size_t)nt, LIST_BLOCK, 0, nt);
+}
+
+int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad)
+{
+	return node_lists_at(m, codes, off, list, bad, 0);
 }
 
 /* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
  * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
  * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
  * need not search each hex for the node. */
-static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out, size_t *bad)
+static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out, size_t *bad, int nt)
 {
 	int32_t *off = hexi_big_calloc(m->nnodes + 1, sizeof *off);
 	int32_t *codes = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *codes);
@@ -738,7 +751,7 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 	/* The ids' range is tested here, hex by hex before its counts (one pass over the ids
 	 * fewer).  The repeats are found again in the second pass, and only when the first saw
 	 * some (no per-hex array: it would add to the peak, which is the mesh and these lists). */
-	int rc = hexi_node_lists(m, 1, off, codes, bad);
+	int rc = node_lists_at(m, 1, off, codes, bad, nt);
 	if (rc >= 0) {
 		if (rc)
 			hexi_big_free(off), hexi_big_free(codes);
@@ -790,6 +803,12 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
                       struct hex_valence *v, struct hex_err *err)
 {
+	return hexi_valence_count_at(m, a, mask, v, err, 0);
+}
+
+int hexi_valence_count_at(const struct hex_mesh *m, const struct hex_adj *a, const uint8_t *mask,
+                          struct hex_valence *v, struct hex_err *err, int nt)
+{
 	init_tables();
 	memset(v, 0, sizeof *v);
 	size_t nch = hexi_nchunks(m->nnodes);
@@ -799,7 +818,7 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 		if (m->nhexes > (size_t)INT32_MAX / 8)
 			return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
 		size_t h = 0;
-		int rc = corner_lists(m, &own.off, &codes, &h);
+		int rc = corner_lists(m, &own.off, &codes, &h, nt);
 		if (rc > 0)
 			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
 			                   (long)m->hex[h] + 1, m->nnodes);
@@ -812,7 +831,7 @@ int hex_valence_count(const struct hex_mesh *m, const struct hex_adj *a, const u
 		hexi_big_free(own.off), hexi_big_free(codes);
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
 	}
-	hexi_parallel_for(m->nnodes, valence_range, &c);
+	hexi_parallel_for_at(m->nnodes, valence_range, &c, nt);
 	hexi_big_free(own.off), hexi_big_free(codes);
 	for (size_t i = 0; i < nch; i++) {
 		for (int k = 0; k < HEX_VALENCE_MAX; k++) {

@@ -524,6 +524,10 @@ static void count_equal_serial(struct hex_mesh *m, const struct hex_adj *ref)
 		CHECK_EQ(hex_valence_count(m, &a, NULL, &w, &err), HEX_OK);
 		CHECK(memcmp(&w, &v1, sizeof w) == 0);
 		hex_adj_free(&a);
+		for (int nt = 1; nt <= 3; nt++) { /* on fewer threads, as beside the prediction */
+			CHECK_EQ(hexi_valence_count_at(m, t ? ref : NULL, NULL, &v, &err, nt), HEX_OK);
+			CHECK(memcmp(&v, &v1, sizeof v) == 0);
+		}
 	}
 	/* Two ids out of range, the first (a negative one) named, as at 1 thread. */
 	size_t at = 8 * (m->nhexes / 2) + 5, later = 8 * (m->nhexes - 3) + 2;

@@ -262,6 +262,52 @@ static int same_prediction(const struct hex_prediction *x, const struct hex_pred
 	return d;
 }
 
+/* hex_predict counts the whole mesh on a thread beside the prediction and adds the count to
+ * the prediction's histogram after: at 1, 2 and 3 threads the same prediction in every field,
+ * its histogram before the layout the count's, on random layouts (refused ones included). */
+TEST(prediction_with_the_count_beside_it_equals_at_every_thread_count)
+{
+	uint64_t rng = 4242;
+	const char *threads[] = {"1", "2", "3"};
+	int changed = 0;
+	for (int trial = 0; trial < 24; trial++) {
+		int n = 3 + (int)(hexi_random(&rng) % 3);
+		struct hex_mesh *m = boxn(n, n, n, 0.2, (uint64_t)trial + 50);
+		int nc = (int)(hexi_random(&rng) % 3), ne = 1 + (int)(hexi_random(&rng) % 2);
+		int32_t q[8], e[4];
+		for (int i = 0; i < nc; i++) {
+			int32_t h = (int32_t)(hexi_random(&rng) % m->nhexes);
+			int f = (int)(hexi_random(&rng) % 6), rot = (int)(hexi_random(&rng) % 2);
+			for (int j = 0; j < 4; j++)
+				q[4 * i + j] = m->hex[8 * (size_t)h + hex_face_nodes[f][(j + rot) % 4]];
+		}
+		for (int i = 0; i < ne; i++) {
+			int32_t h = (int32_t)(hexi_random(&rng) % m->nhexes);
+			int k = (int)(hexi_random(&rng) % 12);
+			e[2 * i] = m->hex[8 * (size_t)h + hex_edge_nodes[k][0]];
+			e[2 * i + 1] = m->hex[8 * (size_t)h + hex_edge_nodes[k][1]];
+		}
+		struct hex_layout l = {(size_t)nc, (size_t)ne, q, e};
+		struct hex_prediction p[3];
+		struct hex_err err;
+		struct hex_valence v;
+		CHECK_EQ(hex_valence_count(m, NULL, NULL, &v, &err), HEX_OK);
+		for (int t = 0; t < 3; t++) {
+			setenv("HEXKIT_THREADS", threads[t], 1);
+			CHECK_EQ(hex_predict(m, &l, NULL, &p[t], &err), HEX_OK);
+			CHECK(memcmp(&p[t].before, &v, sizeof v) == 0);
+		}
+		unsetenv("HEXKIT_THREADS");
+		CHECK_EQ(same_prediction(&p[0], &p[1]), 0);
+		CHECK_EQ(same_prediction(&p[0], &p[2]), 0);
+		changed += memcmp(&p[0].after, &p[0].before, sizeof v) != 0;
+		for (int t = 0; t < 3; t++)
+			hex_prediction_free(&p[t]);
+		hex_mesh_free(m);
+	}
+	CHECK(changed >= 10); /* most layouts change the histogram */
+}
+
 /* The kept predictor (hexlayout's search) against a fresh hex_predict for every candidate:
  * candidates that share leading collapse records with earlier ones resume from the kept
  * overlay, and must give the same prediction on every edge.  Candidates are the prefixes and
@@ -485,6 +531,7 @@ int main(void)
 	RUN(thesis_worked_examples);
 	RUN(predicted_equals_actual_on_random_layouts);
 	RUN(prediction_sections_round_trip);
+	RUN(prediction_with_the_count_beside_it_equals_at_every_thread_count);
 	RUN(kept_predictor_equals_a_full_prediction_on_every_edge);
 	RUN(prediction_by_parts_equals_a_whole_prediction);
 	RUN(merged_boundary_edge_keeping_its_sources_hex_count_is_judged_as_unchanged);
