@@ -9,7 +9,8 @@
 # $HEXKIT_DATA (default ../shared/data; converted by hexconvert -b); hexpillow (its gates) on
 # two boxes; hexcollapse and hexextract on the pipeline's streams; hexsmooth on the pipeline's
 # last stream, the pillowed jittered box, the inverted box and the cylinder; hexlayout on the
-# pipeline's pillowed stream.
+# pipeline's pillowed stream; hexpredict on the pipeline's layout and, with hexquality --json and
+# hexinfo --topology, on a 57,600-hex box (the node lists on threads).
 # Prints one line per difference and "N runs, M differ"; exits 1 when any differs.
 set -e
 cd "$(dirname "$0")/../.."
@@ -35,6 +36,10 @@ B=$before
 "$B/hexcollapse" < "$tmp/q" > "$tmp/c"
 "$B/hexextract" < "$tmp/c" > "$tmp/e"
 "$B/hexpillow" --box 6,6,4,16,14,12 < "$tmp/jbox" > "$tmp/jp"
+# a box above the size where the node lists are sorted on threads (32,768 hexes), and its layout
+"$B/hexgen" box 40 40 36 --jitter 0.2 --seed 9 -b > "$tmp/big"
+"$B/hexpillow" --box 12,12,10,28,28,26 < "$tmp/big" > "$tmp/bigp"
+"$B/hexlayout" --ratio 0.5 < "$tmp/bigp" > "$tmp/bigl"
 inputs="samples/blocks.hexmesh samples/box8.hexmesh samples/cylinder.hexmesh samples/part.hexmesh
 $tmp/jbox $tmp/checker $tmp/inverted $tmp/tiny $tmp/stretched $tmp/jp $tmp/box $tmp/q $tmp/e"
 for f in real/cinolib_rockerarm.mesh real/sfepy_acoustics_mesh3d.mesh real/gmds_hexa.vtk \
@@ -78,6 +83,12 @@ for f in $inputs; do
 	same "$n" "$f" hexquality --verdict --json
 done
 same jp "$tmp/jp" hexquality --json --set pillow
+same big "$tmp/big" hexquality --json
+same bigp "$tmp/bigp" hexquality --json --set pillow
+same big "$tmp/big" hexinfo --topology
+same l "$tmp/l" hexpredict
+same bigl "$tmp/bigl" hexpredict
+same bigl "$tmp/bigl" hexpredict --json -v
 same q "$tmp/q" hexquality --json --set region
 same box "$tmp/box" hexpillow --box 10,10,10,20,20,20
 same jbox "$tmp/jbox" hexpillow --box 6,6,4,16,14,12
