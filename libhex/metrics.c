@@ -786,7 +786,9 @@ int hex_quality_summary(const struct hex_mesh *m, unsigned flags, const uint8_t 
 /* The summary and the valence count are independent whole-mesh passes of about the same cost:
  * with two or more threads the count runs on a thread of its own while the summary's chunks
  * run here (each pass keeps its own fixed chunks, so the results are those of the two calls
- * one after the other, for any thread count). */
+ * one after the other, for any thread count).  Both passes are threaded whole (the count's
+ * corner lists too, in windows of nodes: topo.c's count_windows), so the two sets of threads
+ * share the cores and neither pass is a serial floor under the other. */
 struct valence_job {
 	const struct hex_mesh *m;
 	const struct hex_adj *a;

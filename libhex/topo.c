@@ -355,6 +355,23 @@ static int incidences_reserve(struct incidences *x, int need)
 	return 0;
 }
 
+struct valence_ctx {
+	const struct hex_adj *a;
+	const int32_t *codes; /* when not NULL, a->off indexes these corner codes (a->list unused) */
+	const uint8_t *mask;
+	struct hex_valence *part; /* one per chunk */
+	int failed;
+	size_t *strict;           /* when not NULL, per chunk: edges hex_topo_build flags
+	                             HEX_NONMANIFOLD (also faces - hexes != 0 or 1 as expected) */
+	uint8_t *over;            /* when not NULL, per chunk: 1 when a face key is seen more than
+	                             twice at an edge, that is some face has more than two hexes */
+	const int32_t *off;       /* node n's entries: off[n - olo] .. off[n - olo + 1] (a->off and 0,
+	                             or a window's own lists, count_window) */
+	size_t olo;
+};
+
+static inline const int32_t *node_off(const struct valence_ctx *c, size_t n) { return c->off + (n - c->olo); }
+
 /* Node n's i-th hex in a (its corner in *l): from the corner code (8 * hex + corner) when the
  * lists are corner_lists', else searched in the hex. */
 static inline int32_t node_corner(const struct hex_adj *a, const int32_t *codes, int32_t i, int32_t n, int *l)
@@ -370,11 +387,13 @@ static inline int32_t node_corner(const struct hex_adj *a, const int32_t *codes,
 
 /* The same from a corner list (8 * hex + the node's first corner in it, corner_lists): no
  * search for the node's corner in each hex. */
-static int node_edge_incidences(const struct hex_adj *a, const int32_t *codes, const uint8_t *mask, int32_t n,
-                                struct incidences *x)
+static int node_edge_incidences(const struct valence_ctx *c, int32_t n, struct incidences *x)
 {
+	const struct hex_adj *a = c->a;
+	const int32_t *codes = c->codes, *o = node_off(c, (size_t)n);
+	const uint8_t *mask = c->mask;
 	int k = 0;
-	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
+	for (int32_t i = o[0]; i < o[1]; i++) {
 		int l;
 		int32_t h = node_corner(a, codes, i, n, &l);
 		const int32_t *hn = a->hex + 8 * (size_t)h;
@@ -394,17 +413,6 @@ static int node_edge_incidences(const struct hex_adj *a, const int32_t *codes, c
 	return k;
 }
 
-struct valence_ctx {
-	const struct hex_adj *a;
-	const int32_t *codes; /* when not NULL, a->off indexes these corner codes (a->list unused) */
-	const uint8_t *mask;
-	struct hex_valence *part; /* one per chunk */
-	int failed;
-	size_t *strict;           /* when not NULL, per chunk: edges hex_topo_build flags
-	                             HEX_NONMANIFOLD (also faces - hexes != 0 or 1 as expected) */
-	uint8_t *over;            /* when not NULL, per chunk: 1 when a face key is seen more than
-	                             twice at an edge, that is some face has more than two hexes */
-};
 
 /* One edge's counts from its hexes' 2 nh face keys (reordered): the 2 face keys of each hex,
  * sorted: faces are the distinct keys, boundary faces those seen once. */
@@ -458,7 +466,8 @@ static int node_direct(struct valence_ctx *c, struct hex_valence *v, size_t chun
 	uint8_t in[3 * DIRECT_HEXES];
 	uint64_t keys[3 * DIRECT_HEXES][2 * DIRECT_HEXES];
 	int nd = 0;
-	for (int32_t i = a->off[n]; i < a->off[n + 1]; i++) {
+	const int32_t *o = node_off(c, (size_t)n);
+	for (int32_t i = o[0]; i < o[1]; i++) {
 		int l;
 		int32_t h = node_corner(a, codes, i, n, &l);
 		const int32_t *hn = a->hex + 8 * (size_t)h;
@@ -499,9 +508,10 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	struct incidences x = {0, NULL, NULL, NULL, NULL};
 	uint64_t *keys = NULL;
 	for (size_t n = b; n < e; n++) {
-		if (c->a->off[n + 1] - c->a->off[n] <= DIRECT_HEXES && node_direct(c, v, chunk, (int32_t)n) == 0)
+		const int32_t *o = node_off(c, n);
+		if (o[1] - o[0] <= DIRECT_HEXES && node_direct(c, v, chunk, (int32_t)n) == 0)
 			continue;
-		int need = node_cap(c->a, (int32_t)n);
+		int need = 3 * (o[1] - o[0]) + 1;
 		if (need > x.cap) {
 			uint64_t *q = realloc(keys, 2 * (size_t)need * sizeof *q);
 			if (q)
@@ -511,7 +521,7 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 				break;
 			}
 		}
-		int k = node_edge_incidences(c->a, c->codes, c->mask, (int32_t)n, &x);
+		int k = node_edge_incidences(c, (int32_t)n, &x);
 		memset(x.done, 0, (size_t)k);
 		for (int i = 0; i < k; i++) {
 			if (x.done[i])
@@ -536,32 +546,45 @@ static void valence_range(void *vc, size_t b, size_t e, size_t chunk)
 	free(keys);
 }
 
-/* ---- node lists on threads (hexi_node_lists): the counting sort of hex_adj_build and
- * corner_lists split by node range, so each part counts, sums and fills only its own nodes'
- * offsets and list entries (no two threads write one entry) and the arrays are exactly the
- * serial sort's, whatever the threads and parts.  Each part reads only the blocks of hexes
- * whose id range meets its nodes (found in one pass over the blocks first, which also finds the
- * first id out of range and the blocks with repeated corners). */
+/* ---- node lists on threads: the counting sort of hex_adj_build and corner_lists split by
+ * node range, each range's offsets and entries counted, summed and filled by one thread from
+ * the blocks of hexes whose id range meets it (a first pass over the blocks finds their id
+ * ranges, the first id out of range and the blocks with repeated corners), so the arrays are
+ * exactly the serial sort's whatever the threads and ranges.  hexi_node_lists: the whole
+ * arrays, one range per thread (hex_adj_build); count_windows: the valence count in windows of
+ * nodes, each window's corner lists sorted into a buffer of its thread and counted there. */
 #define LIST_BLOCK 1024 /* hexes per block of the id ranges */
 #define LIST_TASK 64    /* blocks per task of the block pass */
 #define LIST_MIN_HEXES 32768
+
+struct lists_buf {
+	int32_t *off, *codes;
+	size_t cap;
+	int busy;
+};
 
 struct lists_ctx {
 	const int32_t *hx;
 	size_t nhexes, nblocks, block;
 	uint32_t nn;
-	int codes;           /* entries 8 * hex + corner (corner_lists) or hex ids (hex_adj_build) */
+	int codes;             /* entries 8 * hex + corner (corner_lists) or hex ids (hex_adj_build) */
 	uint32_t *bmin, *bmax; /* per block: least and greatest id (as unsigned: a negative id is large) */
-	uint8_t *brep;       /* per block: some hex repeats a corner */
-	size_t *bbad;        /* per block: first corner (8 * hex + k) out of range, or SIZE_MAX */
-	uint32_t *plo;       /* nparts + 1 node bounds */
+	uint8_t *brep;         /* per block: some hex repeats a corner */
+	size_t *bbad;          /* per block: first corner (8 * hex + k) out of range, or SIZE_MAX */
+	uint32_t *plo;         /* nparts + 1 node bounds */
 	int32_t *off, *list;
 	int32_t *ptotal, *pbase;
+	/* count_windows */
+	const struct valence_ctx *vc;
+	size_t wchunks; /* HEXI_CHUNK node chunks per window */
+	pthread_mutex_t lock;
+	struct lists_buf *buf; /* one per thread */
+	int nbuf, failed;
 };
 
 /* The blocks' id ranges (8 lanes of constant count: vectorised, one instruction each for the
- * minima and maxima on AVX2, HEXI_AVX2_CLONES; as region.c's blocks) and first ids out of
- * range.  Static and hexi_-named as region.c's cloned function. */
+ * minima and maxima on AVX2, HEXI_AVX2_CLONES; as region.c's blocks), first ids out of range
+ * and repeated corners.  Static and hexi_-named as region.c's cloned function. */
 HEXI_AVX2_CLONES static void hexi_lists_blocks(void *vc, size_t t, size_t te, size_t chunk)
 {
 	(void)te, (void)chunk;
@@ -591,6 +614,10 @@ HEXI_AVX2_CLONES static void hexi_lists_blocks(void *vc, size_t t, size_t te, si
 				i++;
 			c->bbad[b] = 8 * h0 + i;
 		}
+		unsigned rep = 0;
+		for (size_t h = h0; h < h1; h++)
+			rep |= hexi_corner_repeats(c->hx + 8 * h);
+		c->brep[b] = rep != 0;
 	}
 }
 
@@ -599,54 +626,37 @@ static int block_meets(const struct lists_ctx *c, size_t b, uint32_t lo, uint32_
 	return c->bmax[b] >= lo && c->bmin[b] < hi;
 }
 
-/* A part's counts and their sums; the repeated corners' test as the serial sort's, and each
- * block's "some hex repeats a corner" kept by the part holding its least id (one writer). */
-static void lists_count(void *vc, size_t p, size_t pe, size_t chunk)
+/* Nodes [lo, hi): cnt[n - lo] += the hexes listing n (at its first corner), as the serial
+ * sort's counting pass. */
+static void range_count(const struct lists_ctx *c, uint32_t lo, uint32_t hi, int32_t *cnt)
 {
-	(void)pe, (void)chunk;
-	struct lists_ctx *c = vc;
-	uint32_t lo = c->plo[p], hi = c->plo[p + 1], span = hi - lo;
-	int32_t *off = c->off;
+	uint32_t span = hi - lo;
 	for (size_t b = 0; b < c->nblocks; b++) {
 		if (!block_meets(c, b, lo, hi))
 			continue;
 		size_t h0 = b * c->block, h1 = h0 + c->block < c->nhexes ? h0 + c->block : c->nhexes;
-		unsigned any = 0;
-		if (c->bmin[b] >= lo && c->bmax[b] < hi) {
-			for (size_t h = h0; h < h1; h++) {
-				const int32_t *hn = c->hx + 8 * h;
-				unsigned r = hexi_corner_repeats(hn);
-				any |= r;
-				for (int k = 0; k < 8; k++)
-					off[hn[k]] += !((r >> k) & 1);
-			}
-		} else {
-			for (size_t h = h0; h < h1; h++) {
-				const int32_t *hn = c->hx + 8 * h;
-				unsigned r = hexi_corner_repeats(hn);
-				any |= r;
-				for (int k = 0; k < 8; k++)
-					if (!((r >> k) & 1) && (uint32_t)hn[k] - lo < span)
-						off[hn[k]]++;
-			}
+		if (c->bmin[b] >= lo && c->bmax[b] < hi && !c->brep[b]) {
+			const int32_t *hn = c->hx + 8 * h0;
+			for (size_t i = 0; i < 8 * (h1 - h0); i++)
+				cnt[hn[i] - (int32_t)lo]++;
+			continue;
 		}
-		if (c->bmin[b] >= lo && c->bmin[b] < hi)
-			c->brep[b] = any != 0;
+		for (size_t h = h0; h < h1; h++) {
+			const int32_t *hn = c->hx + 8 * h;
+			unsigned r = c->brep[b] ? hexi_corner_repeats(hn) : 0;
+			for (int k = 0; k < 8; k++)
+				if (!((r >> k) & 1) && (uint32_t)hn[k] - lo < span)
+					cnt[hn[k] - (int32_t)lo]++;
+		}
 	}
-	for (uint32_t n = lo + 1; n < hi; n++)
-		off[n] += off[n - 1];
-	c->ptotal[p] = hi > lo ? off[hi - 1] : 0;
 }
 
-static void lists_fill(void *vc, size_t p, size_t pe, size_t chunk)
+/* Nodes [lo, hi): pos[n - lo] at the end of n's entries in list, the entries filled from the
+ * last hex back (as the serial sort's fill), leaving pos[n - lo] at their start. */
+static void range_fill(const struct lists_ctx *c, uint32_t lo, uint32_t hi, int32_t *pos, int32_t *list)
 {
-	(void)pe, (void)chunk;
-	struct lists_ctx *c = vc;
-	uint32_t lo = c->plo[p], hi = c->plo[p + 1], span = hi - lo;
-	int32_t *off = c->off, *list = c->list, base = c->pbase[p];
-	for (uint32_t n = lo; n < hi; n++)
-		off[n] += base;
-	int sh = c->codes ? 3 : 0;
+	uint32_t span = hi - lo;
+	int sh = c->codes ? 3 : 0, dk = c->codes; /* the corner in the code */
 	for (size_t b = c->nblocks; b-- > 0;) {
 		if (!block_meets(c, b, lo, hi))
 			continue;
@@ -655,18 +665,78 @@ static void lists_fill(void *vc, size_t p, size_t pe, size_t chunk)
 		for (size_t h = h1; h-- > h0;) {
 			const int32_t *hn = c->hx + 8 * h;
 			int32_t v = (int32_t)(h << sh);
-			int dk = c->codes; /* the corner in the code */
 			unsigned r = c->brep[b] ? hexi_corner_repeats(hn) : 0;
 			if (inside && !r) {
 				for (int k = 0; k < 8; k++)
-					list[--off[hn[k]]] = v + dk * k;
+					list[--pos[hn[k] - (int32_t)lo]] = v + dk * k;
 				continue;
 			}
 			for (int k = 0; k < 8; k++)
 				if (!((r >> k) & 1) && (uint32_t)hn[k] - lo < span)
-					list[--off[hn[k]]] = v + dk * k;
+					list[--pos[hn[k] - (int32_t)lo]] = v + dk * k;
 		}
 	}
+}
+
+/* Part p's counts summed (the whole arrays: one part of off and list per thread). */
+static void lists_count(void *vc, size_t p, size_t pe, size_t chunk)
+{
+	(void)pe, (void)chunk;
+	struct lists_ctx *c = vc;
+	uint32_t lo = c->plo[p], hi = c->plo[p + 1];
+	int32_t *off = c->off + lo;
+	range_count(c, lo, hi, off);
+	for (uint32_t i = 1; i < hi - lo; i++)
+		off[i] += off[i - 1];
+	c->ptotal[p] = hi > lo ? off[hi - lo - 1] : 0;
+}
+
+static void lists_fill(void *vc, size_t p, size_t pe, size_t chunk)
+{
+	(void)pe, (void)chunk;
+	struct lists_ctx *c = vc;
+	uint32_t lo = c->plo[p], hi = c->plo[p + 1];
+	int32_t *off = c->off + lo, base = c->pbase[p];
+	for (uint32_t i = 0; i < hi - lo; i++)
+		off[i] += base;
+	range_fill(c, lo, hi, off, c->list);
+}
+
+/* The block pass; 0, 1 with *bad (an id out of range), -1 out of memory; c->bmin then owns the
+ * per-block arrays and np + 1 part bounds. */
+static int lists_begin(struct lists_ctx *c, const struct hex_mesh *m, int codes, size_t block, size_t np, int nt,
+                       size_t *bad)
+{
+	c->hx = m->hex, c->nhexes = m->nhexes, c->block = block, c->nblocks = (m->nhexes + block - 1) / block;
+	c->nn = (uint32_t)m->nnodes, c->codes = codes;
+	c->bmin = malloc(c->nblocks * (2 * sizeof *c->bmin + sizeof *c->bbad + 1) + (np + 1) * sizeof *c->plo +
+	                 2 * np * sizeof *c->ptotal + 1);
+	if (!c->bmin)
+		return -1;
+	c->bmax = c->bmin + c->nblocks;
+	c->bbad = (size_t *)(void *)(c->bmax + c->nblocks);
+	c->ptotal = (int32_t *)(void *)(c->bbad + c->nblocks);
+	c->pbase = c->ptotal + np;
+	c->plo = (uint32_t *)(void *)(c->pbase + np);
+	c->brep = (uint8_t *)(c->plo + np + 1);
+	hexi_parallel_tasks_at((c->nblocks + LIST_TASK - 1) / LIST_TASK, hexi_lists_blocks, c, nt);
+	for (size_t b = 0; b < c->nblocks; b++)
+		if (c->bbad[b] != SIZE_MAX) {
+			*bad = c->bbad[b];
+			free(c->bmin);
+			return 1;
+		}
+	return 0;
+}
+
+/* Blocks read by np parts of these bounds, against one read of each. */
+static int lists_spread(const struct lists_ctx *c, size_t np)
+{
+	size_t reads = 0;
+	for (size_t p = 0; p < np; p++)
+		for (size_t b = 0; b < c->nblocks; b++)
+			reads += block_meets(c, b, c->plo[p], c->plo[p + 1]);
+	return reads > c->nblocks + c->nblocks / 2;
 }
 
 static int node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad,
@@ -674,37 +744,20 @@ static int node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, i
 {
 	if (!nparts || !block || m->nnodes >= (size_t)INT32_MAX || m->nhexes > (size_t)INT32_MAX / 8)
 		return -1;
-	struct lists_ctx c = {m->hex, m->nhexes, (m->nhexes + block - 1) / block, block, (uint32_t)m->nnodes, codes,
-	                      NULL, NULL, NULL, NULL, NULL, off, list, NULL, NULL};
+	struct lists_ctx c;
+	memset(&c, 0, sizeof c);
 	size_t np = nparts;
-	c.bmin = malloc(c.nblocks * (2 * sizeof *c.bmin + sizeof *c.bbad + 1) + (np + 1) * sizeof *c.plo +
-	                2 * np * sizeof *c.ptotal + 1);
-	if (!c.bmin)
-		return -1;
-	c.bmax = c.bmin + c.nblocks;
-	c.bbad = (size_t *)(void *)(c.bmax + c.nblocks);
-	c.ptotal = (int32_t *)(void *)(c.bbad + c.nblocks);
-	c.pbase = c.ptotal + np;
-	c.plo = (uint32_t *)(void *)(c.pbase + np);
-	c.brep = (uint8_t *)(c.plo + np + 1);
-	hexi_parallel_tasks_at((c.nblocks + LIST_TASK - 1) / LIST_TASK, hexi_lists_blocks, &c, nt);
-	for (size_t b = 0; b < c.nblocks; b++)
-		if (c.bbad[b] != SIZE_MAX) {
-			*bad = c.bbad[b];
-			free(c.bmin);
-			return 1;
-		}
+	int rc = lists_begin(&c, m, codes, block, np, nt, bad);
+	if (rc)
+		return rc;
 	/* equal node ranges, their bounds on 64-byte lines of off (none written by two parts) */
 	for (size_t p = 0; p <= np; p++)
 		c.plo[p] = (uint32_t)(p == np ? m->nnodes : (m->nnodes * p / np) & ~(size_t)15);
-	size_t reads = 0;
-	for (size_t p = 0; p < np; p++)
-		for (size_t b = 0; b < c.nblocks; b++)
-			reads += block_meets(&c, b, c.plo[p], c.plo[p + 1]);
-	if (!always && reads > c.nblocks + c.nblocks / 2) {
+	if (!always && lists_spread(&c, np)) {
 		free(c.bmin);
 		return -1;
 	}
+	c.off = off, c.list = list;
 	hexi_parallel_tasks_at(np, lists_count, &c, nt);
 	int32_t sum = 0;
 	for (size_t p = 0; p < np; p++)
@@ -721,26 +774,108 @@ int hexi_node_lists_split(const struct hex_mesh *m, int codes, int32_t *off, int
 	return node_lists_split(m, codes, off, list, bad, nparts, block, always, 0);
 }
 
-/* hexi_node_lists on up to nt threads (nt < 1: hexi_threads()). */
-static int node_lists_at(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad, int nt)
+int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad)
 {
-	if (nt < 1)
-		nt = hexi_threads();
+	int nt = hexi_threads();
 	if (nt < 2 || m->nhexes < LIST_MIN_HEXES || m->nnodes < 16 * (size_t)nt)
 		return -1;
 	return node_lists_split(m, codes, off, list, bad, (size_t)nt, LIST_BLOCK, 0, nt);
 }
 
-int hexi_node_lists(const struct hex_mesh *m, int codes, int32_t *off, int32_t *list, size_t *bad)
+static void valence_range(void *vc, size_t b, size_t e, size_t chunk);
+
+/* Window w of the count: its nodes' corner lists sorted into a buffer of this thread (the
+ * serial corner lists' entries for those nodes, offsets from the window's first entry), then
+ * valence_range over the window's chunks as on the whole lists: the same partials. */
+static void count_window(void *vc, size_t w, size_t we, size_t chunk)
 {
-	return node_lists_at(m, codes, off, list, bad, 0);
+	(void)we, (void)chunk;
+	struct lists_ctx *c = vc;
+	uint32_t lo = c->plo[w], hi = c->plo[w + 1], n = hi - lo;
+	pthread_mutex_lock(&c->lock);
+	struct lists_buf *wb = c->buf;
+	while (wb->busy)
+		wb++; /* as many buffers as threads */
+	wb->busy = 1;
+	pthread_mutex_unlock(&c->lock);
+	int failed = 0;
+	if (!wb->off)
+		wb->off = malloc((c->wchunks * HEXI_CHUNK + 1) * sizeof *wb->off);
+	if (!wb->off) {
+		failed = 1;
+		goto out;
+	}
+	memset(wb->off, 0, ((size_t)n + 1) * sizeof *wb->off);
+	range_count(c, lo, hi, wb->off);
+	for (uint32_t i = 1; i < n; i++)
+		wb->off[i] += wb->off[i - 1];
+	size_t total = n ? (size_t)wb->off[n - 1] : 0;
+	wb->off[n] = (int32_t)total;
+	if (total > wb->cap) {
+		hexi_big_free(wb->codes);
+		wb->cap = total + total / 8;
+		if (!(wb->codes = hexi_big_alloc(wb->cap * sizeof *wb->codes))) {
+			wb->cap = 0;
+			failed = 1;
+			goto out;
+		}
+	}
+	range_fill(c, lo, hi, wb->off, wb->codes);
+	struct valence_ctx v = *c->vc;
+	v.codes = wb->codes, v.off = wb->off, v.olo = lo, v.failed = 0;
+	for (size_t b = lo; b < hi; b += HEXI_CHUNK)
+		valence_range(&v, b, b + HEXI_CHUNK < hi ? b + HEXI_CHUNK : hi, b / HEXI_CHUNK);
+	failed = v.failed;
+out:
+	pthread_mutex_lock(&c->lock);
+	wb->busy = 0;
+	c->failed |= failed;
+	pthread_mutex_unlock(&c->lock);
+}
+
+/* The count without an adjacency in windows of nodes on nt >= 2 threads, into v->part: 0; 1
+ * with *bad (an id out of range); -1 when the serial corner lists are the better (a small
+ * mesh, ids spread so the windows would read much of the mesh more than once); -2 out of
+ * memory. */
+static int count_windows(const struct hex_mesh *m, struct valence_ctx *v, int nt, size_t *bad)
+{
+	size_t nch = hexi_nchunks(m->nnodes);
+	if (nt < 2 || m->nhexes < LIST_MIN_HEXES || m->nnodes >= (size_t)INT32_MAX || nch < 2)
+		return -1;
+	/* about two windows per thread, at most 8 chunks (8 x 64K nodes' lists: 16 MB) each */
+	size_t wch = nch / (2 * (size_t)nt);
+	wch = wch < 1 ? 1 : wch > 8 ? 8 : wch;
+	size_t nw = (nch + wch - 1) / wch;
+	struct lists_ctx c;
+	memset(&c, 0, sizeof c);
+	int rc = lists_begin(&c, m, 1, LIST_BLOCK, nw, nt, bad);
+	if (rc)
+		return rc < 0 ? -2 : 1;
+	for (size_t w = 0; w <= nw; w++)
+		c.plo[w] = (uint32_t)(w == nw ? m->nnodes : w * wch * HEXI_CHUNK);
+	if (lists_spread(&c, nw)) {
+		free(c.bmin);
+		return -1;
+	}
+	c.vc = v, c.wchunks = wch, c.nbuf = nt;
+	c.buf = calloc((size_t)nt, sizeof *c.buf);
+	if (!c.buf || pthread_mutex_init(&c.lock, NULL)) {
+		free(c.buf), free(c.bmin);
+		return -2;
+	}
+	hexi_parallel_tasks_at(nw, count_window, &c, nt);
+	pthread_mutex_destroy(&c.lock);
+	for (int i = 0; i < nt; i++)
+		free(c.buf[i].off), hexi_big_free(c.buf[i].codes);
+	free(c.buf), free(c.bmin);
+	return c.failed ? -2 : 0;
 }
 
 /* Each node's corners: off (nnodes + 1) indexes codes (8 * hex + corner), a node repeated in
  * a hex listed at its first corner only (as hex_adj_build lists the hex once).  Ids must be
  * in range.  The counting sort of hex_adj_build, with the corner kept: the valence count then
  * need not search each hex for the node. */
-static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out, size_t *bad, int nt)
+static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **codes_out, size_t *bad)
 {
 	int32_t *off = hexi_big_calloc(m->nnodes + 1, sizeof *off);
 	int32_t *codes = hexi_big_alloc((8 * m->nhexes + 1) * sizeof *codes);
@@ -751,14 +886,6 @@ static int corner_lists(const struct hex_mesh *m, int32_t **off_out, int32_t **c
 	/* The ids' range is tested here, hex by hex before its counts (one pass over the ids
 	 * fewer).  The repeats are found again in the second pass, and only when the first saw
 	 * some (no per-hex array: it would add to the peak, which is the mesh and these lists). */
-	int rc = node_lists_at(m, 1, off, codes, bad, nt);
-	if (rc >= 0) {
-		if (rc)
-			hexi_big_free(off), hexi_big_free(codes);
-		else
-			*off_out = off, *codes_out = codes;
-		return rc;
-	}
 	const int32_t *hx = m->hex;
 	uint32_t nn = (uint32_t)(m->nnodes < (size_t)UINT32_MAX ? m->nnodes : UINT32_MAX);
 	size_t nrep = 0;
@@ -811,27 +938,39 @@ int hexi_valence_count_at(const struct hex_mesh *m, const struct hex_adj *a, con
 {
 	init_tables();
 	memset(v, 0, sizeof *v);
+	if (nt < 1)
+		nt = hexi_threads();
 	size_t nch = hexi_nchunks(m->nnodes);
 	struct hex_adj own = {m->nnodes, m->nhexes, m->hex, NULL, NULL};
 	int32_t *codes = NULL;
-	if (!a) {
-		if (m->nhexes > (size_t)INT32_MAX / 8)
-			return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
-		size_t h = 0;
-		int rc = corner_lists(m, &own.off, &codes, &h, nt);
-		if (rc > 0)
-			return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
-			                   (long)m->hex[h] + 1, m->nnodes);
-		if (rc)
-			return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
-		a = &own;
-	}
-	struct valence_ctx c = {a, codes, mask, calloc(nch + 1, sizeof *c.part), 0, NULL, NULL};
-	if (!c.part) {
-		hexi_big_free(own.off), hexi_big_free(codes);
+	struct valence_ctx c = {a ? a : &own, NULL, mask, calloc(nch + 1, sizeof *c.part), 0, NULL, NULL, NULL, 0};
+	if (!c.part)
 		return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
+	int counted = 0;
+	if (!a) {
+		if (m->nhexes > (size_t)INT32_MAX / 8) {
+			free(c.part);
+			return hex_err_set(err, HEX_EDATA, "mesh too large (%zu hexes)", m->nhexes);
+		}
+		size_t h = 0;
+		/* in windows of nodes on threads where that pays, else the whole corner lists */
+		int rc = count_windows(m, &c, nt, &h);
+		counted = rc == 0;
+		if (rc == -1)
+			rc = corner_lists(m, &own.off, &codes, &h);
+		if (rc == 1 || rc == -2 || (rc && !counted)) {
+			free(c.part);
+			if (rc > 0)
+				return hex_err_set(err, HEX_EDATA, "hex %zu: node id %ld out of range 1..%zu", h / 8 + 1,
+				                   (long)m->hex[h] + 1, m->nnodes);
+			return hex_err_set(err, HEX_ENOMEM, "out of memory counting edge valences");
+		}
+		c.codes = codes;
 	}
-	hexi_parallel_for_at(m->nnodes, valence_range, &c, nt);
+	if (!counted) {
+		c.off = c.a->off;
+		hexi_parallel_for_at(m->nnodes, valence_range, &c, nt);
+	}
 	hexi_big_free(own.off), hexi_big_free(codes);
 	for (size_t i = 0; i < nch; i++) {
 		for (int k = 0; k < HEX_VALENCE_MAX; k++) {
@@ -1208,7 +1347,7 @@ static int topo_offences(const struct hex_mesh *m, const struct hex_adj *a, stru
 {
 	size_t nch = hexi_nchunks(m->nnodes);
 	struct valence_ctx c = {a, NULL, NULL, calloc(nch + 1, sizeof *c.part), 0, calloc(nch + 1, sizeof(size_t)),
-	                        calloc(nch + 1, 1)};
+	                        calloc(nch + 1, 1), a->off, 0};
 	uint8_t *bits = NULL;
 	int rc = 0, over = 0;
 	if (!c.part || !c.strict || !c.over)
