@@ -800,7 +800,7 @@ static void count_window(void *vc, size_t w, size_t we, size_t chunk)
 	pthread_mutex_unlock(&c->lock);
 	int failed = 0;
 	if (!wb->off)
-		wb->off = malloc((c->wchunks * HEXI_CHUNK + 1) * sizeof *wb->off);
+		wb->off = hexi_big_alloc_whole((c->wchunks * HEXI_CHUNK + 1) * sizeof *wb->off);
 	if (!wb->off) {
 		failed = 1;
 		goto out;
@@ -866,7 +866,7 @@ static int count_windows(const struct hex_mesh *m, struct valence_ctx *v, int nt
 	hexi_parallel_tasks_at(nw, count_window, &c, nt);
 	pthread_mutex_destroy(&c.lock);
 	for (int i = 0; i < nt; i++)
-		free(c.buf[i].off), hexi_big_free(c.buf[i].codes);
+		hexi_big_free(c.buf[i].off), hexi_big_free(c.buf[i].codes);
 	free(c.buf), free(c.bmin);
 	return c.failed ? -2 : 0;
 }
