@@ -614,10 +614,13 @@ HEXI_AVX2_CLONES static void hexi_lists_blocks(void *vc, size_t t, size_t te, si
 				i++;
 			c->bbad[b] = 8 * h0 + i;
 		}
-		unsigned rep = 0;
-		for (size_t h = h0; h < h1; h++)
-			rep |= hexi_corner_repeats(c->hx + 8 * h);
-		c->brep[b] = rep != 0;
+		/* some corner equal to another (hexi_corner_repeats' lane test, the 8 lanes each hex) */
+		unsigned eq = 0;
+		for (size_t h = 0; h < h1 - h0; h++)
+			for (int d = 1; d <= 4; d++)
+				for (int k = 0; k < 8; k++)
+					eq |= u[8 * h + k] == u[8 * h + ((k + d) & 7)];
+		c->brep[b] = eq != 0;
 	}
 }
 

@@ -132,8 +132,8 @@ static void pipeline(struct run *out)
 	hex_mesh_free(m);
 	/* A box large enough for the node lists on threads (hex_adj_build, the valence count's
 	 * own corner lists) beside the summary. */
-	double bsize[3] = {40, 30, 30};
-	m = hex_gen_box(40, 30, 30, bsize, 0.2, 3, &err);
+	double bsize[3] = {48, 40, 36};
+	m = hex_gen_box(48, 40, 36, bsize, 0.2, 3, &err); /* 69,120 hexes, 2 node chunks */
 	if (!m)
 		goto fail;
 	struct hex_adj a;
