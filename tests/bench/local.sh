@@ -77,8 +77,8 @@ print('vtk_default_read_sj_cpu_s %.3f' % bcpu)
 PY
 fi
 awk '{ v[$1] = $2 } END {
-	split("hexpillow hexpillow_unstamped hexpredict hexcollapse hexextract hexsmooth", st, " ")
-	for (i = 1; i <= 5; i++) {
+	ns = split("hexpillow hexpillow_unstamped hexpredict hexcollapse hexextract hexsmooth", st, " ")
+	for (i = 1; i <= ns; i++) {
 		if (v["copy_s"] > 0) printf "ratio_%s_over_copy %.2f\n", st[i], v[st[i] "_s"] / v["copy_s"]
 		if (v["copy_cpu_s"] > 0) printf "ratio_cpu_%s_over_copy %.2f\n", st[i], v[st[i] "_cpu_s"] / v["copy_cpu_s"]
 	}
