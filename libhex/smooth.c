@@ -698,6 +698,25 @@ struct dterms {
 /* The loops inside a lane are unrolled, so that the loop over the lanes vectorises. */
 #define LANE_UNROLL _Pragma("GCC unroll 9")
 
+/* centre_sj of the hex in lane s of P (P[corner][coordinate][lane], w lanes), as its
+ * denominator *len and its value *sj, by centre_sj's operations in its order (the same bits). */
+static inline __attribute__((always_inline)) void lane_centre(const double *P, int w, int s, double *len, double *sj)
+{
+#define PC(k, c) P[((k) * 3 + (c)) * w + s]
+	double x[3][3];
+	LANE_UNROLL
+	for (int c = 0; c < 3; c++) {
+		x[0][c] = (PC(1, c) + PC(2, c) + PC(5, c) + PC(6, c)) - (PC(0, c) + PC(3, c) + PC(4, c) + PC(7, c));
+		x[1][c] = (PC(2, c) + PC(3, c) + PC(6, c) + PC(7, c)) - (PC(0, c) + PC(1, c) + PC(4, c) + PC(5, c));
+		x[2][c] = (PC(4, c) + PC(5, c) + PC(6, c) + PC(7, c)) - (PC(0, c) + PC(1, c) + PC(2, c) + PC(3, c));
+	}
+#undef PC
+	*len = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
+	            (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
+	            (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
+	*sj = det3(x[0], x[1], x[2]) / *len;
+}
+
 /* Which of its vectors moves with the node at a neighbour corner: corner_nb[q][sl] == k for
  * q = corner_nb[k][j], sl = NB_SLOTj, the same for every k. */
 enum { NB_SLOT0 = 1, NB_SLOT1 = 0, NB_SLOT2 = 2 };
@@ -1060,23 +1079,7 @@ DERIV_TARGETS static void hexi_smooth_moved_vals(const double (*p)[24], const do
 			l[j][s] = sqrt(l[j][s]);
 			t[j][s] = t[j][s] / l[j][s];
 		}
-	DEACH(s)
-	{
-		double x[3][3];
-		LANE_UNROLL
-		for (int c = 0; c < 3; c++) {
-			x[0][c] = (P[1][c][s] + P[2][c][s] + P[5][c][s] + P[6][c][s]) -
-			          (P[0][c][s] + P[3][c][s] + P[4][c][s] + P[7][c][s]);
-			x[1][c] = (P[2][c][s] + P[3][c][s] + P[6][c][s] + P[7][c][s]) -
-			          (P[0][c][s] + P[1][c][s] + P[4][c][s] + P[5][c][s]);
-			x[2][c] = (P[4][c][s] + P[5][c][s] + P[6][c][s] + P[7][c][s]) -
-			          (P[0][c][s] + P[1][c][s] + P[2][c][s] + P[3][c][s]);
-		}
-		l[4][s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
-		               (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
-		               (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
-		t[4][s] = det3(x[0], x[1], x[2]) / l[4][s];
-	}
+	DEACH(s) lane_centre(&P[0][0][0], DL, s, &l[4][s], &t[4][s]);
 	for (int j = 0; j < 5; j++)
 		lane_pick(l[j], t[j], v[j]);
 	for (int s = 0; s < n; s++)
@@ -1567,23 +1570,7 @@ DERIV_TARGETS static void hexi_smooth_trial_pairs(const double *const hp[TL], co
 	pair_sj_min((const tlanes(*)[3])Q, 1, q);
 	pair_sj_min((const tlanes(*)[3])Q, 3, q);
 	pair_sj_min((const tlanes(*)[3])Q, 4, q);
-	TEACH(s)
-	{
-		double x[3][3];
-		LANE_UNROLL
-		for (int c = 0; c < 3; c++) {
-			x[0][c] = (P[1][c][s] + P[2][c][s] + P[5][c][s] + P[6][c][s]) -
-			          (P[0][c][s] + P[3][c][s] + P[4][c][s] + P[7][c][s]);
-			x[1][c] = (P[2][c][s] + P[3][c][s] + P[6][c][s] + P[7][c][s]) -
-			          (P[0][c][s] + P[1][c][s] + P[4][c][s] + P[5][c][s]);
-			x[2][c] = (P[4][c][s] + P[5][c][s] + P[6][c][s] + P[7][c][s]) -
-			          (P[0][c][s] + P[1][c][s] + P[2][c][s] + P[3][c][s]);
-		}
-		l[s] = sqrt((x[0][0] * x[0][0] + x[0][1] * x[0][1] + x[0][2] * x[0][2]) *
-		            (x[1][0] * x[1][0] + x[1][1] * x[1][1] + x[1][2] * x[1][2]) *
-		            (x[2][0] * x[2][0] + x[2][1] * x[2][1] + x[2][2] * x[2][2]));
-		t[s] = det3(x[0], x[1], x[2]) / l[s];
-	}
+	TEACH(s) lane_centre(&P[0][0][0], TL, s, &l[s], &t[s]);
 	lane_pick_min(l, t, q);
 }
 
